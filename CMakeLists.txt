@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(annulus VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(ANNULUS_WERROR "Treat warnings as errors" OFF)
+option(ANNULUS_BUILD_SERVICE "Build the gRPC service and the proto library" ON)
+option(ANNULUS_BUILD_TESTS "Build tests" ON)
+option(ANNULUS_BUILD_BENCH "Build benchmarks (tests/bench)" ON)
+option(ANNULUS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+add_library(annulus_warnings INTERFACE)
+target_compile_options(annulus_warnings INTERFACE -Wall -Wextra)
+if(ANNULUS_WERROR)
+  target_compile_options(annulus_warnings INTERFACE -Werror)
+endif()
+if(ANNULUS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(OpenMP)
+include(FindSuiteSparse)
+
+# The git commit goes into model provenance and --version.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE ANNULUS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT ANNULUS_GIT_COMMIT)
+  set(ANNULUS_GIT_COMMIT "unknown")
+endif()
+
+add_subdirectory(engine)
+if(ANNULUS_BUILD_SERVICE)
+  add_subdirectory(proto)
+endif()
+add_subdirectory(service)
+
+if(ANNULUS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

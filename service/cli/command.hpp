@@ -1,0 +1,49 @@
+#pragma once
+// Subcommands of the `annulus` binary register themselves here, one file each.
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace annulus::cli {
+
+// Parsed command line of one subcommand: positionals, --flag[=value] / --flag value options
+// and repeated --set KEY=VALUE pairs. Unknown flags are rejected by `checkKnown`.
+class Args {
+ public:
+  Args(std::vector<std::string> argv, std::vector<std::string> valueFlags,
+       std::vector<std::string> boolFlags);
+  const std::vector<std::string>& positionals() const { return positionals_; }
+  bool has(const std::string& flag) const;
+  std::optional<std::string> value(const std::string& flag) const;
+  std::vector<std::string> values(const std::string& flag) const;  // every occurrence
+  std::string require(const std::string& flag) const;              // or InputError
+  std::string positional(std::size_t i, const std::string& name) const;  // or InputError
+
+ private:
+  std::vector<std::string> positionals_;
+  std::multimap<std::string, std::string> flags_;
+};
+
+struct Command {
+  std::string name;
+  std::string usage;    // one line: "annulus validate SCENARIO.yaml [--json]"
+  std::string summary;  // what it does, for --help
+  std::vector<std::string> valueFlags;  // flags that take a value (without "--")
+  std::vector<std::string> boolFlags;   // flags without a value
+  std::function<int(const Args&)> run;  // returns the exit code
+};
+
+std::map<std::string, Command>& registry();
+
+struct Registrar {
+  explicit Registrar(Command c);
+};
+
+// Exit codes (CONTRACTS.md): 0 ok, 2 bad input, 1 anything else.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+}  // namespace annulus::cli
