@@ -206,6 +206,12 @@ class MapReader {
 
  private:
   static bool parseDouble(const std::string& s, double& out) {
+    // YAML 1.2 core-schema spellings of the non-finite floats parse, so that they are reported as
+    // "not a finite number" rather than as a type error.
+    if (s == ".nan" || s == ".NaN" || s == ".NAN") return out = std::nan(""), true;
+    if (s == ".inf" || s == ".Inf" || s == ".INF" || s == "+.inf" || s == "+.Inf")
+      return out = HUGE_VAL, true;
+    if (s == "-.inf" || s == "-.Inf" || s == "-.INF") return out = -HUGE_VAL, true;
     std::istringstream is(s);
     is.imbue(std::locale::classic());
     is >> out;

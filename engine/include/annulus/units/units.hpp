@@ -1,0 +1,53 @@
+#pragma once
+// The one units module: Energistics unit symbols -> SI, by quantity, and the WITS/WITSML channel
+// mnemonic table. Everything inside annulus is SI; conversions happen only at the edges, through here.
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace annulus::units {
+
+enum class Quantity {
+  RotarySpeed,         // SI: rad/s
+  Force,               // N
+  Torque,              // N.m
+  FlowRate,            // m3/s
+  Density,             // kg/m3
+  Pressure,            // Pa
+  DynamicViscosity,    // Pa.s
+  KinematicViscosity,  // m2/s
+  Length,              // m
+  YieldStress,         // Pa
+  Velocity,            // m/s
+};
+
+const char* quantityName(Quantity q);  // "rotary speed", "force", ...
+const char* siUnit(Quantity q);        // "rad/s", "N", ...
+
+// value [unit] -> SI. Throws InputError at `path` when the unit is unknown or belongs to another
+// quantity (the message names the unit, the quantity and the allowed symbols).
+double toSI(double value, std::string_view unit, Quantity q, const std::string& path = "unit");
+double fromSI(double valueSI, std::string_view unit, Quantity q, const std::string& path = "unit");
+// The factor f with SI = f * value (all supported units are linear).
+double factorToSI(std::string_view unit, Quantity q, const std::string& path = "unit");
+// Canonical symbols accepted for q (aliases not listed).
+std::vector<std::string> unitsOf(Quantity q);
+
+// A WITS/WITSML channel (mnemonic as in WITS record 1 / WITSML log curves).
+struct Channel {
+  std::string_view mnemonic;     // "RPMA"
+  std::string_view description;  // "rotary speed, surface average"
+  Quantity quantity;
+  std::string_view metricUnit;    // default unit on metric rigs
+  std::string_view oilfieldUnit;  // default unit on oilfield-unit rigs
+};
+
+const std::vector<Channel>& channels();
+// nullptr when unknown.
+const Channel* findChannel(std::string_view mnemonic);
+// Converts a telemetry value of `mnemonic` given in `unit` to SI; InputError names
+// "<path>.mnemonic" or "<path>.unit" when either is wrong.
+double channelToSI(std::string_view mnemonic, double value, std::string_view unit,
+                   const std::string& path = "telemetry");
+
+}  // namespace annulus::units
