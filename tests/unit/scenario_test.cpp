@@ -152,3 +152,21 @@ TEST(Scenario, HashIsStableAndSensitive) {
   const Scenario c = loadScenarioText(replaced(readFile(kBenchmark), "rotary_speed_rpm: 600", "rotary_speed_rpm: 601"));
   EXPECT_NE(scenarioHash(a), scenarioHash(c));
 }
+
+TEST(Scenario, FieldUnitsConvertAtTheEdge) {
+  std::string y = readFile(kBenchmark);
+  y = replaced(y, "hole_diameter_m: 0.076", "hole_diameter_m: 3 in");
+  y = replaced(y, "density_kg_m3: 1000", "density_kg_m3: 10 ppg");
+  y = replaced(y, "flow_rate_L_min: 50", "flow_rate_L_min: 13.2 galUS/min");
+  y = replaced(y, "pump_pressure_Pa: 0.5e6", "pump_pressure_Pa: 5 bar");
+  y = replaced(y, "feed_force_N: 10000", "feed_force_N: 2 klbf");
+  const Scenario s = loadScenarioText(y);
+  EXPECT_NEAR(s.well.holeDiameter_m, 0.0762, 1e-12);
+  EXPECT_NEAR(s.fluid->density_kg_m3, 1198.264, 1e-3);
+  EXPECT_NEAR(s.fluid->flowRate_L_min, 13.2 * 3.785411784, 1e-9);
+  EXPECT_NEAR(s.operation.pumpPressure_Pa, 5e5, 1e-6);
+  EXPECT_NEAR(s.operation.feedForce_N, 8896.443230521, 1e-6);
+  // A unit of the wrong quantity is an error naming the key.
+  auto ps = problemsOf(replaced(readFile(kBenchmark), "length_m: 20.0", "length_m: 20 psi"));
+  EXPECT_TRUE(hasProblem(ps, "string.length_m", "pressure unit, not a length unit"));
+}

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "annulus/scenario/scenario_json.hpp"
+#include "annulus/units/units.hpp"
 
 namespace annulus {
 
@@ -78,9 +79,13 @@ class MapReader {
     }
     const YAML::Node v = node_[key];
     double x = 0;
-    if (!v.IsScalar() || !parseDouble(v.Scalar(), x)) {
+    if (!v.IsScalar()) {
       problems_.add(p, "expected a number, got " + describeNode(v));
       return std::nan("");
+    }
+    if (!parseDouble(v.Scalar(), x)) {
+      // Field units at the edge: "3 in", "600 psi", "9.5 ppg" convert to the key's own unit.
+      if (!parseWithUnit(key, p, v.Scalar(), x)) return std::nan("");
     }
     problems_.requireRange(p, x, lo, hi, unit, loEx, hiEx);
     return x;
@@ -205,6 +210,52 @@ class MapReader {
   }
 
  private:
+  // "<number> <unit>" for a key whose name ends in its SI (or stated) unit; converts to that unit.
+  bool parseWithUnit(const std::string& key, const std::string& p, const std::string& text,
+                     double& out) {
+    const auto sp = text.find_first_of(" \t");
+    double number = 0;
+    const std::optional<KeyUnit> ku = keyUnit(key);
+    if (sp == std::string::npos || !parseDouble(text.substr(0, sp), number) || !ku) {
+      problems_.add(p, "expected a number" +
+                           std::string(ku ? " (optionally with a unit, e.g. '3 in')" : "") +
+                           ", got '" + text + "'");
+      return false;
+    }
+    std::string u = text.substr(text.find_first_not_of(" \t", sp));
+    try {
+      out = units::fromSI(units::toSI(number, u, ku->quantity, p), ku->symbol, ku->quantity, p);
+      return true;
+    } catch (const InputError& e) {
+      for (const auto& pr : e.problems()) problems_.add(pr.path, pr.message);
+      return false;
+    }
+  }
+
+  struct KeyUnit {
+    units::Quantity quantity;
+    const char* symbol;
+  };
+  static std::optional<KeyUnit> keyUnit(const std::string& key) {
+    using Q = units::Quantity;
+    auto ends = [&](const char* suf) {
+      const std::string s(suf);
+      return key.size() > s.size() && key.compare(key.size() - s.size(), s.size(), s) == 0;
+    };
+    if (key.rfind("yield_stress", 0) == 0) return KeyUnit{Q::YieldStress, "Pa"};
+    if (ends("_kg_m3")) return KeyUnit{Q::Density, "kg/m3"};
+    if (ends("_m2_s")) return KeyUnit{Q::KinematicViscosity, "m2/s"};
+    if (ends("_Pa_s")) return KeyUnit{Q::DynamicViscosity, "Pa.s"};
+    if (ends("_L_min")) return KeyUnit{Q::FlowRate, "L/min"};
+    if (ends("_rpm")) return KeyUnit{Q::RotarySpeed, "rpm"};
+    if (ends("_Nm")) return KeyUnit{Q::Torque, "N.m"};
+    if (ends("_m_s")) return KeyUnit{Q::Velocity, "m/s"};
+    if (ends("_Pa")) return KeyUnit{Q::Pressure, "Pa"};
+    if (ends("_N")) return KeyUnit{Q::Force, "N"};
+    if (ends("_m")) return KeyUnit{Q::Length, "m"};
+    return std::nullopt;
+  }
+
   static bool parseDouble(const std::string& s, double& out) {
     // YAML 1.2 core-schema spellings of the non-finite floats parse, so that they are reported as
     // "not a finite number" rather than as a type error.
