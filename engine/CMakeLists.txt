@@ -11,7 +11,29 @@ target_include_directories(annulus_engine PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(annulus_engine
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE annulus_warnings yaml-cpp nlohmann_json::nlohmann_json SuiteSparse::cholmod)
+  PRIVATE $<BUILD_INTERFACE:annulus_warnings> yaml-cpp nlohmann_json::nlohmann_json SuiteSparse::cholmod)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(annulus_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()
+
+# Install: headers, the library and a CMake package so that rig software can
+# find_package(annulus) and link annulus::engine in-process (no gRPC needed).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(annulus_engine PROPERTIES EXPORT_NAME engine)
+install(TARGETS annulus_engine EXPORT annulusTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/annulus DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/annulus/version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/annulus)
+install(EXPORT annulusTargets NAMESPACE annulus:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/annulus)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/annulusConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/annulusConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/annulus)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/annulusConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/annulusConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/annulusConfigVersion.cmake
+  ${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparse.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/annulus)
