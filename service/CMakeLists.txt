@@ -21,3 +21,12 @@ if(TARGET annulus_server)
   target_link_libraries(annulus PRIVATE annulus_server)
 endif()
 install(TARGETS annulus RUNTIME DESTINATION bin)
+
+# service/jobs: the durable recomputation job store and worker pool (SQLite; no gRPC).
+find_package(SQLite3 REQUIRED)
+file(GLOB ANNULUS_JOBS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cpp)
+add_library(annulus_jobs STATIC ${ANNULUS_JOBS_SOURCES})
+target_include_directories(annulus_jobs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(annulus_jobs PUBLIC annulus_engine SQLite::SQLite3 Threads::Threads
+  PRIVATE annulus_warnings)
+target_link_libraries(annulus PRIVATE annulus_jobs)

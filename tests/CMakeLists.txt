@@ -15,6 +15,9 @@ function(annulus_test_folder folder label timeout)
   if(TARGET annulus_server)
     target_link_libraries(${exe} PRIVATE annulus_server)
   endif()
+  if(TARGET annulus_jobs)
+    target_link_libraries(${exe} PRIVATE annulus_jobs)
+  endif()
   target_compile_definitions(${exe} PRIVATE
     ANNULUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ANNULUS_CLI="$<TARGET_FILE:annulus>")
