@@ -1,0 +1,129 @@
+#pragma once
+// Time integration of the drill-string chain: the public API the coupled solver drives.
+//
+//   StructureSolver s(StructureModel::fromScenario(scn, derive(scn)), options);
+//   s.settleStatic();                      // optional: start from static equilibrium on the wall
+//   loop: s.setExternalNodalLoads(f);      // fluid forces/torques, NODAL (N, N m), 6 per node
+//         s.advance(dt);                   // one coupling step (internal substeps if needed)
+//         s.positions(), s.velocities(), s.spinRate_rad_s(i), s.contacts(), s.frictionTorque_Nm()
+//
+// Implicit path: generalised-alpha (Chung & Hulbert 1993, rho_inf) with Newton iterations on the
+// block-tridiagonal tangent, solved recursively (block Thomas, O(N)) or by sparse LU (UMFPACK)
+// on the same matrix. Step control: a step whose Newton iteration fails (typically an impact)
+// is halved and retried; the substep grows back after successful steps.
+// Explicit path: central difference (leapfrog) with the HRZ lumped mass, the baseline of the
+// benchmark (the paper's comparison is against an explicit code).
+#include <memory>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+
+#include "annulus/structure/assembly.hpp"
+#include "annulus/structure/contact.hpp"
+#include "annulus/structure/model.hpp"
+#include "annulus/structure/sparse_solver.hpp"
+
+namespace annulus::structure {
+
+struct SolverOptions {
+  Integrator integrator = Integrator::GeneralizedAlpha;
+  LinearSolverPath linearSolver = LinearSolverPath::Recursive;
+  double rhoInfinity = 0.8;
+  int maxNewtonIterations = 20;
+  double newtonTolerance = 1e-10;  // on the increment, relative to (1 mm + |q|) for lengths
+  int maxStepHalvings = 12;
+  static SolverOptions fromScenario(const Scenario& s);
+};
+
+struct StepStatistics {
+  long long steps = 0;             // accepted (sub)steps
+  long long newtonIterations = 0;  // total
+  long long rejectedSteps = 0;     // halvings
+  int maxNewtonIterations = 0;     // in one step
+  double minSubstep_s = 0;
+};
+
+class StructureSolver {
+ public:
+  StructureSolver(StructureModel model, SolverOptions options);
+
+  const StructureModel& model() const { return model_; }
+  const SolverOptions& options() const { return options_; }
+
+  // External generalised nodal loads (size 6 nodes: Fx, Fy, Fz N; moments on the slopes N m;
+  // torque about z N m), held constant over the next advance() (zero-order hold).
+  void setExternalNodalLoads(const Eigen::VectorXd& loads);
+  // Advances the state by dt (one or more substeps). Throws std::runtime_error if a step cannot
+  // converge even at the smallest substep.
+  void advance(double dt_s);
+  // Newton on the static equilibrium (no inertia, no rate terms) from the string lying on the low
+  // side; returns false (state unchanged) if it does not converge.
+  bool settleStatic();
+  // Sets the state directly (time, positions, velocities); accelerations are recomputed.
+  void setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v);
+
+  double time_s() const { return t_; }
+  const Eigen::VectorXd& positions() const { return q_; }
+  const Eigen::VectorXd& velocities() const { return v_; }
+  const Eigen::VectorXd& accelerations() const { return a_; }
+  Eigen::Vector3d nodePosition_m(int node) const;
+  double spinRate_rad_s(int node) const { return v_(6 * node + kPhi); }
+  const std::vector<NodeContact>& contacts() const { return contacts_; }
+  double frictionTorque_Nm() const;   // resisting wall-friction torque, sum over nodes (> 0)
+  double totalContactForce_N() const;
+  double bitTorque_Nm() const;        // resisting bit-rock torque (> 0 when spinning forward)
+  double driveTorque_Nm() const;      // top-drive torque (the spin constraint's multiplier)
+  // Multiplier (reaction) of each constrained DOF, in the order of constrainedDofs(model()).
+  const Eigen::VectorXd& constraintReactions() const { return reactions_; }
+  const std::vector<int>& constrainedDofIndices() const { return fixed_; }
+  double kineticEnergy_J() const;
+  double strainEnergy_J() const;
+  const StepStatistics& statistics() const { return stats_; }
+  // Largest stable explicit step (central difference) at the current contact state.
+  double stableExplicitTimeStep_s() const;
+  // Nominal substep the scenario default uses when simulation.time_step_s is 0.
+  double defaultTimeStep_s() const;
+
+  // The effective tangent S = (1-am)/(b h^2) M + (1-af)(K_T + g/(b h) C_T) of the current
+  // state and step h, with constrained rows/columns eliminated (exposed for the recursive vs
+  // sparse cross-check and for the benchmark).
+  BlockTridiagonal effectiveTangent(double h_s) const;
+
+ private:
+  struct NodalTangent {
+    Matrix6 dq, dv;
+  };
+  // Generalised internal force F(q, v) (elastic, geometric, damping, contact, friction, gyro,
+  // bit and seal torques); optional tangent blocks dF/dq, dF/dv (block-diagonal nodal parts).
+  Eigen::VectorXd internalForce(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                std::vector<NodalTangent>* tangents) const;
+  void buildTangent(const std::vector<NodalTangent>& tangents, double h, BlockTridiagonal& s) const;
+  Vector6 nodalForce(int node, const Vector6& q, const Vector6& v) const;
+  Eigen::VectorXd externalForce(double t_s) const;
+  void prescribe(double t_s, Eigen::VectorXd& q) const;
+  double prescribedAcceleration(int dof, double t_s) const;
+  void computeInitialAcceleration();
+  void updateOutputs();
+  bool tryGeneralizedAlpha(double h);
+  void stepExplicit(double h);
+  Eigen::VectorXd solveLinear(const BlockTridiagonal& a, const Eigen::VectorXd& b);
+
+  StructureModel model_;
+  SolverOptions options_;
+  std::vector<int> fixed_;
+  std::vector<char> isFixed_;
+  BlockTridiagonal massBlocks_, stiffnessBlocks_;  // consistent M; K + Kg (linear part)
+  Eigen::VectorXd lumpedMass_, lateralDamping_, nodalPolarInertia_;
+  Eigen::VectorXd gravity_, userLoads_;
+  Eigen::VectorXd q_, v_, a_, reactions_;
+  std::vector<NodeContact> contacts_;
+  double t_ = 0;
+  double substep_s_ = 0;
+  int successfulSinceHalving_ = 0;
+  bool haveExplicitHalfVelocity_ = false;
+  StepStatistics stats_;
+  std::shared_ptr<SparseLuSolver> sparse_;  // kept for symbolic reuse
+};
+
+}  // namespace annulus::structure

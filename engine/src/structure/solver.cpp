@@ -1,0 +1,525 @@
+#include "annulus/structure/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace annulus::structure {
+
+SolverOptions SolverOptions::fromScenario(const Scenario& s) {
+  SolverOptions o;
+  o.integrator = s.simulation.integrator;
+  o.linearSolver = s.simulation.linearSolver;
+  o.rhoInfinity = s.simulation.rhoInfinity;
+  return o;
+}
+
+StructureSolver::StructureSolver(StructureModel model, SolverOptions options)
+    : model_(std::move(model)), options_(options) {
+  const int n = model_.nodes;
+  if (n < 1 || static_cast<int>(model_.elements.size()) != n - 1)
+    throw std::invalid_argument("StructureSolver: model needs nodes >= 1 and nodes - 1 elements");
+  fixed_ = constrainedDofs(model_);
+  isFixed_.assign(model_.dofs(), 0);
+  for (int j : fixed_) isFixed_[j] = 1;
+
+  massBlocks_ = assembleBlocks(model_, [](const BeamSection& e) { return elementMass(e, true); });
+  for (const NodalMass& nm : model_.nodalMasses) {
+    Matrix6& d = massBlocks_.diag[nm.node];
+    d(kX, kX) += nm.mass_kg;
+    d(kY, kY) += nm.mass_kg;
+    d(kZ, kZ) += nm.mass_kg;
+    d(kPhi, kPhi) += nm.polarInertia_kg_m2;
+  }
+  stiffnessBlocks_ = assembleBlocks(model_, [](const BeamSection& e) {
+    return Matrix12(elementStiffness(e) + elementGeometricStiffness(e, e.axialForce_N));
+  });
+  lumpedMass_ = lumpedMass(model_);
+  lateralDamping_ = Eigen::VectorXd::Zero(model_.dofs());
+  nodalPolarInertia_ = Eigen::VectorXd::Zero(n);
+  gravity_ = Eigen::VectorXd::Zero(model_.dofs());
+  for (int i = 0; i < n; ++i) {
+    lateralDamping_(6 * i + kX) = model_.lateralDampingRate_1_s * lumpedMass_(6 * i + kX);
+    lateralDamping_(6 * i + kY) = model_.lateralDampingRate_1_s * lumpedMass_(6 * i + kY);
+    nodalPolarInertia_(i) = lumpedMass_(6 * i + kPhi);
+    const double l = model_.nodeTributaryLength_m(i);
+    gravity_(6 * i + kY) = -model_.lateralWeight_N_m * l;
+    gravity_(6 * i + kZ) = model_.axialWeight_N_m * l;
+  }
+  gravity_(6 * model_.driveNode + kZ) += model_.topAxialForce_N;
+  userLoads_ = Eigen::VectorXd::Zero(model_.dofs());
+  q_ = Eigen::VectorXd::Zero(model_.dofs());
+  v_ = Eigen::VectorXd::Zero(model_.dofs());
+  a_ = Eigen::VectorXd::Zero(model_.dofs());
+  contacts_.assign(n, NodeContact{});
+  prescribe(0.0, q_);
+  computeInitialAcceleration();
+  updateOutputs();
+}
+
+void StructureSolver::setExternalNodalLoads(const Eigen::VectorXd& loads) {
+  if (loads.size() != model_.dofs())
+    throw std::invalid_argument("setExternalNodalLoads: expected 6 entries per node");
+  userLoads_ = loads;
+}
+
+Eigen::Vector3d StructureSolver::nodePosition_m(int node) const {
+  double z = 0;
+  for (int e = 0; e < node; ++e) z += model_.elements[e].length_m;
+  return {q_(6 * node + kX), q_(6 * node + kY), z + q_(6 * node + kZ)};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Forces
+
+Vector6 StructureSolver::nodalForce(int node, const Vector6& q, const Vector6& v) const {
+  Vector6 f = contactForce(model_.contact, q, v);
+  if (model_.gyroscopic) {
+    // Gyroscopic moments of the spinning section on the bending slopes: skew-symmetric in the
+    // slope rates, scaled by the nodal polar inertia and the spin rate (no work, whirl splitting).
+    const double h = nodalPolarInertia_(node) * v(kPhi);
+    f(kSlopeX) -= h * v(kSlopeY);
+    f(kSlopeY) += h * v(kSlopeX);
+  }
+  if (node == model_.bitNode() && model_.bit.frictionCoefficient > 0 && model_.bit.weightOnBit_N > 0) {
+    // Bit-rock friction: uniform pressure on a flat face, T = 2/3 mu W R, regularised in spin.
+    const double tBit = 2.0 / 3.0 * model_.bit.frictionCoefficient * model_.bit.weightOnBit_N *
+                        model_.bit.faceRadius_m;
+    const double eps = model_.contact.slipRegularisation_m_s / model_.bit.faceRadius_m;
+    f(kPhi) -= tBit * v(kPhi) / std::sqrt(v(kPhi) * v(kPhi) + eps * eps);
+  }
+  if (node == model_.driveNode && model_.drive.sealTorque_Nm > 0) {
+    const double eps = model_.contact.slipRegularisation_m_s / model_.contact.outerRadius_m;
+    f(kPhi) -= model_.drive.sealTorque_Nm * v(kPhi) / std::sqrt(v(kPhi) * v(kPhi) + eps * eps);
+  }
+  return f;
+}
+
+Eigen::VectorXd StructureSolver::internalForce(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                               std::vector<NodalTangent>* tangents) const {
+  Eigen::VectorXd f = stiffnessBlocks_.multiply(q);
+  f.array() += lateralDamping_.array() * v.array();
+  const int n = model_.nodes;
+  if (tangents) tangents->assign(n, NodalTangent{Matrix6::Zero(), Matrix6::Zero()});
+  const ContactLaw& law = model_.contact;
+  for (int i = 0; i < n; ++i) {
+    const Vector6 qi = q.segment<6>(6 * i), vi = v.segment<6>(6 * i);
+    const Vector6 fi = nodalForce(i, qi, vi);
+    f.segment<6>(6 * i) -= fi;
+    if (!tangents) continue;
+    NodalTangent& t = (*tangents)[i];
+    // Contact tangent by central differences (only where the node touches or nearly does):
+    // the wall force depends on x, y and on the rates x', y', z', phi'.
+    const double r = std::hypot(qi(kX), qi(kY));
+    if (law.enabled && r > law.clearance_m * (1.0 - 1e-6)) {
+      const double delta = std::max(r - law.clearance_m, 0.0);
+      const double hq = std::max(1e-3 * delta, 1e-12);
+      for (int k : {int(kX), int(kY)}) {
+        Vector6 qp = qi, qm = qi;
+        qp(k) += hq;
+        qm(k) -= hq;
+        const Vector6 d = (contactForce(law, qp, vi) - contactForce(law, qm, vi)) / (2 * hq);
+        t.dq.col(k) -= d;
+      }
+      for (int k : {int(kX), int(kY), int(kZ), int(kPhi)}) {
+        const double hv = k == kPhi ? 1e-6 / law.outerRadius_m : 1e-6;
+        Vector6 vp = vi, vm = vi;
+        vp(k) += hv;
+        vm(k) -= hv;
+        const Vector6 d = (contactForce(law, qi, vp) - contactForce(law, qi, vm)) / (2 * hv);
+        t.dv.col(k) -= d;
+      }
+    }
+    if (model_.gyroscopic) {
+      const double jp = nodalPolarInertia_(i);
+      t.dv(kSlopeX, kSlopeY) += jp * vi(kPhi);
+      t.dv(kSlopeY, kSlopeX) -= jp * vi(kPhi);
+      t.dv(kSlopeX, kPhi) += jp * vi(kSlopeY);
+      t.dv(kSlopeY, kPhi) -= jp * vi(kSlopeX);
+    }
+    auto spinDrag = [&](double torque_Nm, double eps) {
+      const double w = vi(kPhi);
+      t.dv(kPhi, kPhi) += torque_Nm * eps * eps / std::pow(w * w + eps * eps, 1.5);
+    };
+    if (i == model_.bitNode() && model_.bit.frictionCoefficient > 0 && model_.bit.weightOnBit_N > 0)
+      spinDrag(2.0 / 3.0 * model_.bit.frictionCoefficient * model_.bit.weightOnBit_N *
+                   model_.bit.faceRadius_m,
+               law.slipRegularisation_m_s / model_.bit.faceRadius_m);
+    if (i == model_.driveNode && model_.drive.sealTorque_Nm > 0)
+      spinDrag(model_.drive.sealTorque_Nm, law.slipRegularisation_m_s / law.outerRadius_m);
+  }
+  return f;
+}
+
+Eigen::VectorXd StructureSolver::externalForce(double t_s) const {
+  Eigen::VectorXd f = gravity_ + userLoads_;
+  if (model_.drive.mode == DriveMode::PrescribedTorque) {
+    (void)t_s;
+    f(6 * model_.driveNode + kPhi) += model_.drive.torque_Nm;
+  }
+  return f;
+}
+
+void StructureSolver::prescribe(double t_s, Eigen::VectorXd& q) const {
+  for (const DofConstraint& c : model_.constraints) {
+    const int j = 6 * c.node + c.dof;
+    if (c.kind == DofConstraint::Kind::Fixed)
+      q(j) = c.value;
+    else if (model_.drive.mode == DriveMode::PrescribedSpeed)
+      q(j) = drivePhi_rad(model_.drive, t_s);
+  }
+}
+
+double StructureSolver::prescribedAcceleration(int dof, double t_s) const {
+  for (const DofConstraint& c : model_.constraints)
+    if (6 * c.node + c.dof == dof && c.kind == DofConstraint::Kind::PrescribedSpin &&
+        model_.drive.mode == DriveMode::PrescribedSpeed && model_.drive.rampTime_s > 0 &&
+        t_s < model_.drive.rampTime_s)
+      return model_.drive.omega_rad_s / model_.drive.rampTime_s;
+  return 0.0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Linear algebra
+
+Eigen::VectorXd StructureSolver::solveLinear(const BlockTridiagonal& a, const Eigen::VectorXd& b) {
+  if (options_.linearSolver == LinearSolverPath::Recursive) return solveRecursive(a, b);
+  if (!sparse_) sparse_ = std::make_shared<SparseLuSolver>();
+  sparse_->factor(a.toSparse());
+  return sparse_->solve(b);
+}
+
+void StructureSolver::computeInitialAcceleration() {
+  Eigen::VectorXd aPres = Eigen::VectorXd::Zero(model_.dofs());
+  for (int j : fixed_) aPres(j) = prescribedAcceleration(j, t_);
+  const bool explicitPath = options_.integrator == Integrator::ExplicitCentralDifference;
+  Eigen::VectorXd rhs = externalForce(t_) - internalForce(q_, v_, nullptr);
+  if (explicitPath) {
+    for (int j = 0; j < model_.dofs(); ++j)
+      a_(j) = isFixed_[j] ? aPres(j) : (lumpedMass_(j) > 0 ? rhs(j) / lumpedMass_(j) : 0.0);
+    return;
+  }
+  rhs -= massBlocks_.multiply(aPres);
+  BlockTridiagonal m = massBlocks_;
+  for (int j : fixed_) {
+    m.eliminateDof(j);
+    rhs(j) = 0.0;
+  }
+  a_ = solveLinear(m, rhs) + aPres;
+}
+
+BlockTridiagonal StructureSolver::effectiveTangent(double h) const {
+  std::vector<NodalTangent> tan;
+  internalForce(q_, v_, &tan);
+  BlockTridiagonal s(model_.nodes);
+  buildTangent(tan, h, s);
+  return s;
+}
+
+void StructureSolver::buildTangent(const std::vector<NodalTangent>& tan, double h,
+                                   BlockTridiagonal& s) const {
+  const double r = options_.rhoInfinity;
+  const double am = (2 * r - 1) / (r + 1), af = r / (r + 1);
+  const double gamma = 0.5 - am + af, beta = 0.25 * (1 - am + af) * (1 - am + af);
+  const double cm = (1 - am) / (beta * h * h), ck = 1 - af, cc = (1 - af) * gamma / (beta * h);
+  // S = (1-am)/(b h^2) M + (1-af) (K_T + g/(b h) C_T): block-tridiagonal, nodal parts on the diagonal.
+  for (int i = 0; i < model_.nodes; ++i) {
+    s.diag[i] = cm * massBlocks_.diag[i] + ck * (stiffnessBlocks_.diag[i] + tan[i].dq) + cc * tan[i].dv;
+    for (int k = 0; k < 2; ++k) s.diag[i](k, k) += cc * lateralDamping_(6 * i + k);
+    if (i + 1 < model_.nodes) {
+      s.upper[i] = cm * massBlocks_.upper[i] + ck * stiffnessBlocks_.upper[i];
+      s.lower[i] = cm * massBlocks_.lower[i] + ck * stiffnessBlocks_.lower[i];
+    }
+  }
+  for (int j : fixed_) s.eliminateDof(j);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Generalised-alpha (Chung & Hulbert 1993) with Newton on the end-of-step positions.
+
+bool StructureSolver::tryGeneralizedAlpha(double h) {
+  const double r = options_.rhoInfinity;
+  const double am = (2 * r - 1) / (r + 1), af = r / (r + 1);
+  const double gamma = 0.5 - am + af, beta = 0.25 * (1 - am + af) * (1 - am + af);
+  const double t1 = t_ + h;
+
+  const Eigen::VectorXd f0 = internalForce(q_, v_, nullptr);
+  const Eigen::VectorXd fext = (1 - af) * externalForce(t1) + af * externalForce(t_);
+  const Eigen::VectorXd ma0 = massBlocks_.multiply(a_);
+  const Eigen::VectorXd qBase = q_ + h * v_ + h * h * (0.5 - beta) * a_;
+  const Eigen::VectorXd vBase = v_ + h * (1 - gamma) * a_;
+
+  Eigen::VectorXd q1 = q_ + h * v_ + 0.5 * h * h * a_;
+  prescribe(t1, q1);
+  Eigen::VectorXd a1, v1;
+  std::vector<NodalTangent> tan;
+  BlockTridiagonal s(model_.nodes);
+  for (int it = 1; it <= options_.maxNewtonIterations; ++it) {
+    a1 = (q1 - qBase) / (beta * h * h);
+    v1 = vBase + h * gamma * a1;
+    const Eigen::VectorXd f1 = internalForce(q1, v1, &tan);
+    Eigen::VectorXd res =
+        (1 - am) * massBlocks_.multiply(a1) + am * ma0 + (1 - af) * f1 + af * f0 - fext;
+    for (int j : fixed_) res(j) = 0.0;
+    if (!res.allFinite()) return false;
+    buildTangent(tan, h, s);
+    Eigen::VectorXd dq;
+    try {
+      dq = solveLinear(s, -res);
+    } catch (const std::runtime_error&) {
+      return false;
+    }
+    if (!dq.allFinite()) return false;
+    q1 += dq;
+    ++stats_.newtonIterations;
+    double err = 0;
+    for (int j = 0; j < model_.dofs(); ++j)
+      err = std::max(err, std::abs(dq(j)) / (1e-3 + std::abs(q1(j))));
+    if (err < options_.newtonTolerance) {
+      stats_.maxNewtonIterations = std::max(stats_.maxNewtonIterations, it);
+      a_ = (q1 - qBase) / (beta * h * h);
+      v_ = vBase + h * gamma * a_;
+      q_ = q1;
+      t_ = t1;
+      return true;
+    }
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Explicit central difference (leapfrog), lumped mass: the benchmark's baseline.
+
+void StructureSolver::stepExplicit(double h) {
+  // State: q_ = q_n, vHalf = v_{n-1/2} kept in v_ between steps, a_ = a_{n-1}.
+  if (!haveExplicitHalfVelocity_) {
+    v_ -= 0.5 * h * a_;
+    haveExplicitHalfVelocity_ = true;
+  }
+  const Eigen::VectorXd vEstimate = v_ + 0.5 * h * a_;
+  const Eigen::VectorXd rhs = externalForce(t_) - internalForce(q_, vEstimate, nullptr);
+  for (int j = 0; j < model_.dofs(); ++j)
+    a_(j) = isFixed_[j] ? prescribedAcceleration(j, t_)
+                        : (lumpedMass_(j) > 0 ? rhs(j) / lumpedMass_(j) : 0.0);
+  const Eigen::VectorXd qOld = q_;
+  v_ += h * a_;
+  q_ += h * v_;
+  prescribe(t_ + h, q_);
+  for (int j : fixed_) v_(j) = (q_(j) - qOld(j)) / h;
+  t_ += h;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+double StructureSolver::defaultTimeStep_s() const {
+  if (options_.integrator == Integrator::ExplicitCentralDifference) return stableExplicitTimeStep_s();
+  // Resolve the period of a node resting on the wall under its own weight: k_c = 1.5 K sqrt(d)
+  // at the static indentation d = (w l / K)^(2/3), ten steps per period (Hertz, PHYSICS.md sec. 3).
+  double h = 1e-3;
+  const ContactLaw& c = model_.contact;
+  if (c.enabled && c.hertzStiffness_N_m1_5 > 0 && model_.lateralWeight_N_m > 0) {
+    for (int i = 0; i < model_.nodes; ++i) {
+      const double m = lumpedMass_(6 * i + kY);
+      const double w = model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i);
+      if (m <= 0 || w <= 0) continue;
+      const double d = std::pow(w / c.hertzStiffness_N_m1_5, 2.0 / 3.0);
+      const double kc = 1.5 * c.hertzStiffness_N_m1_5 * std::sqrt(d);
+      h = std::min(h, 2 * kPi * std::sqrt(m / kc) / 10.0);
+    }
+  }
+  return std::max(h, 1e-6);
+}
+
+double StructureSolver::stableExplicitTimeStep_s() const {
+  // Central difference is stable for h < 2 / omega_max; omega_max^2 is the largest eigenvalue of
+  // M_l^{-1/2} (K + Kg + K_contact) M_l^{-1/2}, estimated by power iteration (deterministic start).
+  const int nd = model_.dofs();
+  Eigen::VectorXd kc = Eigen::VectorXd::Zero(nd);
+  const ContactLaw& c = model_.contact;
+  for (int i = 0; i < model_.nodes; ++i) {
+    if (!c.enabled || c.hertzStiffness_N_m1_5 <= 0) break;
+    const double w = std::max(model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i), 1e-12);
+    // Four times the static indentation, or the current one if larger: margin for impacts.
+    const double d = std::max(4.0 * std::pow(w / c.hertzStiffness_N_m1_5, 2.0 / 3.0),
+                              contacts_[i].indentation_m);
+    kc(6 * i + kX) = kc(6 * i + kY) = 1.5 * c.hertzStiffness_N_m1_5 * std::sqrt(d);
+  }
+  Eigen::VectorXd sInv(nd);
+  for (int j = 0; j < nd; ++j)
+    sInv(j) = (isFixed_[j] || lumpedMass_(j) <= 0) ? 0.0 : 1.0 / std::sqrt(lumpedMass_(j));
+  Eigen::VectorXd x(nd);
+  for (int j = 0; j < nd; ++j) x(j) = sInv(j) > 0 ? 1.0 + 0.5 * std::sin(1.0 + 3.7 * j) : 0.0;
+  if (x.norm() == 0) return 1e-3;
+  x.normalize();
+  double lambda = 0;
+  for (int it = 0; it < 300; ++it) {
+    Eigen::VectorXd y = stiffnessBlocks_.multiply(sInv.cwiseProduct(x));
+    y.array() += kc.array() * sInv.array() * x.array();
+    y.array() *= sInv.array();
+    lambda = x.dot(y);  // Rayleigh quotient of the symmetric scaled operator
+    const double nrm = y.norm();
+    if (nrm == 0) break;
+    x = y / nrm;
+  }
+  // lambda converges from below: keep a 0.8 safety factor.
+  const double omegaMax = std::sqrt(std::max(lambda, 1e-12));
+  return 0.8 * 2.0 / omegaMax;
+}
+
+void StructureSolver::advance(double dt_s) {
+  if (!(dt_s > 0)) throw std::invalid_argument("advance: dt must be positive");
+  if (options_.integrator == Integrator::ExplicitCentralDifference) {
+    if (substep_s_ <= 0) substep_s_ = stableExplicitTimeStep_s();
+    const long long n = static_cast<long long>(std::ceil(dt_s / substep_s_ - 1e-9));
+    const double h = dt_s / static_cast<double>(n);
+    for (long long k = 0; k < n; ++k) stepExplicit(h);
+    stats_.steps += n;
+    stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
+    updateOutputs();
+    return;
+  }
+  if (substep_s_ <= 0 || substep_s_ > dt_s) substep_s_ = dt_s;
+  const double hMin = dt_s / std::pow(2.0, options_.maxStepHalvings);
+  double remaining = dt_s;
+  while (remaining > 1e-12 * dt_s) {
+    double h = std::min(substep_s_, remaining);
+    if (remaining - h < 1e-9 * dt_s) h = remaining;
+    const Eigen::VectorXd q0 = q_, v0 = v_, a0 = a_;
+    const double t0 = t_;
+    if (tryGeneralizedAlpha(h)) {
+      remaining -= h;
+      ++stats_.steps;
+      stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
+      if (++successfulSinceHalving_ >= 4 && substep_s_ < dt_s) {
+        substep_s_ = std::min(2 * substep_s_, dt_s);
+        successfulSinceHalving_ = 0;
+      }
+    } else {
+      q_ = q0;
+      v_ = v0;
+      a_ = a0;
+      t_ = t0;
+      ++stats_.rejectedSteps;
+      successfulSinceHalving_ = 0;
+      substep_s_ = 0.5 * h;
+      if (substep_s_ < hMin)
+        throw std::runtime_error("structure: Newton did not converge at t = " + std::to_string(t_) +
+                                 " s even with substep " + std::to_string(substep_s_) + " s");
+    }
+  }
+  updateOutputs();
+}
+
+void StructureSolver::setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+  if (q.size() != model_.dofs() || v.size() != model_.dofs())
+    throw std::invalid_argument("setState: expected 6 entries per node");
+  t_ = t_s;
+  q_ = q;
+  v_ = v;
+  prescribe(t_, q_);
+  haveExplicitHalfVelocity_ = false;
+  computeInitialAcceleration();
+  updateOutputs();
+}
+
+bool StructureSolver::settleStatic() {
+  const ContactLaw& c = model_.contact;
+  Eigen::VectorXd q = q_;
+  const Eigen::VectorXd zeroV = Eigen::VectorXd::Zero(model_.dofs());
+  for (int i = 0; i < model_.nodes; ++i) {
+    const double w = model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i);
+    const double d = c.hertzStiffness_N_m1_5 > 0 && w > 0 ? std::pow(w / c.hertzStiffness_N_m1_5, 2.0 / 3.0) : 0;
+    if (c.enabled && model_.lateralWeight_N_m > 0) {
+      q(6 * i + kX) = 0;
+      q(6 * i + kY) = -(c.clearance_m + d);
+    }
+  }
+  prescribe(t_, q);
+  std::vector<NodalTangent> tan;
+  const Eigen::VectorXd fext = externalForce(t_);
+  for (int it = 0; it < 200; ++it) {
+    Eigen::VectorXd res = internalForce(q, zeroV, &tan) - fext;
+    for (int j : fixed_) res(j) = 0.0;
+    BlockTridiagonal s = stiffnessBlocks_;
+    for (int i = 0; i < model_.nodes; ++i) s.diag[i] += tan[i].dq;
+    for (int j : fixed_) s.eliminateDof(j);
+    Eigen::VectorXd dq;
+    try {
+      dq = solveRecursive(s, -res);
+    } catch (const std::runtime_error&) {
+      return false;
+    }
+    if (!dq.allFinite()) return false;
+    // Limit lateral moves to a quarter of the clearance per iteration: the Hertz law is stiff and
+    // one-sided, a full Newton step from a lifted node can overshoot deep into the wall.
+    double maxLat = 0;
+    for (int i = 0; i < model_.nodes; ++i)
+      maxLat = std::max({maxLat, std::abs(dq(6 * i + kX)), std::abs(dq(6 * i + kY))});
+    const double limit = c.enabled ? 0.25 * c.clearance_m : 1e300;
+    if (maxLat > limit) dq *= limit / maxLat;
+    q += dq;
+    double err = 0;
+    for (int j = 0; j < model_.dofs(); ++j) err = std::max(err, std::abs(dq(j)) / (1e-3 + std::abs(q(j))));
+    if (err < 1e-11) {
+      q_ = q;
+      v_.setZero();
+      for (int j : fixed_) v_(j) = 0.0;
+      haveExplicitHalfVelocity_ = false;
+      computeInitialAcceleration();
+      updateOutputs();
+      return true;
+    }
+  }
+  return false;
+}
+
+void StructureSolver::updateOutputs() {
+  for (int i = 0; i < model_.nodes; ++i)
+    contactForce(model_.contact, q_.segment<6>(6 * i), v_.segment<6>(6 * i), &contacts_[i]);
+  // Multipliers: lambda = M a + F(q, v) - f_ext on each constrained row (instantaneous balance).
+  const bool explicitPath = options_.integrator == Integrator::ExplicitCentralDifference;
+  const Eigen::VectorXd ma =
+      explicitPath ? Eigen::VectorXd(lumpedMass_.cwiseProduct(a_)) : massBlocks_.multiply(a_);
+  const Eigen::VectorXd bal = ma + internalForce(q_, v_, nullptr) - externalForce(t_);
+  reactions_.resize(static_cast<Eigen::Index>(fixed_.size()));
+  for (std::size_t k = 0; k < fixed_.size(); ++k) reactions_(static_cast<Eigen::Index>(k)) = bal(fixed_[k]);
+}
+
+double StructureSolver::frictionTorque_Nm() const {
+  double t = 0;
+  for (const NodeContact& c : contacts_) t -= c.frictionTorque_Nm;
+  return t;
+}
+
+double StructureSolver::totalContactForce_N() const {
+  double f = 0;
+  for (const NodeContact& c : contacts_) f += c.normalForce_N;
+  return f;
+}
+
+double StructureSolver::bitTorque_Nm() const {
+  const BitSpec& b = model_.bit;
+  if (b.frictionCoefficient <= 0 || b.weightOnBit_N <= 0) return 0.0;
+  const double w = spinRate_rad_s(model_.bitNode());
+  const double eps = model_.contact.slipRegularisation_m_s / b.faceRadius_m;
+  return 2.0 / 3.0 * b.frictionCoefficient * b.weightOnBit_N * b.faceRadius_m * w /
+         std::sqrt(w * w + eps * eps);
+}
+
+double StructureSolver::driveTorque_Nm() const {
+  if (model_.drive.mode == DriveMode::PrescribedTorque) return model_.drive.torque_Nm;
+  const int j = 6 * model_.driveNode + kPhi;
+  for (std::size_t k = 0; k < fixed_.size(); ++k)
+    if (fixed_[k] == j) return reactions_(static_cast<Eigen::Index>(k));
+  return 0.0;
+}
+
+double StructureSolver::kineticEnergy_J() const {
+  if (options_.integrator == Integrator::ExplicitCentralDifference)
+    return 0.5 * v_.dot(lumpedMass_.cwiseProduct(v_));
+  return 0.5 * v_.dot(massBlocks_.multiply(v_));
+}
+
+double StructureSolver::strainEnergy_J() const { return 0.5 * q_.dot(stiffnessBlocks_.multiply(q_)); }
+
+}  // namespace annulus::structure
