@@ -7,6 +7,8 @@
 namespace annulus::structure {
 
 struct SparseLuSolver::Impl {
+  // UMFPACK's solve reads the matrix arrays again: keep our own copy alive with the factors.
+  Eigen::SparseMatrix<double> matrix;
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
   Eigen::Index nonZeros = -1;
 };
@@ -14,7 +16,10 @@ struct SparseLuSolver::Impl {
 SparseLuSolver::SparseLuSolver() : impl_(std::make_unique<Impl>()) {}
 SparseLuSolver::~SparseLuSolver() = default;
 
-void SparseLuSolver::factor(const Eigen::SparseMatrix<double>& a) {
+void SparseLuSolver::factor(const Eigen::SparseMatrix<double>& input) {
+  impl_->matrix = input;
+  impl_->matrix.makeCompressed();
+  const Eigen::SparseMatrix<double>& a = impl_->matrix;
   if (impl_->nonZeros != a.nonZeros()) {
     impl_->lu.analyzePattern(a);
     impl_->nonZeros = a.nonZeros();

@@ -1,0 +1,270 @@
+// Verification of the time integrators, the contact law and the recursive solve
+// (PHYSICS.md sec. 2, 3, 9).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "annulus/geometry/derived.hpp"
+#include "annulus/structure/solver.hpp"
+
+namespace annulus::structure {
+namespace {
+
+using Kind = DofConstraint::Kind;
+
+Scenario referenceScenario() {
+  Scenario s = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  s.fluid.reset();
+  s.operation.feedForce_N = 0;
+  return s;
+}
+
+void fix(StructureModel& m, int node, std::initializer_list<int> dofs) {
+  for (int d : dofs) m.constraints.push_back({node, d, Kind::Fixed, 0.0});
+}
+
+TEST(StructureVerification, UndampedFreeVibrationRhoInfOneEnergyDriftOver10Periods) {
+  const Scenario s = referenceScenario();
+  const DerivedQuantities d = derive(s);
+  BeamSection sec = pipeSection(s, d);
+  const double L = 2.0;
+  StructureModel m = makeUniformChain(10, L, sec);
+  m.gyroscopic = false;
+  fix(m, 0, {kX, kY, kZ, kSlopeX, kSlopeY, kPhi});
+  SolverOptions o;
+  o.rhoInfinity = 1.0;  // no numerical dissipation
+  StructureSolver solver(m, o);
+  // Initial condition: the static shape under a tip load, released at rest.
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(m.dofs());
+  f(6 * m.bitNode() + kY) = -100.0;
+  f(6 * m.bitNode() + kX) = 50.0;
+  solver.setExternalNodalLoads(f);
+  ASSERT_TRUE(solver.settleStatic());
+  solver.setExternalNodalLoads(Eigen::VectorXd::Zero(m.dofs()));
+  solver.setState(0.0, solver.positions(), Eigen::VectorXd::Zero(m.dofs()));
+  const double e0 = solver.kineticEnergy_J() + solver.strainEnergy_J();
+  const double f1 = 1.875104069 * 1.875104069 / (2 * kPi * L * L) *
+                    std::sqrt(sec.bendingStiffness_Nm2 / sec.massPerLength_kg_m);
+  const double period = 1.0 / f1, dt = period / 100.0;
+  double maxDrift = 0;
+  for (int k = 0; k < 1000; ++k) {
+    solver.advance(dt);
+    const double e = solver.kineticEnergy_J() + solver.strainEnergy_J();
+    maxDrift = std::max(maxDrift, std::abs(e - e0) / e0);
+  }
+  const double tolerance = 1e-3;  // 0.1 % over 10 periods
+  EXPECT_LT(maxDrift, tolerance);
+  EXPECT_GT(e0, 0.0);
+}
+
+// One node (mass m) hitting the wall at speed v: peak indentation of the Hertz impact,
+// delta_max = (15 m v^2 / (16 E* sqrt(R)))^(2/5) (energy: m v^2/2 = 2/5 K delta^2.5, K = 4/3 E* sqrt R).
+struct ImpactResult {
+  double peakIndentation_m = 0;
+  double restitution = 0;
+};
+
+ImpactResult runImpact(double damping_N_s_m3) {
+  const Scenario s = referenceScenario();
+  const DerivedQuantities d = derive(s);
+  StructureModel m;
+  m.nodes = 1;
+  m.nodalMasses.push_back({0, 5.0, 0.0});
+  m.contact.clearance_m = d.section.radialClearance_m;
+  m.contact.outerRadius_m = d.section.outerRadius_m;
+  m.contact.holeRadius_m = d.section.holeRadius_m;
+  m.contact.hertzStiffness_N_m1_5 = d.contact.hertzStiffness_N_m1_5;
+  m.contact.damping_N_s_m3 = damping_N_s_m3;
+  m.contact.frictionCoefficient = 0.0;
+  m.gyroscopic = false;
+  fix(m, 0, {kX, kZ, kSlopeX, kSlopeY, kPhi});
+  SolverOptions o;
+  o.rhoInfinity = 1.0;
+  StructureSolver solver(m, o);
+  const double v = 0.2;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6), vel = Eigen::VectorXd::Zero(6);
+  q(kY) = -m.contact.clearance_m + 1e-7;
+  vel(kY) = -v;
+  solver.setState(0.0, q, vel);
+  ImpactResult r;
+  const double dt = 2e-7;
+  for (int k = 0; k < 20000; ++k) {
+    solver.advance(dt);
+    r.peakIndentation_m = std::max(r.peakIndentation_m, solver.contacts()[0].indentation_m);
+    if (solver.positions()(kY) > -m.contact.clearance_m + 1e-7) break;  // left the wall
+  }
+  r.restitution = solver.velocities()(kY) / v;
+  return r;
+}
+
+TEST(StructureVerification, SingleNodeHertzImpactPeakIndentation) {
+  const Scenario s = referenceScenario();
+  const DerivedQuantities d = derive(s);
+  const double mass = 5.0, v = 0.2;
+  const double exact = std::pow(15.0 * mass * v * v /
+                                    (16.0 * d.contact.effectiveModulus_Pa * std::sqrt(d.contact.equivalentRadius_m)),
+                                0.4);
+  const ImpactResult r = runImpact(0.0);
+  const double tolerance = 0.02;  // 2 %
+  EXPECT_LT(std::abs(r.peakIndentation_m - exact) / exact, tolerance)
+      << "peak " << r.peakIndentation_m << " Hertz " << exact;
+  EXPECT_GT(r.restitution, 0.99);  // elastic Hertz: no loss
+}
+
+TEST(StructureVerification, HertzImpactRestitutionFallsWithIndentationDamping) {
+  const ImpactResult r0 = runImpact(0.0), r1 = runImpact(1e14), r2 = runImpact(1e15);
+  EXPECT_GT(r0.restitution, r1.restitution);
+  EXPECT_GT(r1.restitution, r2.restitution);
+  EXPECT_GT(r2.restitution, 0.0);
+  EXPECT_LT(r2.peakIndentation_m, r0.peakIndentation_m);
+}
+
+// Dry horizontal string rotating on the low side (PHYSICS.md sec. 9, quasi-static sliding):
+// the friction force mu f_n and the normal force balance the weight, so the contact climbs to
+// atan(mu) in the direction of rotation and the torque is w L R2 mu / sqrt(1 + mu^2).
+struct RotatingResult {
+  double frictionTorque_Nm = 0, deviation_deg = 0, contactForce_N = 0, endReactions_N = 0;
+};
+
+RotatingResult runRotating(LateralSupport ends, int elements, double endTime_s) {
+  Scenario s = referenceScenario();
+  s.string.elements = elements;
+  s.operation.rotarySpeed_rpm = 60;
+  s.operation.rampTime_s = 0.2;
+  s.boundary.topLateral = ends;
+  s.boundary.bitLateral = ends;
+  const DerivedQuantities d = derive(s);
+  StructureModel m = StructureModel::fromScenario(s, d);
+  StructureSolver solver(m, SolverOptions::fromScenario(s));
+  EXPECT_TRUE(solver.settleStatic());
+  const double dt = 1e-3;
+  RotatingResult r;
+  int samples = 0;
+  const double averageFrom = endTime_s - 0.3;
+  while (solver.time_s() < endTime_s - 1e-9) {
+    solver.advance(dt);
+    if (solver.time_s() < averageFrom) continue;
+    ++samples;
+    r.frictionTorque_Nm += solver.frictionTorque_Nm();
+    r.contactForce_N += solver.totalContactForce_N();
+    double dev = 0;
+    int inContact = 0;
+    for (const NodeContact& c : solver.contacts())
+      if (c.inContact) {
+        dev += c.contactAngle_rad;
+        ++inContact;
+      }
+    r.deviation_deg += inContact ? dev / inContact * 180.0 / kPi : 0.0;
+    // Vertical reactions of the end supports (the multipliers of the y constraints, upward > 0).
+    double ry = 0;
+    const std::vector<int>& fixedDofs = solver.constrainedDofIndices();
+    for (std::size_t k = 0; k < fixedDofs.size(); ++k)
+      if (fixedDofs[k] % 6 == kY) ry += solver.constraintReactions()(static_cast<Eigen::Index>(k));
+    r.endReactions_N += ry;
+  }
+  r.frictionTorque_Nm /= samples;
+  r.contactForce_N /= samples;
+  r.deviation_deg /= samples;
+  r.endReactions_N /= samples;
+  return r;
+}
+
+TEST(StructureVerification, DryHorizontalFreeEndsSlidingTorqueAndDeviationAtanMu) {
+  const Scenario s = referenceScenario();
+  const DerivedQuantities d = derive(s);
+  const double mu = s.contact.frictionCoefficient;
+  const RotatingResult r = runRotating(LateralSupport::Free, 40, 1.0);
+  const double exactTorque = d.slidingSoftStringTorque_Nm;  // w L R2 mu / sqrt(1 + mu^2)
+  const double exactDeviation = std::atan(mu) * 180.0 / kPi;
+  EXPECT_LT(std::abs(r.frictionTorque_Nm - exactTorque) / exactTorque, 0.03)  // 3 %
+      << "torque " << r.frictionTorque_Nm << " vs " << exactTorque;
+  EXPECT_LT(std::abs(r.deviation_deg - exactDeviation), 1.0)  // 1 degree
+      << "deviation " << r.deviation_deg << " vs " << exactDeviation;
+}
+
+// With the study's centred ends, the end spans lift off the wall: near each support the string
+// rises from the low side to the hole axis over a span set by EI, w and the clearance, and the
+// supports carry that part of the weight instead of the wall. The friction torque falls with the
+// wall's share of the weight: T = mu R2 (w L - R_ends) / sqrt(1 + mu^2), R_ends the vertical
+// support reactions (Lagrange multipliers).
+TEST(StructureVerification, DryHorizontalCentredEndsLiftOffLowersTorque) {
+  const Scenario s = referenceScenario();
+  const DerivedQuantities d = derive(s);
+  const double mu = s.contact.frictionCoefficient, R2 = d.section.outerRadius_m;
+  const double wL = d.buoyedWeightPerLength_N_m * s.string.length_m;
+  const RotatingResult free = runRotating(LateralSupport::Free, 40, 1.0);
+  const RotatingResult centred = runRotating(LateralSupport::Centred, 40, 1.0);
+  EXPECT_LT(centred.frictionTorque_Nm, 0.97 * free.frictionTorque_Nm);
+  EXPECT_GT(centred.endReactions_N, 0.02 * wL);
+  const double expected = mu * R2 * (wL - centred.endReactions_N) / std::sqrt(1 + mu * mu);
+  EXPECT_LT(std::abs(centred.frictionTorque_Nm - expected) / expected, 0.03)  // 3 %
+      << "torque " << centred.frictionTorque_Nm << " vs " << expected;
+}
+
+// The recursive (block Thomas) and the sparse (UMFPACK) paths solve the same tangent system.
+TEST(StructureVerification, RecursiveAndSparsePathsGiveTheSameStep) {
+  Scenario s = referenceScenario();
+  s.string.elements = 40;
+  s.operation.rotarySpeed_rpm = 120;
+  s.operation.feedForce_N = 2000;
+  s.boundary.topLateral = LateralSupport::Centred;
+  s.boundary.bitLateral = LateralSupport::Free;
+  const DerivedQuantities d = derive(s);
+  const StructureModel m = StructureModel::fromScenario(s, d);
+  SolverOptions rec = SolverOptions::fromScenario(s), sp = rec;
+  rec.linearSolver = LinearSolverPath::Recursive;
+  sp.linearSolver = LinearSolverPath::Sparse;
+  StructureSolver a(m, rec);
+  ASSERT_TRUE(a.settleStatic());
+  for (int k = 0; k < 100; ++k) a.advance(1e-3);  // spinning, in contact with friction
+  StructureSolver b(m, sp);
+  b.setState(a.time_s(), a.positions(), a.velocities());
+  a.setState(a.time_s(), a.positions(), a.velocities());
+  const Eigen::VectorXd q0 = a.positions();
+
+  // Same linear system: the non-symmetric effective tangent (friction) and a right-hand side.
+  const BlockTridiagonal tangent = a.effectiveTangent(1e-3);
+  Eigen::VectorXd rhs(m.dofs());
+  for (int j = 0; j < m.dofs(); ++j) rhs(j) = std::sin(0.37 * j + 1.0);
+  const Eigen::VectorXd xr = solveRecursive(tangent, rhs);
+  const Eigen::VectorXd xs = solveSparse(tangent.toSparse(), rhs);
+  EXPECT_LT((xr - xs).norm() / xs.norm(), 1e-12);
+  const Eigen::MatrixXd dense = Eigen::MatrixXd(tangent.toSparse());
+  EXPECT_GT((dense - dense.transpose()).norm(), 1e-6 * dense.norm()) << "friction makes it non-symmetric";
+
+  // Same time step.
+  a.advance(1e-3);
+  b.advance(1e-3);
+  const Eigen::VectorXd da = a.positions() - q0, db = b.positions() - q0;
+  const double tolerance = 1e-10;  // relative
+  EXPECT_LT((da - db).norm() / da.norm(), tolerance);
+  EXPECT_LT(std::abs(a.frictionTorque_Nm() - b.frictionTorque_Nm()), tolerance * std::abs(a.frictionTorque_Nm()) + 1e-12);
+}
+
+TEST(StructureUnit, BlockThomasSolvesRandomBlockTridiagonal) {
+  BlockTridiagonal t(7);
+  unsigned seed = 12345;
+  auto rnd = [&seed]() {
+    seed = seed * 1103515245u + 12345u;
+    return static_cast<double>((seed >> 8) % 1000) / 1000.0 - 0.5;
+  };
+  for (int i = 0; i < 7; ++i)
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) {
+        t.diag[i](r, c) = rnd() + (r == c ? 10.0 : 0.0);
+        if (i < 6) {
+          t.upper[i](r, c) = rnd();
+          t.lower[i](r, c) = rnd();
+        }
+      }
+  Eigen::VectorXd b(42);
+  for (int j = 0; j < 42; ++j) b(j) = rnd();
+  const Eigen::VectorXd x = solveRecursive(t, b);
+  EXPECT_LT((t.multiply(x) - b).norm(), 1e-12 * b.norm());
+  const Eigen::VectorXd xd = Eigen::MatrixXd(t.toSparse()).lu().solve(b);
+  EXPECT_LT((x - xd).norm(), 1e-12 * xd.norm());
+}
+
+}  // namespace
+}  // namespace annulus::structure
