@@ -1,0 +1,165 @@
+#pragma once
+// Moving Particle Semi-implicit solver, 2-D / 2.5-D / 3-D (Koshizuka & Oka 1996; PHYSICS.md sec. 4).
+// One step, in order: viscous + body-force prediction, move, collision and clearance guards,
+// number density, pressure Poisson equation, pressure gradient, correction, shifting.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "annulus/fluid/neighbours.hpp"
+#include "annulus/fluid/particles.hpp"
+#include "annulus/fluid/rheology.hpp"
+
+namespace annulus::fluid {
+
+enum class PpeSolverKind { Auto, Cholmod, ConjugateGradient };
+
+// Every stabilising improvement is a switch; the defaults are what the verification cases use.
+struct MpsOptions {
+  double smallRadiusFactor = 2.1;   // re / l for number density, gradient and PPE
+  double largeRadiusFactor = 3.1;   // re / l for the viscous Laplacian
+  // Corrected gradient (Khayyer & Gotoh 2011): the inverse moment matrix makes the gradient
+  // exact for linear fields on disordered particles and next to walls.
+  bool correctedGradient = true;
+  // P_i' = min over neighbours in the gradient (Koshizuka & Oka): only repulsive pair forces.
+  bool minPressureGradient = true;
+  // Mixed source (Tanaka & Masunaga 2010): velocity divergence plus gamma times the density error;
+  // the pure density source of the original method is the main origin of pressure noise.
+  bool mixedSource = true;
+  double mixedSourceGamma = 0.01;
+  // Particle shifting (Lind et al. 2012 type, on the MPS kernel): removes clustering and voids
+  // that grow along streamlines; shift = -A l U dt grad(C), capped at maxShiftFactor l.
+  bool particleShifting = true;
+  double shiftingCoefficient = 2.0;
+  double maxShiftFactor = 0.1;
+  // Collision guard (Koshizuka et al. 1998): pairs closer than collisionDistanceFactor l that
+  // approach each other exchange momentum with restitution collisionRestitution.
+  bool collisionGuard = true;
+  double collisionDistanceFactor = 0.5;
+  double collisionRestitution = 0.2;
+  // Clearance guard: a fluid particle never comes closer than wallClearanceFactor l to a wall
+  // surface (a moving pipe must push fluid out, not let it into the steel).
+  bool wallClearanceGuard = true;
+  double wallClearanceFactor = 0.3;
+  // No-slip by mirror extrapolation (Morris et al. 1997): the wall particle's velocity seen by a
+  // fluid particle is extrapolated linearly through the wall surface; caps the ratio for stability.
+  bool noSlipMirror = true;
+  double mirrorRatioMax = 3.0;
+  // Free surface (dam break, tank only): n* < surfaceThreshold n0 gives a Dirichlet P = 0 particle.
+  double surfaceThreshold = 0.97;
+  double surfaceCountRatio = 0.85;  // and fewer neighbours than this share of the lattice's; 0: off
+  bool clampNegativePressure = false;   // free-surface cases only, never in the closed annulus
+  PpeSolverKind ppeSolver = PpeSolverKind::Auto;  // Auto: CHOLMOD in 2-D, PCG in 3-D
+  double cgTolerance = 1.0e-8;
+  int cgMaxIterations = 2000;
+  double courantNumber = 0.2;
+  double viscousSafety = 0.25;   // dt <= viscousSafety * lambda / (2 d nu_max)
+  double maxTimeStep_s = 1.0e-3;
+  bool axialField = false;       // 2.5-D: carry the out-of-plane velocity as a field
+};
+
+struct FluidProperties {
+  double density_kg_m3 = 1000.0;
+  Rheology rheology;
+  Vec3 gravity_m_s2 = Vec3::Zero();
+  Vec3 bodyAcceleration_m_s2 = Vec3::Zero();  // e.g. a pressure gradient -dp/dx / rho
+  // Imposed axial flow rate (2.5-D: through the cross-section; 3-D: along z). A uniform axial
+  // acceleration is solved for every step so that the flow rate after the step equals the target.
+  std::optional<double> axialFlowRate_m3_s;
+};
+
+struct StepReport {
+  double timeStep_s = 0.0;
+  int ppeUnknowns = 0;
+  int ppeIterations = 0;           // 1 for the direct solve
+  double ppeRelativeResidual = 0.0;
+  bool ppeSymbolicReused = false;  // CHOLMOD: same sparsity pattern, analysis skipped
+  double ppeTime_s = 0.0;
+  double stepTime_s = 0.0;
+  double maxSpeed_m_s = 0.0;
+  int surfaceParticles = 0;
+};
+
+// Load of the fluid on a wall during the last step: per unit length in 2-D (N/m, N m/m),
+// total in 3-D (N, N m). Torque about the wall centre.
+struct WallLoad {
+  Vec3 pressureForce_N = Vec3::Zero();
+  Vec3 viscousForce_N = Vec3::Zero();
+  Vec3 torque_Nm = Vec3::Zero();
+  Vec3 force_N() const { return pressureForce_N + viscousForce_N; }
+};
+
+class MpsSolver {
+ public:
+  MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options);
+
+  StepReport step(double dt_s);
+  // Largest stable step for the current state: Courant, viscous diffusion and gravity limits.
+  double stableTimeStep_s() const;
+
+  void setWallMotion(int wall, const Vec3& centre_m, const Vec3& velocity_m_s, double omega_rad_s,
+                     double axialVelocity_m_s = 0.0);
+  const Wall& wall(int index) const { return domain_.walls.at(static_cast<std::size_t>(index)); }
+  int wallIndex(const std::string& name) const { return domain_.wallIndex(name); }
+  const WallLoad& wallLoad(int index) const { return loads_.at(static_cast<std::size_t>(index)); }
+
+  const ParticleSet& particles() const { return domain_.particles; }
+  const Domain& domain() const { return domain_; }
+  const MpsOptions& options() const { return options_; }
+  const FluidProperties& fluid() const { return fluid_; }
+  double time_s() const { return time_s_; }
+  double referenceNumberDensity() const { return n0Small_; }
+  double laplacianLambda_m2() const { return lambdaLarge_m2_; }
+  // Axial pressure gradient -dp/dz that drives the imposed flow rate (Pa/m), last step.
+  double axialPressureGradient_Pa_m() const { return axialPressureGradient_Pa_m_; }
+  double axialFlowRate_m3_s() const;
+  double meanFluidViscosity_Pa_s() const;
+  bool isSurface(std::size_t i) const { return surface_[i] != 0; }
+
+  // ParaView-readable particle snapshot: pressure, velocity, number density, viscosity, kind.
+  void writeVtu(const std::string& path) const;
+
+ private:
+  void updateWallParticles();
+  void computeViscosity();
+  void predictVelocity(double dt_s);
+  void imposeAxialFlowRate(double dt_s);
+  void applyGuards(double dt_s);
+  void computeNumberDensity();
+  void solvePressure(double dt_s, StepReport& report);
+  void correctVelocity(double dt_s);
+  void shiftParticles(double dt_s);
+  void accumulatePressureLoads();
+  Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio) const;
+
+  Domain domain_;
+  FluidProperties fluid_;
+  MpsOptions options_;
+  PeriodicBox box_;
+  NeighbourList neighbours_;
+  double reSmall_m_ = 0.0, reLarge_m_ = 0.0;
+  double n0Small_ = 0.0, n0Large_ = 0.0, lambdaSmall_m2_ = 0.0, lambdaLarge_m2_ = 0.0;
+  double particleMass_kg_ = 0.0;
+  int neighbourCount0_ = 0;  // rho l^d (per unit length in 2-D)
+  double time_s_ = 0.0;
+  double axialPressureGradient_Pa_m_ = 0.0;
+  std::vector<Vec3> predicted_m_s_;  // u*
+  std::vector<char> surface_;
+  std::vector<WallLoad> loads_;
+  struct PpeState;
+  std::shared_ptr<PpeState> ppe_;
+};
+
+// Kernel of Koshizuka & Oka: w(r) = re/r - 1 inside re.
+inline double mpsWeight(double r_m, double re_m) { return (r_m < re_m && r_m > 0.0) ? re_m / r_m - 1.0 : 0.0; }
+
+// n0 and lambda of a perfect square (2-D) or cubic (3-D) lattice of spacing l.
+struct LatticeConstants {
+  double numberDensity = 0.0;
+  double lambda_m2 = 0.0;
+};
+LatticeConstants latticeConstants(int dimension, double spacing_m, double re_m);
+int latticeNeighbourCount(int dimension, double reOverSpacing);
+
+}  // namespace annulus::fluid

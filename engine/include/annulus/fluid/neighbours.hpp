@@ -1,0 +1,43 @@
+#pragma once
+// Cell-linked-list neighbour search (cell size = search radius), periodic axes by minimum image.
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "annulus/fluid/particles.hpp"
+
+namespace annulus::fluid {
+
+struct PeriodicBox {
+  std::array<bool, 3> periodic{false, false, false};
+  Vec3 origin_m = Vec3::Zero();
+  Vec3 length_m = Vec3::Zero();
+
+  // x_j - x_i with the minimum-image convention on periodic axes.
+  Vec3 displacement(const Vec3& xi, const Vec3& xj) const {
+    Vec3 d = xj - xi;
+    for (int a = 0; a < 3; ++a)
+      if (periodic[a]) d[a] -= length_m[a] * std::round(d[a] / length_m[a]);
+    return d;
+  }
+  void wrap(Vec3& x) const {
+    for (int a = 0; a < 3; ++a)
+      if (periodic[a]) x[a] = origin_m[a] + (x[a] - origin_m[a]) - length_m[a] * std::floor((x[a] - origin_m[a]) / length_m[a]);
+  }
+};
+
+// Compressed rows: the neighbours of particle i are indices[offsets[i] .. offsets[i+1]), i excluded.
+class NeighbourList {
+ public:
+  void build(const std::vector<Vec3>& position_m, double radius_m, int dimension, const PeriodicBox& box);
+  const std::vector<int>& offsets() const { return offsets_; }
+  const std::vector<int>& indices() const { return indices_; }
+  double radius_m() const { return radius_m_; }
+
+ private:
+  double radius_m_ = 0.0;
+  std::vector<int> offsets_, indices_;
+  std::vector<int> cellOf_, cellStart_, cellParticles_;
+};
+
+}  // namespace annulus::fluid

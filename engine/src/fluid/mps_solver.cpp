@@ -1,0 +1,710 @@
+#include "annulus/fluid/mps_solver.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "annulus/core/error.hpp"
+#include "annulus/io/vtu.hpp"
+#include "fluid/ppe.hpp"
+
+namespace annulus::fluid {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) {
+  for (std::size_t w = 0; w < into.size(); ++w) {
+    into[w].pressureForce_N += from[w].pressureForce_N;
+    into[w].viscousForce_N += from[w].viscousForce_N;
+    into[w].torque_Nm += from[w].torque_Nm;
+  }
+}
+}  // namespace
+
+struct MpsSolver::PpeState {
+  PressureSolver solver;
+};
+
+LatticeConstants latticeConstants(int dimension, double spacing_m, double re_m) {
+  const int reach = static_cast<int>(std::ceil(re_m / spacing_m)) + 1;
+  double sumW = 0.0, sumR2W = 0.0;
+  const int kz = dimension == 3 ? reach : 0;
+  for (int i = -reach; i <= reach; ++i)
+    for (int j = -reach; j <= reach; ++j)
+      for (int k = -kz; k <= kz; ++k) {
+        if (i == 0 && j == 0 && k == 0) continue;
+        const double r = spacing_m * std::sqrt(double(i * i + j * j + k * k));
+        const double w = mpsWeight(r, re_m);
+        sumW += w;
+        sumR2W += r * r * w;
+      }
+  return {sumW, sumW > 0.0 ? sumR2W / sumW : 0.0};
+}
+
+int latticeNeighbourCount(int dimension, double reOverSpacing) {
+  const int reach = static_cast<int>(std::ceil(reOverSpacing));
+  int count = 0;
+  const int kz = dimension == 3 ? reach : 0;
+  for (int i = -reach; i <= reach; ++i)
+    for (int j = -reach; j <= reach; ++j)
+      for (int k = -kz; k <= kz; ++k)
+        if ((i || j || k) && std::sqrt(double(i * i + j * j + k * k)) < reOverSpacing) ++count;
+  return count;
+}
+
+MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
+    : domain_(std::move(domain)), fluid_(std::move(fluid)), options_(options) {
+  ProblemList p;
+  p.requireRange("fluid.density_kg_m3", fluid_.density_kg_m3, 0.0, kInf, "kg/m3", true);
+  p.requireRange("fluid.spacing_m", domain_.spacing_m, 0.0, kInf, "m", true);
+  p.requireRange("fluid.smallRadiusFactor", options_.smallRadiusFactor, 1.5, 4.5, "");
+  p.requireRange("fluid.largeRadiusFactor", options_.largeRadiusFactor, options_.smallRadiusFactor, 4.5, "");
+  p.requireRange("fluid.courantNumber", options_.courantNumber, 0.0, 1.0, "", true);
+  p.requireRange("fluid.viscousSafety", options_.viscousSafety, 0.0, 1.0, "", true);
+  p.requireRange("fluid.mixedSourceGamma", options_.mixedSourceGamma, 0.0, 1.0, "");
+  if (domain_.dimension != 2 && domain_.dimension != 3) p.add("fluid.dimension", "must be 2 or 3");
+  if (domain_.particles.count(ParticleKind::Fluid) == 0) p.add("fluid.particles", "no fluid particles");
+  if (fluid_.axialFlowRate_m3_s && domain_.flowArea_m2 <= 0.0)
+    p.add("fluid.axialFlowRate_m3_s", "the domain has no axial flow area");
+  p.throwIfAny();
+  fluid_.rheology.validate("fluid.rheology");
+
+  const double l = domain_.spacing_m;
+  const int d = domain_.dimension;
+  reSmall_m_ = options_.smallRadiusFactor * l;
+  reLarge_m_ = options_.largeRadiusFactor * l;
+  const LatticeConstants small = latticeConstants(d, l, reSmall_m_);
+  const LatticeConstants large = latticeConstants(d, l, reLarge_m_);
+  n0Small_ = small.numberDensity;
+  neighbourCount0_ = latticeNeighbourCount(d, reSmall_m_ / l);
+  lambdaSmall_m2_ = small.lambda_m2;
+  n0Large_ = large.numberDensity;
+  lambdaLarge_m2_ = large.lambda_m2;
+  particleMass_kg_ = fluid_.density_kg_m3 * std::pow(l, d);
+  box_.periodic = domain_.periodic;
+  box_.origin_m = domain_.periodicOrigin_m;
+  box_.length_m = domain_.periodicLength_m;
+  const std::size_t n = domain_.particles.size();
+  predicted_m_s_.assign(n, Vec3::Zero());
+  surface_.assign(n, 0);
+  loads_.assign(domain_.walls.size(), WallLoad{});
+  ppe_ = std::make_shared<PpeState>();
+  ParticleSet& ps = domain_.particles;
+  for (std::size_t i = 0; i < n; ++i) ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(0.0);
+  updateWallParticles();
+}
+
+void MpsSolver::setWallMotion(int wall, const Vec3& centre_m, const Vec3& velocity_m_s, double omega_rad_s,
+                              double axialVelocity_m_s) {
+  Wall& w = domain_.walls.at(static_cast<std::size_t>(wall));
+  w.centre_m = centre_m;
+  w.velocity_m_s = velocity_m_s;
+  w.omega_rad_s = omega_rad_s;
+  w.axialVelocity_m_s = axialVelocity_m_s;
+  // A 3-D segment carries the axial motion in the z velocity itself.
+  if (domain_.dimension == 3) w.velocity_m_s.z() = axialVelocity_m_s;
+  updateWallParticles();
+}
+
+void MpsSolver::updateWallParticles() {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] == ParticleKind::Fluid) continue;
+    const Wall& w = domain_.walls[ps.wall[i]];
+    Vec3 x = w.centre_m + ps.wallOffset_m[i];
+    box_.wrap(x);
+    ps.position_m[i] = x;
+    ps.velocity_m_s[i] = w.rigidVelocity_m_s(x);
+    ps.axialVelocity_m_s[i] = w.axialVelocity_m_s;
+    predicted_m_s_[i] = ps.velocity_m_s[i];
+  }
+}
+
+double MpsSolver::stableTimeStep_s() const {
+  const ParticleSet& ps = domain_.particles;
+  double speed = 0.0, nuMax = 0.0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    speed = std::max(speed, ps.velocity_m_s[i].norm());
+    if (ps.kind[i] == ParticleKind::Fluid) nuMax = std::max(nuMax, ps.viscosity_Pa_s[i] / fluid_.density_kg_m3);
+  }
+  const double l = domain_.spacing_m;
+  double dt = options_.maxTimeStep_s;
+  if (speed > 0.0) dt = std::min(dt, options_.courantNumber * l / speed);
+  // Explicit diffusion: the Laplacian update is a positive average for dt < lambda / (2 d nu).
+  if (nuMax > 0.0) dt = std::min(dt, options_.viscousSafety * lambdaLarge_m2_ / (2.0 * domain_.dimension * nuMax));
+  const double g = (fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2).norm();
+  if (g > 0.0) dt = std::min(dt, options_.courantNumber * std::sqrt(l / g));
+  return dt;
+}
+
+Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio) const {
+  const ParticleSet& ps = domain_.particles;
+  const Wall& w = domain_.walls[ps.wall[j]];
+  if (!options_.noSlipMirror) {
+    ratio = -1.0;
+    return ps.velocity_m_s[j];
+  }
+  // Mirror no-slip (Morris et al. 1997): extrapolate linearly from fluid particle i through the
+  // wall surface, u_j = u_s + (d_j / d_i)(u_s - u_i), u_s the wall velocity at the surface.
+  const double l = domain_.spacing_m;
+  const double di = std::max(w.surface.signedDistance_m(ps.position_m[i], w.centre_m), 0.1 * l);
+  const double dj = std::max(-w.surface.signedDistance_m(ps.position_m[j], w.centre_m), 0.0);
+  ratio = std::min(dj / di, options_.mirrorRatioMax);
+  const Vec3 xs = ps.position_m[i] - di * w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+  const Vec3 us = w.rigidVelocity_m_s(xs);
+  return us + ratio * (us - ps.velocity_m_s[i]);
+}
+
+void MpsSolver::computeViscosity() {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  if (fluid_.rheology.kind == RheologyKind::Newtonian) {
+    std::fill(ps.viscosity_Pa_s.begin(), ps.viscosity_Pa_s.end(), fluid_.rheology.viscosity_Pa_s);
+    return;
+  }
+  const int d = domain_.dimension;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    Eigen::Matrix3d grad = Eigen::Matrix3d::Zero();
+    Vec3 gradW = Vec3::Zero();
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const int j = nb[s];
+      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+      const double dist = r.norm();
+      const double w = mpsWeight(dist, reSmall_m_);
+      if (w <= 0.0) continue;
+      Vec3 uj = ps.velocity_m_s[j];
+      double wj = ps.axialVelocity_m_s[j];
+      if (ps.kind[j] != ParticleKind::Fluid) {
+        double ratio = 0.0;
+        uj = ghostVelocity(i, j, ratio);
+        if (ratio >= 0.0) wj = ps.axialVelocity_m_s[j] + ratio * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
+      }
+      const double f = w / (dist * dist);
+      grad += f * (uj - ps.velocity_m_s[i]) * r.transpose();
+      gradW += f * (wj - ps.axialVelocity_m_s[i]) * r;
+    }
+    grad *= d / n0Small_;
+    gradW *= d / n0Small_;
+    const Eigen::Matrix3d strain = 0.5 * (grad + grad.transpose());
+    const double shearRate = std::sqrt(2.0 * strain.squaredNorm() + gradW.squaredNorm());
+    ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(shearRate);
+  }
+}
+
+void MpsSolver::predictVelocity(double dt) {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const int d = domain_.dimension;
+  const double rho = fluid_.density_kg_m3;
+  const double kLap = 2.0 * d / (lambdaLarge_m2_ * n0Large_);  // PHYSICS.md sec. 4 Laplacian
+  const Vec3 accel = fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+  const bool axial = options_.axialField;
+  const double mass = particleMass_kg_;
+#pragma omp parallel
+  {
+    std::vector<WallLoad> local(loads_.size());
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      if (ps.kind[i] != ParticleKind::Fluid) continue;
+      Vec3 lap = Vec3::Zero();
+      double lapW = 0.0;
+      const double mui = ps.viscosity_Pa_s[i];
+      for (int s = off[i]; s < off[i + 1]; ++s) {
+        const int j = nb[s];
+        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+        const double w = mpsWeight(r.norm(), reLarge_m_);
+        if (w <= 0.0) continue;
+        if (ps.kind[j] == ParticleKind::Fluid) {
+          const double muj = ps.viscosity_Pa_s[j];
+          // Harmonic mean keeps the flux continuous across a viscosity jump.
+          const double nu = 2.0 * mui * muj / (mui + muj) / rho;
+          lap += nu * w * (ps.velocity_m_s[j] - ps.velocity_m_s[i]);
+          if (axial) lapW += nu * w * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
+          continue;
+        }
+        double ratio = 0.0;
+        const Vec3 ghost = ghostVelocity(i, j, ratio);
+        const double nu = mui / rho;
+        Vec3 term = nu * w * (ghost - ps.velocity_m_s[i]);
+        if (axial) {
+          const double ws = ps.axialVelocity_m_s[j];
+          const double wGhost = ratio >= 0.0 ? ws + ratio * (ws - ps.axialVelocity_m_s[i]) : ws;
+          const double termW = nu * w * (wGhost - ps.axialVelocity_m_s[i]);
+          lapW += termW;
+          term.z() += termW;  // axial traction on the wall, carried in the z component
+        }
+        if (!axial) lap += term;
+        else lap += Vec3(term.x(), term.y(), 0.0);
+        // The wall takes the opposite of the momentum it gives fluid particle i.
+        const Wall& wall = domain_.walls[ps.wall[j]];
+        const Vec3 force = -mass * kLap * term;
+        const double depth = -wall.surface.signedDistance_m(ps.position_m[j], wall.centre_m);
+        const Vec3 xs = ps.position_m[j] + depth * wall.surface.fluidNormal(ps.position_m[j], wall.centre_m);
+        WallLoad& load = local[ps.wall[j]];
+        load.viscousForce_N += force;
+        load.torque_Nm += (xs - wall.centre_m).cross(force);
+      }
+      predicted_m_s_[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
+      if (axial) ps.axialVelocity_m_s[i] += dt * kLap * lapW;
+    }
+#pragma omp critical
+    mergeLoads(loads_, local);
+  }
+}
+
+void MpsSolver::imposeAxialFlowRate(double dt) {
+  if (!fluid_.axialFlowRate_m3_s) return;
+  ParticleSet& ps = domain_.particles;
+  const bool axial = options_.axialField;
+  if (!axial && domain_.dimension != 3) return;
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    sum += axial ? ps.axialVelocity_m_s[i] : predicted_m_s_[i].z();
+    ++count;
+  }
+  const double area = domain_.flowArea_m2;
+  const double q = area * sum / static_cast<double>(count);
+  // The uniform acceleration that makes the flow rate after this step equal the target: the
+  // axial pressure gradient is the Lagrange multiplier of the flow-rate constraint.
+  const double a = (*fluid_.axialFlowRate_m3_s - q) / (area * dt);
+  axialPressureGradient_Pa_m_ = fluid_.density_kg_m3 * a;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    if (axial) ps.axialVelocity_m_s[i] += a * dt;
+    else predicted_m_s_[i].z() += a * dt;
+  }
+}
+
+double MpsSolver::axialFlowRate_m3_s() const {
+  const ParticleSet& ps = domain_.particles;
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    sum += options_.axialField ? ps.axialVelocity_m_s[i] : ps.velocity_m_s[i].z();
+    ++count;
+  }
+  return count ? domain_.flowArea_m2 * sum / static_cast<double>(count) : 0.0;
+}
+
+double MpsSolver::meanFluidViscosity_Pa_s() const {
+  const ParticleSet& ps = domain_.particles;
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.kind[i] == ParticleKind::Fluid) {
+      sum += ps.viscosity_Pa_s[i];
+      ++count;
+    }
+  return count ? sum / static_cast<double>(count) : 0.0;
+}
+
+void MpsSolver::applyGuards(double dt) {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const double l = domain_.spacing_m;
+  if (options_.collisionGuard) {
+    const double limit = options_.collisionDistanceFactor * l;
+    const double e = options_.collisionRestitution;
+    const auto& off = neighbours_.offsets();
+    const auto& nb = neighbours_.indices();
+    std::vector<Vec3> kick(static_cast<std::size_t>(n), Vec3::Zero());
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      if (ps.kind[i] != ParticleKind::Fluid) continue;
+      for (int s = off[i]; s < off[i + 1]; ++s) {
+        const int j = nb[s];
+        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+        const double dist = r.norm();
+        if (dist >= limit || dist <= 0.0) continue;
+        const Vec3 unit = r / dist;
+        const double approach = (predicted_m_s_[i] - predicted_m_s_[j]).dot(unit);
+        if (approach <= 0.0) continue;
+        // Equal masses share the impulse; a wall is infinitely heavy and takes none of it.
+        const double share = ps.kind[j] == ParticleKind::Fluid ? 0.5 : 1.0;
+        kick[i] -= share * (1.0 + e) * approach * unit;
+      }
+    }
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      if (ps.kind[i] != ParticleKind::Fluid) continue;
+      predicted_m_s_[i] += kick[i];
+      ps.position_m[i] += dt * kick[i];
+      box_.wrap(ps.position_m[i]);
+    }
+  }
+  if (options_.wallClearanceGuard) {
+    const double clearance = options_.wallClearanceFactor * l;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      if (ps.kind[i] != ParticleKind::Fluid) continue;
+      for (const Wall& w : domain_.walls) {
+        const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
+        if (dist >= clearance) continue;
+        const Vec3 normal = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+        ps.position_m[i] += (clearance - dist) * normal;
+        const double vn = (predicted_m_s_[i] - w.rigidVelocity_m_s(ps.position_m[i])).dot(normal);
+        if (vn < 0.0) predicted_m_s_[i] -= vn * normal;
+      }
+    }
+  }
+}
+
+void MpsSolver::computeNumberDensity() {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+  const double beta = options_.surfaceThreshold;
+  const bool free = !domain_.closed;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] == ParticleKind::Dummy) {
+      ps.numberDensity[i] = n0Small_;
+      surface_[i] = 0;
+      continue;
+    }
+    double sum = 0.0;
+    int neighbours = 0;
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const double w = mpsWeight(box_.displacement(ps.position_m[i], ps.position_m[nb[s]]).norm(), reSmall_m_);
+      sum += w;
+      neighbours += w > 0.0 ? 1 : 0;
+    }
+    ps.numberDensity[i] = sum;
+    // Number density alone flags disordered interior particles (a P = 0 hole inside the fluid is
+    // the main source of pressure noise); the neighbour count (Tanaka & Masunaga 2010) does not.
+    const bool sparse = options_.surfaceCountRatio <= 0.0 || neighbours < options_.surfaceCountRatio * neighbourCount0_;
+    surface_[i] = free && sum < beta * n0Small_ && sparse ? 1 : 0;
+  }
+}
+
+void MpsSolver::solvePressure(double dt, StepReport& report) {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const int d = domain_.dimension;
+  const double rho = fluid_.density_kg_m3;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+  PressureSystem sys;
+  sys.unknownOf.assign(static_cast<std::size_t>(n), -1);
+  int pinned = -1;
+  int count = 0;
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
+    // Closed domain: one reference particle fixes the level (PHYSICS.md sec. 9), never clipping.
+    if (domain_.closed && pinned < 0 && ps.kind[i] == ParticleKind::Fluid) {
+      pinned = i;
+      continue;
+    }
+    sys.unknownOf[i] = count++;
+  }
+  sys.particleOf.resize(static_cast<std::size_t>(count));
+  for (int i = 0; i < n; ++i)
+    if (sys.unknownOf[i] >= 0) sys.particleOf[sys.unknownOf[i]] = i;
+  // Source: -lap(P) = rho/dt^2 (n*-n0)/n0, or the mixed form -(rho/dt) div(u*) + gamma (same).
+  std::vector<double> source(static_cast<std::size_t>(n), 0.0);
+  const bool mixed = options_.mixedSource;
+  const double gamma = mixed ? options_.mixedSourceGamma : 1.0;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
+    double b = gamma * rho / (dt * dt) * (ps.numberDensity[i] - n0Small_) / n0Small_;
+    if (mixed) {
+      double div = 0.0;
+      for (int s = off[i]; s < off[i + 1]; ++s) {
+        const int j = nb[s];
+        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+        const double dist = r.norm();
+        const double w = mpsWeight(dist, reSmall_m_);
+        if (w > 0.0) div += (predicted_m_s_[j] - predicted_m_s_[i]).dot(r) * w / (dist * dist);
+      }
+      b -= rho / dt * (d / n0Small_) * div;
+    }
+    source[i] = b;
+  }
+  if (domain_.closed) {
+    // Compatibility of the pure-Neumann problem: the source must sum to zero.
+    double mean = 0.0;
+    int m = 0;
+    for (int i = 0; i < n; ++i)
+      if (sys.unknownOf[i] >= 0 || i == pinned) {
+        mean += source[i];
+        ++m;
+      }
+    mean /= std::max(m, 1);
+    for (int i = 0; i < n; ++i)
+      if (sys.unknownOf[i] >= 0 || i == pinned) source[i] -= mean;
+  }
+  sys.rhs.resize(count);
+  for (int k = 0; k < count; ++k) sys.rhs[k] = source[sys.particleOf[k]];
+  // Matrix: a_ij = 2d/(lambda n0) w_ij, diagonal over every pressure-carrying neighbour.
+  const double kLap = 2.0 * d / (lambdaSmall_m2_ * n0Small_);
+  std::vector<int> colCount(static_cast<std::size_t>(count) + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < count; ++k) {
+    const int i = sys.particleOf[k];
+    int c = 1;
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const int j = nb[s];
+      if (sys.unknownOf[j] >= 0 &&
+          mpsWeight(box_.displacement(ps.position_m[i], ps.position_m[j]).norm(), reSmall_m_) > 0.0)
+        ++c;
+    }
+    colCount[k + 1] = c;
+  }
+  for (int k = 0; k < count; ++k) colCount[k + 1] += colCount[k];
+  SparseMatrix& a = sys.matrix;
+  a.resize(count, count);
+  a.resizeNonZeros(colCount[count]);
+  std::copy(colCount.begin(), colCount.end(), a.outerIndexPtr());
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < count; ++k) {
+    const int i = sys.particleOf[k];
+    std::vector<std::pair<int, double>> col;
+    col.reserve(static_cast<std::size_t>(colCount[k + 1] - colCount[k]));
+    double diag = 0.0;
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const int j = nb[s];
+      if (ps.kind[j] == ParticleKind::Dummy) continue;
+      const double w = mpsWeight(box_.displacement(ps.position_m[i], ps.position_m[j]).norm(), reSmall_m_);
+      if (w <= 0.0) continue;
+      diag += kLap * w;
+      if (sys.unknownOf[j] >= 0) col.emplace_back(sys.unknownOf[j], -kLap * w);
+    }
+    col.emplace_back(k, diag);
+    std::sort(col.begin(), col.end());
+    int at = colCount[k];
+    for (const auto& [row, value] : col) {
+      a.innerIndexPtr()[at] = row;
+      a.valuePtr()[at] = value;
+      ++at;
+    }
+  }
+  // Warm start for the iterative path: the last pressure relative to the reference particle.
+  sys.guess.resize(count);
+  const double reference = pinned >= 0 ? ps.pressure_Pa[pinned] : 0.0;
+  for (int k = 0; k < count; ++k) sys.guess[k] = ps.pressure_Pa[sys.particleOf[k]] - reference;
+
+  PressureSolver::Kind kind = PressureSolver::Kind::Cholmod;
+  if (options_.ppeSolver == PpeSolverKind::ConjugateGradient ||
+      (options_.ppeSolver == PpeSolverKind::Auto && d == 3))
+    kind = PressureSolver::Kind::ConjugateGradient;
+  const auto t0 = Clock::now();
+  const PressureSolveInfo info = ppe_->solver.solve(sys, kind, options_.cgTolerance, options_.cgMaxIterations);
+  report.ppeTime_s = secondsSince(t0);
+  report.ppeUnknowns = count;
+  report.ppeIterations = info.iterations;
+  report.ppeRelativeResidual = info.relativeResidual;
+  report.ppeSymbolicReused = info.symbolicReused;
+
+  for (int i = 0; i < n; ++i) {
+    const int k = sys.unknownOf[i];
+    ps.pressure_Pa[i] = k >= 0 ? sys.solution[k] : 0.0;
+  }
+  if (domain_.closed) {
+    double mean = 0.0;
+    int m = 0;
+    for (int i = 0; i < n; ++i)
+      if (ps.kind[i] == ParticleKind::Fluid) {
+        mean += ps.pressure_Pa[i];
+        ++m;
+      }
+    mean /= std::max(m, 1);
+    for (int i = 0; i < n; ++i)
+      if (ps.kind[i] != ParticleKind::Dummy) ps.pressure_Pa[i] -= mean;
+  }
+  if (options_.clampNegativePressure)
+    for (double& p : ps.pressure_Pa) p = std::max(p, 0.0);
+}
+
+void MpsSolver::correctVelocity(double dt) {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const int d = domain_.dimension;
+  const double rho = fluid_.density_kg_m3;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+  const bool corrected = options_.correctedGradient;
+  const bool useMin = options_.minPressureGradient;
+  std::vector<Vec3> gradient(static_cast<std::size_t>(n), Vec3::Zero());
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    double pRef = ps.pressure_Pa[i];
+    if (useMin)
+      for (int s = off[i]; s < off[i + 1]; ++s) {
+        const int j = nb[s];
+        if (ps.kind[j] == ParticleKind::Dummy) continue;
+        if (box_.displacement(ps.position_m[i], ps.position_m[j]).norm() < reSmall_m_)
+          pRef = std::min(pRef, ps.pressure_Pa[j]);
+      }
+    Vec3 g = Vec3::Zero();
+    Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const int j = nb[s];
+      if (ps.kind[j] == ParticleKind::Dummy) continue;
+      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+      const double dist = r.norm();
+      const double w = mpsWeight(dist, reSmall_m_);
+      if (w <= 0.0) continue;
+      const double f = w / (dist * dist);
+      g += f * (ps.pressure_Pa[j] - pRef) * r;
+      if (corrected) moment += f * r * r.transpose();
+    }
+    Vec3 grad = (d / n0Small_) * g;
+    if (corrected && !surface_[i]) {
+      // Khayyer & Gotoh corrected gradient: grad = M^-1 g with M = sum w r r^T / r^2; kept only
+      // where M is well conditioned (near a free surface it is not, and the plain form is used).
+      const double scale = n0Small_ / d;
+      if (d == 2) {
+        const Eigen::Matrix2d m2 = moment.topLeftCorner<2, 2>();
+        if (m2.determinant() > 0.25 * scale * scale) {
+          const Eigen::Vector2d sol = m2.inverse() * g.head<2>();
+          grad = Vec3(sol.x(), sol.y(), 0.0);
+        }
+      } else if (moment.determinant() > 0.25 * scale * scale * scale) {
+        grad = moment.inverse() * g;
+      }
+    }
+    gradient[i] = grad;
+  }
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    const Vec3 correction = -dt / rho * gradient[i];
+    ps.velocity_m_s[i] = predicted_m_s_[i] + correction;
+    ps.position_m[i] += dt * correction;
+    box_.wrap(ps.position_m[i]);
+  }
+}
+
+void MpsSolver::accumulatePressureLoads() {
+  const ParticleSet& ps = domain_.particles;
+  for (std::size_t j = 0; j < ps.size(); ++j) {
+    if (ps.surfaceElement_m[j] <= 0.0) continue;
+    const Wall& w = domain_.walls[ps.wall[j]];
+    // Surface integral of the first wall layer's pressure: F = -sum P n_fluid dA.
+    const Vec3 normal = w.surface.fluidNormal(ps.position_m[j], w.centre_m);
+    const Vec3 force = -ps.pressure_Pa[j] * ps.surfaceElement_m[j] * normal;
+    const double depth = -w.surface.signedDistance_m(ps.position_m[j], w.centre_m);
+    const Vec3 xs = ps.position_m[j] + depth * normal;
+    loads_[ps.wall[j]].pressureForce_N += force;
+    loads_[ps.wall[j]].torque_Nm += (xs - w.centre_m).cross(force);
+  }
+}
+
+void MpsSolver::shiftParticles(double dt) {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const int d = domain_.dimension;
+  const double l = domain_.spacing_m;
+  double speed = 0.0;
+  for (int i = 0; i < n; ++i) speed = std::max(speed, ps.velocity_m_s[i].norm());
+  if (speed <= 0.0) return;
+  const double diffusion = options_.shiftingCoefficient * l * speed * dt;
+  const double cap = options_.maxShiftFactor * l;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+  std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid || surface_[i]) continue;
+    bool nearSurface = false;
+    Vec3 gradC = Vec3::Zero();
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const int j = nb[s];
+      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+      const double dist = r.norm();
+      const double w = mpsWeight(dist, reSmall_m_);
+      if (w <= 0.0) continue;
+      if (surface_[j]) nearSurface = true;
+      gradC += w / (dist * dist) * r;
+    }
+    // Shifting towards a free surface would spray particles off it: skip its neighbourhood.
+    if (nearSurface) continue;
+    gradC *= d / n0Small_;
+    Vec3 delta = -diffusion * gradC;
+    const double len = delta.norm();
+    if (len > cap) delta *= cap / len;
+    shift[i] = delta;
+  }
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    ps.position_m[i] += shift[i];
+    box_.wrap(ps.position_m[i]);
+  }
+}
+
+StepReport MpsSolver::step(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("fluid.timeStep_s", "must be positive and finite");
+  const auto t0 = Clock::now();
+  StepReport report;
+  report.timeStep_s = dt;
+  for (WallLoad& l : loads_) l = WallLoad{};
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  // A 10% skin lets one list serve the whole step (particles move < 0.2 l per step).
+  neighbours_.build(ps.position_m, 1.1 * reLarge_m_, domain_.dimension, box_);
+  computeViscosity();
+  predictVelocity(dt);
+  imposeAxialFlowRate(dt);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    ps.position_m[i] += dt * predicted_m_s_[i];
+    box_.wrap(ps.position_m[i]);
+  }
+  applyGuards(dt);
+  computeNumberDensity();
+  solvePressure(dt, report);
+  correctVelocity(dt);
+  accumulatePressureLoads();
+  if (options_.particleShifting) shiftParticles(dt);
+  for (int i = 0; i < n; ++i) report.surfaceParticles += surface_[i];
+  // Walls advance with their own velocity; the coupling may overwrite the centre next step.
+  for (Wall& w : domain_.walls) w.centre_m += dt * w.velocity_m_s;
+  updateWallParticles();
+  time_s_ += dt;
+  for (int i = 0; i < n; ++i) report.maxSpeed_m_s = std::max(report.maxSpeed_m_s, ps.velocity_m_s[i].norm());
+  if (!std::isfinite(report.maxSpeed_m_s))
+    throw std::runtime_error("MPS step diverged at t = " + formatNumber(time_s_) + " s");
+  report.stepTime_s = secondsSince(t0);
+  return report;
+}
+
+void MpsSolver::writeVtu(const std::string& path) const {
+  const ParticleSet& ps = domain_.particles;
+  const std::size_t n = ps.size();
+  std::vector<std::array<double, 3>> points(n);
+  io::VtuField pressure{"pressure_Pa", 1, {}}, velocity{"velocity_m_s", 3, {}}, density{"numberDensity", 1, {}},
+      viscosity{"viscosity_Pa_s", 1, {}}, kind{"kind", 1, {}}, axial{"axialVelocity_m_s", 1, {}};
+  for (std::size_t i = 0; i < n; ++i) {
+    points[i] = {ps.position_m[i].x(), ps.position_m[i].y(), ps.position_m[i].z()};
+    pressure.values.push_back(ps.pressure_Pa[i]);
+    for (int a = 0; a < 3; ++a) velocity.values.push_back(ps.velocity_m_s[i][a]);
+    density.values.push_back(ps.numberDensity[i] / n0Small_);
+    viscosity.values.push_back(ps.viscosity_Pa_s[i]);
+    kind.values.push_back(static_cast<double>(ps.kind[i]));
+    axial.values.push_back(ps.axialVelocity_m_s[i]);
+  }
+  io::writeVtuPoints(path, points, {pressure, velocity, density, viscosity, kind, axial});
+}
+
+}  // namespace annulus::fluid

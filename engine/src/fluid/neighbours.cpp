@@ -1,0 +1,104 @@
+#include "annulus/fluid/neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "annulus/core/error.hpp"
+
+namespace annulus::fluid {
+
+void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box) {
+  radius_m_ = radius_m;
+  const int n = static_cast<int>(x.size());
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max());
+  Vec3 hi = Vec3::Constant(std::numeric_limits<double>::lowest());
+  for (const Vec3& p : x) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  std::array<int, 3> cells{1, 1, 1};
+  std::array<bool, 3> wrapCells{false, false, false};
+  for (int a = 0; a < dimension; ++a) {
+    if (box.periodic[a]) {
+      if (box.length_m[a] < 2.0 * radius_m)
+        throw InputError("fluid.periodicLength_m", "periodic length " + formatNumber(box.length_m[a]) +
+                                                       " m is shorter than twice the kernel radius");
+      lo[a] = box.origin_m[a];
+      hi[a] = box.origin_m[a] + box.length_m[a];
+      cells[a] = static_cast<int>(std::floor(box.length_m[a] / radius_m));
+      // Fewer than 3 cells would visit a cell twice through the wrap: one cell, minimum image.
+      if (cells[a] < 3) cells[a] = 1;
+      wrapCells[a] = cells[a] >= 3;
+    } else {
+      cells[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / radius_m)) + 1);
+    }
+  }
+  const int nCells = cells[0] * cells[1] * cells[2];
+  const Vec3 cellSize((box.periodic[0] ? box.length_m[0] / cells[0] : radius_m),
+                      (box.periodic[1] ? box.length_m[1] / cells[1] : radius_m),
+                      (box.periodic[2] ? box.length_m[2] / cells[2] : radius_m));
+  auto cellCoord = [&](const Vec3& p, int a) {
+    int c = static_cast<int>(std::floor((p[a] - lo[a]) / cellSize[a]));
+    if (box.periodic[a]) c = ((c % cells[a]) + cells[a]) % cells[a];
+    return std::clamp(c, 0, cells[a] - 1);
+  };
+  cellOf_.resize(static_cast<std::size_t>(n));
+  cellStart_.assign(static_cast<std::size_t>(nCells) + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const Vec3& p = x[static_cast<std::size_t>(i)];
+    const int c = cellCoord(p, 0) + cells[0] * (cellCoord(p, 1) + cells[1] * cellCoord(p, 2));
+    cellOf_[static_cast<std::size_t>(i)] = c;
+    ++cellStart_[static_cast<std::size_t>(c) + 1];
+  }
+  for (int c = 0; c < nCells; ++c) cellStart_[static_cast<std::size_t>(c) + 1] += cellStart_[static_cast<std::size_t>(c)];
+  cellParticles_.resize(static_cast<std::size_t>(n));
+  {
+    std::vector<int> fill(cellStart_.begin(), cellStart_.end() - 1);
+    for (int i = 0; i < n; ++i) cellParticles_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)])]++)] = i;
+  }
+  const double r2 = radius_m * radius_m;
+  // Visit the 3^d cells around particle i, calling f(j) for each neighbour within the radius.
+  auto visit = [&](int i, auto&& f) {
+    const int c = cellOf_[static_cast<std::size_t>(i)];
+    const int cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
+    const Vec3& xi = x[static_cast<std::size_t>(i)];
+    std::array<int, 3> lo3{}, hi3{};
+    const std::array<int, 3> cc{cx, cy, cz};
+    for (int a = 0; a < 3; ++a) {
+      if (cells[a] == 1) { lo3[a] = 0; hi3[a] = 0; continue; }
+      lo3[a] = cc[a] - 1;
+      hi3[a] = cc[a] + 1;
+      if (!wrapCells[a]) { lo3[a] = std::max(lo3[a], 0); hi3[a] = std::min(hi3[a], cells[a] - 1); }
+    }
+    for (int kz = lo3[2]; kz <= hi3[2]; ++kz)
+      for (int ky = lo3[1]; ky <= hi3[1]; ++ky)
+        for (int kx = lo3[0]; kx <= hi3[0]; ++kx) {
+          const int wx = cells[0] == 1 ? 0 : (kx + cells[0]) % cells[0];
+          const int wy = cells[1] == 1 ? 0 : (ky + cells[1]) % cells[1];
+          const int wz = cells[2] == 1 ? 0 : (kz + cells[2]) % cells[2];
+          const int cell = wx + cells[0] * (wy + cells[1] * wz);
+          for (int s = cellStart_[static_cast<std::size_t>(cell)]; s < cellStart_[static_cast<std::size_t>(cell) + 1]; ++s) {
+            const int j = cellParticles_[static_cast<std::size_t>(s)];
+            if (j == i) continue;
+            if (box.displacement(xi, x[static_cast<std::size_t>(j)]).squaredNorm() < r2) f(j);
+          }
+        }
+  };
+  offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    int count = 0;
+    visit(i, [&](int) { ++count; });
+    offsets_[static_cast<std::size_t>(i) + 1] = count;
+  }
+  for (int i = 0; i < n; ++i) offsets_[static_cast<std::size_t>(i) + 1] += offsets_[static_cast<std::size_t>(i)];
+  indices_.resize(static_cast<std::size_t>(offsets_[static_cast<std::size_t>(n)]));
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    int at = offsets_[static_cast<std::size_t>(i)];
+    visit(i, [&](int j) { indices_[static_cast<std::size_t>(at++)] = j; });
+  }
+}
+
+}  // namespace annulus::fluid
