@@ -1,0 +1,112 @@
+#pragma once
+// Two-way FSI: the recursive drill-string solver and K 2.5-D MPS annulus strips on one clock
+// (the study's steps 1-8, PHYSICS.md sec. 5; DESIGN.md "Coupling").
+//
+// One coupling step of length h, from the saved state of both sides:
+//   1. guess the interface load L (last step's, or the converged one);
+//   2. structure: setState(saved), external nodal loads L, advance(h);
+//   3. strip kinematics from the nodes (StripMap: tributary averages of x, y, their rates, spin);
+//   4. fluid: every strip from its saved state, inner wall moved to the new centre with the new
+//      velocity and spin, advanced over h (sub-cycled at its own stable step);
+//   5. new load H(L) = nodal map of the strips' wall loads (+ the preconditioner term below);
+//   6. |H(L) - L| <= tol |H(L)| ends the step, else Aitken-relaxed L and back to 2.
+// Added-mass preconditioning: the structure carries the potential-flow added mass of the confined
+// annulus, m_a = C_m rho pi R2^2 (PHYSICS.md sec. 7), in its mass matrix, and the load it gets is
+// F_fluid + m_a a, so the m_a a terms cancel at convergence (the physics is the fluid's, not
+// C_m's) while the interface map's gain drops from ~m_a/m_s ~ 7 to the mismatch between the MPS
+// added mass and C_m, which Aitken converges in a few iterations.
+// Contact belongs to the structure (PHYSICS.md sec. 9): the fluid strip's pipe centre is held at
+// least two particle spacings off the wall, so the film under a contact is not resolved.
+// Hydrostatics (buoyancy) stay analytic in the structure; the strips carry no gravity.
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "annulus/coupling/relaxation.hpp"
+#include "annulus/coupling/strip_map.hpp"
+#include "annulus/fluid/mps_solver.hpp"
+#include "annulus/geometry/derived.hpp"
+#include "annulus/scenario/scenario.hpp"
+#include "annulus/structure/solver.hpp"
+
+namespace annulus::coupling {
+
+struct CouplingOptions {
+  double couplingStep_s = 0.0;   // 0: the structure's nominal step, at most 5e-4 s
+  int maxIterations = 10;
+  double tolerance = 1e-3;       // relative interface-load residual
+  bool addedMassPreconditioner = true;
+  bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
+  std::function<bool()> cancelled;  // polled every coupling step
+};
+
+struct StripReport {
+  double z_m = 0.0;
+  int particles = 0;
+  Eigen::Vector2d force_N_m = Eigen::Vector2d::Zero();  // fluid on pipe, per unit length
+  double torque_Nm_m = 0.0;                              // fluid on pipe about its axis, per length
+  double eccentricity = 0.0;                             // seen by the fluid, / clearance
+  bool offsetClamped = false;                            // pipe nearer the wall than the fluid resolves
+};
+
+struct CouplingStatistics {
+  long long steps = 0;
+  long long iterations = 0;
+  int maxIterationsInStep = 0;
+  double maxFinalResidual = 0.0;      // over all steps: the worst converged residual
+  long long unconvergedSteps = 0;     // steps that hit maxIterations
+  std::vector<double> residualHistory;  // final residual of each step (capped at 100,000)
+  double fluidTime_s = 0.0, structureTime_s = 0.0;
+  long long fluidSteps = 0;
+};
+
+class CoupledSolver {
+ public:
+  CoupledSolver(const Scenario& s, const DerivedQuantities& d, const structure::SolverOptions& so,
+                CouplingOptions co);
+
+  // Advances by dt in coupling steps of at most the coupling step. Throws
+  // std::runtime_error("cancelled") when the cancellation callback says so.
+  void advance(double dt_s);
+  bool settleStatic() { return structure_->settleStatic(); }
+
+  structure::StructureSolver& structure() { return *structure_; }
+  const structure::StructureSolver& structure() const { return *structure_; }
+  const std::vector<StripReport>& strips() const { return reports_; }
+  const fluid::MpsSolver& strip(int k) const { return *fluid_[static_cast<std::size_t>(k)]; }
+  const StripMap& map() const { return *map_; }
+  const CouplingStatistics& statistics() const { return stats_; }
+  const CouplingOptions& options() const { return options_; }
+  double couplingStep_s() const { return h_; }
+  int particles() const;
+  // Resisting viscous torque of the fluid on the whole string (> 0 against positive spin), N m.
+  double fluidTorque_Nm() const;
+  // Lateral fluid force on the whole string, N.
+  Eigen::Vector2d fluidForce_N() const;
+  // Rate of work of the fluid on the string, W (negative: the fluid dissipates drive work).
+  double fluidPower_W() const;
+
+ private:
+  void couplingStep(double h);
+  // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
+  // velocity that gets it there), advances it over h, and returns the nodal load.
+  Eigen::VectorXd fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                             const Eigen::VectorXd& v1, const Eigen::VectorXd& a1, double h);
+
+  std::unique_ptr<structure::StructureSolver> structure_;
+  std::vector<std::unique_ptr<fluid::MpsSolver>> fluid_;   // accepted states
+  std::vector<std::unique_ptr<fluid::MpsSolver>> trial_;   // this iteration's
+  std::unique_ptr<StripMap> map_;
+  CouplingOptions options_;
+  AitkenRelaxation aitken_;
+  std::vector<StripReport> reports_;
+  CouplingStatistics stats_;
+  Eigen::VectorXd load_;         // converged external nodal load of the last step
+  Eigen::SparseMatrix<double> preconditionerMatrix_;  // annular part of the consistent added mass
+  double h_ = 0.0;
+  double clearance_m_ = 0.0, maxFluidOffset_m_ = 0.0;
+  double lastFluidTorque_Nm_ = 0.0, lastFluidPower_W_ = 0.0;
+  Eigen::Vector2d lastFluidForce_N_ = Eigen::Vector2d::Zero();
+};
+
+}  // namespace annulus::coupling

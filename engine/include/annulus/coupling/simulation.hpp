@@ -1,0 +1,43 @@
+#pragma once
+// One full run of a scenario, as `annulus simulate`, recomputation jobs and calibration use it:
+// the drill-string dynamics, two-way coupled to MPS annulus strips when the scenario has a fluid
+// block, with the CONTRACTS.md summary (returned as JSON text) and, when asked, the files
+// (timeseries.csv, contact_profile.csv, SVG plots, VTU snapshots of the strips).
+#include <functional>
+#include <string>
+
+#include "annulus/coupling/coupled_solver.hpp"
+#include "annulus/scenario/scenario.hpp"
+
+namespace annulus {
+
+enum class FluidCoupling {
+  TwoWay,          // MPS strips, iterated interface (the default with a fluid block)
+  AddedMassOnly,   // buoyancy + potential-flow added mass; no film forces, no viscous torque
+};
+
+// Fidelity presets for recomputation and calibration: what a run may cost.
+enum class Fidelity { AsGiven, Calibration, Standard, Fine };
+const char* toString(Fidelity f);
+// Overrides the resolution keys of the scenario (elements, particle spacing, strips, simulated
+// time) by preset; AsGiven leaves it unchanged.
+Scenario applyFidelity(Scenario s, Fidelity f);
+
+struct SimulationOptions {
+  std::string outDir;          // empty: write no files
+  bool vtk = false;            // VTU snapshots of every strip at each output interval
+  FluidCoupling coupling = FluidCoupling::TwoWay;
+  coupling::CouplingOptions couplingOptions;
+  bool progressToStderr = false;
+  // Polled every output interval and every coupling step; a true answer ends the run with
+  // std::runtime_error("cancelled").
+  std::function<bool()> cancelled;
+  // Called about once a second: fraction done, elapsed and estimated remaining wall time, and
+  // the latest partial figures as JSON.
+  std::function<void(double fraction, double elapsed_s, double eta_s, const std::string& partial)> progress;
+};
+
+// Runs the scenario; returns summary.json's text. Throws InputError for an invalid scenario.
+std::string runSimulation(const Scenario& s, const SimulationOptions& o);
+
+}  // namespace annulus

@@ -1,0 +1,223 @@
+#include "annulus/coupling/coupled_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "annulus/core/error.hpp"
+#include "annulus/fluid/rheology.hpp"
+#include "annulus/structure/assembly.hpp"
+
+namespace annulus::coupling {
+
+using structure::kDofPerNode;
+using structure::kPhi;
+using structure::kX;
+using structure::kY;
+
+namespace {
+
+double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+}  // namespace
+
+CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
+                             const structure::SolverOptions& so, CouplingOptions co)
+    : options_(std::move(co)), aitken_(0.5, 1.0) {
+  if (!s.fluid || !d.fluid)
+    throw InputError("fluid", "the coupled solver needs a fluid block in the scenario");
+  const FluidSpec& f = *s.fluid;
+  ProblemList pl;
+  pl.requireRange("coupling.tolerance", options_.tolerance, 0.0, 1.0, "", true);
+  if (options_.maxIterations < 1 || options_.maxIterations > 1000)
+    pl.add("coupling.max_iterations", "value " + std::to_string(options_.maxIterations) +
+                                          " out of range; allowed [1, 1000]");
+  pl.throwIfAny();
+
+  structure::StructureModel model = structure::StructureModel::fromScenario(s, d);
+  const double internal = d.fluid->internalMassPerLength_kg_m;
+  const double annular = d.fluid->annularAddedMassPerLength_kg_m;
+  // Without the preconditioner the structure carries only the fluid that moves with it (bore).
+  if (!options_.addedMassPreconditioner)
+    for (auto& e : model.elements) e.lateralAddedMassPerLength_kg_m = internal;
+  structure_ = std::make_unique<structure::StructureSolver>(model, so);
+
+  // The structure's mass matrix has the consistent added mass C_m rho A_o; the correction load
+  // uses the same operator (its annular share) so that the m_a a terms cancel exactly.
+  {
+    const structure::StructuralMatrices mats = structure::assembleStructuralMatrices(model);
+    const double share = options_.addedMassPreconditioner && internal + annular > 0
+                             ? annular / (internal + annular)
+                             : 0.0;
+    preconditionerMatrix_ = share * mats.addedMass_kg;
+  }
+  const int nodes = model.nodes;
+
+  std::vector<double> nodeZ;
+  for (int i = 0; i < nodes; ++i) nodeZ.push_back(i * model.length_m() / (nodes - 1));
+  map_ = std::make_unique<StripMap>(model.length_m(), f.strips, nodeZ);
+
+  clearance_m_ = d.section.radialClearance_m;
+  maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
+  fluid::FluidProperties props;
+  props.density_kg_m3 = f.density_kg_m3;
+  props.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
+  props.axialFlowRate_m3_s = d.fluid->flowRate_m3_s;
+  fluid::MpsOptions mo;
+  mo.axialField = true;  // 2.5-D: the axial flow is carried as a field
+  reports_.resize(static_cast<std::size_t>(f.strips));
+  for (int k = 0; k < f.strips; ++k) {
+    fluid::AnnulusSpec spec;
+    spec.innerRadius_m = d.section.outerRadius_m;
+    spec.outerRadius_m = d.section.holeRadius_m;
+    spec.spacing_m = f.particleSpacing_m;
+    fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(spec), props, mo));
+    reports_[k].z_m = map_->stations()[k].z_m;
+    reports_[k].particles = static_cast<int>(fluid_.back()->particles().size());
+  }
+
+  h_ = options_.couplingStep_s > 0 ? options_.couplingStep_s
+                                   : std::min(structure_->defaultTimeStep_s(), 5e-4);
+  load_ = Eigen::VectorXd::Zero(kDofPerNode * nodes);
+}
+
+int CoupledSolver::particles() const {
+  int n = 0;
+  for (const auto& r : reports_) n += r.particles;
+  return n;
+}
+
+double CoupledSolver::fluidTorque_Nm() const { return lastFluidTorque_Nm_; }
+Eigen::Vector2d CoupledSolver::fluidForce_N() const { return lastFluidForce_N_; }
+double CoupledSolver::fluidPower_W() const { return lastFluidPower_W_; }
+
+Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                                          const Eigen::VectorXd& v1, const Eigen::VectorXd& a1,
+                                          double h) {
+  const int nodes = structure_->model().nodes;
+  const int K = map_->strips();
+  auto field = [&](const Eigen::VectorXd& src, int dof) {
+    Eigen::VectorXd out(nodes);
+    for (int i = 0; i < nodes; ++i) out(i) = src(kDofPerNode * i + dof);
+    return map_->toStrips(out);
+  };
+  const Eigen::VectorXd sx0 = field(q0, kX), sy0 = field(q0, kY), sx1 = field(q1, kX),
+                        sy1 = field(q1, kY), sw = field(v1, kPhi);
+  Eigen::VectorXd qx(K), qy(K), qt(K);
+  const auto t0 = std::chrono::steady_clock::now();
+  long long fluidSteps = 0;
+#pragma omp parallel for schedule(dynamic) reduction(+ : fluidSteps)
+  for (int k = 0; k < K; ++k) {
+    fluid::MpsSolver& strip = *trial_[static_cast<std::size_t>(k)];
+    // Held off the wall by two spacings (contact is the structure's): clamp both ends.
+    auto clampOffset = [&](Eigen::Vector2d c, bool& clamped) {
+      const double e = c.norm();
+      if (e > maxFluidOffset_m_ && e > 0) {
+        clamped = true;
+        return Eigen::Vector2d(c / e * maxFluidOffset_m_);
+      }
+      return c;
+    };
+    bool clamped = false;
+    Eigen::Vector2d c = clampOffset(Eigen::Vector2d(sx0(k), sy0(k)), clamped);
+    const Eigen::Vector2d cEnd = clampOffset(Eigen::Vector2d(sx1(k), sy1(k)), clamped);
+    const Eigen::Vector2d u = (cEnd - c) / h;  // gets the wall exactly to its end position
+    const int wall = strip.wallIndex("inner");
+    double done = 0.0;
+    fluid::Vec3 force = fluid::Vec3::Zero();
+    double torque = 0.0;
+    int sub = 0;
+    while (done < h * (1 - 1e-12)) {
+      strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
+      const double dt = std::min(strip.stableTimeStep_s(), h - done);
+      strip.step(dt);
+      c += u * dt;
+      const fluid::WallLoad& ld = strip.wallLoad(wall);
+      force += ld.force_N() * dt;
+      torque += ld.torque_Nm.z() * dt;
+      done += dt;
+      ++sub;
+    }
+    strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
+    fluidSteps += sub;
+    qx(k) = force.x() / h;
+    qy(k) = force.y() / h;
+    qt(k) = torque / h;
+    StripReport& r = reports_[static_cast<std::size_t>(k)];
+    r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
+    r.torque_Nm_m = qt(k);
+    r.eccentricity = c.norm() / clearance_m_;
+    r.offsetClamped = clamped;
+  }
+  stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
+  stats_.fluidSteps += fluidSteps;
+
+  const Eigen::VectorXd fx = map_->toNodes(qx), fy = map_->toNodes(qy), ft = map_->toNodes(qt);
+  Eigen::VectorXd L = Eigen::VectorXd::Zero(kDofPerNode * nodes);
+  for (int i = 0; i < nodes; ++i) {
+    L(kDofPerNode * i + kX) = fx(i);
+    L(kDofPerNode * i + kY) = fy(i);
+    if (options_.exchangeTorque) L(kDofPerNode * i + kPhi) = ft(i);
+  }
+  lastFluidForce_N_ = Eigen::Vector2d(fx.sum(), fy.sum());
+  lastFluidTorque_Nm_ = options_.exchangeTorque ? -ft.sum() : 0.0;
+  lastFluidPower_W_ = L.dot(v1);
+  // Added-mass preconditioner: the structure's m_a a is handed back as a load.
+  if (options_.addedMassPreconditioner) L += preconditionerMatrix_ * a1;
+  return L;
+}
+
+void CoupledSolver::couplingStep(double h) {
+  const double tStart = structure_->time_s();
+  const Eigen::VectorXd q0 = structure_->positions(), v0 = structure_->velocities();
+  aitken_.reset();
+  Eigen::VectorXd L = load_;
+  double residual = 0.0;
+  int it = 0;
+  for (; it < options_.maxIterations; ++it) {
+    structure_->setState(tStart, q0, v0);
+    structure_->setExternalNodalLoads(L);
+    const auto ts = std::chrono::steady_clock::now();
+    structure_->advance(h);
+    stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
+    // Every iteration starts the fluid from the state at the beginning of the step.
+    for (std::size_t k = 0; k < fluid_.size(); ++k) *trial_[k] = *fluid_[k];
+    const Eigen::VectorXd H = fluidLoads(q0, structure_->positions(), structure_->velocities(),
+                                         structure_->accelerations(), h);
+    residual = (H - L).norm() / std::max(H.norm(), 1e-12);
+    ++stats_.iterations;
+    if (residual <= options_.tolerance) {
+      L = H;
+      ++it;
+      break;
+    }
+    L = aitken_.update(L, H);
+  }
+  if (residual > options_.tolerance) {
+    ++stats_.unconvergedSteps;
+    // Keep the last structure solve consistent with the last fluid answer.
+  }
+  // Accept: the fluid states of the last trial become the saved states.
+  for (std::size_t k = 0; k < fluid_.size(); ++k) *fluid_[k] = *trial_[k];
+  load_ = L;
+  ++stats_.steps;
+  stats_.maxIterationsInStep = std::max(stats_.maxIterationsInStep, it);
+  stats_.maxFinalResidual = std::max(stats_.maxFinalResidual, residual);
+  if (stats_.residualHistory.size() < 100000) stats_.residualHistory.push_back(residual);
+}
+
+void CoupledSolver::advance(double dt_s) {
+  if (trial_.empty())
+    for (const auto& f : fluid_) trial_.push_back(std::make_unique<fluid::MpsSolver>(*f));
+  const double tEnd = structure_->time_s() + dt_s;
+  while (structure_->time_s() < tEnd - 1e-12 * std::max(1.0, tEnd)) {
+    if (options_.cancelled && options_.cancelled()) throw std::runtime_error("cancelled");
+    const double h = std::min(h_, tEnd - structure_->time_s());
+    couplingStep(h);
+  }
+}
+
+}  // namespace annulus::coupling

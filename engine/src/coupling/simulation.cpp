@@ -1,0 +1,419 @@
+// The run loop shared by `annulus simulate`, recomputation jobs and calibration.
+#include "annulus/coupling/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "annulus/geometry/derived.hpp"
+#include "annulus/io/csv.hpp"
+#include "annulus/io/svg_plot.hpp"
+#include "annulus/rom/features.hpp"
+#include "annulus/scenario/scenario_json.hpp"
+#include "annulus/structure/contact.hpp"
+#include "annulus/structure/modal.hpp"
+#include "annulus/version.hpp"
+
+namespace annulus {
+
+using namespace annulus::structure;
+
+const char* toString(Fidelity f) {
+  switch (f) {
+    case Fidelity::AsGiven: return "as_given";
+    case Fidelity::Calibration: return "calibration";
+    case Fidelity::Standard: return "standard";
+    case Fidelity::Fine: return "fine";
+  }
+  return "?";
+}
+
+Scenario applyFidelity(Scenario s, Fidelity f) {
+  // Resolution only: physics inputs are never touched. Spacing keeps >= 4 particles across the
+  // concentric gap (the fluid module's floor); simulated time is capped so that the cost is bounded.
+  const double gap = 0.5 * (s.well.holeDiameter_m - s.string.outerDiameter_m);
+  auto set = [&](int maxElements, double spacingFraction, int strips, double maxEnd_s) {
+    s.string.elements = std::min(s.string.elements, maxElements);
+    if (s.fluid) {
+      s.fluid->particleSpacing_m = std::max(s.fluid->particleSpacing_m, gap * spacingFraction);
+      s.fluid->strips = std::min(s.fluid->strips, strips);
+    }
+    if (s.simulation.endTime_s > maxEnd_s) {
+      const double frac = s.simulation.averagingStart_s / s.simulation.endTime_s;
+      s.simulation.endTime_s = maxEnd_s;
+      s.simulation.averagingStart_s = frac * maxEnd_s;
+      s.simulation.outputInterval_s = std::min(s.simulation.outputInterval_s, maxEnd_s / 20);
+    }
+  };
+  switch (f) {
+    case Fidelity::AsGiven: break;
+    case Fidelity::Calibration: set(40, 0.24, 2, 0.4); break;
+    case Fidelity::Standard: set(100, 0.18, 5, 1.5); break;
+    case Fidelity::Fine: break;
+  }
+  return s;
+}
+
+namespace {
+
+struct Stats {
+  double sum = 0, sumSq = 0, min = 1e300, max = -1e300;
+  long long n = 0;
+  void add(double v) {
+    sum += v;
+    sumSq += v * v;
+    min = std::min(min, v);
+    max = std::max(max, v);
+    ++n;
+  }
+  double mean() const { return n ? sum / n : 0.0; }
+  nlohmann::json json() const {
+    if (n == 0) return {{"mean", nullptr}, {"std", nullptr}, {"min", nullptr}, {"max", nullptr}};
+    const double m = sum / n;
+    return {{"mean", m}, {"std", std::sqrt(std::max(sumSq / n - m * m, 0.0))}, {"min", min}, {"max", max}};
+  }
+};
+
+std::vector<double> lowestFrequencies(const StructureModel& m, const Scenario& s, bool wet) {
+  ModalOptions o;
+  o.modes = s.modal.modes;
+  o.includeAddedMass = wet;
+  o.supportStiffness_N_m2 = s.modal.supportStiffness_N_m2;
+  o.supportAngle_deg = s.modal.supportAngle_deg;
+  std::vector<double> f;
+  for (const Mode& md : computeModes(m, o)) f.push_back(md.frequency_Hz);
+  return f;
+}
+
+// Tangential velocity and pressure around the circumference of one strip, in angle bins measured
+// like the deviation angle (from the low side, positive to the right looking downhole).
+void writeStripProfile(const fluid::MpsSolver& strip, const std::filesystem::path& dir, const std::string& tag) {
+  constexpr int kBins = 36;
+  std::vector<double> ang(kBins), ut(kBins, 0), p(kBins, 0), n(kBins, 0);
+  const auto& ps = strip.particles();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.kind[i] != fluid::ParticleKind::Fluid) continue;
+    const auto& x = ps.position_m[i];
+    const double a = std::atan2(-x.x(), -x.y());  // 0 at the bottom, + to the right (-x)
+    const double r = std::hypot(x.x(), x.y());
+    if (r <= 0) continue;
+    // Tangential velocity, positive in the direction of positive spin (+z rotation).
+    const double uT = (-x.y() * ps.velocity_m_s[i].x() + x.x() * ps.velocity_m_s[i].y()) / r;
+    int b = static_cast<int>(std::floor((a + kPi) / (2 * kPi) * kBins));
+    b = std::clamp(b, 0, kBins - 1);
+    ut[b] += uT;
+    p[b] += ps.pressure_Pa[i];
+    n[b] += 1;
+  }
+  std::vector<double> xs, us, pres;
+  io::CsvWriter csv((dir / ("strip_profile_" + tag + ".csv")).string(),
+                    {"angle_deg", "tangential_velocity_m_s", "pressure_Pa", "particles"});
+  for (int b = 0; b < kBins; ++b) {
+    ang[b] = (-180.0 + (b + 0.5) * 360.0 / kBins);
+    if (n[b] == 0) continue;
+    xs.push_back(ang[b]);
+    us.push_back(ut[b] / n[b]);
+    pres.push_back(p[b] / n[b]);
+    csv.row({ang[b], us.back(), pres.back(), n[b]});
+  }
+  csv.flush();
+  io::SvgPlot vel("Annular tangential velocity around the circumference (strip " + tag + ")",
+                  "angle from low side, + right looking downhole (deg)", "velocity (m/s)");
+  vel.addLine("mean tangential velocity", xs, us);
+  vel.save((dir / ("strip_velocity_" + tag + ".svg")).string());
+  io::SvgPlot pr("Annular pressure around the circumference (strip " + tag + ")",
+                 "angle from low side, + right looking downhole (deg)", "pressure (Pa, zero mean)");
+  pr.addLine("mean pressure", xs, pres);
+  pr.save((dir / ("strip_pressure_" + tag + ".svg")).string());
+}
+
+}  // namespace
+
+std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
+  namespace fs = std::filesystem;
+  const DerivedQuantities d = derive(s);
+  const bool wet = s.fluid.has_value();
+  const bool twoWay = wet && o.coupling == FluidCoupling::TwoWay;
+  const bool files = !o.outDir.empty();
+  const fs::path outDir = o.outDir;
+  if (files) fs::create_directories(outDir);
+
+  std::unique_ptr<coupling::CoupledSolver> coupled;
+  std::unique_ptr<StructureSolver> dryOrAddedMass;
+  StructureSolver* solver = nullptr;
+  if (twoWay) {
+    coupling::CouplingOptions co = o.couplingOptions;
+    if (!co.cancelled) co.cancelled = o.cancelled;
+    coupled = std::make_unique<coupling::CoupledSolver>(s, d, SolverOptions::fromScenario(s), co);
+    solver = &coupled->structure();
+  } else {
+    dryOrAddedMass = std::make_unique<StructureSolver>(StructureModel::fromScenario(s, d),
+                                                       SolverOptions::fromScenario(s));
+    solver = dryOrAddedMass.get();
+  }
+  const StructureModel& model = solver->model();
+  const bool settled = solver->settleStatic();
+  const double endTime = s.simulation.endTime_s;
+  const double outDt = s.simulation.outputInterval_s > 0 ? s.simulation.outputInterval_s : endTime / 100;
+  const double nominalDt = twoWay ? coupled->couplingStep_s()
+                           : s.simulation.timeStep_s > 0 ? s.simulation.timeStep_s
+                                                         : solver->defaultTimeStep_s();
+  const bool explicitPath = s.simulation.integrator == Integrator::ExplicitCentralDifference;
+  const long long perOutput =
+      (explicitPath || twoWay) ? 1 : std::max<long long>(1, std::llround(std::ceil(outDt / nominalDt - 1e-9)));
+  const double h = outDt / static_cast<double>(perOutput);
+  const long long outputs = std::llround(std::ceil(endTime / outDt - 1e-9));
+  const int mid = model.nodes / 2;
+  const double L = model.length_m();
+
+  std::unique_ptr<io::CsvWriter> csv;
+  if (files)
+    csv = std::make_unique<io::CsvWriter>(
+        (outDir / "timeseries.csv").string(),
+        std::vector<std::string>{"time_s", "top_drive_speed_rad_s", "bit_speed_rad_s", "drive_torque_Nm",
+                                 "friction_torque_Nm", "bit_torque_Nm", "fluid_torque_Nm", "contact_force_N",
+                                 "contact_nodes", "mid_x_m", "mid_y_m", "mid_lateral_displacement_m",
+                                 "deviation_angle_deg", "kinetic_energy_J", "fluid_force_x_N", "fluid_force_y_N",
+                                 "coupling_iterations"});
+  std::vector<double> ts, tDrive, tFric, tBit, tFluid, fContact, orbitX, orbitY, devs;
+  Stats sFric, sDrive, sDev, sContact, sLat, sKin, sFluid;
+  double sfed = 0, tree = 0, fluidWork_J = 0, frictionWork_J = 0;
+  std::vector<double> profileForce(model.nodes, 0.0), profileAngle(model.nodes, 0.0);
+  std::vector<int> profileCount(model.nodes, 0);
+  long long windowSamples = 0;
+  long long lastIterations = 0;
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto lastReport = wall0;
+  for (long long k = 1; k <= outputs; ++k) {
+    if (o.cancelled && o.cancelled()) throw std::runtime_error("cancelled");
+    for (long long j = 0; j < perOutput; ++j) {
+      if (twoWay)
+        coupled->advance(h);
+      else
+        solver->advance(h);
+    }
+    const double t = solver->time_s();
+    const double omegaTop = solver->spinRate_rad_s(model.driveNode);
+    const double x = solver->positions()(6 * mid + kX), y = solver->positions()(6 * mid + kY);
+    const double lat = std::hypot(x, y);
+    const double dev = deviationAngle_rad(x, y) * 180.0 / kPi;
+    int nContact = 0;
+    for (const NodeContact& c : solver->contacts()) nContact += c.inContact ? 1 : 0;
+    const double drive = solver->driveTorque_Nm(), fric = solver->frictionTorque_Nm();
+    const double fluidTq = twoWay ? coupled->fluidTorque_Nm() : 0.0;
+    const Eigen::Vector2d ff = twoWay ? coupled->fluidForce_N() : Eigen::Vector2d::Zero();
+    const long long iters = twoWay ? coupled->statistics().iterations : 0;
+    if (csv)
+      csv->row({t, omegaTop, solver->spinRate_rad_s(model.bitNode()), drive, fric, solver->bitTorque_Nm(), fluidTq,
+                solver->totalContactForce_N(), static_cast<double>(nContact), x, y, lat, dev,
+                solver->kineticEnergy_J(), ff.x(), ff.y(), static_cast<double>(iters - lastIterations)});
+    lastIterations = iters;
+    ts.push_back(t);
+    tDrive.push_back(drive);
+    tFric.push_back(fric);
+    tBit.push_back(solver->bitTorque_Nm());
+    tFluid.push_back(fluidTq);
+    fContact.push_back(solver->totalContactForce_N());
+    orbitX.push_back(-x * 1e3);  // plotted looking downhole: right = -x
+    orbitY.push_back(y * 1e3);
+    devs.push_back(dev);
+    if (t >= s.simulation.averagingStart_s - 1e-12) {
+      sFric.add(fric);
+      sDrive.add(drive);
+      sDev.add(dev);
+      sContact.add(solver->totalContactForce_N());
+      sLat.add(lat);
+      sKin.add(solver->kineticEnergy_J());
+      sFluid.add(fluidTq);
+      // SFED and TREE (PHYSICS.md sec. 6): rectangle rule at the output interval.
+      sfed += fric * omegaTop * outDt / L;
+      tree += drive * omegaTop * outDt;
+      frictionWork_J += fric * omegaTop * outDt;
+      fluidWork_J += fluidTq * omegaTop * outDt;
+      for (int i = 0; i < model.nodes; ++i) {
+        const NodeContact& c = solver->contacts()[i];
+        profileForce[i] += c.normalForce_N;
+        if (c.inContact) {
+          profileAngle[i] += c.contactAngle_rad * 180.0 / kPi;
+          ++profileCount[i];
+        }
+      }
+      ++windowSamples;
+    }
+    if (files && o.vtk && twoWay)
+      for (int kk = 0; kk < coupled->map().strips(); ++kk) {
+        char name[64];
+        std::snprintf(name, sizeof name, "strip%02d_%06lld.vtu", kk, k);
+        coupled->strip(kk).writeVtu((outDir / name).string());
+      }
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - lastReport).count() > 1.0 || k == outputs) {
+      lastReport = now;
+      const double elapsed = std::chrono::duration<double>(now - wall0).count();
+      const double frac = static_cast<double>(k) / static_cast<double>(outputs);
+      const double eta = elapsed / static_cast<double>(k) * static_cast<double>(outputs - k);
+      if (o.progressToStderr)
+        std::fprintf(stderr, "\rsimulate: t = %.4f / %.3f s (%5.1f%%), wall %.1f s, ETA %.1f s   ", t, endTime,
+                     100.0 * frac, elapsed, eta);
+      if (o.progress) {
+        nlohmann::json partial = {{"time_s", t},
+                                  {"friction_torque_Nm", fric},
+                                  {"drive_torque_Nm", drive},
+                                  {"deviation_angle_deg", dev},
+                                  {"contact_force_N", solver->totalContactForce_N()}};
+        o.progress(frac, elapsed, eta, partial.dump());
+      }
+    }
+  }
+  if (o.progressToStderr) std::fprintf(stderr, "\n");
+  if (csv) csv->flush();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  if (files) {
+    io::CsvWriter prof((outDir / "contact_profile.csv").string(),
+                       {"node", "position_m", "mean_contact_force_N", "contact_fraction", "mean_contact_angle_deg"});
+    for (int i = 0; i < model.nodes; ++i) {
+      const double n = static_cast<double>(std::max<long long>(windowSamples, 1));
+      prof.row({static_cast<double>(i), solver->nodePosition_m(i)(2) - solver->positions()(6 * i + kZ),
+                profileForce[i] / n, profileCount[i] / n,
+                profileCount[i] ? profileAngle[i] / profileCount[i] : std::nan("")});
+    }
+    io::SvgPlot torque("Torques (" + s.name + ")", "time (s)", "torque (N m)");
+    torque.addLine("drive", ts, tDrive).addLine("wall friction", ts, tFric).addLine("bit", ts, tBit);
+    if (twoWay) torque.addLine("fluid (viscous)", ts, tFluid);
+    torque.save((outDir / "torques.svg").string());
+    io::SvgPlot orbit("Centroid orbit at mid-string, looking downhole", "right (mm)", "up (mm)");
+    std::vector<double> cx, cy;
+    for (int i = 0; i <= 120; ++i) {
+      const double a = 2 * kPi * i / 120.0;
+      cx.push_back(model.contact.clearance_m * 1e3 * std::cos(a));
+      cy.push_back(model.contact.clearance_m * 1e3 * std::sin(a));
+    }
+    orbit.addLine("clearance circle", cx, cy).addLine("centre", orbitX, orbitY).setEqualAspect(true);
+    orbit.save((outDir / "orbit.svg").string());
+    io::SvgPlot contact("Wall contact force (sum over nodes)", "time (s)", "contact force (N)");
+    contact.addLine("total normal force", ts, fContact);
+    contact.save((outDir / "contact_force.svg").string());
+    io::SvgPlot devPlot("Deviation angle at mid-string (+ right looking downhole)", "time (s)", "angle (deg)");
+    devPlot.addLine("deviation angle", ts, devs);
+    devPlot.save((outDir / "deviation_angle.svg").string());
+    if (twoWay) writeStripProfile(coupled->strip(coupled->map().strips() / 2), outDir, "mid");
+  }
+
+  Scenario dry = s;
+  dry.fluid.reset();
+  const DerivedQuantities dDry = derive(dry);
+  nlohmann::json freq;
+  freq["dry"] = lowestFrequencies(StructureModel::fromScenario(dry, dDry), dry, false);
+  freq["wet"] = wet ? nlohmann::json(lowestFrequencies(StructureModel::fromScenario(s, d), s, true))
+                    : nlohmann::json::array();
+
+  nlohmann::json regime;
+  if (d.fluid) {
+    const FluidLoading& f = *d.fluid;
+    std::vector<std::string> notes;
+    if (f.taylorVorticesExpected)
+      notes.push_back("Ta > 1700: Taylor vortices expected; a laminar 2-D strip is outside its validity");
+    else
+      notes.push_back("Ta <= 1700: laminar Couette flow; 2-D strips valid");
+    if (twoWay) {
+      notes.push_back("2.5-D MPS strips (axial flow as a field); buoyancy analytic in the structure; "
+                      "strips carry no gravity");
+      notes.push_back("fluid pipe centre held >= 2 particle spacings off the wall: the film under a "
+                      "contact is not resolved (contact is the structure's)");
+    } else {
+      notes.push_back("fluid as potential-flow added mass (C_m) and buoyancy only: no film forces, no "
+                      "viscous torque");
+    }
+    int clamped = 0;
+    if (twoWay)
+      for (const auto& r : coupled->strips()) clamped += r.offsetClamped ? 1 : 0;
+    regime = {{"couette_reynolds", f.couetteReynolds},
+              {"taylor_number", f.taylorNumber},
+              {"axial_reynolds", f.axialReynolds},
+              {"sommerfeld_number", rom::sommerfeldNumber(s, d)},
+              {"taylor_vortices_expected", f.taylorVorticesExpected},
+              {"strips_with_clamped_offset", clamped},
+              {"approximations", notes}};
+  } else {
+    regime = {{"fluid", "none"},
+              {"approximations", {"dry string; Hertz contact and regularised Coulomb friction"}}};
+  }
+
+  const StepStatistics& st = solver->statistics();
+  nlohmann::json summary;
+  summary["friction_torque_Nm"] = sFric.json();
+  summary["drive_torque_Nm"] = sDrive.json();
+  summary["deviation_angle_deg"] = sDev.json();
+  summary["contact_force_N"] = sContact.json();
+  summary["lateral_displacement_m"] = sLat.json();
+  summary["fluid_torque_Nm"] = sFluid.json();
+  summary["sfed_J_per_m"] = sfed;
+  summary["tree_J"] = tree;
+  summary["tree_J_per_m"] = tree / L;
+  summary["kinetic_energy_J"] = sKin.json();
+  summary["natural_frequencies_Hz"] = freq;
+  summary["regime"] = regime;
+  if (twoWay) {
+    const coupling::CouplingStatistics& cs = coupled->statistics();
+    nlohmann::json stripInfo = nlohmann::json::array();
+    for (const auto& r : coupled->strips())
+      stripInfo.push_back({{"z_m", r.z_m}, {"particles", r.particles}, {"eccentricity", r.eccentricity},
+                           {"offset_clamped", r.offsetClamped}});
+    summary["coupling"] = {{"mode", "two-way, Aitken-relaxed interface iterations, added-mass preconditioned"},
+                           {"coupling_step_s", coupled->couplingStep_s()},
+                           {"tolerance", coupled->options().tolerance},
+                           {"steps", cs.steps},
+                           {"iterations", cs.iterations},
+                           {"mean_iterations_per_step", cs.steps ? double(cs.iterations) / cs.steps : 0.0},
+                           {"max_iterations_in_step", cs.maxIterationsInStep},
+                           {"max_final_residual", cs.maxFinalResidual},
+                           {"unconverged_steps", cs.unconvergedSteps},
+                           {"fluid_wall_time_s", cs.fluidTime_s},
+                           {"structure_wall_time_s", cs.structureTime_s},
+                           {"fluid_steps", cs.fluidSteps},
+                           {"strips", stripInfo},
+                           {"energy_window_J", {{"wall_friction", frictionWork_J}, {"fluid_viscous", fluidWork_J}}}};
+  } else {
+    summary["coupling"] = {{"mode", wet ? "one-way: added mass and buoyancy" : "none"},
+                           {"iterations", 0},
+                           {"residuals", nlohmann::json::array()}};
+  }
+  summary["solver"] = {
+      {"version", kVersion},
+      {"git_commit", kGitCommit},
+      {"fluid_model", twoWay ? "two-way MPS strips" : wet ? "added-mass+buoyancy only" : "none (dry)"},
+      {"integrator", toString(s.simulation.integrator)},
+      {"linear_solver", toString(s.simulation.linearSolver)},
+      {"rho_infinity", s.simulation.rhoInfinity},
+      {"time_step_s", explicitPath ? solver->statistics().minSubstep_s : h},
+      {"steps", st.steps},
+      {"rejected_steps", st.rejectedSteps},
+      {"newton_iterations", st.newtonIterations},
+      {"max_newton_iterations_per_step", st.maxNewtonIterations},
+      {"min_substep_s", st.minSubstep_s},
+      {"particles", twoWay ? coupled->particles() : 0},
+      {"nodes", model.nodes},
+      {"wall_time_s", wall},
+      {"static_settle_converged", settled},
+      {"lateral_damping_rate_1_s", model.lateralDampingRate_1_s},
+      {"averaging_window_s", {s.simulation.averagingStart_s, endTime}},
+      {"axis_convention", "z downhole from the top drive, y up (gravity -y), x = y cross z (left looking downhole); "
+                          "spin positive about +z (clockwise looking downhole)"},
+      {"deviation_angle_convention", "from the downward vertical to the line hole centre -> string centre at "
+                                     "mid-string, positive to the right looking downhole"},
+      {"sfed_tree_definition", "integrals of T_fric * omega_top and T_drive * omega_top over the averaging window"}};
+  summary["scenario"] = nlohmann::json::parse(scenarioToJsonText(s));
+  summary["scenario_hash"] = scenarioHash(s);
+  const std::string text = summary.dump(2);
+  if (files) std::ofstream((outDir / "summary.json").string()) << text << "\n";
+  return text;
+}
+
+}  // namespace annulus

@@ -1,0 +1,134 @@
+// Two-way FSI verification (issue: Coupled solver), at coarse resolution.
+//  - Ring-down of a plucked wet string: its frequency from the coupled structure + MPS strips
+//    against the modal analysis with the potential-flow confined added mass C_m: < 10%.
+//  - Coupling residual below tolerance at every step.
+//  - Dry limit: a fluid of vanishing density gives the dry result.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "annulus/coupling/coupled_solver.hpp"
+#include "annulus/structure/modal.hpp"
+
+using namespace annulus;
+using namespace annulus::coupling;
+using namespace annulus::structure;
+
+namespace {
+
+// A 1.5 m vertical (no lateral gravity) pipe of the study's section, pinned at both ends laterally,
+// water in a 76 mm hole; no rotation, no flow: a clean lateral ring-down.
+Scenario ringDownScenario(double density_kg_m3) {
+  return loadScenarioText(R"(
+name: ringdown
+well: {hole_diameter_m: 0.076, inclination_deg: 0.0,
+       formation: {youngs_modulus_Pa: 52.0e9, poisson_ratio: 0.26}}
+string: {length_m: 1.5, outer_diameter_m: 0.071, inner_diameter_m: 0.061, elements: 12,
+         material: {youngs_modulus_Pa: 205.0e9, poisson_ratio: 0.29, density_kg_m3: 7850}}
+fluid: {density_kg_m3: )" + std::to_string(density_kg_m3) + R"(, flow_rate_L_min: 0,
+        rheology: {model: newtonian, kinematic_viscosity_m2_s: 1.0e-6},
+        particle_spacing_m: 0.0006, strips: 3}
+operation: {rotary_speed_rpm: 0, feed_force_N: 0, pump_pressure_Pa: 0}
+contact: {friction_coefficient: 0.3}
+boundary: {top_lateral: centred, bit_lateral: centred}
+simulation: {end_time_s: 0.1, output_interval_s: 0.001, rho_infinity: 1.0}
+)");
+}
+
+// Mid-span lateral displacement history of a plucked first-mode shape.
+std::vector<std::pair<double, double>> ringDown(CoupledSolver& c, double amplitude_m, double endTime_s) {
+  StructureSolver& s = c.structure();
+  const StructureModel& m = s.model();
+  Eigen::VectorXd q = s.positions(), v = Eigen::VectorXd::Zero(q.size());
+  const double L = m.length_m();
+  for (int i = 0; i < m.nodes; ++i) {
+    const double z = L * i / (m.nodes - 1);
+    q(6 * i + kX) = amplitude_m * std::sin(kPi * z / L);
+    q(6 * i + kSlopeX) = amplitude_m * kPi / L * std::cos(kPi * z / L);
+  }
+  s.setState(0.0, q, v);
+  std::vector<std::pair<double, double>> out;
+  const int mid = m.nodes / 2;
+  while (s.time_s() < endTime_s - 1e-12) {
+    c.advance(1e-3);
+    out.emplace_back(s.time_s(), s.positions()(6 * mid + kX));
+  }
+  return out;
+}
+
+// Period from the mean spacing of upward zero crossings (linear interpolation).
+double periodOf(const std::vector<std::pair<double, double>>& h) {
+  std::vector<double> crossings;
+  for (std::size_t i = 1; i < h.size(); ++i)
+    if (h[i - 1].second < 0 && h[i].second >= 0) {
+      const double f = -h[i - 1].second / (h[i].second - h[i - 1].second);
+      crossings.push_back(h[i - 1].first + f * (h[i].first - h[i - 1].first));
+    }
+  if (crossings.size() < 2) return std::nan("");
+  return (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+}
+
+}  // namespace
+
+TEST(CoupledFsi, PluckedWetStringRingDownMatchesModalWithConfinedAddedMassWithin10Percent) {
+  const Scenario s = ringDownScenario(1000.0);
+  const DerivedQuantities d = derive(s);
+  SolverOptions so = SolverOptions::fromScenario(s);
+  CouplingOptions co;
+  co.couplingStep_s = 5e-4;
+  co.tolerance = 1e-3;
+  co.maxIterations = 20;
+  CoupledSolver c(s, d, so, co);
+  const auto hist = ringDown(c, 0.4e-3, 0.16);
+  const double fCoupled = 1.0 / periodOf(hist);
+  ModalOptions mo;
+  mo.modes = 4;
+  const auto modes = computeModes(StructureModel::fromScenario(s, d), mo);
+  double fModal = 0;
+  for (const auto& m : modes)
+    if (m.kind == ModeKind::Lateral) {
+      fModal = m.frequency_Hz;
+      break;
+    }
+  Scenario dry = s;
+  dry.fluid.reset();
+  const auto dryModes = computeModes(StructureModel::fromScenario(dry, derive(dry)), mo);
+  std::printf("ring-down: coupled %.3f Hz, modal with C_m %.3f Hz, dry %.3f Hz; coupling %lld steps, "
+              "%lld iterations, max residual %.2e, %d particles\n",
+              fCoupled, fModal, dryModes[0].frequency_Hz, c.statistics().steps,
+              c.statistics().iterations, c.statistics().maxFinalResidual, c.particles());
+  ASSERT_TRUE(std::isfinite(fCoupled));
+  EXPECT_NEAR(fCoupled, fModal, 0.10 * fModal);
+  // The fluid's added mass is real: far below the dry frequency.
+  EXPECT_LT(fCoupled, 0.6 * dryModes[0].frequency_Hz);
+  // Every step converged to the stated tolerance.
+  EXPECT_EQ(c.statistics().unconvergedSteps, 0);
+  EXPECT_LE(c.statistics().maxFinalResidual, co.tolerance);
+}
+
+TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
+  const Scenario s = ringDownScenario(1e-3);
+  const DerivedQuantities d = derive(s);
+  CouplingOptions co;
+  co.couplingStep_s = 5e-4;
+  CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
+  const auto wet = ringDown(c, 0.4e-3, 0.03);
+  Scenario dry = s;
+  dry.fluid.reset();
+  StructureSolver ds(StructureModel::fromScenario(dry, derive(dry)), SolverOptions::fromScenario(dry));
+  Eigen::VectorXd q = ds.positions(), v = Eigen::VectorXd::Zero(q.size());
+  const StructureModel& m = ds.model();
+  for (int i = 0; i < m.nodes; ++i) {
+    const double z = m.length_m() * i / (m.nodes - 1);
+    q(6 * i + kX) = 0.4e-3 * std::sin(kPi * z / m.length_m());
+    q(6 * i + kSlopeX) = 0.4e-3 * kPi / m.length_m() * std::cos(kPi * z / m.length_m());
+  }
+  ds.setState(0.0, q, v);
+  double maxDiff = 0;
+  for (const auto& [t, x] : wet) {
+    while (ds.time_s() < t - 1e-12) ds.advance(5e-4);  // the coupled solver's step
+    maxDiff = std::max(maxDiff, std::abs(ds.positions()(6 * (m.nodes / 2) + kX) - x));
+  }
+  // 1% of the amplitude (water would change the frequency threefold: an O(1) difference).
+  EXPECT_LT(maxDiff, 1e-2 * 0.4e-3) << "dry vs vanishing-density coupled mid-span displacement";
+}
