@@ -58,6 +58,8 @@ struct Prediction {
   ResonanceRisk risk;
   bool inEnvelope = true;
   std::vector<std::string> outOfEnvelope;  // which inputs are outside the calibrated box, and how
+  double uncertaintyWidening = 1.0;        // factor applied to every std (1 inside the envelope)
+  bool recomputationSuggested = false;     // outside the envelope: run the full coupled solver here
   std::string modelName;
   std::string modelVersion;
 };

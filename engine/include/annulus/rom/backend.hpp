@@ -1,0 +1,51 @@
+#pragma once
+// Run backends: what produces one training run of the calibration. A backend maps a scenario to
+// the summary quantities of CONTRACTS.md `summary.json`. The coupled solver plugs in here later
+// (integrator: implement RunBackend and register it in makeRunBackend).
+#include <memory>
+#include <string>
+
+#include "annulus/scenario/scenario.hpp"
+
+namespace annulus::rom {
+
+struct RunResult {
+  double frictionTorque_Nm = 0.0;   // mean over the averaging window
+  double driveTorque_Nm = 0.0;
+  double deviationAngle_deg = 0.0;  // from the downward vertical, positive to the right looking downhole
+  double contactForce_N = 0.0;      // mean total normal contact force
+  double sfed_J_per_m = 0.0;
+  double tree_J = 0.0;
+  double tree_J_per_m = 0.0;
+  double wallTime_s = 0.0;
+};
+
+class RunBackend {
+ public:
+  virtual ~RunBackend() = default;
+  virtual std::string name() const = 0;
+  virtual std::string version() const = 0;
+  // Must be safe to call concurrently from several threads.
+  virtual RunResult run(const Scenario& s) const = 0;
+};
+
+// TEST BACKEND, NOT PHYSICS: the soft-string baseline (features.hpp) with simple closed-form fluid
+// corrections, so that the calibration pipeline, the GP and the artifact can be exercised before
+// the coupled solver exists. Corrections:
+//  - hydrodynamic lift: the fluid film carries the fraction phi = S / (S + 0.05) of the lateral
+//    weight (journal-bearing load capacity grows with the Sommerfeld number S);
+//  - axial flow: the normal force is scaled by 1 - 0.3 V / (V + 1 m/s) (V annular mean velocity);
+//  - deviation: atan(mu) (1 - phi) - 60 deg phi (the film's attitude angle pushes the string left);
+//  - drive torque adds the Taylor-Couette viscous torque 4 pi rho nu omega R2^2 R1^2 / (R1^2 - R2^2) L
+//    (PHYSICS.md sec. 7) and the seal torque.
+class AnalyticBackend final : public RunBackend {
+ public:
+  std::string name() const override { return "analytic-soft-string"; }
+  std::string version() const override { return "1"; }
+  RunResult run(const Scenario& s) const override;
+};
+
+// "analytic" -> AnalyticBackend. Unknown name: InputError naming the known ones.
+std::unique_ptr<RunBackend> makeRunBackend(const std::string& name);
+
+}  // namespace annulus::rom

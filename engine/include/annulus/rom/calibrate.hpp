@@ -1,0 +1,117 @@
+#pragma once
+// The calibration pipeline (`annulus calibrate`): design of experiments over the operating-point
+// inputs, runs through a RunBackend (cached by scenario hash, so a killed calibration resumes),
+// adaptive points where the GP is least sure, GP fit per output, cross-validated accuracy, and the
+// model artifact's content.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "annulus/rom/backend.hpp"
+#include "annulus/rom/model.hpp"
+
+namespace annulus::rom {
+
+struct InputRange {
+  double lo = 0.0;
+  double hi = 0.0;  // lo == hi: the input is fixed
+  bool logSpacing = false;  // sample log-uniformly (for inputs spanning decades, e.g. viscosity)
+};
+
+struct CalibrationConfig {
+  std::string name;
+  std::string version = "0.1.0";
+  std::string description;
+  std::string scenarioPath;
+  Scenario baseScenario;
+  std::string backend = "analytic";
+  std::string solverLabel;        // provenance label; defaults to the backend's name
+  std::string resolutionPreset = "default";
+  std::string designMethod = "maximin_lhs";  // maximin_lhs | sobol
+  int initialRuns = 40;
+  int adaptiveRuns = 0;
+  int adaptiveBatch = 4;  // points chosen per adaptive round (fixed, so results do not depend on --jobs)
+  std::uint64_t seed = 1;
+  int candidates = 1024;  // Sobol candidates scored in each adaptive round
+  std::vector<InputRange> ranges;  // operatingPointFields() order
+  GpFitOptions gp;
+  int cvFolds = 5;
+  ResonanceSettings resonance;
+  int modes = 10;
+  std::string cacheDir;  // empty: "<out>.cache"
+};
+
+// Reads the YAML config (see tests/fixtures/analytic-calibration.yaml); `scenario:` is relative to
+// the config file. InputError names every bad key (unknown keys get a did-you-mean).
+CalibrationConfig loadCalibrationConfig(const std::string& path);
+
+// Finished runs on disk, one JSON file per scenario hash; writes are atomic (temp + rename).
+class RunCache {
+ public:
+  explicit RunCache(std::string dir);
+  std::optional<RunResult> get(const std::string& scenarioHash) const;
+  void put(const std::string& scenarioHash, const RunResult& r) const;
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+};
+
+// Executes runs; `onDone(i, result)` is called serially (never concurrently) as each finishes.
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  virtual void execute(const std::vector<Scenario>& runs,
+                       const std::function<void(std::size_t, const RunResult&)>& onDone) = 0;
+};
+
+// A pool of `jobs` threads in this process, each calling the backend.
+class LocalExecutor final : public Executor {
+ public:
+  LocalExecutor(const RunBackend& backend, int jobs) : backend_(backend), jobs_(jobs < 1 ? 1 : jobs) {}
+  void execute(const std::vector<Scenario>& runs,
+               const std::function<void(std::size_t, const RunResult&)>& onDone) override;
+
+ private:
+  const RunBackend& backend_;
+  int jobs_;
+};
+
+struct CalibrationOptions {
+  int jobs = 1;
+  std::string cacheDir;          // overrides the config's
+  std::ostream* progress = nullptr;  // progress lines with ETA (stderr in the CLI)
+};
+
+struct CalibrationStats {
+  int runs = 0;
+  int cachedRuns = 0;
+  int executedRuns = 0;
+  double wallTime_s = 0.0;
+};
+
+// Maps unit-cube points (rows) to operating points over the config's ranges.
+std::vector<OperatingPoint> mapDesign(const Eigen::MatrixXd& unit, const CalibrationConfig& c);
+
+// Fits the surrogate to given runs (features, normalisation, hyperparameters, CV) and fills the
+// artifact content; provenance and names are taken from the config.
+ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPoint>& inputs,
+                       const std::vector<RunResult>& results);
+
+// The whole pipeline. The returned data is ready for Model(data).saveFile(out).
+ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend,
+                    const CalibrationOptions& options, CalibrationStats* stats = nullptr);
+
+// Cross-validation of one GP output with fixed hyperparameters, in the output's units:
+// predictions yhat +/- std against observed y.
+CvMetrics cvMetrics(const Eigen::VectorXd& observed, const Eigen::VectorXd& predicted,
+                    const Eigen::VectorXd& predictedStd);
+// k-fold CV (seeded fold assignment): fills held-out mean and std in normalised target units.
+void kFoldPredictions(const Eigen::MatrixXd& X, const Eigen::VectorXd& t, const GpHyperparameters& h,
+                      int folds, std::uint64_t seed, Eigen::VectorXd& mean, Eigen::VectorXd& std);
+
+}  // namespace annulus::rom

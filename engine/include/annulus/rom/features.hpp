@@ -1,0 +1,43 @@
+#pragma once
+// Physics-informed dimensionless inputs of the surrogate (DESIGN.md "Reduced-order model") and
+// the analytic soft-string baseline whose correction the GP learns.
+#include <array>
+
+#include "annulus/geometry/derived.hpp"
+#include "annulus/scenario/scenario.hpp"
+
+namespace annulus::rom {
+
+inline constexpr int kFeatureCount = 8;
+inline constexpr int kOutputCount = 5;
+
+// The groups, in the artifact's order:
+//  0 log10(Sommerfeld + 1e-6), Sommerfeld S = (rho nu N / P) (R2 / c)^2, N in rev/s, P = w_b / (2 R2)
+//    the load per projected area (journal bearing, PHYSICS.md sec. 7)
+//  1 log10(1 + Taylor number omega^2 R2 c^3 / nu^2)
+//  2 log10(1 + axial Reynolds number V 2c / nu)
+//  3 buoyancy ratio rho_f / rho_steel
+//  4 string-wall friction coefficient
+//  5 formation stiffness ratio E_formation / E_steel
+//  6 feed force over the Euler buckling load pi^2 EI / L^2
+//  7 pump-pressure load p A_i over the Euler load: internal pressure lowers the effective tension
+//    (Lubinski), the mechanism of the pressure effect on the modes
+const std::array<const char*, kFeatureCount>& featureNames();
+using FeatureVector = std::array<double, kFeatureCount>;
+
+double sommerfeldNumber(const Scenario& s, const DerivedQuantities& d);
+FeatureVector dimensionlessGroups(const Scenario& s, const DerivedQuantities& d);
+
+// Output order of the surrogate (keys as in summary.json, CONTRACTS.md).
+const std::array<const char*, kOutputCount>& outputNames();
+using OutputVector = std::array<double, kOutputCount>;
+
+// Analytic soft-string baseline (PHYSICS.md sec. 7 and 9), dry contact mechanics with the fluid's
+// buoyancy only: torque mu w_b L R2 / sqrt(1 + mu^2) (string climbed to atan mu), deviation atan mu
+// (to the right, rotation clockwise looking downhole), SFED = T omega t_avg / L, TREE = (T + T_seal)
+// omega t_avg over the averaging window t_avg, contact force = w_b L / sqrt(1 + mu^2).
+OutputVector softStringBaseline(const Scenario& s, const DerivedQuantities& d);
+
+double averagingWindow_s(const Scenario& s);
+
+}  // namespace annulus::rom

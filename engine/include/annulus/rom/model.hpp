@@ -1,0 +1,109 @@
+#pragma once
+// The model artifact (DESIGN.md "Model artifact"): one JSON file holding the schema version,
+// the calibrated envelope, the normalisation, the training data, the GP hyperparameters, the
+// cross-validated accuracy and the provenance, sealed by a SHA-256 checksum over its canonical
+// content (the JSON without the "checksum" member, keys sorted, no whitespace).
+// A loaded Model is immutable and safe to use from many threads.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "annulus/advisory/types.hpp"
+#include "annulus/rom/features.hpp"
+#include "annulus/rom/gp.hpp"
+#include "annulus/rom/resonance.hpp"
+#include "annulus/scenario/scenario.hpp"
+
+namespace annulus::rom {
+
+inline constexpr const char* kSchemaVersion = "annulus-rom/1";
+
+struct EnvelopeRange {
+  std::string input;  // operating-point key, e.g. "rotary_speed_rpm"
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+struct CvMetrics {
+  double q2 = 0.0;          // 1 - sum (y - yhat)^2 / sum (y - ybar)^2
+  double rmse = 0.0;        // in the output's unit
+  double coverage95 = 0.0;  // fraction of held-out values inside mean +/- 1.96 std
+};
+
+struct OutputModel {
+  std::string name;  // outputNames() entry
+  // The GP learns t = (y - baseline - targetMean) / targetScale, baseline = softStringBaseline.
+  std::string target = "residual_to_soft_string";
+  double targetMean = 0.0;
+  double targetScale = 1.0;
+  GpHyperparameters hyper;
+  CvMetrics leaveOneOut;
+  CvMetrics kFold;
+  int folds = 0;
+  std::vector<double> observed;  // raw y of every training run, in training order
+};
+
+struct Provenance {
+  std::string solver;           // e.g. "analytic-soft-string (test fixture, not physics)"
+  std::string solverVersion;
+  std::string engineVersion;
+  std::string gitCommit;
+  std::string resolutionPreset;
+  std::string baseScenarioHash;
+  std::vector<std::string> scenarioHashes;  // one per training run
+  std::string design;                       // e.g. "maximin-lhs 40 + adaptive 8, seed 7"
+};
+
+struct ModelData {
+  std::string schemaVersion = kSchemaVersion;
+  std::string name;
+  std::string version;
+  std::string description;
+  std::string createdAt;  // ISO 8601
+  Provenance provenance;
+  Scenario baseScenario;               // geometry and materials fixed per model
+  std::vector<EnvelopeRange> envelope;  // the eight inputs, in operatingPointFields() order
+  FeatureVector featureMean{};
+  FeatureVector featureScale{};
+  std::vector<OperatingPoint> trainingInputs;
+  std::vector<OutputModel> outputs;  // kOutputCount, in outputNames() order
+  ResonanceSettings resonance;
+  int modeCount = 10;
+  // Outside the envelope the std is multiplied by 1 + wideningPerRange * (distance outside the
+  // box, in units of each input's calibrated range width; the largest over the inputs).
+  double wideningPerRange = 4.0;
+};
+
+class Model {
+ public:
+  // Builds the GP factorisations from the data; throws InputError when the data are inconsistent.
+  explicit Model(ModelData data, std::string sourcePath = "");
+
+  // Parse + validate (schema, types, finite values, sizes, checksum); InputError says what is wrong.
+  static std::shared_ptr<const Model> loadFile(const std::string& path);
+  static std::shared_ptr<const Model> loadText(const std::string& jsonText,
+                                               const std::string& sourceName = "<text>");
+  std::string toJsonText(int indent = 2) const;  // includes the checksum
+  void saveFile(const std::string& path) const;
+
+  const ModelData& data() const { return data_; }
+  const std::string& sourcePath() const { return sourcePath_; }
+  const GaussianProcess& gp(int output) const { return gps_[static_cast<std::size_t>(output)]; }
+
+  // Normalised GP input of an operating point (features standardised by the stored mean/scale).
+  FeatureVector normalisedFeatures(const OperatingPoint& p) const;
+  // Prediction without input validation (Advisor::predict validates first).
+  Prediction predict(const OperatingPoint& p) const;
+
+ private:
+  ModelData data_;
+  std::string sourcePath_;
+  std::array<GaussianProcess, kOutputCount> gps_;
+  Scenario baseForPredict_;  // the base scenario without its bookkeeping strings
+};
+
+// Checksum of the canonical content of a parsed artifact text (without "checksum").
+std::string artifactChecksum(const std::string& jsonText);
+
+}  // namespace annulus::rom

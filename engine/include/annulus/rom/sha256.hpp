@@ -1,0 +1,11 @@
+#pragma once
+// SHA-256 (FIPS 180-4) of a byte string, as lowercase hex. Used for the model artifact's
+// checksum over its canonical content; written here to keep the engine free of a crypto dependency.
+#include <string>
+#include <string_view>
+
+namespace annulus::rom {
+
+std::string sha256Hex(std::string_view bytes);
+
+}  // namespace annulus::rom

@@ -1,0 +1,622 @@
+#include "annulus/rom/calibrate.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <ostream>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "annulus/core/error.hpp"
+#include "annulus/geometry/derived.hpp"
+#include "annulus/rom/doe.hpp"
+#include "annulus/rom/operating_point.hpp"
+#include "annulus/version.hpp"
+
+namespace annulus::rom {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------- config
+
+namespace {
+
+std::string didYouMean(const std::string& key, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t bestD = std::string::npos;
+  for (const auto& k : known) {
+    // Edit distance, small strings.
+    std::vector<std::size_t> row(k.size() + 1);
+    std::iota(row.begin(), row.end(), std::size_t{0});
+    for (std::size_t i = 1; i <= key.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= k.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (key[i - 1] == k[j - 1] ? 0u : 1u)});
+        diag = up;
+      }
+    }
+    if (row[k.size()] < bestD) {
+      bestD = row[k.size()];
+      best = k;
+    }
+  }
+  return best;
+}
+
+void checkKeys(const YAML::Node& n, const std::string& path, const std::vector<std::string>& known,
+               ProblemList& p) {
+  if (!n.IsMap()) return;
+  for (const auto& kv : n) {
+    const std::string k = kv.first.as<std::string>();
+    if (std::find(known.begin(), known.end(), k) == known.end())
+      p.add(path.empty() ? k : path + "." + k, "unknown key; did you mean '" + didYouMean(k, known) + "'?");
+  }
+}
+
+std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+double readNumber(const YAML::Node& n, const std::string& path, ProblemList& p) {
+  try {
+    const double v = n.as<double>();
+    if (!std::isfinite(v)) p.add(path, "must be finite");
+    return v;
+  } catch (const YAML::Exception&) {
+    p.add(path, "must be a number");
+    return 0.0;
+  }
+}
+
+int readInt(const YAML::Node& parent, const std::string& path, const char* key, int lo, int hi, int def,
+            ProblemList& p) {
+  if (!parent || !parent[key]) return def;
+  const double v = readNumber(parent[key], join(path, key), p);
+  if (v != std::floor(v) || v < lo || v > hi) {
+    p.add(join(path, key), "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return def;
+  }
+  return static_cast<int>(v);
+}
+
+std::string readString(const YAML::Node& parent, const char* key, const std::string& def) {
+  if (!parent || !parent[key]) return def;
+  return parent[key].as<std::string>();
+}
+
+}  // namespace
+
+CalibrationConfig loadCalibrationConfig(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path, "cannot open the calibration config");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, std::string("not valid YAML: ") + e.what());
+  }
+  ProblemList p;
+  CalibrationConfig c;
+  checkKeys(root, "", {"name", "version", "description", "scenario", "backend", "solver_label",
+                       "resolution_preset", "design", "inputs", "surrogate", "resonance", "cache_dir"}, p);
+  c.name = readString(root, "name", "");
+  if (c.name.empty()) p.add("name", "missing");
+  c.version = readString(root, "version", c.version);
+  c.description = readString(root, "description", "");
+  c.backend = readString(root, "backend", c.backend);
+  c.solverLabel = readString(root, "solver_label", "");
+  c.resolutionPreset = readString(root, "resolution_preset", c.resolutionPreset);
+  c.cacheDir = readString(root, "cache_dir", "");
+  if (!c.cacheDir.empty() && fs::path(c.cacheDir).is_relative())
+    c.cacheDir = (fs::path(path).parent_path() / c.cacheDir).string();
+  const std::string scen = readString(root, "scenario", "");
+  if (scen.empty()) {
+    p.add("scenario", "missing (path of the base scenario YAML, relative to this file)");
+  } else {
+    c.scenarioPath = fs::path(scen).is_absolute() ? scen : (fs::path(path).parent_path() / scen).string();
+    try {
+      c.baseScenario = loadScenarioFile(c.scenarioPath);
+      if (!c.baseScenario.fluid) p.add("scenario", "the base scenario needs a fluid block");
+    } catch (const InputError& e) {
+      for (const auto& q : e.problems()) p.add("scenario: " + q.path, q.message);
+    }
+  }
+  if (const YAML::Node d = root["design"]) {
+    checkKeys(d, "design", {"method", "initial_runs", "adaptive_runs", "adaptive_batch", "seed", "candidates"}, p);
+    c.designMethod = readString(d, "method", c.designMethod);
+    if (c.designMethod != "maximin_lhs" && c.designMethod != "sobol")
+      p.add("design.method", "'" + c.designMethod + "'; allowed: maximin_lhs, sobol");
+    c.initialRuns = readInt(d, "design", "initial_runs", 2, 100000, c.initialRuns, p);
+    c.adaptiveRuns = readInt(d, "design", "adaptive_runs", 0, 100000, c.adaptiveRuns, p);
+    c.adaptiveBatch = readInt(d, "design", "adaptive_batch", 1, 1000, c.adaptiveBatch, p);
+    c.seed = static_cast<std::uint64_t>(readInt(d, "design", "seed", 0, 2000000000, 1, p));
+    c.candidates = readInt(d, "design", "candidates", 16, 1 << 20, c.candidates, p);
+  }
+  const auto& fields = operatingPointFields();
+  c.ranges.assign(fields.size(), InputRange{});
+  const OperatingPoint basePoint = operatingPointOf(c.baseScenario);
+  for (std::size_t i = 0; i < fields.size(); ++i) c.ranges[i].lo = c.ranges[i].hi = basePoint.*(fields[i].member);
+  if (const YAML::Node in = root["inputs"]) {
+    std::vector<std::string> keys;
+    for (const auto& f : fields) keys.push_back(f.key);
+    checkKeys(in, "inputs", keys, p);
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const YAML::Node n = in[fields[i].key];
+      if (!n) continue;
+      const std::string ip = std::string("inputs.") + fields[i].key;
+      InputRange r;
+      YAML::Node range = n;
+      if (n.IsMap()) {
+        checkKeys(n, ip, {"range", "spacing"}, p);
+        range = n["range"];
+        const std::string spacing = readString(n, "spacing", "linear");
+        if (spacing != "linear" && spacing != "log") p.add(ip + ".spacing", "allowed: linear, log");
+        r.logSpacing = spacing == "log";
+      }
+      if (range.IsSequence() && range.size() == 2) {
+        r.lo = readNumber(range[0], ip, p);
+        r.hi = readNumber(range[1], ip, p);
+      } else if (range.IsScalar()) {
+        r.lo = r.hi = readNumber(range, ip, p);
+      } else {
+        p.add(ip, "must be a number (fixed) or [lo, hi]");
+        continue;
+      }
+      if (r.lo > r.hi) p.add(ip, "lo > hi");
+      p.requireRange(ip, r.lo, fields[i].lo, fields[i].hi, fields[i].unit, fields[i].loExclusive);
+      p.requireRange(ip, r.hi, fields[i].lo, fields[i].hi, fields[i].unit, fields[i].loExclusive);
+      if (r.logSpacing && !(r.lo > 0)) p.add(ip + ".spacing", "log spacing needs lo > 0");
+      c.ranges[i] = r;
+    }
+  } else {
+    p.add("inputs", "missing (the ranges of the operating-point inputs)");
+  }
+  if (const YAML::Node s = root["surrogate"]) {
+    checkKeys(s, "surrogate", {"kernel", "restarts", "max_iterations", "cv_folds"}, p);
+    const std::string kernel = readString(s, "kernel", "matern52");
+    if (kernel != "matern52") p.add("surrogate.kernel", "'" + kernel + "'; allowed: matern52");
+    c.gp.starts = readInt(s, "surrogate", "restarts", 1, 100, c.gp.starts, p);
+    c.gp.maxIterations = readInt(s, "surrogate", "max_iterations", 1, 10000, c.gp.maxIterations, p);
+    c.cvFolds = readInt(s, "surrogate", "cv_folds", 2, 100, c.cvFolds, p);
+  }
+  if (const YAML::Node r = root["resonance"]) {
+    checkKeys(r, "resonance", {"bit_blade_count", "separation", "rpm_range", "modes"}, p);
+    c.resonance.bitBladeCount = readInt(r, "resonance", "bit_blade_count", 1, 20, c.resonance.bitBladeCount, p);
+    if (r["separation"]) {
+      c.resonance.separation = readNumber(r["separation"], "resonance.separation", p);
+      p.requireRange("resonance.separation", c.resonance.separation, 0.0, 1.0, "", true, true);
+    }
+    if (r["rpm_range"]) {
+      if (!r["rpm_range"].IsSequence() || r["rpm_range"].size() != 2) p.add("resonance.rpm_range", "must be [lo, hi]");
+      else {
+        c.resonance.rpmRangeLo = readNumber(r["rpm_range"][0], "resonance.rpm_range", p);
+        c.resonance.rpmRangeHi = readNumber(r["rpm_range"][1], "resonance.rpm_range", p);
+        if (!(c.resonance.rpmRangeLo < c.resonance.rpmRangeHi)) p.add("resonance.rpm_range", "must be increasing");
+      }
+    }
+    c.modes = readInt(r, "resonance", "modes", 1, 64, c.modes, p);
+  }
+  p.throwIfAny();
+  c.resonance.holeDiameter_m = c.baseScenario.well.holeDiameter_m;
+  c.resonance.pipeDiameter_m = c.baseScenario.string.outerDiameter_m;
+  return c;
+}
+
+// ---------------------------------------------------------------- cache and executor
+
+RunCache::RunCache(std::string dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
+
+std::optional<RunResult> RunCache::get(const std::string& hash) const {
+  std::ifstream in(fs::path(dir_) / (hash + ".json"));
+  if (!in) return std::nullopt;
+  try {
+    nlohmann::json j = nlohmann::json::parse(in);
+    RunResult r;
+    r.frictionTorque_Nm = j.at("friction_torque_Nm").get<double>();
+    r.driveTorque_Nm = j.at("drive_torque_Nm").get<double>();
+    r.deviationAngle_deg = j.at("deviation_angle_deg").get<double>();
+    r.contactForce_N = j.at("contact_force_N").get<double>();
+    r.sfed_J_per_m = j.at("sfed_J_per_m").get<double>();
+    r.tree_J = j.at("tree_J").get<double>();
+    r.tree_J_per_m = j.at("tree_J_per_m").get<double>();
+    r.wallTime_s = j.value("wall_time_s", 0.0);
+    return r;
+  } catch (const std::exception&) {
+    return std::nullopt;  // a damaged cache entry is simply run again
+  }
+}
+
+void RunCache::put(const std::string& hash, const RunResult& r) const {
+  const nlohmann::json j = {{"friction_torque_Nm", r.frictionTorque_Nm},
+                            {"drive_torque_Nm", r.driveTorque_Nm},
+                            {"deviation_angle_deg", r.deviationAngle_deg},
+                            {"contact_force_N", r.contactForce_N},
+                            {"sfed_J_per_m", r.sfed_J_per_m},
+                            {"tree_J", r.tree_J},
+                            {"tree_J_per_m", r.tree_J_per_m},
+                            {"wall_time_s", r.wallTime_s}};
+  const fs::path final = fs::path(dir_) / (hash + ".json");
+  const fs::path tmp = fs::path(dir_) / (hash + ".json.tmp" + std::to_string(
+      std::hash<std::thread::id>{}(std::this_thread::get_id())));
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+  }
+  fs::rename(tmp, final);
+}
+
+void LocalExecutor::execute(const std::vector<Scenario>& runs,
+                            const std::function<void(std::size_t, const RunResult&)>& onDone) {
+  std::atomic<std::size_t> next{0};
+  std::mutex doneMutex;
+  std::exception_ptr failure;
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= runs.size()) return;
+      try {
+        const RunResult r = backend_.run(runs[i]);
+        const std::lock_guard<std::mutex> lock(doneMutex);
+        onDone(i, r);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(doneMutex);
+        if (!failure) failure = std::current_exception();
+        next = runs.size();
+      }
+    }
+  };
+  const int n = std::min<int>(jobs_, static_cast<int>(std::max<std::size_t>(1, runs.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+// ---------------------------------------------------------------- design and fit
+
+std::vector<OperatingPoint> mapDesign(const Eigen::MatrixXd& unit, const CalibrationConfig& c) {
+  const auto& fields = operatingPointFields();
+  std::vector<int> varying;
+  for (std::size_t i = 0; i < c.ranges.size(); ++i)
+    if (c.ranges[i].hi > c.ranges[i].lo) varying.push_back(static_cast<int>(i));
+  std::vector<OperatingPoint> out(static_cast<std::size_t>(unit.rows()));
+  for (Eigen::Index r = 0; r < unit.rows(); ++r) {
+    OperatingPoint& op = out[static_cast<std::size_t>(r)];
+    for (std::size_t i = 0; i < fields.size(); ++i) op.*(fields[i].member) = c.ranges[i].lo;
+    for (std::size_t v = 0; v < varying.size() && Eigen::Index(v) < unit.cols(); ++v) {
+      const InputRange& g = c.ranges[static_cast<std::size_t>(varying[v])];
+      const double u = unit(r, static_cast<Eigen::Index>(v));
+      op.*(fields[static_cast<std::size_t>(varying[v])].member) =
+          g.logSpacing ? std::exp(std::log(g.lo) + u * (std::log(g.hi) - std::log(g.lo)))
+                       : g.lo + u * (g.hi - g.lo);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+int varyingCount(const CalibrationConfig& c) {
+  int n = 0;
+  for (const auto& r : c.ranges) n += r.hi > r.lo ? 1 : 0;
+  return n;
+}
+
+double outputOf(const RunResult& r, int k) {
+  switch (k) {
+    case 0: return r.frictionTorque_Nm;
+    case 1: return r.deviationAngle_deg;
+    case 2: return r.sfed_J_per_m;
+    case 3: return r.tree_J;
+    default: return r.contactForce_N;
+  }
+}
+
+std::string isoNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+struct FeatureTable {
+  Eigen::MatrixXd raw;  // n x kFeatureCount
+  std::vector<OutputVector> baselines;
+};
+
+FeatureTable featureTable(const Scenario& base, const std::vector<OperatingPoint>& inputs) {
+  FeatureTable t;
+  t.raw.resize(static_cast<Eigen::Index>(inputs.size()), kFeatureCount);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const Scenario s = applyOperatingPoint(base, inputs[i]);
+    const DerivedQuantities d = derive(s);
+    const FeatureVector f = dimensionlessGroups(s, d);
+    for (int k = 0; k < kFeatureCount; ++k) t.raw(static_cast<Eigen::Index>(i), k) = f[k];
+    t.baselines.push_back(softStringBaseline(s, d));
+  }
+  return t;
+}
+
+}  // namespace
+
+CvMetrics cvMetrics(const Eigen::VectorXd& y, const Eigen::VectorXd& yhat, const Eigen::VectorXd& sd) {
+  CvMetrics m;
+  const double n = static_cast<double>(y.size());
+  const double ssRes = (y - yhat).squaredNorm();
+  const double ssTot = (y.array() - y.mean()).square().sum();
+  m.q2 = ssTot > 0 ? 1.0 - ssRes / ssTot : (ssRes == 0 ? 1.0 : 0.0);
+  m.rmse = std::sqrt(ssRes / n);
+  int inside = 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i) inside += std::abs(y(i) - yhat(i)) <= 1.96 * sd(i) ? 1 : 0;
+  m.coverage95 = inside / n;
+  return m;
+}
+
+void kFoldPredictions(const Eigen::MatrixXd& X, const Eigen::VectorXd& t, const GpHyperparameters& h,
+                      int folds, std::uint64_t seed, Eigen::VectorXd& mean, Eigen::VectorXd& sd) {
+  const Eigen::Index n = X.rows();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::mt19937_64 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  mean.resize(n);
+  sd.resize(n);
+  folds = std::max(2, std::min<int>(folds, static_cast<int>(n)));
+  for (int f = 0; f < folds; ++f) {
+    std::vector<Eigen::Index> train, test;
+    for (Eigen::Index i = 0; i < n; ++i) (i % folds == f ? test : train).push_back(order[static_cast<std::size_t>(i)]);
+    Eigen::MatrixXd Xt(static_cast<Eigen::Index>(train.size()), X.cols());
+    Eigen::VectorXd tt(static_cast<Eigen::Index>(train.size()));
+    for (std::size_t i = 0; i < train.size(); ++i) {
+      Xt.row(static_cast<Eigen::Index>(i)) = X.row(train[i]);
+      tt(static_cast<Eigen::Index>(i)) = t(train[i]);
+    }
+    const GaussianProcess gp(Xt, tt, h);
+    for (Eigen::Index i : test) {
+      const Eigen::VectorXd x = X.row(i).transpose();
+      double m = 0, v = 0;
+      gp.predict(x.data(), m, v);
+      mean(i) = m;
+      sd(i) = std::sqrt(v);
+    }
+  }
+}
+
+ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPoint>& inputs,
+                       const std::vector<RunResult>& results) {
+  const Eigen::Index n = static_cast<Eigen::Index>(inputs.size());
+  Scenario base = c.baseScenario;
+  ModelData m;
+  m.name = c.name;
+  m.version = c.version;
+  m.description = c.description;
+  m.createdAt = isoNow();
+  m.baseScenario = c.baseScenario;
+  m.trainingInputs = inputs;
+  m.resonance = c.resonance;
+  m.modeCount = c.modes;
+  const auto& fields = operatingPointFields();
+  for (std::size_t i = 0; i < fields.size(); ++i) m.envelope.push_back({fields[i].key, c.ranges[i].lo, c.ranges[i].hi});
+
+  const FeatureTable ft = featureTable(base, inputs);
+  for (int k = 0; k < kFeatureCount; ++k) {
+    const double mu = ft.raw.col(k).mean();
+    const double sd = std::sqrt((ft.raw.col(k).array() - mu).square().sum() / std::max<double>(1.0, double(n - 1)));
+    m.featureMean[k] = mu;
+    // A feature that does not vary in the design keeps unit scale (it then carries no information).
+    m.featureScale[k] = sd > 1e-12 * std::max(1.0, std::abs(mu)) ? sd : 1.0;
+  }
+  Eigen::MatrixXd X(n, kFeatureCount);
+  for (int k = 0; k < kFeatureCount; ++k) X.col(k) = (ft.raw.col(k).array() - m.featureMean[k]) / m.featureScale[k];
+
+  for (int k = 0; k < kOutputCount; ++k) {
+    OutputModel o;
+    o.name = outputNames()[k];
+    Eigen::VectorXd y(n), resid(n), base_k(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      y(i) = outputOf(results[static_cast<std::size_t>(i)], k);
+      base_k(i) = ft.baselines[static_cast<std::size_t>(i)][k];
+      resid(i) = y(i) - base_k(i);
+      o.observed.push_back(y(i));
+    }
+    o.targetMean = resid.mean();
+    const double sd = std::sqrt((resid.array() - o.targetMean).square().sum() / std::max<double>(1.0, double(n - 1)));
+    o.targetScale = sd > 1e-12 * std::max(1.0, std::abs(o.targetMean)) ? sd : 1.0;
+    const Eigen::VectorXd t = (resid.array() - o.targetMean) / o.targetScale;
+    GpFitOptions opts = c.gp;
+    opts.seed = c.seed * 1000003ULL + static_cast<std::uint64_t>(k);
+    o.hyper = GaussianProcess::optimise(X, t, opts);
+    const GaussianProcess gp(X, t, o.hyper);
+    Eigen::VectorXd looMean, looVar;
+    gp.leaveOneOut(looMean, looVar);
+    o.leaveOneOut = cvMetrics(y, base_k.array() + o.targetMean + o.targetScale * looMean.array(),
+                              o.targetScale * looVar.cwiseSqrt());
+    Eigen::VectorXd kfMean, kfSd;
+    o.folds = std::max(2, std::min<int>(c.cvFolds, static_cast<int>(n)));
+    kFoldPredictions(X, t, o.hyper, o.folds, opts.seed, kfMean, kfSd);
+    o.kFold = cvMetrics(y, base_k.array() + o.targetMean + o.targetScale * kfMean.array(), o.targetScale * kfSd);
+    m.outputs.push_back(std::move(o));
+  }
+  return m;
+}
+
+// ---------------------------------------------------------------- pipeline
+
+namespace {
+
+class Progress {
+ public:
+  Progress(std::ostream* out, int total) : out_(out), total_(total), t0_(std::chrono::steady_clock::now()) {}
+  void setTotal(int total) { total_ = total; }
+  void cached() { ++done_; ++cached_; }
+  void executed(const std::string& hash) {
+    ++done_;
+    ++executed_;
+    if (!out_) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const double perRun = executed_ > 0 ? elapsed / executed_ : 0.0;
+    const double eta = perRun * std::max(0, total_ - done_);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "[calibrate] run %d/%d (%d cached) %s elapsed %.1f s ETA %.1f s\n",
+                  done_, total_, cached_, hash.substr(0, 12).c_str(), elapsed, eta);
+    *out_ << buf << std::flush;
+  }
+  void note(const std::string& s) {
+    if (out_) *out_ << "[calibrate] " << s << "\n" << std::flush;
+  }
+  int cachedCount() const { return cached_; }
+  int executedCount() const { return executed_; }
+
+ private:
+  std::ostream* out_;
+  int total_;
+  int done_ = 0, cached_ = 0, executed_ = 0;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// Runs the points, using and filling the cache; results in input order.
+std::vector<RunResult> runPoints(const CalibrationConfig& c, const std::vector<OperatingPoint>& points,
+                                 const RunCache& cache, Executor& exec, Progress& progress,
+                                 std::vector<std::string>& hashes) {
+  std::vector<RunResult> results(points.size());
+  std::vector<Scenario> todo;
+  std::vector<std::size_t> todoIndex;
+  std::vector<std::string> todoHash;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Scenario s = applyOperatingPoint(c.baseScenario, points[i]);
+    const std::string h = scenarioHash(s);
+    hashes.push_back(h);
+    if (auto r = cache.get(h)) {
+      results[i] = *r;
+      progress.cached();
+    } else {
+      todo.push_back(s);
+      todoIndex.push_back(i);
+      todoHash.push_back(h);
+    }
+  }
+  exec.execute(todo, [&](std::size_t j, const RunResult& r) {
+    cache.put(todoHash[j], r);  // persisted at once: a killed calibration resumes from here
+    results[todoIndex[j]] = r;
+    progress.executed(todoHash[j]);
+  });
+  return results;
+}
+
+}  // namespace
+
+ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const CalibrationOptions& opt,
+                    CalibrationStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int dims = varyingCount(c);
+  if (dims == 0) throw InputError("inputs", "no input varies (every range has lo == hi)");
+  if (c.designMethod == "sobol" && dims > kSobolMaxDimension)
+    throw InputError("design.method", "sobol supports up to " + std::to_string(kSobolMaxDimension) + " varying inputs");
+  const std::string cacheDir = !opt.cacheDir.empty() ? opt.cacheDir : c.cacheDir;
+  if (cacheDir.empty()) throw InputError("cache_dir", "no cache directory given");
+  const RunCache cache(cacheDir);
+  LocalExecutor exec(backend, opt.jobs);
+  Progress progress(opt.progress, c.initialRuns + c.adaptiveRuns);
+
+  const Eigen::MatrixXd unit = c.designMethod == "sobol"
+                                   ? sobol(c.initialRuns, dims, 1)  // skip the origin (a corner)
+                                   : maximinLatinHypercube(c.initialRuns, dims, c.seed);
+  std::vector<OperatingPoint> points = mapDesign(unit, c);
+  std::vector<std::string> hashes;
+  progress.note(std::to_string(points.size()) + " initial runs (" + c.designMethod + ", " +
+                std::to_string(dims) + " varying inputs), backend " + backend.name() + ", cache " + cacheDir);
+  std::vector<RunResult> results = runPoints(c, points, cache, exec, progress, hashes);
+
+  // Adaptive rounds: fit, then add the candidates where the surrogate is least sure (largest
+  // predictive std relative to the output's signal std, max over outputs). Within a round, points
+  // are chosen greedily, each conditioning the GPs as if already observed (variance does not
+  // depend on the observed value), so a batch spreads out.
+  int added = 0;
+  int round = 0;
+  while (added < c.adaptiveRuns) {
+    const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
+    const ModelData fit = fitSurrogate(c, points, results);
+    const Model model(fit);
+    const Eigen::MatrixXd candUnit = sobol(c.candidates, std::min(dims, kSobolMaxDimension),
+                                           1 + c.initialRuns + round * c.candidates);
+    const std::vector<OperatingPoint> cand = mapDesign(candUnit, c);
+    std::vector<FeatureVector> candZ;
+    for (const auto& op : cand) candZ.push_back(model.normalisedFeatures(op));
+    std::vector<GaussianProcess> gps;
+    for (int k = 0; k < kOutputCount; ++k) gps.push_back(model.gp(k));
+    std::vector<OperatingPoint> chosen;
+    std::vector<bool> taken(cand.size(), false);
+    for (int b = 0; b < batch; ++b) {
+      std::size_t best = 0;
+      double bestScore = -1.0;
+      for (std::size_t i = 0; i < cand.size(); ++i) {
+        if (taken[i]) continue;
+        double score = 0.0;
+        for (int k = 0; k < kOutputCount; ++k) {
+          double m = 0, v = 0;
+          gps[k].predict(candZ[i].data(), m, v);
+          score = std::max(score, std::sqrt(v / gps[k].hyperparameters().signalVariance));
+        }
+        if (score > bestScore) {
+          bestScore = score;
+          best = i;
+        }
+      }
+      taken[best] = true;
+      chosen.push_back(cand[best]);
+      for (int k = 0; k < kOutputCount; ++k) {
+        Eigen::MatrixXd X(gps[k].size() + 1, kFeatureCount);
+        X.topRows(gps[k].size()) = gps[k].inputs();
+        for (int j = 0; j < kFeatureCount; ++j) X(gps[k].size(), j) = candZ[best][j];
+        Eigen::VectorXd t(gps[k].size() + 1);
+        t.head(gps[k].size()) = gps[k].targets();
+        double m = 0, v = 0;
+        gps[k].predict(candZ[best].data(), m, v);
+        t(gps[k].size()) = m;
+        gps[k] = GaussianProcess(X, t, gps[k].hyperparameters());
+      }
+    }
+    progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(chosen.size()) +
+                  " points where the surrogate is least sure");
+    const std::vector<RunResult> more = runPoints(c, chosen, cache, exec, progress, hashes);
+    points.insert(points.end(), chosen.begin(), chosen.end());
+    results.insert(results.end(), more.begin(), more.end());
+    added += batch;
+    ++round;
+  }
+
+  ModelData m = fitSurrogate(c, points, results);
+  m.provenance.solver = c.solverLabel.empty() ? backend.name() : c.solverLabel;
+  m.provenance.solverVersion = backend.version();
+  m.provenance.engineVersion = kVersion;
+  m.provenance.gitCommit = kGitCommit;
+  m.provenance.resolutionPreset = c.resolutionPreset;
+  m.provenance.baseScenarioHash = scenarioHash(c.baseScenario);
+  m.provenance.scenarioHashes = hashes;
+  m.provenance.design = c.designMethod + " " + std::to_string(c.initialRuns) + " + adaptive " +
+                        std::to_string(c.adaptiveRuns) + " (batch " + std::to_string(c.adaptiveBatch) +
+                        "), seed " + std::to_string(c.seed);
+  if (stats) {
+    stats->runs = static_cast<int>(points.size());
+    stats->cachedRuns = progress.cachedCount();
+    stats->executedRuns = progress.executedCount();
+    stats->wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return m;
+}
+
+}  // namespace annulus::rom

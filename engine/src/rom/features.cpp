@@ -1,0 +1,64 @@
+#include "annulus/rom/features.hpp"
+
+#include <cmath>
+
+namespace annulus::rom {
+
+const std::array<const char*, kFeatureCount>& featureNames() {
+  static const std::array<const char*, kFeatureCount> names = {
+      "log10_sommerfeld", "log10_1p_taylor", "log10_1p_axial_reynolds", "buoyancy_ratio",
+      "friction_coefficient", "formation_stiffness_ratio", "feed_over_buckling_load",
+      "pressure_load_over_buckling_load"};
+  return names;
+}
+
+const std::array<const char*, kOutputCount>& outputNames() {
+  static const std::array<const char*, kOutputCount> names = {
+      "friction_torque_Nm", "deviation_angle_deg", "sfed_J_per_m", "tree_J", "contact_force_N"};
+  return names;
+}
+
+double averagingWindow_s(const Scenario& s) {
+  return std::max(0.0, s.simulation.endTime_s - s.simulation.averagingStart_s);
+}
+
+double sommerfeldNumber(const Scenario& s, const DerivedQuantities& d) {
+  if (!d.fluid || !s.fluid) return 0.0;
+  const double R2 = d.section.outerRadius_m, c = d.section.radialClearance_m;
+  const double lateralWeight_N_m =
+      std::abs(d.buoyedWeightPerLength_N_m * std::sin(s.well.inclination_deg * kPi / 180.0));
+  const double load_Pa = std::max(lateralWeight_N_m, 1e-9) / (2.0 * R2);
+  const double dynamicViscosity_Pa_s = s.fluid->density_kg_m3 * d.fluid->referenceKinematicViscosity_m2_s;
+  const double speed_rev_s = std::abs(d.omega_rad_s) / (2.0 * kPi);
+  return dynamicViscosity_Pa_s * speed_rev_s / load_Pa * (R2 / c) * (R2 / c);
+}
+
+FeatureVector dimensionlessGroups(const Scenario& s, const DerivedQuantities& d) {
+  FeatureVector f{};
+  f[0] = std::log10(sommerfeldNumber(s, d) + 1e-6);
+  f[1] = d.fluid ? std::log10(1.0 + d.fluid->taylorNumber) : 0.0;
+  f[2] = d.fluid ? std::log10(1.0 + d.fluid->axialReynolds) : 0.0;
+  f[3] = s.fluid ? s.fluid->density_kg_m3 / s.string.material.density_kg_m3 : 0.0;
+  f[4] = s.contact.frictionCoefficient;
+  f[5] = s.well.formation.youngsModulus_Pa / s.string.material.youngsModulus_Pa;
+  f[6] = s.operation.feedForce_N / d.eulerBucklingLoad_N;
+  f[7] = s.operation.pumpPressure_Pa * d.section.boreArea_m2 / d.eulerBucklingLoad_N;
+  return f;
+}
+
+OutputVector softStringBaseline(const Scenario& s, const DerivedQuantities& d) {
+  const double mu = s.contact.frictionCoefficient;
+  const double lateralWeight_N_m =
+      d.buoyedWeightPerLength_N_m * std::sin(s.well.inclination_deg * kPi / 180.0);
+  const double window_s = averagingWindow_s(s);
+  const double omega = std::abs(d.omega_rad_s);
+  OutputVector y{};
+  y[0] = d.slidingSoftStringTorque_Nm;
+  y[1] = std::atan(mu) * 180.0 / kPi;
+  y[2] = y[0] * omega * window_s / s.string.length_m;
+  y[3] = (y[0] + s.operation.sealTorque_Nm) * omega * window_s;
+  y[4] = lateralWeight_N_m * s.string.length_m / std::sqrt(1.0 + mu * mu);
+  return y;
+}
+
+}  // namespace annulus::rom

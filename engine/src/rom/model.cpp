@@ -1,0 +1,479 @@
+#include "annulus/rom/model.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "annulus/core/error.hpp"
+#include "annulus/geometry/derived.hpp"
+#include "annulus/rom/modal.hpp"
+#include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/sha256.hpp"
+#include "annulus/scenario/scenario_json.hpp"
+
+namespace annulus::rom {
+
+using nlohmann::json;
+
+namespace {
+
+json metricsJson(const CvMetrics& m) {
+  return {{"q2", m.q2}, {"rmse", m.rmse}, {"coverage95", m.coverage95}};
+}
+
+json toJson(const ModelData& m) {
+  json j;
+  j["schema_version"] = m.schemaVersion;
+  j["name"] = m.name;
+  j["version"] = m.version;
+  j["description"] = m.description;
+  j["created_at"] = m.createdAt;
+  const Provenance& p = m.provenance;
+  j["provenance"] = {{"solver", p.solver},
+                     {"solver_version", p.solverVersion},
+                     {"engine_version", p.engineVersion},
+                     {"git_commit", p.gitCommit},
+                     {"resolution_preset", p.resolutionPreset},
+                     {"base_scenario_hash", p.baseScenarioHash},
+                     {"scenario_hashes", p.scenarioHashes},
+                     {"design", p.design}};
+  j["base_scenario"] = json::parse(scenarioToJsonText(m.baseScenario, false));
+  json env = json::array();
+  for (const auto& e : m.envelope) env.push_back({{"input", e.input}, {"lo", e.lo}, {"hi", e.hi}});
+  j["envelope"] = env;
+  json names = json::array();
+  for (const char* n : featureNames()) names.push_back(n);
+  j["features"] = {{"names", names},
+                   {"mean", std::vector<double>(m.featureMean.begin(), m.featureMean.end())},
+                   {"scale", std::vector<double>(m.featureScale.begin(), m.featureScale.end())}};
+  json inputs = json::array();
+  for (const auto& op : m.trainingInputs) {
+    json row = json::array();
+    for (const auto& f : operatingPointFields()) row.push_back(op.*(f.member));
+    inputs.push_back(row);
+  }
+  json inputNames = json::array();
+  for (const auto& f : operatingPointFields()) inputNames.push_back(f.key);
+  j["training"] = {{"input_names", inputNames}, {"inputs", inputs}};
+  json outs = json::array();
+  for (const auto& o : m.outputs) {
+    outs.push_back({{"name", o.name},
+                    {"target", o.target},
+                    {"target_mean", o.targetMean},
+                    {"target_scale", o.targetScale},
+                    {"kernel", "matern52-ard"},
+                    {"hyperparameters",
+                     {{"length_scales", std::vector<double>(o.hyper.lengthScales.data(),
+                                                            o.hyper.lengthScales.data() +
+                                                                o.hyper.lengthScales.size())},
+                      {"signal_variance", o.hyper.signalVariance},
+                      {"noise_variance", o.hyper.noiseVariance}}},
+                    {"accuracy",
+                     {{"leave_one_out", metricsJson(o.leaveOneOut)},
+                      {"k_fold", metricsJson(o.kFold)},
+                      {"folds", o.folds}}},
+                    {"observed", o.observed}});
+  }
+  j["outputs"] = outs;
+  j["resonance"] = {{"bit_blade_count", m.resonance.bitBladeCount},
+                    {"separation", m.resonance.separation},
+                    {"rpm_range", {m.resonance.rpmRangeLo, m.resonance.rpmRangeHi}},
+                    {"modes", m.modeCount},
+                    {"natural_frequencies",
+                     "analytic: pinned-pinned beam with wet added mass and effective tension, "
+                     "fixed-free torsion and axial (PHYSICS.md sec. 7); not the FE modal ROM"}};
+  j["envelope_widening_per_range"] = m.wideningPerRange;
+  return j;
+}
+
+// Typed reads that collect problems with their JSON path instead of throwing at the first one.
+class Reader {
+ public:
+  explicit Reader(ProblemList& problems) : p_(problems) {}
+
+  const json* member(const json& j, const std::string& path, const char* key) {
+    if (!j.is_object() || !j.contains(key)) {
+      p_.add(join(path, key), "missing");
+      return nullptr;
+    }
+    return &j.at(key);
+  }
+  double number(const json& j, const std::string& path, const char* key) {
+    const json* v = member(j, path, key);
+    return v ? number(*v, join(path, key)) : NAN;
+  }
+  double number(const json& v, const std::string& path) {
+    if (!v.is_number()) {
+      p_.add(path, "must be a number");
+      return NAN;
+    }
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) p_.add(path, "must be finite");
+    return x;
+  }
+  std::string string(const json& j, const std::string& path, const char* key) {
+    const json* v = member(j, path, key);
+    if (!v) return {};
+    if (!v->is_string()) {
+      p_.add(join(path, key), "must be a string");
+      return {};
+    }
+    return v->get<std::string>();
+  }
+  std::vector<double> numbers(const json& j, const std::string& path, const char* key,
+                              std::size_t expected) {
+    const json* v = member(j, path, key);
+    if (!v) return {};
+    return numbers(*v, join(path, key), expected);
+  }
+  std::vector<double> numbers(const json& v, const std::string& path, std::size_t expected) {
+    std::vector<double> out;
+    if (!v.is_array()) {
+      p_.add(path, "must be an array of numbers");
+      return out;
+    }
+    if (expected && v.size() != expected)
+      p_.add(path, "has " + std::to_string(v.size()) + " entries, expected " + std::to_string(expected));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      out.push_back(number(v[i], path + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+  static std::string join(const std::string& path, const char* key) {
+    return path.empty() ? std::string(key) : path + "." + key;
+  }
+
+ private:
+  ProblemList& p_;
+};
+
+CvMetrics readMetrics(Reader& r, const json& j, const std::string& path) {
+  CvMetrics m;
+  m.q2 = r.number(j, path, "q2");
+  m.rmse = r.number(j, path, "rmse");
+  m.coverage95 = r.number(j, path, "coverage95");
+  return m;
+}
+
+ModelData fromJson(const json& j, ProblemList& problems) {
+  Reader r(problems);
+  ModelData m;
+  m.schemaVersion = r.string(j, "", "schema_version");
+  if (!m.schemaVersion.empty() && m.schemaVersion != kSchemaVersion)
+    problems.add("schema_version", "'" + m.schemaVersion + "' is not supported; expected '" +
+                                       kSchemaVersion + "'");
+  m.name = r.string(j, "", "name");
+  m.version = r.string(j, "", "version");
+  m.description = r.string(j, "", "description");
+  m.createdAt = r.string(j, "", "created_at");
+  if (const json* p = r.member(j, "", "provenance")) {
+    m.provenance.solver = r.string(*p, "provenance", "solver");
+    m.provenance.solverVersion = r.string(*p, "provenance", "solver_version");
+    m.provenance.engineVersion = r.string(*p, "provenance", "engine_version");
+    m.provenance.gitCommit = r.string(*p, "provenance", "git_commit");
+    m.provenance.resolutionPreset = r.string(*p, "provenance", "resolution_preset");
+    m.provenance.baseScenarioHash = r.string(*p, "provenance", "base_scenario_hash");
+    m.provenance.design = r.string(*p, "provenance", "design");
+    if (const json* h = r.member(*p, "provenance", "scenario_hashes")) {
+      if (!h->is_array()) problems.add("provenance.scenario_hashes", "must be an array of strings");
+      else
+        for (const auto& x : *h)
+          if (x.is_string()) m.provenance.scenarioHashes.push_back(x.get<std::string>());
+          else problems.add("provenance.scenario_hashes", "must be an array of strings");
+    }
+  }
+  if (const json* s = r.member(j, "", "base_scenario")) {
+    try {
+      m.baseScenario = loadScenarioText(s->dump(), "base_scenario");
+    } catch (const InputError& e) {
+      for (const auto& q : e.problems()) problems.add("base_scenario." + q.path, q.message);
+    }
+    if (!m.baseScenario.fluid) problems.add("base_scenario.fluid", "missing (the ROM varies the fluid)");
+  }
+  const auto& fields = operatingPointFields();
+  if (const json* env = r.member(j, "", "envelope")) {
+    if (!env->is_array() || env->size() != fields.size()) {
+      problems.add("envelope", "must be an array of " + std::to_string(fields.size()) + " ranges");
+    } else {
+      for (std::size_t i = 0; i < env->size(); ++i) {
+        const std::string path = "envelope[" + std::to_string(i) + "]";
+        EnvelopeRange e;
+        e.input = r.string((*env)[i], path, "input");
+        e.lo = r.number((*env)[i], path, "lo");
+        e.hi = r.number((*env)[i], path, "hi");
+        if (e.input != fields[i].key)
+          problems.add(path + ".input", "'" + e.input + "', expected '" + fields[i].key + "'");
+        if (e.lo > e.hi) problems.add(path, "lo > hi");
+        m.envelope.push_back(e);
+      }
+    }
+  }
+  if (const json* f = r.member(j, "", "features")) {
+    const auto mean = r.numbers(*f, "features", "mean", kFeatureCount);
+    const auto scale = r.numbers(*f, "features", "scale", kFeatureCount);
+    if (const json* names = r.member(*f, "features", "names")) {
+      bool ok = names->is_array() && names->size() == kFeatureCount;
+      for (std::size_t i = 0; ok && i < kFeatureCount; ++i)
+        ok = (*names)[i].is_string() && (*names)[i].get<std::string>() == featureNames()[i];
+      if (!ok) problems.add("features.names", "do not match this engine's dimensionless groups");
+    }
+    for (std::size_t i = 0; i < kFeatureCount && i < mean.size() && i < scale.size(); ++i) {
+      m.featureMean[i] = mean[i];
+      m.featureScale[i] = scale[i];
+      if (!(scale[i] > 0)) problems.add("features.scale[" + std::to_string(i) + "]", "must be > 0");
+    }
+  }
+  std::size_t runs = 0;
+  if (const json* t = r.member(j, "", "training")) {
+    if (const json* in = r.member(*t, "training", "inputs")) {
+      if (!in->is_array() || in->empty()) {
+        problems.add("training.inputs", "must be a non-empty array of rows");
+      } else {
+        runs = in->size();
+        for (std::size_t i = 0; i < in->size(); ++i) {
+          const auto row = r.numbers((*in)[i], "training.inputs[" + std::to_string(i) + "]", fields.size());
+          OperatingPoint op;
+          for (std::size_t k = 0; k < fields.size() && k < row.size(); ++k) op.*(fields[k].member) = row[k];
+          m.trainingInputs.push_back(op);
+        }
+      }
+    }
+  }
+  if (const json* outs = r.member(j, "", "outputs")) {
+    if (!outs->is_array() || outs->size() != kOutputCount) {
+      problems.add("outputs", "must be an array of " + std::to_string(kOutputCount) + " outputs");
+    } else {
+      for (std::size_t i = 0; i < kOutputCount; ++i) {
+        const json& o = (*outs)[i];
+        const std::string path = "outputs[" + std::to_string(i) + "]";
+        OutputModel om;
+        om.name = r.string(o, path, "name");
+        if (om.name != outputNames()[i])
+          problems.add(path + ".name", "'" + om.name + "', expected '" + outputNames()[i] + "'");
+        om.target = r.string(o, path, "target");
+        if (!om.target.empty() && om.target != "residual_to_soft_string")
+          problems.add(path + ".target", "'" + om.target + "' is not supported");
+        om.targetMean = r.number(o, path, "target_mean");
+        om.targetScale = r.number(o, path, "target_scale");
+        if (!(om.targetScale > 0)) problems.add(path + ".target_scale", "must be > 0");
+        const std::string kernel = r.string(o, path, "kernel");
+        if (!kernel.empty() && kernel != "matern52-ard")
+          problems.add(path + ".kernel", "'" + kernel + "' is not supported");
+        if (const json* h = r.member(o, path, "hyperparameters")) {
+          const std::string hp = path + ".hyperparameters";
+          const auto ls = r.numbers(*h, hp, "length_scales", kFeatureCount);
+          om.hyper.lengthScales = Eigen::VectorXd::Ones(kFeatureCount);
+          for (std::size_t k = 0; k < ls.size() && k < kFeatureCount; ++k) {
+            om.hyper.lengthScales(static_cast<Eigen::Index>(k)) = ls[k];
+            if (!(ls[k] > 0)) problems.add(hp + ".length_scales[" + std::to_string(k) + "]", "must be > 0");
+          }
+          om.hyper.signalVariance = r.number(*h, hp, "signal_variance");
+          om.hyper.noiseVariance = r.number(*h, hp, "noise_variance");
+          if (!(om.hyper.signalVariance > 0)) problems.add(hp + ".signal_variance", "must be > 0");
+          if (!(om.hyper.noiseVariance > 0)) problems.add(hp + ".noise_variance", "must be > 0");
+        }
+        if (const json* a = r.member(o, path, "accuracy")) {
+          om.leaveOneOut = readMetrics(r, a->contains("leave_one_out") ? a->at("leave_one_out") : json(),
+                                       path + ".accuracy.leave_one_out");
+          om.kFold = readMetrics(r, a->contains("k_fold") ? a->at("k_fold") : json(), path + ".accuracy.k_fold");
+          om.folds = static_cast<int>(r.number(*a, path + ".accuracy", "folds"));
+        }
+        om.observed = r.numbers(o, path, "observed", runs);
+        m.outputs.push_back(std::move(om));
+      }
+    }
+  }
+  if (const json* res = r.member(j, "", "resonance")) {
+    const double blades = r.number(*res, "resonance", "bit_blade_count");
+    if (!(blades >= 1 && blades <= 20)) problems.add("resonance.bit_blade_count", "must be 1..20");
+    else m.resonance.bitBladeCount = static_cast<int>(blades);
+    m.resonance.separation = r.number(*res, "resonance", "separation");
+    if (!(m.resonance.separation > 0 && m.resonance.separation < 1))
+      problems.add("resonance.separation", "must be in (0, 1)");
+    const auto range = r.numbers(*res, "resonance", "rpm_range", 2);
+    if (range.size() == 2) {
+      m.resonance.rpmRangeLo = range[0];
+      m.resonance.rpmRangeHi = range[1];
+      if (!(range[0] < range[1])) problems.add("resonance.rpm_range", "must be increasing");
+    }
+    const double modes = r.number(*res, "resonance", "modes");
+    if (!(modes >= 1 && modes <= 64)) problems.add("resonance.modes", "must be 1..64");
+    else m.modeCount = static_cast<int>(modes);
+  }
+  m.wideningPerRange = r.number(j, "", "envelope_widening_per_range");
+  if (!(m.wideningPerRange >= 0)) problems.add("envelope_widening_per_range", "must be >= 0");
+  m.resonance.holeDiameter_m = m.baseScenario.well.holeDiameter_m;
+  m.resonance.pipeDiameter_m = m.baseScenario.string.outerDiameter_m;
+  return m;
+}
+
+std::string canonicalContent(json j) {
+  j.erase("checksum");
+  return j.dump();
+}
+
+}  // namespace
+
+std::string artifactChecksum(const std::string& jsonText) {
+  return sha256Hex(canonicalContent(json::parse(jsonText)));
+}
+
+Model::Model(ModelData data, std::string sourcePath)
+    : data_(std::move(data)), sourcePath_(std::move(sourcePath)) {
+  ProblemList problems;
+  const std::size_t n = data_.trainingInputs.size();
+  if (n == 0) problems.add("training.inputs", "no training runs");
+  if (data_.outputs.size() != kOutputCount)
+    problems.add("outputs", "expected " + std::to_string(kOutputCount) + " outputs");
+  if (data_.envelope.size() != operatingPointFields().size())
+    problems.add("envelope", "expected " + std::to_string(operatingPointFields().size()) + " ranges");
+  for (std::size_t k = 0; k < data_.outputs.size(); ++k)
+    if (data_.outputs[k].observed.size() != n)
+      problems.add("outputs[" + std::to_string(k) + "].observed", "size differs from the training runs");
+  problems.throwIfAny();
+  baseForPredict_ = data_.baseScenario;
+  baseForPredict_.appliedDefaults.clear();
+  baseForPredict_.name.clear();
+  data_.resonance.holeDiameter_m = data_.baseScenario.well.holeDiameter_m;
+  data_.resonance.pipeDiameter_m = data_.baseScenario.string.outerDiameter_m;
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(n), kFeatureCount);
+  std::vector<OutputVector> baselines(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Scenario s = applyOperatingPoint(baseForPredict_, data_.trainingInputs[i]);
+    const DerivedQuantities d = derive(s);
+    const FeatureVector f = dimensionlessGroups(s, d);
+    for (int k = 0; k < kFeatureCount; ++k)
+      X(static_cast<Eigen::Index>(i), k) = (f[k] - data_.featureMean[k]) / data_.featureScale[k];
+    baselines[i] = softStringBaseline(s, d);
+  }
+  for (int k = 0; k < kOutputCount; ++k) {
+    const OutputModel& o = data_.outputs[k];
+    Eigen::VectorXd t(static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i)
+      t(static_cast<Eigen::Index>(i)) = (o.observed[i] - baselines[i][k] - o.targetMean) / o.targetScale;
+    try {
+      gps_[k] = GaussianProcess(X, t, o.hyper);
+    } catch (const std::runtime_error& e) {
+      throw InputError("outputs[" + std::to_string(k) + "]", e.what());
+    }
+  }
+}
+
+std::shared_ptr<const Model> Model::loadText(const std::string& text, const std::string& source) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(source, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw InputError(source, "a model artifact is a JSON object");
+  ProblemList problems;
+  // Checksum first: a file that was altered is rejected whatever else it contains.
+  if (!j.contains("checksum") || !j["checksum"].is_object() || !j["checksum"].contains("value") ||
+      !j["checksum"]["value"].is_string()) {
+    problems.add("checksum", "missing (expected {\"algorithm\": \"sha256\", \"value\": HEX})");
+  } else {
+    if (j["checksum"].value("algorithm", "") != "sha256")
+      problems.add("checksum.algorithm", "must be 'sha256'");
+    const std::string expected = sha256Hex(canonicalContent(j));
+    const std::string stored = j["checksum"]["value"].get<std::string>();
+    if (stored != expected)
+      problems.add("checksum.value", "mismatch: the file's content hashes to " + expected +
+                                         " but it records " + stored + " (file altered or truncated)");
+  }
+  ModelData data = fromJson(j, problems);
+  if (!problems.empty()) {
+    std::vector<InputProblem> ps = problems.problems();
+    for (auto& p : ps) p.path = source + ": " + p.path;
+    throw InputError(ps);
+  }
+  try {
+    return std::make_shared<const Model>(std::move(data), source);
+  } catch (const InputError& e) {
+    std::vector<InputProblem> ps = e.problems();
+    for (auto& p : ps) p.path = source + ": " + p.path;
+    throw InputError(ps);
+  }
+}
+
+std::shared_ptr<const Model> Model::loadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open the model file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return loadText(ss.str(), path);
+}
+
+std::string Model::toJsonText(int indent) const {
+  json j = toJson(data_);
+  j["checksum"] = {{"algorithm", "sha256"}, {"value", sha256Hex(canonicalContent(j))}};
+  return j.dump(indent);
+}
+
+void Model::saveFile(const std::string& path) const {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << toJsonText(2) << "\n";
+    if (!out) throw std::runtime_error("write failed: " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+}
+
+FeatureVector Model::normalisedFeatures(const OperatingPoint& p) const {
+  const Scenario s = applyOperatingPoint(baseForPredict_, p);
+  const DerivedQuantities d = derive(s);
+  FeatureVector f = dimensionlessGroups(s, d);
+  for (int k = 0; k < kFeatureCount; ++k) f[k] = (f[k] - data_.featureMean[k]) / data_.featureScale[k];
+  return f;
+}
+
+Prediction Model::predict(const OperatingPoint& p) const {
+  const Scenario s = applyOperatingPoint(baseForPredict_, p);
+  const DerivedQuantities d = derive(s);
+  FeatureVector z = dimensionlessGroups(s, d);
+  for (int k = 0; k < kFeatureCount; ++k) z[k] = (z[k] - data_.featureMean[k]) / data_.featureScale[k];
+  const OutputVector base = softStringBaseline(s, d);
+
+  Prediction out;
+  out.modelName = data_.name;
+  out.modelVersion = data_.version;
+  // Envelope check in the operating-point inputs (what the caller knows), PHYSICS-free.
+  double worstExcess = 0.0;
+  const auto& fields = operatingPointFields();
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const EnvelopeRange& e = data_.envelope[i];
+    const double v = p.*(fields[i].member);
+    if (v >= e.lo && v <= e.hi) continue;
+    const double width = e.hi > e.lo ? e.hi - e.lo : std::max(std::abs(e.lo), 1e-300);
+    const double excess = (v < e.lo ? e.lo - v : v - e.hi) / width;
+    worstExcess = std::max(worstExcess, excess);
+    out.outOfEnvelope.push_back(std::string(fields[i].key) + " = " + formatNumber(v) + " is " +
+                                (v < e.lo ? "below" : "above") + " the calibrated range [" +
+                                formatNumber(e.lo) + ", " + formatNumber(e.hi) + "] " + fields[i].unit);
+  }
+  out.inEnvelope = out.outOfEnvelope.empty();
+  const double widen = 1.0 + data_.wideningPerRange * worstExcess;
+
+  thread_local Eigen::VectorXd workspace;
+  Estimate* estimates[kOutputCount] = {&out.frictionTorque_Nm, &out.deviationAngle_deg,
+                                       &out.sfed_J_per_m, &out.tree_J, &out.contactForce_N};
+  for (int k = 0; k < kOutputCount; ++k) {
+    double mean = 0, var = 0;
+    gps_[k].predict(z.data(), mean, var, workspace);
+    const OutputModel& o = data_.outputs[k];
+    estimates[k]->mean = base[k] + o.targetMean + o.targetScale * mean;
+    estimates[k]->std = o.targetScale * std::sqrt(var) * widen;
+  }
+  out.uncertaintyWidening = widen;
+  out.recomputationSuggested = !out.inEnvelope;
+
+  NaturalMode modes[64];
+  const int nModes = analyticNaturalModes(s, d, data_.modeCount, modes, 64);
+  out.modes.assign(modes, modes + nModes);
+  out.risk = resonanceRisk(p.rotarySpeed_rpm, modes, nModes, data_.resonance);
+  return out;
+}
+
+}  // namespace annulus::rom

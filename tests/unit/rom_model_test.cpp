@@ -1,0 +1,227 @@
+// Model artifact (round trip, checksum, rejection of corrupted files) and the Advisor facade
+// (input validation naming each field, envelope flag and widened uncertainty).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "annulus/advisory/advisor.hpp"
+#include "annulus/core/error.hpp"
+#include "annulus/rom/backend.hpp"
+#include "annulus/rom/model.hpp"
+#include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/sha256.hpp"
+
+namespace {
+
+using namespace annulus;
+
+const std::string kFixture = std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Re-seals an edited artifact so that only the edit (not the checksum) is what the loader sees.
+std::string reseal(nlohmann::json j) {
+  j.erase("checksum");
+  const std::string body = j.dump();
+  j["checksum"] = {{"algorithm", "sha256"}, {"value", rom::sha256Hex(body)}};
+  return j.dump(2);
+}
+
+bool mentions(const InputError& e, const std::string& pathPart) {
+  for (const auto& p : e.problems())
+    if (p.path.find(pathPart) != std::string::npos) return true;
+  return false;
+}
+
+OperatingPoint centrePoint() {
+  OperatingPoint p;
+  p.rotarySpeed_rpm = 450;
+  p.feedForce_N = 7500;
+  p.flowRate_L_min = 50;
+  p.kinematicViscosity_m2_s = 1e-5;
+  p.density_kg_m3 = 1200;
+  p.frictionCoefficient = 0.3;
+  p.formationModulus_Pa = 52e9;
+  p.pumpPressure_Pa = 4e6;
+  return p;
+}
+
+TEST(RomSha256, MatchesFips180TestVectors) {
+  EXPECT_EQ(rom::sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(rom::sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(rom::sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(rom::sha256Hex(std::string(1000000, 'a')),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(RomModel, FixtureLoadsAndIsLabelledAsTestFixture) {
+  const auto m = rom::Model::loadFile(kFixture);
+  EXPECT_EQ(m->data().name, "test-fixture-analytic");
+  EXPECT_NE(m->data().provenance.solver.find("test fixture"), std::string::npos);
+  EXPECT_EQ(m->data().schemaVersion, rom::kSchemaVersion);
+  EXPECT_GE(m->data().trainingInputs.size(), 40u);
+  EXPECT_EQ(m->data().provenance.scenarioHashes.size(), m->data().trainingInputs.size());
+}
+
+TEST(RomModel, RoundTripGivesIdenticalPredictions) {
+  const auto a = rom::Model::loadFile(kFixture);
+  const auto b = rom::Model::loadText(a->toJsonText(), "round-trip");
+  EXPECT_EQ(a->toJsonText(), b->toJsonText());
+  const Prediction pa = a->predict(centrePoint()), pb = b->predict(centrePoint());
+  EXPECT_EQ(pa.frictionTorque_Nm.mean, pb.frictionTorque_Nm.mean);
+  EXPECT_EQ(pa.frictionTorque_Nm.std, pb.frictionTorque_Nm.std);
+  EXPECT_EQ(pa.tree_J.mean, pb.tree_J.mean);
+  EXPECT_EQ(pa.risk.score, pb.risk.score);
+}
+
+TEST(RomModel, RejectsAlteredContentByChecksum) {
+  nlohmann::json j = nlohmann::json::parse(readText(kFixture));
+  j["outputs"][0]["target_mean"] = j["outputs"][0]["target_mean"].get<double>() + 1e-9;
+  try {
+    rom::Model::loadText(j.dump(2), "altered.json");
+    FAIL() << "an altered artifact was accepted";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(mentions(e, "checksum.value"));
+  }
+}
+
+TEST(RomModel, RejectsTruncatedAndNonJsonFiles) {
+  const std::string text = readText(kFixture);
+  EXPECT_THROW(rom::Model::loadText(text.substr(0, text.size() / 2), "truncated.json"), InputError);
+  EXPECT_THROW(rom::Model::loadText("[1, 2, 3]", "array.json"), InputError);
+  EXPECT_THROW(rom::Model::loadFile("/nonexistent/model.json"), InputError);
+}
+
+TEST(RomModel, NamesEachBadFieldEvenWhenResealed) {
+  nlohmann::json j = nlohmann::json::parse(readText(kFixture));
+  j["schema_version"] = "annulus-rom/99";
+  j["outputs"][2]["hyperparameters"]["length_scales"][3] = -1.0;
+  j["outputs"][1].erase("target_scale");
+  j["envelope"][0]["input"] = "rpm";
+  try {
+    rom::Model::loadText(reseal(j), "edited.json");
+    FAIL() << "a bad artifact was accepted";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(mentions(e, "schema_version"));
+    EXPECT_TRUE(mentions(e, "outputs[2].hyperparameters.length_scales[3]"));
+    EXPECT_TRUE(mentions(e, "outputs[1].target_scale"));
+    EXPECT_TRUE(mentions(e, "envelope[0].input"));
+    EXPECT_FALSE(mentions(e, "checksum"));
+  }
+}
+
+TEST(RomModel, RejectsNonFiniteNumbers) {
+  // JSON has no NaN literal; a non-number where a number belongs is the way it arrives.
+  nlohmann::json j = nlohmann::json::parse(readText(kFixture));
+  j["outputs"][0]["hyperparameters"]["signal_variance"] = "NaN";
+  j["features"]["mean"][0] = nullptr;
+  try {
+    rom::Model::loadText(reseal(j), "nan.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_TRUE(mentions(e, "outputs[0].hyperparameters.signal_variance"));
+    EXPECT_TRUE(mentions(e, "features.mean[0]"));
+  }
+}
+
+TEST(RomAdvisor, InfoDescribesTheModel) {
+  const auto adv = Advisor::fromFile(kFixture);
+  const ModelInfo i = adv->info();
+  EXPECT_EQ(i.name, "test-fixture-analytic");
+  EXPECT_EQ(i.path, kFixture);
+  EXPECT_EQ(i.envelope.size(), 8u);
+  EXPECT_EQ(i.envelope[0].first, "rotary_speed_rpm");
+  EXPECT_DOUBLE_EQ(i.envelope[0].second.first, 100.0);
+  EXPECT_DOUBLE_EQ(i.envelope[0].second.second, 800.0);
+  EXPECT_GT(i.trainingRuns, 0);
+}
+
+TEST(RomAdvisor, RejectsBadInputNamingEachField) {
+  const auto adv = Advisor::fromFile(kFixture);
+  OperatingPoint p = centrePoint();
+  p.rotarySpeed_rpm = std::numeric_limits<double>::quiet_NaN();
+  p.density_kg_m3 = -5;
+  p.kinematicViscosity_m2_s = 0.0;
+  p.frictionCoefficient = std::numeric_limits<double>::infinity();
+  try {
+    adv->predict(p);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.problems().size(), 4u);
+    EXPECT_TRUE(mentions(e, "rotary_speed_rpm"));
+    EXPECT_TRUE(mentions(e, "density_kg_m3"));
+    EXPECT_TRUE(mentions(e, "kinematic_viscosity_m2_s"));
+    EXPECT_TRUE(mentions(e, "friction_coefficient"));
+  }
+}
+
+TEST(RomAdvisor, InsideEnvelopeIsFiniteAndAccurateAgainstTheTrainingBackend) {
+  const auto adv = Advisor::fromFile(kFixture);
+  const Prediction p = adv->predict(centrePoint());
+  EXPECT_TRUE(p.inEnvelope);
+  EXPECT_TRUE(p.outOfEnvelope.empty());
+  EXPECT_FALSE(p.recomputationSuggested);
+  EXPECT_DOUBLE_EQ(p.uncertaintyWidening, 1.0);
+  for (const Estimate* e : {&p.frictionTorque_Nm, &p.deviationAngle_deg, &p.sfed_J_per_m, &p.tree_J,
+                            &p.contactForce_N}) {
+    EXPECT_TRUE(std::isfinite(e->mean));
+    EXPECT_GT(e->std, 0.0);
+  }
+  EXPECT_EQ(p.modes.size(), 10u);
+  EXPECT_EQ(p.modelName, "test-fixture-analytic");
+  // The fixture was trained on the analytic backend: at an interior point the surrogate must
+  // reproduce it within 3% (friction torque, contact force) and 1 deg (deviation).
+  const rom::RunResult truth = rom::AnalyticBackend().run(
+      rom::applyOperatingPoint(adv->model().data().baseScenario, centrePoint()));
+  EXPECT_NEAR(p.frictionTorque_Nm.mean, truth.frictionTorque_Nm, 0.03 * truth.frictionTorque_Nm);
+  EXPECT_NEAR(p.contactForce_N.mean, truth.contactForce_N, 0.03 * truth.contactForce_N);
+  EXPECT_NEAR(p.deviationAngle_deg.mean, truth.deviationAngle_deg, 1.0);
+}
+
+TEST(RomAdvisor, OutsideEnvelopeIsFlaggedAndUncertaintyWidened) {
+  const auto adv = Advisor::fromFile(kFixture);
+  OperatingPoint in = centrePoint();
+  in.rotarySpeed_rpm = 800;  // on the boundary: inside
+  OperatingPoint out = in;
+  out.rotarySpeed_rpm = 1000;  // 200 rpm past a 700 rpm wide range
+  const Prediction pi = adv->predict(in), po = adv->predict(out);
+  EXPECT_TRUE(pi.inEnvelope);
+  EXPECT_FALSE(po.inEnvelope);
+  EXPECT_TRUE(po.recomputationSuggested);
+  ASSERT_EQ(po.outOfEnvelope.size(), 1u);
+  EXPECT_NE(po.outOfEnvelope[0].find("rotary_speed_rpm"), std::string::npos);
+  const double expectedWidening = 1.0 + adv->model().data().wideningPerRange * 200.0 / 700.0;
+  EXPECT_NEAR(po.uncertaintyWidening, expectedWidening, 1e-12);
+  EXPECT_GT(po.frictionTorque_Nm.std, pi.frictionTorque_Nm.std);
+  // A fixed input (formation modulus calibrated at 52 GPa only) is outside at any other value.
+  OperatingPoint f = centrePoint();
+  f.formationModulus_Pa = 30e9;
+  const Prediction pf = adv->predict(f);
+  EXPECT_FALSE(pf.inEnvelope);
+  EXPECT_NE(pf.outOfEnvelope[0].find("formation_modulus_Pa"), std::string::npos);
+}
+
+TEST(RomOperatingPoint, UnknownKeySuggestsTheClosest) {
+  OperatingPoint p;
+  try {
+    rom::setOperatingPointField(p, "rotary_sped_rpm", 100);
+    FAIL();
+  } catch (const InputError& e) {
+    ASSERT_EQ(e.problems().size(), 1u);
+    EXPECT_NE(e.problems()[0].message.find("rotary_speed_rpm"), std::string::npos);
+  }
+  rom::setOperatingPointField(p, "flow_rate_L_min", 42);
+  EXPECT_EQ(p.flowRate_L_min, 42);
+}
+
+}  // namespace
