@@ -1,0 +1,178 @@
+// Resonance risk (15% rule, levels, safe windows) and the calibration pipeline (resume, CLI).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "annulus/rom/calibrate.hpp"
+#include "annulus/rom/resonance.hpp"
+
+namespace {
+
+using namespace annulus;
+using namespace annulus::rom;
+
+ResonanceSettings settings() {
+  ResonanceSettings s;
+  s.bitBladeCount = 5;
+  s.separation = 0.15;
+  s.rpmRangeLo = 0;
+  s.rpmRangeHi = 800;
+  s.holeDiameter_m = 0.076;
+  s.pipeDiameter_m = 0.071;  // backward whirl order 71 / 5 = 14.2
+  return s;
+}
+
+TEST(RomResonance, LevelsAtChosenRpmFollowTheFifteenPercentRule) {
+  const NaturalMode modes[] = {{5.0, "lateral"}};  // one mode at 5 Hz = 300 rpm at 1x
+  const ResonanceSettings s = settings();
+  // On the mode at 1x: HIGH, score 1.
+  ResonanceRisk r = resonanceRisk(300, modes, 1, s);
+  EXPECT_EQ(r.level, RiskLevel::High);
+  EXPECT_NEAR(r.score, 1.0, 1e-12);
+  EXPECT_EQ(r.nearestMode, 1);
+  EXPECT_EQ(r.nearestExcitation, "1x");
+  // 10% away (330 rpm): inside 15%, outside 7.5% -> MODERATE.
+  r = resonanceRisk(330, modes, 1, s);
+  EXPECT_EQ(r.level, RiskLevel::Moderate);
+  EXPECT_NEAR(r.margin, 0.10, 1e-12);
+  // 2x excitation of the same mode: 150 rpm -> HIGH with "2x".
+  r = resonanceRisk(150, modes, 1, s);
+  EXPECT_EQ(r.level, RiskLevel::High);
+  EXPECT_EQ(r.nearestExcitation, "2x");
+  // Bit blades: 60 rpm x 5 = 5 Hz.
+  r = resonanceRisk(60, modes, 1, s);
+  EXPECT_EQ(r.nearestExcitation, "bit_blades");
+  EXPECT_EQ(r.level, RiskLevel::High);
+  // Backward whirl: 5 Hz / 14.2 * 60 = 21.13 rpm.
+  r = resonanceRisk(60.0 * 5.0 / 14.2, modes, 1, s);
+  EXPECT_EQ(r.nearestExcitation, "backward_whirl");
+  EXPECT_NEAR(r.margin, 0.0, 1e-12);
+  // 450 rpm: 1x is 50% above, 2x is 200% above -> LOW, score 0.
+  r = resonanceRisk(450, modes, 1, s);
+  EXPECT_EQ(r.level, RiskLevel::Low);
+  EXPECT_EQ(r.score, 0.0);
+  // 0 rpm excites nothing.
+  r = resonanceRisk(0, modes, 1, s);
+  EXPECT_EQ(r.level, RiskLevel::Low);
+  EXPECT_EQ(r.nearestMode, 0);
+}
+
+TEST(RomResonance, SafeWindowsAreTheRangeMinusEveryBand) {
+  const NaturalMode modes[] = {{5.0, "lateral"}};
+  const std::vector<RpmWindow> w = safeRpmWindows(modes, 1, settings());
+  // Bands (rpm): whirl 21.13 +/-15%, blades 60, 2x 150, 1x 300, each +/- 15%.
+  const double centres[] = {300.0 / 14.2, 60.0, 150.0, 300.0};
+  ASSERT_EQ(w.size(), 5u);
+  EXPECT_DOUBLE_EQ(w[0].from_rpm, 0.0);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(w[i].to_rpm, 0.85 * centres[i], 1e-9);
+    EXPECT_NEAR(w[i + 1].from_rpm, 1.15 * centres[i], 1e-9);
+  }
+  EXPECT_DOUBLE_EQ(w[4].to_rpm, 800.0);
+  // Every window's midpoint is LOW or MODERATE-free: at least 15% from every excitation.
+  for (const RpmWindow& x : w) {
+    const ResonanceRisk r = resonanceRisk(0.5 * (x.from_rpm + x.to_rpm), modes, 1, settings());
+    EXPECT_GE(r.margin, 0.15 - 1e-12);
+  }
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(RomCalibrate, ResumesFromTheRunCacheWithIdenticalResult) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_resume";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfgPath = (dir / "cal.yaml").string();
+  {
+    std::ofstream cfg(cfgPath);
+    cfg << "name: resume-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
+        << "backend: analytic\ndesign: {method: sobol, initial_runs: 12, adaptive_runs: 4, adaptive_batch: 2, "
+           "seed: 3, candidates: 64}\n"
+        << "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400], "
+           "kinematic_viscosity_m2_s: {range: [1.0e-6, 9.0e-5], spacing: log}}\n"
+        << "surrogate: {restarts: 2, max_iterations: 60, cv_folds: 4}\n";
+  }
+  const CalibrationConfig c = loadCalibrationConfig(cfgPath);
+  const AnalyticBackend backend;
+  CalibrationOptions o;
+  o.jobs = 2;
+  o.cacheDir = (dir / "cache").string();
+  CalibrationStats first, second;
+  const ModelData a = calibrate(c, backend, o, &first);
+  EXPECT_EQ(first.runs, 16);
+  EXPECT_EQ(first.executedRuns, 16);
+  // "Kill" half the work: remove some cached runs; the rerun executes only those.
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(o.cacheDir))
+    if (removed < 5 && e.path().extension() == ".json") {
+      fs::remove(e.path());
+      ++removed;
+    }
+  o.jobs = 1;  // a different pool size must not change the design or the result
+  const ModelData b = calibrate(c, backend, o, &second);
+  EXPECT_EQ(second.cachedRuns, 11);
+  EXPECT_EQ(second.executedRuns, 5);
+  ASSERT_EQ(a.trainingInputs.size(), b.trainingInputs.size());
+  for (int k = 0; k < kOutputCount; ++k) EXPECT_EQ(a.outputs[k].observed, b.outputs[k].observed);
+  EXPECT_EQ(a.provenance.scenarioHashes, b.provenance.scenarioHashes);
+  fs::remove_all(dir);
+}
+
+TEST(RomCalibrate, ConfigErrorsNameTheKey) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::temp_directory_path() / "annulus_rom_bad_config.yaml";
+  {
+    std::ofstream cfg(p);
+    cfg << "name: bad\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
+        << "desing: {}\ninputs: {rotary_speed_rpm: [900, 100], densty_kg_m3: [1000, 1200]}\n";
+  }
+  try {
+    loadCalibrationConfig(p.string());
+    FAIL();
+  } catch (const InputError& e) {
+    std::string all;
+    for (const auto& q : e.problems()) all += q.path + ": " + q.message + "\n";
+    EXPECT_NE(all.find("desing: unknown key; did you mean 'design'"), std::string::npos) << all;
+    EXPECT_NE(all.find("inputs.densty_kg_m3: unknown key; did you mean 'density_kg_m3'"), std::string::npos) << all;
+    EXPECT_NE(all.find("inputs.rotary_speed_rpm: lo > hi"), std::string::npos) << all;
+  }
+  fs::remove(p);
+}
+
+TEST(RomCli, CalibrateThenPredictJson) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "annulus_rom_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "c.yaml").string(), model = (dir / "m.json").string();
+  {
+    std::ofstream f(cfg);
+    f << "name: cli-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
+      << "design: {initial_runs: 10, seed: 1}\ninputs: {rotary_speed_rpm: [200, 700], flow_rate_L_min: [30, 70]}\n"
+      << "surrogate: {restarts: 1, max_iterations: 50}\n";
+  }
+  const std::string cli = ANNULUS_CLI;
+  ASSERT_EQ(std::system((cli + " calibrate " + cfg + " --out " + model + " --jobs 2 2>" +
+                         (dir / "err.txt").string() + " >/dev/null").c_str()), 0);
+  EXPECT_NE(readText((dir / "err.txt").string()).find("ETA"), std::string::npos);
+  ASSERT_EQ(std::system((cli + " predict --model " + model +
+                         " --set rotary_speed_rpm=450 --json >" + (dir / "p.json").string()).c_str()), 0);
+  EXPECT_NE(readText((dir / "p.json").string()).find("\"friction_torque_Nm\""), std::string::npos);
+  // Unknown key: exit 2 with a did-you-mean.
+  const int rc = std::system((cli + " predict --model " + model + " --set rotary_sped_rpm=450 2>" +
+                              (dir / "e2.txt").string() + " >/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  EXPECT_NE(readText((dir / "e2.txt").string()).find("did you mean 'rotary_speed_rpm'"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
