@@ -109,12 +109,19 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   ProblemList p;
   CalibrationConfig c;
   checkKeys(root, "", {"name", "version", "description", "scenario", "backend", "solver_label",
-                       "resolution_preset", "design", "inputs", "surrogate", "resonance", "cache_dir"}, p);
+                       "resolution_preset", "design", "inputs", "surrogate", "resonance", "modal_rom",
+                       "cache_dir"}, p);
   c.name = readString(root, "name", "");
   if (c.name.empty()) p.add("name", "missing");
   c.version = readString(root, "version", c.version);
   c.description = readString(root, "description", "");
   c.backend = readString(root, "backend", c.backend);
+  if (const YAML::Node mr = root["modal_rom"]) {
+    checkKeys(mr, "modal_rom", {"elements", "basis_modes_per_group"}, p);
+    c.modal.elements = readInt(mr, "modal_rom", "elements", 4, 2000, c.modal.elements, p);
+    c.modal.basisModesPerGroup =
+        readInt(mr, "modal_rom", "basis_modes_per_group", 1, kMaxBasisPerGroup, c.modal.basisModesPerGroup, p);
+  }
   c.solverLabel = readString(root, "solver_label", "");
   c.resolutionPreset = readString(root, "resolution_preset", c.resolutionPreset);
   c.cacheDir = readString(root, "cache_dir", "");
@@ -409,6 +416,7 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
   m.trainingInputs = inputs;
   m.resonance = c.resonance;
   m.modeCount = c.modes;
+  m.modal = c.modal;
   const auto& fields = operatingPointFields();
   for (std::size_t i = 0; i < fields.size(); ++i) m.envelope.push_back({fields[i].key, c.ranges[i].lo, c.ranges[i].hi});
 

@@ -7,7 +7,6 @@
 
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
-#include "annulus/rom/modal.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/rom/sha256.hpp"
 #include "annulus/scenario/scenario_json.hpp"
@@ -79,10 +78,10 @@ json toJson(const ModelData& m) {
   j["resonance"] = {{"bit_blade_count", m.resonance.bitBladeCount},
                     {"separation", m.resonance.separation},
                     {"rpm_range", {m.resonance.rpmRangeLo, m.resonance.rpmRangeHi}},
-                    {"modes", m.modeCount},
-                    {"natural_frequencies",
-                     "analytic: pinned-pinned beam with wet added mass and effective tension, "
-                     "fixed-free torsion and axial (PHYSICS.md sec. 7); not the FE modal ROM"}};
+                    {"modes", m.modeCount}};
+  j["modal_rom"] = {{"method", "dry FE modes + projected added mass and geometric stiffness"},
+                    {"elements", m.modal.elements},
+                    {"basis_modes_per_group", m.modal.basisModesPerGroup}};
   j["envelope_widening_per_range"] = m.wideningPerRange;
   return j;
 }
@@ -300,6 +299,15 @@ ModelData fromJson(const json& j, ProblemList& problems) {
     if (!(modes >= 1 && modes <= 64)) problems.add("resonance.modes", "must be 1..64");
     else m.modeCount = static_cast<int>(modes);
   }
+  if (const json* mr = r.member(j, "", "modal_rom")) {
+    const double el = r.number(*mr, "modal_rom", "elements");
+    if (!(el >= 4 && el <= 2000)) problems.add("modal_rom.elements", "must be 4..2000");
+    else m.modal.elements = static_cast<int>(el);
+    const double b = r.number(*mr, "modal_rom", "basis_modes_per_group");
+    if (!(b >= 1 && b <= kMaxBasisPerGroup))
+      problems.add("modal_rom.basis_modes_per_group", "must be 1.." + std::to_string(kMaxBasisPerGroup));
+    else m.modal.basisModesPerGroup = static_cast<int>(b);
+  }
   m.wideningPerRange = r.number(j, "", "envelope_widening_per_range");
   if (!(m.wideningPerRange >= 0)) problems.add("envelope_widening_per_range", "must be >= 0");
   m.resonance.holeDiameter_m = m.baseScenario.well.holeDiameter_m;
@@ -336,6 +344,11 @@ Model::Model(ModelData data, std::string sourcePath)
   baseForPredict_.name.clear();
   data_.resonance.holeDiameter_m = data_.baseScenario.well.holeDiameter_m;
   data_.resonance.pipeDiameter_m = data_.baseScenario.string.outerDiameter_m;
+  try {
+    modalRom_ = ModalRom(baseForPredict_, data_.modal);
+  } catch (const std::runtime_error& e) {
+    throw InputError("modal_rom", e.what());
+  }
   Eigen::MatrixXd X(static_cast<Eigen::Index>(n), kFeatureCount);
   std::vector<OutputVector> baselines(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -470,7 +483,8 @@ Prediction Model::predict(const OperatingPoint& p) const {
   out.recomputationSuggested = !out.inEnvelope;
 
   NaturalMode modes[64];
-  const int nModes = analyticNaturalModes(s, d, data_.modeCount, modes, 64);
+  const int nModes = modalRom_.naturalModes(p.density_kg_m3, ModalRom::effectiveTension_N(s, d),
+                                            data_.modeCount, modes, 64);
   out.modes.assign(modes, modes + nModes);
   out.risk = resonanceRisk(p.rotarySpeed_rpm, modes, nModes, data_.resonance);
   return out;

@@ -42,6 +42,7 @@ struct CalibrationConfig {
   int cvFolds = 5;
   ResonanceSettings resonance;
   int modes = 10;
+  ModalRomOptions modal;
   std::string cacheDir;  // empty: "<out>.cache"
 };
 

@@ -12,6 +12,7 @@
 #include "annulus/advisory/types.hpp"
 #include "annulus/rom/features.hpp"
 #include "annulus/rom/gp.hpp"
+#include "annulus/rom/modal_rom.hpp"
 #include "annulus/rom/resonance.hpp"
 #include "annulus/scenario/scenario.hpp"
 
@@ -70,6 +71,7 @@ struct ModelData {
   std::vector<OutputModel> outputs;  // kOutputCount, in outputNames() order
   ResonanceSettings resonance;
   int modeCount = 10;
+  ModalRomOptions modal;  // natural frequencies: modal ROM on the structure module's FE matrices
   // Outside the envelope the std is multiplied by 1 + wideningPerRange * (distance outside the
   // box, in units of each input's calibrated range width; the largest over the inputs).
   double wideningPerRange = 4.0;
@@ -90,6 +92,7 @@ class Model {
   const ModelData& data() const { return data_; }
   const std::string& sourcePath() const { return sourcePath_; }
   const GaussianProcess& gp(int output) const { return gps_[static_cast<std::size_t>(output)]; }
+  const ModalRom& modalRom() const { return modalRom_; }
 
   // Normalised GP input of an operating point (features standardised by the stored mean/scale).
   FeatureVector normalisedFeatures(const OperatingPoint& p) const;
@@ -101,6 +104,7 @@ class Model {
   std::string sourcePath_;
   std::array<GaussianProcess, kOutputCount> gps_;
   Scenario baseForPredict_;  // the base scenario without its bookkeeping strings
+  ModalRom modalRom_;
 };
 
 // Checksum of the canonical content of a parsed artifact text (without "checksum").

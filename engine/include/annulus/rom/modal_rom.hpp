@@ -1,0 +1,67 @@
+#pragma once
+// Modal ROM (DESIGN.md "Reduced-order model"): dry modes of the string computed once per
+// geometry from the structure module's FE matrices; at query time the fluid added mass
+// (internal + confined annulus, linear in the fluid density) and the geometric stiffness of the
+// effective tension (linear in it: feed force and internal pump pressure) are projected on that
+// basis and the small eigenproblem is solved (Rayleigh-Ritz):
+//   (Lambda + T Phi^T Kg1 Phi) q = omega^2 (I + rho Phi^T Ma1 Phi) q
+// with Kg1 the geometric stiffness per newton of tension and Ma1 the added mass per kg/m3.
+// The FE problem separates by DOF group (bending x-z, bending y-z, axial, torsion) when the
+// matrices do not couple them; the ROM detects that and keeps one small problem per group, and
+// solves identical groups (the two bending planes without an anisotropic support) once.
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "annulus/advisory/types.hpp"
+#include "annulus/geometry/derived.hpp"
+#include "annulus/scenario/scenario.hpp"
+#include "annulus/structure/model.hpp"
+
+namespace annulus::rom {
+
+inline constexpr int kMaxBasisPerGroup = 32;
+
+struct ModalRomOptions {
+  int basisModesPerGroup = 16;  // dry modes kept per DOF group (at most kMaxBasisPerGroup)
+  int elements = 60;            // FE mesh of the modal model (the scenario's own count is for dynamics)
+};
+
+class ModalRom {
+ public:
+  ModalRom() = default;
+  ModalRom(const Scenario& base, const ModalRomOptions& options);
+
+  // The FE model the ROM is built on (base scenario, options.elements elements, loads of s).
+  static structure::StructureModel modalModel(const Scenario& s, int elements);
+  // Effective tension (tension positive) as the structure module defines it: -F_feed - p A_i.
+  static double effectiveTension_N(const Scenario& s, const DerivedQuantities& d);
+
+  // Wet eigenvalues omega^2 (rad^2/s^2, ascending, buckled ones negative) of all groups,
+  // with the kind of each; `out` must hold basisSize() entries. Returns the count.
+  int eigenvalues(double density_kg_m3, double effectiveTension_N, double* lambda, int* kind) const;
+  // Natural frequencies of the first `count` unbuckled modes (omega^2 > 0), ascending.
+  int naturalModes(double density_kg_m3, double effectiveTension_N, int count, NaturalMode* out,
+                   int capacity) const;
+  std::vector<NaturalMode> naturalModes(double density_kg_m3, double effectiveTension_N, int count) const;
+
+  int basisSize() const { return basisSize_; }
+  bool empty() const { return groups_.empty(); }
+  const ModalRomOptions& options() const { return options_; }
+
+ private:
+  struct Group {
+    int kind = 0;                  // 0 lateral, 1 torsional, 2 axial
+    Eigen::VectorXd dryEigen;      // Lambda (rad^2/s^2)
+    Eigen::MatrixXd addedMass;     // Phi^T Ma1 Phi (per kg/m3)
+    Eigen::MatrixXd geometric;     // Phi^T Kg1 Phi (per N of tension)
+    bool loadDependent = false;
+    int sameAs = -1;               // identical to an earlier group: reuse its eigenvalues
+  };
+  std::vector<Group> groups_;
+  ModalRomOptions options_;
+  int basisSize_ = 0;
+};
+
+}  // namespace annulus::rom

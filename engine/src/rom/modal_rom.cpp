@@ -1,0 +1,188 @@
+#include "annulus/rom/modal_rom.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "annulus/structure/assembly.hpp"
+
+namespace annulus::rom {
+
+namespace {
+
+using structure::SparseMatrix;
+
+// DOF group of a DOF index within a node: bending x-z, bending y-z, axial, torsion.
+int dofGroup(int dof) {
+  switch (dof) {
+    case structure::kX:
+    case structure::kSlopeX: return 0;
+    case structure::kY:
+    case structure::kSlopeY: return 1;
+    case structure::kZ: return 2;
+    default: return 3;
+  }
+}
+
+int find(std::array<int, 4>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+Eigen::MatrixXd denseBlock(const SparseMatrix& a, const std::vector<int>& idx) {
+  std::vector<int> pos(static_cast<std::size_t>(a.rows()), -1);
+  for (std::size_t i = 0; i < idx.size(); ++i) pos[static_cast<std::size_t>(idx[i])] = static_cast<int>(i);
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 0; k < a.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(a, k); it; ++it) {
+      const int r = pos[static_cast<std::size_t>(it.row())], c = pos[static_cast<std::size_t>(it.col())];
+      if (r >= 0 && c >= 0) out(r, c) += it.value();
+    }
+  return out;
+}
+
+}  // namespace
+
+structure::StructureModel ModalRom::modalModel(const Scenario& s, int elements) {
+  Scenario m = s;
+  m.string.elements = elements;
+  return structure::StructureModel::fromScenario(m, derive(m));
+}
+
+double ModalRom::effectiveTension_N(const Scenario& s, const DerivedQuantities& d) {
+  // Same definition as structure::pipeSection (PHYSICS.md sec. 7, Lubinski effective tension).
+  double t = -s.operation.feedForce_N;
+  if (d.fluid) t -= s.operation.pumpPressure_Pa * d.section.boreArea_m2;
+  return t;
+}
+
+ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : options_(options) {
+  // Unit loads: fluid density 1 kg/m3 (added mass per kg/m3) and 1 N of effective tension.
+  Scenario unit = base;
+  if (!unit.fluid) throw std::runtime_error("modal ROM: the base scenario needs a fluid block");
+  unit.fluid->density_kg_m3 = 1.0;
+  structure::StructureModel model = modalModel(unit, options.elements);
+  for (auto& e : model.elements) e.axialForce_N = 1.0;
+  const structure::StructuralMatrices mats = structure::assembleStructuralMatrices(
+      model, base.modal.supportStiffness_N_m2, base.modal.supportAngle_deg);
+  const SparseMatrix K = mats.stiffness_N_m + mats.supportStiffness_N_m;
+  const SparseMatrix& M = mats.dryMass_kg;
+  const SparseMatrix& A = mats.addedMass_kg;
+  const SparseMatrix& G = mats.geometricStiffness_N_m;
+
+  const std::vector<int> fixed = structure::constrainedDofs(model);
+  std::vector<bool> isFree(static_cast<std::size_t>(model.dofs()), true);
+  for (int j : fixed) isFree[static_cast<std::size_t>(j)] = false;
+
+  // Merge DOF groups that any matrix couples (so the split is exact, never assumed).
+  std::array<int, 4> parent = {0, 1, 2, 3};
+  double scale = 0.0;
+  for (const SparseMatrix* mat : {&K, &M, &A, &G})
+    for (int k = 0; k < mat->outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) scale = std::max(scale, std::abs(it.value()));
+  for (const SparseMatrix* mat : {&K, &M, &A, &G})
+    for (int k = 0; k < mat->outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) {
+        if (std::abs(it.value()) <= 1e-14 * scale) continue;
+        const int gr = dofGroup(static_cast<int>(it.row()) % structure::kDofPerNode);
+        const int gc = dofGroup(static_cast<int>(it.col()) % structure::kDofPerNode);
+        const int a = find(parent, gr), b = find(parent, gc);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+  std::array<std::vector<int>, 4> dofsOf;
+  for (int j = 0; j < model.dofs(); ++j)
+    if (isFree[static_cast<std::size_t>(j)]) dofsOf[static_cast<std::size_t>(find(parent, dofGroup(j % structure::kDofPerNode)))].push_back(j);
+
+  for (int g = 0; g < 4; ++g) {
+    const std::vector<int>& idx = dofsOf[static_cast<std::size_t>(g)];
+    if (idx.empty()) continue;
+    const Eigen::MatrixXd Kg = denseBlock(K, idx), Mg = denseBlock(M, idx);
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dry(Kg, Mg);
+    if (dry.info() != Eigen::Success) throw std::runtime_error("modal ROM: dry eigenproblem failed");
+    const int r = std::min<int>(std::min(options.basisModesPerGroup, kMaxBasisPerGroup), static_cast<int>(idx.size()));
+    const Eigen::MatrixXd phi = dry.eigenvectors().leftCols(r);  // M-orthonormal
+    Group grp;
+    grp.kind = g <= 1 ? 0 : (g == 2 ? 2 : 1);
+    if (find(parent, 0) == find(parent, 3) && g == find(parent, 0)) grp.kind = 0;
+    grp.dryEigen = dry.eigenvalues().head(r);
+    grp.addedMass = phi.transpose() * denseBlock(A, idx) * phi;
+    grp.geometric = phi.transpose() * denseBlock(G, idx) * phi;
+    grp.addedMass = 0.5 * (grp.addedMass + grp.addedMass.transpose()).eval();
+    grp.geometric = 0.5 * (grp.geometric + grp.geometric.transpose()).eval();
+    grp.loadDependent = grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
+    for (std::size_t h = 0; h < groups_.size(); ++h) {
+      const Group& o = groups_[h];
+      if (o.dryEigen.size() == grp.dryEigen.size() && o.kind == grp.kind &&
+          (o.dryEigen - grp.dryEigen).cwiseAbs().maxCoeff() <= 1e-12 * grp.dryEigen.cwiseAbs().maxCoeff() &&
+          (o.addedMass - grp.addedMass).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.addedMass.cwiseAbs().maxCoeff()) &&
+          (o.geometric - grp.geometric).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.geometric.cwiseAbs().maxCoeff())) {
+        grp.sameAs = static_cast<int>(h);
+        break;
+      }
+    }
+    basisSize_ += r;
+    groups_.push_back(std::move(grp));
+  }
+}
+
+int ModalRom::eigenvalues(double rho, double tension, double* lambda, int* kind) const {
+  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBasisPerGroup, kMaxBasisPerGroup>;
+  int n = 0;
+  std::array<int, 4> start{};
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    const Group& grp = groups_[g];
+    const int r = static_cast<int>(grp.dryEigen.size());
+    start[g] = n;
+    if (grp.sameAs >= 0) {
+      std::copy(lambda + start[static_cast<std::size_t>(grp.sameAs)],
+                lambda + start[static_cast<std::size_t>(grp.sameAs)] + r, lambda + n);
+    } else if (!grp.loadDependent) {
+      for (int i = 0; i < r; ++i) lambda[n + i] = grp.dryEigen(i);
+    } else {
+      // Fixed-capacity matrices: no heap allocation on the query path.
+      SmallMatrix Kr = tension * grp.geometric;
+      Kr.diagonal() += grp.dryEigen;
+      SmallMatrix Mr = rho * grp.addedMass;
+      Mr.diagonal().array() += 1.0;
+      Eigen::GeneralizedSelfAdjointEigenSolver<SmallMatrix> es(Kr, Mr, Eigen::EigenvaluesOnly);
+      for (int i = 0; i < r; ++i) lambda[n + i] = es.eigenvalues()(i);
+    }
+    for (int i = 0; i < r; ++i) kind[n + i] = grp.kind;
+    n += r;
+  }
+  // Ascending, kinds carried along (insertion sort: n is a few dozen).
+  for (int i = 1; i < n; ++i)
+    for (int j = i; j > 0 && lambda[j - 1] > lambda[j]; --j) {
+      std::swap(lambda[j - 1], lambda[j]);
+      std::swap(kind[j - 1], kind[j]);
+    }
+  return n;
+}
+
+int ModalRom::naturalModes(double rho, double tension, int count, NaturalMode* out, int capacity) const {
+  constexpr int kMax = 256;
+  double lambda[kMax];
+  int kind[kMax];
+  if (basisSize_ > kMax) throw std::runtime_error("modal ROM: basis larger than the workspace");
+  const int n = eigenvalues(rho, tension, lambda, kind);
+  static const char* const names[3] = {"lateral", "torsional", "axial"};
+  int m = 0;
+  for (int i = 0; i < n && m < std::min(count, capacity); ++i) {
+    if (!(lambda[i] > 0)) continue;  // buckled under this effective compression
+    out[m].frequency_Hz = std::sqrt(lambda[i]) / (2.0 * kPi);
+    out[m].kind = names[kind[i]];
+    ++m;
+  }
+  return m;
+}
+
+std::vector<NaturalMode> ModalRom::naturalModes(double rho, double tension, int count) const {
+  std::vector<NaturalMode> out(static_cast<std::size_t>(std::max(0, count)));
+  out.resize(static_cast<std::size_t>(naturalModes(rho, tension, count, out.data(), count)));
+  return out;
+}
+
+}  // namespace annulus::rom
