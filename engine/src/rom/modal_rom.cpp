@@ -113,6 +113,14 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
     grp.addedMass = 0.5 * (grp.addedMass + grp.addedMass.transpose()).eval();
     grp.geometric = 0.5 * (grp.geometric + grp.geometric.transpose()).eval();
     grp.loadDependent = grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
+    {
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> am(grp.addedMass);
+      if (am.info() != Eigen::Success) throw std::runtime_error("modal ROM: added-mass projection failed");
+      const Eigen::MatrixXd& V = am.eigenvectors();
+      grp.massEigen = am.eigenvalues().cwiseMax(0.0);  // added mass is positive semi-definite
+      grp.stiffnessRotated = V.transpose() * grp.dryEigen.asDiagonal() * V;
+      grp.geometricRotated = V.transpose() * grp.geometric * V;
+    }
     for (std::size_t h = 0; h < groups_.size(); ++h) {
       const Group& o = groups_[h];
       if (o.dryEigen.size() == grp.dryEigen.size() && o.kind == grp.kind &&
@@ -143,11 +151,11 @@ int ModalRom::eigenvalues(double rho, double tension, double* lambda, int* kind)
       for (int i = 0; i < r; ++i) lambda[n + i] = grp.dryEigen(i);
     } else {
       // Fixed-capacity matrices: no heap allocation on the query path.
-      SmallMatrix Kr = tension * grp.geometric;
-      Kr.diagonal() += grp.dryEigen;
-      SmallMatrix Mr = rho * grp.addedMass;
-      Mr.diagonal().array() += 1.0;
-      Eigen::GeneralizedSelfAdjointEigenSolver<SmallMatrix> es(Kr, Mr, Eigen::EigenvaluesOnly);
+      using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBasisPerGroup, 1>;
+      const SmallVector sc = (1.0 + rho * grp.massEigen.array()).rsqrt().matrix();
+      SmallMatrix C = grp.stiffnessRotated + tension * grp.geometricRotated;
+      C = sc.asDiagonal() * C * sc.asDiagonal();
+      Eigen::SelfAdjointEigenSolver<SmallMatrix> es(C, Eigen::EigenvaluesOnly);
       for (int i = 0; i < r; ++i) lambda[n + i] = es.eigenvalues()(i);
     }
     for (int i = 0; i < r; ++i) kind[n + i] = grp.kind;

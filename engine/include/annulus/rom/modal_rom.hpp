@@ -24,7 +24,7 @@ namespace annulus::rom {
 inline constexpr int kMaxBasisPerGroup = 32;
 
 struct ModalRomOptions {
-  int basisModesPerGroup = 16;  // dry modes kept per DOF group (at most kMaxBasisPerGroup)
+  int basisModesPerGroup = 12;  // dry modes kept per DOF group (at most kMaxBasisPerGroup)
   int elements = 60;            // FE mesh of the modal model (the scenario's own count is for dynamics)
 };
 
@@ -56,6 +56,12 @@ class ModalRom {
     Eigen::VectorXd dryEigen;      // Lambda (rad^2/s^2)
     Eigen::MatrixXd addedMass;     // Phi^T Ma1 Phi (per kg/m3)
     Eigen::MatrixXd geometric;     // Phi^T Kg1 Phi (per N of tension)
+    // Query form: in the eigenbasis V of addedMass (= V D V^T) the reduced mass is the diagonal
+    // I + rho D, so omega^2 are the eigenvalues of S (K0 + T G) S with S = (I + rho D)^-1/2,
+    // K0 = V^T Lambda V, G = V^T geometric V: one small symmetric eigenproblem, no factorisation.
+    Eigen::VectorXd massEigen;     // D
+    Eigen::MatrixXd stiffnessRotated;  // K0
+    Eigen::MatrixXd geometricRotated;  // G
     bool loadDependent = false;
     int sameAs = -1;               // identical to an earlier group: reuse its eigenvalues
   };
