@@ -46,6 +46,12 @@ int run(const Args& args) {
     }
     rom::setOperatingPointField(point, key, v);
   }
+  // Report bad values together with bad keys (one run, every problem).
+  try {
+    rom::validateOperatingPoint(point);
+  } catch (const InputError& e) {
+    for (const auto& q : e.problems()) problems.add(q.path, q.message);
+  }
   problems.throwIfAny();
   const Prediction p = advisor->predict(point);
   if (args.has("json")) {

@@ -211,6 +211,30 @@ TEST(RomAdvisor, OutsideEnvelopeIsFlaggedAndUncertaintyWidened) {
   EXPECT_NE(pf.outOfEnvelope[0].find("formation_modulus_Pa"), std::string::npos);
 }
 
+TEST(RomAdvisor, RiskIsHighOnAModeAndLowInsideASafeWindow) {
+  const auto adv = Advisor::fromFile(kFixture);
+  OperatingPoint p = centrePoint();
+  const Prediction ref = adv->predict(p);
+  ASSERT_GE(ref.modes.size(), 6u);
+  // Natural frequencies do not depend on rpm in this model: put 1x on a mode.
+  const double fMode = ref.modes[5].frequency_Hz;
+  p.rotarySpeed_rpm = 60.0 * fMode;
+  ASSERT_GT(p.rotarySpeed_rpm, 100.0);
+  ASSERT_LT(p.rotarySpeed_rpm, 800.0);
+  const Prediction on = adv->predict(p);
+  EXPECT_EQ(on.risk.level, RiskLevel::High);
+  EXPECT_GT(on.risk.score, 0.99);
+  EXPECT_NEAR(on.risk.nearestModeFrequency_Hz, fMode, 1e-9 * fMode);
+  // The middle of the widest safe window is at least 15% from every excitation: LOW.
+  RpmWindow widest = ref.risk.safeRpmWindows.front();
+  for (const RpmWindow& w : ref.risk.safeRpmWindows)
+    if (w.to_rpm - w.from_rpm > widest.to_rpm - widest.from_rpm) widest = w;
+  p.rotarySpeed_rpm = 0.5 * (widest.from_rpm + widest.to_rpm);
+  const Prediction safe = adv->predict(p);
+  EXPECT_EQ(safe.risk.level, RiskLevel::Low);
+  EXPECT_GE(safe.risk.margin, 0.15);
+}
+
 TEST(RomOperatingPoint, UnknownKeySuggestsTheClosest) {
   OperatingPoint p;
   try {

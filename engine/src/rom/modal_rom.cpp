@@ -96,10 +96,28 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
   for (int j = 0; j < model.dofs(); ++j)
     if (isFree[static_cast<std::size_t>(j)]) dofsOf[static_cast<std::size_t>(find(parent, dofGroup(j % structure::kDofPerNode)))].push_back(j);
 
+  std::vector<std::array<Eigen::MatrixXd, 4>> solvedBlocks;  // K, M, A, G of each group so far
   for (int g = 0; g < 4; ++g) {
     const std::vector<int>& idx = dofsOf[static_cast<std::size_t>(g)];
     if (idx.empty()) continue;
     const Eigen::MatrixXd Kg = denseBlock(K, idx), Mg = denseBlock(M, idx);
+    const Eigen::MatrixXd Ag = denseBlock(A, idx), Gg = denseBlock(G, idx);
+    // The two bending planes usually carry identical matrices: reuse the first plane's basis.
+    bool reused = false;
+    for (std::size_t h = 0; h < solvedBlocks.size() && !reused; ++h) {
+      const auto& b = solvedBlocks[h];
+      if (b[0].rows() == Kg.rows() && b[0] == Kg && b[1] == Mg && b[2] == Ag && b[3] == Gg &&
+          groups_[h].kind == (g <= 1 ? 0 : (g == 2 ? 2 : 1))) {
+        Group copy = groups_[h];
+        copy.sameAs = static_cast<int>(h);
+        basisSize_ += static_cast<int>(copy.dryEigen.size());
+        groups_.push_back(std::move(copy));
+        solvedBlocks.push_back(b);
+        reused = true;
+      }
+    }
+    if (reused) continue;
+    solvedBlocks.push_back({Kg, Mg, Ag, Gg});
     Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dry(Kg, Mg);
     if (dry.info() != Eigen::Success) throw std::runtime_error("modal ROM: dry eigenproblem failed");
     const int r = std::min<int>(std::min(options.basisModesPerGroup, kMaxBasisPerGroup), static_cast<int>(idx.size()));
@@ -108,8 +126,8 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
     grp.kind = g <= 1 ? 0 : (g == 2 ? 2 : 1);
     if (find(parent, 0) == find(parent, 3) && g == find(parent, 0)) grp.kind = 0;
     grp.dryEigen = dry.eigenvalues().head(r);
-    grp.addedMass = phi.transpose() * denseBlock(A, idx) * phi;
-    grp.geometric = phi.transpose() * denseBlock(G, idx) * phi;
+    grp.addedMass = phi.transpose() * Ag * phi;
+    grp.geometric = phi.transpose() * Gg * phi;
     grp.addedMass = 0.5 * (grp.addedMass + grp.addedMass.transpose()).eval();
     grp.geometric = 0.5 * (grp.geometric + grp.geometric.transpose()).eval();
     grp.loadDependent = grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
