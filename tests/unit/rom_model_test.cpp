@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "annulus/advisory/advisor.hpp"
 #include "annulus/core/error.hpp"
@@ -233,6 +234,28 @@ TEST(RomAdvisor, RiskIsHighOnAModeAndLowInsideASafeWindow) {
   const Prediction safe = adv->predict(p);
   EXPECT_EQ(safe.risk.level, RiskLevel::Low);
   EXPECT_GE(safe.risk.margin, 0.15);
+}
+
+TEST(RomAdvisor, ConcurrentPredictionsEqualSerialOnes) {
+  const auto adv = Advisor::fromFile(kFixture);
+  std::vector<OperatingPoint> pts;
+  for (int i = 0; i < 64; ++i) {
+    OperatingPoint p = centrePoint();
+    p.rotarySpeed_rpm = 100 + 10.0 * i;
+    p.density_kg_m3 = 1000 + 6.0 * i;
+    pts.push_back(p);
+  }
+  std::vector<double> serial;
+  for (const auto& p : pts) serial.push_back(adv->predict(p).frictionTorque_Nm.std + adv->predict(p).modes[0].frequency_Hz);
+  std::vector<std::vector<double>> par(4, std::vector<double>(pts.size()));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        par[t][i] = adv->predict(pts[i]).frictionTorque_Nm.std + adv->predict(pts[i]).modes[0].frequency_Hz;
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(par[t], serial);
 }
 
 TEST(RomOperatingPoint, UnknownKeySuggestsTheClosest) {

@@ -124,6 +124,12 @@ TEST(RomCalibrate, ResumesFromTheRunCacheWithIdenticalResult) {
   ASSERT_EQ(a.trainingInputs.size(), b.trainingInputs.size());
   for (int k = 0; k < kOutputCount; ++k) EXPECT_EQ(a.outputs[k].observed, b.outputs[k].observed);
   EXPECT_EQ(a.provenance.scenarioHashes, b.provenance.scenarioHashes);
+  // Same seed, same data -> the same hyperparameters, bit for bit (determinism).
+  for (int k = 0; k < kOutputCount; ++k) {
+    EXPECT_EQ(a.outputs[k].hyper.lengthScales, b.outputs[k].hyper.lengthScales);
+    EXPECT_EQ(a.outputs[k].hyper.noiseVariance, b.outputs[k].hyper.noiseVariance);
+    EXPECT_EQ(a.outputs[k].leaveOneOut.rmse, b.outputs[k].leaveOneOut.rmse);
+  }
   fs::remove_all(dir);
 }
 
