@@ -268,3 +268,42 @@ TEST(StructureUnit, BlockThomasSolvesRandomBlockTridiagonal) {
 
 }  // namespace
 }  // namespace annulus::structure
+
+namespace annulus::structure {
+namespace {
+
+TEST(StructureUnit, ContactJacobianMatchesCentralDifferences) {
+  ContactLaw law;
+  law.clearance_m = 0.0025;
+  law.outerRadius_m = 0.0355;
+  law.holeRadius_m = 0.038;
+  law.hertzStiffness_N_m1_5 = 4.4e10;
+  law.damping_N_s_m3 = 1e13;
+  law.frictionCoefficient = 0.36;
+  law.slipRegularisation_m_s = 0.01;
+  Vector6 q = Vector6::Zero(), v = Vector6::Zero();
+  q(kX) = -0.0011;
+  q(kY) = -std::sqrt(0.0025 * 0.0025 - 0.0011 * 0.0011) - 2e-6;
+  v << 0.003, -0.002, 0.004, 0.0, 0.0, 2.0;
+  Matrix6 dq, dv;
+  contactForceJacobian(law, q, v, dq, dv);
+  for (int k : {int(kX), int(kY)}) {
+    const double h = 1e-10;
+    Vector6 qp = q, qm = q;
+    qp(k) += h;
+    qm(k) -= h;
+    const Vector6 fd = (contactForce(law, qp, v) - contactForce(law, qm, v)) / (2 * h);
+    EXPECT_LT((fd - dq.col(k)).norm(), 1e-5 * dq.col(k).norm() + 1e-3) << "dq column " << k;
+  }
+  for (int k : {int(kX), int(kY), int(kZ), int(kPhi)}) {
+    const double h = 1e-7;
+    Vector6 vp = v, vm = v;
+    vp(k) += h;
+    vm(k) -= h;
+    const Vector6 fd = (contactForce(law, q, vp) - contactForce(law, q, vm)) / (2 * h);
+    EXPECT_LT((fd - dv.col(k)).norm(), 1e-5 * dv.col(k).norm() + 1e-6) << "dv column " << k;
+  }
+}
+
+}  // namespace
+}  // namespace annulus::structure

@@ -1,5 +1,6 @@
 #include "annulus/structure/block_tridiagonal.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace annulus::structure {
@@ -70,33 +71,64 @@ Eigen::SparseMatrix<double> BlockTridiagonal::toSparse() const {
   return a;
 }
 
+bool invert6(const Matrix6& a, Matrix6& inverse) {
+  Matrix6 m = a;
+  inverse.setIdentity();
+  for (int c = 0; c < 6; ++c) {
+    int p = c;
+    double best = std::abs(m(c, c));
+    for (int r = c + 1; r < 6; ++r)
+      if (std::abs(m(r, c)) > best) {
+        best = std::abs(m(r, c));
+        p = r;
+      }
+    if (!(best > 0.0) || !std::isfinite(best)) return false;
+    if (p != c) {
+      m.row(p).swap(m.row(c));
+      inverse.row(p).swap(inverse.row(c));
+    }
+    const double invPivot = 1.0 / m(c, c);
+    m.row(c) *= invPivot;
+    inverse.row(c) *= invPivot;
+    for (int r = 0; r < 6; ++r) {
+      if (r == c) continue;
+      const double f = m(r, c);
+      if (f == 0.0) continue;
+      m.row(r) -= f * m.row(c);
+      inverse.row(r) -= f * inverse.row(c);
+    }
+  }
+  return true;
+}
+
 void BlockThomasSolver::factor(const BlockTridiagonal& a) {
   const int n = a.nodes();
-  pivots_.resize(n);
+  pivotInverse_.resize(n);
   c_.resize(n > 0 ? n - 1 : 0);
   lower_ = a.lower;
   // Forward sweep from the driven end: S_0 = D_0; S_i = D_i - L_{i-1} S_{i-1}^{-1} U_{i-1}.
-  Matrix6 s = n > 0 ? a.diag[0] : Matrix6::Zero();
+  Matrix6 s;
   for (int i = 0; i < n; ++i) {
-    if (i > 0) s = a.diag[i] - a.lower[i - 1] * c_[i - 1];
-    pivots_[i].compute(s);
-    if (!(std::abs(pivots_[i].determinant()) > 0.0))
+    s = a.diag[i];
+    if (i > 0) s.noalias() -= a.lower[i - 1] * c_[i - 1];
+    if (!invert6(s, pivotInverse_[i]))
       throw std::runtime_error("block Thomas: singular pivot block at node " + std::to_string(i));
-    if (i + 1 < n) c_[i] = pivots_[i].solve(a.upper[i]);
+    if (i + 1 < n) c_[i].noalias() = pivotInverse_[i] * a.upper[i];
   }
 }
 
 Eigen::VectorXd BlockThomasSolver::solve(const Eigen::VectorXd& b) const {
-  const int n = static_cast<int>(pivots_.size());
+  const int n = static_cast<int>(pivotInverse_.size());
   Eigen::VectorXd g(6 * n);
   // Forward: g_i = S_i^{-1} (b_i - L_{i-1} g_{i-1}).
+  Vector6 r;
   for (int i = 0; i < n; ++i) {
-    Vector6 r = b.segment<6>(6 * i);
-    if (i > 0) r -= lower_[i - 1] * g.segment<6>(6 * (i - 1));
-    g.segment<6>(6 * i) = pivots_[i].solve(r);
+    r = b.segment<6>(6 * i);
+    if (i > 0) r.noalias() -= lower_[i - 1] * g.segment<6>(6 * (i - 1));
+    g.segment<6>(6 * i).noalias() = pivotInverse_[i] * r;
   }
   // Backward from the bit: x_i = g_i - C_i x_{i+1}.
-  for (int i = n - 2; i >= 0; --i) g.segment<6>(6 * i) -= c_[i] * g.segment<6>(6 * (i + 1));
+  for (int i = n - 2; i >= 0; --i) g.segment<6>(6 * i).noalias() -= c_[i] * g.segment<6>(6 * (i + 1));
   return g;
 }
 

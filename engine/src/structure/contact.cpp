@@ -49,4 +49,66 @@ Vector6 contactForce(const ContactLaw& law, const Vector6& q, const Vector6& v,
   return f;
 }
 
+void contactForceJacobian(const ContactLaw& law, const Vector6& q, const Vector6& v, Matrix6& dfdq,
+                          Matrix6& dfdv) {
+  dfdq.setZero();
+  dfdv.setZero();
+  if (!law.enabled) return;
+  const Eigen::Vector2d p(q(kX), q(kY)), vl(v(kX), v(kY));
+  const double r = p.norm();
+  const double delta = r - law.clearance_m;
+  if (delta <= 0.0 || r == 0.0) return;
+  const Eigen::Vector2d n = p / r, t(-n(1), n(0));
+  const Eigen::Matrix2d proj = (Eigen::Matrix2d::Identity() - n * n.transpose()) / r;  // dn/dp
+  Eigen::Matrix2d rot;
+  rot << 0, -1, 1, 0;
+  const Eigen::Matrix2d dtdp = rot * proj;
+  const double deltaRate = vl.dot(n);
+  // Normal force and its gradients (Hertz with indentation damping, PHYSICS.md sec. 3).
+  double fn = law.hertzStiffness_N_m1_5 * delta * std::sqrt(delta);
+  Eigen::RowVector2d dfnDp = 1.5 * law.hertzStiffness_N_m1_5 * std::sqrt(delta) * n.transpose();
+  Eigen::RowVector2d dfnDv = Eigen::RowVector2d::Zero();
+  if (law.damping_N_s_m3 != 0.0) {
+    const double m1 = law.dampingExponentVelocity, m2 = law.dampingExponentIndentation;
+    const double absRate = std::abs(deltaRate);
+    const double g = m1 == 1.0 ? deltaRate : deltaRate * std::pow(absRate, m1 - 1.0);
+    const double dg = m1 == 1.0 ? 1.0 : (absRate > 0 ? m1 * std::pow(absRate, m1 - 1.0) : 0.0);
+    const double dm2 = std::pow(delta, m2), ddm2 = m2 * std::pow(delta, m2 - 1.0);
+    fn += law.damping_N_s_m3 * g * dm2;
+    dfnDp += law.damping_N_s_m3 * (g * ddm2 * n.transpose() + dg * dm2 * (vl.transpose() * proj));
+    dfnDv += law.damping_N_s_m3 * dg * dm2 * n.transpose();
+  }
+  if (fn <= 0.0) return;
+  // Friction on the slip vector (circumferential sT, axial sZ).
+  const double sT = vl.dot(t) + v(kPhi) * law.outerRadius_m, sZ = v(kZ);
+  const double eps = law.slipRegularisation_m_s, mu = law.frictionCoefficient;
+  const double S = std::sqrt(sT * sT + sZ * sZ + eps * eps);
+  const double scale = mu * fn / S;
+  // Gradients over w = (x, y | vx, vy, vz, vphi): 6 columns, positions first.
+  using Row6 = Eigen::Matrix<double, 1, 6>;
+  Row6 dFn = Row6::Zero(), dST = Row6::Zero(), dSZ = Row6::Zero();
+  dFn.segment<2>(0) = dfnDp;
+  dFn.segment<2>(2) = dfnDv;
+  dST.segment<2>(0) = vl.transpose() * dtdp;
+  dST.segment<2>(2) = t.transpose();
+  dST(5) = law.outerRadius_m;
+  dSZ(4) = 1.0;
+  const Row6 dS = (sT * dST + sZ * dSZ) / S;
+  const Row6 dScale = mu * dFn / S - mu * fn / (S * S) * dS;
+  const double ft = -scale * sT;
+  const Row6 dFt = -(dScale * sT + scale * dST);
+  const Row6 dFz = -(dScale * sZ + scale * dSZ);
+  // f_xy = -fn n + ft t.
+  Eigen::Matrix<double, 2, 6> dFxy = -n * dFn + t * dFt;
+  dFxy.block<2, 2>(0, 0) += -fn * proj + ft * dtdp;
+  const int cols[6] = {kX, kY, kX, kY, kZ, kPhi};
+  for (int c = 0; c < 6; ++c) {
+    Matrix6& target = c < 2 ? dfdq : dfdv;
+    target(kX, cols[c]) += dFxy(0, c);
+    target(kY, cols[c]) += dFxy(1, c);
+    target(kZ, cols[c]) += dFz(c);
+    target(kPhi, cols[c]) += law.outerRadius_m * dFt(c);
+  }
+}
+
 }  // namespace annulus::structure

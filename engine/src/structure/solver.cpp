@@ -100,7 +100,13 @@ Eigen::VectorXd StructureSolver::internalForce(const Eigen::VectorXd& q, const E
   Eigen::VectorXd f = stiffnessBlocks_.multiply(q);
   f.array() += lateralDamping_.array() * v.array();
   const int n = model_.nodes;
-  if (tangents) tangents->assign(n, NodalTangent{Matrix6::Zero(), Matrix6::Zero()});
+  if (tangents) {
+    tangents->resize(n);
+    for (NodalTangent& t : *tangents) {
+      t.dq.setZero();
+      t.dv.setZero();
+    }
+  }
   const ContactLaw& law = model_.contact;
   for (int i = 0; i < n; ++i) {
     const Vector6 qi = q.segment<6>(6 * i), vi = v.segment<6>(6 * i);
@@ -108,27 +114,11 @@ Eigen::VectorXd StructureSolver::internalForce(const Eigen::VectorXd& q, const E
     f.segment<6>(6 * i) -= fi;
     if (!tangents) continue;
     NodalTangent& t = (*tangents)[i];
-    // Contact tangent by central differences (only where the node touches or nearly does):
-    // the wall force depends on x, y and on the rates x', y', z', phi'.
-    const double r = std::hypot(qi(kX), qi(kY));
-    if (law.enabled && r > law.clearance_m * (1.0 - 1e-6)) {
-      const double delta = std::max(r - law.clearance_m, 0.0);
-      const double hq = std::max(1e-3 * delta, 1e-12);
-      for (int k : {int(kX), int(kY)}) {
-        Vector6 qp = qi, qm = qi;
-        qp(k) += hq;
-        qm(k) -= hq;
-        const Vector6 d = (contactForce(law, qp, vi) - contactForce(law, qm, vi)) / (2 * hq);
-        t.dq.col(k) -= d;
-      }
-      for (int k : {int(kX), int(kY), int(kZ), int(kPhi)}) {
-        const double hv = k == kPhi ? 1e-6 / law.outerRadius_m : 1e-6;
-        Vector6 vp = vi, vm = vi;
-        vp(k) += hv;
-        vm(k) -= hv;
-        const Vector6 d = (contactForce(law, qi, vp) - contactForce(law, qi, vm)) / (2 * hv);
-        t.dv.col(k) -= d;
-      }
+    if (law.enabled) {
+      Matrix6 dq, dv;
+      contactForceJacobian(law, qi, vi, dq, dv);
+      t.dq -= dq;
+      t.dv -= dv;
     }
     if (model_.gyroscopic) {
       const double jp = nodalPolarInertia_(i);
@@ -182,11 +172,22 @@ double StructureSolver::prescribedAcceleration(int dof, double t_s) const {
 // ---------------------------------------------------------------------------------------------
 // Linear algebra
 
-Eigen::VectorXd StructureSolver::solveLinear(const BlockTridiagonal& a, const Eigen::VectorXd& b) {
-  if (options_.linearSolver == LinearSolverPath::Recursive) return solveRecursive(a, b);
+void StructureSolver::factorTangent(const BlockTridiagonal& a) {
+  if (options_.linearSolver == LinearSolverPath::Recursive) {
+    thomas_.factor(a);
+    return;
+  }
   if (!sparse_) sparse_ = std::make_shared<SparseLuSolver>();
   sparse_->factor(a.toSparse());
-  return sparse_->solve(b);
+}
+
+Eigen::VectorXd StructureSolver::solveFactored(const Eigen::VectorXd& b) const {
+  return options_.linearSolver == LinearSolverPath::Recursive ? thomas_.solve(b) : sparse_->solve(b);
+}
+
+Eigen::VectorXd StructureSolver::solveLinear(const BlockTridiagonal& a, const Eigen::VectorXd& b) {
+  factorTangent(a);
+  return solveFactored(b);
 }
 
 void StructureSolver::computeInitialAcceleration() {
@@ -252,20 +253,29 @@ bool StructureSolver::tryGeneralizedAlpha(double h) {
   Eigen::VectorXd q1 = q_ + h * v_ + 0.5 * h * h * a_;
   prescribe(t1, q1);
   Eigen::VectorXd a1, v1;
-  std::vector<NodalTangent> tan;
-  BlockTridiagonal s(model_.nodes);
+  std::vector<NodalTangent>& tan = tangentBuffer_;
+  BlockTridiagonal& s = tangentBlocks_;
+  if (s.nodes() != model_.nodes) s = BlockTridiagonal(model_.nodes);
+  // Modified Newton: the tangent is factored at the first iteration and again only when the
+  // increments stop shrinking fast (ratio > 0.1), e.g. when the contact set changes.
+  bool refactor = true;
+  double errPrev = 0;
   for (int it = 1; it <= options_.maxNewtonIterations; ++it) {
     a1 = (q1 - qBase) / (beta * h * h);
     v1 = vBase + h * gamma * a1;
-    const Eigen::VectorXd f1 = internalForce(q1, v1, &tan);
+    const Eigen::VectorXd f1 = internalForce(q1, v1, refactor ? &tan : nullptr);
     Eigen::VectorXd res =
         (1 - am) * massBlocks_.multiply(a1) + am * ma0 + (1 - af) * f1 + af * f0 - fext;
     for (int j : fixed_) res(j) = 0.0;
     if (!res.allFinite()) return false;
-    buildTangent(tan, h, s);
     Eigen::VectorXd dq;
     try {
-      dq = solveLinear(s, -res);
+      if (refactor) {
+        buildTangent(tan, h, s);
+        factorTangent(s);
+        ++stats_.factorizations;
+      }
+      dq = solveFactored(-res);
     } catch (const std::runtime_error&) {
       return false;
     }
@@ -283,6 +293,8 @@ bool StructureSolver::tryGeneralizedAlpha(double h) {
       t_ = t1;
       return true;
     }
+    refactor = it > 1 && err > 0.1 * errPrev;
+    errPrev = err;
   }
   return false;
 }

@@ -42,10 +42,15 @@ class BlockThomasSolver {
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 
  private:
-  std::vector<Eigen::PartialPivLU<Matrix6>> pivots_;  // S_i = D_i - L_{i-1} C_{i-1}
+  std::vector<Matrix6> pivotInverse_;                 // S_i^{-1}, S_i = D_i - L_{i-1} C_{i-1}
   std::vector<Matrix6> c_;                            // C_i = S_i^{-1} U_i
   std::vector<Matrix6> lower_;                        // L_{i-1}
 };
+
+// Inverse of a 6x6 block by Gauss-Jordan elimination with partial pivoting (fixed size, unrolled
+// by the compiler: several times faster than the generic LU path for these small blocks).
+// Returns false when a pivot is zero or not finite.
+bool invert6(const Matrix6& a, Matrix6& inverse);
 
 // One-shot recursive solve of A x = b.
 Eigen::VectorXd solveRecursive(const BlockTridiagonal& a, const Eigen::VectorXd& b);

@@ -23,6 +23,11 @@ struct NodeContact {
 Vector6 contactForce(const ContactLaw& law, const Vector6& q, const Vector6& v,
                      NodeContact* detail = nullptr);
 
+// Analytic derivatives of contactForce with respect to q and v (zero out of contact); the
+// tangent is non-symmetric (friction) and block-diagonal (one node).
+void contactForceJacobian(const ContactLaw& law, const Vector6& q, const Vector6& v, Matrix6& dfdq,
+                          Matrix6& dfdv);
+
 // Deviation angle (CONTRACTS.md): from the downward vertical to the line hole centre -> string
 // centre, positive to the right looking downhole. With x pointing left looking downhole (see
 // model.hpp), right is -x: angle = atan2(-x, -y).

@@ -40,6 +40,7 @@ struct StepStatistics {
   long long steps = 0;             // accepted (sub)steps
   long long newtonIterations = 0;  // total
   long long rejectedSteps = 0;     // halvings
+  long long factorizations = 0;    // tangent factorisations (modified Newton reuses them)
   int maxNewtonIterations = 0;     // in one step
   double minSubstep_s = 0;
 };
@@ -108,6 +109,8 @@ class StructureSolver {
   bool tryGeneralizedAlpha(double h);
   void stepExplicit(double h);
   Eigen::VectorXd solveLinear(const BlockTridiagonal& a, const Eigen::VectorXd& b);
+  void factorTangent(const BlockTridiagonal& a);
+  Eigen::VectorXd solveFactored(const Eigen::VectorXd& b) const;
 
   StructureModel model_;
   SolverOptions options_;
@@ -124,6 +127,9 @@ class StructureSolver {
   bool haveExplicitHalfVelocity_ = false;
   StepStatistics stats_;
   std::shared_ptr<SparseLuSolver> sparse_;  // kept for symbolic reuse
+  BlockThomasSolver thomas_;
+  BlockTridiagonal tangentBlocks_;
+  std::vector<NodalTangent> tangentBuffer_;
 };
 
 }  // namespace annulus::structure
