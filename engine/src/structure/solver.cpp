@@ -373,9 +373,26 @@ double StructureSolver::stableExplicitTimeStep_s() const {
     if (nrm == 0) break;
     x = y / nrm;
   }
-  // lambda converges from below: keep a 0.8 safety factor.
   const double omegaMax = std::sqrt(std::max(lambda, 1e-12));
-  return 0.8 * 2.0 / omegaMax;
+  // Velocity-proportional terms limit the step too (h < 2 m / c for a damper alone): the
+  // regularised Coulomb laws act as dampers of slope mu f_n / eps below the slip regularisation
+  // speed, the bit-rock torque as T_bit / eps_omega on the bit spin.
+  double hDamp = 1e300;
+  auto limit = [&](int dof, double c) {
+    if (c > 0 && !isFixed_[dof] && lumpedMass_(dof) > 0) hDamp = std::min(hDamp, 2.0 * lumpedMass_(dof) / c);
+  };
+  for (int i = 0; i < model_.nodes; ++i) {
+    const double fn = c.enabled ? 4.0 * std::max(model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i), 0.0) : 0.0;
+    const double cw = c.slipRegularisation_m_s > 0 ? c.frictionCoefficient * fn / c.slipRegularisation_m_s : 0.0;
+    for (int k : {int(kX), int(kY), int(kZ)}) limit(6 * i + k, cw + lateralDamping_(6 * i + k));
+    limit(6 * i + kPhi, cw * c.outerRadius_m * c.outerRadius_m);
+  }
+  const BitSpec& b = model_.bit;
+  if (b.frictionCoefficient > 0 && b.weightOnBit_N > 0 && c.slipRegularisation_m_s > 0)
+    limit(6 * model_.bitNode() + kPhi, 2.0 / 3.0 * b.frictionCoefficient * b.weightOnBit_N * b.faceRadius_m *
+                                           b.faceRadius_m / c.slipRegularisation_m_s);
+  // lambda converges from below: keep a 0.8 safety factor.
+  return 0.8 * std::min(2.0 / omegaMax, hDamp);
 }
 
 void StructureSolver::advance(double dt_s) {
