@@ -1,0 +1,126 @@
+// `annulus simulate` and `annulus modal` end to end (CONTRACTS.md command line and summary.json).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("annulus_structure_cli_" + std::to_string(::getpid())) / name;
+  fs::create_directories(p);
+  return p;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+int runCli(const std::string& args, const fs::path& stdoutFile) {
+  const std::string cmd = std::string(ANNULUS_CLI) + " " + args + " > " + stdoutFile.string() + " 2> " +
+                          stdoutFile.string() + ".err";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// A short version of the study's benchmark (40 elements, 0.12 s), with or without the fluid block.
+std::string shortScenario(bool withFluid) {
+  std::string s = readFile(fs::path(ANNULUS_SOURCE_DIR) / "models/scenarios/paper-benchmark.yaml");
+  auto replace = [&s](const std::string& a, const std::string& b) {
+    const auto at = s.find(a);
+    ASSERT_NE(at, std::string::npos) << a;
+    s.replace(at, a.size(), b);
+  };
+  replace("elements: 200", "elements: 40");
+  replace("end_time_s: 3.0", "end_time_s: 0.12");
+  if (!withFluid) {
+    const auto a = s.find("fluid:"), b = s.find("operation:");
+    s.erase(a, b - a);
+  }
+  return s;
+}
+
+TEST(StructureCli, SimulateDryWritesSummaryTimeseriesAndPlots) {
+  const fs::path dir = scratch("dry");
+  std::ofstream(dir / "dry.yaml") << shortScenario(false);
+  ASSERT_EQ(runCli("simulate " + (dir / "dry.yaml").string() + " --out " + (dir / "out").string(), dir / "stdout"), 0)
+      << readFile(dir / "stdout.err");
+  const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
+  for (const char* k : {"friction_torque_Nm", "drive_torque_Nm", "deviation_angle_deg", "contact_force_N",
+                        "lateral_displacement_m", "kinetic_energy_J"})
+    for (const char* stat : {"mean", "std", "min", "max"}) EXPECT_TRUE(j[k][stat].is_number()) << k << "." << stat;
+  for (const char* k : {"sfed_J_per_m", "tree_J", "tree_J_per_m"}) EXPECT_TRUE(j[k].is_number()) << k;
+  EXPECT_GT(j["natural_frequencies_Hz"]["dry"].size(), 0u);
+  EXPECT_TRUE(j["natural_frequencies_Hz"]["wet"].empty());
+  EXPECT_EQ(j["solver"]["fluid_model"], "none (dry)");
+  EXPECT_GT(j["solver"]["steps"].get<long long>(), 0);
+  EXPECT_TRUE(j.contains("regime") && j.contains("coupling") && j.contains("scenario"));
+  // Friction torque of the dry string is of the soft-string size (PHYSICS.md sec. 7: 15-19 N m).
+  EXPECT_GT(j["friction_torque_Nm"]["mean"].get<double>(), 10.0);
+  EXPECT_LT(j["friction_torque_Nm"]["mean"].get<double>(), 20.0);
+  const std::string csv = readFile(dir / "out/timeseries.csv");
+  EXPECT_EQ(csv.rfind("time_s,", 0), 0u);
+  EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 13);
+  for (const char* f : {"torques.svg", "orbit.svg", "contact_force.svg", "contact_profile.csv"})
+    EXPECT_TRUE(fs::file_size(dir / "out" / f) > 100) << f;
+  EXPECT_NE(readFile(dir / "stdout.err").find("ETA"), std::string::npos) << "progress with ETA on stderr";
+}
+
+TEST(StructureCli, SimulateWithFluidStatesAddedMassAndBuoyancyOnly) {
+  const fs::path dir = scratch("wet");
+  std::ofstream(dir / "wet.yaml") << shortScenario(true);
+  ASSERT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --out " + (dir / "out").string(), dir / "stdout"), 0)
+      << readFile(dir / "stdout.err");
+  const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
+  EXPECT_EQ(j["solver"]["fluid_model"], "added-mass+buoyancy only");
+  EXPECT_GT(j["natural_frequencies_Hz"]["wet"].size(), 0u);
+  EXPECT_NE(readFile(dir / "stdout.err").find("added mass only"), std::string::npos);
+}
+
+TEST(StructureCli, SimulateWithoutOutIsBadInput) {
+  const fs::path dir = scratch("noout");
+  EXPECT_EQ(runCli("simulate " + (fs::path(ANNULUS_SOURCE_DIR) / "models/scenarios/paper-benchmark.yaml").string(),
+                   dir / "stdout"),
+            2);
+}
+
+TEST(StructureCli, ModalJsonDryAndWetWithCampbellDiagram) {
+  const fs::path dir = scratch("modal");
+  // No feed force and no pump pressure: the wet problem differs from the dry one by the added
+  // mass alone, so mode i wet is below mode i dry (a compressed string would reorder buckled modes).
+  std::string yaml = shortScenario(true);
+  yaml.replace(yaml.find("feed_force_N: 10000"), 19, "feed_force_N: 0");
+  yaml.replace(yaml.find("pump_pressure_Pa: 0.5e6"), 23, "pump_pressure_Pa: 0");
+  std::ofstream(dir / "modal.yaml") << yaml;
+  ASSERT_EQ(runCli("modal " + (dir / "modal.yaml").string() + " --json --out " + (dir / "out").string(),
+                   dir / "stdout"),
+            0)
+      << readFile(dir / "stdout.err");
+  const nlohmann::json j = nlohmann::json::parse(readFile(dir / "stdout"));
+  ASSERT_GE(j["modes"].size(), 4u);
+  for (const auto& m : j["modes"]) {
+    EXPECT_TRUE(m["dry_Hz"].is_number());
+    EXPECT_TRUE(m["wet_Hz"].is_number());
+    EXPECT_TRUE(m["dry_kind"] == "lateral" || m["dry_kind"] == "torsional" || m["dry_kind"] == "axial");
+  }
+  // Added mass lowers every lateral frequency with a positive dry value.
+  for (const auto& m : j["modes"]) {
+    if (m["dry_kind"] == "lateral" && m["dry_Hz"].get<double>() > 0) {
+      EXPECT_LT(m["wet_Hz"].get<double>(), m["dry_Hz"].get<double>());
+    }
+  }
+  EXPECT_GT(fs::file_size(dir / "out/campbell.svg"), 500u);
+}
+
+}  // namespace
