@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
@@ -55,6 +56,7 @@ TEST(StructureVerification, UndampedFreeVibrationRhoInfOneEnergyDriftOver10Perio
   }
   const double tolerance = 1e-3;  // 0.1 % over 10 periods
   EXPECT_LT(maxDrift, tolerance);
+  std::printf("[measured] energy drift over 10 periods (rho_inf = 1): %.2e\n", maxDrift);
   EXPECT_GT(e0, 0.0);
 }
 
@@ -110,6 +112,8 @@ TEST(StructureVerification, SingleNodeHertzImpactPeakIndentation) {
   EXPECT_LT(std::abs(r.peakIndentation_m - exact) / exact, tolerance)
       << "peak " << r.peakIndentation_m << " Hertz " << exact;
   EXPECT_GT(r.restitution, 0.99);  // elastic Hertz: no loss
+  std::printf("[measured] Hertz impact peak %.6e m vs %.6e m (rel. error %.2e), restitution %.5f\n",
+              r.peakIndentation_m, exact, std::abs(r.peakIndentation_m - exact) / exact, r.restitution);
 }
 
 TEST(StructureVerification, HertzImpactRestitutionFallsWithIndentationDamping) {
@@ -118,6 +122,8 @@ TEST(StructureVerification, HertzImpactRestitutionFallsWithIndentationDamping) {
   EXPECT_GT(r1.restitution, r2.restitution);
   EXPECT_GT(r2.restitution, 0.0);
   EXPECT_LT(r2.peakIndentation_m, r0.peakIndentation_m);
+  std::printf("[measured] restitution C=0: %.4f, C=1e14: %.4f, C=1e15: %.4f\n", r0.restitution, r1.restitution,
+              r2.restitution);
 }
 
 // Dry horizontal string rotating on the low side (PHYSICS.md sec. 9, quasi-static sliding):
@@ -181,6 +187,9 @@ TEST(StructureVerification, DryHorizontalFreeEndsSlidingTorqueAndDeviationAtanMu
       << "torque " << r.frictionTorque_Nm << " vs " << exactTorque;
   EXPECT_LT(std::abs(r.deviation_deg - exactDeviation), 1.0)  // 1 degree
       << "deviation " << r.deviation_deg << " vs " << exactDeviation;
+  std::printf("[measured] free ends: torque %.4f N m vs %.4f (rel. %.2e), deviation %.3f deg vs %.3f\n",
+              r.frictionTorque_Nm, exactTorque, std::abs(r.frictionTorque_Nm - exactTorque) / exactTorque,
+              r.deviation_deg, exactDeviation);
 }
 
 // With the study's centred ends, the end spans lift off the wall: near each support the string
@@ -200,6 +209,9 @@ TEST(StructureVerification, DryHorizontalCentredEndsLiftOffLowersTorque) {
   const double expected = mu * R2 * (wL - centred.endReactions_N) / std::sqrt(1 + mu * mu);
   EXPECT_LT(std::abs(centred.frictionTorque_Nm - expected) / expected, 0.03)  // 3 %
       << "torque " << centred.frictionTorque_Nm << " vs " << expected;
+  std::printf("[measured] centred ends: torque %.4f N m (free ends %.4f), end reactions %.1f N of wL %.1f N, "
+              "mu R2 (wL - R)/sqrt(1+mu^2) = %.4f N m\n",
+              centred.frictionTorque_Nm, free.frictionTorque_Nm, centred.endReactions_N, wL, expected);
 }
 
 // The recursive (block Thomas) and the sparse (UMFPACK) paths solve the same tangent system.
@@ -239,6 +251,8 @@ TEST(StructureVerification, RecursiveAndSparsePathsGiveTheSameStep) {
   const Eigen::VectorXd da = a.positions() - q0, db = b.positions() - q0;
   const double tolerance = 1e-10;  // relative
   EXPECT_LT((da - db).norm() / da.norm(), tolerance);
+  std::printf("[measured] recursive vs sparse: linear solve %.2e, step %.2e (relative)\n",
+              (xr - xs).norm() / xs.norm(), (da - db).norm() / da.norm());
   EXPECT_LT(std::abs(a.frictionTorque_Nm() - b.frictionTorque_Nm()), tolerance * std::abs(a.frictionTorque_Nm()) + 1e-12);
 }
 

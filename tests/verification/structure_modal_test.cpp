@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
@@ -60,6 +61,8 @@ TEST(StructureVerification, CantileverStaticTipDeflectionPL3over3EI) {
   const double tip = -s.positions()(6 * m.bitNode() + kY);
   const double tolerance = 0.005;  // 0.5 %
   EXPECT_LT(std::abs(tip - exact) / exact, tolerance) << "tip " << tip << " exact " << exact;
+  std::printf("[measured] cantilever tip %.9g m, PL^3/3EI %.9g m, rel. error %.2e\n", tip, exact,
+              std::abs(tip - exact) / exact);
 }
 
 TEST(StructureVerification, PinnedPinnedBendingFrequenciesModes1to4_40Elements) {
@@ -77,6 +80,8 @@ TEST(StructureVerification, PinnedPinnedBendingFrequenciesModes1to4_40Elements) 
   for (int n = 1; n <= 4; ++n) {
     const double exact = n * n * kPi / (2 * L * L) * std::sqrt(EI / mu);
     EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance) << "mode " << n << ": " << f[n - 1] << " vs " << exact;
+    std::printf("[measured] pinned-pinned mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", n, f[n - 1], exact,
+                std::abs(f[n - 1] - exact) / exact);
   }
 }
 
@@ -95,6 +100,8 @@ TEST(StructureVerification, CantileverBendingFrequenciesModes1to4_40Elements) {
   for (int n = 1; n <= 4; ++n) {
     const double exact = betaL[n - 1] * betaL[n - 1] / (2 * kPi * L * L) * std::sqrt(EI / mu);
     EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance) << "mode " << n << ": " << f[n - 1] << " vs " << exact;
+    std::printf("[measured] cantilever mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", n, f[n - 1], exact,
+                std::abs(f[n - 1] - exact) / exact);
   }
 }
 
@@ -118,6 +125,8 @@ void checkAxialLoad(double loadOverCritical) {
     const double exact = f0 * std::sqrt(1 + sec.axialForce_N * L * L / (n * n * kPi * kPi * EI));
     EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance)
         << "P/Pcr " << loadOverCritical << " mode " << n << ": " << f[n - 1] << " vs " << exact;
+    std::printf("[measured] P/Pcr %+.1f mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", loadOverCritical, n,
+                f[n - 1], exact, std::abs(f[n - 1] - exact) / exact);
   }
 }
 
@@ -141,6 +150,8 @@ TEST(StructureVerification, FixedFreeShaftTorsionalFrequenciesModes1to4) {
     const double exact = (2 * n - 1) * c / (4 * L);
     EXPECT_LT(std::abs(modes[n - 1].frequency_Hz - exact) / exact, tolerance)
         << "mode " << n << ": " << modes[n - 1].frequency_Hz << " vs " << exact;
+    std::printf("[measured] torsion mode %d: %.4f Hz vs %.4f Hz, rel. error %.2e\n", n, modes[n - 1].frequency_Hz,
+                exact, std::abs(modes[n - 1].frequency_Hz - exact) / exact);
   }
 }
 

@@ -72,6 +72,10 @@ StructuralMatrices assembleStructuralMatrices(const StructureModel& m,
   return s;
 }
 
+SparseMatrix assembleGeometricStiffnessPerUnitTension(const StructureModel& m) {
+  return assembleSparse(m, [](const BeamSection& e) { return elementGeometricStiffness(e, 1.0); });
+}
+
 std::vector<int> constrainedDofs(const StructureModel& m) {
   std::vector<int> out;
   for (const DofConstraint& c : m.constraints) {

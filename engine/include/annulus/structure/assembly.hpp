@@ -27,6 +27,10 @@ struct StructuralMatrices {
   SparseMatrix supportStiffness_N_m;     // wellbore as lateral spring supports (modal)
 };
 
+// Geometric stiffness of a uniform unit effective tension (1 N) in every element: Kg is linear in
+// the axial force, so Kg(T) = T * this (ROM: axial load and pump pressure through T_eff).
+SparseMatrix assembleGeometricStiffnessPerUnitTension(const StructureModel& m);
+
 // supportStiffness_N_m2: radial springs per unit length, spread uniformly over an arc of
 // supportAngle_deg centred on the low side (-y): k_yy = k (a + sin a) / (2a),
 // k_xx = k (a - sin a) / (2a) for the arc a, lumped to nodes by tributary length.
