@@ -6,15 +6,6 @@
 
 namespace annulus {
 
-const char* toString(RiskLevel level) {
-  switch (level) {
-    case RiskLevel::Low: return "LOW";
-    case RiskLevel::Moderate: return "MODERATE";
-    case RiskLevel::High: return "HIGH";
-  }
-  return "LOW";
-}
-
 std::shared_ptr<const Advisor> Advisor::fromFile(const std::string& modelPath) {
   return std::make_shared<const Advisor>(rom::Model::loadFile(modelPath));
 }

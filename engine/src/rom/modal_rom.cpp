@@ -64,14 +64,13 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
   Scenario unit = base;
   if (!unit.fluid) throw std::runtime_error("modal ROM: the base scenario needs a fluid block");
   unit.fluid->density_kg_m3 = 1.0;
-  structure::StructureModel model = modalModel(unit, options.elements);
-  for (auto& e : model.elements) e.axialForce_N = 1.0;
+  const structure::StructureModel model = modalModel(unit, options.elements);
   const structure::StructuralMatrices mats = structure::assembleStructuralMatrices(
       model, base.modal.supportStiffness_N_m2, base.modal.supportAngle_deg);
   const SparseMatrix K = mats.stiffness_N_m + mats.supportStiffness_N_m;
   const SparseMatrix& M = mats.dryMass_kg;
   const SparseMatrix& A = mats.addedMass_kg;
-  const SparseMatrix& G = mats.geometricStiffness_N_m;
+  const SparseMatrix G = structure::assembleGeometricStiffnessPerUnitTension(model);
 
   const std::vector<int> fixed = structure::constrainedDofs(model);
   std::vector<bool> isFree(static_cast<std::size_t>(model.dofs()), true);
