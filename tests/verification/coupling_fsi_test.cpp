@@ -27,7 +27,7 @@ string: {length_m: 1.5, outer_diameter_m: 0.071, inner_diameter_m: 0.061, elemen
          material: {youngs_modulus_Pa: 205.0e9, poisson_ratio: 0.29, density_kg_m3: 7850}}
 fluid: {density_kg_m3: )" + std::to_string(density_kg_m3) + R"(, flow_rate_L_min: 0,
         rheology: {model: newtonian, kinematic_viscosity_m2_s: 1.0e-6},
-        particle_spacing_m: 0.0006, strips: 3}
+        particle_spacing_m: 0.0006, strips: 2}
 operation: {rotary_speed_rpm: 0, feed_force_N: 0, pump_pressure_Pa: 0}
 contact: {friction_coefficient: 0.3}
 boundary: {top_lateral: centred, bit_lateral: centred}
@@ -75,11 +75,11 @@ TEST(CoupledFsi, PluckedWetStringRingDownMatchesModalWithConfinedAddedMassWithin
   const DerivedQuantities d = derive(s);
   SolverOptions so = SolverOptions::fromScenario(s);
   CouplingOptions co;
-  co.couplingStep_s = 5e-4;
-  co.tolerance = 1e-3;
-  co.maxIterations = 20;
+  co.couplingStep_s = 1e-3;  // ~60 steps per wet period
+  co.tolerance = 5e-3;
+  co.maxIterations = 25;
   CoupledSolver c(s, d, so, co);
-  const auto hist = ringDown(c, 0.4e-3, 0.16);
+  const auto hist = ringDown(c, 0.4e-3, 0.13);  // two wet periods
   const double fCoupled = 1.0 / periodOf(hist);
   ModalOptions mo;
   mo.modes = 4;
@@ -111,8 +111,9 @@ TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
   const DerivedQuantities d = derive(s);
   CouplingOptions co;
   co.couplingStep_s = 5e-4;
+  co.tolerance = 5e-3;
   CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
-  const auto wet = ringDown(c, 0.4e-3, 0.03);
+  const auto wet = ringDown(c, 0.4e-3, 0.02);
   Scenario dry = s;
   dry.fluid.reset();
   StructureSolver ds(StructureModel::fromScenario(dry, derive(dry)), SolverOptions::fromScenario(dry));

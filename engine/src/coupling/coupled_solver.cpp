@@ -94,9 +94,9 @@ double CoupledSolver::fluidTorque_Nm() const { return lastFluidTorque_Nm_; }
 Eigen::Vector2d CoupledSolver::fluidForce_N() const { return lastFluidForce_N_; }
 double CoupledSolver::fluidPower_W() const { return lastFluidPower_W_; }
 
-Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
-                                          const Eigen::VectorXd& v1, const Eigen::VectorXd& a1,
-                                          double h) {
+Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
+                                          const Eigen::VectorXd& q1, const Eigen::VectorXd& v1,
+                                          const Eigen::VectorXd& a1, double h) {
   const int nodes = structure_->model().nodes;
   const int K = map_->strips();
   auto field = [&](const Eigen::VectorXd& src, int dof) {
@@ -105,7 +105,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     return map_->toStrips(out);
   };
   const Eigen::VectorXd sx0 = field(q0, kX), sy0 = field(q0, kY), sx1 = field(q1, kX),
-                        sy1 = field(q1, kY), sw = field(v1, kPhi);
+                        sy1 = field(q1, kY), sw = field(v1, kPhi), su0 = field(v0, kX),
+                        sv0 = field(v0, kY), su1 = field(v1, kX), sv1 = field(v1, kY);
   Eigen::VectorXd qx(K), qy(K), qt(K);
   const auto t0 = std::chrono::steady_clock::now();
   long long fluidSteps = 0;
@@ -124,24 +125,34 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     bool clamped = false;
     Eigen::Vector2d c = clampOffset(Eigen::Vector2d(sx0(k), sy0(k)), clamped);
     const Eigen::Vector2d cEnd = clampOffset(Eigen::Vector2d(sx1(k), sy1(k)), clamped);
-    const Eigen::Vector2d u = (cEnd - c) / h;  // gets the wall exactly to its end position
+    const Eigen::Vector2d c0 = c;
+    // The wall moves linearly from its start to its end position while its velocity goes
+    // linearly from the structure's start to end velocity (the fluid feels the change of
+    // velocity, i.e. the structure's acceleration; the outward part is dropped when clamped).
+    const Eigen::Vector2d u0(su0(k), sv0(k)), u1(su1(k), sv1(k));
     const int wall = strip.wallIndex("inner");
     double done = 0.0;
     fluid::Vec3 force = fluid::Vec3::Zero();
     double torque = 0.0;
     int sub = 0;
     while (done < h * (1 - 1e-12)) {
-      strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
       const double dt = std::min(strip.stableTimeStep_s(), h - done);
+      const double s1 = (done + dt) / h;
+      Eigen::Vector2d u = (1 - s1) * u0 + s1 * u1;
+      if (clamped && c.norm() > 0) {
+        const Eigen::Vector2d n = c.normalized();
+        if (u.dot(n) > 0) u -= u.dot(n) * n;
+      }
+      strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
       strip.step(dt);
-      c += u * dt;
+      c = c0 + s1 * (cEnd - c0);
       const fluid::WallLoad& ld = strip.wallLoad(wall);
       force += ld.force_N() * dt;
       torque += ld.torque_Nm.z() * dt;
       done += dt;
       ++sub;
     }
-    strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
+    strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u1.x(), u1.y(), 0.0), sw(k));
     fluidSteps += sub;
     qx(k) = force.x() / h;
     qy(k) = force.y() / h;
@@ -165,41 +176,55 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   lastFluidForce_N_ = Eigen::Vector2d(fx.sum(), fy.sum());
   lastFluidTorque_Nm_ = options_.exchangeTorque ? -ft.sum() : 0.0;
   lastFluidPower_W_ = L.dot(v1);
+  lastRawFluidLoadNorm_ = L.norm();
   // Added-mass preconditioner: the structure's m_a a is handed back as a load.
-  if (options_.addedMassPreconditioner) L += preconditionerMatrix_ * a1;
+  if (options_.addedMassPreconditioner) {
+    const Eigen::VectorXd pc = preconditionerMatrix_ * a1;
+    lastPreconditionerLoadNorm_ = pc.norm();
+    L += pc;
+  }
   return L;
 }
 
 void CoupledSolver::couplingStep(double h) {
-  const double tStart = structure_->time_s();
-  const Eigen::VectorXd q0 = structure_->positions(), v0 = structure_->velocities();
+  const structure::StructureSolver::Snapshot start = structure_->snapshot();
+  // The structure's mass term acts on the generalised-alpha acceleration a_{n+1-am}
+  // (Chung & Hulbert 1993); the preconditioner's load must use the same measure for m_a a to
+  // cancel exactly at convergence.
+  const double r = structure_->options().rhoInfinity;
+  const double am = (2 * r - 1) / (r + 1);
   aitken_.reset();
+  iqn_.reset();
+  stats_.lastStepResiduals.clear();
   Eigen::VectorXd L = load_;
   double residual = 0.0;
   int it = 0;
   for (; it < options_.maxIterations; ++it) {
-    structure_->setState(tStart, q0, v0);
+    structure_->restore(start);
     structure_->setExternalNodalLoads(L);
     const auto ts = std::chrono::steady_clock::now();
     structure_->advance(h);
     stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
     // Every iteration starts the fluid from the state at the beginning of the step.
     for (std::size_t k = 0; k < fluid_.size(); ++k) *trial_[k] = *fluid_[k];
-    const Eigen::VectorXd H = fluidLoads(q0, structure_->positions(), structure_->velocities(),
-                                         structure_->accelerations(), h);
-    residual = (H - L).norm() / std::max(H.norm(), 1e-12);
+    const Eigen::VectorXd aMid = (1 - am) * structure_->accelerations() + am * start.a;
+    const Eigen::VectorXd H =
+        fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), aMid, h);
+    // Relative to the size of the fluid load itself: with the preconditioner H is the small
+    // difference F_fluid + m_a a, and |H| alone would make any noise look like divergence.
+    const double scale = std::max({H.norm(), lastRawFluidLoadNorm_, lastPreconditionerLoadNorm_, 1e-12});
+    residual = (H - L).norm() / scale;
+    stats_.lastStepResiduals.push_back(residual);
     ++stats_.iterations;
-    if (residual <= options_.tolerance) {
+    if (residual <= options_.tolerance || it + 1 == options_.maxIterations) {
       L = H;
       ++it;
       break;
     }
-    L = aitken_.update(L, H);
+    L = options_.accelerator == CouplingOptions::Accelerator::Aitken ? aitken_.update(L, H)
+                                                                     : iqn_.update(L, H);
   }
-  if (residual > options_.tolerance) {
-    ++stats_.unconvergedSteps;
-    // Keep the last structure solve consistent with the last fluid answer.
-  }
+  if (residual > options_.tolerance) ++stats_.unconvergedSteps;
   // Accept: the fluid states of the last trial become the saved states.
   for (std::size_t k = 0; k < fluid_.size(); ++k) *fluid_[k] = *trial_[k];
   load_ = L;

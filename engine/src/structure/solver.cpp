@@ -451,6 +451,21 @@ void StructureSolver::setState(double t_s, const Eigen::VectorXd& q, const Eigen
   updateOutputs();
 }
 
+StructureSolver::Snapshot StructureSolver::snapshot() const {
+  return {t_, substep_s_, successfulSinceHalving_, q_, v_, a_};
+}
+
+void StructureSolver::restore(const Snapshot& s) {
+  t_ = s.t_s;
+  substep_s_ = s.substep_s;
+  successfulSinceHalving_ = s.successfulSinceHalving;
+  q_ = s.q;
+  v_ = s.v;
+  a_ = s.a;
+  haveExplicitHalfVelocity_ = false;
+  updateOutputs();
+}
+
 bool StructureSolver::settleStatic() {
   const ContactLaw& c = model_.contact;
   Eigen::VectorXd q = q_;

@@ -36,6 +36,7 @@ struct CouplingOptions {
   int maxIterations = 10;
   double tolerance = 1e-3;       // relative interface-load residual
   bool addedMassPreconditioner = true;
+  enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
   std::function<bool()> cancelled;  // polled every coupling step
 };
@@ -56,6 +57,7 @@ struct CouplingStatistics {
   double maxFinalResidual = 0.0;      // over all steps: the worst converged residual
   long long unconvergedSteps = 0;     // steps that hit maxIterations
   std::vector<double> residualHistory;  // final residual of each step (capped at 100,000)
+  std::vector<double> lastStepResiduals;  // every iteration's residual in the last step
   double fluidTime_s = 0.0, structureTime_s = 0.0;
   long long fluidSteps = 0;
 };
@@ -90,8 +92,9 @@ class CoupledSolver {
   void couplingStep(double h);
   // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
   // velocity that gets it there), advances it over h, and returns the nodal load.
-  Eigen::VectorXd fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
-                             const Eigen::VectorXd& v1, const Eigen::VectorXd& a1, double h);
+  Eigen::VectorXd fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
+                             const Eigen::VectorXd& q1, const Eigen::VectorXd& v1,
+                             const Eigen::VectorXd& aMid, double h);
 
   std::unique_ptr<structure::StructureSolver> structure_;
   std::vector<std::unique_ptr<fluid::MpsSolver>> fluid_;   // accepted states
@@ -99,6 +102,7 @@ class CoupledSolver {
   std::unique_ptr<StripMap> map_;
   CouplingOptions options_;
   AitkenRelaxation aitken_;
+  InterfaceQuasiNewton iqn_{0.5, 0};
   std::vector<StripReport> reports_;
   CouplingStatistics stats_;
   Eigen::VectorXd load_;         // converged external nodal load of the last step
@@ -106,6 +110,7 @@ class CoupledSolver {
   double h_ = 0.0;
   double clearance_m_ = 0.0, maxFluidOffset_m_ = 0.0;
   double lastFluidTorque_Nm_ = 0.0, lastFluidPower_W_ = 0.0;
+  double lastRawFluidLoadNorm_ = 0.0, lastPreconditionerLoadNorm_ = 0.0;
   Eigen::Vector2d lastFluidForce_N_ = Eigen::Vector2d::Zero();
 };
 

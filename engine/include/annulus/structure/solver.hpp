@@ -63,6 +63,15 @@ class StructureSolver {
   bool settleStatic();
   // Sets the state directly (time, positions, velocities); accelerations are recomputed.
   void setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v);
+  // Exact restore of a saved state, accelerations and substep included (no recomputation), so
+  // that a partitioned coupling can repeat a step from the same start (coupling iterations).
+  struct Snapshot {
+    double t_s = 0, substep_s = 0;
+    int successfulSinceHalving = 0;
+    Eigen::VectorXd q, v, a;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
 
   double time_s() const { return t_; }
   const Eigen::VectorXd& positions() const { return q_; }
