@@ -219,6 +219,7 @@ int run(const Args& args) {
       {"time_step_s", explicitPath ? solver.statistics().minSubstep_s : h},
       {"steps", st.steps},
       {"rejected_steps", st.rejectedSteps},
+      {"impact_step_reductions", st.impactRejections},
       {"newton_iterations", st.newtonIterations},
       {"max_newton_iterations_per_step", st.maxNewtonIterations},
       {"min_substep_s", st.minSubstep_s},

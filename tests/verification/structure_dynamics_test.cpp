@@ -67,7 +67,8 @@ struct ImpactResult {
   double restitution = 0;
 };
 
-ImpactResult runImpact(double damping_N_s_m3) {
+ImpactResult runImpact(double damping_N_s_m3, double dt = 2e-7, double rhoInf = 1.0, int impactSteps = 8,
+                       long long* impactRejections = nullptr) {
   const Scenario s = referenceScenario();
   const DerivedQuantities d = derive(s);
   StructureModel m;
@@ -82,21 +83,22 @@ ImpactResult runImpact(double damping_N_s_m3) {
   m.gyroscopic = false;
   fix(m, 0, {kX, kZ, kSlopeX, kSlopeY, kPhi});
   SolverOptions o;
-  o.rhoInfinity = 1.0;
+  o.rhoInfinity = rhoInf;
+  o.impactStepsPerContact = impactSteps;
   StructureSolver solver(m, o);
   const double v = 0.2;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(6), vel = Eigen::VectorXd::Zero(6);
-  q(kY) = -m.contact.clearance_m + 1e-7;
+  q(kY) = -m.contact.clearance_m + (dt > 1e-6 ? 1e-5 : 1e-7);
   vel(kY) = -v;
   solver.setState(0.0, q, vel);
   ImpactResult r;
-  const double dt = 2e-7;
   for (int k = 0; k < 20000; ++k) {
     solver.advance(dt);
     r.peakIndentation_m = std::max(r.peakIndentation_m, solver.contacts()[0].indentation_m);
     if (solver.positions()(kY) > -m.contact.clearance_m + 1e-7) break;  // left the wall
   }
   r.restitution = solver.velocities()(kY) / v;
+  if (impactRejections) *impactRejections = solver.statistics().impactRejections;
   return r;
 }
 
@@ -124,6 +126,22 @@ TEST(StructureVerification, HertzImpactRestitutionFallsWithIndentationDamping) {
   EXPECT_LT(r2.peakIndentation_m, r0.peakIndentation_m);
   std::printf("[measured] restitution C=0: %.4f, C=1e14: %.4f, C=1e15: %.4f\n", r0.restitution, r1.restitution,
               r2.restitution);
+}
+
+// Step control around contact events: with a coupling step (0.2 ms) of the order of the Hertz
+// contact duration (2.94 delta_max / v = 0.47 ms here), the solver redoes the impact step with
+// substeps of 1/8 of the contact duration, so the numerical dissipation of rho_inf = 0.8 does not
+// eat the rebound: restitution within 2 % of the elastic 1, against a clearly lower value without.
+TEST(StructureVerification, ImpactStepControlResolvesHertzContactDuration) {
+  long long rejections = 0, none = 0;
+  const ImpactResult controlled = runImpact(0.0, 2e-4, 0.8, 8, &rejections);
+  const ImpactResult coarse = runImpact(0.0, 2e-4, 0.8, 0, &none);
+  EXPECT_GT(rejections, 0);
+  EXPECT_EQ(none, 0);
+  EXPECT_NEAR(controlled.restitution, 1.0, 0.02);
+  EXPECT_LT(coarse.restitution, controlled.restitution - 0.02);
+  std::printf("[measured] impact at 0.2 ms coupling steps, rho_inf 0.8: restitution %.4f with control (%lld step "
+              "reductions), %.4f without\n", controlled.restitution, rejections, coarse.restitution);
 }
 
 // Dry horizontal string rotating on the low side (PHYSICS.md sec. 9, quasi-static sliding):

@@ -416,10 +416,27 @@ void StructureSolver::advance(double dt_s) {
     const Eigen::VectorXd q0 = q_, v0 = v_, a0 = a_;
     const double t0 = t_;
     if (tryGeneralizedAlpha(h)) {
+      // Step control around contact events: a node that hits the wall during this step must see
+      // its Hertz impact resolved by impactStepsPerContact steps (contact duration
+      // 2.94 delta_max / v, delta_max = (5 m v^2 / (4 K))^(2/5), PHYSICS.md sec. 3).
+      const double hImpact = impactStepLimit_s(q0, v0);
+      if (hImpact < h && h > hMin) {
+        q_ = q0;
+        v_ = v0;
+        a_ = a0;
+        t_ = t0;
+        ++stats_.impactRejections;
+        successfulSinceHalving_ = 0;
+        substep_s_ = std::max(hImpact, hMin);
+        // Hold the short step over the whole contact (with margin): growing it back mid-contact
+        // would integrate the stiff end of the Hertz law coarsely again.
+        impactHoldUntil_s_ = t0 + 1.5 * hImpact * options_.impactStepsPerContact;
+        continue;
+      }
       remaining -= h;
       ++stats_.steps;
       stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
-      if (++successfulSinceHalving_ >= 4 && substep_s_ < dt_s) {
+      if (t_ >= impactHoldUntil_s_ && ++successfulSinceHalving_ >= 4 && substep_s_ < dt_s) {
         substep_s_ = std::min(2 * substep_s_, dt_s);
         successfulSinceHalving_ = 0;
       }
@@ -437,6 +454,24 @@ void StructureSolver::advance(double dt_s) {
     }
   }
   updateOutputs();
+}
+
+double StructureSolver::impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) const {
+  const ContactLaw& c = model_.contact;
+  if (!c.enabled || options_.impactStepsPerContact <= 0 || c.hertzStiffness_N_m1_5 <= 0) return 1e300;
+  double limit = 1e300;
+  for (int i = 0; i < model_.nodes; ++i) {
+    const double r0 = std::hypot(q0(6 * i + kX), q0(6 * i + kY));
+    const double r1 = std::hypot(q_(6 * i + kX), q_(6 * i + kY));
+    if (r0 > c.clearance_m || r1 <= c.clearance_m || r0 == 0.0) continue;  // no new contact
+    const double approach = (v0(6 * i + kX) * q0(6 * i + kX) + v0(6 * i + kY) * q0(6 * i + kY)) / r0;
+    const double m = lumpedMass_(6 * i + kX);
+    if (approach <= 0 || m <= 0) continue;
+    const double deltaMax = std::pow(5.0 * m * approach * approach / (4.0 * c.hertzStiffness_N_m1_5), 0.4);
+    const double duration = 2.94 * deltaMax / approach;
+    limit = std::min(limit, duration / options_.impactStepsPerContact);
+  }
+  return limit;
 }
 
 void StructureSolver::setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {

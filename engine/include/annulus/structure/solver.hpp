@@ -33,6 +33,9 @@ struct SolverOptions {
   int maxNewtonIterations = 20;
   double newtonTolerance = 1e-10;  // on the increment, relative to (1 mm + |q|) for lengths
   int maxStepHalvings = 12;
+  // A step in which a node hits the wall is redone with at most (Hertz contact duration / this)
+  // as step; 0 disables the impact control.
+  int impactStepsPerContact = 8;
   static SolverOptions fromScenario(const Scenario& s);
 };
 
@@ -40,7 +43,8 @@ struct StepStatistics {
   long long steps = 0;             // accepted (sub)steps
   long long newtonIterations = 0;  // total
   long long rejectedSteps = 0;     // halvings
-  long long factorizations = 0;    // tangent factorisations (modified Newton reuses them)
+  long long factorizations = 0;
+  long long impactRejections = 0;  // steps redone shorter because a node hit the wall    // tangent factorisations (modified Newton reuses them)
   int maxNewtonIterations = 0;     // in one step
   double minSubstep_s = 0;
 };
@@ -107,6 +111,7 @@ class StructureSolver {
   void computeInitialAcceleration();
   void updateOutputs();
   bool tryGeneralizedAlpha(double h);
+  double impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) const;
   void stepExplicit(double h);
   Eigen::VectorXd solveLinear(const BlockTridiagonal& a, const Eigen::VectorXd& b);
   void factorTangent(const BlockTridiagonal& a);
@@ -124,6 +129,7 @@ class StructureSolver {
   double t_ = 0;
   double substep_s_ = 0;
   int successfulSinceHalving_ = 0;
+  double impactHoldUntil_s_ = -1e300;
   bool haveExplicitHalfVelocity_ = false;
   StepStatistics stats_;
   std::shared_ptr<SparseLuSolver> sparse_;  // kept for symbolic reuse
