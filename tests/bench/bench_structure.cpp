@@ -115,6 +115,7 @@ void BM_DryString(benchmark::State& state) {
     state.counters["mean_bit_speed_rad_s"] = bitSpeed / n;
     state.counters["steps"] = static_cast<double>(solver.statistics().steps);
     state.counters["step_s"] = solver.statistics().minSubstep_s;
+    state.counters["impact_step_reductions"] = static_cast<double>(solver.statistics().impactRejections);
     state.counters["simulated_s"] = endTime;
   }
   state.SetLabel(kPathNames[path]);

@@ -411,8 +411,9 @@ void StructureSolver::advance(double dt_s) {
   const double hMin = dt_s / std::pow(2.0, options_.maxStepHalvings);
   double remaining = dt_s;
   while (remaining > 1e-12 * dt_s) {
-    double h = std::min(substep_s_, remaining);
-    if (remaining - h < 1e-9 * dt_s) h = remaining;
+    // Equal substeps over what is left of dt: no sliver step at the end of the interval.
+    const double pieces = std::ceil(remaining / substep_s_ - 1e-9);
+    const double h = remaining / std::max(pieces, 1.0);
     const Eigen::VectorXd q0 = q_, v0 = v_, a0 = a_;
     const double t0 = t_;
     if (tryGeneralizedAlpha(h)) {
