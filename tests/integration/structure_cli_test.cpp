@@ -80,7 +80,7 @@ TEST(StructureCli, SimulateDryWritesSummaryTimeseriesAndPlots) {
 TEST(StructureCli, SimulateWithFluidStatesAddedMassAndBuoyancyOnly) {
   const fs::path dir = scratch("wet");
   std::ofstream(dir / "wet.yaml") << shortScenario(true);
-  ASSERT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --out " + (dir / "out").string(), dir / "stdout"), 0)
+  ASSERT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --fluid-model added-mass --out " + (dir / "out").string(), dir / "stdout"), 0)
       << readFile(dir / "stdout.err");
   const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
   EXPECT_EQ(j["solver"]["fluid_model"], "added-mass+buoyancy only");

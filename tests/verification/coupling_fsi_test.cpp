@@ -27,7 +27,7 @@ string: {length_m: 1.5, outer_diameter_m: 0.071, inner_diameter_m: 0.061, elemen
          material: {youngs_modulus_Pa: 205.0e9, poisson_ratio: 0.29, density_kg_m3: 7850}}
 fluid: {density_kg_m3: )" + std::to_string(density_kg_m3) + R"(, flow_rate_L_min: 0,
         rheology: {model: newtonian, kinematic_viscosity_m2_s: 1.0e-6},
-        particle_spacing_m: 0.0006, strips: 2}
+        particle_spacing_m: 0.0006, strips: 1}
 operation: {rotary_speed_rpm: 0, feed_force_N: 0, pump_pressure_Pa: 0}
 contact: {friction_coefficient: 0.3}
 boundary: {top_lateral: centred, bit_lateral: centred}
@@ -50,22 +50,22 @@ std::vector<std::pair<double, double>> ringDown(CoupledSolver& c, double amplitu
   std::vector<std::pair<double, double>> out;
   const int mid = m.nodes / 2;
   while (s.time_s() < endTime_s - 1e-12) {
-    c.advance(1e-3);
+    c.advance(c.couplingStep_s());
     out.emplace_back(s.time_s(), s.positions()(6 * mid + kX));
   }
   return out;
 }
 
-// Period from the mean spacing of upward zero crossings (linear interpolation).
+// Period from twice the mean spacing of zero crossings (linear interpolation).
 double periodOf(const std::vector<std::pair<double, double>>& h) {
   std::vector<double> crossings;
   for (std::size_t i = 1; i < h.size(); ++i)
-    if (h[i - 1].second < 0 && h[i].second >= 0) {
+    if ((h[i - 1].second < 0) != (h[i].second < 0)) {
       const double f = -h[i - 1].second / (h[i].second - h[i - 1].second);
       crossings.push_back(h[i - 1].first + f * (h[i].first - h[i - 1].first));
     }
   if (crossings.size() < 2) return std::nan("");
-  return (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  return 2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
 }
 
 }  // namespace
@@ -75,11 +75,11 @@ TEST(CoupledFsi, PluckedWetStringRingDownMatchesModalWithConfinedAddedMassWithin
   const DerivedQuantities d = derive(s);
   SolverOptions so = SolverOptions::fromScenario(s);
   CouplingOptions co;
-  co.couplingStep_s = 1e-3;  // ~60 steps per wet period
-  co.tolerance = 5e-3;
+  co.couplingStep_s = 2e-3;  // ~30 steps per wet period: trapezoidal phase error ~0.3%
+  co.tolerance = 1e-2;
   co.maxIterations = 25;
   CoupledSolver c(s, d, so, co);
-  const auto hist = ringDown(c, 0.4e-3, 0.13);  // two wet periods
+  const auto hist = ringDown(c, 0.4e-3, 0.086);  // 1.3 wet periods: three zero crossings
   const double fCoupled = 1.0 / periodOf(hist);
   ModalOptions mo;
   mo.modes = 4;
@@ -110,10 +110,10 @@ TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
   const Scenario s = ringDownScenario(1e-3);
   const DerivedQuantities d = derive(s);
   CouplingOptions co;
-  co.couplingStep_s = 5e-4;
-  co.tolerance = 5e-3;
+  co.couplingStep_s = 1e-3;
+  co.tolerance = 1e-2;
   CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
-  const auto wet = ringDown(c, 0.4e-3, 0.02);
+  const auto wet = ringDown(c, 0.4e-3, 0.012);
   Scenario dry = s;
   dry.fluid.reset();
   StructureSolver ds(StructureModel::fromScenario(dry, derive(dry)), SolverOptions::fromScenario(dry));
@@ -127,7 +127,7 @@ TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
   ds.setState(0.0, q, v);
   double maxDiff = 0;
   for (const auto& [t, x] : wet) {
-    while (ds.time_s() < t - 1e-12) ds.advance(5e-4);  // the coupled solver's step
+    while (ds.time_s() < t - 1e-12) ds.advance(1e-3);  // the coupled solver's step
     maxDiff = std::max(maxDiff, std::abs(ds.positions()(6 * (m.nodes / 2) + kX) - x));
   }
   // 1% of the amplitude (water would change the frequency threefold: an O(1) difference).

@@ -395,6 +395,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
       {"time_step_s", explicitPath ? solver->statistics().minSubstep_s : h},
       {"steps", st.steps},
       {"rejected_steps", st.rejectedSteps},
+      {"impact_step_reductions", st.impactRejections},
       {"newton_iterations", st.newtonIterations},
       {"max_newton_iterations_per_step", st.maxNewtonIterations},
       {"min_substep_s", st.minSubstep_s},

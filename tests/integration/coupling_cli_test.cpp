@@ -1,0 +1,55 @@
+// `annulus simulate` with a fluid block runs the two-way coupled solver end to end (coarse).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+void replace(std::string& s, const std::string& a, const std::string& b) {
+  const auto at = s.find(a);
+  ASSERT_NE(at, std::string::npos) << a;
+  s.replace(at, a.size(), b);
+}
+}  // namespace
+
+TEST(CouplingCli, SimulateTwoWayWritesCouplingStatsStripPlotsAndVtu) {
+  const fs::path dir = fs::path(testing::TempDir()) / "annulus-coupling-cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string y = readFile(fs::path(ANNULUS_SOURCE_DIR) / "models/scenarios/paper-benchmark.yaml");
+  replace(y, "length_m: 20.0", "length_m: 4.0");
+  replace(y, "elements: 200", "elements: 16");
+  replace(y, "particle_spacing_m: 0.0003", "particle_spacing_m: 0.0006");
+  replace(y, "strips: 10", "strips: 2");
+  replace(y, "end_time_s: 3.0", "end_time_s: 0.004");
+  replace(y, "output_interval_s: 0.01", "output_interval_s: 0.002");
+  std::ofstream(dir / "wet.yaml") << y;
+  const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() + " --vtk --out " +
+                          (dir / "out").string() + " > " + (dir / "stdout").string() + " 2> " +
+                          (dir / "stderr").string();
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << readFile(dir / "stderr");
+  const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
+  EXPECT_EQ(j["solver"]["fluid_model"], "two-way MPS strips");
+  EXPECT_GT(j["solver"]["particles"].get<int>(), 4000);
+  EXPECT_GT(j["coupling"]["steps"].get<long long>(), 0);
+  EXPECT_GE(j["coupling"]["iterations"].get<long long>(), j["coupling"]["steps"].get<long long>());
+  EXPECT_EQ(j["coupling"]["strips"].size(), 2u);
+  EXPECT_TRUE(j["regime"]["sommerfeld_number"].is_number());
+  EXPECT_TRUE(j["regime"]["taylor_vortices_expected"].get<bool>());
+  for (const char* f : {"torques.svg", "orbit.svg", "deviation_angle.svg", "strip_velocity_mid.svg",
+                        "strip_pressure_mid.svg", "strip_profile_mid.csv", "strip00_000001.vtu"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f) && fs::file_size(dir / "out" / f) > 100) << f;
+  EXPECT_NE(readFile(dir / "stderr").find("ETA"), std::string::npos);
+}
