@@ -1,0 +1,214 @@
+#include "server/advisory_service.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "server/validation.hpp"
+
+namespace annulus::server {
+namespace {
+
+grpc::ServerUnaryReactor* finish(grpc::CallbackServerContext* ctx, RpcTimer& timer,
+                                 const grpc::Status& status) {
+  timer.finish(status);
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+
+bool pastDeadline(const grpc::CallbackServerContext& ctx) {
+  return ctx.deadline() < std::chrono::system_clock::now();
+}
+
+grpc::Status noModel() {
+  return {grpc::StatusCode::FAILED_PRECONDITION,
+          "no model is loaded; load one with ReloadModel or start the server with --model"};
+}
+
+// Compares without an early exit so response time does not leak how much of a token matched.
+bool constantTimeEquals(std::string_view a, std::string_view b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  return diff == 0;
+}
+
+}  // namespace
+
+AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
+                                         const ServerConfig& config)
+    : store_(store), metrics_(metrics), config_(config) {}
+
+grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& ctx) const {
+  if (config_.bearerToken.empty()) return grpc::Status::OK;
+  const auto& md = ctx.client_metadata();
+  const auto it = md.find("authorization");
+  if (it == md.end())
+    return {grpc::StatusCode::UNAUTHENTICATED,
+            "this call changes the server: send metadata 'authorization: Bearer <token>'"};
+  const std::string_view value(it->second.data(), it->second.size());
+  constexpr std::string_view kPrefix = "Bearer ";
+  if (value.substr(0, kPrefix.size()) != kPrefix ||
+      !constantTimeEquals(value.substr(kPrefix.size()), config_.bearerToken))
+    return {grpc::StatusCode::PERMISSION_DENIED, "the bearer token is not the configured one"};
+  return grpc::Status::OK;
+}
+
+grpc::Status AdvisoryServiceImpl::predictOn(const LoadedModel& model, const OperatingPoint& point,
+                                            bool strict, v1::Prediction* out) {
+  const auto start = std::chrono::steady_clock::now();
+  Prediction p;
+  try {
+    p = model.advisor->predict(point);
+  } catch (const InputError& e) {
+    return invalidArgument(e);
+  } catch (const std::exception& e) {
+    return {grpc::StatusCode::INTERNAL, std::string("prediction failed: ") + e.what()};
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (const std::string bad = firstNonFinite(p); !bad.empty())
+    return {grpc::StatusCode::INTERNAL,
+            "the model produced a non-finite " + bad + " at this point; no answer is sent"};
+  metrics_.recordPrediction(p, seconds);
+  if (strict && !p.inEnvelope) {
+    std::vector<InputProblem> problems;
+    for (const std::string& s : p.outOfEnvelope) problems.push_back({"point", s});
+    return statusWithViolations(grpc::StatusCode::OUT_OF_RANGE,
+                                "operating point outside the calibrated envelope of model " +
+                                    p.modelName + " " + p.modelVersion,
+                                problems);
+  }
+  toProto(p, out);
+  return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::Predict(grpc::CallbackServerContext* ctx,
+                                                       const v1::PredictRequest* req,
+                                                       v1::PredictResponse* resp) {
+  RpcTimer timer(metrics_.predict);
+  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  ProblemList problems;
+  if (!req->has_point()) problems.add("point", "is required");
+  const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
+  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  // The call keeps the model it started with, even if a reload swaps it meanwhile.
+  const std::shared_ptr<const LoadedModel> model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  return finish(ctx, timer, predictOn(*model, point, req->strict_envelope(), resp->mutable_prediction()));
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerContext* ctx,
+                                                         const v1::RecommendRequest* req,
+                                                         v1::RecommendResponse*) {
+  RpcTimer timer(metrics_.recommend);
+  ProblemList problems;
+  toOperatingPoint(req->point(), "point.", problems);
+  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  return finish(ctx, timer,
+                {grpc::StatusCode::UNIMPLEMENTED,
+                 "Recommend needs the setpoint-search advisory engine, which this build does not "
+                 "contain; use Predict"});
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
+    grpc::CallbackServerContext* ctx, const v1::EstimateFrictionRequest* req,
+    v1::EstimateFrictionResponse*) {
+  RpcTimer timer(metrics_.estimateFriction);
+  ProblemList problems;
+  toOperatingPoint(req->point(), "point.", problems);
+  problems.requireRange("measured_torque_Nm", req->measured_torque_nm(), 0.0, 1e6, "N m");
+  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  return finish(ctx, timer,
+                {grpc::StatusCode::UNIMPLEMENTED,
+                 "EstimateFriction needs the advisory engine's friction inversion, which this "
+                 "build does not contain"});
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::ListModels(grpc::CallbackServerContext* ctx,
+                                                          const v1::ListModelsRequest*,
+                                                          v1::ListModelsResponse* resp) {
+  RpcTimer timer(metrics_.listModels);
+  if (const auto model = store_.current()) {
+    v1::ModelInfo* info = resp->add_models();
+    toProto(model->info, info);
+    info->set_active(true);
+    info->set_loaded_at(model->loadedAt);
+  }
+  return finish(ctx, timer, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::GetModel(grpc::CallbackServerContext* ctx,
+                                                        const v1::GetModelRequest* req,
+                                                        v1::ModelInfo* resp) {
+  RpcTimer timer(metrics_.getModel);
+  const auto model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  if (!req->name().empty() && req->name() != model->info.name)
+    return finish(ctx, timer,
+                  {grpc::StatusCode::NOT_FOUND, "no model named '" + req->name().substr(0, 200) +
+                                                    "'; the active model is '" + model->info.name + "'"});
+  toProto(model->info, resp);
+  resp->set_active(true);
+  resp->set_loaded_at(model->loadedAt);
+  return finish(ctx, timer, grpc::Status::OK);
+}
+
+std::shared_ptr<const LoadedModel> AdvisoryServiceImpl::activate(const std::string& path) {
+  std::shared_ptr<const LoadedModel> loaded;
+  try {
+    loaded = store_.load(path);
+  } catch (...) {
+    metrics_.recordReload(false);
+    throw;
+  }
+  metrics_.recordReload(true);
+  metrics_.setActiveModel(loaded->info.name, loaded->info.version);
+  // Remembered so that a restart without --model serves the model last activated.
+  if (!config_.dataDir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(config_.dataDir, ec);
+    std::ofstream(std::filesystem::path(config_.dataDir) / "active-model")
+        << std::filesystem::absolute(path).string() << "\n";
+  }
+  return loaded;
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::ReloadModel(grpc::CallbackServerContext* ctx,
+                                                           const v1::ReloadModelRequest* req,
+                                                           v1::ReloadModelResponse* resp) {
+  RpcTimer timer(metrics_.reloadModel);
+  if (grpc::Status auth = authorize(*ctx); !auth.ok()) return finish(ctx, timer, auth);
+  const auto before = store_.current();
+  std::string path = req->path();
+  if (path.empty()) {
+    if (!before)
+      return finish(ctx, timer,
+                    invalidArgument(InputError("path", "is required: no model is loaded to reload")));
+    path = before->info.path;
+  }
+  try {
+    const auto loaded = activate(path);
+    toProto(loaded->info, resp->mutable_model());
+    resp->mutable_model()->set_active(true);
+    resp->mutable_model()->set_loaded_at(loaded->loadedAt);
+    resp->set_previous_version(before ? before->info.version : "");
+  } catch (const InputError& e) {
+    // The old model keeps serving; the caller learns why the file was refused.
+    std::vector<InputProblem> problems;
+    for (const InputProblem& p : e.problems()) problems.push_back({"model." + p.path, p.message});
+    return finish(ctx, timer,
+                  statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
+                                       "model file '" + path + "' rejected, the active model is unchanged",
+                                       problems));
+  } catch (const std::exception& e) {
+    return finish(ctx, timer,
+                  statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
+                                       "model file '" + path + "' rejected, the active model is unchanged",
+                                       {{"path", e.what()}}));
+  }
+  return finish(ctx, timer, grpc::Status::OK);
+}
+
+}  // namespace annulus::server

@@ -1,0 +1,51 @@
+#pragma once
+// annulus.v1.AdvisoryService on the gRPC callback API: unary calls answer on the completion
+// thread (a prediction takes microseconds), the telemetry stream is a bidi reactor.
+#include "annulus/v1/advisory.grpc.pb.h"
+#include "server/metrics.hpp"
+#include "server/model_store.hpp"
+#include "server/server.hpp"
+
+namespace annulus::server {
+
+class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
+ public:
+  AdvisoryServiceImpl(ModelStore& store, Metrics& metrics, const ServerConfig& config);
+
+  grpc::ServerUnaryReactor* Predict(grpc::CallbackServerContext* ctx, const v1::PredictRequest* req,
+                                    v1::PredictResponse* resp) override;
+  grpc::ServerUnaryReactor* Recommend(grpc::CallbackServerContext* ctx,
+                                      const v1::RecommendRequest* req,
+                                      v1::RecommendResponse* resp) override;
+  grpc::ServerBidiReactor<v1::StreamAdvisoriesRequest, v1::Advisory>* StreamAdvisories(
+      grpc::CallbackServerContext* ctx) override;
+  grpc::ServerUnaryReactor* EstimateFriction(grpc::CallbackServerContext* ctx,
+                                             const v1::EstimateFrictionRequest* req,
+                                             v1::EstimateFrictionResponse* resp) override;
+  grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* ctx,
+                                       const v1::ListModelsRequest* req,
+                                       v1::ListModelsResponse* resp) override;
+  grpc::ServerUnaryReactor* GetModel(grpc::CallbackServerContext* ctx,
+                                     const v1::GetModelRequest* req, v1::ModelInfo* resp) override;
+  grpc::ServerUnaryReactor* ReloadModel(grpc::CallbackServerContext* ctx,
+                                        const v1::ReloadModelRequest* req,
+                                        v1::ReloadModelResponse* resp) override;
+
+  // One prediction on `model`, with metrics; used by Predict and the stream.
+  grpc::Status predictOn(const LoadedModel& model, const OperatingPoint& point, bool strict,
+                         v1::Prediction* out);
+  // Loads `path` as the active model (server start and ReloadModel); InputError on a bad file.
+  std::shared_ptr<const LoadedModel> activate(const std::string& path);
+
+  ModelStore& store() { return store_; }
+  Metrics& metrics() { return metrics_; }
+
+ private:
+  grpc::Status authorize(const grpc::CallbackServerContext& ctx) const;
+
+  ModelStore& store_;
+  Metrics& metrics_;
+  const ServerConfig& config_;
+};
+
+}  // namespace annulus::server

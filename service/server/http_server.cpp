@@ -1,0 +1,74 @@
+#include "server/http_server.hpp"
+
+#include <CivetServer.h>
+#include <prometheus/text_serializer.h>
+
+#include <functional>
+#include <stdexcept>
+#include <vector>
+
+namespace annulus::server {
+
+class MetricsHttpServer::Handler : public CivetHandler {
+ public:
+  Handler(std::string contentType, std::function<std::string()> body)
+      : contentType_(std::move(contentType)), body_(std::move(body)) {}
+  bool handleGet(CivetServer*, mg_connection* conn) override {
+    const std::string body = body_();
+    mg_printf(conn,
+              "HTTP/1.1 200 OK\r\nContent-Type: %s\r\nContent-Length: %zu\r\n"
+              "Cache-Control: no-store\r\nConnection: close\r\n\r\n",
+              contentType_.c_str(), body.size());
+    mg_write(conn, body.data(), body.size());
+    return true;
+  }
+
+ private:
+  std::string contentType_;
+  std::function<std::string()> body_;
+};
+
+MetricsHttpServer::MetricsHttpServer(const std::string& address,
+                                     std::shared_ptr<prometheus::Registry> registry,
+                                     double samplePeriod_s)
+    : registry_(std::move(registry)), history_(registry_) {
+  metricsHandler_ = std::make_unique<Handler>("text/plain; version=0.0.4; charset=utf-8", [this] {
+    prometheus::TextSerializer serializer;
+    return serializer.Serialize(registry_->Collect());
+  });
+  pageHandler_ = std::make_unique<Handler>("text/html; charset=utf-8", [] { return dashboardHtml(); });
+  apiHandler_ = std::make_unique<Handler>("application/json", [this] { return history_.json(); });
+  const std::vector<std::string> options = {"listening_ports", address, "num_threads", "2"};
+  try {
+    civet_ = std::make_unique<CivetServer>(options);
+  } catch (const CivetException& e) {
+    throw std::runtime_error("metrics http server: cannot listen on " + address + ": " + e.what());
+  }
+  civet_->addHandler("/metrics", metricsHandler_.get());
+  civet_->addHandler("/api/dashboard", apiHandler_.get());
+  civet_->addHandler("/", pageHandler_.get());
+  const std::vector<int> ports = civet_->getListeningPorts();
+  port_ = ports.empty() ? 0 : ports.front();
+  history_.sample();
+  sampler_ = std::thread([this, samplePeriod_s] {
+    std::unique_lock lock(stopMutex_);
+    while (!stopCv_.wait_for(lock, std::chrono::duration<double>(samplePeriod_s),
+                             [this] { return stopping_; })) {
+      lock.unlock();
+      history_.sample();
+      lock.lock();
+    }
+  });
+}
+
+MetricsHttpServer::~MetricsHttpServer() {
+  {
+    std::lock_guard lock(stopMutex_);
+    stopping_ = true;
+  }
+  stopCv_.notify_all();
+  sampler_.join();
+  civet_.reset();
+}
+
+}  // namespace annulus::server

@@ -1,0 +1,48 @@
+#pragma once
+// The metrics port: Prometheus text at /metrics (prometheus-cpp registry and serializer, served
+// by CivetWeb as prometheus-cpp's own exposer does), the built-in dashboard at / and its data at
+// /api/dashboard. Loopback unless told otherwise.
+#include <prometheus/registry.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "server/metrics.hpp"
+
+class CivetServer;
+
+namespace annulus::server {
+
+// The dashboard page (HTML + inline JS, no external assets: the rig network may be air-gapped).
+const std::string& dashboardHtml();
+
+class MetricsHttpServer {
+ public:
+  // `address` "host:port" (port 0 picks a free one). Throws std::runtime_error when it cannot bind.
+  MetricsHttpServer(const std::string& address, std::shared_ptr<prometheus::Registry> registry,
+                    double samplePeriod_s = 1.0);
+  ~MetricsHttpServer();
+  MetricsHttpServer(const MetricsHttpServer&) = delete;
+  MetricsHttpServer& operator=(const MetricsHttpServer&) = delete;
+
+  int port() const { return port_; }
+  DashboardHistory& history() { return history_; }
+
+ private:
+  class Handler;
+  std::shared_ptr<prometheus::Registry> registry_;
+  DashboardHistory history_;
+  std::unique_ptr<Handler> metricsHandler_, pageHandler_, apiHandler_;
+  std::unique_ptr<CivetServer> civet_;
+  int port_ = 0;
+  std::mutex stopMutex_;
+  std::condition_variable stopCv_;
+  bool stopping_ = false;
+  std::thread sampler_;
+};
+
+}  // namespace annulus::server

@@ -1,0 +1,172 @@
+#include "server/validation.hpp"
+
+#include <cmath>
+
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
+
+namespace annulus::server {
+namespace {
+
+// Keep in step with proto/annulus/v1/advisory.proto (OperatingPoint field comments).
+constexpr PhysicalRange kRotarySpeed{"rotary_speed_rpm", 0.0, 3000.0, false, "rpm"};
+constexpr PhysicalRange kFeedForce{"feed_force_N", 0.0, 1e6, false, "N"};
+constexpr PhysicalRange kFlowRate{"flow_rate_L_min", 0.0, 20000.0, false, "L/min"};
+constexpr PhysicalRange kViscosity{"kinematic_viscosity_m2_s", 0.0, 0.1, true, "m2/s"};
+constexpr PhysicalRange kDensity{"density_kg_m3", 100.0, 3000.0, false, "kg/m3"};
+constexpr PhysicalRange kFriction{"friction_coefficient", 0.0, 2.0, false, ""};
+constexpr PhysicalRange kFormation{"formation_modulus_Pa", 0.0, 1e12, true, "Pa"};
+constexpr PhysicalRange kPumpPressure{"pump_pressure_Pa", 0.0, 2e8, false, "Pa"};
+
+void check(const PhysicalRange& r, double value, const std::string& prefix, ProblemList& problems) {
+  problems.requireRange(prefix + r.field, value, r.lo, r.hi, r.unit, r.loExclusive, false);
+}
+
+}  // namespace
+
+void checkOperatingPoint(const OperatingPoint& p, const std::string& prefix,
+                         ProblemList& problems) {
+  check(kRotarySpeed, p.rotarySpeed_rpm, prefix, problems);
+  check(kFeedForce, p.feedForce_N, prefix, problems);
+  check(kFlowRate, p.flowRate_L_min, prefix, problems);
+  check(kViscosity, p.kinematicViscosity_m2_s, prefix, problems);
+  check(kDensity, p.density_kg_m3, prefix, problems);
+  check(kFriction, p.frictionCoefficient, prefix, problems);
+  check(kFormation, p.formationModulus_Pa, prefix, problems);
+  check(kPumpPressure, p.pumpPressure_Pa, prefix, problems);
+}
+
+OperatingPoint toOperatingPoint(const v1::OperatingPoint& in, const std::string& prefix,
+                                ProblemList& problems, bool requireRpm) {
+  OperatingPoint p;  // defaults documented in the proto are the engine's defaults
+  if (in.has_rotary_speed_rpm()) {
+    p.rotarySpeed_rpm = in.rotary_speed_rpm();
+  } else if (requireRpm) {
+    problems.add(prefix + "rotary_speed_rpm", "is required (rpm, 0 to 3000)");
+  }
+  if (in.has_feed_force_n()) p.feedForce_N = in.feed_force_n();
+  if (in.has_flow_rate_l_min()) p.flowRate_L_min = in.flow_rate_l_min();
+  if (in.has_kinematic_viscosity_m2_s()) p.kinematicViscosity_m2_s = in.kinematic_viscosity_m2_s();
+  if (in.has_density_kg_m3()) p.density_kg_m3 = in.density_kg_m3();
+  if (in.has_friction_coefficient()) p.frictionCoefficient = in.friction_coefficient();
+  if (in.has_formation_modulus_pa()) p.formationModulus_Pa = in.formation_modulus_pa();
+  if (in.has_pump_pressure_pa()) p.pumpPressure_Pa = in.pump_pressure_pa();
+  checkOperatingPoint(p, prefix, problems);
+  return p;
+}
+
+void toProto(const OperatingPoint& p, v1::OperatingPoint* out) {
+  out->set_rotary_speed_rpm(p.rotarySpeed_rpm);
+  out->set_feed_force_n(p.feedForce_N);
+  out->set_flow_rate_l_min(p.flowRate_L_min);
+  out->set_kinematic_viscosity_m2_s(p.kinematicViscosity_m2_s);
+  out->set_density_kg_m3(p.density_kg_m3);
+  out->set_friction_coefficient(p.frictionCoefficient);
+  out->set_formation_modulus_pa(p.formationModulus_Pa);
+  out->set_pump_pressure_pa(p.pumpPressure_Pa);
+}
+
+namespace {
+void toProto(const Estimate& e, v1::Estimate* out) {
+  out->set_mean(e.mean);
+  out->set_std(e.std);
+}
+v1::RiskLevel toProto(RiskLevel level) {
+  switch (level) {
+    case RiskLevel::Low: return v1::RISK_LEVEL_LOW;
+    case RiskLevel::Moderate: return v1::RISK_LEVEL_MODERATE;
+    case RiskLevel::High: return v1::RISK_LEVEL_HIGH;
+  }
+  return v1::RISK_LEVEL_UNSPECIFIED;
+}
+}  // namespace
+
+void toProto(const Prediction& p, v1::Prediction* out) {
+  toProto(p.frictionTorque_Nm, out->mutable_friction_torque_nm());
+  toProto(p.deviationAngle_deg, out->mutable_deviation_angle_deg());
+  toProto(p.sfed_J_per_m, out->mutable_sfed_j_per_m());
+  toProto(p.tree_J, out->mutable_tree_j());
+  toProto(p.contactForce_N, out->mutable_contact_force_n());
+  for (const NaturalMode& m : p.modes) {
+    v1::NaturalMode* pm = out->add_modes();
+    pm->set_frequency_hz(m.frequency_Hz);
+    pm->set_kind(m.kind);
+  }
+  v1::ResonanceRisk* r = out->mutable_resonance();
+  r->set_score(p.risk.score);
+  r->set_level(toProto(p.risk.level));
+  r->set_nearest_mode(p.risk.nearestMode);
+  r->set_nearest_mode_frequency_hz(p.risk.nearestModeFrequency_Hz);
+  r->set_nearest_excitation(p.risk.nearestExcitation);
+  r->set_nearest_excitation_frequency_hz(p.risk.nearestExcitationFrequency_Hz);
+  r->set_margin(p.risk.margin);
+  for (const RpmWindow& w : p.risk.safeRpmWindows) {
+    v1::RpmWindow* pw = r->add_safe_rpm_windows();
+    pw->set_from_rpm(w.from_rpm);
+    pw->set_to_rpm(w.to_rpm);
+  }
+  out->set_in_envelope(p.inEnvelope);
+  for (const std::string& s : p.outOfEnvelope) out->add_out_of_envelope(s);
+  out->set_model_name(p.modelName);
+  out->set_model_version(p.modelVersion);
+}
+
+void toProto(const ModelInfo& info, v1::ModelInfo* out) {
+  out->set_name(info.name);
+  out->set_version(info.version);
+  out->set_path(info.path);
+  out->set_schema_version(info.schemaVersion);
+  out->set_created_at(info.createdAt);
+  out->set_solver_version(info.solverVersion);
+  out->set_training_runs(info.trainingRuns);
+  for (const auto& [input, range] : info.envelope) {
+    v1::EnvelopeRange* e = out->add_envelope();
+    e->set_input(input);
+    e->set_lo(range.first);
+    e->set_hi(range.second);
+  }
+}
+
+std::string firstNonFinite(const Prediction& p) {
+  const std::pair<const char*, const Estimate*> estimates[] = {
+      {"friction_torque_Nm", &p.frictionTorque_Nm}, {"deviation_angle_deg", &p.deviationAngle_deg},
+      {"sfed_J_per_m", &p.sfed_J_per_m},           {"tree_J", &p.tree_J},
+      {"contact_force_N", &p.contactForce_N}};
+  for (const auto& [name, e] : estimates) {
+    if (!std::isfinite(e->mean) || !std::isfinite(e->std)) return name;
+  }
+  for (std::size_t i = 0; i < p.modes.size(); ++i) {
+    if (!std::isfinite(p.modes[i].frequency_Hz)) return "modes[" + std::to_string(i) + "]";
+  }
+  const ResonanceRisk& r = p.risk;
+  if (!std::isfinite(r.score) || !std::isfinite(r.margin) ||
+      !std::isfinite(r.nearestModeFrequency_Hz) || !std::isfinite(r.nearestExcitationFrequency_Hz))
+    return "resonance";
+  for (const RpmWindow& w : r.safeRpmWindows) {
+    if (!std::isfinite(w.from_rpm) || !std::isfinite(w.to_rpm)) return "resonance.safe_rpm_windows";
+  }
+  return {};
+}
+
+grpc::Status statusWithViolations(grpc::StatusCode code, const std::string& summary,
+                                  const std::vector<InputProblem>& problems) {
+  std::string message = summary;
+  google::rpc::BadRequest badRequest;
+  for (const InputProblem& p : problems) {
+    message += (message.empty() ? "" : "; ") + p.path + ": " + p.message;
+    google::rpc::BadRequest::FieldViolation* v = badRequest.add_field_violations();
+    v->set_field(p.path);
+    v->set_description(p.message);
+  }
+  google::rpc::Status details;
+  details.set_code(static_cast<int>(code));
+  details.set_message(message);
+  details.add_details()->PackFrom(badRequest);
+  return grpc::Status(code, message, details.SerializeAsString());
+}
+
+grpc::Status invalidArgument(const InputError& error) {
+  return statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT, "", error.problems());
+}
+
+}  // namespace annulus::server

@@ -1,0 +1,46 @@
+#pragma once
+// Validation at the edge: proto messages -> engine value types, every bad field named; and the
+// mapping of InputError to INVALID_ARGUMENT with google.rpc.BadRequest details.
+#include <grpcpp/support/status.h>
+
+#include <string>
+
+#include "annulus/advisory/types.hpp"
+#include "annulus/core/error.hpp"
+#include "annulus/v1/advisory.pb.h"
+
+namespace annulus::server {
+
+// Physical ranges accepted at the edge (the proto documents the same numbers). They reject
+// nonsense; whether a point is inside the calibrated envelope is the model's business.
+struct PhysicalRange {
+  const char* field;
+  double lo;
+  double hi;
+  bool loExclusive;
+  const char* unit;
+};
+
+// Converts `point` (unset fields take their documented defaults) and records every problem
+// under `prefix` (e.g. "point.") in `problems`. rotary_speed_rpm is required.
+OperatingPoint toOperatingPoint(const v1::OperatingPoint& point, const std::string& prefix,
+                                ProblemList& problems, bool requireRpm = true);
+// Checks an engine OperatingPoint against the same physical ranges (telemetry path).
+void checkOperatingPoint(const OperatingPoint& point, const std::string& prefix,
+                         ProblemList& problems);
+
+void toProto(const OperatingPoint& point, v1::OperatingPoint* out);
+void toProto(const Prediction& prediction, v1::Prediction* out);
+void toProto(const ModelInfo& info, v1::ModelInfo* out);
+
+// The first non-finite number in a prediction, by field name; empty when all are finite.
+// A model must never send NaN out: such an answer becomes INTERNAL instead.
+std::string firstNonFinite(const Prediction& prediction);
+
+// INVALID_ARGUMENT whose message lists every problem and whose details carry a
+// google.rpc.BadRequest with one field violation per problem.
+grpc::Status invalidArgument(const InputError& error);
+grpc::Status statusWithViolations(grpc::StatusCode code, const std::string& summary,
+                                  const std::vector<InputProblem>& problems);
+
+}  // namespace annulus::server
