@@ -5,12 +5,15 @@ file(GLOB ANNULUS_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 if(ANNULUS_BUILD_SERVICE AND ANNULUS_SERVER_SOURCES)
   find_package(prometheus-cpp CONFIG REQUIRED)
   find_package(SQLite3 REQUIRED)
+  find_package(civetweb CONFIG REQUIRED)
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
   add_library(annulus_server STATIC ${ANNULUS_SERVER_SOURCES})
   target_include_directories(annulus_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(annulus_server
     PUBLIC annulus_engine annulus_proto gRPC::grpc++ gRPC::grpc++_reflection
            prometheus-cpp::core prometheus-cpp::pull SQLite::SQLite3 nlohmann_json::nlohmann_json
-    PRIVATE annulus_warnings)
+    PRIVATE annulus_warnings civetweb::civetweb-cpp yaml-cpp)
   target_compile_definitions(annulus_server PUBLIC ANNULUS_HAVE_SERVER=1)
 endif()
 
