@@ -1,9 +1,10 @@
 # annulus_proto: C++ messages and gRPC stubs generated from proto/annulus/v1/*.proto.
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
-# google/rpc: the standard error-detail messages (BadRequest) carried in gRPC error trailers.
+# google/rpc: the standard error-detail messages (BadRequest) carried in gRPC error trailers;
+# grpc/health/v1: the standard health protocol (client stubs, reflection).
 file(GLOB ANNULUS_PROTOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/annulus/v1/*.proto
-  ${CMAKE_CURRENT_SOURCE_DIR}/google/rpc/*.proto)
+  ${CMAKE_CURRENT_SOURCE_DIR}/google/rpc/*.proto ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/*.proto)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${gen_dir})
 set(gen_srcs)

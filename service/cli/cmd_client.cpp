@@ -1,0 +1,156 @@
+// `annulus client`: a small C++ client of the service (and its load generator).
+#ifdef ANNULUS_HAVE_SERVER
+#include <grpcpp/grpcpp.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "annulus/v1/advisory.grpc.pb.h"
+#include "cli/command.hpp"
+#include "google/protobuf/util/json_util.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "server/loadgen.hpp"
+#include "server/validation.hpp"
+
+namespace annulus::cli {
+namespace {
+
+double parseNumber(const std::string& path, const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError(path, "'" + text + "' is not a number");
+}
+
+// --set KEY=VALUE over the OperatingPoint fields (proto names, SI units).
+v1::OperatingPoint pointFromSets(const Args& args) {
+  v1::OperatingPoint p;
+  p.set_rotary_speed_rpm(600);
+  const std::map<std::string, void (v1::OperatingPoint::*)(double)> setters = {
+      {"rotary_speed_rpm", &v1::OperatingPoint::set_rotary_speed_rpm},
+      {"feed_force_N", &v1::OperatingPoint::set_feed_force_n},
+      {"flow_rate_L_min", &v1::OperatingPoint::set_flow_rate_l_min},
+      {"kinematic_viscosity_m2_s", &v1::OperatingPoint::set_kinematic_viscosity_m2_s},
+      {"density_kg_m3", &v1::OperatingPoint::set_density_kg_m3},
+      {"friction_coefficient", &v1::OperatingPoint::set_friction_coefficient},
+      {"formation_modulus_Pa", &v1::OperatingPoint::set_formation_modulus_pa},
+      {"pump_pressure_Pa", &v1::OperatingPoint::set_pump_pressure_pa}};
+  for (const std::string& kv : args.values("set")) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    const auto it = setters.find(key);
+    if (eq == std::string::npos || it == setters.end()) {
+      std::string known;
+      for (const auto& [k, _] : setters) known += " " + k;
+      throw InputError("--set " + key, "expected KEY=VALUE with KEY one of" + known);
+    }
+    (p.*(it->second))(parseNumber("--set " + key, kv.substr(eq + 1)));
+  }
+  return p;
+}
+
+std::string toJson(const google::protobuf::Message& m) {
+  std::string out;
+  google::protobuf::util::JsonPrintOptions o;
+  o.add_whitespace = true;
+  o.preserve_proto_field_names = true;
+  (void)google::protobuf::util::MessageToJsonString(m, &out, o);
+  return out;
+}
+
+int report(const grpc::Status& s) {
+  if (s.ok()) return kExitOk;
+  std::cerr << "annulus client: " << s.error_code() << " " << s.error_message() << "\n";
+  return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput : kExitFailure;
+}
+
+int run(const Args& args) {
+  const std::string action = args.positional(0, "ACTION (predict|health|models|reload|loadgen)");
+  const std::string target = args.value("target").value_or("127.0.0.1:50051");
+  auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
+  auto deadline = [] { return std::chrono::system_clock::now() + std::chrono::seconds(5); };
+
+  if (action == "predict") {
+    auto stub = v1::AdvisoryService::NewStub(channel);
+    v1::PredictRequest req;
+    *req.mutable_point() = pointFromSets(args);
+    req.set_strict_envelope(args.has("strict"));
+    v1::PredictResponse resp;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    const grpc::Status s = stub->Predict(&ctx, req, &resp);
+    if (s.ok()) std::cout << toJson(resp) << "\n";
+    return report(s);
+  }
+  if (action == "health") {
+    auto stub = grpc::health::v1::Health::NewStub(channel);
+    grpc::health::v1::HealthCheckRequest req;
+    req.set_service(args.value("service").value_or(""));
+    grpc::health::v1::HealthCheckResponse resp;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    const grpc::Status s = stub->Check(&ctx, req, &resp);
+    if (s.ok()) std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()) << "\n";
+    return report(s);
+  }
+  if (action == "models") {
+    auto stub = v1::AdvisoryService::NewStub(channel);
+    v1::ListModelsResponse resp;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    const grpc::Status s = stub->ListModels(&ctx, v1::ListModelsRequest{}, &resp);
+    if (s.ok()) std::cout << toJson(resp) << "\n";
+    return report(s);
+  }
+  if (action == "reload") {
+    auto stub = v1::AdvisoryService::NewStub(channel);
+    v1::ReloadModelRequest req;
+    req.set_path(args.value("path").value_or(""));
+    v1::ReloadModelResponse resp;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    if (const char* token = std::getenv("ANNULUS_TOKEN"); token != nullptr && *token != '\0')
+      ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+    const grpc::Status s = stub->ReloadModel(&ctx, req, &resp);
+    if (s.ok()) std::cout << toJson(resp) << "\n";
+    return report(s);
+  }
+  if (action == "loadgen") {
+    server::LoadSpec spec;
+    spec.target = target;
+    if (auto v = args.value("rate")) spec.rate_per_s = parseNumber("--rate", *v);
+    if (auto v = args.value("duration")) spec.duration_s = parseNumber("--duration", *v);
+    if (auto v = args.value("channels")) spec.channels = static_cast<int>(parseNumber("--channels", *v));
+    ProblemList problems;
+    problems.requireRange("--rate", spec.rate_per_s, 1.0, 1e6, "1/s");
+    problems.requireRange("--duration", spec.duration_s, 0.1, 3600.0, "s");
+    problems.requireRange("--channels", spec.channels, 1, 64, "");
+    const v1::OperatingPoint p = pointFromSets(args);
+    spec.point = server::toOperatingPoint(p, "--set ", problems);
+    problems.throwIfAny();
+    const server::LoadResult r = server::runPredictLoad(spec);
+    std::cout << (args.has("json") ? r.json() : r.summary()) << "\n";
+    if (!r.firstError.empty()) std::cerr << "first error: " << r.firstError << "\n";
+    return r.failed == 0 ? kExitOk : kExitFailure;
+  }
+  throw InputError("ACTION", "'" + action + "' is not one of predict, health, models, reload, loadgen");
+}
+
+const Registrar reg{Command{
+    "client",
+    "annulus client predict|health|models|reload|loadgen [--target ADDR] [--set KEY=VALUE ...] "
+    "[--strict] [--path MODEL.json] [--rate N] [--duration S] [--channels N] [--json]",
+    "calls a running annulus server (reload sends $ANNULUS_TOKEN); loadgen: open-loop Predict "
+    "load at --rate per second, latency p50/p99/p99.9",
+    {"target", "set", "path", "rate", "duration", "channels", "service"},
+    {"strict", "json"},
+    run}};
+
+}  // namespace
+}  // namespace annulus::cli
+#endif

@@ -1,0 +1,85 @@
+// `annulus serve`: the gRPC advisory service (CONTRACTS.md). SIGTERM / SIGINT drain in-flight
+// calls and exit 0.
+#ifdef ANNULUS_HAVE_SERVER
+#include <signal.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+#include "annulus/core/error.hpp"
+#include "server/server.hpp"
+
+namespace annulus::cli {
+namespace {
+
+int run(const Args& args) {
+  server::ServerConfig config;
+  if (auto path = args.value("config")) config = server::loadServerConfig(*path);
+  if (auto v = args.value("model")) config.modelPath = *v;
+  if (auto v = args.value("listen")) config.listenAddress = *v;
+  if (auto v = args.value("metrics")) config.metricsAddress = *v;
+  if (auto v = args.value("data-dir")) config.dataDir = *v;
+  if (auto v = args.value("tls-cert")) config.tlsCertPath = *v;
+  if (auto v = args.value("tls-key")) config.tlsKeyPath = *v;
+  if (args.has("no-metrics")) config.metricsAddress.clear();
+  if (auto v = args.value("token-file")) {
+    std::ifstream in(*v);
+    std::string token;
+    if (!in || !std::getline(in, token) || token.empty())
+      throw InputError("--token-file", "cannot read a token from '" + *v + "'");
+    config.bearerToken = token;
+  } else if (const char* env = std::getenv("ANNULUS_TOKEN"); env != nullptr && *env != '\0') {
+    config.bearerToken = env;
+  }
+
+  // Block the stop signals before any server thread starts, so that only sigwait sees them.
+  sigset_t stopSignals;
+  sigemptyset(&stopSignals);
+  sigaddset(&stopSignals, SIGTERM);
+  sigaddset(&stopSignals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
+
+  server::Server srv(config);
+  const auto model = srv.models().current();
+  std::cerr << "annulus serve: gRPC on " << config.listenAddress << " (port " << srv.grpcPort()
+            << (config.tlsCertPath.empty() ? ", plaintext" : ", TLS") << "), metrics and dashboard on "
+            << (config.metricsAddress.empty() ? std::string("(off)")
+                                              : "http://127.0.0.1:" + std::to_string(srv.metricsPort()) + "/")
+            << "; model "
+            << (model ? model->info.name + " " + model->info.version : std::string("none (NOT_SERVING)"))
+            << (config.bearerToken.empty() ? "; mutating calls open" : "; mutating calls need the token")
+            << std::endl;
+  if (auto readyFile = args.value("ready-file")) {
+    // Written once both ports listen: scripts and tests wait for it instead of sleeping.
+    std::ofstream(*readyFile) << nlohmann::json{{"grpc_port", srv.grpcPort()},
+                                                {"metrics_port", srv.metricsPort()},
+                                                {"pid", static_cast<int>(getpid())}}
+                                     .dump()
+                              << "\n";
+  }
+  int sig = 0;
+  sigwait(&stopSignals, &sig);
+  std::cerr << "annulus serve: signal " << sig << ", draining" << std::endl;
+  srv.shutdown(std::chrono::seconds(5));
+  std::cerr << "annulus serve: stopped" << std::endl;
+  return kExitOk;
+}
+
+const Registrar reg{Command{
+    "serve",
+    "annulus serve [--config FILE] [--model MODEL.json] [--listen ADDR] [--metrics ADDR] "
+    "[--data-dir DIR] [--token-file FILE] [--tls-cert PEM --tls-key PEM] [--no-metrics] "
+    "[--ready-file FILE]",
+    "the gRPC advisory service; defaults 127.0.0.1:50051, metrics and dashboard 127.0.0.1:9464, "
+    "data ./var; ANNULUS_TOKEN or --token-file guards mutating calls",
+    {"config", "model", "listen", "metrics", "data-dir", "token-file", "tls-cert", "tls-key",
+     "ready-file"},
+    {"no-metrics"},
+    run}};
+
+}  // namespace
+}  // namespace annulus::cli
+#endif
