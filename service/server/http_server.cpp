@@ -3,6 +3,11 @@
 #include <CivetServer.h>
 #include <prometheus/text_serializer.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <functional>
 #include <stdexcept>
 #include <vector>
@@ -31,7 +36,7 @@ class MetricsHttpServer::Handler : public CivetHandler {
 MetricsHttpServer::MetricsHttpServer(const std::string& address,
                                      std::shared_ptr<prometheus::Registry> registry,
                                      double samplePeriod_s)
-    : registry_(std::move(registry)), history_(registry_) {
+    : address_(address), registry_(std::move(registry)), history_(registry_) {
   metricsHandler_ = std::make_unique<Handler>("text/plain; version=0.0.4; charset=utf-8", [this] {
     prometheus::TextSerializer serializer;
     return serializer.Serialize(registry_->Collect());
@@ -61,6 +66,24 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   });
 }
 
+namespace {
+// CivetWeb's master thread polls its listening socket in 2 s quanta and only then sees the stop
+// flag; a connection wakes it at once, so that shutdown (and every test) does not wait 2 s.
+void knock(const std::string& address, int port) {
+  std::string host = address.substr(0, address.rfind(':'));
+  if (host.empty() || host == "0.0.0.0" || host.find_first_not_of("0123456789.") != std::string::npos)
+    host = "127.0.0.1";
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  if (inet_pton(AF_INET, host.c_str(), &addr.sin_addr) == 1)
+    (void)connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  close(fd);
+}
+}  // namespace
+
 MetricsHttpServer::~MetricsHttpServer() {
   {
     std::lock_guard lock(stopMutex_);
@@ -68,7 +91,16 @@ MetricsHttpServer::~MetricsHttpServer() {
   }
   stopCv_.notify_all();
   sampler_.join();
+  std::atomic<bool> closed{false};
+  std::thread waker([&] {
+    while (!closed) {
+      knock(address_, port_);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
   civet_.reset();
+  closed = true;
+  waker.join();
 }
 
 }  // namespace annulus::server

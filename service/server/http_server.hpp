@@ -34,6 +34,7 @@ class MetricsHttpServer {
 
  private:
   class Handler;
+  std::string address_;
   std::shared_ptr<prometheus::Registry> registry_;
   DashboardHistory history_;
   std::unique_ptr<Handler> metricsHandler_, pageHandler_, apiHandler_;

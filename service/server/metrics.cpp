@@ -52,7 +52,10 @@ MethodMetrics::MethodMetrics(Metrics& metrics, std::string service, std::string 
   handling_ = &metrics_.grpcHandling.Add(base, Metrics::latencyBuckets_s());
 }
 
-void MethodMetrics::started() { started_->Increment(); }
+void MethodMetrics::started() {
+  ++metrics_.inFlight_;
+  started_->Increment();
+}
 
 void MethodMetrics::handled(grpc::StatusCode code, double seconds) {
   if (code == grpc::StatusCode::OK) {
@@ -65,6 +68,7 @@ void MethodMetrics::handled(grpc::StatusCode code, double seconds) {
         .Increment();
   }
   handling_->Observe(seconds);
+  --metrics_.inFlight_;
 }
 
 Metrics::Metrics()

@@ -9,6 +9,7 @@
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <atomic>
 #include <chrono>
 #include <deque>
 #include <memory>
@@ -46,6 +47,8 @@ class RpcTimer {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     m_.handled(status.error_code(), s);
   }
+  RpcTimer(const RpcTimer&) = delete;
+  RpcTimer& operator=(const RpcTimer&) = delete;
 
  private:
   MethodMetrics& m_;
@@ -63,6 +66,8 @@ class Metrics {
   void recordPrediction(const Prediction& p, double seconds);
   void setActiveModel(const std::string& name, const std::string& version);
   void recordReload(bool ok);
+  // Calls started and not yet finished, over every method (the drain on shutdown waits for 0).
+  int inFlight() const { return inFlight_.load(); }
 
   prometheus::Family<prometheus::Counter>& grpcStarted;
   prometheus::Family<prometheus::Counter>& grpcHandled;
@@ -94,6 +99,7 @@ class Metrics {
   prometheus::Counter* reloadFailed_;
   std::mutex modelMutex_;
   prometheus::Gauge* modelInfo_ = nullptr;
+  std::atomic<int> inFlight_{0};
   friend class MethodMetrics;
 };
 

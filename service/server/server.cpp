@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "annulus/core/error.hpp"
 #include "server/advisory_service.hpp"
@@ -143,8 +144,14 @@ void Server::shutdown(std::chrono::milliseconds drain) {
   if (shutDown_) return;
   shutDown_ = true;
   if (server_) {
+    // Health first, so load balancers stop sending; then let the calls in flight finish (up to
+    // `drain`) before gRPC stops the server. gRPC's own Shutdown(deadline) also waits on its
+    // internal callback bookkeeping, which would hold every drain for the whole deadline.
     if (auto* health = server_->GetHealthCheckService()) health->Shutdown();
-    server_->Shutdown(std::chrono::system_clock::now() + drain);
+    const auto until = std::chrono::steady_clock::now() + drain;
+    while (metrics_->inFlight() > 0 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    server_->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(drain.count() > 0 ? 100 : 0));
     server_->Wait();
   }
   http_.reset();

@@ -444,16 +444,13 @@ TEST(ServiceTest, MalformedInputSweepGetsProperStatusesAndNeverCrashes) {
 
   // Raw bytes that are not a PredictRequest (or are one by accident): a status, never a crash.
   grpc::GenericStub generic(grpc::CreateChannel(server.grpcTarget(), grpc::InsecureChannelCredentials()));
-  int garbage = 0, improper = 0;
-  for (int i = 0; i < 500; ++i) {
-    std::string bytes(1 + rng() % 64, '\0');
-    for (char& c : bytes) c = static_cast<char>(rng() & 0xff);
+  auto genericCall = [&](const std::string& bytes) {
     grpc::Slice slice(bytes);
     grpc::ByteBuffer in(&slice, 1), out;
     grpc::ClientContext ctx;
     withDeadline(ctx);
     grpc::Status st;
-    std::atomic<bool> done{false};
+    bool done = false;
     std::mutex mu;
     std::condition_variable cv;
     generic.UnaryCall(&ctx, "/annulus.v1.AdvisoryService/Predict", grpc::StubOptions(), &in, &out,
@@ -464,13 +461,30 @@ TEST(ServiceTest, MalformedInputSweepGetsProperStatusesAndNeverCrashes) {
                         cv.notify_one();
                       });
     std::unique_lock lock(mu);
-    cv.wait(lock, [&] { return done.load(); });
+    cv.wait(lock, [&] { return done; });
+    return st;
+  };
+  {
+    // The raw path itself works: a well-formed request answers OK.
+    v1::PredictRequest good;
+    *good.mutable_point() = benchmarkPoint();
+    EXPECT_TRUE(genericCall(good.SerializeAsString()).ok());
+  }
+  int garbage = 0, improper = 0;
+  for (int i = 0; i < 500; ++i) {
+    std::string bytes(1 + rng() % 64, '\0');
+    for (char& c : bytes) c = static_cast<char>(rng() & 0xff);
+    const grpc::Status st = genericCall(bytes);
     ++garbage;
     const auto code = st.error_code();
+    // INTERNAL / UNIMPLEMENTED: gRPC's own answer to a body that does not parse (sync and callback
+    // API differ); INVALID_ARGUMENT: it parsed and validation refused it; OK: it parsed into a
+    // valid request by chance.
     if (code != grpc::StatusCode::INVALID_ARGUMENT && code != grpc::StatusCode::INTERNAL &&
-        code != grpc::StatusCode::OK && code != grpc::StatusCode::FAILED_PRECONDITION &&
-        code != grpc::StatusCode::OUT_OF_RANGE)
+        code != grpc::StatusCode::OK && code != grpc::StatusCode::UNIMPLEMENTED) {
+      if (improper == 0) ADD_FAILURE() << "improper status " << code << " " << st.error_message();
       ++improper;
+    }
   }
   EXPECT_EQ(garbage, 500);
   EXPECT_EQ(improper, 0);
@@ -576,9 +590,9 @@ TEST(ServiceTest, StreamAdvisoriesRejectsUnknownMnemonicsAndUnitsByField) {
     auto stream = stub->StreamAdvisories(&ctx);
     v1::StreamAdvisoriesRequest f;
     auto* c0 = f.mutable_frame()->add_channels();
-    c0->set_mnemonic("RPMA");
-    c0->set_value(400);
-    c0->set_unit("rpm");
+    c0->set_mnemonic("MFIA");
+    c0->set_value(50);
+    c0->set_unit("L/min");
     auto* c1 = f.mutable_frame()->add_channels();
     c1->set_mnemonic(m);
     c1->set_value(v);
@@ -660,6 +674,7 @@ TEST(ServiceTest, ServeCommandStartsAndDrainsOnSigterm) {
   grpc::ClientContext ctx;
   withDeadline(ctx);
   EXPECT_TRUE(stub->Predict(&ctx, req, &resp).ok());
+  const auto t0 = std::chrono::steady_clock::now();
   kill(pid, SIGTERM);
   int status = 0;
   pid_t r = 0;
@@ -672,4 +687,6 @@ TEST(ServiceTest, ServeCommandStartsAndDrainsOnSigterm) {
   }
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
+  // Nothing was in flight, so the drain must not sit out its 5 s limit.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
 }
