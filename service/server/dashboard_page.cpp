@@ -29,7 +29,7 @@ const std::string& dashboardHtml() {
 <div class="grid">
  <div class="chart"><h2>request rate (1/s)</h2><canvas id="c_rate" width="548" height="200"></canvas>
   <div class="legend"><span>blue: all RPCs</span><span>red: errors</span></div></div>
- <div class="chart"><h2>latency (ms)</h2><canvas id="c_lat" width="548" height="200"></canvas>
+ <div class="chart"><h2>unary call latency (ms)</h2><canvas id="c_lat" width="548" height="200"></canvas>
   <div class="legend"><span>green: p50</span><span>orange: p99</span></div></div>
  <div class="chart"><h2>predictions by resonance risk (1/s)</h2><canvas id="c_risk" width="548" height="200"></canvas>
   <div class="legend"><span>teal: low</span><span>gold: moderate</span><span>magenta: high</span></div></div>

@@ -209,8 +209,9 @@ DashboardHistory::Totals DashboardHistory::collect() const {
       if (f.name == "grpc_server_handled_total") {
         t.requests += m.counter.value;
         if (label(m, "grpc_code") != "OK") t.errors += m.counter.value;
-      } else if (f.name == "grpc_server_handling_seconds" &&
+      } else if (f.name == "grpc_server_handling_seconds" && label(m, "grpc_type") == "unary" &&
                  m.histogram.bucket.size() == t.latencyBucketCounts.size()) {
+        // Unary calls only: a telemetry stream's "latency" is its lifetime.
         for (std::size_t i = 0; i < m.histogram.bucket.size(); ++i)
           t.latencyBucketCounts[i] += static_cast<double>(m.histogram.bucket[i].cumulative_count);
       } else if (f.name == "annulus_predictions_total") {

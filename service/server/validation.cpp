@@ -109,6 +109,8 @@ void toProto(const Prediction& p, v1::Prediction* out) {
   for (const std::string& s : p.outOfEnvelope) out->add_out_of_envelope(s);
   out->set_model_name(p.modelName);
   out->set_model_version(p.modelVersion);
+  out->set_uncertainty_widening(p.uncertaintyWidening);
+  out->set_recomputation_suggested(p.recomputationSuggested);
 }
 
 void toProto(const ModelInfo& info, v1::ModelInfo* out) {
@@ -135,6 +137,7 @@ std::string firstNonFinite(const Prediction& p) {
   for (const auto& [name, e] : estimates) {
     if (!std::isfinite(e->mean) || !std::isfinite(e->std)) return name;
   }
+  if (!std::isfinite(p.uncertaintyWidening)) return "uncertainty_widening";
   for (std::size_t i = 0; i < p.modes.size(); ++i) {
     if (!std::isfinite(p.modes[i].frequency_Hz)) return "modes[" + std::to_string(i) + "]";
   }
