@@ -1,9 +1,14 @@
 #include "server/advisory_service.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include "annulus/advisory/friction.hpp"
+#include "annulus/advisory/recommend.hpp"
+#include "annulus/geometry/derived.hpp"
+#include "annulus/rom/model.hpp"
 #include "server/validation.hpp"
 
 namespace annulus::server {
@@ -99,31 +104,134 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Predict(grpc::CallbackServerConte
   return finish(ctx, timer, predictOn(*model, point, req->strict_envelope(), resp->mutable_prediction()));
 }
 
+namespace {
+
+v1::RiskLevel riskToProto(RiskLevel level) {
+  v1::Prediction tmp;
+  Prediction p;
+  p.risk.level = level;
+  toProto(p, &tmp);
+  return tmp.resonance().level();
+}
+
+// The model's calibrated range of one input (ModelInfo.envelope), or the fallback.
+std::pair<double, double> envelopeOf(const ModelInfo& info, const std::string& input,
+                                     std::pair<double, double> fallback) {
+  for (const auto& [name, range] : info.envelope)
+    if (name == input) return range;
+  return fallback;
+}
+
+}  // namespace
+
 grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerContext* ctx,
                                                          const v1::RecommendRequest* req,
-                                                         v1::RecommendResponse*) {
+                                                         v1::RecommendResponse* resp) {
   RpcTimer timer(metrics_.recommend);
+  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
-  toOperatingPoint(req->point(), "point.", problems);
+  const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
+  advisory::RecommendRequest r;
+  r.current = point;
+  if (req->controllable_size() > 0) {
+    // Only the listed setpoints move; the others are held at their current value.
+    r.limits.rotarySpeed_rpm = {point.rotarySpeed_rpm, point.rotarySpeed_rpm};
+    r.limits.flowRate_L_min = {point.flowRate_L_min, point.flowRate_L_min};
+    r.limits.kinematicViscosity_m2_s = {point.kinematicViscosity_m2_s, point.kinematicViscosity_m2_s};
+    r.limits.density_kg_m3 = {point.density_kg_m3, point.density_kg_m3};
+  }
+  for (int i = 0; i < req->controllable_size(); ++i) {
+    const v1::SetpointBound& b = req->controllable(i);
+    const std::string path = "controllable[" + std::to_string(i) + "]";
+    advisory::Range* range = b.setpoint() == "rotary_speed_rpm"           ? &r.limits.rotarySpeed_rpm
+                             : b.setpoint() == "flow_rate_L_min"          ? &r.limits.flowRate_L_min
+                             : b.setpoint() == "kinematic_viscosity_m2_s" ? &r.limits.kinematicViscosity_m2_s
+                             : b.setpoint() == "density_kg_m3"            ? &r.limits.density_kg_m3
+                                                                          : nullptr;
+    if (range == nullptr) {
+      problems.add(path + ".setpoint", "'" + b.setpoint().substr(0, 64) +
+                                           "' is not controllable; one of rotary_speed_rpm, "
+                                           "flow_rate_L_min, kinematic_viscosity_m2_s, density_kg_m3");
+      continue;
+    }
+    const bool finite = problems.requireFinite(path + ".min", b.min()) & problems.requireFinite(path + ".max", b.max());
+    if (finite && (b.min() < 0 || b.max() < b.min()))
+      problems.add(path, "needs 0 <= min <= max, got [" + formatNumber(b.min()) + ", " + formatNumber(b.max()) + "]");
+    *range = {b.min(), b.max()};
+  }
+  problems.requireRange("max_deviation_angle_deg", req->max_deviation_angle_deg(), 0.0, 180.0, "deg");
   if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
-  return finish(ctx, timer,
-                {grpc::StatusCode::UNIMPLEMENTED,
-                 "Recommend needs the setpoint-search advisory engine, which this build does not "
-                 "contain; use Predict"});
+  const auto model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  r.limits.maxAbsDeviationAngle_deg = req->max_deviation_angle_deg();
+  const DerivedQuantities derived = derive(model->advisor->model().data().baseScenario);
+  if (derived.fluid) r.geometry.annularArea_m2 = derived.fluid->annularArea_m2;
+  const Advisor& advisor = *model->advisor;
+  advisory::Recommendation rec;
+  try {
+    rec = advisory::recommend(r, [&advisor](const OperatingPoint& p) { return advisor.predict(p); });
+  } catch (const InputError& e) {
+    return finish(ctx, timer, invalidArgument(e));
+  } catch (const std::exception& e) {
+    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, std::string("recommendation failed: ") + e.what()});
+  }
+  for (const Prediction* p : {&rec.currentPrediction, &rec.bestPrediction})
+    if (const std::string bad = firstNonFinite(*p); !bad.empty())
+      return finish(ctx, timer, {grpc::StatusCode::INTERNAL, "the model produced a non-finite " + bad});
+  toProto(rec.currentPrediction, resp->mutable_current());
+  std::string reason;
+  for (const std::string& s : rec.reasons) reason += (reason.empty() ? "" : " ") + s;
+  for (const advisory::SingleChange& c : rec.singleChanges) {
+    v1::Recommendation* out = resp->add_recommendations();
+    out->set_setpoint(c.setpoint);
+    out->set_current_value(c.from);
+    out->set_recommended_value(c.to);
+    out->mutable_expected_friction_torque_nm()->set_mean(rec.bestPrediction.frictionTorque_Nm.mean);
+    out->mutable_expected_friction_torque_nm()->set_std(rec.bestPrediction.frictionTorque_Nm.std);
+    out->mutable_expected_tree_j()->set_mean(rec.bestPrediction.tree_J.mean);
+    out->mutable_expected_tree_j()->set_std(rec.bestPrediction.tree_J.std);
+    out->set_expected_risk(riskToProto(rec.bestPrediction.risk.level));
+    out->set_reason(reason);
+  }
+  return finish(ctx, timer, grpc::Status::OK);
 }
 
 grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
     grpc::CallbackServerContext* ctx, const v1::EstimateFrictionRequest* req,
-    v1::EstimateFrictionResponse*) {
+    v1::EstimateFrictionResponse* resp) {
   RpcTimer timer(metrics_.estimateFriction);
+  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
-  toOperatingPoint(req->point(), "point.", problems);
+  const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
   problems.requireRange("measured_torque_Nm", req->measured_torque_nm(), 0.0, 1e6, "N m");
   if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
-  return finish(ctx, timer,
-                {grpc::StatusCode::UNIMPLEMENTED,
-                 "EstimateFriction needs the advisory engine's friction inversion, which this "
-                 "build does not contain"});
+  const auto model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  advisory::FrictionMeasurement m;
+  m.point = point;
+  // The proto's measured torque is already net of the bit torque (no bit term here).
+  m.surfaceTorque_Nm = req->measured_torque_nm();
+  const auto [muLo, muHi] = envelopeOf(model->info, "friction_coefficient", {0.05, 0.6});
+  const Advisor& advisor = *model->advisor;
+  advisory::FrictionEstimate e;
+  try {
+    e = advisory::estimateFriction(m, [&advisor](const OperatingPoint& p) { return advisor.predict(p); },
+                                   muLo, muHi);
+  } catch (const InputError& err) {
+    return finish(ctx, timer, invalidArgument(err));
+  } catch (const std::exception& err) {
+    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, std::string("friction estimate failed: ") + err.what()});
+  }
+  if (!std::isfinite(e.frictionCoefficient) || !std::isfinite(e.lower95) || !std::isfinite(e.upper95))
+    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, "the friction estimate is not finite"});
+  resp->mutable_friction_coefficient()->set_mean(e.frictionCoefficient);
+  // 95 % interval -> 1 sigma (normal approximation).
+  resp->mutable_friction_coefficient()->set_std((e.upper95 - e.lower95) / (2.0 * 1.959964));
+  resp->set_at_bound(e.atBound);
+  resp->set_note(e.note);
+  OperatingPoint at = point;
+  at.frictionCoefficient = e.frictionCoefficient;
+  return finish(ctx, timer, predictOn(*model, at, false, resp->mutable_at_estimate()));
 }
 
 grpc::ServerUnaryReactor* AdvisoryServiceImpl::ListModels(grpc::CallbackServerContext* ctx,

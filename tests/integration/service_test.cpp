@@ -519,12 +519,69 @@ TEST(ServiceTest, ExpiredDeadlinesAndOversizedMessagesAreRefusedCleanly) {
   withDeadline(ctx2);
   EXPECT_EQ(stub->Recommend(&ctx2, big, &rresp).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
 
-  // An RPC whose engine is not in this build says so.
-  v1::RecommendRequest small;
-  *small.mutable_point() = benchmarkPoint();
+}
+
+TEST(ServiceTest, EstimateFrictionRecoversTheCoefficientThePredictionWasMadeWith) {
+  Server server(testConfig("friction"));
+  auto stub = advisoryStub(server);
+  // Round trip through the same model: torque predicted at mu = 0.3, then inverted.
+  v1::PredictRequest preq;
+  *preq.mutable_point() = benchmarkPoint();
+  preq.mutable_point()->set_friction_coefficient(0.3);
+  v1::PredictResponse presp;
+  grpc::ClientContext ctx;
+  withDeadline(ctx);
+  ASSERT_TRUE(stub->Predict(&ctx, preq, &presp).ok());
+  v1::EstimateFrictionRequest req;
+  *req.mutable_point() = benchmarkPoint();
+  req.set_measured_torque_nm(presp.prediction().friction_torque_nm().mean());
+  v1::EstimateFrictionResponse resp;
+  grpc::ClientContext ctx2;
+  withDeadline(ctx2);
+  const grpc::Status st = stub->EstimateFriction(&ctx2, req, &resp);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  constexpr double kTolerance = 1e-3;  // bisection on a smooth monotone surrogate
+  EXPECT_NEAR(resp.friction_coefficient().mean(), 0.3, kTolerance);
+  EXPECT_GT(resp.friction_coefficient().std(), 0.0);
+  EXPECT_NEAR(resp.at_estimate().friction_torque_nm().mean(), req.measured_torque_nm(),
+              1e-2 * req.measured_torque_nm());
+  req.set_measured_torque_nm(-1);
   grpc::ClientContext ctx3;
   withDeadline(ctx3);
-  EXPECT_EQ(stub->Recommend(&ctx3, small, &rresp).error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  const grpc::Status bad = stub->EstimateFriction(&ctx3, req, &resp);
+  EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_TRUE(contains(violatedFields(bad), "measured_torque_Nm"));
+}
+
+TEST(ServiceTest, RecommendAnswersFromTheAdvisoryEngineAndValidatesItsBounds) {
+  Server server(testConfig("recommend"));
+  auto stub = advisoryStub(server);
+  v1::RecommendRequest req;
+  *req.mutable_point() = benchmarkPoint();
+  v1::RecommendResponse resp;
+  grpc::ClientContext ctx;
+  withDeadline(ctx);
+  const grpc::Status st = stub->Recommend(&ctx, req, &resp);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  EXPECT_TRUE(std::isfinite(resp.current().friction_torque_nm().mean()));
+  for (const auto& r : resp.recommendations()) {
+    EXPECT_FALSE(r.setpoint().empty());
+    EXPECT_TRUE(std::isfinite(r.recommended_value()));
+    EXPECT_FALSE(r.reason().empty());
+  }
+  v1::RecommendRequest bad = req;
+  auto* b = bad.add_controllable();
+  b->set_setpoint("hookload");
+  auto* b2 = bad.add_controllable();
+  b2->set_setpoint("rotary_speed_rpm");
+  b2->set_min(500);
+  b2->set_max(100);
+  grpc::ClientContext ctx2;
+  withDeadline(ctx2);
+  const grpc::Status st2 = stub->Recommend(&ctx2, bad, &resp);
+  EXPECT_EQ(st2.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_TRUE(contains(violatedFields(st2), "controllable[0].setpoint"));
+  EXPECT_TRUE(contains(violatedFields(st2), "controllable[1]"));
 }
 
 TEST(ServiceTest, StreamAdvisoriesConvertsFieldUnitsAndHonoursTheInterval) {
