@@ -149,9 +149,11 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
                              : b.setpoint() == "density_kg_m3"            ? &r.limits.density_kg_m3
                                                                           : nullptr;
     if (range == nullptr) {
-      problems.add(path + ".setpoint", "'" + b.setpoint().substr(0, 64) +
-                                           "' is not controllable; one of rotary_speed_rpm, "
-                                           "flow_rate_L_min, kinematic_viscosity_m2_s, density_kg_m3");
+      std::string message = "'";
+      message.append(b.setpoint(), 0, 64);
+      message.append("' is not controllable; one of rotary_speed_rpm, flow_rate_L_min, "
+                     "kinematic_viscosity_m2_s, density_kg_m3");
+      problems.add(path + ".setpoint", message);
       continue;
     }
     const bool finite = problems.requireFinite(path + ".min", b.min()) & problems.requireFinite(path + ".max", b.max());
@@ -180,7 +182,10 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
       return finish(ctx, timer, {grpc::StatusCode::INTERNAL, "the model produced a non-finite " + bad});
   toProto(rec.currentPrediction, resp->mutable_current());
   std::string reason;
-  for (const std::string& s : rec.reasons) reason += (reason.empty() ? "" : " ") + s;
+  for (const std::string& s : rec.reasons) {
+    if (!reason.empty()) reason.push_back(' ');
+    reason.append(s);
+  }
   for (const advisory::SingleChange& c : rec.singleChanges) {
     v1::Recommendation* out = resp->add_recommendations();
     out->set_setpoint(c.setpoint);
