@@ -9,6 +9,7 @@
 #include "annulus/advisory/recommend.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/rom/model.hpp"
+#include "server/recomputation_service.hpp"
 #include "server/validation.hpp"
 
 namespace annulus::server {
@@ -31,14 +32,6 @@ grpc::Status noModel() {
           "no model is loaded; load one with ReloadModel or start the server with --model"};
 }
 
-// Compares without an early exit so response time does not leak how much of a token matched.
-bool constantTimeEquals(std::string_view a, std::string_view b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
-  return diff == 0;
-}
-
 }  // namespace
 
 AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
@@ -46,7 +39,21 @@ AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
     : store_(store), metrics_(metrics), config_(config) {}
 
 grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& ctx) const {
-  if (config_.bearerToken.empty()) return grpc::Status::OK;
+  return checkBearerToken(ctx, config_.bearerToken);
+}
+
+// Compares without an early exit so response time does not leak how much of a token matched.
+namespace {
+bool constantTimeEquals(std::string_view a, std::string_view b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  return diff == 0;
+}
+}  // namespace
+
+grpc::Status checkBearerToken(const grpc::CallbackServerContext& ctx, const std::string& token) {
+  if (token.empty()) return grpc::Status::OK;
   const auto& md = ctx.client_metadata();
   const auto it = md.find("authorization");
   if (it == md.end())
@@ -55,7 +62,7 @@ grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& c
   const std::string_view value(it->second.data(), it->second.size());
   constexpr std::string_view kPrefix = "Bearer ";
   if (value.substr(0, kPrefix.size()) != kPrefix ||
-      !constantTimeEquals(value.substr(kPrefix.size()), config_.bearerToken))
+      !constantTimeEquals(value.substr(kPrefix.size()), token))
     return {grpc::StatusCode::PERMISSION_DENIED, "the bearer token is not the configured one"};
   return grpc::Status::OK;
 }

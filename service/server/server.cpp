@@ -13,6 +13,7 @@
 #include "annulus/core/error.hpp"
 #include "server/advisory_service.hpp"
 #include "server/http_server.hpp"
+#include "server/recomputation_service.hpp"
 #include "server/metrics.hpp"
 
 namespace annulus::server {
@@ -88,6 +89,7 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
     http_ = std::make_unique<MetricsHttpServer>(config_.metricsAddress, metrics_->registry(),
                                                 config_.dashboardSamplePeriod_s);
   advisory_ = std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_);
+  recomputation_ = std::make_unique<RecomputationServiceImpl>(config_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -103,6 +105,7 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
   grpc::ServerBuilder builder;
   builder.AddListeningPort(config_.listenAddress, creds, &grpcPort_);
   builder.RegisterService(advisory_.get());
+  builder.RegisterService(recomputation_.get());
   builder.SetMaxReceiveMessageSize(config_.maxMessageBytes);
   builder.SetMaxSendMessageSize(config_.maxMessageBytes);
   server_ = builder.BuildAndStart();

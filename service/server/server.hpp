@@ -16,6 +16,7 @@ namespace annulus::server {
 class Metrics;
 class MetricsHttpServer;
 class AdvisoryServiceImpl;
+class RecomputationServiceImpl;
 
 struct ServerConfig {
   std::string listenAddress = "127.0.0.1:50051";  // host:port; port 0 picks a free one
@@ -58,6 +59,7 @@ class Server {
   std::unique_ptr<Metrics> metrics_;
   std::unique_ptr<MetricsHttpServer> http_;
   std::unique_ptr<AdvisoryServiceImpl> advisory_;
+  std::unique_ptr<RecomputationServiceImpl> recomputation_;
   std::unique_ptr<grpc::Server> server_;
   int grpcPort_ = 0;
   bool shutDown_ = false;

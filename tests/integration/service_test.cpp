@@ -22,6 +22,7 @@
 #include "annulus/advisory/advisor.hpp"
 #include "annulus/units/units.hpp"
 #include "annulus/v1/advisory.grpc.pb.h"
+#include "annulus/v1/recomputation.grpc.pb.h"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -301,6 +302,22 @@ TEST(ServiceTest, ReloadNeedsTheBearerTokenWhenOneIsConfigured) {
   EXPECT_EQ(call("Bearer wrong"), grpc::StatusCode::PERMISSION_DENIED);
   EXPECT_EQ(call("Bearer s3cret-token-and-more"), grpc::StatusCode::PERMISSION_DENIED);
   EXPECT_EQ(call("Bearer s3cret-token"), grpc::StatusCode::OK);
+  // The recomputation API checks the token before it says it is not wired in.
+  auto recomp = v1::RecomputationService::NewStub(
+      grpc::CreateChannel(server.grpcTarget(), grpc::InsecureChannelCredentials()));
+  v1::SubmitRecomputationRequest sreq;
+  v1::Recomputation job;
+  {
+    grpc::ClientContext c1;
+    withDeadline(c1);
+    EXPECT_EQ(recomp->SubmitRecomputation(&c1, sreq, &job).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+    grpc::ClientContext c2;
+    withDeadline(c2);
+    c2.AddMetadata("authorization", "Bearer s3cret-token");
+    const grpc::Status s2 = recomp->SubmitRecomputation(&c2, sreq, &job);
+    EXPECT_EQ(s2.error_code(), grpc::StatusCode::UNIMPLEMENTED);
+    EXPECT_NE(s2.error_message().find("not wired"), std::string::npos);
+  }
   // Reads stay open.
   v1::ListModelsResponse list;
   grpc::ClientContext ctx;
