@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "annulus/advisory/advisor.hpp"
 #include "annulus/core/error.hpp"
@@ -209,6 +210,52 @@ TEST(RomAdvisor, OutsideEnvelopeIsFlaggedAndUncertaintyWidened) {
   const Prediction pf = adv->predict(f);
   EXPECT_FALSE(pf.inEnvelope);
   EXPECT_NE(pf.outOfEnvelope[0].find("formation_modulus_Pa"), std::string::npos);
+}
+
+TEST(RomAdvisor, RiskIsHighOnAModeAndLowInsideASafeWindow) {
+  const auto adv = Advisor::fromFile(kFixture);
+  OperatingPoint p = centrePoint();
+  const Prediction ref = adv->predict(p);
+  ASSERT_GE(ref.modes.size(), 6u);
+  // Natural frequencies do not depend on rpm in this model: put 1x on a mode.
+  const double fMode = ref.modes[5].frequency_Hz;
+  p.rotarySpeed_rpm = 60.0 * fMode;
+  ASSERT_GT(p.rotarySpeed_rpm, 100.0);
+  ASSERT_LT(p.rotarySpeed_rpm, 800.0);
+  const Prediction on = adv->predict(p);
+  EXPECT_EQ(on.risk.level, RiskLevel::High);
+  EXPECT_GT(on.risk.score, 0.99);
+  EXPECT_NEAR(on.risk.nearestModeFrequency_Hz, fMode, 1e-9 * fMode);
+  // The middle of the widest safe window is at least 15% from every excitation: LOW.
+  RpmWindow widest = ref.risk.safeRpmWindows.front();
+  for (const RpmWindow& w : ref.risk.safeRpmWindows)
+    if (w.to_rpm - w.from_rpm > widest.to_rpm - widest.from_rpm) widest = w;
+  p.rotarySpeed_rpm = 0.5 * (widest.from_rpm + widest.to_rpm);
+  const Prediction safe = adv->predict(p);
+  EXPECT_EQ(safe.risk.level, RiskLevel::Low);
+  EXPECT_GE(safe.risk.margin, 0.15);
+}
+
+TEST(RomAdvisor, ConcurrentPredictionsEqualSerialOnes) {
+  const auto adv = Advisor::fromFile(kFixture);
+  std::vector<OperatingPoint> pts;
+  for (int i = 0; i < 64; ++i) {
+    OperatingPoint p = centrePoint();
+    p.rotarySpeed_rpm = 100 + 10.0 * i;
+    p.density_kg_m3 = 1000 + 6.0 * i;
+    pts.push_back(p);
+  }
+  std::vector<double> serial;
+  for (const auto& p : pts) serial.push_back(adv->predict(p).frictionTorque_Nm.std + adv->predict(p).modes[0].frequency_Hz);
+  std::vector<std::vector<double>> par(4, std::vector<double>(pts.size()));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        par[t][i] = adv->predict(pts[i]).frictionTorque_Nm.std + adv->predict(pts[i]).modes[0].frequency_Hz;
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(par[t], serial);
 }
 
 TEST(RomOperatingPoint, UnknownKeySuggestsTheClosest) {
