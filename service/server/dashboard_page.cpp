@@ -49,7 +49,7 @@ function draw(id, t, lines){
   if(t.length<2){g.fillText('waiting for data',W/2-40,H/2); return 0;}
   const t0=t[0], t1=t[t.length-1], span=Math.max(1,t1-t0);
   g.fillText('-'+Math.round(span)+' s',L,H-4); g.fillText('now',W-30,H-4);
-  for(const l of lines){ g.strokeStyle=l.c; g.lineWidth=2.5; g.beginPath();
+  for(const l of lines){ g.strokeStyle=l.c; g.lineWidth=3; g.beginPath();
     for(let i=0;i<t.length;i++){const x=L+(W-4-L)*(t[i]-t0)/span, y=H-B-(H-B-6)*l.v[i]/ymax;
       if(i) g.lineTo(x,y); else g.moveTo(x,y);} g.stroke(); }
   return t.length;

@@ -114,7 +114,8 @@ def read_png(path):
     return width, height, channels, rows
 
 
-def count_colour(png, hex_colour, box, tol=12):
+def count_colour(png, hex_colour, box, tol=40):
+    """Pixels within `tol` per channel of the colour (lines are antialiased, 3 px wide)."""
     width, height, ch, rows = png
     r0, g0, b0 = (int(hex_colour[i:i + 2], 16) for i in (1, 3, 5))
     x0, y0, x1, y1 = box
@@ -231,9 +232,9 @@ def main():
         if os.path.exists(shot):
             png = read_png(shot)
             w, h = png[0], png[1]
-            # The 2 x 2 chart grid below the tiles: left column x < w/2, right x >= w/2 (up to
-            # 1150 px), top row y < ~470, bottom row below.
-            mid_x, mid_y = 590, 470
+            # The 2 x 2 chart grid below the tiles (1200 x 760 window): columns split at
+            # x = 582, rows at y = 381 (the gap between the chart frames).
+            mid_x, mid_y = 582, 381
             boxes = {"request rate": (0, 0, mid_x, mid_y), "latency": (mid_x, 0, w, mid_y),
                      "risk": (0, mid_y, mid_x, h), "out of envelope": (mid_x, mid_y, w, h)}
             series = [("request rate", "#1f77b4", "all RPCs"), ("request rate", "#d62728", "errors"),
