@@ -1,0 +1,334 @@
+#include "server/advisory_service.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "annulus/advisory/friction.hpp"
+#include "annulus/advisory/recommend.hpp"
+#include "annulus/geometry/derived.hpp"
+#include "annulus/rom/model.hpp"
+#include "server/recomputation_service.hpp"
+#include "server/validation.hpp"
+
+namespace annulus::server {
+namespace {
+
+grpc::ServerUnaryReactor* finish(grpc::CallbackServerContext* ctx, RpcTimer& timer,
+                                 const grpc::Status& status) {
+  timer.finish(status);
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+
+bool pastDeadline(const grpc::CallbackServerContext& ctx) {
+  return ctx.deadline() < std::chrono::system_clock::now();
+}
+
+grpc::Status noModel() {
+  return {grpc::StatusCode::FAILED_PRECONDITION,
+          "no model is loaded; load one with ReloadModel or start the server with --model"};
+}
+
+}  // namespace
+
+AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
+                                         const ServerConfig& config)
+    : store_(store), metrics_(metrics), config_(config) {}
+
+grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& ctx) const {
+  return checkBearerToken(ctx, config_.bearerToken);
+}
+
+// Compares without an early exit so response time does not leak how much of a token matched.
+namespace {
+bool constantTimeEquals(std::string_view a, std::string_view b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  return diff == 0;
+}
+}  // namespace
+
+grpc::Status checkBearerToken(const grpc::CallbackServerContext& ctx, const std::string& token) {
+  if (token.empty()) return grpc::Status::OK;
+  const auto& md = ctx.client_metadata();
+  const auto it = md.find("authorization");
+  if (it == md.end())
+    return {grpc::StatusCode::UNAUTHENTICATED,
+            "this call changes the server: send metadata 'authorization: Bearer <token>'"};
+  const std::string_view value(it->second.data(), it->second.size());
+  constexpr std::string_view kPrefix = "Bearer ";
+  if (value.substr(0, kPrefix.size()) != kPrefix ||
+      !constantTimeEquals(value.substr(kPrefix.size()), token))
+    return {grpc::StatusCode::PERMISSION_DENIED, "the bearer token is not the configured one"};
+  return grpc::Status::OK;
+}
+
+grpc::Status AdvisoryServiceImpl::predictOn(const LoadedModel& model, const OperatingPoint& point,
+                                            bool strict, v1::Prediction* out) {
+  const auto start = std::chrono::steady_clock::now();
+  Prediction p;
+  try {
+    p = model.advisor->predict(point);
+  } catch (const InputError& e) {
+    return invalidArgument(e);
+  } catch (const std::exception& e) {
+    return {grpc::StatusCode::INTERNAL, std::string("prediction failed: ") + e.what()};
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (const std::string bad = firstNonFinite(p); !bad.empty())
+    return {grpc::StatusCode::INTERNAL,
+            "the model produced a non-finite " + bad + " at this point; no answer is sent"};
+  metrics_.recordPrediction(p, seconds);
+  if (strict && !p.inEnvelope) {
+    std::vector<InputProblem> problems;
+    for (const std::string& s : p.outOfEnvelope) problems.push_back({"point", s});
+    return statusWithViolations(grpc::StatusCode::OUT_OF_RANGE,
+                                "operating point outside the calibrated envelope of model " +
+                                    p.modelName + " " + p.modelVersion,
+                                problems);
+  }
+  toProto(p, out);
+  return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::Predict(grpc::CallbackServerContext* ctx,
+                                                       const v1::PredictRequest* req,
+                                                       v1::PredictResponse* resp) {
+  RpcTimer timer(metrics_.predict);
+  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  ProblemList problems;
+  if (!req->has_point()) problems.add("point", "is required");
+  const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
+  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  // The call keeps the model it started with, even if a reload swaps it meanwhile.
+  const std::shared_ptr<const LoadedModel> model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  return finish(ctx, timer, predictOn(*model, point, req->strict_envelope(), resp->mutable_prediction()));
+}
+
+namespace {
+
+v1::RiskLevel riskToProto(RiskLevel level) {
+  v1::Prediction tmp;
+  Prediction p;
+  p.risk.level = level;
+  toProto(p, &tmp);
+  return tmp.resonance().level();
+}
+
+// The model's calibrated range of one input (ModelInfo.envelope), or the fallback.
+std::pair<double, double> envelopeOf(const ModelInfo& info, const std::string& input,
+                                     std::pair<double, double> fallback) {
+  for (const auto& [name, range] : info.envelope)
+    if (name == input) return range;
+  return fallback;
+}
+
+}  // namespace
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerContext* ctx,
+                                                         const v1::RecommendRequest* req,
+                                                         v1::RecommendResponse* resp) {
+  RpcTimer timer(metrics_.recommend);
+  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  ProblemList problems;
+  const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
+  advisory::RecommendRequest r;
+  r.current = point;
+  if (req->controllable_size() > 0) {
+    // Only the listed setpoints move; the others are held at their current value.
+    r.limits.rotarySpeed_rpm = {point.rotarySpeed_rpm, point.rotarySpeed_rpm};
+    r.limits.flowRate_L_min = {point.flowRate_L_min, point.flowRate_L_min};
+    r.limits.kinematicViscosity_m2_s = {point.kinematicViscosity_m2_s, point.kinematicViscosity_m2_s};
+    r.limits.density_kg_m3 = {point.density_kg_m3, point.density_kg_m3};
+  }
+  for (int i = 0; i < req->controllable_size(); ++i) {
+    const v1::SetpointBound& b = req->controllable(i);
+    const std::string path = "controllable[" + std::to_string(i) + "]";
+    advisory::Range* range = b.setpoint() == "rotary_speed_rpm"           ? &r.limits.rotarySpeed_rpm
+                             : b.setpoint() == "flow_rate_L_min"          ? &r.limits.flowRate_L_min
+                             : b.setpoint() == "kinematic_viscosity_m2_s" ? &r.limits.kinematicViscosity_m2_s
+                             : b.setpoint() == "density_kg_m3"            ? &r.limits.density_kg_m3
+                                                                          : nullptr;
+    if (range == nullptr) {
+      std::string message = "'";
+      message.append(b.setpoint(), 0, 64);
+      message.append("' is not controllable; one of rotary_speed_rpm, flow_rate_L_min, "
+                     "kinematic_viscosity_m2_s, density_kg_m3");
+      problems.add(path + ".setpoint", message);
+      continue;
+    }
+    const bool finite = problems.requireFinite(path + ".min", b.min()) & problems.requireFinite(path + ".max", b.max());
+    if (finite && (b.min() < 0 || b.max() < b.min()))
+      problems.add(path, "needs 0 <= min <= max, got [" + formatNumber(b.min()) + ", " + formatNumber(b.max()) + "]");
+    *range = {b.min(), b.max()};
+  }
+  problems.requireRange("max_deviation_angle_deg", req->max_deviation_angle_deg(), 0.0, 180.0, "deg");
+  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  const auto model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  r.limits.maxAbsDeviationAngle_deg = req->max_deviation_angle_deg();
+  const DerivedQuantities derived = derive(model->advisor->model().data().baseScenario);
+  if (derived.fluid) r.geometry.annularArea_m2 = derived.fluid->annularArea_m2;
+  const Advisor& advisor = *model->advisor;
+  advisory::Recommendation rec;
+  try {
+    rec = advisory::recommend(r, [&advisor](const OperatingPoint& p) { return advisor.predict(p); });
+  } catch (const InputError& e) {
+    return finish(ctx, timer, invalidArgument(e));
+  } catch (const std::exception& e) {
+    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, std::string("recommendation failed: ") + e.what()});
+  }
+  for (const Prediction* p : {&rec.currentPrediction, &rec.bestPrediction})
+    if (const std::string bad = firstNonFinite(*p); !bad.empty())
+      return finish(ctx, timer, {grpc::StatusCode::INTERNAL, "the model produced a non-finite " + bad});
+  toProto(rec.currentPrediction, resp->mutable_current());
+  std::string reason;
+  for (const std::string& s : rec.reasons) {
+    if (!reason.empty()) reason.push_back(' ');
+    reason.append(s);
+  }
+  for (const advisory::SingleChange& c : rec.singleChanges) {
+    v1::Recommendation* out = resp->add_recommendations();
+    out->set_setpoint(c.setpoint);
+    out->set_current_value(c.from);
+    out->set_recommended_value(c.to);
+    out->mutable_expected_friction_torque_nm()->set_mean(rec.bestPrediction.frictionTorque_Nm.mean);
+    out->mutable_expected_friction_torque_nm()->set_std(rec.bestPrediction.frictionTorque_Nm.std);
+    out->mutable_expected_tree_j()->set_mean(rec.bestPrediction.tree_J.mean);
+    out->mutable_expected_tree_j()->set_std(rec.bestPrediction.tree_J.std);
+    out->set_expected_risk(riskToProto(rec.bestPrediction.risk.level));
+    out->set_reason(reason);
+  }
+  return finish(ctx, timer, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
+    grpc::CallbackServerContext* ctx, const v1::EstimateFrictionRequest* req,
+    v1::EstimateFrictionResponse* resp) {
+  RpcTimer timer(metrics_.estimateFriction);
+  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  ProblemList problems;
+  const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
+  problems.requireRange("measured_torque_Nm", req->measured_torque_nm(), 0.0, 1e6, "N m");
+  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  const auto model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  advisory::FrictionMeasurement m;
+  m.point = point;
+  // The proto's measured torque is already net of the bit torque (no bit term here).
+  m.surfaceTorque_Nm = req->measured_torque_nm();
+  const auto [muLo, muHi] = envelopeOf(model->info, "friction_coefficient", {0.05, 0.6});
+  const Advisor& advisor = *model->advisor;
+  advisory::FrictionEstimate e;
+  try {
+    e = advisory::estimateFriction(m, [&advisor](const OperatingPoint& p) { return advisor.predict(p); },
+                                   muLo, muHi);
+  } catch (const InputError& err) {
+    return finish(ctx, timer, invalidArgument(err));
+  } catch (const std::exception& err) {
+    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, std::string("friction estimate failed: ") + err.what()});
+  }
+  if (!std::isfinite(e.frictionCoefficient) || !std::isfinite(e.lower95) || !std::isfinite(e.upper95))
+    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, "the friction estimate is not finite"});
+  resp->mutable_friction_coefficient()->set_mean(e.frictionCoefficient);
+  // 95 % interval -> 1 sigma (normal approximation).
+  resp->mutable_friction_coefficient()->set_std((e.upper95 - e.lower95) / (2.0 * 1.959964));
+  resp->set_at_bound(e.atBound);
+  resp->set_note(e.note);
+  OperatingPoint at = point;
+  at.frictionCoefficient = e.frictionCoefficient;
+  return finish(ctx, timer, predictOn(*model, at, false, resp->mutable_at_estimate()));
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::ListModels(grpc::CallbackServerContext* ctx,
+                                                          const v1::ListModelsRequest*,
+                                                          v1::ListModelsResponse* resp) {
+  RpcTimer timer(metrics_.listModels);
+  if (const auto model = store_.current()) {
+    v1::ModelInfo* info = resp->add_models();
+    toProto(model->info, info);
+    info->set_active(true);
+    info->set_loaded_at(model->loadedAt);
+  }
+  return finish(ctx, timer, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::GetModel(grpc::CallbackServerContext* ctx,
+                                                        const v1::GetModelRequest* req,
+                                                        v1::ModelInfo* resp) {
+  RpcTimer timer(metrics_.getModel);
+  const auto model = store_.current();
+  if (!model) return finish(ctx, timer, noModel());
+  if (!req->name().empty() && req->name() != model->info.name)
+    return finish(ctx, timer,
+                  {grpc::StatusCode::NOT_FOUND, "no model named '" + req->name().substr(0, 200) +
+                                                    "'; the active model is '" + model->info.name + "'"});
+  toProto(model->info, resp);
+  resp->set_active(true);
+  resp->set_loaded_at(model->loadedAt);
+  return finish(ctx, timer, grpc::Status::OK);
+}
+
+std::shared_ptr<const LoadedModel> AdvisoryServiceImpl::activate(const std::string& path) {
+  std::shared_ptr<const LoadedModel> loaded;
+  try {
+    loaded = store_.load(path);
+  } catch (...) {
+    metrics_.recordReload(false);
+    throw;
+  }
+  metrics_.recordReload(true);
+  metrics_.setActiveModel(loaded->info.name, loaded->info.version);
+  // Remembered so that a restart without --model serves the model last activated.
+  if (!config_.dataDir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(config_.dataDir, ec);
+    std::ofstream(std::filesystem::path(config_.dataDir) / "active-model")
+        << std::filesystem::absolute(path).string() << "\n";
+  }
+  return loaded;
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::ReloadModel(grpc::CallbackServerContext* ctx,
+                                                           const v1::ReloadModelRequest* req,
+                                                           v1::ReloadModelResponse* resp) {
+  RpcTimer timer(metrics_.reloadModel);
+  if (grpc::Status auth = authorize(*ctx); !auth.ok()) return finish(ctx, timer, auth);
+  const auto before = store_.current();
+  std::string path = req->path();
+  if (path.empty()) {
+    if (!before)
+      return finish(ctx, timer,
+                    invalidArgument(InputError("path", "is required: no model is loaded to reload")));
+    path = before->info.path;
+  }
+  try {
+    const auto loaded = activate(path);
+    toProto(loaded->info, resp->mutable_model());
+    resp->mutable_model()->set_active(true);
+    resp->mutable_model()->set_loaded_at(loaded->loadedAt);
+    resp->set_previous_version(before ? before->info.version : "");
+  } catch (const InputError& e) {
+    // The old model keeps serving; the caller learns why the file was refused.
+    std::vector<InputProblem> problems;
+    for (const InputProblem& p : e.problems()) problems.push_back({"model." + p.path, p.message});
+    return finish(ctx, timer,
+                  statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
+                                       "model file '" + path + "' rejected, the active model is unchanged",
+                                       problems));
+  } catch (const std::exception& e) {
+    return finish(ctx, timer,
+                  statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
+                                       "model file '" + path + "' rejected, the active model is unchanged",
+                                       {{"path", e.what()}}));
+  }
+  return finish(ctx, timer, grpc::Status::OK);
+}
+
+}  // namespace annulus::server
