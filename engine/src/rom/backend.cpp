@@ -1,5 +1,11 @@
 #include "annulus/rom/backend.hpp"
 
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "annulus/coupling/simulation.hpp"
+#include "annulus/version.hpp"
+
 #include <chrono>
 #include <cmath>
 
@@ -39,11 +45,62 @@ RunResult AnalyticBackend::run(const Scenario& s) const {
   return r;
 }
 
+namespace {
+
+// A real run of the engine (annulus/coupling/simulation.hpp) at a fidelity preset: "coupled" is
+// the two-way structure + MPS solver; "structure" the same drill-string dynamics with the fluid as
+// buoyancy and potential-flow added mass only (no film forces, no viscous torque).
+class SimulationBackend final : public RunBackend {
+ public:
+  SimulationBackend(FluidCoupling coupling, Fidelity fidelity) : coupling_(coupling), fidelity_(fidelity) {}
+  std::string name() const override {
+    return std::string(coupling_ == FluidCoupling::TwoWay ? "coupled" : "structure") + ":" + toString(fidelity_);
+  }
+  std::string version() const override { return std::string(kVersion) + "+" + kGitCommit; }
+  RunResult run(const Scenario& scenario) const override {
+    const auto t0 = std::chrono::steady_clock::now();
+    SimulationOptions o;
+    o.coupling = coupling_;
+    const nlohmann::json j = nlohmann::json::parse(runSimulation(applyFidelity(scenario, fidelity_), o));
+    auto mean = [&](const char* k) {
+      const auto& v = j.at(k).at("mean");
+      if (!v.is_number()) throw std::runtime_error(std::string("run produced no ") + k);
+      return v.get<double>();
+    };
+    RunResult r;
+    r.frictionTorque_Nm = mean("friction_torque_Nm");
+    r.driveTorque_Nm = mean("drive_torque_Nm");
+    r.deviationAngle_deg = mean("deviation_angle_deg");
+    r.contactForce_N = mean("contact_force_N");
+    r.sfed_J_per_m = j.at("sfed_J_per_m").get<double>();
+    r.tree_J = j.at("tree_J").get<double>();
+    r.tree_J_per_m = j.at("tree_J_per_m").get<double>();
+    r.wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+
+ private:
+  FluidCoupling coupling_;
+  Fidelity fidelity_;
+};
+
+}  // namespace
+
 std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
   if (name == "analytic") return std::make_unique<AnalyticBackend>();
+  // "coupled" / "structure", optionally ":calibration" | ":standard" | ":fine" (default calibration).
+  const auto colon = name.find(':');
+  const std::string kind = name.substr(0, colon);
+  const std::string preset = colon == std::string::npos ? "calibration" : name.substr(colon + 1);
+  Fidelity f = Fidelity::Calibration;
+  if (preset == "standard") f = Fidelity::Standard;
+  else if (preset == "fine") f = Fidelity::Fine;
+  else if (preset != "calibration")
+    throw InputError("backend", "unknown fidelity '" + preset + "'; known: calibration, standard, fine");
+  if (kind == "coupled") return std::make_unique<SimulationBackend>(FluidCoupling::TwoWay, f);
+  if (kind == "structure") return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f);
   throw InputError("backend", "unknown run backend '" + name +
-                                  "'; known: analytic (test backend; the coupled solver backend "
-                                  "is not integrated yet)");
+                                  "'; known: coupled[:preset], structure[:preset], analytic (test backend)");
 }
 
 }  // namespace annulus::rom
