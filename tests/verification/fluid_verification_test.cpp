@@ -37,3 +37,16 @@ TEST(FluidVerification, TaylorCouetteStudyAnnulusTorqueWithin5Percent) {
   constexpr double kTolerance = 0.05;
   EXPECT_LT(r.torqueRelativeError, kTolerance);
 }
+
+TEST(FluidVerification, PowerLawPlanePoiseuilleProfileWithin5Percent) {
+  PoiseuilleCase c;
+  // n = 0.5, K = 0.1 Pa s^0.5, G = 49 Pa/m: u_max ~ 1 cm/s, wall shear rate ~ 6 1/s.
+  c.rheology = Rheology::powerLaw(0.1, 0.5, 0.5);
+  c.pressureGradient_Pa_m = 49.0;
+  c.endTime_s = 0.6;
+  const ProfileResult r = runPlanePoiseuille(c);
+  std::printf("power-law poiseuille: L2 %.4f, umax %.5f vs %.5f, steps %d\n", r.l2Error, r.maxVelocity_m_s,
+              r.expectedMaxVelocity_m_s, r.steps);
+  constexpr double kTolerance = 0.05;
+  EXPECT_LT(r.l2Error, kTolerance);
+}

@@ -10,12 +10,23 @@
 #include "annulus/io/vtu.hpp"
 #include "fluid/ppe.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace annulus::fluid {
 
 namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
+#ifdef _OPENMP
+int maxThreads() { return omp_get_max_threads(); }
+int threadId() { return omp_get_thread_num(); }
+#else
+int maxThreads() { return 1; }
+int threadId() { return 0; }
+#endif
 
 void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) {
   for (std::size_t w = 0; w < into.size(); ++w) {
@@ -213,9 +224,11 @@ void MpsSolver::predictVelocity(double dt) {
   const auto& nb = neighbours_.indices();
   const bool axial = options_.axialField;
   const double mass = particleMass_kg_;
+  // Per-thread partial loads, merged in thread order so the sum is the same every run.
+  std::vector<std::vector<WallLoad>> partial(static_cast<std::size_t>(maxThreads()), std::vector<WallLoad>(loads_.size()));
 #pragma omp parallel
   {
-    std::vector<WallLoad> local(loads_.size());
+    std::vector<WallLoad>& local = partial[static_cast<std::size_t>(threadId())];
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       if (ps.kind[i] != ParticleKind::Fluid) continue;
@@ -260,9 +273,8 @@ void MpsSolver::predictVelocity(double dt) {
       predicted_m_s_[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
       if (axial) ps.axialVelocity_m_s[i] += dt * kLap * lapW;
     }
-#pragma omp critical
-    mergeLoads(loads_, local);
   }
+  for (const auto& local : partial) mergeLoads(loads_, local);
 }
 
 void MpsSolver::imposeAxialFlowRate(double dt) {
@@ -596,15 +608,36 @@ void MpsSolver::correctVelocity(double dt) {
 
 void MpsSolver::accumulatePressureLoads() {
   const ParticleSet& ps = domain_.particles;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
   for (std::size_t j = 0; j < ps.size(); ++j) {
     if (ps.surfaceElement_m[j] <= 0.0) continue;
     const Wall& w = domain_.walls[ps.wall[j]];
     // Surface integral of the first wall layer's pressure: F = -sum P n_fluid dA.
     const Vec3 normal = w.surface.fluidNormal(ps.position_m[j], w.centre_m);
-    const Vec3 force = -ps.pressure_Pa[j] * ps.surfaceElement_m[j] * normal;
+    const double area = ps.surfaceElement_m[j];
+    Vec3 force = -ps.pressure_Pa[j] * area * normal;
     const double depth = -w.surface.signedDistance_m(ps.position_m[j], w.centre_m);
     const Vec3 xs = ps.position_m[j] + depth * normal;
     loads_[ps.wall[j]].pressureForce_N += force;
+    loads_[ps.wall[j]].torque_Nm += (xs - w.centre_m).cross(force);
+    if (w.omega_rad_s == 0.0) continue;
+    // The pair exchange of the Laplacian carries mu (grad u) n only; the traction is
+    // mu (grad u + grad u^T) n. At a no-slip rigid wall grad u^T n is known from the wall's own
+    // motion: mu W^T n = -mu omega (z x n), W the spin tensor (zero for pure translation).
+    double mu = 0.0;
+    int count = 0;
+    for (int s = off[j]; s < off[j + 1]; ++s)
+      if (ps.kind[nb[s]] == ParticleKind::Fluid &&
+          box_.displacement(ps.position_m[j], ps.position_m[nb[s]]).norm() < reLarge_m_) {
+        mu += ps.viscosity_Pa_s[nb[s]];
+        ++count;
+      }
+    if (count == 0) continue;
+    mu /= count;
+    const Vec3 tangent = Vec3::UnitZ().cross(normal);
+    force = -mu * w.omega_rad_s * area * tangent;
+    loads_[ps.wall[j]].viscousForce_N += force;
     loads_[ps.wall[j]].torque_Nm += (xs - w.centre_m).cross(force);
   }
 }
@@ -660,8 +693,21 @@ StepReport MpsSolver::step(double dt) {
   for (WallLoad& l : loads_) l = WallLoad{};
   ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
-  // A 10% skin lets one list serve the whole step (particles move < 0.2 l per step).
-  neighbours_.build(ps.position_m, 1.1 * reLarge_m_, domain_.dimension, box_);
+  // Verlet list: the search radius carries a skin, and the list is rebuilt only once some
+  // particle (fluid or moving wall) has moved half the skin since the last build.
+  const double skin = options_.neighbourSkinFactor * domain_.spacing_m;
+  double maxMove2 = 0.0;
+  if (builtAt_.size() == ps.size()) {
+#pragma omp parallel for schedule(static) reduction(max : maxMove2)
+    for (int i = 0; i < n; ++i) maxMove2 = std::max(maxMove2, box_.displacement(builtAt_[i], ps.position_m[i]).squaredNorm());
+  }
+  // A step moves particles by at most ~0.25 l (Courant 0.2 plus the pressure correction), so the
+  // list must also cover the motion within this step.
+  if (builtAt_.size() != ps.size() || 2.0 * std::sqrt(maxMove2) + 0.5 * domain_.spacing_m > skin) {
+    neighbours_.build(ps.position_m, reLarge_m_ + skin, domain_.dimension, box_);
+    builtAt_ = ps.position_m;
+    ++report.neighbourBuilds;
+  }
   computeViscosity();
   predictVelocity(dt);
   imposeAxialFlowRate(dt);

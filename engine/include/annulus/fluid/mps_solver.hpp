@@ -57,6 +57,7 @@ struct MpsOptions {
   double viscousSafety = 0.25;   // dt <= viscousSafety * lambda / (2 d nu_max)
   double maxTimeStep_s = 1.0e-3;
   bool axialField = false;       // 2.5-D: carry the out-of-plane velocity as a field
+  double neighbourSkinFactor = 0.6;  // Verlet skin / l of the neighbour list
 };
 
 struct FluidProperties {
@@ -79,6 +80,7 @@ struct StepReport {
   double stepTime_s = 0.0;
   double maxSpeed_m_s = 0.0;
   int surfaceParticles = 0;
+  int neighbourBuilds = 0;         // 0 when the Verlet list was reused
 };
 
 // Load of the fluid on a wall during the last step: per unit length in 2-D (N/m, N m/m),
@@ -145,6 +147,7 @@ class MpsSolver {
   double time_s_ = 0.0;
   double axialPressureGradient_Pa_m_ = 0.0;
   std::vector<Vec3> predicted_m_s_;  // u*
+  std::vector<Vec3> builtAt_;        // positions at the last neighbour build
   std::vector<char> surface_;
   std::vector<WallLoad> loads_;
   struct PpeState;

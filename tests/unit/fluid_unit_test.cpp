@@ -1,0 +1,207 @@
+// Unit tests of the MPS fluid module: rheology, kernel constants, neighbour search, domains,
+// quiescent stability, strip API and determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "annulus/core/error.hpp"
+#include "annulus/fluid/annular_strip.hpp"
+#include "annulus/fluid/mps_solver.hpp"
+#include "annulus/io/vtu.hpp"
+
+using namespace annulus::fluid;
+
+TEST(FluidRheology, ModelsGiveTheirClosedFormApparentViscosity) {
+  EXPECT_DOUBLE_EQ(Rheology::newtonian(2.5e-3).apparentViscosity_Pa_s(123.0), 2.5e-3);
+  const Rheology pl = Rheology::powerLaw(0.3, 0.6, 100.0);
+  EXPECT_NEAR(pl.apparentViscosity_Pa_s(50.0), 0.3 * std::pow(50.0, -0.4), 1e-12);
+  EXPECT_DOUBLE_EQ(pl.apparentViscosity_Pa_s(1e-12), 100.0);  // capped at zero shear
+  const Rheology b = Rheology::bingham(0.02, 5.0, 1000.0);
+  EXPECT_NEAR(b.apparentViscosity_Pa_s(1000.0), 0.02 + 5.0 / 1000.0, 1e-9);  // exp(-1000 m) ~ 0
+  EXPECT_NEAR(b.apparentViscosity_Pa_s(0.0), 0.02 + 5.0 * 1000.0, 1e-6);    // Papanastasiou limit
+  const Rheology hb = Rheology::herschelBulkley(0.5, 0.7, 3.0, 1000.0, 1e4);
+  EXPECT_NEAR(hb.apparentViscosity_Pa_s(200.0), 0.5 * std::pow(200.0, -0.3) + 3.0 / 200.0, 1e-9);
+}
+
+TEST(FluidRheology, NonPhysicalParametersAreInputErrors) {
+  EXPECT_THROW(Rheology::newtonian(-1.0).validate("fluid.rheology"), annulus::InputError);
+  EXPECT_THROW(Rheology::powerLaw(0.0, 0.5, 10.0).validate("fluid.rheology"), annulus::InputError);
+  EXPECT_NO_THROW(Rheology::bingham(0.01, 2.0, 100.0).validate("fluid.rheology"));
+}
+
+TEST(FluidKernel, SquareLatticeNumberDensityMatchesHandSum) {
+  // re = 2.1 l: 4 neighbours at l, 4 at sqrt(2) l, 4 at 2 l.
+  const double expected = 4 * (2.1 - 1) + 4 * (2.1 / std::sqrt(2.0) - 1) + 4 * (2.1 / 2 - 1);
+  const LatticeConstants c = latticeConstants(2, 1.0e-3, 2.1e-3);
+  EXPECT_NEAR(c.numberDensity, expected, 1e-12);
+  EXPECT_EQ(latticeNeighbourCount(2, 2.1), 12);
+  EXPECT_EQ(latticeNeighbourCount(3, 2.1), 32);
+  EXPECT_GT(c.lambda_m2, 1.0e-6);
+  EXPECT_LT(c.lambda_m2, 4.41e-6);
+}
+
+TEST(FluidNeighbours, CellListEqualsBruteForceWithPeriodicAxis) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> x(600);
+  for (Vec3& p : x) p = Vec3(u(rng), 0.5 * u(rng), 0.0);
+  PeriodicBox box;
+  box.periodic = {true, false, false};
+  box.length_m = Vec3(1.0, 0.0, 0.0);
+  NeighbourList list;
+  const double radius = 0.07;
+  list.build(x, radius, 2, box);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::vector<int> brute, cells(list.indices().begin() + list.offsets()[i], list.indices().begin() + list.offsets()[i + 1]);
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (j != i && box.displacement(x[i], x[j]).norm() < radius) brute.push_back(static_cast<int>(j));
+    std::sort(cells.begin(), cells.end());
+    ASSERT_EQ(cells, brute) << "particle " << i;
+  }
+}
+
+TEST(FluidDomains, AnnulusHoldsItsAreaAndRejectsCoarseSpacing) {
+  const AnnulusSpec s{0.0355, 0.038, 0.0003125};
+  const Domain d = makeAnnulus2d(s);
+  const double area = 3.14159265358979 * (0.038 * 0.038 - 0.0355 * 0.0355);
+  const double fluidArea = d.particles.count(ParticleKind::Fluid) * s.spacing_m * s.spacing_m;
+  EXPECT_NEAR(fluidArea / area, 1.0, 0.02);
+  EXPECT_EQ(d.wallIndex("inner"), 0);
+  EXPECT_EQ(d.wallIndex("outer"), 1);
+  EXPECT_THROW(makeAnnulus2d({0.0355, 0.038, 0.0008}), annulus::InputError);               // < 4 across
+  EXPECT_THROW(makeAnnulus2d({0.0355, 0.038, 0.0003, Vec3(0.0022, 0, 0)}), annulus::InputError);  // film too thin
+  EXPECT_THROW(makeAnnulus2d({0.038, 0.0355, 0.0003}), annulus::InputError);               // inverted radii
+}
+
+TEST(FluidSolver, FluidAtRestInAClosedChannelStaysAtRest) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  MpsSolver solver(makeChannel(0.01, 0.01, 0.0005), f, MpsOptions{});
+  double maxSpeed = 0.0;
+  for (int k = 0; k < 20; ++k) maxSpeed = std::max(maxSpeed, solver.step(1e-4).maxSpeed_m_s);
+  EXPECT_LT(maxSpeed, 1e-9);
+}
+
+TEST(FluidSolver, NonPositiveDensityIsAnInputError) {
+  FluidProperties f;
+  f.density_kg_m3 = 0.0;
+  EXPECT_THROW(MpsSolver(makeChannel(0.01, 0.01, 0.0005), f, MpsOptions{}), annulus::InputError);
+}
+
+TEST(FluidSolver, PpeIsSolvedToRoundOffAndCholmodReusesItsAnalysis) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  f.gravity_m_s2 = Vec3(0, -9.81, 0);
+  MpsSolver solver(makeChannel(0.01, 0.01, 0.0005), f, MpsOptions{});
+  bool reused = false;
+  for (int k = 0; k < 5; ++k) {
+    const StepReport r = solver.step(1e-4);
+    EXPECT_LT(r.ppeRelativeResidual, 1e-10);
+    EXPECT_GT(r.ppeUnknowns, 0);
+    reused = reused || r.ppeSymbolicReused;
+  }
+  EXPECT_TRUE(reused);  // particles at rest: the pattern does not change
+  MpsOptions cg;
+  cg.ppeSolver = PpeSolverKind::ConjugateGradient;
+  MpsSolver iterative(makeChannel(0.01, 0.01, 0.0005), f, cg);
+  const StepReport r = iterative.step(1e-4);
+  EXPECT_LT(r.ppeRelativeResidual, 1e-7);
+  EXPECT_GT(r.ppeIterations, 1);
+}
+
+TEST(FluidVtu, SnapshotIsWellFormedXml) {
+  FluidProperties f;
+  MpsSolver solver(makeChannel(0.01, 0.01, 0.001), f, MpsOptions{});
+  const std::string path = (std::filesystem::temp_directory_path() / "annulus_fluid_unit.vtu").string();
+  solver.writeVtu(path);
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  const std::string text = s.str();
+  EXPECT_NE(text.find("NumberOfPoints=\"" + std::to_string(solver.particles().size()) + "\""), std::string::npos);
+  for (const char* field : {"pressure_Pa", "velocity_m_s", "numberDensity", "viscosity_Pa_s"})
+    EXPECT_NE(text.find(field), std::string::npos) << field;
+  EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
+namespace {
+AnnularStripConfig studyStrip() {
+  AnnularStripConfig c;
+  c.innerRadius_m = 0.0355;
+  c.outerRadius_m = 0.038;
+  c.spacing_m = 0.0005;
+  c.density_kg_m3 = 1000.0;
+  c.rheology = Rheology::newtonian(0.09);  // nu = 9e-5 m2/s, the study's most viscous case
+  c.flowRate_m3_s = 50.0 / 60000.0;        // 50 L/min
+  return c;
+}
+}  // namespace
+
+TEST(FluidStrip, BadConfigurationIsAnInputError) {
+  AnnularStripConfig c = studyStrip();
+  c.spacing_m = 0.001;  // 2.5 particles across the gap
+  EXPECT_THROW(AnnularStrip{c}, annulus::InputError);
+  c = studyStrip();
+  c.rheology = Rheology::newtonian(-1.0);
+  EXPECT_THROW(AnnularStrip{c}, annulus::InputError);
+  AnnularStrip ok(studyStrip());
+  InnerWallState s;
+  s.omega_rad_s = std::nan("");
+  EXPECT_THROW(ok.setInnerWall(s), annulus::InputError);
+  EXPECT_THROW(ok.advance(-1.0), annulus::InputError);
+}
+
+TEST(FluidStrip, ImposesTheFlowRateAndSpinTorqueOpposesSpin) {
+  AnnularStrip strip(studyStrip());
+  InnerWallState s;
+  s.omega_rad_s = 20.0;
+  strip.setInnerWall(s);
+  const StripAdvanceReport rep = strip.advance(2.0e-4);
+  EXPECT_GT(rep.substeps, 1);
+  EXPECT_LT(rep.maxPpeResidual, 1e-8);
+  EXPECT_NEAR(strip.solver().axialFlowRate_m3_s(), 50.0 / 60000.0, 1e-9);
+  EXPECT_GT(strip.axialPressureGradient_Pa_m(), 0.0);
+  const StripLoads l = strip.innerWallLoads();
+  EXPECT_LT(l.torque_Nm_m, 0.0);
+  // Concentric: no net lateral force beyond discretisation noise (torque scale / radius).
+  EXPECT_LT(std::hypot(l.forceX_N_m, l.forceY_N_m), 0.2 * std::abs(l.torque_Nm_m) / 0.0355);
+  EXPECT_GT(l.axialDrag_N_m, 0.0);  // the flow drags the pipe along +z
+  const StripRegime r = strip.regime();
+  EXPECT_TRUE(r.laminarStripValid);
+  EXPECT_NEAR(r.couetteReynolds, 20.0 * 0.0355 * 0.0025 / 9e-5, 1e-6);
+}
+
+TEST(FluidStrip, WaterAt800RpmIsReportedOutsideLaminarValidity) {
+  AnnularStripConfig c = studyStrip();
+  c.rheology = Rheology::newtonian(1.0e-3);
+  AnnularStrip strip(c);
+  InnerWallState s;
+  s.omega_rad_s = 800.0 * 2.0 * 3.14159265358979 / 60.0;
+  strip.setInnerWall(s);
+  const StripRegime r = strip.regime();
+  EXPECT_FALSE(r.laminarStripValid);
+  EXPECT_GT(r.taylorNumber, 1700.0);
+  EXPECT_FALSE(r.note.empty());
+}
+
+TEST(FluidStrip, SameInputGivesIdenticalLoads) {
+  auto run = [] {
+    AnnularStrip strip(studyStrip());
+    InnerWallState s;
+    s.offsetX_m = 0.0008;
+    s.velocityY_m_s = 0.01;
+    s.omega_rad_s = 10.0;
+    strip.setInnerWall(s);
+    strip.advance(1.0e-4);
+    return strip.innerWallLoads();
+  };
+  const StripLoads a = run(), b = run();
+  EXPECT_EQ(a.forceX_N_m, b.forceX_N_m);
+  EXPECT_EQ(a.forceY_N_m, b.forceY_N_m);
+  EXPECT_EQ(a.torque_Nm_m, b.torque_Nm_m);
+}
