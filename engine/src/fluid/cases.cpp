@@ -225,11 +225,14 @@ DamBreakResult runDamBreak(const DamBreakCase& c, const CaseOutput& out) {
   std::size_t next = 0;
   res.steps = runUntil(solver, c.endT / scale, writer, [&](const StepReport&) {
     while (next < pending.size() && solver.time_s() * scale >= pending[next].T) {
-      // Front: the farthest fluid particle still on the floor (bottom two rows), plus half a spacing.
+      // Front: the farthest fluid particle on the floor (bottom two rows) that is still part of
+      // the body of water (its number density at least half the lattice's, so detached
+      // droplets do not count), plus half a spacing.
       const ParticleSet& ps = solver.particles();
       double front = 0.0;
       for (std::size_t i = 0; i < ps.size(); ++i)
-        if (ps.kind[i] == ParticleKind::Fluid && ps.position_m[i].y() < 2.0 * c.spacing_m)
+        if (ps.kind[i] == ParticleKind::Fluid && ps.position_m[i].y() < 2.0 * c.spacing_m &&
+            ps.numberDensity[i] >= 0.5 * solver.referenceNumberDensity())
           front = std::max(front, ps.position_m[i].x());
       SurgePoint p = pending[next];
       p.computedZ = (front + 0.5 * c.spacing_m) / a;

@@ -1,0 +1,79 @@
+// MPS fluid throughput: particle-steps per second and the PPE share, 2-D channel of 10k / 100k /
+// 1M particles and a 3-D periodic annular segment of ~100k, at 1 and 2 threads.
+// Run: build/ci/tests/bench_fluid --benchmark_filter=... (label slow; CI does not run it).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "annulus/fluid/mps_solver.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+using namespace annulus::fluid;
+
+namespace {
+void setThreads(int n) {
+#ifdef _OPENMP
+  omp_set_num_threads(n);
+#else
+  (void)n;
+#endif
+}
+
+MpsSolver channel2d(long particles) {
+  // 100 fluid rows + 8 wall rows; the length sets the count.
+  const double l = 1.0e-4;
+  const int rows = 100;
+  const double length = std::max(16.0, std::round(double(particles) / (rows + 8))) * l;
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1.0e-3);
+  f.bodyAcceleration_m_s2 = Vec3(1.0, 0, 0);
+  return MpsSolver(makeChannel(rows * l, length, l), f, MpsOptions{});
+}
+
+MpsSolver annulus3d(long particles) {
+  const double l = 5.0e-4;
+  AnnulusSpec s{0.0355, 0.038, l};
+  s.axialLength_m = 4.0 * l;
+  const std::size_t perSlice = makeAnnulus3d(s).particles.size() / 4;
+  s.axialLength_m = std::max(4.0, std::round(double(particles) / double(perSlice))) * l;
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1.0e-3);
+  f.axialFlowRate_m3_s = 50.0 / 60000.0;
+  MpsSolver solver(makeAnnulus3d(s), f, MpsOptions{});
+  solver.setWallMotion(0, Vec3::Zero(), Vec3::Zero(), 20.0);
+  return solver;
+}
+
+void run(benchmark::State& state, MpsSolver solver) {
+  setThreads(static_cast<int>(state.range(1)));
+  const double dt = solver.stableTimeStep_s();
+  solver.step(dt);  // first step: allocation and the first CHOLMOD analysis
+  double ppe = 0.0, total = 0.0, iterations = 0.0;
+  long steps = 0;
+  for (auto _ : state) {
+    const StepReport r = solver.step(dt);
+    ppe += r.ppeTime_s;
+    total += r.stepTime_s;
+    iterations += r.ppeIterations;
+    ++steps;
+  }
+  const double n = static_cast<double>(solver.particles().size());
+  state.counters["particles"] = n;
+  state.counters["particle_steps_per_s"] = benchmark::Counter(n * steps, benchmark::Counter::kIsRate);
+  state.counters["ppe_share"] = total > 0.0 ? ppe / total : 0.0;
+  state.counters["ppe_iterations"] = steps ? iterations / steps : 0.0;
+}
+
+void Channel2d(benchmark::State& state) { run(state, channel2d(state.range(0))); }
+void Annulus3d(benchmark::State& state) { run(state, annulus3d(state.range(0))); }
+}  // namespace
+
+BENCHMARK(Channel2d)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(Channel2d)->Args({1000000, 1})->Args({1000000, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(Annulus3d)->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+
+BENCHMARK_MAIN();
