@@ -166,6 +166,7 @@ CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out) {
   fluid.density_kg_m3 = c.density_kg_m3;
   fluid.rheology = Rheology::newtonian(c.viscosity_Pa_s);
   MpsSolver solver(makeAnnulus2d(spec), fluid, c.options);
+  if (c.eccentricityRatio > 0.0) solver.relaxParticles(c.relaxIterations);
   const int inner = solver.wallIndex("inner");
   solver.setWallMotion(inner, solver.wall(inner).centre_m, Vec3::Zero(), c.omega_rad_s);
   CaseWriter writer(out, solver);

@@ -384,6 +384,8 @@ void MpsSolver::computeNumberDensity() {
   const auto& nb = neighbours_.indices();
   const double beta = options_.surfaceThreshold;
   const bool free = !domain_.closed;
+  const bool initialiseReference = wallReferenceDensity_.size() != ps.size();
+  if (initialiseReference) wallReferenceDensity_.assign(ps.size(), n0Small_);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy) {
@@ -399,6 +401,7 @@ void MpsSolver::computeNumberDensity() {
       neighbours += w > 0.0 ? 1 : 0;
     }
     ps.numberDensity[i] = sum;
+    if (initialiseReference) wallReferenceDensity_[i] = sum;
     // Number density alone flags disordered interior particles (a P = 0 hole inside the fluid is
     // the main source of pressure noise); the neighbour count (Tanaka & Masunaga 2010) does not.
     const bool sparse = options_.surfaceCountRatio <= 0.0 || neighbours < options_.surfaceCountRatio * neighbourCount0_;
@@ -436,7 +439,11 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
-    double b = gamma * rho / (dt * dt) * (ps.numberDensity[i] - n0Small_) / n0Small_;
+    // Wall particles never move, so a density error built into the wall lattice (curvature,
+    // corners) could never be corrected and would act as a permanent source: they are measured
+    // against their own number density at the start of the run.
+    const double reference = ps.kind[i] == ParticleKind::Wall ? wallReferenceDensity_[i] : n0Small_;
+    double b = gamma * rho / (dt * dt) * (ps.numberDensity[i] - reference) / n0Small_;
     if (mixed) {
       double div = 0.0;
       for (int s = off[i]; s < off[i + 1]; ++s) {
@@ -683,6 +690,50 @@ void MpsSolver::shiftParticles(double dt) {
     ps.position_m[i] += shift[i];
     box_.wrap(ps.position_m[i]);
   }
+}
+
+void MpsSolver::relaxParticles(int iterations) {
+  // Particle packing before the run: the shifting operator alone (no physics) moves fluid
+  // particles down the concentration gradient, filling the voids that cutting a lattice by a
+  // curved, offset wall leaves; without it the first PPE sees those voids as huge density errors.
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const int d = domain_.dimension;
+  const double l = domain_.spacing_m;
+  const double clearance = options_.wallClearanceFactor * l;
+  std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
+  for (int it = 0; it < iterations; ++it) {
+    if (it % 4 == 0) neighbours_.build(ps.position_m, reSmall_m_ + l, d, box_);
+    const auto& off = neighbours_.offsets();
+    const auto& nb = neighbours_.indices();
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      shift[i] = Vec3::Zero();
+      if (ps.kind[i] != ParticleKind::Fluid) continue;
+      Vec3 gradC = Vec3::Zero();
+      for (int s = off[i]; s < off[i + 1]; ++s) {
+        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
+        const double dist = r.norm();
+        const double w = mpsWeight(dist, reSmall_m_);
+        if (w > 0.0) gradC += w / (dist * dist) * r;
+      }
+      Vec3 delta = -0.2 * l * l * (d / n0Small_) * gradC;
+      const double len = delta.norm();
+      if (len > 0.05 * l) delta *= 0.05 * l / len;
+      shift[i] = delta;
+    }
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      if (ps.kind[i] != ParticleKind::Fluid) continue;
+      ps.position_m[i] += shift[i];
+      for (const Wall& w : domain_.walls) {
+        const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
+        if (dist < clearance) ps.position_m[i] += (clearance - dist) * w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+      }
+      box_.wrap(ps.position_m[i]);
+    }
+  }
+  builtAt_.clear();
 }
 
 StepReport MpsSolver::step(double dt) {

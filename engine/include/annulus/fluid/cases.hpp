@@ -53,6 +53,7 @@ struct CouetteCase {
   double omega_rad_s = 10.0, density_kg_m3 = 1000.0, viscosity_Pa_s = 1.8;
   double endTime_s = 0.006, averageFrom_s = 0.0045;
   double eccentricityRatio = 0.0;  // journal bearing when > 0 (inner centre moved along +x)
+  int relaxIterations = 200;       // particle packing before an eccentric run
   MpsOptions options;
 };
 struct CouetteResult {

@@ -97,6 +97,9 @@ class MpsSolver {
   MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options);
 
   StepReport step(double dt_s);
+  // Packs the fluid particles before a run (shifting only, no physics): removes the voids left
+  // where a lattice was cut by a curved or offset wall.
+  void relaxParticles(int iterations);
   // Largest stable step for the current state: Courant, viscous diffusion and gravity limits.
   double stableTimeStep_s() const;
 
@@ -148,6 +151,7 @@ class MpsSolver {
   double axialPressureGradient_Pa_m_ = 0.0;
   std::vector<Vec3> predicted_m_s_;  // u*
   std::vector<Vec3> builtAt_;        // positions at the last neighbour build
+  std::vector<double> wallReferenceDensity_;  // number density of each wall particle at the start
   std::vector<char> surface_;
   std::vector<WallLoad> loads_;
   struct PpeState;
