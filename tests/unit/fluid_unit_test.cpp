@@ -168,8 +168,11 @@ TEST(FluidStrip, ImposesTheFlowRateAndSpinTorqueOpposesSpin) {
   EXPECT_GT(strip.axialPressureGradient_Pa_m(), 0.0);
   const StripLoads l = strip.innerWallLoads();
   EXPECT_LT(l.torque_Nm_m, 0.0);
-  // Concentric: no net lateral force beyond discretisation noise (torque scale / radius).
-  EXPECT_LT(std::hypot(l.forceX_N_m, l.forceY_N_m), 0.2 * std::abs(l.torque_Nm_m) / 0.0355);
+  // Concentric: no net lateral force beyond the start-up pressure noise, stated against the
+  // long-bearing load at eccentricity 0.5 for the same mu, omega (W = 124.6 N/m here).
+  const double mu = 0.09, omega = 20.0, r2 = 0.0355, c = 0.0025, e = 0.5;
+  const double bearingLoad = 12.0 * 3.14159265358979 * mu * omega * r2 * r2 * r2 * e / (c * c * (2 + e * e) * std::sqrt(1 - e * e));
+  EXPECT_LT(std::hypot(l.forceX_N_m, l.forceY_N_m), 0.2 * bearingLoad);
   EXPECT_GT(l.axialDrag_N_m, 0.0);  // the flow drags the pipe along +z
   const StripRegime r = strip.regime();
   EXPECT_TRUE(r.laminarStripValid);

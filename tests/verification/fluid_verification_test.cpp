@@ -1,4 +1,5 @@
-// MPS fluid verification cases (coarse for CI; finer runs in tests/slow/fluid_convergence_test.cpp).
+// MPS fluid verification cases at CI resolution (coarse); the fine runs, the convergence study,
+// the eccentric journal bearing and the dam break are in tests/slow/fluid_slow_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,45 +9,63 @@
 
 using namespace annulus::fluid;
 
-TEST(FluidVerification, HydrostaticTankBottomPressureWithin2Percent) {
-  HydrostaticCase c;
-  const HydrostaticResult r = runHydrostaticTank(c);
-  std::printf("hydrostatic: p_bottom %.2f Pa, rho g H_eff %.2f Pa (H_eff %.4f m), rho g H %.2f, err %.4f, noise %.4f, steps %d\n",
-              r.bottomPressure_Pa, r.expectedPressure_Pa, r.effectiveDepth_m, r.nominalPressure_Pa, r.relativeError,
-              r.noiseRelative, r.steps);
+namespace {
+// One settled tank serves both hydrostatic checks (mean and frame-to-frame noise).
+const HydrostaticResult& settledTank() {
+  static const HydrostaticResult r = [] {
+    HydrostaticCase c;  // 0.2 m of water, 20 particles deep, 1 s (settling 0.5 s)
+    return runHydrostaticTank(c);
+  }();
+  return r;
+}
+}  // namespace
+
+TEST(FluidVerification, HydrostaticTankBottomPressureMatchesRhoGHWithin2Percent) {
+  const HydrostaticResult& r = settledTank();
+  std::printf("hydrostatic: p_bottom %.2f Pa vs rho g H %.2f Pa: error %.4f (P=0 particles at %.4f m; %d particles, %d steps)\n",
+              r.bottomPressure_Pa, r.nominalPressure_Pa, r.relativeError, r.effectiveDepth_m, r.fluidParticles, r.steps);
   constexpr double kTolerance = 0.02;
   EXPECT_LT(r.relativeError, kTolerance);
-  constexpr double kNoiseTolerance = 0.02;  // std of bottom pressure / (rho g H)
-  EXPECT_LT(r.noiseRelative, kNoiseTolerance);
 }
 
-TEST(FluidVerification, PlanePoiseuilleNewtonianL2Within3Percent) {
-  PoiseuilleCase c;
+TEST(FluidVerification, HydrostaticPressureNoiseBelow2PercentOfRhoGH) {
+  const HydrostaticResult& r = settledTank();
+  std::printf("hydrostatic noise: std %.2f Pa = %.4f of rho g H\n", r.noiseStd_Pa, r.noiseRelative);
+  constexpr double kTolerance = 0.02;  // frame-to-frame std of the bottom pressure / (rho g H)
+  EXPECT_LT(r.noiseRelative, kTolerance);
+}
+
+TEST(FluidVerification, PlanePoiseuilleSteadyProfileL2Within3Percent) {
+  PoiseuilleCase c;  // h = 10 mm, 20 particles across, mu = 1 Pa s, G = 800 Pa/m: Re = 0.1
+  c.endTime_s = 0.12;
   const ProfileResult r = runPlanePoiseuille(c);
-  std::printf("poiseuille: L2 %.4f, umax %.5f vs %.5f, steps %d\n", r.l2Error, r.maxVelocity_m_s,
-              r.expectedMaxVelocity_m_s, r.steps);
+  std::printf("poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error, r.maxVelocity_m_s, r.expectedMaxVelocity_m_s, r.steps);
   constexpr double kTolerance = 0.03;
   EXPECT_LT(r.l2Error, kTolerance);
 }
 
-TEST(FluidVerification, TaylorCouetteStudyAnnulusTorqueWithin5Percent) {
-  CouetteCase c;
-  const CouetteResult r = runCouette(c);
-  std::printf("couette: T/L %.5f vs %.5f, err %.4f, Re %.3f, steps %d, fluid %d\n", r.torquePerLength_Nm_m,
-              r.expectedTorquePerLength_Nm_m, r.torqueRelativeError, r.reynolds, r.steps, r.fluidParticles);
-  constexpr double kTolerance = 0.05;
-  EXPECT_LT(r.torqueRelativeError, kTolerance);
-}
-
 TEST(FluidVerification, PowerLawPlanePoiseuilleProfileWithin5Percent) {
   PoiseuilleCase c;
-  // n = 0.5, K = 0.1 Pa s^0.5, G = 49 Pa/m: u_max ~ 1 cm/s, wall shear rate ~ 6 1/s.
+  // n = 0.5, K = 0.1 Pa s^0.5, G = 49 Pa/m: u_max ~ 1 cm/s, wall shear rate ~ 6 1/s; the
+  // viscosity cap (0.5 Pa s) only acts in the central 1% of the channel.
   c.rheology = Rheology::powerLaw(0.1, 0.5, 0.5);
   c.pressureGradient_Pa_m = 49.0;
-  c.endTime_s = 0.6;
+  c.spacing_m = 0.000625;
+  c.endTime_s = 0.5;
   const ProfileResult r = runPlanePoiseuille(c);
-  std::printf("power-law poiseuille: L2 %.4f, umax %.5f vs %.5f, steps %d\n", r.l2Error, r.maxVelocity_m_s,
+  std::printf("power-law poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error, r.maxVelocity_m_s,
               r.expectedMaxVelocity_m_s, r.steps);
   constexpr double kTolerance = 0.05;
   EXPECT_LT(r.l2Error, kTolerance);
+}
+
+TEST(FluidVerification, TaylorCouetteStudyAnnulusTorqueWithin5Percent) {
+  CouetteCase c;  // R 35.5 / 38 mm, 5 particles across the gap, omega 10 rad/s, mu 1.8 Pa s: Re 0.49
+  c.endTime_s = 0.0045;
+  c.averageFrom_s = 0.0035;
+  const CouetteResult r = runCouette(c);
+  std::printf("couette: T/L %.5f vs %.5f N m/m, error %.4f, Re %.3f, %d steps, %d fluid particles\n", r.torquePerLength_Nm_m,
+              r.expectedTorquePerLength_Nm_m, r.torqueRelativeError, r.reynolds, r.steps, r.fluidParticles);
+  constexpr double kTolerance = 0.05;
+  EXPECT_LT(r.torqueRelativeError, kTolerance);
 }
