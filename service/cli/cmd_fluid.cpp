@@ -42,9 +42,9 @@ int run(const Args& args) {
   } else if (name == "poiseuille" || name == "power-law") {
     fluid::PoiseuilleCase c;
     if (name == "power-law") {
-      c.rheology = fluid::Rheology::powerLaw(0.1, 0.5, 0.5);
-      c.pressureGradient_Pa_m = 49.0;
-      c.endTime_s = 0.5;
+      c.rheology = fluid::Rheology::powerLaw(0.8, 0.7, 5.0);
+      c.pressureGradient_Pa_m = 484.0;
+      c.spacing_m = 0.000625;
     }
     if (spacing) c.spacing_m = *spacing;
     const auto r = fluid::runPlanePoiseuille(c, out);

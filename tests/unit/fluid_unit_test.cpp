@@ -208,3 +208,21 @@ TEST(FluidStrip, SameInputGivesIdenticalLoads) {
   EXPECT_EQ(a.forceY_N_m, b.forceY_N_m);
   EXPECT_EQ(a.torque_Nm_m, b.torque_Nm_m);
 }
+
+TEST(FluidSolver, ThreeDimensionalPeriodicSegmentImposesFlowRateWithPcg) {
+  AnnulusSpec s{0.005, 0.0075, 0.0005};
+  s.axialLength_m = 0.0025;
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-2);
+  f.axialFlowRate_m3_s = 1.0e-5;
+  MpsSolver solver(makeAnnulus3d(s), f, MpsOptions{});
+  solver.setWallMotion(solver.wallIndex("inner"), Vec3::Zero(), Vec3::Zero(), 5.0);
+  for (int k = 0; k < 3; ++k) {
+    const StepReport r = solver.step(solver.stableTimeStep_s());
+    EXPECT_LT(r.ppeRelativeResidual, 1e-7);
+    EXPECT_GT(r.ppeIterations, 1);  // 3-D default: preconditioned CG
+  }
+  EXPECT_NEAR(solver.axialFlowRate_m3_s(), 1.0e-5, 1e-5 * 0.02);  // the PPE correction may shift it slightly
+  EXPECT_GT(solver.axialPressureGradient_Pa_m(), 0.0);
+  EXPECT_LT(solver.wallLoad(solver.wallIndex("inner")).torque_Nm.z(), 0.0);
+}

@@ -37,7 +37,7 @@ TEST(FluidVerification, HydrostaticPressureNoiseBelow2PercentOfRhoGH) {
 
 TEST(FluidVerification, PlanePoiseuilleSteadyProfileL2Within3Percent) {
   PoiseuilleCase c;  // h = 10 mm, 20 particles across, mu = 1 Pa s, G = 800 Pa/m: Re = 0.1
-  c.endTime_s = 0.12;
+  c.endTime_s = 0.15;
   const ProfileResult r = runPlanePoiseuille(c);
   std::printf("poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error, r.maxVelocity_m_s, r.expectedMaxVelocity_m_s, r.steps);
   constexpr double kTolerance = 0.03;
@@ -46,12 +46,13 @@ TEST(FluidVerification, PlanePoiseuilleSteadyProfileL2Within3Percent) {
 
 TEST(FluidVerification, PowerLawPlanePoiseuilleProfileWithin5Percent) {
   PoiseuilleCase c;
-  // n = 0.5, K = 0.1 Pa s^0.5, G = 49 Pa/m: u_max ~ 1 cm/s, wall shear rate ~ 6 1/s; the
-  // viscosity cap (0.5 Pa s) only acts in the central 1% of the channel.
-  c.rheology = Rheology::powerLaw(0.1, 0.5, 0.5);
-  c.pressureGradient_Pa_m = 49.0;
+  // n = 0.7, K = 0.8 Pa s^0.7, G = 484 Pa/m: u_max ~ 1 cm/s, wall shear rate ~ 4.9 1/s, wall
+  // viscosity ~ 0.5 Pa s; the viscosity cap (5 Pa s) only acts where the shear rate is below
+  // 1/2000 of the wall's, the central 0.5% of the channel.
+  c.rheology = Rheology::powerLaw(0.8, 0.7, 5.0);
+  c.pressureGradient_Pa_m = 484.0;
   c.spacing_m = 0.000625;
-  c.endTime_s = 0.5;
+  c.endTime_s = 0.15;
   const ProfileResult r = runPlanePoiseuille(c);
   std::printf("power-law poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error, r.maxVelocity_m_s,
               r.expectedMaxVelocity_m_s, r.steps);

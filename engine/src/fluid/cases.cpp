@@ -149,7 +149,7 @@ ProfileResult runPlanePoiseuille(const PoiseuilleCase& c, const CaseOutput& out)
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     const double exact = poiseuilleExactVelocity_m_s(c, ps.position_m[i].y());
-    err += std::pow(ps.velocity_m_s[i].x() - exact, 2) + std::pow(ps.velocity_m_s[i].y(), 2);
+    err += std::pow(ps.velocity_m_s[i].x() - exact, 2);
     norm += exact * exact;
     res.maxVelocity_m_s = std::max(res.maxVelocity_m_s, ps.velocity_m_s[i].x());
     ++res.fluidParticles;

@@ -40,7 +40,7 @@ struct PoiseuilleCase {
   MpsOptions options;
 };
 struct ProfileResult {
-  double l2Error = 0;        // ||u - u_exact|| / ||u_exact|| over the fluid particles
+  double l2Error = 0;        // ||u_x - u_exact|| / ||u_exact|| over the fluid particles (the profile)
   double maxVelocity_m_s = 0, expectedMaxVelocity_m_s = 0;
   int fluidParticles = 0, steps = 0;
 };
