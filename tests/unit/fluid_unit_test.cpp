@@ -211,7 +211,7 @@ TEST(FluidStrip, SameInputGivesIdenticalLoads) {
 
 TEST(FluidSolver, ThreeDimensionalPeriodicSegmentImposesFlowRateWithPcg) {
   AnnulusSpec s{0.005, 0.0075, 0.0005};
-  s.axialLength_m = 0.0025;
+  s.axialLength_m = 0.004;  // at least twice the search radius (3.7 l)
   FluidProperties f;
   f.rheology = Rheology::newtonian(1e-2);
   f.axialFlowRate_m3_s = 1.0e-5;
