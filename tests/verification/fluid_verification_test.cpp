@@ -13,7 +13,7 @@ namespace {
 // One settled tank serves both hydrostatic checks (mean and frame-to-frame noise).
 const HydrostaticResult& settledTank() {
   static const HydrostaticResult r = [] {
-    HydrostaticCase c;  // 0.2 m of water, 20 particles deep, 1 s (settling 0.5 s)
+    HydrostaticCase c;  // 0.2 m of water, 20 particles deep, 1.5 s (statistics after 1 s)
     return runHydrostaticTank(c);
   }();
   return r;

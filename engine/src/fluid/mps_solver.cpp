@@ -442,7 +442,8 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     // Wall particles never move, so a density error built into the wall lattice (curvature,
     // corners) could never be corrected and would act as a permanent source: they are measured
     // against their own number density at the start of the run.
-    const double reference = ps.kind[i] == ParticleKind::Wall ? wallReferenceDensity_[i] : n0Small_;
+    const double reference =
+        ps.kind[i] == ParticleKind::Wall && options_.wallOwnReferenceDensity ? wallReferenceDensity_[i] : n0Small_;
     double b = gamma * rho / (dt * dt) * (ps.numberDensity[i] - reference) / n0Small_;
     if (mixed) {
       double div = 0.0;

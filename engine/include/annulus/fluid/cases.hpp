@@ -16,7 +16,7 @@ struct CaseOutput {
 
 struct HydrostaticCase {
   double depth_m = 0.2, width_m = 0.2, spacing_m = 0.01;
-  double endTime_s = 1.0, settleTime_s = 0.5;
+  double endTime_s = 1.5, settleTime_s = 1.0;  // the start-up pressure wave needs ~1 s to die out
   MpsOptions options = defaultFreeSurfaceOptions();
   static MpsOptions defaultFreeSurfaceOptions();
 };

@@ -58,6 +58,10 @@ struct MpsOptions {
   double maxTimeStep_s = 1.0e-3;
   bool axialField = false;       // 2.5-D: carry the out-of-plane velocity as a field
   double neighbourSkinFactor = 0.6;  // Verlet skin / l of the neighbour list
+  // Wall particles measured against their own initial number density in the PPE source
+  // (a curved wall lattice otherwise acts as a permanent source). Off by default: it raised the
+  // tank pressure noise (2.2% -> 6%) and did not cure the eccentric-bearing error.
+  bool wallOwnReferenceDensity = false;
 };
 
 struct FluidProperties {
