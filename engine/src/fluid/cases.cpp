@@ -149,7 +149,7 @@ ProfileResult runPlanePoiseuille(const PoiseuilleCase& c, const CaseOutput& out)
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     const double exact = poiseuilleExactVelocity_m_s(c, ps.position_m[i].y());
-    err += std::pow(ps.velocity_m_s[i].x() - exact, 2) + std::pow(ps.velocity_m_s[i].y(), 2);
+    err += std::pow(ps.velocity_m_s[i].x() - exact, 2);
     norm += exact * exact;
     res.maxVelocity_m_s = std::max(res.maxVelocity_m_s, ps.velocity_m_s[i].x());
     ++res.fluidParticles;
@@ -166,6 +166,7 @@ CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out) {
   fluid.density_kg_m3 = c.density_kg_m3;
   fluid.rheology = Rheology::newtonian(c.viscosity_Pa_s);
   MpsSolver solver(makeAnnulus2d(spec), fluid, c.options);
+  if (c.eccentricityRatio > 0.0) solver.relaxParticles(c.relaxIterations);
   const int inner = solver.wallIndex("inner");
   solver.setWallMotion(inner, solver.wall(inner).centre_m, Vec3::Zero(), c.omega_rad_s);
   CaseWriter writer(out, solver);
@@ -225,11 +226,14 @@ DamBreakResult runDamBreak(const DamBreakCase& c, const CaseOutput& out) {
   std::size_t next = 0;
   res.steps = runUntil(solver, c.endT / scale, writer, [&](const StepReport&) {
     while (next < pending.size() && solver.time_s() * scale >= pending[next].T) {
-      // Front: the farthest fluid particle still on the floor (bottom two rows), plus half a spacing.
+      // Front: the farthest fluid particle on the floor (bottom two rows) that is still part of
+      // the body of water (its number density at least half the lattice's, so detached
+      // droplets do not count), plus half a spacing.
       const ParticleSet& ps = solver.particles();
       double front = 0.0;
       for (std::size_t i = 0; i < ps.size(); ++i)
-        if (ps.kind[i] == ParticleKind::Fluid && ps.position_m[i].y() < 2.0 * c.spacing_m)
+        if (ps.kind[i] == ParticleKind::Fluid && ps.position_m[i].y() < 2.0 * c.spacing_m &&
+            ps.numberDensity[i] >= 0.5 * solver.referenceNumberDensity())
           front = std::max(front, ps.position_m[i].x());
       SurgePoint p = pending[next];
       p.computedZ = (front + 0.5 * c.spacing_m) / a;

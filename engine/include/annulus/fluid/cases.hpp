@@ -16,7 +16,7 @@ struct CaseOutput {
 
 struct HydrostaticCase {
   double depth_m = 0.2, width_m = 0.2, spacing_m = 0.01;
-  double endTime_s = 1.0, settleTime_s = 0.5;
+  double endTime_s = 1.5, settleTime_s = 1.0;  // the start-up pressure wave needs ~1 s to die out
   MpsOptions options = defaultFreeSurfaceOptions();
   static MpsOptions defaultFreeSurfaceOptions();
 };
@@ -40,7 +40,7 @@ struct PoiseuilleCase {
   MpsOptions options;
 };
 struct ProfileResult {
-  double l2Error = 0;        // ||u - u_exact|| / ||u_exact|| over the fluid particles
+  double l2Error = 0;        // ||u_x - u_exact|| / ||u_exact|| over the fluid particles (the profile)
   double maxVelocity_m_s = 0, expectedMaxVelocity_m_s = 0;
   int fluidParticles = 0, steps = 0;
 };
@@ -53,6 +53,7 @@ struct CouetteCase {
   double omega_rad_s = 10.0, density_kg_m3 = 1000.0, viscosity_Pa_s = 1.8;
   double endTime_s = 0.006, averageFrom_s = 0.0045;
   double eccentricityRatio = 0.0;  // journal bearing when > 0 (inner centre moved along +x)
+  int relaxIterations = 200;       // particle packing before an eccentric run
   MpsOptions options;
 };
 struct CouetteResult {

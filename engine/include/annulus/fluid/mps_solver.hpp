@@ -57,6 +57,11 @@ struct MpsOptions {
   double viscousSafety = 0.25;   // dt <= viscousSafety * lambda / (2 d nu_max)
   double maxTimeStep_s = 1.0e-3;
   bool axialField = false;       // 2.5-D: carry the out-of-plane velocity as a field
+  double neighbourSkinFactor = 0.6;  // Verlet skin / l of the neighbour list
+  // Wall particles measured against their own initial number density in the PPE source
+  // (a curved wall lattice otherwise acts as a permanent source). Off by default: it raised the
+  // tank pressure noise (2.2% -> 6%) and did not cure the eccentric-bearing error.
+  bool wallOwnReferenceDensity = false;
 };
 
 struct FluidProperties {
@@ -79,6 +84,7 @@ struct StepReport {
   double stepTime_s = 0.0;
   double maxSpeed_m_s = 0.0;
   int surfaceParticles = 0;
+  int neighbourBuilds = 0;         // 0 when the Verlet list was reused
 };
 
 // Load of the fluid on a wall during the last step: per unit length in 2-D (N/m, N m/m),
@@ -95,6 +101,9 @@ class MpsSolver {
   MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options);
 
   StepReport step(double dt_s);
+  // Packs the fluid particles before a run (shifting only, no physics): removes the voids left
+  // where a lattice was cut by a curved or offset wall.
+  void relaxParticles(int iterations);
   // Largest stable step for the current state: Courant, viscous diffusion and gravity limits.
   double stableTimeStep_s() const;
 
@@ -145,6 +154,8 @@ class MpsSolver {
   double time_s_ = 0.0;
   double axialPressureGradient_Pa_m_ = 0.0;
   std::vector<Vec3> predicted_m_s_;  // u*
+  std::vector<Vec3> builtAt_;        // positions at the last neighbour build
+  std::vector<double> wallReferenceDensity_;  // number density of each wall particle at the start
   std::vector<char> surface_;
   std::vector<WallLoad> loads_;
   struct PpeState;
