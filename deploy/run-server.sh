@@ -9,17 +9,7 @@ bash deploy/install-deps.sh
 cmake --preset release
 cmake --build --preset release -j "$(nproc)"
 
-# The shipped model is the calibrated artifact at the top of models/ (models/*.json).
-model="${ANNULUS_MODEL:-}"
-if [ -z "$model" ]; then
-  for f in models/*.json; do
-    [ -e "$f" ] && model="$f" && break
-  done
-fi
-if [ -z "$model" ]; then
-  model=tests/fixtures/analytic-model.json
-  echo "run-server: no shipped model in models/*.json yet; serving the TEST FIXTURE $model" \
-       "(calibrated on an analytic case, not for field use)" >&2
-fi
+# The shipped model (models/slimhole-76mm/model.json) unless ANNULUS_MODEL names another.
+model="${ANNULUS_MODEL:-models/slimhole-76mm/model.json}"
 mkdir -p var
 exec ./build/release/service/annulus serve --model "$model" --data-dir ./var "$@"

@@ -11,7 +11,7 @@ if(ANNULUS_BUILD_SERVICE AND ANNULUS_SERVER_SOURCES)
   add_library(annulus_server STATIC ${ANNULUS_SERVER_SOURCES})
   target_include_directories(annulus_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(annulus_server
-    PUBLIC annulus_engine annulus_proto gRPC::grpc++ gRPC::grpc++_reflection
+    PUBLIC annulus_engine annulus_jobs annulus_proto gRPC::grpc++ gRPC::grpc++_reflection
            prometheus-cpp::core prometheus-cpp::pull SQLite::SQLite3 nlohmann_json::nlohmann_json
     PRIVATE annulus_warnings civetweb::civetweb-cpp yaml-cpp)
   target_compile_definitions(annulus_server PUBLIC ANNULUS_HAVE_SERVER=1)

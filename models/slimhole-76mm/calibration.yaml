@@ -3,10 +3,10 @@
 # models/slimhole-76mm/README.md for what that means for the fluid inputs.
 name: slimhole-76mm
 version: 1.0.0
-description: "Slim-hole 76 mm: 71/61 mm steel string, 20 m horizontal. Runs: drill-string dynamics (recursive implicit, Hertz contact, friction) with the fluid as buoyancy + C_m added mass (structure backend, calibration preset); the two-way MPS backend is too costly for 64+ runs in this build"
+description: "Slim-hole 76 mm: 71/61 mm steel string, 20 m horizontal. Runs: drill-string dynamics (recursive implicit, Hertz contact, friction) with the fluid as buoyancy + C_m added mass (structure backend, standard preset: 100 elements, 1.5 s simulated); the two-way MPS backend is too costly for 64+ runs in this build"
 scenario: ../scenarios/paper-benchmark.yaml
-backend: structure:calibration
-resolution_preset: calibration
+backend: structure:standard
+resolution_preset: standard
 design:
   method: maximin_lhs
   initial_runs: 64

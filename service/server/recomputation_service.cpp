@@ -1,70 +1,326 @@
-// annulus.v1.RecomputationService as far as this server goes: the API is registered (reflection
-// shows it, mutating calls check the bearer token), and every call says plainly that the job
-// system is not wired into this server yet, instead of pretending to queue work.
+// annulus.v1.RecomputationService: full runs of the engine (annulus/coupling/simulation.hpp) as
+// long-running operations over the durable job store (service/jobs: SQLite WAL under the data
+// directory, bounded queue, worker pool, cancellation, restart recovery).
 #include "server/recomputation_service.hpp"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "annulus/advisory/prediction_json.hpp"
+#include "annulus/coupling/simulation.hpp"
+#include "annulus/rom/model.hpp"
+#include "annulus/rom/operating_point.hpp"
+#include "annulus/scenario/scenario_json.hpp"
+#include "server/validation.hpp"
 
 namespace annulus::server {
 namespace {
 
-grpc::ServerUnaryReactor* unimplemented(grpc::CallbackServerContext* ctx, const char* method) {
+constexpr const char* kPrefix = "recomputations/";
+
+grpc::ServerUnaryReactor* finish(grpc::CallbackServerContext* ctx, const grpc::Status& s) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  reactor->Finish({grpc::StatusCode::UNIMPLEMENTED,
-                   std::string(method) +
-                       ": recomputation jobs are not wired into this server build; run the full "
-                       "solver with `annulus simulate SCENARIO.yaml --out DIR`"});
+  reactor->Finish(s);
   return reactor;
+}
+
+std::string iso(std::int64_t ms) {
+  if (ms <= 0) return "";
+  const std::time_t t = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+v1::RecomputationState toProtoState(jobs::JobState s) {
+  switch (s) {
+    case jobs::JobState::Queued: return v1::RECOMPUTATION_STATE_QUEUED;
+    case jobs::JobState::Running: return v1::RECOMPUTATION_STATE_RUNNING;
+    case jobs::JobState::Succeeded: return v1::RECOMPUTATION_STATE_SUCCEEDED;
+    case jobs::JobState::Failed: return v1::RECOMPUTATION_STATE_FAILED;
+    case jobs::JobState::Cancelled: return v1::RECOMPUTATION_STATE_CANCELLED;
+  }
+  return v1::RECOMPUTATION_STATE_UNSPECIFIED;
+}
+
+void toProto(const jobs::JobRecord& r, v1::Recomputation* out) {
+  out->set_name(kPrefix + r.id);
+  out->set_state(toProtoState(r.state));
+  out->set_progress(r.progress);
+  out->set_eta_s(r.eta_s < 0 ? 0.0 : r.eta_s);
+  out->set_create_time(iso(r.createdAt_ms));
+  out->set_start_time(iso(r.startedAt_ms));
+  out->set_end_time(iso(r.finishedAt_ms));
+  out->set_summary_json(r.state == jobs::JobState::Succeeded ? r.resultJson : r.partialJson);
+  out->set_error(r.error);
+  out->set_attempts(r.attempts);
+  try {
+    const nlohmann::json spec = nlohmann::json::parse(r.specJson);
+    out->set_fidelity(spec.value("fidelity", "calibration"));
+    out->set_scenario_yaml(spec.value("scenario_yaml", ""));
+  } catch (...) {
+  }
+}
+
+Fidelity parseFidelity(const std::string& v, ProblemList& pl) {
+  if (v.empty() || v == "calibration") return Fidelity::Calibration;
+  if (v == "standard") return Fidelity::Standard;
+  if (v == "fine") return Fidelity::Fine;
+  if (v == "as_given") return Fidelity::AsGiven;
+  pl.add("recomputation.fidelity", "'" + v + "' is not one of calibration | standard | fine | as_given");
+  return Fidelity::Calibration;
+}
+
+// What a request may cost (limits named in the error).
+void checkCost(const Scenario& s, ProblemList& pl) {
+  if (s.string.elements > 400)
+    pl.add("scenario.string.elements", "value " + std::to_string(s.string.elements) +
+                                           " exceeds the recomputation limit of 400 elements");
+  if (s.simulation.endTime_s > 5.0)
+    pl.add("scenario.simulation.end_time_s", "value " + formatNumber(s.simulation.endTime_s) +
+                                                 " s exceeds the recomputation limit of 5 s simulated");
+  if (s.fluid) {
+    const double area = kPi * (std::pow(0.5 * s.well.holeDiameter_m, 2) - std::pow(0.5 * s.string.outerDiameter_m, 2));
+    const double particles = s.fluid->strips * area / (s.fluid->particleSpacing_m * s.fluid->particleSpacing_m);
+    if (particles > 200000)
+      pl.add("scenario.fluid.particle_spacing_m",
+             "about " + formatNumber(std::round(particles)) +
+                 " fluid particles over all strips exceed the recomputation limit of 200,000");
+  }
 }
 
 }  // namespace
 
-RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config) : config_(config) {}
+RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, ModelStore& models, Metrics& metrics)
+    : config_(config), models_(models), metrics_(metrics) {
+  store_ = std::make_unique<jobs::JobStore>((config_.dataDir.empty() ? std::string("./var") : config_.dataDir) +
+                                            "/recomputations.db");
+  jobs::QueueOptions qo;
+  qo.workers = std::max(1, config_.recomputationWorkers);
+  qo.capacity = std::max(1, config_.recomputationQueueCapacity);
+  qo.onStateChange = [this](const jobs::JobRecord& r) {
+    refreshGauges();
+    if (jobs::isTerminal(r.state) && r.startedAt_ms > 0 && r.finishedAt_ms >= r.startedAt_ms)
+      metrics_.recomputationDuration
+          .Add({{"state", jobs::toString(r.state)}},
+               prometheus::Histogram::BucketBoundaries{1, 5, 15, 30, 60, 120, 300, 900, 1800, 3600, 7200})
+          .Observe((r.finishedAt_ms - r.startedAt_ms) / 1000.0);
+  };
+  queue_ = std::make_unique<jobs::JobQueue>(*store_, [this](const jobs::JobRecord& j, jobs::JobContext& ctx) {
+    return run(j, ctx);
+  }, qo);
+  queue_->start();
+  refreshGauges();
+}
+
+RecomputationServiceImpl::~RecomputationServiceImpl() { queue_->shutdown(); }
+
+void RecomputationServiceImpl::refreshGauges() {
+  for (jobs::JobState s : {jobs::JobState::Queued, jobs::JobState::Running, jobs::JobState::Succeeded,
+                           jobs::JobState::Failed, jobs::JobState::Cancelled})
+    metrics_.recomputations.Add({{"state", jobs::toString(s)}}).Set(store_->count(s));
+}
+
+jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs::JobContext& ctx) {
+  const nlohmann::json spec = nlohmann::json::parse(job.specJson);
+  Scenario s = loadScenarioText(spec.at("scenario_yaml").get<std::string>(), "scenario_yaml");
+  ProblemList pl;
+  s = applyFidelity(s, parseFidelity(spec.value("fidelity", ""), pl));
+  SimulationOptions o;
+  o.cancelled = ctx.cancelled;
+  o.progress = [&](double frac, double, double eta, const std::string& partial) { ctx.progress(frac, eta, partial); };
+  try {
+    nlohmann::json summary = nlohmann::json::parse(runSimulation(s, o));
+    // The model's prediction at the same point, beside the run, so the caller sees how far off it was.
+    if (auto m = models_.current(); m && s.fluid) {
+      try {
+        summary["model_prediction_at_point"] =
+            nlohmann::json::parse(predictionToJsonText(m->advisor->predict(rom::operatingPointOf(s))));
+        summary["model_prediction_at_point"]["model"] = m->info.name + "@" + m->info.version;
+      } catch (const std::exception& e) {
+        summary["model_prediction_at_point"] = {{"error", e.what()}};
+      }
+    }
+    return {true, summary.dump(), ""};
+  } catch (const std::exception& e) {
+    return {false, "", e.what()};
+  }
+}
 
 grpc::Status RecomputationServiceImpl::authorize(const grpc::CallbackServerContext& ctx) const {
   return checkBearerToken(ctx, config_.bearerToken);
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
-    grpc::CallbackServerContext* ctx, const v1::SubmitRecomputationRequest*, v1::Recomputation*) {
-  if (grpc::Status auth = authorize(*ctx); !auth.ok()) {
-    grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-    reactor->Finish(auth);
-    return reactor;
+    grpc::CallbackServerContext* ctx, const v1::SubmitRecomputationRequest* req, v1::Recomputation* resp) {
+  if (grpc::Status auth = authorize(*ctx); !auth.ok()) return finish(ctx, auth);
+  try {
+    ProblemList pl;
+    const v1::Recomputation& r = req->recomputation();
+    Scenario s;
+    if (!r.scenario_yaml().empty()) {
+      s = loadScenarioText(r.scenario_yaml(), "recomputation.scenario_yaml");
+    } else {
+      const auto m = models_.current();
+      if (!m) return finish(ctx, {grpc::StatusCode::FAILED_PRECONDITION, "no model loaded: give scenario_yaml"});
+      if (!r.has_point()) pl.add("recomputation.point", "give an operating point or scenario_yaml");
+      const OperatingPoint p = toOperatingPoint(r.point(), "recomputation.point.", pl);
+      pl.throwIfAny();
+      s = rom::applyOperatingPoint(m->advisor->model().data().baseScenario, p);
+    }
+    const Fidelity f = parseFidelity(r.fidelity(), pl);
+    checkCost(applyFidelity(s, f), pl);
+    if (req->request_id().size() > 200) pl.add("request_id", "longer than 200 characters");
+    pl.throwIfAny();
+    // The resolved scenario as JSON text (JSON is YAML, and the loader reads it back unchanged).
+    const std::string yaml = !r.scenario_yaml().empty() ? r.scenario_yaml() : scenarioToJsonText(s, false);
+    nlohmann::json spec = {{"scenario_yaml", yaml}, {"fidelity", toString(f)}};
+    bool created = false;
+    const jobs::JobRecord rec = queue_->submit(spec.dump(), req->request_id(), &created);
+    toProto(rec, resp);
+    return finish(ctx, grpc::Status::OK);
+  } catch (const InputError& e) {
+    return finish(ctx, invalidArgument(e));
+  } catch (const jobs::QueueFull& e) {
+    return finish(ctx, {grpc::StatusCode::RESOURCE_EXHAUSTED, e.what()});
+  } catch (const std::exception& e) {
+    return finish(ctx, {grpc::StatusCode::INTERNAL, e.what()});
   }
-  return unimplemented(ctx, "SubmitRecomputation");
+}
+
+std::optional<jobs::JobRecord> RecomputationServiceImpl::find(const std::string& name, grpc::Status& status) const {
+  if (name.rfind(kPrefix, 0) != 0) {
+    status = {grpc::StatusCode::INVALID_ARGUMENT, "name '" + name + "' is not of the form recomputations/{id}"};
+    return std::nullopt;
+  }
+  auto r = store_->get(name.substr(std::char_traits<char>::length(kPrefix)));
+  if (!r) status = {grpc::StatusCode::NOT_FOUND, "no recomputation named '" + name + "'"};
+  return r;
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::GetRecomputation(
-    grpc::CallbackServerContext* ctx, const v1::GetRecomputationRequest*, v1::Recomputation*) {
-  return unimplemented(ctx, "GetRecomputation");
+    grpc::CallbackServerContext* ctx, const v1::GetRecomputationRequest* req, v1::Recomputation* resp) {
+  grpc::Status st;
+  const auto r = find(req->name(), st);
+  if (!r) return finish(ctx, st);
+  toProto(*r, resp);
+  return finish(ctx, grpc::Status::OK);
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::ListRecomputations(
-    grpc::CallbackServerContext* ctx, const v1::ListRecomputationsRequest*,
-    v1::ListRecomputationsResponse*) {
-  return unimplemented(ctx, "ListRecomputations");
+    grpc::CallbackServerContext* ctx, const v1::ListRecomputationsRequest* req, v1::ListRecomputationsResponse* resp) {
+  if (req->page_size() < 0 || req->page_size() > 1000)
+    return finish(ctx, {grpc::StatusCode::INVALID_ARGUMENT, "page_size: allowed 0..1000"});
+  std::optional<jobs::JobState> filter;
+  switch (req->state()) {
+    case v1::RECOMPUTATION_STATE_UNSPECIFIED: break;
+    case v1::RECOMPUTATION_STATE_QUEUED: filter = jobs::JobState::Queued; break;
+    case v1::RECOMPUTATION_STATE_RUNNING: filter = jobs::JobState::Running; break;
+    case v1::RECOMPUTATION_STATE_SUCCEEDED: filter = jobs::JobState::Succeeded; break;
+    case v1::RECOMPUTATION_STATE_FAILED: filter = jobs::JobState::Failed; break;
+    case v1::RECOMPUTATION_STATE_CANCELLED: filter = jobs::JobState::Cancelled; break;
+    default: return finish(ctx, {grpc::StatusCode::INVALID_ARGUMENT, "state: unknown value"});
+  }
+  try {
+    std::string next;
+    for (const auto& r : store_->list(filter, req->page_size() == 0 ? 100 : req->page_size(), req->page_token(), &next))
+      toProto(r, resp->add_recomputations());
+    resp->set_next_page_token(next);
+    return finish(ctx, grpc::Status::OK);
+  } catch (const std::invalid_argument& e) {
+    return finish(ctx, {grpc::StatusCode::INVALID_ARGUMENT, e.what()});
+  }
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::CancelRecomputation(
-    grpc::CallbackServerContext* ctx, const v1::CancelRecomputationRequest*, v1::Recomputation*) {
-  if (grpc::Status auth = authorize(*ctx); !auth.ok()) {
-    grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-    reactor->Finish(auth);
-    return reactor;
-  }
-  return unimplemented(ctx, "CancelRecomputation");
+    grpc::CallbackServerContext* ctx, const v1::CancelRecomputationRequest* req, v1::Recomputation* resp) {
+  if (grpc::Status auth = authorize(*ctx); !auth.ok()) return finish(ctx, auth);
+  grpc::Status st;
+  const auto r = find(req->name(), st);
+  if (!r) return finish(ctx, st);
+  if (!jobs::isTerminal(r->state)) queue_->cancel(r->id);
+  toProto(*store_->get(r->id), resp);
+  return finish(ctx, grpc::Status::OK);
 }
 
 grpc::ServerWriteReactor<v1::Recomputation>* RecomputationServiceImpl::WatchRecomputation(
-    grpc::CallbackServerContext*, const v1::WatchRecomputationRequest*) {
+    grpc::CallbackServerContext* ctx, const v1::WatchRecomputationRequest* req) {
+  // Polls the store every 200 ms and writes each change (state, progress, partial figures) until
+  // the job ends or the client goes away.
+  class Watcher final : public grpc::ServerWriteReactor<v1::Recomputation> {
+   public:
+    Watcher(jobs::JobStore& store, std::string id) : store_(store), id_(std::move(id)) {
+      thread_ = std::thread([this] { loop(); });
+    }
+    void OnWriteDone(bool ok) override {
+      std::lock_guard lock(mu_);
+      writing_ = false;
+      if (!ok) gone_ = true;
+      cv_.notify_all();
+    }
+    void OnCancel() override {
+      std::lock_guard lock(mu_);
+      gone_ = true;
+      cv_.notify_all();
+    }
+    void OnDone() override {
+      if (thread_.joinable()) thread_.join();
+      delete this;
+    }
+
+   private:
+    void loop() {
+      std::string last;
+      for (;;) {
+        std::optional<jobs::JobRecord> r = store_.get(id_);
+        if (!r) {
+          Finish({grpc::StatusCode::NOT_FOUND, "recomputation vanished"});
+          return;
+        }
+        toProto(*r, &msg_);
+        const std::string now = msg_.SerializeAsString();
+        {
+          std::unique_lock lock(mu_);
+          if (gone_) break;
+          if (now != last) {
+            writing_ = true;
+            StartWrite(&msg_);
+            cv_.wait(lock, [&] { return !writing_ || gone_; });
+            if (gone_) break;
+            last = now;
+          }
+        }
+        if (jobs::isTerminal(r->state)) {
+          Finish(grpc::Status::OK);
+          return;
+        }
+        std::unique_lock lock(mu_);
+        cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return gone_; });
+        if (gone_) break;
+      }
+      Finish(grpc::Status::CANCELLED);
+    }
+    jobs::JobStore& store_;
+    std::string id_;
+    v1::Recomputation msg_;
+    std::mutex mu_;
+    std::condition_variable cv_;
+    bool writing_ = false, gone_ = false;
+    std::thread thread_;
+  };
   class Refusal final : public grpc::ServerWriteReactor<v1::Recomputation> {
    public:
-    Refusal() {
-      Finish({grpc::StatusCode::UNIMPLEMENTED,
-              "WatchRecomputation: recomputation jobs are not wired into this server build"});
-    }
+    explicit Refusal(grpc::Status s) { Finish(s); }
     void OnDone() override { delete this; }
   };
-  return new Refusal;
+  grpc::Status st;
+  const auto r = find(req->name(), st);
+  (void)ctx;
+  if (!r) return new Refusal(st);
+  return new Watcher(*store_, r->id);
 }
 
 }  // namespace annulus::server

@@ -1,6 +1,13 @@
 #pragma once
 // annulus.v1.RecomputationService (proto/annulus/v1/recomputation.proto) on this server.
 #include "annulus/v1/recomputation.grpc.pb.h"
+#include <memory>
+#include <optional>
+
+#include "jobs/job_queue.hpp"
+#include "jobs/job_store.hpp"
+#include "server/metrics.hpp"
+#include "server/model_store.hpp"
 #include "server/server.hpp"
 
 namespace annulus::server {
@@ -11,7 +18,11 @@ grpc::Status checkBearerToken(const grpc::CallbackServerContext& ctx, const std:
 
 class RecomputationServiceImpl final : public v1::RecomputationService::CallbackService {
  public:
-  explicit RecomputationServiceImpl(const ServerConfig& config);
+  // Opens (or creates) the job store under the data directory and starts the workers; queued
+  // and interrupted jobs from a previous run are picked up again. Throws jobs::StoreError.
+  RecomputationServiceImpl(const ServerConfig& config, ModelStore& models, Metrics& metrics);
+  ~RecomputationServiceImpl() override;
+  void shutdown() { queue_->shutdown(); }
 
   grpc::ServerUnaryReactor* SubmitRecomputation(grpc::CallbackServerContext* ctx,
                                                 const v1::SubmitRecomputationRequest* req,
@@ -30,7 +41,14 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
 
  private:
   grpc::Status authorize(const grpc::CallbackServerContext& ctx) const;
+  jobs::JobOutcome run(const jobs::JobRecord& job, jobs::JobContext& ctx);
+  std::optional<jobs::JobRecord> find(const std::string& name, grpc::Status& status) const;
+  void refreshGauges();
   const ServerConfig& config_;
+  ModelStore& models_;
+  Metrics& metrics_;
+  std::unique_ptr<jobs::JobStore> store_;
+  std::unique_ptr<jobs::JobQueue> queue_;
 };
 
 }  // namespace annulus::server

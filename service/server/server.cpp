@@ -89,7 +89,7 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
     http_ = std::make_unique<MetricsHttpServer>(config_.metricsAddress, metrics_->registry(),
                                                 config_.dashboardSamplePeriod_s);
   advisory_ = std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_);
-  recomputation_ = std::make_unique<RecomputationServiceImpl>(config_);
+  recomputation_ = std::make_unique<RecomputationServiceImpl>(config_, *store_, *metrics_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -144,6 +144,8 @@ void Server::setServing(bool serving) {
 }
 
 void Server::shutdown(std::chrono::milliseconds drain) {
+  // Running recomputations stop here and stay RUNNING in the store: the next start re-queues them.
+  if (recomputation_) recomputation_->shutdown();
   if (shutDown_) return;
   shutDown_ = true;
   if (server_) {

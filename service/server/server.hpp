@@ -28,6 +28,8 @@ struct ServerConfig {
   std::string tlsKeyPath;
   int maxMessageBytes = 1 << 20;                  // per message, both directions
   double dashboardSamplePeriod_s = 1.0;
+  int recomputationWorkers = 1;                   // full runs at a time
+  int recomputationQueueCapacity = 16;            // queued runs; more -> RESOURCE_EXHAUSTED
 };
 
 // Reads the config file (YAML, keys as in deploy/annulus.yaml); unknown keys are an InputError.

@@ -302,7 +302,7 @@ TEST(ServiceTest, ReloadNeedsTheBearerTokenWhenOneIsConfigured) {
   EXPECT_EQ(call("Bearer wrong"), grpc::StatusCode::PERMISSION_DENIED);
   EXPECT_EQ(call("Bearer s3cret-token-and-more"), grpc::StatusCode::PERMISSION_DENIED);
   EXPECT_EQ(call("Bearer s3cret-token"), grpc::StatusCode::OK);
-  // The recomputation API checks the token before it says it is not wired in.
+  // The recomputation API checks the token before it looks at the request.
   auto recomp = v1::RecomputationService::NewStub(
       grpc::CreateChannel(server.grpcTarget(), grpc::InsecureChannelCredentials()));
   v1::SubmitRecomputationRequest sreq;
@@ -315,8 +315,8 @@ TEST(ServiceTest, ReloadNeedsTheBearerTokenWhenOneIsConfigured) {
     withDeadline(c2);
     c2.AddMetadata("authorization", "Bearer s3cret-token");
     const grpc::Status s2 = recomp->SubmitRecomputation(&c2, sreq, &job);
-    EXPECT_EQ(s2.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-    EXPECT_NE(s2.error_message().find("not wired"), std::string::npos);
+    EXPECT_EQ(s2.error_code(), grpc::StatusCode::INVALID_ARGUMENT);  // neither a point nor a scenario
+    EXPECT_NE(s2.error_message().find("recomputation.point"), std::string::npos) << s2.error_message();
   }
   // Reads stay open.
   v1::ListModelsResponse list;

@@ -1,0 +1,192 @@
+// RecomputationService end to end: an in-process server on loopback, a real gRPC client, the
+// durable job store under the server's data directory. Dry scenarios keep the runs short.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "annulus/v1/recomputation.grpc.pb.h"
+#include "server/server.hpp"
+
+namespace fs = std::filesystem;
+namespace v1 = annulus::v1;
+using annulus::server::Server;
+using annulus::server::ServerConfig;
+
+namespace {
+std::string dryScenario(double endTime_s, int elements) {
+  std::ifstream in(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string y = ss.str();
+  const auto a = y.find("fluid:"), b = y.find("operation:");
+  y.erase(a, b - a);
+  auto rep = [&](const std::string& from, const std::string& to) { y.replace(y.find(from), from.size(), to); };
+  rep("elements: 200", "elements: " + std::to_string(elements));
+  rep("end_time_s: 3.0", "end_time_s: " + std::to_string(endTime_s));
+  rep("output_interval_s: 0.01", "output_interval_s: " + std::to_string(endTime_s / 20));
+  return y;
+}
+
+ServerConfig config(const std::string& dir) {
+  ServerConfig c;
+  c.listenAddress = "127.0.0.1:0";
+  c.metricsAddress = "";
+  c.modelPath = std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
+  c.dataDir = dir;
+  c.recomputationQueueCapacity = 2;
+  return c;
+}
+
+fs::path freshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("annulus-recomp-" + name + "-" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::unique_ptr<v1::RecomputationService::Stub> stub(const Server& s) {
+  return v1::RecomputationService::NewStub(grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
+}
+
+grpc::Status submit(v1::RecomputationService::Stub& st, const std::string& yaml, const std::string& requestId,
+                    v1::Recomputation* out, const std::string& fidelity = "as_given") {
+  grpc::ClientContext ctx;
+  v1::SubmitRecomputationRequest req;
+  req.mutable_recomputation()->set_scenario_yaml(yaml);
+  req.mutable_recomputation()->set_fidelity(fidelity);
+  req.set_request_id(requestId);
+  return st.SubmitRecomputation(&ctx, req, out);
+}
+}  // namespace
+
+TEST(RecomputationService, SubmitWatchCompleteGetListAndIdempotentRetry) {
+  const fs::path dir = freshDir("basic");
+  Server server(config(dir.string()));
+  auto st = stub(server);
+  v1::Recomputation job;
+  ASSERT_TRUE(submit(*st, dryScenario(0.05, 20), "req-42", &job).ok());
+  EXPECT_EQ(job.name().rfind("recomputations/", 0), 0u);
+  v1::Recomputation again;
+  ASSERT_TRUE(submit(*st, dryScenario(0.05, 20), "req-42", &again).ok());
+  EXPECT_EQ(again.name(), job.name());  // idempotent
+
+  grpc::ClientContext wctx;
+  wctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  v1::WatchRecomputationRequest wreq;
+  wreq.set_name(job.name());
+  auto reader = st->WatchRecomputation(&wctx, wreq);
+  v1::Recomputation update;
+  int updates = 0;
+  v1::RecomputationState last = v1::RECOMPUTATION_STATE_UNSPECIFIED;
+  while (reader->Read(&update)) {
+    ++updates;
+    last = update.state();
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  EXPECT_GE(updates, 2);
+  EXPECT_EQ(last, v1::RECOMPUTATION_STATE_SUCCEEDED);
+
+  grpc::ClientContext gctx;
+  v1::GetRecomputationRequest g;
+  g.set_name(job.name());
+  v1::Recomputation done;
+  ASSERT_TRUE(st->GetRecomputation(&gctx, g, &done).ok());
+  const nlohmann::json summary = nlohmann::json::parse(done.summary_json());
+  EXPECT_TRUE(summary["friction_torque_Nm"]["mean"].is_number());
+  EXPECT_DOUBLE_EQ(done.progress(), 1.0);
+  EXPECT_EQ(done.attempts(), 1);
+
+  grpc::ClientContext lctx;
+  v1::ListRecomputationsRequest l;
+  l.set_state(v1::RECOMPUTATION_STATE_SUCCEEDED);
+  v1::ListRecomputationsResponse list;
+  ASSERT_TRUE(st->ListRecomputations(&lctx, l, &list).ok());
+  ASSERT_EQ(list.recomputations_size(), 1);
+  EXPECT_EQ(list.recomputations(0).name(), job.name());
+}
+
+TEST(RecomputationService, BadScenarioCostLimitUnknownNameAndCancel) {
+  const fs::path dir = freshDir("bad");
+  Server server(config(dir.string()));
+  auto st = stub(server);
+  v1::Recomputation job;
+  grpc::Status s = submit(*st, "string: {length_m: -1}", "", &job);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  s = submit(*st, dryScenario(50.0, 20), "", &job);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("simulation.end_time_s"), std::string::npos) << s.error_message();
+  grpc::ClientContext gctx;
+  v1::GetRecomputationRequest g;
+  g.set_name("recomputations/nope");
+  EXPECT_EQ(st->GetRecomputation(&gctx, g, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+
+  // A long dry run, cancelled while running: CANCELLED within 1 s.
+  ASSERT_TRUE(submit(*st, dryScenario(4.9, 400), "", &job).ok());
+  for (int i = 0; i < 400; ++i) {
+    grpc::ClientContext c;
+    v1::GetRecomputationRequest r;
+    r.set_name(job.name());
+    v1::Recomputation now;
+    ASSERT_TRUE(st->GetRecomputation(&c, r, &now).ok());
+    if (now.state() == v1::RECOMPUTATION_STATE_RUNNING) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  grpc::ClientContext cctx;
+  v1::CancelRecomputationRequest c;
+  c.set_name(job.name());
+  v1::Recomputation after;
+  ASSERT_TRUE(st->CancelRecomputation(&cctx, c, &after).ok());
+  v1::RecomputationState state = after.state();
+  while (state != v1::RECOMPUTATION_STATE_CANCELLED && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    grpc::ClientContext q;
+    v1::GetRecomputationRequest r;
+    r.set_name(job.name());
+    ASSERT_TRUE(st->GetRecomputation(&q, r, &after).ok());
+    state = after.state();
+  }
+  EXPECT_EQ(state, v1::RECOMPUTATION_STATE_CANCELLED);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+}
+
+TEST(RecomputationService, RestartRequeuesAndCompletesAnInterruptedJob) {
+  const fs::path dir = freshDir("restart");
+  std::string name;
+  {
+    Server server(config(dir.string()));
+    auto st = stub(server);
+    v1::Recomputation job;
+    ASSERT_TRUE(submit(*st, dryScenario(0.6, 40), "", &job).ok());
+    name = job.name();
+    for (int i = 0; i < 400; ++i) {
+      grpc::ClientContext c;
+      v1::GetRecomputationRequest r;
+      r.set_name(name);
+      ASSERT_TRUE(st->GetRecomputation(&c, r, &job).ok());
+      if (job.state() == v1::RECOMPUTATION_STATE_RUNNING) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    server.shutdown(std::chrono::milliseconds(0));  // interrupts the run
+  }
+  Server server(config(dir.string()));
+  auto st = stub(server);
+  v1::Recomputation job;
+  for (int i = 0; i < 6000; ++i) {
+    grpc::ClientContext c;
+    v1::GetRecomputationRequest r;
+    r.set_name(name);
+    ASSERT_TRUE(st->GetRecomputation(&c, r, &job).ok());
+    if (job.state() == v1::RECOMPUTATION_STATE_SUCCEEDED) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(job.state(), v1::RECOMPUTATION_STATE_SUCCEEDED);
+  EXPECT_EQ(job.attempts(), 2);
+}
