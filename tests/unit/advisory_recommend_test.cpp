@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "annulus/advisory/advisor.hpp"
 #include "annulus/advisory/friction.hpp"
 #include "annulus/advisory/recommend.hpp"
 #include "annulus/core/error.hpp"
@@ -222,4 +223,38 @@ TEST(FrictionTrend, AlertsWhenTheSmoothedCoefficientDrifts) {
   EXPECT_TRUE(s.alert);
   EXPECT_GT(framesToAlert, 1);  // smoothed: one frame of noise does not raise it
   EXPECT_NE(s.message.find("rising"), std::string::npos);
+}
+
+// The embedding facade on the shipped model: recommend and estimate friction in-process.
+
+TEST(AdvisorFacade, RecommendAndEstimateFrictionOnTheShippedModel) {
+  const auto advisor = Advisor::fromFile(ANNULUS_SOURCE_DIR "/models/slimhole-76mm/model.json");
+  const RuleSet rules = RuleSet::fromFile(ANNULUS_SOURCE_DIR "/models/advisory/field-strategies.yaml");
+  RecommendRequest req;
+  req.current.rotarySpeed_rpm = 600;
+  req.current.feedForce_N = 10000;
+  req.current.flowRate_L_min = 50;
+  req.current.kinematicViscosity_m2_s = 1e-6;
+  req.current.density_kg_m3 = 1000;
+  req.current.frictionCoefficient = 0.3621;
+  req.current.formationModulus_Pa = 52e9;
+  req.current.pumpPressure_Pa = 0.5e6;
+  req.limits.rotarySpeed_rpm = {100, 800};
+  const Recommendation r = advisor->recommend(req, &rules);
+  EXPECT_FALSE(r.rules.empty());
+  EXPECT_FALSE(r.reasons.empty());
+  if (r.feasibleFound) {
+    EXPECT_EQ(advisor->predict(r.best).risk.level, RiskLevel::Low);
+    if (r.currentFeasible) {
+      EXPECT_GE(r.improvement.mean, 0.0);  // no worse than the current point
+    }
+  }
+  // Friction inversion on the model's own torque recovers the coefficient (within 5%).
+  OperatingPoint p = req.current;
+  p.frictionCoefficient = 0.3;
+  FrictionMeasurement m;
+  m.point = p;
+  m.surfaceTorque_Nm = advisor->predict(p).frictionTorque_Nm.mean;
+  const FrictionEstimate e = advisor->estimateFriction(m);
+  EXPECT_NEAR(e.frictionCoefficient, 0.3, 0.015);
 }

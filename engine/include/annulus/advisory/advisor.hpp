@@ -4,6 +4,9 @@
 #include <memory>
 #include <string>
 
+#include "annulus/advisory/friction.hpp"
+#include "annulus/advisory/recommend.hpp"
+#include "annulus/advisory/rules.hpp"
 #include "annulus/advisory/types.hpp"
 
 namespace annulus {
@@ -21,6 +24,13 @@ class Advisor {
   ModelInfo info() const;
   // Validates the point (InputError naming each bad field: non-finite, negative, unphysical).
   Prediction predict(const OperatingPoint& point) const;
+  // Setpoint search over this model (annulus/advisory/recommend.hpp), with the study's field
+  // strategies when a rule set is given; the annular area comes from the model's geometry.
+  advisory::Recommendation recommend(advisory::RecommendRequest request,
+                                     const advisory::RuleSet* rules = nullptr) const;
+  // Friction coefficient from measured surface torque, searched over the model's calibrated
+  // friction range (annulus/advisory/friction.hpp).
+  advisory::FrictionEstimate estimateFriction(const advisory::FrictionMeasurement& m) const;
 
   const rom::Model& model() const { return *model_; }
 
