@@ -36,7 +36,11 @@ grpc::Status noModel() {
 
 AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
                                          const ServerConfig& config)
-    : store_(store), metrics_(metrics), config_(config) {}
+    : store_(store), metrics_(metrics), config_(config) {
+  // The rules file is validated at start-up: a broken one is an InputError naming the field.
+  if (!config_.rulesPath.empty() && std::filesystem::exists(config_.rulesPath))
+    rules_ = std::make_shared<const advisory::RuleSet>(advisory::RuleSet::fromFile(config_.rulesPath));
+}
 
 grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& ctx) const {
   return checkBearerToken(ctx, config_.bearerToken);
@@ -178,7 +182,8 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
   const Advisor& advisor = *model->advisor;
   advisory::Recommendation rec;
   try {
-    rec = advisory::recommend(r, [&advisor](const OperatingPoint& p) { return advisor.predict(p); });
+    rec = advisory::recommend(r, [&advisor](const OperatingPoint& p) { return advisor.predict(p); },
+                              rules_.get());
   } catch (const InputError& e) {
     return finish(ctx, timer, invalidArgument(e));
   } catch (const std::exception& e) {
@@ -192,6 +197,16 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
   for (const std::string& s : rec.reasons) {
     if (!reason.empty()) reason.push_back(' ');
     reason.append(s);
+  }
+  for (const advisory::RuleAdvice& a : rec.rules) {
+    v1::StrategyAdvice* out = resp->add_strategies();
+    out->set_id(a.id);
+    out->set_title(a.title);
+    out->set_severity(a.severity);
+    out->set_action(a.action);
+    out->set_rationale(a.rationale);
+    out->set_source(a.source);
+    for (const std::string& m : a.matched) out->add_matched(m);
   }
   for (const advisory::SingleChange& c : rec.singleChanges) {
     v1::Recommendation* out = resp->add_recommendations();

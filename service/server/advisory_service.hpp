@@ -1,4 +1,7 @@
 #pragma once
+#include <memory>
+
+#include "annulus/advisory/rules.hpp"
 // annulus.v1.AdvisoryService on the gRPC callback API: unary calls answer on the completion
 // thread (a prediction takes microseconds), the telemetry stream is a bidi reactor.
 #include "annulus/v1/advisory.grpc.pb.h"
@@ -46,6 +49,7 @@ class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
   ModelStore& store_;
   Metrics& metrics_;
   const ServerConfig& config_;
+  std::shared_ptr<const advisory::RuleSet> rules_;  // null: no rules file
 };
 
 }  // namespace annulus::server

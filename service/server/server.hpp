@@ -29,6 +29,8 @@ struct ServerConfig {
   int maxMessageBytes = 1 << 20;                  // per message, both directions
   double dashboardSamplePeriod_s = 1.0;
   int recomputationWorkers = 1;                   // full runs at a time
+  // The study's field strategies; the default is used when it exists (run from the repo root).
+  std::string rulesPath = "models/advisory/field-strategies.yaml";
   int recomputationQueueCapacity = 16;            // queued runs; more -> RESOURCE_EXHAUSTED
 };
 

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -51,6 +52,7 @@ ServerConfig testConfig(const std::string& name, const std::string& model = kFix
   c.modelPath = model;
   c.dataDir = freshDir(name).string();
   c.dashboardSamplePeriod_s = 0.2;
+  c.rulesPath = std::string(ANNULUS_SOURCE_DIR) + "/models/advisory/field-strategies.yaml";
   return c;
 }
 
@@ -581,6 +583,13 @@ TEST(ServiceTest, RecommendAnswersFromTheAdvisoryEngineAndValidatesItsBounds) {
   const grpc::Status st = stub->Recommend(&ctx, req, &resp);
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_TRUE(std::isfinite(resp.current().friction_torque_nm().mean()));
+  // The study's strategies at the benchmark point: flow 50 L/min and nu 1e-6 outside their windows,
+  // mu 0.3621 > 0.15, formation 52 GPa > 20 GPa.
+  std::vector<std::string> ids;
+  for (const auto& a : resp.strategies()) ids.push_back(a.id());
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"flow-rate-window", "hard-formation", "high-friction-drag-reducer",
+                                           "viscosity-window"}));
   for (const auto& r : resp.recommendations()) {
     EXPECT_FALSE(r.setpoint().empty());
     EXPECT_TRUE(std::isfinite(r.recommended_value()));
