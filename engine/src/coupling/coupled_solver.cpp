@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <stdexcept>
 
@@ -62,26 +63,46 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
 
   clearance_m_ = d.section.radialClearance_m;
   maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
-  fluid::FluidProperties props;
-  props.density_kg_m3 = f.density_kg_m3;
-  props.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
-  props.axialFlowRate_m3_s = d.fluid->flowRate_m3_s;
-  fluid::MpsOptions mo;
-  mo.axialField = true;  // 2.5-D: the axial flow is carried as a field
+  fluidProps_.density_kg_m3 = f.density_kg_m3;
+  fluidProps_.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
+  fluidProps_.axialFlowRate_m3_s = d.fluid->flowRate_m3_s;
+  mpsOptions_.axialField = true;  // 2.5-D: the axial flow is carried as a field
+  annulusSpec_.innerRadius_m = d.section.outerRadius_m;
+  annulusSpec_.outerRadius_m = d.section.holeRadius_m;
+  annulusSpec_.spacing_m = f.particleSpacing_m;
   reports_.resize(static_cast<std::size_t>(f.strips));
-  for (int k = 0; k < f.strips; ++k) {
-    fluid::AnnulusSpec spec;
-    spec.innerRadius_m = d.section.outerRadius_m;
-    spec.outerRadius_m = d.section.holeRadius_m;
-    spec.spacing_m = f.particleSpacing_m;
-    fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(spec), props, mo));
-    reports_[k].z_m = map_->stations()[k].z_m;
-    reports_[k].particles = static_cast<int>(fluid_.back()->particles().size());
-  }
+  buildStrips();
 
   h_ = options_.couplingStep_s > 0 ? options_.couplingStep_s
                                    : std::min(structure_->defaultTimeStep_s(), 5e-4);
   load_ = Eigen::VectorXd::Zero(kDofPerNode * nodes);
+}
+
+void CoupledSolver::buildStrips() {
+  const int nodes = structure_->model().nodes;
+  const Eigen::VectorXd& q = structure_->positions();
+  Eigen::VectorXd x(nodes), y(nodes);
+  for (int i = 0; i < nodes; ++i) {
+    x(i) = q(kDofPerNode * i + kX);
+    y(i) = q(kDofPerNode * i + kY);
+  }
+  const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y);
+  fluid_.clear();
+  trial_.clear();
+  for (int k = 0; k < map_->strips(); ++k) {
+    fluid::AnnulusSpec spec = annulusSpec_;
+    (void)sx;
+    (void)sy;
+    fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(spec), fluidProps_, mpsOptions_));
+    reports_[static_cast<std::size_t>(k)].z_m = map_->stations()[static_cast<std::size_t>(k)].z_m;
+    reports_[static_cast<std::size_t>(k)].particles = static_cast<int>(fluid_.back()->particles().size());
+  }
+}
+
+bool CoupledSolver::settleStatic() {
+  // The strips keep their concentric start: an eccentric particle start near the wall gives an
+  // indefinite PPE in the fluid module (see the issue note); the fluid follows the pipe from there.
+  return structure_->settleStatic();
 }
 
 int CoupledSolver::particles() const {
@@ -110,8 +131,10 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   Eigen::VectorXd qx(K), qy(K), qt(K);
   const auto t0 = std::chrono::steady_clock::now();
   long long fluidSteps = 0;
+  std::exception_ptr failure;
 #pragma omp parallel for schedule(dynamic) reduction(+ : fluidSteps)
   for (int k = 0; k < K; ++k) {
+   try {
     fluid::MpsSolver& strip = *trial_[static_cast<std::size_t>(k)];
     // Held off the wall by two spacings (contact is the structure's): clamp both ends.
     auto clampOffset = [&](Eigen::Vector2d c, bool& clamped) {
@@ -162,7 +185,13 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     r.torque_Nm_m = qt(k);
     r.eccentricity = c.norm() / clearance_m_;
     r.offsetClamped = clamped;
+   } catch (...) {
+    // No exception may leave an OpenMP region: keep the first and rethrow after the loop.
+#pragma omp critical(annulus_coupling_failure)
+    if (!failure) failure = std::current_exception();
+   }
   }
+  if (failure) std::rethrow_exception(failure);
   stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
   stats_.fluidSteps += fluidSteps;
 

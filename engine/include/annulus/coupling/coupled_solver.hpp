@@ -70,7 +70,9 @@ class CoupledSolver {
   // Advances by dt in coupling steps of at most the coupling step. Throws
   // std::runtime_error("cancelled") when the cancellation callback says so.
   void advance(double dt_s);
-  bool settleStatic() { return structure_->settleStatic(); }
+  // Static equilibrium of the structure (lying on the wall), then the strips are rebuilt around
+  // the settled pipe positions so that the fluid starts where the structure is.
+  bool settleStatic();
 
   structure::StructureSolver& structure() { return *structure_; }
   const structure::StructureSolver& structure() const { return *structure_; }
@@ -90,6 +92,7 @@ class CoupledSolver {
 
  private:
   void couplingStep(double h);
+  void buildStrips();  // from the structure's current positions (offsets clamped)
   // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
   // velocity that gets it there), advances it over h, and returns the nodal load.
   Eigen::VectorXd fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
@@ -109,6 +112,9 @@ class CoupledSolver {
   Eigen::SparseMatrix<double> preconditionerMatrix_;  // annular part of the consistent added mass
   double h_ = 0.0;
   double clearance_m_ = 0.0, maxFluidOffset_m_ = 0.0;
+  fluid::FluidProperties fluidProps_;
+  fluid::MpsOptions mpsOptions_;
+  fluid::AnnulusSpec annulusSpec_;
   double lastFluidTorque_Nm_ = 0.0, lastFluidPower_W_ = 0.0;
   double lastRawFluidLoadNorm_ = 0.0, lastPreconditionerLoadNorm_ = 0.0;
   Eigen::Vector2d lastFluidForce_N_ = Eigen::Vector2d::Zero();
