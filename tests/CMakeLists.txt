@@ -21,6 +21,10 @@ function(annulus_test_folder folder label timeout)
   target_compile_definitions(${exe} PRIVATE
     ANNULUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ANNULUS_CLI="$<TARGET_FILE:annulus>")
+  if(ANNULUS_SANITIZE)
+    # An installed sanitized engine needs its consumers linked with the same runtime.
+    target_compile_definitions(${exe} PRIVATE ANNULUS_SANITIZED=1)
+  endif()
   add_dependencies(${exe} annulus)
   gtest_discover_tests(${exe}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}

@@ -31,8 +31,13 @@ TEST(InstallConsumer, FindPackageAndLinkEngine) {
   ASSERT_TRUE(fs::exists(prefix + "/include/annulus/advisory/advisor.hpp"));
   ASSERT_TRUE(fs::exists(prefix + "/lib/cmake/annulus/annulusConfig.cmake"));
   const std::string cb = (root / "consumer-build").string();
+#ifdef ANNULUS_SANITIZED
+  const std::string sanitize = " -DCMAKE_CXX_FLAGS=-fsanitize=address,undefined";
+#else
+  const std::string sanitize;
+#endif
   auto [rc2, out2] = sh("cmake -S " ANNULUS_SOURCE_DIR "/tests/consumer -B " + cb +
-                        " -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + prefix);
+                        " -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + prefix + sanitize);
   ASSERT_EQ(rc2, 0) << out2;
   auto [rc3, out3] = sh("cmake --build " + cb);
   ASSERT_EQ(rc3, 0) << out3;
