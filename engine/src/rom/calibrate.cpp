@@ -501,9 +501,9 @@ std::vector<RunResult> runPoints(const CalibrationConfig& c, const std::vector<O
                                  const RunCache& cache, Executor& exec, Progress& progress,
                                  std::vector<std::string>& hashes) {
   std::vector<RunResult> results(points.size());
-  std::vector<Scenario> todo;
-  std::vector<std::size_t> todoIndex;
-  std::vector<std::string> todoHash;
+  std::vector<Scenario> pending;
+  std::vector<std::size_t> pendingIndex;
+  std::vector<std::string> pendingHash;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Scenario s = applyOperatingPoint(c.baseScenario, points[i]);
     const std::string h = scenarioHash(s);
@@ -512,15 +512,15 @@ std::vector<RunResult> runPoints(const CalibrationConfig& c, const std::vector<O
       results[i] = *r;
       progress.cached();
     } else {
-      todo.push_back(s);
-      todoIndex.push_back(i);
-      todoHash.push_back(h);
+      pending.push_back(s);
+      pendingIndex.push_back(i);
+      pendingHash.push_back(h);
     }
   }
-  exec.execute(todo, [&](std::size_t j, const RunResult& r) {
-    cache.put(todoHash[j], r);  // persisted at once: a killed calibration resumes from here
-    results[todoIndex[j]] = r;
-    progress.executed(todoHash[j]);
+  exec.execute(pending, [&](std::size_t j, const RunResult& r) {
+    cache.put(pendingHash[j], r);  // persisted at once: a killed calibration resumes from here
+    results[pendingIndex[j]] = r;
+    progress.executed(pendingHash[j]);
   });
   return results;
 }
