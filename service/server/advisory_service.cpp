@@ -125,15 +125,14 @@ v1::RiskLevel riskToProto(RiskLevel level) {
   return tmp.resonance().level();
 }
 
-// The model's calibrated range of one input (ModelInfo.envelope), or the fallback.
+}  // namespace
+
 std::pair<double, double> envelopeOf(const ModelInfo& info, const std::string& input,
                                      std::pair<double, double> fallback) {
   for (const auto& [name, range] : info.envelope)
     if (name == input) return range;
   return fallback;
 }
-
-}  // namespace
 
 grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerContext* ctx,
                                                          const v1::RecommendRequest* req,

@@ -1,5 +1,7 @@
 #pragma once
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "annulus/advisory/rules.hpp"
 // annulus.v1.AdvisoryService on the gRPC callback API: unary calls answer on the completion
@@ -10,6 +12,10 @@
 #include "server/server.hpp"
 
 namespace annulus::server {
+
+// The model's calibrated range of one input (ModelInfo.envelope), or the fallback.
+std::pair<double, double> envelopeOf(const ModelInfo& info, const std::string& input,
+                                     std::pair<double, double> fallback);
 
 class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
  public:
