@@ -7,3 +7,13 @@ data_dir: ./var                  # remembers the active model across restarts
 # tls_cert: /etc/annulus/server.crt
 # tls_key: /etc/annulus/server.key
 max_message_bytes: 1048576
+# recomputation_workers: 1          # full runs at a time
+# recomputation_queue_capacity: 16  # queued runs; more -> RESOURCE_EXHAUSTED
+# recomputation_executor: local     # local | slurm: sbatch of `annulus simulate` per recomputation
+# slurm_shared_dir: /shared/annulus # seen by the compute nodes (default data_dir/slurm)
+# slurm_conf: /etc/slurm/slurm.conf # SLURM_CONF for sbatch/scontrol/scancel
+# slurm_partition: compute
+# slurm_time_limit: "02:00:00"
+# slurm_annulus_binary: /opt/annulus/bin/annulus   # as the nodes see it (default: this binary)
+# slurm_cpus_per_task: 2
+# slurm_poll_interval_s: 1.0

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package annulus needs to build, test and serve.
 # Idempotent: installs only what is missing. Run as root (or it prints the command).
+# slurm*/munge: the Slurm batch backend and its tests (a throw-away single-node cluster,
+# tests/slurm/single-node.sh; no daemon is started or enabled by installing them).
 set -euo pipefail
 
 PACKAGES=(
@@ -11,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libcivetweb-dev
   python3-grpcio python3-protobuf python3-grpc-tools prometheus chromium fonts-dejavu-core
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

@@ -1,14 +1,23 @@
-// `annulus calibrate CONFIG.yaml --out MODEL.json [--executor local] [--jobs N] [--cache-dir DIR]`:
-// design of experiments, runs (cached by scenario hash: a killed calibration resumes), adaptive
-// points, GP fit, cross-validated accuracy; writes the model artifact.
+// `annulus calibrate CONFIG.yaml --out MODEL.json [--executor local|slurm] [--jobs N] [--cache-dir DIR]
+// [--add-runs PATH]...`: design of experiments, runs (cached by scenario hash: a killed calibration
+// resumes), adaptive points, GP fit, cross-validated accuracy; writes the model artifact. With
+// --executor slurm each run is an sbatch job (`annulus run-backend`) in --slurm-dir; --add-runs
+// feeds back summary.json files (recomputation results, `annulus simulate` runs) as samples.
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "annulus/core/error.hpp"
 #include "annulus/rom/calibrate.hpp"
 #include "annulus/rom/model.hpp"
 #include "cli/command.hpp"
+#include "jobs/slurm.hpp"
 
 namespace annulus::cli {
 namespace {
@@ -25,19 +34,56 @@ int run(const Args& args) {
     opt.jobs = static_cast<int>(n);
   }
   const std::string executor = args.value("executor").value_or("local");
-  if (executor == "slurm")
-    throw InputError("--executor", "slurm is not available in this build; use --executor local");
-  if (executor != "local") throw InputError("--executor", "'" + executor + "'; allowed: local, slurm");
+  if (executor != "local" && executor != "slurm")
+    throw InputError("--executor", "'" + executor + "'; allowed: local, slurm");
   rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
   opt.cacheDir = args.value("cache-dir").value_or(config.cacheDir.empty() ? out + ".cache" : config.cacheDir);
   opt.progress = &std::cerr;
   const auto backend = rom::makeRunBackend(config.backend);
+
+  // Feedback: summary.json files, or directories searched for them.
+  for (const std::string& path : args.values("add-runs")) {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> files;
+    if (fs::is_directory(path)) {
+      for (const auto& e : fs::recursive_directory_iterator(path))
+        if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      if (files.empty()) throw InputError("--add-runs", "'" + path + "' holds no .json files");
+    } else if (fs::is_regular_file(path)) {
+      files.push_back(path);
+    } else {
+      throw InputError("--add-runs", "'" + path + "' is neither a file nor a directory");
+    }
+    for (const auto& f : files) {
+      std::ifstream in(f);
+      std::ostringstream text;
+      text << in.rdbuf();
+      opt.addedRuns.push_back(rom::addedRunFromSummary(text.str(), f.string(), config, *backend));
+    }
+  }
+
+  std::unique_ptr<jobs::SlurmClient> slurm;
+  std::unique_ptr<jobs::SlurmExecutor> slurmExec;
+  if (executor == "slurm") {
+    jobs::SlurmConfig sc;
+    sc.sharedDir = args.value("slurm-dir").value_or(out + ".slurm");
+    sc.partition = args.value("slurm-partition").value_or("");
+    sc.timeLimit = args.value("slurm-time").value_or("");
+    sc.annulusBinary = args.value("slurm-annulus").value_or("");
+    if (const char* conf = std::getenv("SLURM_CONF")) sc.slurmConf = conf;
+    slurm = std::make_unique<jobs::SlurmClient>(sc);
+    slurmExec = std::make_unique<jobs::SlurmExecutor>(
+        *slurm, config.backend, opt.jobs, [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
+    opt.executor = slurmExec.get();
+  }
   rom::CalibrationStats stats;
   rom::ModelData data = rom::calibrate(config, *backend, opt, &stats);
   const rom::Model model(std::move(data));
   model.saveFile(out);
   std::cerr << "[calibrate] " << stats.runs << " runs (" << stats.cachedRuns << " from cache, "
-            << stats.executedRuns << " executed) in " << stats.wallTime_s << " s\n";
+            << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns << " added) in "
+            << stats.wallTime_s << " s\n";
   std::cout << "model '" << model.data().name << "' written to " << out << "\n";
   std::cout << "cross-validated accuracy (LOO | " << model.data().outputs.front().folds << "-fold):\n";
   for (const auto& o : model.data().outputs) {
@@ -53,11 +99,16 @@ int run(const Args& args) {
 
 const Registrar reg({"calibrate",
                      "annulus calibrate CONFIG.yaml --out MODEL.json [--executor local|slurm] [--jobs N] "
-                     "[--cache-dir DIR]",
+                     "[--cache-dir DIR] [--add-runs SUMMARY.json|DIR]... [--slurm-dir DIR] [--slurm-partition P] "
+                     "[--slurm-time HH:MM:SS] [--slurm-annulus PATH]",
                      "Design of experiments, runs through the configured backend (resumable: finished "
                      "runs are cached by scenario hash), adaptive points, GP surrogate fit and "
-                     "cross-validated accuracy; writes the model artifact (JSON).",
-                     {"out", "jobs", "executor", "cache-dir"},
+                     "cross-validated accuracy; writes the model artifact (JSON). --executor slurm submits "
+                     "each run with sbatch (SLURM_CONF from the environment; --jobs = runs in flight); "
+                     "--add-runs joins summary.json files of recomputations or simulate runs made with the "
+                     "same backend physics and preset.",
+                     {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition", "slurm-time",
+                      "slurm-annulus"},
                      {},
                      run});
 

@@ -3,11 +3,14 @@
 #include <grpcpp/grpcpp.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 
 #include "annulus/v1/advisory.grpc.pb.h"
+#include "annulus/v1/recomputation.grpc.pb.h"
 #include "cli/command.hpp"
 #include "google/protobuf/util/json_util.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -70,7 +73,7 @@ int report(const grpc::Status& s) {
 }
 
 int run(const Args& args) {
-  const std::string action = args.positional(0, "ACTION (predict|health|models|reload|loadgen)");
+  const std::string action = args.positional(0, "ACTION (predict|health|models|reload|loadgen|export-runs)");
   const std::string target = args.value("target").value_or("127.0.0.1:50051");
   auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
   auto deadline = [] { return std::chrono::system_clock::now() + std::chrono::seconds(5); };
@@ -138,16 +141,48 @@ int run(const Args& args) {
     if (!r.firstError.empty()) std::cerr << "first error: " << r.firstError << "\n";
     return r.failed == 0 ? kExitOk : kExitFailure;
   }
-  throw InputError("ACTION", "'" + action + "' is not one of predict, health, models, reload, loadgen");
+  if (action == "export-runs") {
+    // Finished recomputations as calibration samples: one summary.json per job, for
+    // `annulus calibrate --add-runs DIR`.
+    const std::filesystem::path dir = args.require("out");
+    std::filesystem::create_directories(dir);
+    auto stub = v1::RecomputationService::NewStub(channel);
+    std::string page;
+    int written = 0;
+    do {
+      v1::ListRecomputationsRequest req;
+      req.set_state(v1::RECOMPUTATION_STATE_SUCCEEDED);
+      req.set_page_size(200);
+      req.set_page_token(page);
+      v1::ListRecomputationsResponse resp;
+      grpc::ClientContext ctx;
+      ctx.set_deadline(deadline());
+      if (const char* token = std::getenv("ANNULUS_TOKEN"); token != nullptr && *token != '\0')
+        ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+      const grpc::Status s = stub->ListRecomputations(&ctx, req, &resp);
+      if (!s.ok()) return report(s);
+      for (const auto& r : resp.recomputations()) {
+        std::string id = r.name().substr(r.name().find('/') + 1);
+        std::ofstream(dir / (id + ".json")) << r.summary_json() << "\n";
+        ++written;
+      }
+      page = resp.next_page_token();
+    } while (!page.empty());
+    std::cout << "wrote " << written << " finished recomputations to " << dir.string()
+              << " (use: annulus calibrate CONFIG --add-runs " << dir.string() << ")\n";
+    return kExitOk;
+  }
+  throw InputError("ACTION", "'" + action + "' is not one of predict, health, models, reload, loadgen, export-runs");
 }
 
 const Registrar reg{Command{
     "client",
-    "annulus client predict|health|models|reload|loadgen [--target ADDR] [--set KEY=VALUE ...] "
-    "[--strict] [--path MODEL.json] [--rate N] [--duration S] [--channels N] [--json]",
-    "calls a running annulus server (reload sends $ANNULUS_TOKEN); loadgen: open-loop Predict "
-    "load at --rate per second, latency p50/p99/p99.9",
-    {"target", "set", "path", "rate", "duration", "channels", "service"},
+    "annulus client predict|health|models|reload|loadgen|export-runs [--target ADDR] [--set KEY=VALUE ...] "
+    "[--strict] [--path MODEL.json] [--rate N] [--duration S] [--channels N] [--json] [--out DIR]",
+    "calls a running annulus server (reload and export-runs send $ANNULUS_TOKEN); loadgen: open-loop "
+    "Predict load at --rate per second, latency p50/p99/p99.9; export-runs: every SUCCEEDED "
+    "recomputation's summary.json into --out, for `annulus calibrate --add-runs`",
+    {"target", "set", "path", "rate", "duration", "channels", "service", "out"},
     {"strict", "json"},
     run}};
 

@@ -4,7 +4,11 @@
 #include "server/recomputation_service.hpp"
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 #include <thread>
 
 #include "annulus/advisory/prediction_json.hpp"
@@ -60,8 +64,21 @@ void toProto(const jobs::JobRecord& r, v1::Recomputation* out) {
   try {
     const nlohmann::json spec = nlohmann::json::parse(r.specJson);
     out->set_fidelity(spec.value("fidelity", "calibration"));
+    out->set_fluid_model(spec.value("fluid_model", "two-way"));
     out->set_scenario_yaml(spec.value("scenario_yaml", ""));
   } catch (...) {
+  }
+  out->set_executor("local");
+  const std::string& figures = r.state == jobs::JobState::Succeeded ? r.resultJson : r.partialJson;
+  if (!figures.empty()) {
+    try {
+      const nlohmann::json j = nlohmann::json::parse(figures);
+      if (j.contains("executor") && j["executor"].is_object()) {
+        out->set_executor(j["executor"].value("kind", "local"));
+        out->set_slurm_job_id(j["executor"].value("slurm_job_id", ""));
+      }
+    } catch (...) {
+    }
   }
 }
 
@@ -109,6 +126,11 @@ RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, M
                prometheus::Histogram::BucketBoundaries{1, 5, 15, 30, 60, 120, 300, 900, 1800, 3600, 7200})
           .Observe((r.finishedAt_ms - r.startedAt_ms) / 1000.0);
   };
+  if (config_.recomputationExecutor == "slurm") {
+    jobs::SlurmConfig sc = config_.slurm;
+    if (sc.sharedDir.empty()) sc.sharedDir = (config_.dataDir.empty() ? std::string("./var") : config_.dataDir) + "/slurm";
+    slurm_ = std::make_unique<jobs::SlurmClient>(sc);
+  }
   queue_ = std::make_unique<jobs::JobQueue>(*store_, [this](const jobs::JobRecord& j, jobs::JobContext& ctx) {
     return run(j, ctx);
   }, qo);
@@ -128,12 +150,20 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
   const nlohmann::json spec = nlohmann::json::parse(job.specJson);
   Scenario s = loadScenarioText(spec.at("scenario_yaml").get<std::string>(), "scenario_yaml");
   ProblemList pl;
-  s = applyFidelity(s, parseFidelity(spec.value("fidelity", ""), pl));
-  SimulationOptions o;
-  o.cancelled = ctx.cancelled;
-  o.progress = [&](double frac, double, double eta, const std::string& partial) { ctx.progress(frac, eta, partial); };
+  const Fidelity fidelity = parseFidelity(spec.value("fidelity", ""), pl);
+  const std::string fluidModel = spec.value("fluid_model", "two-way");
   try {
-    nlohmann::json summary = nlohmann::json::parse(runSimulation(s, o));
+    nlohmann::json summary;
+    if (slurm_) {
+      summary = nlohmann::json::parse(runOnSlurm(job, ctx, toString(fidelity), fluidModel));
+    } else {
+      SimulationOptions o;
+      o.coupling = fluidModel == "added-mass" ? FluidCoupling::AddedMassOnly : FluidCoupling::TwoWay;
+      o.cancelled = ctx.cancelled;
+      o.progress = [&](double frac, double, double eta, const std::string& partial) { ctx.progress(frac, eta, partial); };
+      summary = nlohmann::json::parse(runSimulation(applyFidelity(s, fidelity), o));
+      summary["executor"] = {{"kind", "local"}};
+    }
     // The model's prediction at the same point, beside the run, so the caller sees how far off it was.
     if (auto m = models_.current(); m && s.fluid) {
       try {
@@ -147,6 +177,103 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
     return {true, summary.dump(), ""};
   } catch (const std::exception& e) {
     return {false, "", e.what()};
+  }
+}
+
+namespace {
+
+std::string readText(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void writeAtomically(const std::filesystem::path& p, const std::string& text) {
+  const std::filesystem::path tmp = p.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + p.string());
+  }
+  std::filesystem::rename(tmp, p);
+}
+
+}  // namespace
+
+std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
+                                                 const std::string& fidelity, const std::string& fluidModel) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(slurm_->config().sharedDir) / "recomputations" / job.id;
+  fs::create_directories(dir);
+  const fs::path idFile = dir / "slurm_job_id", summaryFile = dir / "out" / "summary.json";
+  const fs::path errFile = dir / "stderr.txt";
+  std::string slurmId;
+  // After a server restart: re-attach to the Slurm job when it is still queued or running, or take
+  // its result when it finished meanwhile.
+  if (fs::exists(idFile)) {
+    const std::string previous = readText(idFile);
+    const jobs::SlurmJobStatus st = slurm_->status(previous);
+    if (st.state == jobs::SlurmState::Pending || st.state == jobs::SlurmState::Running) slurmId = previous;
+    else if ((st.state == jobs::SlurmState::Completed || st.state == jobs::SlurmState::Unknown) && fs::exists(summaryFile))
+      slurmId = previous;
+  }
+  if (slurmId.empty()) {
+    fs::remove(summaryFile);
+    writeAtomically(dir / "scenario.yaml", nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
+    jobs::writeJobScript((dir / "job.sh").string(),
+                         {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
+                          (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel});
+    slurmId = slurm_->submit((dir / "job.sh").string(), "annulus-recomputation-" + job.id,
+                             (dir / "stdout.txt").string(), errFile.string());
+    writeAtomically(idFile, slurmId);
+  }
+  const nlohmann::json executor = {{"kind", "slurm"}, {"slurm_job_id", slurmId}};
+  ctx.progress(0.0, -1.0, nlohmann::json({{"executor", executor}}).dump());
+  // "simulate: t = 0.1000 / 0.300 s ( 33.3%), wall 1.2 s, ETA 2.4 s" on the job's stderr.
+  static const std::regex progressLine(R"(t = ([0-9.eE+-]+) / [0-9.eE+-]+ s \(\s*([0-9.]+)%\), wall [0-9.]+ s, ETA ([0-9.]+) s)");
+  double lastProgress = -1.0;
+  for (;;) {
+    if (ctx.cancelled()) {
+      const auto now = store_->get(job.id);
+      if (now && now->cancelRequested) {
+        slurm_->cancel(slurmId);
+        throw std::runtime_error("cancelled; scancel " + slurmId);
+      }
+      throw std::runtime_error("the server is stopping; Slurm job " + slurmId + " keeps running and is re-attached at restart");
+    }
+    const jobs::SlurmJobStatus st = slurm_->status(slurmId);
+    if (st.state == jobs::SlurmState::Completed || (st.state == jobs::SlurmState::Unknown && fs::exists(summaryFile))) {
+      if (!fs::exists(summaryFile))
+        throw std::runtime_error("Slurm job " + slurmId + " completed without writing " + summaryFile.string() + ": " +
+                                 jobs::fileTail(errFile.string()));
+      nlohmann::json summary = nlohmann::json::parse(readText(summaryFile));
+      summary["executor"] = executor;
+      return summary.dump();
+    }
+    if (st.state != jobs::SlurmState::Pending && st.state != jobs::SlurmState::Running) {
+      const std::string why = jobs::fileTail(errFile.string());
+      throw std::runtime_error("Slurm job " + slurmId + " " +
+                               (st.state == jobs::SlurmState::Unknown ? "vanished (" + st.reason + ")"
+                                                                      : "ended " + st.rawState + " (exit " + st.exitCode + ")") +
+                               (why.empty() ? "" : ": " + why));
+    }
+    if (st.state == jobs::SlurmState::Running) {
+      const std::string tail = jobs::fileTail(errFile.string(), 400);
+      std::smatch m;
+      std::string last;
+      for (auto it = std::sregex_iterator(tail.begin(), tail.end(), progressLine); it != std::sregex_iterator(); ++it)
+        last = (*it)[0];
+      if (!last.empty() && std::regex_search(last, m, progressLine)) {
+        const double frac = std::stod(m[2]) / 100.0;
+        if (frac != lastProgress) {
+          lastProgress = frac;
+          ctx.progress(frac, std::stod(m[3]),
+                       nlohmann::json({{"executor", executor}, {"time_s", std::stod(m[1])}}).dump());
+        }
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(slurm_->config().pollInterval_s));
   }
 }
 
@@ -172,12 +299,15 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
       s = rom::applyOperatingPoint(m->advisor->model().data().baseScenario, p);
     }
     const Fidelity f = parseFidelity(r.fidelity(), pl);
+    const std::string fluidModel = r.fluid_model().empty() ? "two-way" : r.fluid_model();
+    if (fluidModel != "two-way" && fluidModel != "added-mass")
+      pl.add("recomputation.fluid_model", "'" + fluidModel + "' is not one of two-way | added-mass");
     checkCost(applyFidelity(s, f), pl);
     if (req->request_id().size() > 200) pl.add("request_id", "longer than 200 characters");
     pl.throwIfAny();
     // The resolved scenario as JSON text (JSON is YAML, and the loader reads it back unchanged).
     const std::string yaml = !r.scenario_yaml().empty() ? r.scenario_yaml() : scenarioToJsonText(s, false);
-    nlohmann::json spec = {{"scenario_yaml", yaml}, {"fidelity", toString(f)}};
+    nlohmann::json spec = {{"scenario_yaml", yaml}, {"fidelity", toString(f)}, {"fluid_model", fluidModel}};
     bool created = false;
     const jobs::JobRecord rec = queue_->submit(spec.dump(), req->request_id(), &created);
     toProto(rec, resp);

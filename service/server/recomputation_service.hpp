@@ -42,6 +42,10 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
  private:
   grpc::Status authorize(const grpc::CallbackServerContext& ctx) const;
   jobs::JobOutcome run(const jobs::JobRecord& job, jobs::JobContext& ctx);
+  // The run as a Slurm job (sbatch of `annulus simulate`); re-attaches to a job still alive
+  // after a server restart. Returns the summary.json text; throws with the job's error output.
+  std::string runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx, const std::string& fidelity,
+                         const std::string& fluidModel);
   std::optional<jobs::JobRecord> find(const std::string& name, grpc::Status& status) const;
   void refreshGauges();
   const ServerConfig& config_;
@@ -49,6 +53,7 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
   Metrics& metrics_;
   std::unique_ptr<jobs::JobStore> store_;
   std::unique_ptr<jobs::JobQueue> queue_;
+  std::unique_ptr<jobs::SlurmClient> slurm_;  // executor slurm
 };
 
 }  // namespace annulus::server

@@ -71,9 +71,39 @@ ServerConfig loadServerConfig(const std::string& path) {
       } catch (const YAML::Exception&) {
         problems.add(key, "must be an integer number of bytes");
       }
+    } else if (key == "recomputation_workers" || key == "recomputation_queue_capacity" ||
+               key == "slurm_cpus_per_task") {
+      try {
+        const long long v = kv.second.as<long long>();
+        const long long hi = key == "recomputation_queue_capacity" ? 10000 : 64;
+        if (v < 1 || v > hi) problems.add(key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
+        else if (key == "recomputation_workers") c.recomputationWorkers = static_cast<int>(v);
+        else if (key == "recomputation_queue_capacity") c.recomputationQueueCapacity = static_cast<int>(v);
+        else c.slurm.cpusPerTask = static_cast<int>(v);
+      } catch (const YAML::Exception&) {
+        problems.add(key, "must be an integer");
+      }
+    } else if (key == "recomputation_executor") {
+      str(key, c.recomputationExecutor);
+      if (c.recomputationExecutor != "local" && c.recomputationExecutor != "slurm")
+        problems.add(key, "'" + c.recomputationExecutor + "' is not one of local | slurm");
+    } else if (key == "slurm_shared_dir") str(key, c.slurm.sharedDir);
+    else if (key == "slurm_partition") str(key, c.slurm.partition);
+    else if (key == "slurm_conf") str(key, c.slurm.slurmConf);
+    else if (key == "slurm_time_limit") str(key, c.slurm.timeLimit);
+    else if (key == "slurm_annulus_binary") str(key, c.slurm.annulusBinary);
+    else if (key == "slurm_poll_interval_s") {
+      try {
+        c.slurm.pollInterval_s = kv.second.as<double>();
+      } catch (const YAML::Exception&) {
+        problems.add(key, "must be a number of seconds");
+      }
     } else {
       problems.add(key, "unknown key; known: listen, metrics, model, data_dir, token_file, "
-                        "tls_cert, tls_key, max_message_bytes");
+                        "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
+                        "recomputation_queue_capacity, recomputation_executor, slurm_shared_dir, "
+                        "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
+                        "slurm_cpus_per_task, slurm_poll_interval_s");
     }
   }
   problems.throwIfAny();

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "jobs/slurm.hpp"
 #include "server/model_store.hpp"
 
 namespace grpc {
@@ -32,6 +33,8 @@ struct ServerConfig {
   // The study's field strategies; the default is used when it exists (run from the repo root).
   std::string rulesPath = "models/advisory/field-strategies.yaml";
   int recomputationQueueCapacity = 16;            // queued runs; more -> RESOURCE_EXHAUSTED
+  std::string recomputationExecutor = "local";    // local | slurm (sbatch of `annulus simulate`)
+  jobs::SlurmConfig slurm;                        // with executor slurm; sharedDir empty: dataDir/slurm
 };
 
 // Reads the config file (YAML, keys as in deploy/annulus.yaml); unknown keys are an InputError.

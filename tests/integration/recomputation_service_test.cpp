@@ -13,6 +13,7 @@
 
 #include "annulus/v1/recomputation.grpc.pb.h"
 #include "server/server.hpp"
+#include "support/test_helpers.hpp"
 
 namespace fs = std::filesystem;
 namespace v1 = annulus::v1;
@@ -21,17 +22,7 @@ using annulus::server::ServerConfig;
 
 namespace {
 std::string dryScenario(double endTime_s, int elements) {
-  std::ifstream in(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string y = ss.str();
-  const auto a = y.find("fluid:"), b = y.find("operation:");
-  y.erase(a, b - a);
-  auto rep = [&](const std::string& from, const std::string& to) { y.replace(y.find(from), from.size(), to); };
-  rep("elements: 200", "elements: " + std::to_string(elements));
-  rep("end_time_s: 3.0", "end_time_s: " + std::to_string(endTime_s));
-  rep("output_interval_s: 0.01", "output_interval_s: " + std::to_string(endTime_s / 20));
-  return y;
+  return annulus::test::dryScenario(ANNULUS_SOURCE_DIR, endTime_s, elements);
 }
 
 ServerConfig config(const std::string& dir) {

@@ -191,8 +191,8 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto lastReport = wall0;
   for (long long k = 1; k <= outputs; ++k) {
-    if (o.cancelled && o.cancelled()) throw std::runtime_error("cancelled");
     for (long long j = 0; j < perOutput; ++j) {
+      if (o.cancelled && o.cancelled()) throw std::runtime_error("cancelled");  // every step
       if (twoWay)
         coupled->advance(h);
       else

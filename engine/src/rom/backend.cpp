@@ -15,6 +15,92 @@
 
 namespace annulus::rom {
 
+std::string runResultToJson(const RunResult& r) {
+  const nlohmann::json j = {{"friction_torque_Nm", r.frictionTorque_Nm},
+                            {"drive_torque_Nm", r.driveTorque_Nm},
+                            {"deviation_angle_deg", r.deviationAngle_deg},
+                            {"contact_force_N", r.contactForce_N},
+                            {"sfed_J_per_m", r.sfed_J_per_m},
+                            {"tree_J", r.tree_J},
+                            {"tree_J_per_m", r.tree_J_per_m},
+                            {"wall_time_s", r.wallTime_s}};
+  return j.dump(2);
+}
+
+RunResult runResultFromJson(const std::string& text, const std::string& where) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    throw InputError(where, std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw InputError(where, "must be a JSON object of run figures");
+  ProblemList p;
+  auto num = [&](const char* key, bool required) {
+    if (!j.contains(key)) {
+      if (required) p.add(where + "." + key, "missing");
+      return 0.0;
+    }
+    const auto& v = j.at(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) {
+      p.add(where + "." + key, "must be a finite number, got " + v.dump());
+      return 0.0;
+    }
+    return v.get<double>();
+  };
+  RunResult r;
+  r.frictionTorque_Nm = num("friction_torque_Nm", true);
+  r.driveTorque_Nm = num("drive_torque_Nm", true);
+  r.deviationAngle_deg = num("deviation_angle_deg", true);
+  r.contactForce_N = num("contact_force_N", true);
+  r.sfed_J_per_m = num("sfed_J_per_m", true);
+  r.tree_J = num("tree_J", true);
+  r.tree_J_per_m = num("tree_J_per_m", true);
+  r.wallTime_s = num("wall_time_s", false);
+  p.throwIfAny();
+  return r;
+}
+
+std::string RunBackend::incompatibility(const Scenario&, const std::string&) const {
+  return "the " + name() + " backend does not take runs made by the full solver";
+}
+
+RunResult runResultFromSummary(const std::string& summaryJson, const std::string& where) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(summaryJson);
+  } catch (const std::exception& e) {
+    throw InputError(where, std::string("not JSON: ") + e.what());
+  }
+  ProblemList p;
+  auto mean = [&](const char* k) {
+    if (!j.contains(k) || !j[k].is_object() || !j[k].contains("mean") || !j[k]["mean"].is_number()) {
+      p.add(where + "." + k + ".mean", "missing or not a number (is this a summary.json?)");
+      return 0.0;
+    }
+    return j[k]["mean"].get<double>();
+  };
+  auto num = [&](const char* k) {
+    if (!j.contains(k) || !j[k].is_number()) {
+      p.add(where + "." + k, "missing or not a number (is this a summary.json?)");
+      return 0.0;
+    }
+    return j[k].get<double>();
+  };
+  RunResult r;
+  r.frictionTorque_Nm = mean("friction_torque_Nm");
+  r.driveTorque_Nm = mean("drive_torque_Nm");
+  r.deviationAngle_deg = mean("deviation_angle_deg");
+  r.contactForce_N = mean("contact_force_N");
+  r.sfed_J_per_m = num("sfed_J_per_m");
+  r.tree_J = num("tree_J");
+  r.tree_J_per_m = num("tree_J_per_m");
+  if (j.contains("solver") && j["solver"].contains("wall_time_s") && j["solver"]["wall_time_s"].is_number())
+    r.wallTime_s = j["solver"]["wall_time_s"].get<double>();
+  p.throwIfAny();
+  return r;
+}
+
 RunResult AnalyticBackend::run(const Scenario& s) const {
   const auto t0 = std::chrono::steady_clock::now();
   const DerivedQuantities d = derive(s);
@@ -61,22 +147,27 @@ class SimulationBackend final : public RunBackend {
     const auto t0 = std::chrono::steady_clock::now();
     SimulationOptions o;
     o.coupling = coupling_;
-    const nlohmann::json j = nlohmann::json::parse(runSimulation(applyFidelity(scenario, fidelity_), o));
-    auto mean = [&](const char* k) {
-      const auto& v = j.at(k).at("mean");
-      if (!v.is_number()) throw std::runtime_error(std::string("run produced no ") + k);
-      return v.get<double>();
-    };
-    RunResult r;
-    r.frictionTorque_Nm = mean("friction_torque_Nm");
-    r.driveTorque_Nm = mean("drive_torque_Nm");
-    r.deviationAngle_deg = mean("deviation_angle_deg");
-    r.contactForce_N = mean("contact_force_N");
-    r.sfed_J_per_m = j.at("sfed_J_per_m").get<double>();
-    r.tree_J = j.at("tree_J").get<double>();
-    r.tree_J_per_m = j.at("tree_J_per_m").get<double>();
+    RunResult r = runResultFromSummary(runSimulation(applyFidelity(scenario, fidelity_), o), "run summary");
     r.wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
+  }
+
+  std::string incompatibility(const Scenario& requested, const std::string& summaryJson) const override {
+    const nlohmann::json j = nlohmann::json::parse(summaryJson);
+    if (!j.contains("scenario_hash") || !j.contains("solver") || !j["solver"].contains("fluid_model"))
+      return "it has no scenario_hash or solver.fluid_model (not a summary.json of this engine)";
+    const std::string fm = j["solver"]["fluid_model"].get<std::string>();
+    const bool twoWay = fm.rfind("two-way", 0) == 0;
+    if (twoWay != (coupling_ == FluidCoupling::TwoWay))
+      return "its fluid model is '" + fm + "' but the " + name() + " backend runs " +
+             (coupling_ == FluidCoupling::TwoWay ? "two-way MPS strips" : "added mass and buoyancy only");
+    const std::string want = scenarioHash(applyFidelity(requested, fidelity_));
+    const std::string got = j["scenario_hash"].get<std::string>();
+    if (want != got)
+      return "its scenario (hash " + got.substr(0, 12) + ") is not the calibration's base scenario at this "
+             "operating point with the " + toString(fidelity_) + " preset (hash " + want.substr(0, 12) +
+             "): geometry, fluid or resolution differ";
+    return "";
   }
 
  private:

@@ -228,37 +228,21 @@ std::optional<RunResult> RunCache::get(const std::string& hash) const {
   std::ifstream in(fs::path(dir_) / (hash + ".json"));
   if (!in) return std::nullopt;
   try {
-    nlohmann::json j = nlohmann::json::parse(in);
-    RunResult r;
-    r.frictionTorque_Nm = j.at("friction_torque_Nm").get<double>();
-    r.driveTorque_Nm = j.at("drive_torque_Nm").get<double>();
-    r.deviationAngle_deg = j.at("deviation_angle_deg").get<double>();
-    r.contactForce_N = j.at("contact_force_N").get<double>();
-    r.sfed_J_per_m = j.at("sfed_J_per_m").get<double>();
-    r.tree_J = j.at("tree_J").get<double>();
-    r.tree_J_per_m = j.at("tree_J_per_m").get<double>();
-    r.wallTime_s = j.value("wall_time_s", 0.0);
-    return r;
+    std::ostringstream text;
+    text << in.rdbuf();
+    return runResultFromJson(text.str(), hash);
   } catch (const std::exception&) {
     return std::nullopt;  // a damaged cache entry is simply run again
   }
 }
 
 void RunCache::put(const std::string& hash, const RunResult& r) const {
-  const nlohmann::json j = {{"friction_torque_Nm", r.frictionTorque_Nm},
-                            {"drive_torque_Nm", r.driveTorque_Nm},
-                            {"deviation_angle_deg", r.deviationAngle_deg},
-                            {"contact_force_N", r.contactForce_N},
-                            {"sfed_J_per_m", r.sfed_J_per_m},
-                            {"tree_J", r.tree_J},
-                            {"tree_J_per_m", r.tree_J_per_m},
-                            {"wall_time_s", r.wallTime_s}};
   const fs::path final = fs::path(dir_) / (hash + ".json");
   const fs::path tmp = fs::path(dir_) / (hash + ".json.tmp" + std::to_string(
       std::hash<std::thread::id>{}(std::this_thread::get_id())));
   {
     std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
+    out << runResultToJson(r) << "\n";
   }
   fs::rename(tmp, final);
 }
@@ -289,6 +273,41 @@ void LocalExecutor::execute(const std::vector<Scenario>& runs,
   worker();
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
+}
+
+AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& source,
+                             const CalibrationConfig& c, const RunBackend& backend) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(summaryJson);
+  } catch (const std::exception& e) {
+    throw InputError(source, std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("scenario"))
+    throw InputError(source, "has no 'scenario' (expected a summary.json of `annulus simulate` or a recomputation)");
+  AddedRun a;
+  a.source = source;
+  nlohmann::json scenario = j["scenario"];
+  if (scenario.is_object()) scenario.erase("applied_defaults");  // a record of the run, not an input
+  const Scenario s = loadScenarioText(scenario.dump(), source + ".scenario");
+  a.point = operatingPointOf(s);
+  a.result = runResultFromSummary(summaryJson, source);
+  if (const std::string why = backend.incompatibility(applyOperatingPoint(c.baseScenario, a.point), summaryJson);
+      !why.empty())
+    throw InputError(source, "cannot join this calibration: " + why);
+  const auto& fields = operatingPointFields();
+  ProblemList p;
+  for (std::size_t i = 0; i < fields.size() && i < c.ranges.size(); ++i) {
+    const double v = a.point.*(fields[i].member);
+    const InputRange& r = c.ranges[i];
+    const double tol = 1e-9 * std::max(1.0, std::abs(r.hi));
+    if (v < r.lo - tol || v > r.hi + tol)
+      p.add(source + ".scenario: " + fields[i].key,
+            "value " + formatNumber(v) + " is outside the calibration range [" + formatNumber(r.lo) + ", " +
+                formatNumber(r.hi) + "] " + fields[i].unit);
+  }
+  p.throwIfAny();
+  return a;
 }
 
 // ---------------------------------------------------------------- design and fit
@@ -537,7 +556,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   const std::string cacheDir = !opt.cacheDir.empty() ? opt.cacheDir : c.cacheDir;
   if (cacheDir.empty()) throw InputError("cache_dir", "no cache directory given");
   const RunCache cache(cacheDir);
-  LocalExecutor exec(backend, opt.jobs);
+  LocalExecutor local(backend, opt.jobs);
+  Executor& exec = opt.executor ? *opt.executor : local;
   Progress progress(opt.progress, c.initialRuns + c.adaptiveRuns);
 
   const Eigen::MatrixXd unit = c.designMethod == "sobol"
@@ -548,6 +568,24 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   progress.note(std::to_string(points.size()) + " initial runs (" + c.designMethod + ", " +
                 std::to_string(dims) + " varying inputs), backend " + backend.name() + ", cache " + cacheDir);
   std::vector<RunResult> results = runPoints(c, points, cache, exec, progress, hashes);
+
+  // Runs made elsewhere join the design here (and the cache, so a rerun finds them again).
+  int addedCount = 0;
+  for (const AddedRun& a : opt.addedRuns) {
+    const std::string h = scenarioHash(applyOperatingPoint(c.baseScenario, a.point));
+    if (std::find(hashes.begin(), hashes.end(), h) != hashes.end()) {
+      progress.note("added run " + a.source + " is already in the design (scenario " + h.substr(0, 12) +
+                    "); not counted twice");
+      continue;
+    }
+    cache.put(h, a.result);
+    points.push_back(a.point);
+    results.push_back(a.result);
+    hashes.push_back(h);
+    ++addedCount;
+  }
+  if (!opt.addedRuns.empty())
+    progress.note(std::to_string(addedCount) + " added runs joined the design");
 
   // Adaptive rounds: fit, then add the candidates where the surrogate is least sure (largest
   // predictive std relative to the output's signal std, max over outputs). Within a round, points
@@ -617,9 +655,11 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   m.provenance.scenarioHashes = hashes;
   m.provenance.design = c.designMethod + " " + std::to_string(c.initialRuns) + " + adaptive " +
                         std::to_string(c.adaptiveRuns) + " (batch " + std::to_string(c.adaptiveBatch) +
-                        "), seed " + std::to_string(c.seed);
+                        "), seed " + std::to_string(c.seed) +
+                        (addedCount ? " + " + std::to_string(addedCount) + " added runs" : "");
   if (stats) {
     stats->runs = static_cast<int>(points.size());
+    stats->addedRuns = addedCount;
     stats->cachedRuns = progress.cachedCount();
     stats->executedRuns = progress.executedCount();
     stats->wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

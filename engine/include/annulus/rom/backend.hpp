@@ -20,6 +20,11 @@ struct RunResult {
   double wallTime_s = 0.0;
 };
 
+// The run's figures as JSON (keys with units, as in the run cache and `annulus run-backend`), and
+// back; runResultFromJson throws InputError naming a missing or non-numeric key.
+std::string runResultToJson(const RunResult& r);
+RunResult runResultFromJson(const std::string& text, const std::string& where);
+
 class RunBackend {
  public:
   virtual ~RunBackend() = default;
@@ -27,7 +32,14 @@ class RunBackend {
   virtual std::string version() const = 0;
   // Must be safe to call concurrently from several threads.
   virtual RunResult run(const Scenario& s) const = 0;
+  // For runs made elsewhere (a recomputation job's or `annulus simulate`'s summary.json): "" when
+  // the summary is what run(requested) would have computed (same scenario after the backend's
+  // resolution preset, same fluid model), else the reason it is not.
+  virtual std::string incompatibility(const Scenario& requested, const std::string& summaryJson) const;
 };
+
+// The run figures of a summary.json (CONTRACTS.md keys: the means over the averaging window).
+RunResult runResultFromSummary(const std::string& summaryJson, const std::string& where);
 
 // TEST BACKEND, NOT PHYSICS: the soft-string baseline (features.hpp) with simple closed-form fluid
 // corrections, so that the calibration pipeline, the GP and the artifact can be exercised before

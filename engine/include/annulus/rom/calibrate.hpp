@@ -82,14 +82,31 @@ class LocalExecutor final : public Executor {
   int jobs_;
 };
 
+// A run made outside this calibration (a recomputation job, `annulus simulate`), fed back as a
+// training sample (`annulus calibrate --add-runs`).
+struct AddedRun {
+  OperatingPoint point;
+  RunResult result;
+  std::string source;  // file it came from
+};
+
+// Reads a summary.json (a file, or a recomputation's summary_json text) as a training sample for
+// `c` run through `backend`: InputError naming `source` when it is not the same physics at the
+// same resolution on the same well (RunBackend::incompatibility) or lies outside the config's ranges.
+AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& source,
+                             const CalibrationConfig& c, const RunBackend& backend);
+
 struct CalibrationOptions {
   int jobs = 1;
   std::string cacheDir;          // overrides the config's
   std::ostream* progress = nullptr;  // progress lines with ETA (stderr in the CLI)
+  Executor* executor = nullptr;  // null: a LocalExecutor with `jobs` threads
+  std::vector<AddedRun> addedRuns;  // joined to the design before the adaptive rounds
 };
 
 struct CalibrationStats {
   int runs = 0;
+  int addedRuns = 0;
   int cachedRuns = 0;
   int executedRuns = 0;
   double wallTime_s = 0.0;

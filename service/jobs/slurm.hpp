@@ -1,0 +1,103 @@
+#pragma once
+// Slurm as a batch backend (DESIGN.md "Deployment"): runs are `annulus` processes submitted with
+// sbatch, followed with scontrol, cancelled with scancel; inputs and outputs live in a directory
+// shared with the compute nodes. One client serves both the calibration executor (`annulus
+// calibrate --executor slurm`) and the server's recomputation jobs (recomputation_backend: slurm).
+// No gRPC here; the client tools are run as child processes without a shell.
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "annulus/rom/calibrate.hpp"
+
+namespace annulus::jobs {
+
+class SlurmError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct SlurmConfig {
+  std::string sharedDir;         // scripts, inputs, outputs; must be visible on the compute nodes
+  std::string annulusBinary;     // the `annulus` executable as the nodes see it; empty: this process's
+  std::string partition;         // empty: the cluster's default partition
+  std::string slurmConf;         // SLURM_CONF for sbatch/scontrol/scancel; empty: the environment's
+  std::string timeLimit;         // sbatch --time (e.g. "02:00:00"); empty: the partition's limit
+  int cpusPerTask = 1;
+  double pollInterval_s = 0.5;
+  std::vector<std::string> extraSbatchArgs;
+};
+
+enum class SlurmState { Pending, Running, Completed, Failed, Cancelled, Unknown };
+const char* toString(SlurmState s);
+
+struct SlurmJobStatus {
+  SlurmState state = SlurmState::Unknown;
+  std::string rawState;  // JobState as scontrol prints it (PENDING, RUNNING, COMPLETED, TIMEOUT, ...)
+  std::string exitCode;  // "0:0"
+  std::string reason;
+};
+
+// Output of a child process run without a shell.
+struct CommandResult {
+  int exitCode = -1;  // -1: could not be started or was killed
+  std::string out;
+  std::string err;
+};
+// `env` entries are NAME=VALUE added to this process's environment. Kills the child after
+// `timeout_s` (exitCode -1, err says so).
+CommandResult runCommand(const std::vector<std::string>& argv, const std::vector<std::string>& env,
+                         double timeout_s);
+
+// Path of the running executable (/proc/self/exe).
+std::string selfExecutable();
+
+class SlurmClient {
+ public:
+  // Throws InputError naming the setting when the shared directory is missing or not writable,
+  // or the client tools are not installed.
+  explicit SlurmClient(SlurmConfig config);
+
+  // sbatch of the script file; returns the job id. SlurmError carries sbatch's message.
+  std::string submit(const std::string& scriptPath, const std::string& jobName, const std::string& stdoutPath,
+                     const std::string& stderrPath) const;
+  // scontrol show job; Unknown when Slurm no longer knows the job (purged after MinJobAge).
+  SlurmJobStatus status(const std::string& jobId) const;
+  void cancel(const std::string& jobId) const;
+
+  const SlurmConfig& config() const { return config_; }
+  std::string annulusBinary() const;
+
+ private:
+  std::vector<std::string> env() const;
+  SlurmConfig config_;
+};
+
+// Writes an executable /bin/sh script that runs `argv` with exec (each argument single-quoted).
+void writeJobScript(const std::string& path, const std::vector<std::string>& argv);
+
+// The last `maxBytes` of a file ("" when it does not exist), for error messages.
+std::string fileTail(const std::string& path, std::size_t maxBytes = 2000);
+
+// Calibration runs as Slurm jobs: each run is `annulus run-backend --backend NAME scenario.json
+// --out result.json` in sharedDir/calibration/<scenario hash>/, at most `maxInFlight` at a time.
+// The backend is the same code as local execution, so results are the same numbers. A failed job
+// cancels the others and throws with the job's own error output.
+class SlurmExecutor final : public rom::Executor {
+ public:
+  SlurmExecutor(const SlurmClient& client, std::string backendName, int maxInFlight,
+                std::function<void(const std::string&)> log = {});
+  void execute(const std::vector<Scenario>& runs,
+               const std::function<void(std::size_t, const rom::RunResult&)>& onDone) override;
+
+ private:
+  const SlurmClient& client_;
+  std::string backend_;
+  int maxInFlight_;
+  std::function<void(const std::string&)> log_;
+};
+
+}  // namespace annulus::jobs
