@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "annulus/v1/advisory.grpc.pb.h"
@@ -73,7 +74,8 @@ int report(const grpc::Status& s) {
 }
 
 int run(const Args& args) {
-  const std::string action = args.positional(0, "ACTION (predict|health|models|reload|loadgen|export-runs)");
+  const std::string action =
+      args.positional(0, "ACTION (predict|health|models|reload|loadgen|recompute|recomputation|export-runs)");
   const std::string target = args.value("target").value_or("127.0.0.1:50051");
   auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
   auto deadline = [] { return std::chrono::system_clock::now() + std::chrono::seconds(5); };
@@ -141,6 +143,43 @@ int run(const Args& args) {
     if (!r.firstError.empty()) std::cerr << "first error: " << r.firstError << "\n";
     return r.failed == 0 ? kExitOk : kExitFailure;
   }
+  if (action == "recompute") {
+    // Submits a recomputation: --scenario FILE, or the operating point (--set) on the model's geometry.
+    auto stub = v1::RecomputationService::NewStub(channel);
+    v1::SubmitRecomputationRequest req;
+    v1::Recomputation* r = req.mutable_recomputation();
+    if (auto f = args.value("scenario")) {
+      std::ifstream in(*f);
+      if (!in) throw InputError("--scenario", "cannot read '" + *f + "'");
+      std::ostringstream text;
+      text << in.rdbuf();
+      r->set_scenario_yaml(text.str());
+    } else {
+      *r->mutable_point() = pointFromSets(args);
+    }
+    r->set_fidelity(args.value("fidelity").value_or("calibration"));
+    r->set_fluid_model(args.value("fluid-model").value_or("two-way"));
+    req.set_request_id(args.value("request-id").value_or(""));
+    v1::Recomputation resp;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    if (const char* token = std::getenv("ANNULUS_TOKEN"); token != nullptr && *token != '\0')
+      ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+    const grpc::Status s = stub->SubmitRecomputation(&ctx, req, &resp);
+    if (s.ok()) std::cout << toJson(resp) << "\n";
+    return report(s);
+  }
+  if (action == "recomputation") {
+    auto stub = v1::RecomputationService::NewStub(channel);
+    v1::GetRecomputationRequest req;
+    req.set_name(args.positional(1, "NAME (recomputations/{id})"));
+    v1::Recomputation resp;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    const grpc::Status s = stub->GetRecomputation(&ctx, req, &resp);
+    if (s.ok()) std::cout << toJson(resp) << "\n";
+    return report(s);
+  }
   if (action == "export-runs") {
     // Finished recomputations as calibration samples: one summary.json per job, for
     // `annulus calibrate --add-runs DIR`.
@@ -172,17 +211,20 @@ int run(const Args& args) {
               << " (use: annulus calibrate CONFIG --add-runs " << dir.string() << ")\n";
     return kExitOk;
   }
-  throw InputError("ACTION", "'" + action + "' is not one of predict, health, models, reload, loadgen, export-runs");
+  throw InputError("ACTION", "'" + action + "' is not one of predict, health, models, reload, loadgen, recompute, "
+                                "recomputation, export-runs");
 }
 
 const Registrar reg{Command{
     "client",
-    "annulus client predict|health|models|reload|loadgen|export-runs [--target ADDR] [--set KEY=VALUE ...] "
-    "[--strict] [--path MODEL.json] [--rate N] [--duration S] [--channels N] [--json] [--out DIR]",
+    "annulus client predict|health|models|reload|loadgen|recompute|recomputation NAME|export-runs "
+    "[--target ADDR] [--set KEY=VALUE ...] [--strict] [--path MODEL.json] [--rate N] [--duration S] "
+    "[--channels N] [--json] [--out DIR] [--scenario FILE] [--fidelity F] [--fluid-model M] [--request-id ID]",
     "calls a running annulus server (reload and export-runs send $ANNULUS_TOKEN); loadgen: open-loop "
     "Predict load at --rate per second, latency p50/p99/p99.9; export-runs: every SUCCEEDED "
     "recomputation's summary.json into --out, for `annulus calibrate --add-runs`",
-    {"target", "set", "path", "rate", "duration", "channels", "service", "out"},
+    {"target", "set", "path", "rate", "duration", "channels", "service", "out", "scenario", "fidelity",
+     "fluid-model", "request-id"},
     {"strict", "json"},
     run}};
 

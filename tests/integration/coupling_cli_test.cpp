@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -55,4 +56,35 @@ TEST(CouplingCli, SimulateTwoWayWritesCouplingStatsStripPlotsAndVtu) {
                         "strip_pressure_mid.svg", "strip_profile_mid.csv", "strip00_000001.vtu"})
     EXPECT_TRUE(fs::exists(dir / "out" / f) && fs::file_size(dir / "out" / f) > 100) << f;
   EXPECT_NE(readFile(dir / "stderr").find("ETA"), std::string::npos);
+}
+
+// The study's horizontal benchmark: the pipe settles onto the low side before the fluid starts,
+// and each strip's inner wall is moved there gradually (CoupledSolver::settleStatic). A jump of
+// the wall through the particles (or a wall speed tied to the CFL step) blew the strips up
+// ("particles left the domain"); now the run goes on with finite figures, the strips sit at the
+// clamped eccentricity and the fluid keeps a sane time step (few substeps per coupling step).
+TEST(CouplingCli, HorizontalSettledPipeStartsTheStripsEccentricWithoutBlowUp) {
+  const fs::path dir = fs::path(testing::TempDir()) / "annulus-coupling-horizontal";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string y = readFile(fs::path(ANNULUS_SOURCE_DIR) / "models/scenarios/paper-benchmark.yaml");
+  replace(y, "end_time_s: 3.0", "end_time_s: 0.001");
+  replace(y, "output_interval_s: 0.01", "output_interval_s: 0.0005");
+  std::ofstream(dir / "horizontal.yaml") << y;
+  const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "horizontal.yaml").string() +
+                          " --fidelity calibration --out " + (dir / "out").string() + " > " +
+                          (dir / "stdout").string() + " 2> " + (dir / "stderr").string();
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << readFile(dir / "stderr");
+  const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
+  ASSERT_EQ(j["coupling"]["strips"].size(), 2u);
+  for (const auto& s : j["coupling"]["strips"]) {
+    EXPECT_GT(s["eccentricity"].get<double>(), 0.4) << s.dump();  // lying on the low side, clamped
+    EXPECT_TRUE(s["offset_clamped"].get<bool>());
+  }
+  EXPECT_EQ(j["coupling"]["unconverged_steps"].get<long long>(), 0);
+  const double perStep = j["coupling"]["fluid_steps"].get<double>() / j["coupling"]["iterations"].get<double>() / 2.0;
+  EXPECT_LT(perStep, 5.0) << "fluid substeps per strip and interface iteration";
+  for (const char* k : {"friction_torque_Nm", "drive_torque_Nm", "deviation_angle_deg", "contact_force_N"})
+    EXPECT_TRUE(std::isfinite(j[k]["mean"].get<double>())) << k;
 }

@@ -100,9 +100,60 @@ void CoupledSolver::buildStrips() {
 }
 
 bool CoupledSolver::settleStatic() {
-  // The strips keep their concentric start: an eccentric particle start near the wall gives an
-  // indefinite PPE in the fluid module (see the issue note); the fluid follows the pipe from there.
-  return structure_->settleStatic();
+  const bool ok = structure_->settleStatic();
+  relocateStrips();
+  return ok;
+}
+
+void CoupledSolver::relocateStrips() {
+  // The strips are built concentric (an eccentric particle start next to the wall gives an
+  // indefinite PPE); a settled pipe lies off-centre. Its inner wall is moved there gradually, at
+  // most 2 % of a spacing per fluid step, and the fluid is let rest: a jump of the wall through
+  // the particles would overlap them and blow the pressure up.
+  const int nodes = structure_->model().nodes;
+  const Eigen::VectorXd& q = structure_->positions();
+  Eigen::VectorXd x(nodes), y(nodes);
+  for (int i = 0; i < nodes; ++i) {
+    x(i) = q(kDofPerNode * i + kX);
+    y(i) = q(kDofPerNode * i + kY);
+  }
+  const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y);
+  const int K = map_->strips();
+  std::exception_ptr failure;
+#pragma omp parallel for schedule(dynamic)
+  for (int k = 0; k < K; ++k) {
+    try {
+      fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
+      Eigen::Vector2d target(sx(k), sy(k));
+      if (target.norm() > maxFluidOffset_m_) target *= maxFluidOffset_m_ / target.norm();
+      const int wall = strip.wallIndex("inner");
+      // A fixed, slow wall speed (1 cm/s, squeeze flow far below the spin's speeds), at most 2 % of
+      // a spacing per step: a speed tied to the step would feed back through the CFL limit.
+      const double speed_m_s = 0.01;
+      Eigen::Vector2d c = Eigen::Vector2d::Zero();
+      const Eigen::Vector2d dir = target.norm() > 0 ? Eigen::Vector2d(target.normalized()) : Eigen::Vector2d::Zero();
+      for (double left = target.norm(); left > 1e-12;) {
+        const double dt = std::min({strip.stableTimeStep_s(), 0.02 * annulusSpec_.spacing_m / speed_m_s, left / speed_m_s});
+        strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0),
+                            fluid::Vec3(speed_m_s * dir.x(), speed_m_s * dir.y(), 0.0), 0.0);
+        strip.step(dt);
+        c += speed_m_s * dt * dir;
+        left -= speed_m_s * dt;
+      }
+      c = target;
+      for (int i = 0; i < 50; ++i) {
+        strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3::Zero(), 0.0);
+        strip.step(strip.stableTimeStep_s());
+      }
+      strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3::Zero(), 0.0);
+      reports_[static_cast<std::size_t>(k)].eccentricity = c.norm() / clearance_m_;
+    } catch (...) {
+#pragma omp critical(annulus_coupling_failure)
+      if (!failure) failure = std::current_exception();
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+  trial_.clear();
 }
 
 int CoupledSolver::particles() const {

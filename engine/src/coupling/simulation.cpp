@@ -157,7 +157,8 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     solver = dryOrAddedMass.get();
   }
   const StructureModel& model = solver->model();
-  const bool settled = solver->settleStatic();
+  // Two-way: the strips' walls follow the settled pipe (CoupledSolver::settleStatic).
+  const bool settled = twoWay ? coupled->settleStatic() : solver->settleStatic();
   const double endTime = s.simulation.endTime_s;
   const double outDt = s.simulation.outputInterval_s > 0 ? s.simulation.outputInterval_s : endTime / 100;
   const double nominalDt = twoWay ? coupled->couplingStep_s()

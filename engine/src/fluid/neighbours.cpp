@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "annulus/core/error.hpp"
 
@@ -13,9 +15,24 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
   const int n = static_cast<int>(x.size());
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max());
   Vec3 hi = Vec3::Constant(std::numeric_limits<double>::lowest());
-  for (const Vec3& p : x) {
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Vec3& p = x[i];
+    if (!p.allFinite())
+      throw std::runtime_error("MPS: particle " + std::to_string(i) + " has a non-finite position: the fluid step diverged");
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
+  }
+  // Particles spread over far more cells than there are particles have left the domain (a wall
+  // was crossed, the step diverged); the cell grid would not fit in memory either.
+  {
+    double cellsTotal = 1.0;
+    for (int a = 0; a < dimension; ++a)
+      if (!box.periodic[a]) cellsTotal *= std::max(1.0, (hi[a] - lo[a]) / radius_m + 1.0);
+    const double limit = std::max(1e6, 64.0 * static_cast<double>(x.size()));
+    if (cellsTotal > limit)
+      throw std::runtime_error("MPS: particles spread over " + formatNumber((hi - lo).head(dimension).maxCoeff()) +
+                               " m, " + formatNumber(cellsTotal) + " kernel cells for " + std::to_string(x.size()) +
+                               " particles: some left the domain (the fluid step diverged)");
   }
   std::array<int, 3> cells{1, 1, 1};
   std::array<bool, 3> wrapCells{false, false, false};

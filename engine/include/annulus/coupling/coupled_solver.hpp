@@ -72,7 +72,7 @@ class CoupledSolver {
   void advance(double dt_s);
   // Static equilibrium of the structure (lying on the wall), then the strips are rebuilt around
   // the settled pipe positions so that the fluid starts where the structure is.
-  bool settleStatic();
+  bool settleStatic();  // the structure's static settle, then each strip's wall moved to the pipe
 
   structure::StructureSolver& structure() { return *structure_; }
   const structure::StructureSolver& structure() const { return *structure_; }
@@ -91,6 +91,7 @@ class CoupledSolver {
   double fluidPower_W() const;
 
  private:
+  void relocateStrips();
   void couplingStep(double h);
   void buildStrips();  // from the structure's current positions (offsets clamped)
   // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
