@@ -1,5 +1,9 @@
 #include "jobs/job_queue.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <exception>
 
 namespace annulus::jobs {
@@ -17,7 +21,13 @@ void JobQueue::start() {
   if (started_) return;
   started_ = true;
   for (const std::string& id : store_.recover()) pending_.push_back(id);
-  for (int i = 0; i < options_.workers; ++i) threads_.emplace_back([this] { workerLoop(); });
+  for (int i = 0; i < options_.workers; ++i)
+    threads_.emplace_back([this] {
+      // Linux: per-thread nice; threads this one creates (the solver's OpenMP team) inherit it.
+      if (options_.niceness != 0)
+        (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), options_.niceness);
+      workerLoop();
+    });
 }
 
 void JobQueue::shutdown() {

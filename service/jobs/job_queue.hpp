@@ -37,6 +37,9 @@ using JobRunner = std::function<JobOutcome(const JobRecord& job, JobContext& ctx
 struct QueueOptions {
   int workers = 1;
   int capacity = 16;  // queued (not yet running) jobs
+  // Nice value of the worker threads (and of the solver threads they start): prediction traffic
+  // on the same machine keeps priority over recomputations. 0 = unchanged.
+  int niceness = 10;
   // Seen on every state change (for metrics); called outside the queue's lock.
   std::function<void(const JobRecord&)> onStateChange;
 };

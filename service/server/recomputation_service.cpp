@@ -118,6 +118,7 @@ RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, M
   jobs::QueueOptions qo;
   qo.workers = std::max(1, config_.recomputationWorkers);
   qo.capacity = std::max(1, config_.recomputationQueueCapacity);
+  qo.niceness = config_.recomputationNiceness;
   qo.onStateChange = [this](const jobs::JobRecord& r) {
     refreshGauges();
     if (jobs::isTerminal(r.state) && r.startedAt_ms > 0 && r.finishedAt_ms >= r.startedAt_ms)
@@ -160,6 +161,9 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
       SimulationOptions o;
       o.coupling = fluidModel == "added-mass" ? FluidCoupling::AddedMassOnly : FluidCoupling::TwoWay;
       o.cancelled = ctx.cancelled;
+      o.threads = config_.recomputationThreads > 0
+                      ? config_.recomputationThreads
+                      : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
       o.progress = [&](double frac, double, double eta, const std::string& partial) { ctx.progress(frac, eta, partial); };
       summary = nlohmann::json::parse(runSimulation(applyFidelity(s, fidelity), o));
       summary["executor"] = {{"kind", "local"}};

@@ -71,6 +71,16 @@ ServerConfig loadServerConfig(const std::string& path) {
       } catch (const YAML::Exception&) {
         problems.add(key, "must be an integer number of bytes");
       }
+    } else if (key == "recomputation_threads" || key == "recomputation_niceness") {
+      try {
+        const long long v = kv.second.as<long long>();
+        const long long hi = key == "recomputation_niceness" ? 19 : 1024;
+        if (v < 0 || v > hi) problems.add(key, "value " + std::to_string(v) + " must be in [0, " + std::to_string(hi) + "]");
+        else if (key == "recomputation_threads") c.recomputationThreads = static_cast<int>(v);
+        else c.recomputationNiceness = static_cast<int>(v);
+      } catch (const YAML::Exception&) {
+        problems.add(key, "must be an integer");
+      }
     } else if (key == "recomputation_workers" || key == "recomputation_queue_capacity" ||
                key == "slurm_cpus_per_task") {
       try {
@@ -101,7 +111,8 @@ ServerConfig loadServerConfig(const std::string& path) {
     } else {
       problems.add(key, "unknown key; known: listen, metrics, model, data_dir, token_file, "
                         "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
-                        "recomputation_queue_capacity, recomputation_executor, slurm_shared_dir, "
+                        "recomputation_queue_capacity, recomputation_threads, recomputation_niceness, "
+                        "recomputation_executor, slurm_shared_dir, "
                         "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
                         "slurm_cpus_per_task, slurm_poll_interval_s");
     }

@@ -33,6 +33,8 @@ struct ServerConfig {
   // The study's field strategies; the default is used when it exists (run from the repo root).
   std::string rulesPath = "models/advisory/field-strategies.yaml";
   int recomputationQueueCapacity = 16;            // queued runs; more -> RESOURCE_EXHAUSTED
+  int recomputationThreads = 0;                   // solver threads per run; 0 = all cores but one
+  int recomputationNiceness = 10;                 // nice of the recomputation threads (0..19)
   std::string recomputationExecutor = "local";    // local | slurm (sbatch of `annulus simulate`)
   jobs::SlurmConfig slurm;                        // with executor slurm; sharedDir empty: dataDir/slurm
 };

@@ -1,6 +1,10 @@
 // The run loop shared by `annulus simulate`, recomputation jobs and calibration.
 #include "annulus/coupling/simulation.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -137,6 +141,9 @@ void writeStripProfile(const fluid::MpsSolver& strip, const std::filesystem::pat
 std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   namespace fs = std::filesystem;
   const DerivedQuantities d = derive(s);
+#ifdef _OPENMP
+  if (o.threads > 0) omp_set_num_threads(o.threads);  // this thread's parallel regions only
+#endif
   const bool wet = s.fluid.has_value();
   const bool twoWay = wet && o.coupling == FluidCoupling::TwoWay;
   const bool files = !o.outDir.empty();

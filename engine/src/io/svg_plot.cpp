@@ -68,11 +68,17 @@ SvgPlot::SvgPlot(std::string title, std::string xLabel, std::string yLabel)
     : title_(std::move(title)), xLabel_(std::move(xLabel)), yLabel_(std::move(yLabel)) {}
 
 SvgPlot& SvgPlot::addLine(std::string name, std::vector<double> xs, std::vector<double> ys) {
-  series_.push_back({std::move(name), std::move(xs), std::move(ys), false});
+  series_.push_back({std::move(name), std::move(xs), std::move(ys), false, {}, false});
   return *this;
 }
+SvgPlot& SvgPlot::addErrorBars(std::string name, std::vector<double> xs, std::vector<double> lo,
+                               std::vector<double> hi) {
+  series_.push_back({std::move(name), std::move(xs), std::move(lo), false, std::move(hi), true});
+  return *this;
+}
+
 SvgPlot& SvgPlot::addScatter(std::string name, std::vector<double> xs, std::vector<double> ys) {
-  series_.push_back({std::move(name), std::move(xs), std::move(ys), true});
+  series_.push_back({std::move(name), std::move(xs), std::move(ys), true, {}, false});
   return *this;
 }
 SvgPlot& SvgPlot::setXRange(double lo, double hi) { xRange_ = {lo, hi}; return *this; }
@@ -138,7 +144,14 @@ std::string SvgPlot::render() const {
     const Series& s = series_[k];
     const char* colour = kColours[k % 10];
     const std::size_t n = std::min(s.xs.size(), s.ys.size());
-    if (s.scatter) {
+    if (s.bars) {
+      o << "<g stroke=\"" << colour << "\" stroke-width=\"1\" clip-path=\"url(#plotArea)\">\n";
+      for (std::size_t i = 0; i < std::min(n, s.hi.size()); ++i)
+        if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]) && std::isfinite(s.hi[i]))
+          o << "<line x1=\"" << num(px(s.xs[i])) << "\" y1=\"" << num(py(s.ys[i])) << "\" x2=\"" << num(px(s.xs[i]))
+            << "\" y2=\"" << num(py(s.hi[i])) << "\"/>\n";
+      o << "</g>\n";
+    } else if (s.scatter) {
       o << "<g fill=\"" << colour << "\" clip-path=\"url(#plotArea)\">\n";
       for (std::size_t i = 0; i < n; ++i)
         if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))

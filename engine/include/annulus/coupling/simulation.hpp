@@ -29,7 +29,10 @@ struct SimulationOptions {
   FluidCoupling coupling = FluidCoupling::TwoWay;
   coupling::CouplingOptions couplingOptions;
   bool progressToStderr = false;
-  // Polled every output interval and every coupling step; a true answer ends the run with
+  // OpenMP threads of this run (strips, particles); 0 = the OpenMP default. Set for the calling
+  // thread only, so a server can keep a core for its prediction traffic.
+  int threads = 0;
+  // Polled every solver step and every coupling step; a true answer ends the run with
   // std::runtime_error("cancelled").
   std::function<bool()> cancelled;
   // Called about once a second: fraction done, elapsed and estimated remaining wall time, and

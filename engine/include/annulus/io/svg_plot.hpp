@@ -14,6 +14,8 @@ class SvgPlot {
   SvgPlot(std::string title, std::string xLabel, std::string yLabel);
   SvgPlot& addLine(std::string name, std::vector<double> xs, std::vector<double> ys);
   SvgPlot& addScatter(std::string name, std::vector<double> xs, std::vector<double> ys);
+  // Vertical segments from lo[i] to hi[i] at xs[i] (intervals), one legend entry.
+  SvgPlot& addErrorBars(std::string name, std::vector<double> xs, std::vector<double> lo, std::vector<double> hi);
   SvgPlot& setXRange(double lo, double hi);
   SvgPlot& setYRange(double lo, double hi);
   SvgPlot& setEqualAspect(bool on);  // same scale on both axes (orbits)
@@ -26,6 +28,8 @@ class SvgPlot {
     std::string name;
     std::vector<double> xs, ys;
     bool scatter = false;
+    std::vector<double> hi;  // error bars: ys is the lower end
+    bool bars = false;
   };
   std::string title_, xLabel_, yLabel_;
   std::vector<Series> series_;
