@@ -4,10 +4,10 @@
 #include "server/recomputation_service.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -193,6 +193,23 @@ std::string readText(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// The last "simulate: t = 0.1000 / 0.300 s ( 33.3%), wall 1.2 s, ETA 2.4 s" of a job's stderr.
+bool parseProgressLine(const std::string& text, double& t, double& fraction, double& eta) {
+  const auto at = text.rfind("simulate: t = ");
+  if (at == std::string::npos) return false;
+  const std::string line = text.substr(at);
+  const auto open = line.find('('), pct = line.find("%)"), e = line.find("ETA ");
+  if (open == std::string::npos || pct == std::string::npos || e == std::string::npos || pct < open) return false;
+  try {
+    t = std::stod(line.substr(14));
+    fraction = std::stod(line.substr(open + 1, pct - open - 1)) / 100.0;
+    eta = std::stod(line.substr(e + 4));
+  } catch (const std::exception&) {
+    return false;
+  }
+  return std::isfinite(t) && std::isfinite(fraction) && std::isfinite(eta);
+}
+
 void writeAtomically(const std::filesystem::path& p, const std::string& text) {
   const std::filesystem::path tmp = p.string() + ".tmp";
   {
@@ -234,8 +251,6 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
   }
   const nlohmann::json executor = {{"kind", "slurm"}, {"slurm_job_id", slurmId}};
   ctx.progress(0.0, -1.0, nlohmann::json({{"executor", executor}}).dump());
-  // "simulate: t = 0.1000 / 0.300 s ( 33.3%), wall 1.2 s, ETA 2.4 s" on the job's stderr.
-  static const std::regex progressLine(R"(t = ([0-9.eE+-]+) / [0-9.eE+-]+ s \(\s*([0-9.]+)%\), wall [0-9.]+ s, ETA ([0-9.]+) s)");
   double lastProgress = -1.0;
   for (;;) {
     if (ctx.cancelled()) {
@@ -263,18 +278,10 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
                                (why.empty() ? "" : ": " + why));
     }
     if (st.state == jobs::SlurmState::Running) {
-      const std::string tail = jobs::fileTail(errFile.string(), 400);
-      std::smatch m;
-      std::string last;
-      for (auto it = std::sregex_iterator(tail.begin(), tail.end(), progressLine); it != std::sregex_iterator(); ++it)
-        last = (*it)[0];
-      if (!last.empty() && std::regex_search(last, m, progressLine)) {
-        const double frac = std::stod(m[2]) / 100.0;
-        if (frac != lastProgress) {
-          lastProgress = frac;
-          ctx.progress(frac, std::stod(m[3]),
-                       nlohmann::json({{"executor", executor}, {"time_s", std::stod(m[1])}}).dump());
-        }
+      double t = 0, frac = 0, eta = 0;
+      if (parseProgressLine(jobs::fileTail(errFile.string(), 400), t, frac, eta) && frac != lastProgress) {
+        lastProgress = frac;
+        ctx.progress(frac, eta, nlohmann::json({{"executor", executor}, {"time_s", t}}).dump());
       }
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(slurm_->config().pollInterval_s));
