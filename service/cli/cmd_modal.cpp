@@ -38,7 +38,7 @@ struct Excitation {
 
 int run(const Args& args) {
   const std::string path = args.positional(0, "SCENARIO.yaml");
-  const Scenario s = loadScenarioFile(path);
+  const Scenario s = applyScenarioOverrides(loadScenarioFile(path), args, path);
   const DerivedQuantities d = derive(s);
   const bool wet = s.fluid.has_value();
   const std::vector<Mode> dry = modesOf(s, false);
@@ -137,11 +137,11 @@ int run(const Args& args) {
   return kExitOk;
 }
 
-const Registrar reg({"modal", "annulus modal SCENARIO.yaml [--json] [--out DIR]",
+const Registrar reg({"modal", "annulus modal SCENARIO.yaml [--json] [--out DIR] [--set KEY=VALUE ...] [--dry]",
                      "Natural frequencies and mode kinds (lateral, torsional, axial), dry and with fluid; "
                      "with --out DIR a Campbell diagram (campbell.svg) and modal.json.",
-                     {"out"},
-                     {"json"},
+                     {"out", "set"},
+                     {"json", "dry"},
                      run});
 
 }  // namespace

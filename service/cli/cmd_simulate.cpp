@@ -24,7 +24,7 @@ Fidelity parseFidelity(const std::string& v) {
 int run(const Args& args) {
   const std::string path = args.positional(0, "SCENARIO.yaml");
   const std::string outDir = args.require("out");
-  Scenario s = loadScenarioFile(path);
+  Scenario s = applyScenarioOverrides(loadScenarioFile(path), args, path);
   s = applyFidelity(s, parseFidelity(args.value("fidelity").value_or("as_given")));
   SimulationOptions o;
   o.outDir = outDir;
@@ -61,13 +61,13 @@ int run(const Args& args) {
 
 const Registrar reg({"simulate",
                      "annulus simulate SCENARIO.yaml --out DIR [--vtk] [--json] [--fidelity as_given|calibration|"
-                     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X]",
+                     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X] [--set KEY=VALUE ...] [--dry]",
                      "Full run: drill-string dynamics with Hertz contact and friction, two-way coupled to MPS "
                      "annulus strips when the scenario has a fluid block. Writes summary.json, timeseries.csv, "
                      "contact_profile.csv, SVG plots (torques, orbit, contact force, deviation angle, strip "
                      "velocity/pressure) and, with --vtk, VTU snapshots of the strips for ParaView.",
-                     {"out", "fidelity", "fluid-model", "coupling-tolerance"},
-                     {"vtk", "json"},
+                     {"out", "fidelity", "fluid-model", "coupling-tolerance", "set"},
+                     {"vtk", "json", "dry"},
                      run});
 
 }  // namespace

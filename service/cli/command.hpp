@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "annulus/scenario/scenario.hpp"
+
 namespace annulus::cli {
 
 // Parsed command line of one subcommand: positionals, --flag[=value] / --flag value options
@@ -40,6 +42,11 @@ std::map<std::string, Command>& registry();
 struct Registrar {
   explicit Registrar(Command c);
 };
+
+// --set KEY=VALUE (operating-point keys: rotary_speed_rpm, feed_force_N, flow_rate_L_min,
+// kinematic_viscosity_m2_s, density_kg_m3, friction_coefficient, formation_modulus_Pa,
+// pump_pressure_Pa) and --dry (no fluid block) applied to a loaded scenario, re-validated.
+Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string& source);
 
 // Exit codes (CONTRACTS.md): 0 ok, 2 bad input, 1 anything else.
 inline constexpr int kExitOk = 0;

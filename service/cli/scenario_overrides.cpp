@@ -1,0 +1,51 @@
+// --set KEY=VALUE and --dry on `simulate` and `modal`: the operating-point inputs of a scenario
+// changed from the command line (sweeps without editing files), validated like the file itself.
+#include <string>
+
+#include "annulus/core/error.hpp"
+#include "annulus/rom/operating_point.hpp"
+#include "annulus/scenario/scenario_json.hpp"
+#include "cli/command.hpp"
+
+namespace annulus::cli {
+
+Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string& source) {
+  const auto sets = args.values("set");
+  if (sets.empty() && !args.has("dry")) return s;
+  if (args.has("dry")) s.fluid.reset();
+  for (const std::string& kv : sets) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    if (eq == std::string::npos) throw InputError("--set " + kv, "expected KEY=VALUE");
+    const std::string text = kv.substr(eq + 1);
+    double v = 0.0;
+    try {
+      std::size_t used = 0;
+      v = std::stod(text, &used);
+      if (used != text.size()) throw std::invalid_argument(text);
+    } catch (const std::exception&) {
+      throw InputError("--set " + key, "'" + text + "' is not a number (SI, in the key's unit)");
+    }
+    const bool fluidKey = key == "flow_rate_L_min" || key == "density_kg_m3" || key == "kinematic_viscosity_m2_s";
+    if (fluidKey && !s.fluid) throw InputError("--set " + key, "the scenario has no fluid block (dry run)");
+    if (key == "rotary_speed_rpm") s.operation.rotarySpeed_rpm = v;
+    else if (key == "feed_force_N") s.operation.feedForce_N = v;
+    else if (key == "pump_pressure_Pa") s.operation.pumpPressure_Pa = v;
+    else if (key == "friction_coefficient") s.contact.frictionCoefficient = v;
+    else if (key == "formation_modulus_Pa") s.well.formation.youngsModulus_Pa = v;
+    else if (key == "flow_rate_L_min") s.fluid->flowRate_L_min = v;
+    else if (key == "density_kg_m3") s.fluid->density_kg_m3 = v;
+    else if (key == "kinematic_viscosity_m2_s") {
+      s.fluid->rheology = RheologySpec{};
+      s.fluid->rheology.model = RheologyModel::Newtonian;
+      s.fluid->rheology.kinematicViscosity_m2_s = v;
+    } else {
+      throw InputError("--set " + key, "unknown key; did you mean '" + rom::closestOperatingPointKey(key) +
+                                           "'? (operating-point keys of the scenario)");
+    }
+  }
+  // Through the loader again: every range and cross-field check applies to the result.
+  return loadScenarioText(scenarioToJsonText(s, false), source + " with --set/--dry");
+}
+
+}  // namespace annulus::cli
