@@ -124,3 +124,33 @@ TEST(StructureCli, ModalJsonDryAndWetWithCampbellDiagram) {
 }
 
 }  // namespace
+
+// Sweeps from the command line: --set changes an operating-point input (validated like the
+// file), --dry drops the fluid block; a bad key or value is exit 2 naming it.
+TEST(StructureCli, SimulateSetAndDryOverrideTheScenarioAndAreValidated) {
+  const fs::path dir = scratch("set-dry");
+  std::ofstream(dir / "wet.yaml") << shortScenario(true);
+  ASSERT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --fluid-model added-mass --set rotary_speed_rpm=750 "
+                   "--set density_kg_m3=1300 --out " + (dir / "a").string(), dir / "a.txt"), 0)
+      << readFile(dir / "a.txt.err");
+  const auto a = nlohmann::json::parse(readFile(dir / "a/summary.json"));
+  EXPECT_DOUBLE_EQ(a["scenario"]["operation"]["rotary_speed_rpm"].get<double>(), 750.0);
+  EXPECT_DOUBLE_EQ(a["scenario"]["fluid"]["density_kg_m3"].get<double>(), 1300.0);
+  ASSERT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --dry --out " + (dir / "b").string(), dir / "b.txt"), 0)
+      << readFile(dir / "b.txt.err");
+  const auto b = nlohmann::json::parse(readFile(dir / "b/summary.json"));
+  EXPECT_FALSE(b["scenario"].contains("fluid"));
+  EXPECT_EQ(b["solver"]["fluid_model"], "none (dry)");
+  EXPECT_NE(a["scenario_hash"], b["scenario_hash"]);
+
+  EXPECT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --set rotary_sped_rpm=5 --out " + (dir / "c").string(),
+                   dir / "c.txt"), 2);
+  EXPECT_NE(readFile(dir / "c.txt.err").find("did you mean 'rotary_speed_rpm'"), std::string::npos)
+      << readFile(dir / "c.txt.err");
+  EXPECT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --set density_kg_m3=-5 --out " + (dir / "d").string(),
+                   dir / "d.txt"), 2);
+  EXPECT_NE(readFile(dir / "d.txt.err").find("density_kg_m3"), std::string::npos) << readFile(dir / "d.txt.err");
+  EXPECT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --dry --set flow_rate_L_min=50 --out " +
+                   (dir / "e").string(), dir / "e.txt"), 2);
+  EXPECT_NE(readFile(dir / "e.txt.err").find("no fluid block"), std::string::npos) << readFile(dir / "e.txt.err");
+}
