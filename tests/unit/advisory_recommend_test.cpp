@@ -124,17 +124,22 @@ TEST(Recommend, HoldsItsTimeBudgetWithASlowModel) {
   RecommendRequest req = baseRequest();
   req.maxEvaluations = 1'000'000;  // only the clock can stop it
   req.budget = std::chrono::microseconds(5000);
-  // Each prediction costs ~50 us: the full search would need far more than 5 ms.
-  auto slow = [](const OperatingPoint& p) {
+  // Each prediction costs ~50 us: the full search would need far more than 5 ms. What is checked
+  // is the behaviour, not the machine's speed: once the budget is spent, the search starts no new
+  // evaluation except the single-change ranking (at most 4) and the one already in flight.
+  const auto start = std::chrono::steady_clock::now();
+  int afterBudget = 0;
+  auto slow = [&](const OperatingPoint& p) {
     const auto t0 = std::chrono::steady_clock::now();
+    if (t0 - start > req.budget) ++afterBudget;
     while (std::chrono::steady_clock::now() - t0 < std::chrono::microseconds(50)) {
     }
     return analyticPredict(p);
   };
   const Recommendation r = recommend(req, slow);
-  // The search stops at the budget; the single-change ranking adds at most 4 evaluations.
-  EXPECT_LT(r.elapsed_s, 0.005 + 4 * 50e-6 + 0.002);
+  EXPECT_LE(afterBudget, 8) << "evaluations started after the budget was spent (4 ranking + clock skew)";
   EXPECT_LT(r.evaluations, 140);
+  EXPECT_LT(r.elapsed_s, 0.05) << "an order of magnitude over the budget: it did not stop";
 }
 
 TEST(Recommend, OutsideEnvelopeRecommendsOnlyInsideAndSuggestsRecomputation) {
