@@ -1,11 +1,15 @@
 // Fine-resolution MPS cases (label slow, not in CI): convergence of Poiseuille and Couette at
-// three spacings with the observed order, the eccentric journal bearing and the 2-D dam break.
+// three spacings with the observed order, the eccentric journal bearing, the 2-D dam break and
+// the concentric spinning pipe at the study's 600 rpm.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
 #include "annulus/fluid/cases.hpp"
+#include "annulus/fluid/mps_solver.hpp"
+#include "annulus/fluid/particles.hpp"
+#include "annulus/fluid/rheology.hpp"
 
 using namespace annulus::fluid;
 
@@ -73,4 +77,47 @@ TEST(FluidSlow, DamBreakSurgeFrontAgainstMartinMoyceWithin10Percent) {
               r.maxRelativeError, r.meanOffset);
   constexpr double kTolerance = 0.10;
   EXPECT_LT(r.maxRelativeError, kTolerance);
+}
+
+// The study's annulus (R2 = 35.5 mm, R1 = 38 mm, water) with the pipe spinning at 600 rpm and held
+// concentric: by symmetry the net lateral force on the pipe is zero and the torque is Couette's
+// 4 pi mu omega R1^2 R2^2 / (R1^2 - R2^2) per metre (laminar; Ta 2.2e6 is above the Taylor limit,
+// so a 2-D strip can only be compared with the laminar value). Tolerances: |F| below 5 % of the
+// string's buoyed weight per metre (70 N/m -> 3.5 N/m), torque within 30 %. KNOWN FAILURE
+// (measured 2026-12-12): max |F| after 15 ms 1300 N/m at l = 0.6 mm and 17709 N/m at 0.3 mm,
+// growing in time; torque 0.0407 and 0.0709 N m/m against Couette's 0.00782 (5.2x and 9.1x). This pressure noise on a spinning wall is what
+// makes the two-way coupled runs at operating rpm blow up (issue notes of Fluid and Coupled solver).
+TEST(FluidSlow, ConcentricSpinningPipeFeelsNoNetLateralForceAndCouetteTorque) {
+  for (double spacing : {6e-4, 3e-4}) {
+    AnnulusSpec spec;
+    spec.innerRadius_m = 0.0355;
+    spec.outerRadius_m = 0.038;
+    spec.spacing_m = spacing;
+    FluidProperties fp;
+    fp.density_kg_m3 = 1000;
+    annulus::RheologySpec rs;
+    rs.model = annulus::RheologyModel::Newtonian;
+    rs.kinematicViscosity_m2_s = 1e-6;
+    fp.rheology = Rheology::fromSpec(rs, 1000);
+    MpsOptions mo;
+    mo.axialField = true;
+    MpsSolver s(makeAnnulus2d(spec), fp, mo);
+    const int wall = s.wallIndex("inner");
+    const double omega = 62.83;
+    double t = 0, maxForce = 0, torque = 0;
+    while (t < 0.03) {
+      s.setWallMotion(wall, Vec3::Zero(), Vec3::Zero(), omega * std::min(1.0, t / 0.01));
+      const double dt = s.stableTimeStep_s();
+      s.step(dt);
+      t += dt;
+      if (t > 0.015) {
+        maxForce = std::max(maxForce, s.wallLoad(wall).force_N().norm());
+        torque = s.wallLoad(wall).torque_Nm.z();
+      }
+    }
+    const double R1 = 0.038, R2 = 0.0355;
+    const double couette = 4 * 3.141592653589793 * 1e-3 * omega * R1 * R1 * R2 * R2 / (R1 * R1 - R2 * R2);
+    EXPECT_LT(maxForce, 3.5) << "spacing " << spacing << ": net lateral force N/m";
+    EXPECT_NEAR(std::abs(torque), couette, 0.3 * couette) << "spacing " << spacing << ": torque N m/m";
+  }
 }
