@@ -1,7 +1,7 @@
 // `annulus calibrate CONFIG.yaml --out MODEL.json [--executor local|slurm] [--jobs N] [--cache-dir DIR]
 // [--add-runs PATH]...`: design of experiments, runs (cached by scenario hash: a killed calibration
 // resumes), adaptive points, GP fit, cross-validated accuracy; writes the model artifact. With
-// --executor slurm each run is an sbatch job (`annulus run-backend`) in --slurm-dir; --add-runs
+// --executor slurm the runs are a Slurm job array (`annulus run-backend` per task) in --slurm-dir; --add-runs
 // feeds back summary.json files (recomputation results, `annulus simulate` runs) as samples.
 #include <algorithm>
 #include <cstdio>
@@ -104,7 +104,7 @@ const Registrar reg({"calibrate",
                      "Design of experiments, runs through the configured backend (resumable: finished "
                      "runs are cached by scenario hash), adaptive points, GP surrogate fit and "
                      "cross-validated accuracy; writes the model artifact (JSON). --executor slurm submits "
-                     "each run with sbatch (SLURM_CONF from the environment; --jobs = runs in flight); "
+                     "the runs as one sbatch job array per batch (SLURM_CONF from the environment; --jobs = tasks at a time); "
                      "--add-runs joins summary.json files of recomputations or simulate runs made with the "
                      "same backend physics and preset.",
                      {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition", "slurm-time",

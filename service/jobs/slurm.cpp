@@ -268,6 +268,25 @@ std::string SlurmClient::submit(const std::string& scriptPath, const std::string
   return id;
 }
 
+std::string SlurmClient::submitArray(const std::string& scriptPath, const std::string& jobName, int tasks,
+                                     int maxConcurrent, const std::string& outputPattern) const {
+  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + jobName,
+                                   "--array=0-" + std::to_string(tasks - 1) + "%" + std::to_string(std::max(1, maxConcurrent)),
+                                   "--output=" + outputPattern, "--cpus-per-task=" + std::to_string(config_.cpusPerTask),
+                                   "--chdir=" + fs::path(scriptPath).parent_path().string()};
+  if (!config_.partition.empty()) argv.push_back("--partition=" + config_.partition);
+  if (!config_.timeLimit.empty()) argv.push_back("--time=" + config_.timeLimit);
+  for (const auto& a : config_.extraSbatchArgs) argv.push_back(a);
+  argv.push_back(scriptPath);
+  const CommandResult r = runCommand(argv, env(), kToolTimeout_s);
+  if (r.exitCode != 0) throw SlurmError("sbatch failed: " + trim(r.err.empty() ? r.out : r.err));
+  std::string id = trim(r.out);
+  if (const auto semi = id.find(';'); semi != std::string::npos) id = id.substr(0, semi);
+  if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
+    throw SlurmError("sbatch printed no job id: '" + trim(r.out) + "'");
+  return id;
+}
+
 SlurmJobStatus SlurmClient::status(const std::string& jobId) const {
   SlurmJobStatus s;
   const CommandResult r = runCommand({"scontrol", "show", "job", "-o", jobId}, env(), kToolTimeout_s);
@@ -276,25 +295,36 @@ SlurmJobStatus SlurmClient::status(const std::string& jobId) const {
     s.reason = trim(r.err);
     return s;
   }
-  std::istringstream words(r.out);
-  std::string w;
-  while (words >> w) {
-    if (w.rfind("JobState=", 0) == 0) s.rawState = w.substr(9);
-    else if (w.rfind("ExitCode=", 0) == 0) s.exitCode = w.substr(9);
-    else if (w.rfind("Reason=", 0) == 0) s.reason = w.substr(7);
+  // One line per job, or per task (group) of an array: the array is alive while any task is.
+  auto classify = [](const std::string& st) {
+    if (st == "PENDING" || st == "CONFIGURING" || st == "REQUEUED" || st == "RESIZING" || st == "SUSPENDED" ||
+        st == "REQUEUE_HOLD" || st == "REQUEUE_FED")
+      return SlurmState::Pending;
+    if (st == "RUNNING" || st == "COMPLETING" || st == "STAGE_OUT" || st == "SIGNALING") return SlurmState::Running;
+    if (st == "COMPLETED") return SlurmState::Completed;
+    if (st == "CANCELLED") return SlurmState::Cancelled;
+    if (!st.empty()) return SlurmState::Failed;  // FAILED, TIMEOUT, NODE_FAIL, OUT_OF_MEMORY, BOOT_FAIL, ...
+    return SlurmState::Unknown;
+  };
+  std::istringstream lines(r.out);
+  std::string line;
+  bool alive = false;
+  while (std::getline(lines, line)) {
+    SlurmJobStatus one;
+    std::istringstream words(line);
+    std::string w;
+    while (words >> w) {
+      if (w.rfind("JobState=", 0) == 0) one.rawState = w.substr(9);
+      else if (w.rfind("ExitCode=", 0) == 0) one.exitCode = w.substr(9);
+      else if (w.rfind("Reason=", 0) == 0) one.reason = w.substr(7);
+    }
+    if (one.rawState.empty()) continue;
+    one.state = classify(one.rawState);
+    const bool live = one.state == SlurmState::Pending || one.state == SlurmState::Running;
+    // A live task wins; among ended ones a failure wins over a completion.
+    if (!alive && (live || s.state == SlurmState::Unknown || s.state == SlurmState::Completed)) s = one;
+    alive |= live;
   }
-  const std::string& st = s.rawState;
-  if (st == "PENDING" || st == "CONFIGURING" || st == "REQUEUED" || st == "RESIZING" || st == "SUSPENDED" ||
-      st == "REQUEUE_HOLD" || st == "REQUEUE_FED")
-    s.state = SlurmState::Pending;
-  else if (st == "RUNNING" || st == "COMPLETING" || st == "STAGE_OUT" || st == "SIGNALING")
-    s.state = SlurmState::Running;
-  else if (st == "COMPLETED")
-    s.state = SlurmState::Completed;
-  else if (st == "CANCELLED")
-    s.state = SlurmState::Cancelled;
-  else if (!st.empty())
-    s.state = SlurmState::Failed;  // FAILED, TIMEOUT, NODE_FAIL, OUT_OF_MEMORY, BOOT_FAIL, DEADLINE, PREEMPTED
   return s;
 }
 
@@ -311,72 +341,81 @@ SlurmExecutor::SlurmExecutor(const SlurmClient& client, std::string backendName,
 
 void SlurmExecutor::execute(const std::vector<Scenario>& runs,
                             const std::function<void(std::size_t, const rom::RunResult&)>& onDone) {
-  struct Submitted {
-    std::size_t index;
-    std::string jobId;
-    fs::path dir;
-  };
-  std::vector<Submitted> inFlight;
-  std::size_t next = 0;
-  auto cancelAll = [&]() {
-    for (const auto& s : inFlight) client_.cancel(s.jobId);
-  };
+  if (runs.empty()) return;
+  // One job array per batch of runs: task i runs the i-th line of runs.txt, at most maxInFlight
+  // at a time (--array=0-(n-1)%max); each task writes its exit code next to its result, so that
+  // completion is read from the shared directory and Slurm is asked only whether the array lives.
+  const fs::path base = fs::path(client_.config().sharedDir) / "calibration";
+  std::vector<fs::path> dirs;
+  std::ostringstream list;
+  for (const Scenario& s : runs) {
+    const fs::path dir = base / scenarioHash(s);
+    fs::create_directories(dir);
+    for (const char* f : {"result.json", "exit_code", "stderr.txt", "stdout.txt"}) fs::remove(dir / f);
+    std::ofstream out(dir / "scenario.json");
+    out << scenarioToJsonText(s, false) << "\n";
+    if (!out) throw SlurmError("cannot write " + (dir / "scenario.json").string());
+    dirs.push_back(dir);
+    list << dir.string() << "\n";
+  }
+  const fs::path arrayDir = base / ("array-" + scenarioHash(runs.front()).substr(0, 12) + "-" + std::to_string(runs.size()));
+  fs::create_directories(arrayDir);
+  {
+    std::ofstream out(arrayDir / "runs.txt");
+    out << list.str();
+  }
+  {
+    std::ofstream sh(arrayDir / "job.sh");
+    sh << "#!/bin/sh\n# written by annulus: one calibration run per array task\n"
+       << "dir=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " << quote((arrayDir / "runs.txt").string()) << ")\n"
+       << quote(client_.annulusBinary()) << " run-backend --backend " << quote(backend_)
+       << " \"$dir/scenario.json\" --out \"$dir/result.json\" > \"$dir/stdout.txt\" 2> \"$dir/stderr.txt\"\n"
+       << "rc=$?\necho $rc > \"$dir/exit_code.tmp\" && mv \"$dir/exit_code.tmp\" \"$dir/exit_code\"\nexit $rc\n";
+    if (!sh) throw SlurmError("cannot write the job script in " + arrayDir.string());
+  }
+  fs::permissions(arrayDir / "job.sh", fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                         fs::perms::others_read | fs::perms::others_exec);
+  const std::string id = client_.submitArray((arrayDir / "job.sh").string(), "annulus-calibration",
+                                             static_cast<int>(runs.size()), maxInFlight_,
+                                             (arrayDir / "slurm-%a.out").string());
+  if (log_)
+    log_("slurm array job " + id + ": " + std::to_string(runs.size()) + " runs, at most " +
+         std::to_string(maxInFlight_) + " at a time, in " + arrayDir.string());
+  std::vector<bool> done(runs.size(), false);
+  std::size_t remaining = runs.size();
   try {
-    while (next < runs.size() || !inFlight.empty()) {
-      while (next < runs.size() && static_cast<int>(inFlight.size()) < maxInFlight_) {
-        const Scenario& s = runs[next];
-        const fs::path dir = fs::path(client_.config().sharedDir) / "calibration" / scenarioHash(s);
-        fs::create_directories(dir);
-        fs::remove(dir / "result.json");
-        {
-          std::ofstream out(dir / "scenario.json");
-          out << scenarioToJsonText(s, false) << "\n";
-          if (!out) throw SlurmError("cannot write " + (dir / "scenario.json").string());
-        }
-        writeJobScript((dir / "job.sh").string(),
-                       {client_.annulusBinary(), "run-backend", "--backend", backend_,
-                        (dir / "scenario.json").string(), "--out", (dir / "result.json").string()});
-        const std::string id = client_.submit((dir / "job.sh").string(), "annulus-calibration",
-                                              (dir / "stdout.txt").string(), (dir / "stderr.txt").string());
-        if (log_) log_("slurm job " + id + ": run " + std::to_string(next) + " in " + dir.string());
-        inFlight.push_back({next, id, dir});
-        ++next;
-      }
+    while (remaining > 0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(client_.config().pollInterval_s));
-      for (std::size_t k = 0; k < inFlight.size();) {
-        const Submitted& job = inFlight[k];
-        const SlurmJobStatus st = client_.status(job.jobId);
-        const bool haveResult = fs::exists(job.dir / "result.json");
-        const bool finished = st.state == SlurmState::Completed || st.state == SlurmState::Failed ||
-                              st.state == SlurmState::Cancelled || st.state == SlurmState::Unknown;
-        if (!finished) {
-          ++k;
-          continue;
-        }
-        if (st.state == SlurmState::Completed || (st.state == SlurmState::Unknown && haveResult)) {
-          if (!haveResult)
-            throw SlurmError("slurm job " + job.jobId + " completed but wrote no " + (job.dir / "result.json").string() +
-                             ": " + fileTail((job.dir / "stderr.txt").string()));
-          std::ifstream in(job.dir / "result.json");
-          std::ostringstream text;
-          text << in.rdbuf();
-          const rom::RunResult r = rom::runResultFromJson(text.str(), (job.dir / "result.json").string());
-          const std::size_t index = job.index;
-          inFlight.erase(inFlight.begin() + static_cast<std::ptrdiff_t>(k));
-          onDone(index, r);
-          continue;
-        }
-        const std::string why = fileTail((job.dir / "stderr.txt").string());
-        const std::string what = st.state == SlurmState::Unknown ? "vanished from Slurm (" + st.reason + ")"
-                                                                 : "ended " + st.rawState + " (exit " + st.exitCode + ")";
-        const Submitted failed = job;
-        inFlight.erase(inFlight.begin() + static_cast<std::ptrdiff_t>(k));
-        throw SlurmError("slurm job " + failed.jobId + " (run " + std::to_string(failed.index) + ", " +
-                         failed.dir.string() + ") " + what + (why.empty() ? "" : ": " + why));
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        if (done[i] || !fs::exists(dirs[i] / "exit_code")) continue;
+        int rc = -1;
+        std::ifstream(dirs[i] / "exit_code") >> rc;
+        if (rc != 0)
+          throw SlurmError("slurm array job " + id + " task " + std::to_string(i) + " (" + dirs[i].string() +
+                           ") failed with exit " + std::to_string(rc) + ": " + fileTail((dirs[i] / "stderr.txt").string()));
+        std::ifstream in(dirs[i] / "result.json");
+        std::ostringstream text;
+        text << in.rdbuf();
+        const rom::RunResult r = rom::runResultFromJson(text.str(), (dirs[i] / "result.json").string());
+        done[i] = true;
+        --remaining;
+        onDone(i, r);
+      }
+      if (remaining == 0) break;
+      // Tasks without an exit code while the array has ended: killed by Slurm (time limit, node
+      // failure, scancel) before the script could record anything.
+      const SlurmJobStatus st = client_.status(id);
+      if (st.state != SlurmState::Pending && st.state != SlurmState::Running) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last exit codes may be in flight
+        bool missing = false;
+        for (std::size_t i = 0; i < runs.size(); ++i) missing |= !done[i] && !fs::exists(dirs[i] / "exit_code");
+        if (missing)
+          throw SlurmError("slurm array job " + id + " ended (" + (st.rawState.empty() ? st.reason : st.rawState) +
+                           ") with runs that never finished; see " + arrayDir.string());
       }
     }
   } catch (...) {
-    cancelAll();
+    client_.cancel(id);
     throw;
   }
 }

@@ -64,7 +64,11 @@ class SlurmClient {
   // sbatch of the script file; returns the job id. SlurmError carries sbatch's message.
   std::string submit(const std::string& scriptPath, const std::string& jobName, const std::string& stdoutPath,
                      const std::string& stderrPath) const;
-  // scontrol show job; Unknown when Slurm no longer knows the job (purged after MinJobAge).
+  // sbatch --array=0-(tasks-1)%maxConcurrent; returns the array's job id.
+  std::string submitArray(const std::string& scriptPath, const std::string& jobName, int tasks, int maxConcurrent,
+                          const std::string& outputPattern) const;
+  // scontrol show job; Unknown when Slurm no longer knows the job (purged after MinJobAge). For an
+  // array: Pending/Running while any task is, else the state of its tasks.
   SlurmJobStatus status(const std::string& jobId) const;
   void cancel(const std::string& jobId) const;
 
@@ -82,8 +86,9 @@ void writeJobScript(const std::string& path, const std::vector<std::string>& arg
 // The last `maxBytes` of a file ("" when it does not exist), for error messages.
 std::string fileTail(const std::string& path, std::size_t maxBytes = 2000);
 
-// Calibration runs as Slurm jobs: each run is `annulus run-backend --backend NAME scenario.json
-// --out result.json` in sharedDir/calibration/<scenario hash>/, at most `maxInFlight` at a time.
+// Calibration runs as a Slurm job array: task i is `annulus run-backend --backend NAME
+// scenario.json --out result.json` in sharedDir/calibration/<scenario hash>/, at most `maxInFlight`
+// at a time (--array=0-(n-1)%maxInFlight); completion is read from each task's exit_code file.
 // The backend is the same code as local execution, so results are the same numbers. A failed job
 // cancels the others and throws with the job's own error output.
 class SlurmExecutor final : public rom::Executor {

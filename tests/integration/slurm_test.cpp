@@ -169,14 +169,21 @@ TEST(SlurmBackend, CalibrationOnSlurmGivesTheSameModelAsLocalRuns) {
                &rc);
   ASSERT_EQ(rc, 0) << slurm;
   EXPECT_NE(slurm.find("executed on slurm"), std::string::npos) << slurm;
-  EXPECT_NE(slurm.find("[slurm] slurm job"), std::string::npos) << slurm;
-  // Every run went through sbatch: one job directory with its result per scenario.
-  int jobDirs = 0;
+  EXPECT_NE(slurm.find("[slurm] slurm array job"), std::string::npos) << slurm;
+  // Every run went through sbatch job arrays (16 initial, 4 adaptive): one directory per scenario
+  // with its result and exit code 0, and one directory per array.
+  int runDirs = 0, arrays = 0;
   for (const auto& e : fs::directory_iterator(dir / "shared" / "calibration")) {
+    if (e.path().filename().string().rfind("array-", 0) == 0) {
+      ++arrays;
+      continue;
+    }
     EXPECT_TRUE(fs::exists(e.path() / "result.json")) << e.path();
-    ++jobDirs;
+    EXPECT_EQ(readFile(e.path() / "exit_code"), "0\n") << e.path();
+    ++runDirs;
   }
-  EXPECT_EQ(jobDirs, 20);
+  EXPECT_EQ(runDirs, 20);
+  EXPECT_EQ(arrays, 2);
   const auto a = withoutRunMetadata(nlohmann::json::parse(readFile(dir / "local.json")));
   const auto b = withoutRunMetadata(nlohmann::json::parse(readFile(dir / "slurm.json")));
   EXPECT_EQ(a.dump(), b.dump()) << "the same runs through Slurm must give the same model";
@@ -198,7 +205,7 @@ TEST(SlurmBackend, FailedCalibrationRunCarriesTheJobsOwnMessage) {
                &rc);
   EXPECT_NE(rc, 0) << out;
   EXPECT_NE(out.find("solver diverged at t = 0.125 s"), std::string::npos) << out;
-  EXPECT_NE(out.find("FAILED"), std::string::npos) << out;
+  EXPECT_NE(out.find("failed with exit 3"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "m.json"));
 }
 
