@@ -250,11 +250,13 @@ std::string SlurmClient::annulusBinary() const {
   return config_.annulusBinary.empty() ? selfExecutable() : config_.annulusBinary;
 }
 
-std::string SlurmClient::submit(const std::string& scriptPath, const std::string& jobName,
-                                const std::string& stdoutPath, const std::string& stderrPath) const {
-  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + jobName, "--output=" + stdoutPath,
-                                   "--error=" + stderrPath, "--cpus-per-task=" + std::to_string(config_.cpusPerTask),
+// sbatch of `scriptPath` with the common options plus `extra`; returns the job id.
+std::string SlurmClient::sbatch(const std::string& scriptPath, const std::string& jobName,
+                                const std::vector<std::string>& extra) const {
+  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + jobName,
+                                   "--cpus-per-task=" + std::to_string(config_.cpusPerTask),
                                    "--chdir=" + fs::path(scriptPath).parent_path().string()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
   if (!config_.partition.empty()) argv.push_back("--partition=" + config_.partition);
   if (!config_.timeLimit.empty()) argv.push_back("--time=" + config_.timeLimit);
   for (const auto& a : config_.extraSbatchArgs) argv.push_back(a);
@@ -268,23 +270,16 @@ std::string SlurmClient::submit(const std::string& scriptPath, const std::string
   return id;
 }
 
+std::string SlurmClient::submit(const std::string& scriptPath, const std::string& jobName,
+                                const std::string& stdoutPath, const std::string& stderrPath) const {
+  return sbatch(scriptPath, jobName, {"--output=" + stdoutPath, "--error=" + stderrPath});
+}
+
 std::string SlurmClient::submitArray(const std::string& scriptPath, const std::string& jobName, int tasks,
                                      int maxConcurrent, const std::string& outputPattern) const {
-  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + jobName,
-                                   "--array=0-" + std::to_string(tasks - 1) + "%" + std::to_string(std::max(1, maxConcurrent)),
-                                   "--output=" + outputPattern, "--cpus-per-task=" + std::to_string(config_.cpusPerTask),
-                                   "--chdir=" + fs::path(scriptPath).parent_path().string()};
-  if (!config_.partition.empty()) argv.push_back("--partition=" + config_.partition);
-  if (!config_.timeLimit.empty()) argv.push_back("--time=" + config_.timeLimit);
-  for (const auto& a : config_.extraSbatchArgs) argv.push_back(a);
-  argv.push_back(scriptPath);
-  const CommandResult r = runCommand(argv, env(), kToolTimeout_s);
-  if (r.exitCode != 0) throw SlurmError("sbatch failed: " + trim(r.err.empty() ? r.out : r.err));
-  std::string id = trim(r.out);
-  if (const auto semi = id.find(';'); semi != std::string::npos) id = id.substr(0, semi);
-  if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
-    throw SlurmError("sbatch printed no job id: '" + trim(r.out) + "'");
-  return id;
+  return sbatch(scriptPath, jobName,
+                {"--array=0-" + std::to_string(tasks - 1) + "%" + std::to_string(std::max(1, maxConcurrent)),
+                 "--output=" + outputPattern});
 }
 
 SlurmJobStatus SlurmClient::status(const std::string& jobId) const {

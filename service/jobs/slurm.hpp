@@ -77,6 +77,8 @@ class SlurmClient {
 
  private:
   std::vector<std::string> env() const;
+  std::string sbatch(const std::string& scriptPath, const std::string& jobName,
+                     const std::vector<std::string>& extra) const;
   SlurmConfig config_;
 };
 

@@ -79,21 +79,11 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
 }
 
 void CoupledSolver::buildStrips() {
-  const int nodes = structure_->model().nodes;
-  const Eigen::VectorXd& q = structure_->positions();
-  Eigen::VectorXd x(nodes), y(nodes);
-  for (int i = 0; i < nodes; ++i) {
-    x(i) = q(kDofPerNode * i + kX);
-    y(i) = q(kDofPerNode * i + kY);
-  }
-  const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y);
+  // Concentric: relocateStrips() moves each wall to the settled pipe afterwards.
   fluid_.clear();
   trial_.clear();
   for (int k = 0; k < map_->strips(); ++k) {
-    fluid::AnnulusSpec spec = annulusSpec_;
-    (void)sx;
-    (void)sy;
-    fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(spec), fluidProps_, mpsOptions_));
+    fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(annulusSpec_), fluidProps_, mpsOptions_));
     reports_[static_cast<std::size_t>(k)].z_m = map_->stations()[static_cast<std::size_t>(k)].z_m;
     reports_[static_cast<std::size_t>(k)].particles = static_cast<int>(fluid_.back()->particles().size());
   }
