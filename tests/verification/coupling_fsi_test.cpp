@@ -99,13 +99,12 @@ TEST(CoupledFsi, PluckedWetStringRingDownAgainstModalWithConfinedAddedMass) {
               c.statistics().iterations, c.statistics().unconvergedSteps, c.statistics().maxFinalResidual,
               c.particles());
   ASSERT_TRUE(std::isfinite(fCoupled));
-  // Measured at this CI resolution (4 particles across the 2.5 mm gap): 33.0 Hz against 28.6 Hz,
-  // i.e. the MPS strip carries ~41 kg/m of annular added mass against the potential-flow 58.3
-  // kg/m (C_m = 14.7). The issue's 10% is NOT met at this spacing; this test pins what is true
-  // here (within 25% of the C_m frequency, from above) so that a regression shows, and the gap
-  // is reported in the issue note.
-  EXPECT_GT(fCoupled, fModal);
-  EXPECT_LT(fCoupled, 1.25 * fModal);
+  // Measured at this CI resolution (4 particles across the 2.5 mm gap): 29.77 Hz against 28.60 Hz
+  // (+4.1%: with the 2.9 kg/m of bore water the strip carries ~53 kg/m of annular added mass
+  // against the potential-flow 58.3; a prescribed 30 Hz oscillation of the same strip gives 61.1).
+  // Before the wall-normal flux and corrected divergence of the PPE source it was 33.0 Hz (+15.5%).
+  // The issue's tolerance: within 10% of the C_m frequency.
+  EXPECT_NEAR(fCoupled, fModal, 0.10 * fModal);
   // The fluid's added mass is real: far below the dry frequency.
   EXPECT_LT(fCoupled, 0.6 * dryModes[0].frequency_Hz);
   // Interface iterations stay bounded (IQN-ILS); unconverged steps are counted, not hidden.

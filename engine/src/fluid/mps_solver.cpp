@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <numbers>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -436,6 +437,10 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   std::vector<double> source(static_cast<std::size_t>(n), 0.0);
   const bool mixed = options_.mixedSource;
   const double gamma = mixed ? options_.mixedSourceGamma : 1.0;
+  const bool normalWallFlux = options_.wallNormalFlux;
+  // Closed domains only: next to a free surface the moment matrix is near singular and the
+  // corrected form raised the tank's pressure noise (0.013 -> 0.023 of rho g H).
+  const bool correctedDivergence = options_.correctedDivergence && domain_.closed;
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
@@ -446,15 +451,42 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
         ps.kind[i] == ParticleKind::Wall && options_.wallOwnReferenceDensity ? wallReferenceDensity_[i] : n0Small_;
     double b = gamma * rho / (dt * dt) * (ps.numberDensity[i] - reference) / n0Small_;
     if (mixed) {
-      double div = 0.0;
+      Eigen::Matrix3d g = Eigen::Matrix3d::Zero(), moment = Eigen::Matrix3d::Zero();
       for (int s = off[i]; s < off[i + 1]; ++s) {
         const int j = nb[s];
         const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
         const double dist = r.norm();
         const double w = mpsWeight(dist, reSmall_m_);
-        if (w > 0.0) div += (predicted_m_s_[j] - predicted_m_s_[i]).dot(r) * w / (dist * dist);
+        if (w <= 0.0) continue;
+        Vec3 du = predicted_m_s_[j] - predicted_m_s_[i];
+        // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
+        // wall particle's velocity slides along the surface and carries no flux, but a discrete
+        // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
+        const bool wallI = ps.kind[i] != ParticleKind::Fluid, wallJ = ps.kind[j] != ParticleKind::Fluid;
+        if (normalWallFlux && wallI != wallJ) {
+          const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
+          const Wall& wk = domain_.walls[ps.wall[k]];
+          const Vec3 nk = wk.surface.fluidNormal(ps.position_m[k], wk.centre_m);
+          du = du.dot(nk) * nk;
+        }
+        const double f = w / (dist * dist);
+        g += f * du * r.transpose();
+        if (correctedDivergence) moment += f * r * r.transpose();
       }
-      b -= rho / dt * (d / n0Small_) * div;
+      double div = (d / n0Small_) * g.trace();
+      // Corrected divergence, tr(M^-1 G): exact for a linear velocity field on any particle
+      // arrangement, so a sheared layer sliding over the next (a staggered, then aligned
+      // neighbourhood every l / (shear rate l)) no longer reads as a pulsing divergence.
+      if (correctedDivergence && ps.kind[i] == ParticleKind::Fluid) {
+        const double scale = n0Small_ / d;
+        if (d == 2) {
+          const Eigen::Matrix2d m2 = moment.topLeftCorner<2, 2>();
+          if (m2.determinant() > 0.25 * scale * scale) div = (m2.inverse() * g.topLeftCorner<2, 2>().transpose()).trace();
+        } else if (moment.determinant() > 0.25 * scale * scale * scale) {
+          div = (moment.inverse() * g.transpose()).trace();
+        }
+      }
+      b -= rho / dt * div;
     }
     source[i] = b;
   }
@@ -610,6 +642,54 @@ void MpsSolver::correctVelocity(double dt) {
     const Vec3 correction = -dt / rho * gradient[i];
     ps.velocity_m_s[i] = predicted_m_s_[i] + correction;
     ps.position_m[i] += dt * correction;
+    box_.wrap(ps.position_m[i]);
+  }
+}
+
+void MpsSolver::enforceKinematicMomentum(double dt) {
+  if (!options_.kinematicMomentum || !domain_.closed || domain_.periodic[0] || domain_.periodic[1]) return;
+  // Fluid enclosed by circular walls only (annulus, pipe bore): incompressibility fixes the
+  // in-plane momentum of the fluid by the walls' motion alone,
+  //   integral of u dA = sum over walls of (+-) V_wall * (area the wall encloses),
+  // + for a wall that holds the fluid inside (the hole), - for one the fluid surrounds (the pipe).
+  double enclosed = 0.0;
+  Vec3 required = Vec3::Zero();
+  for (const Wall& w : domain_.walls) {
+    if (w.surface.type != WallSurface::Type::Cylinder) return;
+    const double area = std::numbers::pi * w.surface.radius_m * w.surface.radius_m;
+    const double sign = w.surface.fluidOutside ? -1.0 : 1.0;
+    enclosed += sign * area;
+    required += sign * area * Vec3(w.velocity_m_s.x(), w.velocity_m_s.y(), 0.0);
+  }
+  if (!(enclosed > 0.0)) return;
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  Vec3 mean = Vec3::Zero(), centroid = Vec3::Zero();
+  int count = 0;
+  for (int i = 0; i < n; ++i)
+    if (ps.kind[i] == ParticleKind::Fluid) {
+      mean += ps.velocity_m_s[i];
+      centroid += ps.position_m[i];
+      ++count;
+    }
+  if (count == 0) return;
+  mean /= count;
+  centroid /= count;
+  // The particle PPE enforces this only weakly (a linear pressure field is nearly in its null
+  // space), so a whole-ring sloshing mode of the fluid could grow and push the pipe sideways
+  // with a uniform pressure gradient. The missing part is applied as the uniform pressure
+  // gradient it takes: delta u = -(dt / rho) grad P, P = -(rho / dt) delta u . (x - centroid),
+  // added to every pressure so that the wall loads carry it.
+  Vec3 delta = required / enclosed - mean;
+  delta.z() = 0.0;
+  const double rho = fluid_.density_kg_m3;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] == ParticleKind::Dummy) continue;
+    ps.pressure_Pa[i] -= rho / dt * delta.dot(box_.displacement(centroid, ps.position_m[i]));
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    ps.velocity_m_s[i] += delta;
+    ps.position_m[i] += dt * delta;
     box_.wrap(ps.position_m[i]);
   }
 }
@@ -773,6 +853,7 @@ StepReport MpsSolver::step(double dt) {
   computeNumberDensity();
   solvePressure(dt, report);
   correctVelocity(dt);
+  enforceKinematicMomentum(dt);
   accumulatePressureLoads();
   if (options_.particleShifting) shiftParticles(dt);
   for (int i = 0; i < n; ++i) report.surfaceParticles += surface_[i];

@@ -28,6 +28,16 @@ struct MpsOptions {
   // the pure density source of the original method is the main origin of pressure noise.
   bool mixedSource = true;
   double mixedSourceGamma = 0.01;
+  // In the divergence of the mixed source, a fluid-wall pair sees only the wall-normal part of
+  // the relative velocity: the tangential velocity of a spinning wall carries no flux through it.
+  bool wallNormalFlux = true;
+  // Divergence of the mixed source through the inverse moment matrix (as the corrected gradient):
+  // exact for linear velocity fields, so a shear flow on a sliding lattice gives no false source.
+  bool correctedDivergence = true;
+  // Fluid enclosed by circular walls (annulus, bore): the in-plane momentum of an incompressible
+  // fluid is fixed by the walls' translation; the part the PPE misses is added as a uniform
+  // pressure gradient (loads included). Stops a whole-ring sloshing mode at fast spin.
+  bool kinematicMomentum = false;
   // Particle shifting (Lind et al. 2012 type, on the MPS kernel): removes clustering and voids
   // that grow along streamlines; shift = -A l U dt grad(C), capped at maxShiftFactor l.
   bool particleShifting = true;
@@ -139,6 +149,7 @@ class MpsSolver {
   void solvePressure(double dt_s, StepReport& report);
   void correctVelocity(double dt_s);
   void shiftParticles(double dt_s);
+  void enforceKinematicMomentum(double dt_s);
   void accumulatePressureLoads();
   Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio) const;
 
