@@ -73,6 +73,7 @@ TEST(FluidVerification, ConfinedAnnulusAddedMassOfOscillatingPipeWithin10Percent
   // x = A sin(w t) at 30 Hz (the wet ring-down's frequency), A = 0.1 mm; water. The in-phase
   // force over the 2nd and 3rd periods gives m_a = -<F, -sin> / (A w^2 / 2). The Stokes layer
   // (0.10 mm) is 4% of the gap, so the viscous correction is a few per cent: tolerance 10%.
+  // Measured: 62.94 kg/m (+8.0%); 61.09 (+4.8%) before the density term took the stable step.
   MpsSolver s = annulus::test::studyAnnulusStrip(6e-4, 1e-6);
   const int wall = s.wallIndex("inner");
   const double f = 30.0, w = 2.0 * kPi * f, amplitude = 1e-4, period = 1.0 / f;

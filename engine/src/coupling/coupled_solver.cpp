@@ -192,7 +192,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     const Eigen::Vector2d c0 = c;
     // The wall moves linearly from its start to its end position while its velocity goes
     // linearly from the structure's start to end velocity (the fluid feels the change of
-    // velocity, i.e. the structure's acceleration; the outward part is dropped when clamped).
+    // velocity, i.e. the structure's acceleration); when clamped, the clamped path's velocity.
     const Eigen::Vector2d u0(su0(k), sv0(k)), u1(su1(k), sv1(k));
     const int wall = strip.wallIndex("inner");
     double done = 0.0;
@@ -200,13 +200,17 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     double torque = 0.0;
     int sub = 0;
     while (done < h * (1 - 1e-12)) {
-      const double dt = std::min(strip.stableTimeStep_s(), h - done);
+      // Equal substeps (no short remainder): MPS pressure carries the ratio of the last step to
+      // this one (the divergence the last motion left, over dt), so a sliver of a step would
+      // hand the pipe a pressure spike.
+      const double left = h - done;
+      const double dt = left / std::ceil(left / strip.stableTimeStep_s() - 1e-9);
       const double s1 = (done + dt) / h;
       Eigen::Vector2d u = (1 - s1) * u0 + s1 * u1;
-      if (clamped && c.norm() > 0) {
-        const Eigen::Vector2d n = c.normalized();
-        if (u.dot(n) > 0) u -= u.dot(n) * n;
-      }
+      // Held at the clamp, the strip's wall follows the clamped path, not the structure: its
+      // velocity must be that path's, or the fluid (which sees the wall's normal velocity in the
+      // PPE source) is squeezed by a wall that moves in its velocity but not in its position.
+      if (clamped) u = (cEnd - c0) / h;
       strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
       strip.step(dt);
       c = c0 + s1 * (cEnd - c0);
@@ -308,10 +312,13 @@ void CoupledSolver::advance(double dt_s) {
   if (trial_.empty())
     for (const auto& f : fluid_) trial_.push_back(std::make_unique<fluid::MpsSolver>(*f));
   const double tEnd = structure_->time_s() + dt_s;
-  while (structure_->time_s() < tEnd - 1e-12 * std::max(1.0, tEnd)) {
+  // Equal coupling steps of at most h_ (an output interval is never ended by a sliver of a step:
+  // the fluid's pressure would spike on it, see fluidLoads).
+  const long long steps = std::max<long long>(1, static_cast<long long>(std::ceil(dt_s / h_ - 1e-9)));
+  const double h = dt_s / static_cast<double>(steps);
+  for (long long k = 0; k < steps; ++k) {
     if (options_.cancelled && options_.cancelled()) throw std::runtime_error("cancelled");
-    const double h = std::min(h_, tEnd - structure_->time_s());
-    couplingStep(h);
+    couplingStep(k + 1 == steps ? tEnd - structure_->time_s() : h);
   }
 }
 

@@ -438,6 +438,12 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   const bool mixed = options_.mixedSource;
   const double gamma = mixed ? options_.mixedSourceGamma : 1.0;
   const bool normalWallFlux = options_.wallNormalFlux;
+  // The mixed source's density term is a drift correction, not physics: its pressure scales as
+  // 1/dt^2 for the same position correction, so a step cut short (a coupling or output boundary)
+  // would hand the walls a pressure spike (seen: -1324 N/m on an eccentric pipe at rest for one
+  // 6e-5 s step among 2.8e-4 s ones). With the stable step in its coefficient the pressure it
+  // makes no longer depends on how the step was cut; the pure density source keeps dt.
+  const double densityStep2 = mixed ? densityReferenceStep_s_ * densityReferenceStep_s_ : dt * dt;
   // Closed domains only: next to a free surface the moment matrix is near singular and the
   // corrected form raised the tank's pressure noise (0.013 -> 0.023 of rho g H).
   const bool correctedDivergence = options_.correctedDivergence && domain_.closed;
@@ -449,7 +455,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     // against their own number density at the start of the run.
     const double reference =
         ps.kind[i] == ParticleKind::Wall && options_.wallOwnReferenceDensity ? wallReferenceDensity_[i] : n0Small_;
-    double b = gamma * rho / (dt * dt) * (ps.numberDensity[i] - reference) / n0Small_;
+    double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - reference) / n0Small_;
     if (mixed) {
       Eigen::Matrix3d g = Eigen::Matrix3d::Zero(), moment = Eigen::Matrix3d::Zero();
       for (int s = off[i]; s < off[i + 1]; ++s) {
@@ -819,6 +825,7 @@ void MpsSolver::relaxParticles(int iterations) {
 
 StepReport MpsSolver::step(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("fluid.timeStep_s", "must be positive and finite");
+  densityReferenceStep_s_ = std::max(dt, stableTimeStep_s());
   const auto t0 = Clock::now();
   StepReport report;
   report.timeStep_s = dt;

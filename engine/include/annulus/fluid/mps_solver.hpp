@@ -164,6 +164,7 @@ class MpsSolver {
   int neighbourCount0_ = 0;  // rho l^d (per unit length in 2-D)
   double time_s_ = 0.0;
   double axialPressureGradient_Pa_m_ = 0.0;
+  double densityReferenceStep_s_ = 0.0;  // stable step at the start of the step (density term)
   std::vector<Vec3> predicted_m_s_;  // u*
   std::vector<Vec3> builtAt_;        // positions at the last neighbour build
   std::vector<double> wallReferenceDensity_;  // number density of each wall particle at the start
