@@ -86,6 +86,36 @@ TEST(FluidSolver, FluidAtRestInAClosedChannelStaysAtRest) {
   EXPECT_LT(maxSpeed, 1e-9);
 }
 
+// Opt-in kinematic momentum: after a step the mean fluid velocity in the annulus equals the one
+// incompressibility fixes from the pipe's translation, -V pi R2^2 / (pi (R1^2 - R2^2)).
+// (Why it is off by default: the wall load it adds is the uniform gradient that removes the net
+// momentum the non-conservative MPS pressure gradient injected, charged to the pipe with the
+// factor pi R2^2 / A_fluid = 6.9; here it leaves +998 N/m on a pipe at constant 1 cm/s.)
+TEST(FluidSolver, KinematicMomentumGivesTheAnnulusItsIncompressibleMeanFlow) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  MpsOptions on;
+  on.kinematicMomentum = true;
+  MpsSolver solver(makeAnnulus2d({0.0355, 0.038, 0.0006}), f, on);
+  const int pipe = solver.wallIndex("inner");
+  const Vec3 v(0.01, 0.0, 0.0);
+  for (int k = 0; k < 3; ++k) {
+    solver.setWallMotion(pipe, solver.wall(pipe).centre_m, v, 0.0);
+    solver.step(1e-4);
+  }
+  Vec3 mean = Vec3::Zero();
+  int count = 0;
+  for (std::size_t i = 0; i < solver.particles().size(); ++i)
+    if (solver.particles().kind[i] == ParticleKind::Fluid) {
+      mean += solver.particles().velocity_m_s[i];
+      ++count;
+    }
+  mean /= count;
+  const double a = 0.0355 * 0.0355, b = 0.038 * 0.038;
+  EXPECT_NEAR(mean.x(), -v.x() * a / (b - a), 1e-9);
+  EXPECT_NEAR(mean.y(), 0.0, 1e-9);
+}
+
 TEST(FluidSolver, NonPositiveDensityIsAnInputError) {
   FluidProperties f;
   f.density_kg_m3 = 0.0;
