@@ -204,7 +204,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       // this one (the divergence the last motion left, over dt), so a sliver of a step would
       // hand the pipe a pressure spike.
       const double left = h - done;
-      const double dt = left / std::ceil(left / strip.stableTimeStep_s() - 1e-9);
+      const double dt = left / std::max(1.0, std::ceil(left / strip.stableTimeStep_s() - 1e-9));
       const double s1 = (done + dt) / h;
       Eigen::Vector2d u = (1 - s1) * u0 + s1 * u1;
       // Held at the clamp, the strip's wall follows the clamped path, not the structure: its
@@ -311,6 +311,7 @@ void CoupledSolver::couplingStep(double h) {
 void CoupledSolver::advance(double dt_s) {
   if (trial_.empty())
     for (const auto& f : fluid_) trial_.push_back(std::make_unique<fluid::MpsSolver>(*f));
+  if (!(dt_s > 0.0)) return;
   const double tEnd = structure_->time_s() + dt_s;
   // Equal coupling steps of at most h_ (an output interval is never ended by a sliver of a step:
   // the fluid's pressure would spike on it, see fluidLoads).

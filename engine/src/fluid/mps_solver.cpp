@@ -121,6 +121,7 @@ void MpsSolver::setWallMotion(int wall, const Vec3& centre_m, const Vec3& veloci
   // A 3-D segment carries the axial motion in the z velocity itself.
   if (domain_.dimension == 3) w.velocity_m_s.z() = axialVelocity_m_s;
   updateWallParticles();
+  stableStepCache_s_ = -1.0;
 }
 
 void MpsSolver::updateWallParticles() {
@@ -140,6 +141,9 @@ void MpsSolver::updateWallParticles() {
 }
 
 double MpsSolver::stableTimeStep_s() const {
+  // Cached: the callers' step loops and step() itself (for the density term) ask for it with the
+  // state unchanged; step(), setWallMotion() and relaxParticles() invalidate it.
+  if (stableStepCache_s_ > 0.0) return stableStepCache_s_;
   const ParticleSet& ps = domain_.particles;
   double speed = 0.0, nuMax = 0.0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -153,6 +157,7 @@ double MpsSolver::stableTimeStep_s() const {
   if (nuMax > 0.0) dt = std::min(dt, options_.viscousSafety * lambdaLarge_m2_ / (2.0 * domain_.dimension * nuMax));
   const double g = (fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2).norm();
   if (g > 0.0) dt = std::min(dt, options_.courantNumber * std::sqrt(l / g));
+  stableStepCache_s_ = dt;
   return dt;
 }
 
@@ -821,6 +826,7 @@ void MpsSolver::relaxParticles(int iterations) {
     }
   }
   builtAt_.clear();
+  stableStepCache_s_ = -1.0;
 }
 
 StepReport MpsSolver::step(double dt) {
@@ -867,6 +873,7 @@ StepReport MpsSolver::step(double dt) {
   // Walls advance with their own velocity; the coupling may overwrite the centre next step.
   for (Wall& w : domain_.walls) w.centre_m += dt * w.velocity_m_s;
   updateWallParticles();
+  stableStepCache_s_ = -1.0;
   time_s_ += dt;
   for (int i = 0; i < n; ++i) report.maxSpeed_m_s = std::max(report.maxSpeed_m_s, ps.velocity_m_s[i].norm());
   if (!std::isfinite(report.maxSpeed_m_s))

@@ -36,7 +36,9 @@ struct MpsOptions {
   bool correctedDivergence = true;
   // Fluid enclosed by circular walls (annulus, bore): the in-plane momentum of an incompressible
   // fluid is fixed by the walls' translation; the part the PPE misses is added as a uniform
-  // pressure gradient (loads included). Stops a whole-ring sloshing mode at fast spin.
+  // pressure gradient (loads included). Damps a whole-ring sloshing mode at fast spin, but off:
+  // the load it adds also carries the momentum error of the non-conservative pressure gradient
+  // (x pi R2^2 / A_fluid on the pipe), and the coupled wet ring-down came out 17% low with it.
   bool kinematicMomentum = false;
   // Particle shifting (Lind et al. 2012 type, on the MPS kernel): removes clustering and voids
   // that grow along streamlines; shift = -A l U dt grad(C), capped at maxShiftFactor l.
@@ -165,6 +167,7 @@ class MpsSolver {
   double time_s_ = 0.0;
   double axialPressureGradient_Pa_m_ = 0.0;
   double densityReferenceStep_s_ = 0.0;  // stable step at the start of the step (density term)
+  mutable double stableStepCache_s_ = -1.0;  // stableTimeStep_s() of the current state; < 0: stale
   std::vector<Vec3> predicted_m_s_;  // u*
   std::vector<Vec3> builtAt_;        // positions at the last neighbour build
   std::vector<double> wallReferenceDensity_;  // number density of each wall particle at the start
