@@ -2,6 +2,17 @@
 file(GLOB_RECURSE ANNULUS_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(annulus_engine STATIC ${ANNULUS_ENGINE_SOURCES})
 add_library(annulus::engine ALIAS annulus_engine)
+# The GP query kernel has an AVX2+FMA build, selected at run time when the CPU has both
+# (engine/src/rom/gp_query.hpp); elsewhere it compiles to the portable kernel.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mfma" ANNULUS_CXX_HAS_AVX2)
+if(ANNULUS_CXX_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/rom/gp_query_avx2.cpp
+    PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=fast;-fno-math-errno;-fno-trapping-math")
+endif()
+# Both builds: sqrt without errno and a select without traps, or the kernel loop stays scalar.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/rom/gp_query_portable.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/include/annulus/version.hpp @ONLY)
 target_include_directories(annulus_engine PUBLIC

@@ -79,8 +79,8 @@ void BM_GpOutputsOnly(benchmark::State& state) {
   std::vector<rom::FeatureVector> z;
   for (const auto& p : pts) z.push_back(m->normalisedFeatures(p));
   Eigen::VectorXd ws;
-  std::size_t i = 0;
-  for (auto _ : state) {
+  std::size_t i = 0;  // timed() walks the operating points in the same order as z
+  timed(state, pts, [&](const OperatingPoint&) {
     const auto& x = z[i++ % z.size()];
     for (int k = 0; k < rom::kOutputCount; ++k) {
       double mean = 0, var = 0;
@@ -88,9 +88,34 @@ void BM_GpOutputsOnly(benchmark::State& state) {
       benchmark::DoNotOptimize(mean);
       benchmark::DoNotOptimize(var);
     }
-  }
+  });
 }
 BENCHMARK(BM_GpOutputsOnly);
+
+// The same with the portable query kernel (what a CPU without AVX2+FMA runs).
+void BM_GpOutputsOnlyPortableKernel(benchmark::State& state) {
+  const auto m = rom::Model::loadFile(kModel);
+  const auto pts = envelopePoints(*m, 1024);
+  std::vector<rom::FeatureVector> z;
+  for (const auto& p : pts) z.push_back(m->normalisedFeatures(p));
+  std::vector<rom::GaussianProcess> gps;
+  for (int k = 0; k < rom::kOutputCount; ++k) {
+    gps.push_back(m->gp(k));
+    gps.back().usePortableQueryKernel();
+  }
+  Eigen::VectorXd ws;
+  std::size_t i = 0;
+  timed(state, pts, [&](const OperatingPoint&) {
+    const auto& x = z[i++ % z.size()];
+    for (const auto& gp : gps) {
+      double mean = 0, var = 0;
+      gp.predict(x.data(), mean, var, ws);
+      benchmark::DoNotOptimize(mean);
+      benchmark::DoNotOptimize(var);
+    }
+  });
+}
+BENCHMARK(BM_GpOutputsOnlyPortableKernel);
 
 }  // namespace
 

@@ -207,3 +207,39 @@ TEST(RomDoe, SobolIsStratifiedInEveryDimensionAndPair) {
 }
 
 }  // namespace
+
+// The query kernel predict() runs (the AVX2+FMA build where the CPU has it, else the portable one:
+// vectorised loops, its own exp) against the reference (Eigen's triangular solve, std::exp), at
+// training points, between them and far outside (where the kernel's exp is clamped): mean to 1e-12
+// of the target scale, variance to 1e-10 of the signal variance.
+TEST(RomGp, VectorisedQueryKernelMatchesTheReferencePrediction) {
+  const Data train = sample(60, 3, 0.01);
+  GpHyperparameters h;
+  h.lengthScales = Eigen::Vector3d(0.15, 0.4, 2.0);
+  h.signalVariance = 1.7;
+  h.noiseVariance = 1e-4;
+  const GaussianProcess gp(train.X, train.y, h);
+  std::printf("query kernel: %s\n", GaussianProcess::queryKernel());
+  Eigen::MatrixXd pts = sobol(200, 3, 3);
+  pts.topRows(20) = train.X.topRows(20);                                     // at the data
+  pts.bottomRows(20) = (pts.bottomRows(20).array() * 400.0 - 200.0).matrix();  // far outside
+  GaussianProcess portable = gp;
+  portable.usePortableQueryKernel();
+  for (const GaussianProcess* g : std::initializer_list<const GaussianProcess*>{&gp, &portable}) {
+    double worstMean = 0, worstVar = 0;
+    Eigen::VectorXd ws;
+    for (Eigen::Index i = 0; i < pts.rows(); ++i) {
+      const Eigen::VectorXd x = pts.row(i).transpose();
+      double m = 0, v = 0, mr = 0, vr = 0;
+      g->predict(x.data(), m, v, ws);
+      gp.predictReference(x.data(), mr, vr);
+      ASSERT_TRUE(std::isfinite(m) && std::isfinite(v));
+      worstMean = std::max(worstMean, std::abs(m - mr));
+      worstVar = std::max(worstVar, std::abs(v - vr));
+    }
+    std::printf("%s kernel vs reference: worst |mean diff| %.3g, worst |variance diff| %.3g\n",
+                g == &gp ? GaussianProcess::queryKernel() : "portable", worstMean, worstVar);
+    EXPECT_LT(worstMean, 1e-12 * std::max(1.0, train.y.cwiseAbs().maxCoeff()));
+    EXPECT_LT(worstVar, 1e-10 * h.signalVariance);
+  }
+}

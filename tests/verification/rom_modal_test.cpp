@@ -100,3 +100,37 @@ TEST(RomModalVerification, PinnedPinnedWetBeamUnderTensionMatchesClosedForm) {
 }
 
 }  // namespace
+
+// The decoupled query (each block of basis modes that the projections couple solved on its own;
+// a uniform string's sine modes are 1x1 blocks) against one eigenproblem per DOF group: the same
+// eigenvalues to 1e-10 relative across the load box, for the benchmark string and for one with
+// an anisotropic elastic support (which couples the two bending planes into 2x2 blocks).
+TEST(RomModalVerification, DecoupledBlocksGiveTheEigenvaluesOfTheWholeGroupProblem) {
+  for (double supportAngle_deg : {-1.0, 30.0}) {
+    Scenario base = benchmark();
+    if (supportAngle_deg >= 0) {
+      base.modal.supportStiffness_N_m2 = 2.0e5;
+      base.modal.supportAngle_deg = supportAngle_deg;
+    }
+    ModalRomOptions blocked, whole;
+    blocked.elements = whole.elements = 30;
+    whole.decoupleThreshold = -1.0;
+    const ModalRom a(base, blocked), b(base, whole);
+    ASSERT_EQ(a.basisSize(), b.basisSize());
+    std::vector<double> la(static_cast<std::size_t>(a.basisSize())), lb(la.size());
+    std::vector<int> ka(la.size()), kb(la.size());
+    double worst = 0.0;
+    for (double rho : {1000.0, 1400.0})
+      for (double tension_N : {-40000.0, 0.0, 5000.0}) {
+        ASSERT_EQ(a.eigenvalues(rho, tension_N, la.data(), ka.data()), b.eigenvalues(rho, tension_N, lb.data(), kb.data()));
+        for (std::size_t i = 0; i < la.size(); ++i) {
+          const double rel = std::abs(la[i] - lb[i]) / std::max(1.0, std::abs(lb[i]));
+          worst = std::max(worst, rel);
+          EXPECT_LT(rel, 1e-10) << "support angle " << supportAngle_deg << " rho " << rho << " T " << tension_N << " eigenvalue " << i;
+          EXPECT_EQ(ka[i], kb[i]);
+        }
+      }
+    std::printf("support angle %.0f deg: decoupled vs whole-group eigenvalues, worst relative difference %.3g\n",
+                supportAngle_deg, worst);
+  }
+}

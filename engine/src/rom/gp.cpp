@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "annulus/rom/lbfgs.hpp"
+#include "gp_query.hpp"
 
 namespace annulus::rom {
 namespace {
@@ -48,7 +49,7 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd X, Eigen::VectorXd y, GpHyperpa
   if (X_.rows() != y_.size() || X_.rows() == 0 || hyper_.lengthScales.size() != X_.cols())
     throw std::runtime_error("GaussianProcess: inconsistent data and hyperparameter sizes");
   invLengthScales_ = hyper_.lengthScales.cwiseInverse();
-  scaledT_ = (X_.array().rowwise() * invLengthScales_.transpose().array()).matrix().transpose();
+  scaledPoints_ = (X_.array().rowwise() * invLengthScales_.transpose().array()).matrix();
   Eigen::MatrixXd K = kernelMatrix(X_, hyper_.lengthScales, hyper_.signalVariance);
   K.diagonal().array() += hyper_.noiseVariance;
   Eigen::LLT<Eigen::MatrixXd> llt(K);
@@ -56,6 +57,12 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd X, Eigen::VectorXd y, GpHyperpa
     throw std::runtime_error("GaussianProcess: kernel matrix is not positive definite");
   L_ = llt.matrixL();
   alpha_ = llt.solve(y_);
+  {
+    const Eigen::Index n = L_.rows(), ld = (n + 15) / 16 * 16;  // padded for the query kernel's row blocks
+    linv_ = Eigen::MatrixXd::Zero(ld, n);
+    linv_.topRows(n) = L_.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
+    linv_.topRows(n).triangularView<Eigen::StrictlyUpper>().setZero();
+  }
   lml_ = -0.5 * y_.dot(alpha_) - L_.diagonal().array().log().sum() - 0.5 * double(y_.size()) * kLog2Pi;
 }
 
@@ -158,15 +165,39 @@ GpHyperparameters GaussianProcess::optimise(const Eigen::MatrixXd& X, const Eige
   return fromTheta(best, d);
 }
 
+namespace {
+detail::GpQueryFn queryFn() {  // chosen once, on first use (never during static initialisation)
+  static const detail::GpQueryFn fn = detail::gpQueryAvx2Usable() ? detail::gpQueryAvx2 : detail::gpQueryPortable;
+  return fn;
+}
+}  // namespace
+
+const char* GaussianProcess::queryKernel() { return queryFn() == detail::gpQueryAvx2 ? "avx2" : "portable"; }
+
 void GaussianProcess::predict(const double* x, double& mean, double& variance,
-                              Eigen::VectorXd& k) const {
-  const Eigen::Index n = scaledT_.cols(), d = scaledT_.rows();
-  k.resize(n);
+                              Eigen::VectorXd& workspace) const {
+  const Eigen::Index n = scaledPoints_.rows();
+  if (workspace.size() < 2 * n) workspace.resize(2 * n);
+  detail::GpQueryData g;
+  g.points = scaledPoints_.data();
+  g.invLengthScales = invLengthScales_.data();
+  g.alpha = alpha_.data();
+  g.linv = linv_.data();
+  g.ld = static_cast<int>(linv_.rows());
+  g.n = static_cast<int>(n);
+  g.d = static_cast<int>(scaledPoints_.cols());
+  g.signalVariance = hyper_.signalVariance;
+  g.noiseVariance = hyper_.noiseVariance;
+  (portableKernel_ ? detail::gpQueryPortable : queryFn())(g, x, workspace.data(), workspace.data() + n, mean, variance);
+}
+
+void GaussianProcess::predictReference(const double* x, double& mean, double& variance) const {
+  const Eigen::Index n = scaledPoints_.rows(), d = scaledPoints_.cols();
+  Eigen::VectorXd k(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double* col = scaledT_.data() + i * d;
     double r2 = 0.0;
     for (Eigen::Index j = 0; j < d; ++j) {
-      const double t = x[j] * invLengthScales_(j) - col[j];
+      const double t = x[j] * invLengthScales_(j) - scaledPoints_(i, j);
       r2 += t * t;
     }
     k(i) = matern52(std::sqrt(r2), hyper_.signalVariance);

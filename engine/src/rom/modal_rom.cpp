@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <utility>
 
 #include "annulus/structure/assembly.hpp"
 
@@ -45,6 +46,56 @@ Eigen::MatrixXd denseBlock(const SparseMatrix& a, const std::vector<int>& idx) {
 }
 
 }  // namespace
+
+std::vector<ModalRom::Group::Block> ModalRom::coupledBlocks(const Group& grp, double threshold) {
+  // Connected components of the coupling graph (an edge where either projection couples two modes).
+  const int r = static_cast<int>(grp.dryEigen.size());
+  const double ma = grp.addedMass.cwiseAbs().maxCoeff(), g = grp.geometric.cwiseAbs().maxCoeff();
+  std::vector<int> comp(static_cast<std::size_t>(r), -1);
+  std::vector<Group::Block> blocks;
+  for (int i = 0; i < r; ++i) {
+    if (comp[static_cast<std::size_t>(i)] >= 0) continue;
+    const int id = static_cast<int>(blocks.size());
+    blocks.emplace_back();
+    std::vector<int> stack = {i};
+    comp[static_cast<std::size_t>(i)] = id;
+    while (!stack.empty()) {
+      const int a = stack.back();
+      stack.pop_back();
+      blocks.back().modes.push_back(a);
+      for (int b = 0; b < r; ++b) {
+        if (comp[static_cast<std::size_t>(b)] >= 0) continue;
+        const bool coupled = threshold < 0 || std::abs(grp.addedMass(a, b)) > threshold * ma ||
+                             std::abs(grp.geometric(a, b)) > threshold * g;
+        if (coupled) {
+          comp[static_cast<std::size_t>(b)] = id;
+          stack.push_back(b);
+        }
+      }
+    }
+  }
+  for (Group::Block& blk : blocks) {
+    std::sort(blk.modes.begin(), blk.modes.end());
+    if (blk.modes.size() == 1) continue;
+    const Eigen::Index m = static_cast<Eigen::Index>(blk.modes.size());
+    Eigen::MatrixXd A(m, m), G(m, m);
+    Eigen::VectorXd lam(m);
+    for (Eigen::Index p = 0; p < m; ++p) {
+      lam(p) = grp.dryEigen(blk.modes[static_cast<std::size_t>(p)]);
+      for (Eigen::Index q = 0; q < m; ++q) {
+        A(p, q) = grp.addedMass(blk.modes[static_cast<std::size_t>(p)], blk.modes[static_cast<std::size_t>(q)]);
+        G(p, q) = grp.geometric(blk.modes[static_cast<std::size_t>(p)], blk.modes[static_cast<std::size_t>(q)]);
+      }
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> am(A);
+    if (am.info() != Eigen::Success) throw std::runtime_error("modal ROM: added-mass projection failed");
+    const Eigen::MatrixXd& V = am.eigenvectors();
+    blk.massEigen = am.eigenvalues().cwiseMax(0.0);  // added mass is positive semi-definite
+    blk.stiffnessRotated = V.transpose() * lam.asDiagonal() * V;
+    blk.geometricRotated = V.transpose() * G * V;
+  }
+  return blocks;
+}
 
 structure::StructureModel ModalRom::modalModel(const Scenario& s, int elements) {
   Scenario m = s;
@@ -130,14 +181,10 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
     grp.addedMass = 0.5 * (grp.addedMass + grp.addedMass.transpose()).eval();
     grp.geometric = 0.5 * (grp.geometric + grp.geometric.transpose()).eval();
     grp.loadDependent = grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
-    {
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> am(grp.addedMass);
-      if (am.info() != Eigen::Success) throw std::runtime_error("modal ROM: added-mass projection failed");
-      const Eigen::MatrixXd& V = am.eigenvectors();
-      grp.massEigen = am.eigenvalues().cwiseMax(0.0);  // added mass is positive semi-definite
-      grp.stiffnessRotated = V.transpose() * grp.dryEigen.asDiagonal() * V;
-      grp.geometricRotated = V.transpose() * grp.geometric * V;
-    }
+    grp.blocks = coupledBlocks(grp, options.decoupleThreshold);
+    grp.diagStiffness = grp.dryEigen;
+    grp.diagAddedMass = grp.addedMass.diagonal();
+    grp.diagGeometric = grp.geometric.diagonal();
     for (std::size_t h = 0; h < groups_.size(); ++h) {
       const Group& o = groups_[h];
       if (o.dryEigen.size() == grp.dryEigen.size() && o.kind == grp.kind &&
@@ -153,7 +200,7 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
   }
 }
 
-int ModalRom::eigenvalues(double rho, double tension, double* lambda, int* kind) const {
+int ModalRom::unsortedEigenvalues(double rho, double tension, double* lambda, int* kind) const {
   using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBasisPerGroup, kMaxBasisPerGroup>;
   int n = 0;
   std::array<int, 4> start{};
@@ -167,23 +214,39 @@ int ModalRom::eigenvalues(double rho, double tension, double* lambda, int* kind)
     } else if (!grp.loadDependent) {
       for (int i = 0; i < r; ++i) lambda[n + i] = grp.dryEigen(i);
     } else {
-      // Fixed-capacity matrices: no heap allocation on the query path.
-      using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBasisPerGroup, 1>;
-      const SmallVector sc = (1.0 + rho * grp.massEigen.array()).rsqrt().matrix();
-      SmallMatrix C = grp.stiffnessRotated + tension * grp.geometricRotated;
-      C = sc.asDiagonal() * C * sc.asDiagonal();
-      Eigen::SelfAdjointEigenSolver<SmallMatrix> es(C, Eigen::EigenvaluesOnly);
-      for (int i = 0; i < r; ++i) lambda[n + i] = es.eigenvalues()(i);
+      for (const Group::Block& blk : grp.blocks) {
+        if (blk.modes.size() == 1) {
+          const int i = blk.modes[0];
+          lambda[n + i] = (grp.diagStiffness(i) + tension * grp.diagGeometric(i)) / (1.0 + rho * grp.diagAddedMass(i));
+          continue;
+        }
+        // Fixed-capacity matrices: no heap allocation on the query path.
+        using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBasisPerGroup, 1>;
+        const SmallVector sc = (1.0 + rho * blk.massEigen.array()).rsqrt().matrix();
+        SmallMatrix C = blk.stiffnessRotated + tension * blk.geometricRotated;
+        C = sc.asDiagonal() * C * sc.asDiagonal();
+        Eigen::SelfAdjointEigenSolver<SmallMatrix> es(C, Eigen::EigenvaluesOnly);
+        for (std::size_t p = 0; p < blk.modes.size(); ++p)
+          lambda[n + blk.modes[p]] = es.eigenvalues()(static_cast<Eigen::Index>(p));
+      }
     }
     for (int i = 0; i < r; ++i) kind[n + i] = grp.kind;
     n += r;
   }
-  // Ascending, kinds carried along (insertion sort: n is a few dozen).
-  for (int i = 1; i < n; ++i)
-    for (int j = i; j > 0 && lambda[j - 1] > lambda[j]; --j) {
-      std::swap(lambda[j - 1], lambda[j]);
-      std::swap(kind[j - 1], kind[j]);
-    }
+  return n;
+}
+
+int ModalRom::eigenvalues(double rho, double tension, double* lambda, int* kind) const {
+  constexpr int kMax = 256;
+  if (basisSize_ > kMax) throw std::runtime_error("modal ROM: basis larger than the workspace");
+  const int n = unsortedEigenvalues(rho, tension, lambda, kind);
+  std::pair<double, int> v[kMax];  // ascending, kinds carried along
+  for (int i = 0; i < n; ++i) v[i] = {lambda[i], kind[i]};
+  std::sort(v, v + n);
+  for (int i = 0; i < n; ++i) {
+    lambda[i] = v[i].first;
+    kind[i] = v[i].second;
+  }
   return n;
 }
 
@@ -192,14 +255,20 @@ int ModalRom::naturalModes(double rho, double tension, int count, NaturalMode* o
   double lambda[kMax];
   int kind[kMax];
   if (basisSize_ > kMax) throw std::runtime_error("modal ROM: basis larger than the workspace");
-  const int n = eigenvalues(rho, tension, lambda, kind);
+  const int n = unsortedEigenvalues(rho, tension, lambda, kind);
   static const char* const names[3] = {"lateral", "torsional", "axial"};
-  int m = 0;
-  for (int i = 0; i < n && m < std::min(count, capacity); ++i) {
-    if (!(lambda[i] > 0)) continue;  // buckled under this effective compression
-    out[m].frequency_Hz = std::sqrt(lambda[i]) / (2.0 * kPi);
-    out[m].kind = names[kind[i]];
-    ++m;
+  // Only the lowest `count` unbuckled ones (omega^2 > 0; buckled under this effective compression
+  // otherwise) are wanted: a partial sort of those.
+  std::pair<double, int> v[kMax];
+  int positive = 0;
+  for (int i = 0; i < n; ++i)
+    if (lambda[i] > 0) v[positive++] = {lambda[i], kind[i]};
+  const int m = std::min({count, capacity, positive});
+  if (m <= 0) return 0;
+  std::partial_sort(v, v + m, v + positive);
+  for (int i = 0; i < m; ++i) {
+    out[i].frequency_Hz = std::sqrt(v[i].first) / (2.0 * kPi);
+    out[i].kind = names[v[i].second];
   }
   return m;
 }

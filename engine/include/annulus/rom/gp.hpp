@@ -41,8 +41,14 @@ class GaussianProcess {
                                     const GpFitOptions& options);
 
   // Predictive mean and variance of a noisy observation at x (length d). Allocation-free when the
-  // caller passes a workspace of size n (number of training points).
+  // caller passes a workspace of size 2n (n: number of training points; resized if smaller).
   void predict(const double* x, double& mean, double& variance, Eigen::VectorXd& workspace) const;
+  // The same through Eigen's triangular solve (the reference the fast kernel is tested against).
+  void predictReference(const double* x, double& mean, double& variance) const;
+  // Which build of the query kernel predict() uses where the CPU allows: "avx2" or "portable".
+  static const char* queryKernel();
+  // This GP's predict() runs the portable kernel whatever the CPU (tests, diagnostics).
+  void usePortableQueryKernel() { portableKernel_ = true; }
   void predict(const double* x, double& mean, double& variance) const;
 
   // Leave-one-out predictions with fixed hyperparameters (R&W eq. 5.12): mean and variance per point.
@@ -59,11 +65,15 @@ class GaussianProcess {
   Eigen::MatrixXd X_;
   Eigen::VectorXd y_;
   GpHyperparameters hyper_;
-  Eigen::MatrixXd scaledT_;  // d x n: training inputs divided by length scales, column per point
-  Eigen::MatrixXd L_;        // Cholesky factor of K + sigma_n^2 I (lower)
+  Eigen::MatrixXd L_;  // Cholesky factor of K + sigma_n^2 I (lower)
+  // Query path (predict, src/rom/gp_query.hpp): laid out for vector arithmetic over the points.
+  Eigen::MatrixXd scaledPoints_;    // n x d: training inputs divided by length scales (a column per input)
+  Eigen::MatrixXd linv_;            // L^-1 (lower): the variance is |L^-1 k|^2, a product that
+                                    // vectorises where a solve is a chain of dependent dot products
   Eigen::VectorXd alpha_;    // (K + sigma_n^2 I)^-1 y
   Eigen::VectorXd invLengthScales_;
   double lml_ = 0.0;
+  bool portableKernel_ = false;
 };
 
 }  // namespace annulus::rom
