@@ -69,6 +69,14 @@ TEST(StructureCli, SimulateDryWritesSummaryTimeseriesAndPlots) {
   // Friction torque of the dry string is of the soft-string size (PHYSICS.md sec. 7: 15-19 N m).
   EXPECT_GT(j["friction_torque_Nm"]["mean"].get<double>(), 10.0);
   EXPECT_LT(j["friction_torque_Nm"]["mean"].get<double>(), 20.0);
+  // Energy balance over the averaging window: the works close on the stored energy (2%), and the
+  // wall friction's work is the friction torque times the spin (SFED * L, rectangle rule: 5%).
+  const nlohmann::json& e = j["energy_balance"];
+  ASSERT_TRUE(e.is_object());
+  EXPECT_GT(e["drive_work_J"].get<double>(), 0.0);
+  EXPECT_LT(std::abs(e["residual_fraction_of_drive_work"].get<double>()), 0.02);
+  const double sfedWork_J = j["sfed_J_per_m"].get<double>() * j["scenario"]["string"]["length_m"].get<double>();
+  EXPECT_NEAR(-e["wall_friction_work_J"].get<double>(), sfedWork_J, 0.05 * sfedWork_J);
   const std::string csv = readFile(dir / "out/timeseries.csv");
   EXPECT_EQ(csv.rfind("time_s,", 0), 0u);
   EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 13);

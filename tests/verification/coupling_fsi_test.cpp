@@ -3,6 +3,8 @@
 //    against the modal analysis with the potential-flow confined added mass C_m (the issue asks
 //    < 10%; measured +15% at CI resolution, see the test).
 //  - Dry limit: a fluid of vanishing density gives the dry result.
+//  - Energy balance of a pipe spun up in water: drive work = the fluid's work + change in kinetic
+//    (and strain) energy.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,7 +20,7 @@ namespace {
 
 // A 1.5 m vertical (no lateral gravity) pipe of the study's section, pinned at both ends laterally,
 // water in a 76 mm hole; no rotation, no flow: a clean lateral ring-down.
-Scenario ringDownScenario(double density_kg_m3) {
+Scenario ringDownScenario(double density_kg_m3, double viscosity_m2_s = 1.0e-6) {
   return loadScenarioText(R"(
 name: ringdown
 well: {hole_diameter_m: 0.076, inclination_deg: 0.0,
@@ -26,7 +28,7 @@ well: {hole_diameter_m: 0.076, inclination_deg: 0.0,
 string: {length_m: 1.5, outer_diameter_m: 0.071, inner_diameter_m: 0.061, elements: 12,
          material: {youngs_modulus_Pa: 205.0e9, poisson_ratio: 0.29, density_kg_m3: 7850}}
 fluid: {density_kg_m3: )" + std::to_string(density_kg_m3) + R"(, flow_rate_L_min: 0,
-        rheology: {model: newtonian, kinematic_viscosity_m2_s: 1.0e-6},
+        rheology: {model: newtonian, kinematic_viscosity_m2_s: )" + std::to_string(viscosity_m2_s) + R"(},
         particle_spacing_m: 0.0006, strips: 1}
 operation: {rotary_speed_rpm: 0, feed_force_N: 0, pump_pressure_Pa: 0}
 contact: {friction_coefficient: 0.3}
@@ -137,4 +139,35 @@ TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
   }
   // 1% of the amplitude (water would change the frequency threefold: an O(1) difference).
   EXPECT_LT(maxDiff, 1e-2 * 0.4e-3) << "dry vs vanishing-density coupled mid-span displacement";
+}
+
+// The issue's energy balance, two-way: the ring-down pipe (in mud, 1200 kg/m3 and 9e-5 m2/s, the
+// study's most viscous; no contact: vertical, centred;
+// no bit torque) spun up from rest to 600 rpm over 10 ms and held to 15 ms. The top drive's work
+// goes into the string's spin (kinetic energy, incl. the added mass the preconditioner carries;
+// torsional waves) and into the mud (the strips' viscous torque and wall loads: the work the
+// string does on the fluid). The works are the structure's, step by step, under the loads the
+// coupling handed it; the balance must close within 2% of the drive work (the issue's figure),
+// and the mud must take work.
+TEST(CoupledFsi, SpinningWetPipeDriveWorkBalancesFluidWorkAndKineticEnergyWithin2Percent) {
+  Scenario s = ringDownScenario(1200.0, 9.0e-5);  // the study's most viscous mud
+  s.operation.rotarySpeed_rpm = 600.0;
+  s.operation.rampTime_s = 0.01;
+  const DerivedQuantities d = derive(s);
+  CouplingOptions co;
+  co.couplingStep_s = 5e-4;
+  co.tolerance = 1e-2;
+  CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
+  c.structure().resetEnergyAudit();
+  c.advance(0.015);
+  const EnergyAudit a = c.structure().energyAudit();
+  std::printf("[measured] pipe spun up in mud, 0-15 ms: drive %.4f J, fluid %.4f J, wall friction %.4f J, bit %.4f J, "
+              "damping %.5f J, dKE %.4f J, dU %.5f J; residual %.3g J (%.3f%% of drive work); %lld coupling steps, "
+              "%lld unconverged\n",
+              a.drive_J, a.externalLoads_J, a.wallFriction_J, a.bit_J, a.damping_J, a.kinetic_J - a.kineticStart_J,
+              a.strain_J - a.strainStart_J, a.residual_J(), 100.0 * a.residual_J() / a.drive_J, c.statistics().steps,
+              c.statistics().unconvergedSteps);
+  ASSERT_GT(a.drive_J, 0.0);
+  EXPECT_LT(a.externalLoads_J, 0.0);  // the string works on the mud
+  EXPECT_LT(std::abs(a.residual_J()), 0.02 * a.drive_J);
 }

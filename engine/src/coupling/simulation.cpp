@@ -65,6 +65,32 @@ Scenario applyFidelity(Scenario s, Fidelity f) {
 
 namespace {
 
+// The structure's energy audit over the averaging window (end minus start of the cumulative works).
+nlohmann::json energyBalanceJson(const structure::EnergyAudit& a, const structure::EnergyAudit& b, bool twoWay) {
+  const double drive = b.drive_J - a.drive_J;
+  const double works = b.works_J() - a.works_J();
+  const double dKin = b.kinetic_J - a.kinetic_J, dStrain = b.strain_J - a.strain_J;
+  const double residual = dKin + dStrain - works;
+  return {{"window_s", b.duration_s - a.duration_s},
+          {"drive_work_J", drive},
+          {"wall_friction_work_J", b.wallFriction_J - a.wallFriction_J},
+          {"wall_normal_work_J", b.wallNormal_J - a.wallNormal_J},
+          {"bit_work_J", b.bit_J - a.bit_J},
+          {"seal_work_J", b.seal_J - a.seal_J},
+          {"damping_work_J", b.damping_J - a.damping_J},
+          {"gravity_work_J", b.gravity_J - a.gravity_J},
+          {"fluid_work_J", b.externalLoads_J - a.externalLoads_J},
+          {"kinetic_energy_change_J", dKin},
+          {"strain_energy_change_J", dStrain},
+          {"residual_J", residual},
+          {"residual_fraction_of_drive_work", drive != 0 ? residual / std::abs(drive) : 0.0},
+          {"note", twoWay ? "works done on the string (negative: dissipated); fluid_work_J is the strips' loads "
+                            "including the added-mass preconditioner's m_a a, whose work is the added mass's "
+                            "share of kinetic_energy_change_J; residual: the time integration's"
+                          : "works done on the string (negative: dissipated); residual: the time integration's"}};
+}
+
+
 struct Stats {
   double sum = 0, sumSq = 0, min = 1e300, max = -1e300;
   long long n = 0;
@@ -166,6 +192,9 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   const StructureModel& model = solver->model();
   // Two-way: the strips' walls follow the settled pipe (CoupledSolver::settleStatic).
   const bool settled = twoWay ? coupled->settleStatic() : solver->settleStatic();
+  solver->resetEnergyAudit();
+  structure::EnergyAudit windowStartAudit;
+  bool windowStarted = false;
   const double endTime = s.simulation.endTime_s;
   const double outDt = s.simulation.outputInterval_s > 0 ? s.simulation.outputInterval_s : endTime / 100;
   const double nominalDt = twoWay ? coupled->couplingStep_s()
@@ -191,6 +220,9 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   std::vector<double> ts, tDrive, tFric, tBit, tFluid, fContact, orbitX, orbitY, devs;
   Stats sFric, sDrive, sDev, sContact, sLat, sKin, sFluid;
   double sfed = 0, tree = 0, fluidWork_J = 0, frictionWork_J = 0;
+  // Window integrals by the trapezoidal rule between output samples (the window's first sample
+  // opens it: a rectangle per sample would count one interval more than the window holds).
+  double lastFricPower_W = 0, lastDrivePower_W = 0, lastFluidPower_W = 0;
   std::vector<double> profileForce(model.nodes, 0.0), profileAngle(model.nodes, 0.0);
   std::vector<int> profileCount(model.nodes, 0);
   long long windowSamples = 0;
@@ -232,6 +264,10 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     orbitY.push_back(y * 1e3);
     devs.push_back(dev);
     if (t >= s.simulation.averagingStart_s - 1e-12) {
+      if (!windowStarted) {
+        windowStartAudit = solver->energyAudit();
+        windowStarted = true;
+      }
       sFric.add(fric);
       sDrive.add(drive);
       sDev.add(dev);
@@ -239,11 +275,17 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
       sLat.add(lat);
       sKin.add(solver->kineticEnergy_J());
       sFluid.add(fluidTq);
-      // SFED and TREE (PHYSICS.md sec. 6): rectangle rule at the output interval.
-      sfed += fric * omegaTop * outDt / L;
-      tree += drive * omegaTop * outDt;
-      frictionWork_J += fric * omegaTop * outDt;
-      fluidWork_J += fluidTq * omegaTop * outDt;
+      // SFED and TREE (PHYSICS.md sec. 6): trapezoids between the window's output samples.
+      const double pf = fric * omegaTop, pd = drive * omegaTop, pl = fluidTq * omegaTop;
+      if (windowSamples > 0) {
+        sfed += 0.5 * (lastFricPower_W + pf) * outDt / L;
+        tree += 0.5 * (lastDrivePower_W + pd) * outDt;
+        frictionWork_J += 0.5 * (lastFricPower_W + pf) * outDt;
+        fluidWork_J += 0.5 * (lastFluidPower_W + pl) * outDt;
+      }
+      lastFricPower_W = pf;
+      lastDrivePower_W = pd;
+      lastFluidPower_W = pl;
       for (int i = 0; i < model.nodes; ++i) {
         const NodeContact& c = solver->contacts()[i];
         profileForce[i] += c.normalForce_N;
@@ -367,6 +409,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   summary["tree_J_per_m"] = tree / L;
   summary["kinetic_energy_J"] = sKin.json();
   summary["natural_frequencies_Hz"] = freq;
+  if (windowStarted) summary["energy_balance"] = energyBalanceJson(windowStartAudit, solver->energyAudit(), twoWay);
   summary["regime"] = regime;
   if (twoWay) {
     const coupling::CouplingStatistics& cs = coupled->statistics();

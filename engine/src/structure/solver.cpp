@@ -401,7 +401,10 @@ void StructureSolver::advance(double dt_s) {
     if (substep_s_ <= 0) substep_s_ = stableExplicitTimeStep_s();
     const long long n = static_cast<long long>(std::ceil(dt_s / substep_s_ - 1e-9));
     const double h = dt_s / static_cast<double>(n);
-    for (long long k = 0; k < n; ++k) stepExplicit(h);
+    for (long long k = 0; k < n; ++k) {
+      stepExplicit(h);
+      accumulateEnergy(h);
+    }
     stats_.steps += n;
     stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
     updateOutputs();
@@ -435,6 +438,7 @@ void StructureSolver::advance(double dt_s) {
         continue;
       }
       remaining -= h;
+      accumulateEnergy(h);
       ++stats_.steps;
       stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
       if (t_ >= impactHoldUntil_s_ && ++successfulSinceHalving_ >= 4 && substep_s_ < dt_s) {
@@ -488,7 +492,7 @@ void StructureSolver::setState(double t_s, const Eigen::VectorXd& q, const Eigen
 }
 
 StructureSolver::Snapshot StructureSolver::snapshot() const {
-  return {t_, substep_s_, successfulSinceHalving_, q_, v_, a_};
+  return {t_, substep_s_, successfulSinceHalving_, q_, v_, a_, audit_, power_};
 }
 
 void StructureSolver::restore(const Snapshot& s) {
@@ -498,6 +502,8 @@ void StructureSolver::restore(const Snapshot& s) {
   q_ = s.q;
   v_ = s.v;
   a_ = s.a;
+  audit_ = s.audit;
+  power_ = s.power;
   haveExplicitHalfVelocity_ = false;
   updateOutputs();
 }
@@ -601,5 +607,72 @@ double StructureSolver::kineticEnergy_J() const {
 }
 
 double StructureSolver::strainEnergy_J() const { return 0.5 * q_.dot(stiffnessBlocks_.multiply(q_)); }
+
+StructureSolver::Power StructureSolver::powerAtState() const {
+  Power p;
+  const ContactLaw& law = model_.contact;
+  const int n = model_.nodes;
+  p.damping = -v_.dot(lateralDamping_.cwiseProduct(v_));
+  p.gravity = gravity_.dot(v_);
+  p.external = userLoads_.dot(v_);
+  for (int i = 0; i < n; ++i) {
+    const Vector6 qi = q_.segment<6>(6 * i), vi = v_.segment<6>(6 * i);
+    NodeContact c;
+    const Vector6 fc = contactForce(law, qi, vi, &c);
+    const double pc = fc.dot(vi);
+    // The normal force -f_n n does -f_n (n . v) of it; the rest is friction's (f_t s_t + f_a s_a).
+    const double r = std::hypot(qi(kX), qi(kY));
+    const double pn = r > 0 ? -c.normalForce_N * (qi(kX) * vi(kX) + qi(kY) * vi(kY)) / r : 0.0;
+    p.normal += pn;
+    p.friction += pc - pn;
+    // (The gyroscopic moments are skew in the slope rates: no power.)
+    if (i == model_.bitNode() && model_.bit.frictionCoefficient > 0 && model_.bit.weightOnBit_N > 0) {
+      const double tBit = 2.0 / 3.0 * model_.bit.frictionCoefficient * model_.bit.weightOnBit_N *
+                          model_.bit.faceRadius_m;
+      const double eps = law.slipRegularisation_m_s / model_.bit.faceRadius_m;
+      p.bit -= tBit * vi(kPhi) * vi(kPhi) / std::sqrt(vi(kPhi) * vi(kPhi) + eps * eps);
+    }
+    if (i == model_.driveNode && model_.drive.sealTorque_Nm > 0) {
+      const double eps = law.slipRegularisation_m_s / law.outerRadius_m;
+      p.seal -= model_.drive.sealTorque_Nm * vi(kPhi) * vi(kPhi) / std::sqrt(vi(kPhi) * vi(kPhi) + eps * eps);
+    }
+  }
+  // The constraints' power: only the driven spin moves (fixed supports have v = 0).
+  p.drive = driveTorque_Nm() * v_(6 * model_.driveNode + kPhi);
+  return p;
+}
+
+void StructureSolver::accumulateEnergy(double h) {
+  if (!auditOn_) return;
+  updateOutputs();  // reactions (the drive torque) at the new state
+  const Power p1 = powerAtState();
+  const Power& p0 = power_;
+  audit_.drive_J += 0.5 * h * (p0.drive + p1.drive);
+  audit_.gravity_J += 0.5 * h * (p0.gravity + p1.gravity);
+  audit_.externalLoads_J += 0.5 * h * (p0.external + p1.external);
+  audit_.wallFriction_J += 0.5 * h * (p0.friction + p1.friction);
+  audit_.wallNormal_J += 0.5 * h * (p0.normal + p1.normal);
+  audit_.damping_J += 0.5 * h * (p0.damping + p1.damping);
+  audit_.bit_J += 0.5 * h * (p0.bit + p1.bit);
+  audit_.seal_J += 0.5 * h * (p0.seal + p1.seal);
+  audit_.duration_s += h;
+  power_ = p1;
+}
+
+void StructureSolver::resetEnergyAudit() {
+  updateOutputs();
+  auditOn_ = true;
+  audit_ = EnergyAudit{};
+  audit_.kineticStart_J = kineticEnergy_J();
+  audit_.strainStart_J = strainEnergy_J();
+  power_ = powerAtState();
+}
+
+EnergyAudit StructureSolver::energyAudit() const {
+  EnergyAudit a = audit_;
+  a.kinetic_J = kineticEnergy_J();
+  a.strain_J = strainEnergy_J();
+  return a;
+}
 
 }  // namespace annulus::structure

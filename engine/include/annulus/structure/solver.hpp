@@ -49,6 +49,27 @@ struct StepStatistics {
   double minSubstep_s = 0;
 };
 
+// Work done on the string by each force since resetEnergyAudit() (J; negative: dissipated), and
+// the stored energies then and now. Powers are evaluated at the end of every accepted substep and
+// integrated by the trapezoidal rule; the balance residual
+//   (kinetic + strain)_now - (kinetic + strain)_reset - sum of works
+// is what the time integration (generalised-alpha's numerical damping) and the quadrature leave.
+struct EnergyAudit {
+  double drive_J = 0;           // top drive (the spin constraint's reaction, or a prescribed torque)
+  double gravity_J = 0;         // weight, buoyancy and the top axial force
+  double externalLoads_J = 0;   // setExternalNodalLoads (the fluid's loads in a coupled run)
+  double wallFriction_J = 0;    // Coulomb friction at the wall contacts (<= 0)
+  double wallNormal_J = 0;      // Hertz normal force: elastic plus its damping
+  double damping_J = 0;         // lateral damping
+  double bit_J = 0, seal_J = 0; // bit-rock and top-seal torques (<= 0)
+  double kineticStart_J = 0, strainStart_J = 0, kinetic_J = 0, strain_J = 0;
+  double duration_s = 0;
+  double works_J() const {
+    return drive_J + gravity_J + externalLoads_J + wallFriction_J + wallNormal_J + damping_J + bit_J + seal_J;
+  }
+  double residual_J() const { return (kinetic_J + strain_J) - (kineticStart_J + strainStart_J) - works_J(); }
+};
+
 class StructureSolver {
  public:
   StructureSolver(StructureModel model, SolverOptions options);
@@ -69,10 +90,15 @@ class StructureSolver {
   void setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v);
   // Exact restore of a saved state, accelerations and substep included (no recomputation), so
   // that a partitioned coupling can repeat a step from the same start (coupling iterations).
+  struct Power {  // W, at one state: the rates of the EnergyAudit works
+    double drive = 0, gravity = 0, external = 0, friction = 0, normal = 0, damping = 0, bit = 0, seal = 0;
+  };
   struct Snapshot {
     double t_s = 0, substep_s = 0;
     int successfulSinceHalving = 0;
     Eigen::VectorXd q, v, a;
+    EnergyAudit audit;
+    Power power;
   };
   Snapshot snapshot() const;
   void restore(const Snapshot& s);
@@ -93,6 +119,11 @@ class StructureSolver {
   const std::vector<int>& constrainedDofIndices() const { return fixed_; }
   double kineticEnergy_J() const;
   double strainEnergy_J() const;
+  // Energy audit (see EnergyAudit; off until first reset, it costs a force evaluation per
+  // substep): zero the works and take the stored energies as the start.
+  void resetEnergyAudit();
+  bool energyAuditOn() const { return auditOn_; }
+  EnergyAudit energyAudit() const;
   const StepStatistics& statistics() const { return stats_; }
   // Largest stable explicit step (central difference) at the current contact state.
   double stableExplicitTimeStep_s() const;
@@ -119,6 +150,8 @@ class StructureSolver {
   double prescribedAcceleration(int dof, double t_s) const;
   void computeInitialAcceleration();
   void updateOutputs();
+  Power powerAtState() const;      // at (t_, q_, v_, a_)
+  void accumulateEnergy(double h);  // after an accepted step of length h
   bool tryGeneralizedAlpha(double h);
   double impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) const;
   void stepExplicit(double h);
@@ -140,6 +173,9 @@ class StructureSolver {
   int successfulSinceHalving_ = 0;
   double impactHoldUntil_s_ = -1e300;
   bool haveExplicitHalfVelocity_ = false;
+  EnergyAudit audit_;
+  Power power_;  // at the current state
+  bool auditOn_ = false;
   StepStatistics stats_;
   std::shared_ptr<SparseLuSolver> sparse_;  // kept for symbolic reuse
   BlockThomasSolver thomas_;
