@@ -12,6 +12,7 @@ option(ANNULUS_BUILD_SERVICE "Build the gRPC service and the proto library" ON)
 option(ANNULUS_BUILD_TESTS "Build tests" ON)
 option(ANNULUS_BUILD_BENCH "Build benchmarks (tests/bench)" ON)
 option(ANNULUS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ANNULUS_WITH_MPI "Let `mpirun -np K annulus simulate` share the fluid strips over MPI ranks (when MPI is found)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
@@ -33,6 +34,18 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenMP)
+# MPI (OpenMPI on Debian: libopenmpi-dev openmpi-bin) is optional: without it the build is serial.
+set(ANNULUS_ENGINE_MPI OFF)
+if(ANNULUS_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only; no deprecated C++ bindings
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(ANNULUS_ENGINE_MPI ON)
+  else()
+    message(STATUS "MPI not found: the coupled solver's strips run in one process only")
+  endif()
+endif()
+message(STATUS "annulus: MPI strips ${ANNULUS_ENGINE_MPI}")
 include(FindSuiteSparse)
 
 # The git commit goes into model provenance and --version.

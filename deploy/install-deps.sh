@@ -3,6 +3,8 @@
 # Idempotent: installs only what is missing. Run as root (or it prints the command).
 # slurm*/munge: the Slurm batch backend and its tests (a throw-away single-node cluster,
 # tests/slurm/single-node.sh; no daemon is started or enabled by installing them).
+# libopenmpi-dev/openmpi-bin: `mpirun -np K annulus simulate` shares the fluid strips over ranks
+# (the build is serial without them).
 set -euo pipefail
 
 PACKAGES=(
@@ -14,6 +16,7 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libcivetweb-dev
   python3-grpcio python3-protobuf python3-grpc-tools prometheus chromium fonts-dejavu-core
   slurmctld slurmd slurm-client munge
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

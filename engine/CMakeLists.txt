@@ -1,5 +1,7 @@
 # annulus_engine: the physics and the reduced-order model. No gRPC, protobuf or Prometheus here.
 file(GLOB_RECURSE ANNULUS_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# The MPI strip communicator is the one file that includes <mpi.h>: only with MPI.
+list(FILTER ANNULUS_ENGINE_SOURCES EXCLUDE REGEX "/strip_comm_mpi\\.cpp$")
 add_library(annulus_engine STATIC ${ANNULUS_ENGINE_SOURCES})
 add_library(annulus::engine ALIAS annulus_engine)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in
@@ -14,6 +16,14 @@ target_link_libraries(annulus_engine
   PRIVATE $<BUILD_INTERFACE:annulus_warnings> yaml-cpp nlohmann_json::nlohmann_json SuiteSparse::cholmod)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(annulus_engine PUBLIC OpenMP::OpenMP_CXX)
+endif()
+if(ANNULUS_ENGINE_MPI)
+  target_sources(annulus_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/coupling/strip_comm_mpi.cpp)
+  target_compile_definitions(annulus_engine PRIVATE ANNULUS_WITH_MPI=1)
+  target_link_libraries(annulus_engine PRIVATE MPI::MPI_CXX)
+  set(ANNULUS_CONFIG_FIND_MPI "find_dependency(MPI COMPONENTS CXX)")
+else()
+  set(ANNULUS_CONFIG_FIND_MPI "# built without MPI")
 endif()
 
 # Install: headers, the library and a CMake package so that rig software can

@@ -25,6 +25,10 @@ function(annulus_test_folder folder label timeout)
     # An installed sanitized engine needs its consumers linked with the same runtime.
     target_compile_definitions(${exe} PRIVATE ANNULUS_SANITIZED=1)
   endif()
+  if(ANNULUS_ENGINE_MPI)
+    # tests/integration/mpi_strips_test.cpp runs `annulus simulate` under this launcher.
+    target_compile_definitions(${exe} PRIVATE ANNULUS_WITH_MPI=1 ANNULUS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   add_dependencies(${exe} annulus)
   gtest_discover_tests(${exe}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}

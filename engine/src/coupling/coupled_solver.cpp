@@ -5,6 +5,7 @@
 #include <exception>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "annulus/core/error.hpp"
 #include "annulus/fluid/rheology.hpp"
@@ -28,6 +29,7 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
                              const structure::SolverOptions& so, CouplingOptions co)
     : options_(std::move(co)), aitken_(0.5, 1.0) {
+  comm_ = options_.comm ? options_.comm : std::make_shared<StripComm>();
   if (!s.fluid || !d.fluid)
     throw InputError("fluid", "the coupled solver needs a fluid block in the scenario");
   const FluidSpec& f = *s.fluid;
@@ -60,6 +62,8 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
   std::vector<double> nodeZ;
   for (int i = 0; i < nodes; ++i) nodeZ.push_back(i * model.length_m() / (nodes - 1));
   map_ = std::make_unique<StripMap>(model.length_m(), f.strips, nodeZ);
+  for (int k = 0; k < map_->strips(); ++k)
+    if (comm_->owns(k)) owned_.push_back(k);
 
   clearance_m_ = d.section.radialClearance_m;
   maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
@@ -109,13 +113,21 @@ void CoupledSolver::relocateStrips() {
   }
   const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y);
   const int K = map_->strips();
+  auto targetOf = [&](int k) {
+    Eigen::Vector2d target(sx(k), sy(k));
+    if (target.norm() > maxFluidOffset_m_) target *= maxFluidOffset_m_ / target.norm();
+    return target;
+  };
+  // The eccentricity follows from the structure alone: every rank sets it for every strip.
+  for (int k = 0; k < K; ++k) reports_[static_cast<std::size_t>(k)].eccentricity = targetOf(k).norm() / clearance_m_;
+  const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
 #pragma omp parallel for schedule(dynamic)
-  for (int k = 0; k < K; ++k) {
+  for (int i = 0; i < owned; ++i) {
     try {
+      const int k = owned_[static_cast<std::size_t>(i)];
       fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
-      Eigen::Vector2d target(sx(k), sy(k));
-      if (target.norm() > maxFluidOffset_m_) target *= maxFluidOffset_m_ / target.norm();
+      const Eigen::Vector2d target = targetOf(k);
       const int wall = strip.wallIndex("inner");
       // A fixed, slow wall speed (1 cm/s, squeeze flow far below the spin's speeds), at most 2 % of
       // a spacing per step: a speed tied to the step would feed back through the CFL limit.
@@ -136,14 +148,43 @@ void CoupledSolver::relocateStrips() {
         strip.step(strip.stableTimeStep_s());
       }
       strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3::Zero(), 0.0);
-      reports_[static_cast<std::size_t>(k)].eccentricity = c.norm() / clearance_m_;
     } catch (...) {
 #pragma omp critical(annulus_coupling_failure)
       if (!failure) failure = std::current_exception();
     }
   }
-  if (failure) std::rethrow_exception(failure);
+  agreeOnFailure(failure, "moving the strips to the settled pipe");
   trial_.clear();
+}
+
+void CoupledSolver::agreeOnFailure(std::exception_ptr failure, const char* what) {
+  if (comm_->size() == 1) {
+    if (failure) std::rethrow_exception(failure);
+    return;
+  }
+  // Every rank learns whether any failed (and the highest failed rank) before any throws.
+  double flag[2] = {failure ? 1.0 : 0.0, failure ? static_cast<double>(comm_->rank()) : -1.0};
+  comm_->allreduceMax(flag, 2);
+  if (flag[0] == 0.0) return;
+  if (failure) {
+    try {
+      std::rethrow_exception(failure);
+    } catch (const std::exception& e) {
+      throw StripFailure(e.what(), true);
+    } catch (...) {
+      throw StripFailure(std::string(what) + ": unknown exception", true);
+    }
+  }
+  throw StripFailure(std::string(what) + ": a fluid strip failed on MPI rank " +
+                         std::to_string(static_cast<int>(flag[1])) + " (its message is on its stderr)",
+                     false);
+}
+
+bool CoupledSolver::cancelledEverywhere() const {
+  if (!options_.cancelled) return false;
+  double c = options_.cancelled() ? 1.0 : 0.0;
+  comm_->allreduceMax(&c, 1);  // a rank alone would leave the others waiting in a collective
+  return c > 0.0;
 }
 
 int CoupledSolver::particles() const {
@@ -172,10 +213,12 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   Eigen::VectorXd qx(K), qy(K), qt(K);
   const auto t0 = std::chrono::steady_clock::now();
   long long fluidSteps = 0;
+  const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
 #pragma omp parallel for schedule(dynamic) reduction(+ : fluidSteps)
-  for (int k = 0; k < K; ++k) {
+  for (int i = 0; i < owned; ++i) {
    try {
+    const int k = owned_[static_cast<std::size_t>(i)];
     fluid::MpsSolver& strip = *trial_[static_cast<std::size_t>(k)];
     // Held off the wall by two spacings (contact is the structure's): clamp both ends.
     auto clampOffset = [&](Eigen::Vector2d c, bool& clamped) {
@@ -236,7 +279,36 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     if (!failure) failure = std::current_exception();
    }
   }
-  if (failure) std::rethrow_exception(failure);
+  agreeOnFailure(failure, "advancing the fluid strips");
+  if (comm_->size() > 1) {
+    // Each rank fills its own strips and -0.0 elsewhere (x + -0.0 == x exactly): the sum over the
+    // ranks is the serial result bit for bit, on every rank.
+    const std::size_t n = static_cast<std::size_t>(K);
+    std::vector<double> buf(1 + 5 * n, -0.0);
+    buf[0] = static_cast<double>(fluidSteps);
+    for (const int k : owned_) {
+      const std::size_t j = static_cast<std::size_t>(k);
+      buf[1 + j] = qx(k);
+      buf[1 + n + j] = qy(k);
+      buf[1 + 2 * n + j] = qt(k);
+      buf[1 + 3 * n + j] = reports_[j].eccentricity;
+      buf[1 + 4 * n + j] = reports_[j].offsetClamped ? 1.0 : 0.0;
+    }
+    comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
+    fluidSteps = std::llround(buf[0]);
+    for (int k = 0; k < K; ++k) {
+      const std::size_t j = static_cast<std::size_t>(k);
+      qx(k) = buf[1 + j];
+      qy(k) = buf[1 + n + j];
+      qt(k) = buf[1 + 2 * n + j];
+      StripReport& r = reports_[j];
+      r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
+      r.torque_Nm_m = qt(k);
+      r.eccentricity = buf[1 + 3 * n + j];
+      r.offsetClamped = buf[1 + 4 * n + j] > 0.5;
+    }
+  }
+  // Under several ranks this includes the wait for the slowest one: the run's fluid time.
   stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
   stats_.fluidSteps += fluidSteps;
 
@@ -280,7 +352,8 @@ void CoupledSolver::couplingStep(double h) {
     structure_->advance(h);
     stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
     // Every iteration starts the fluid from the state at the beginning of the step.
-    for (std::size_t k = 0; k < fluid_.size(); ++k) *trial_[k] = *fluid_[k];
+    // (only this rank's strips: the others' come back through the sum in fluidLoads)
+    for (const int k : owned_) *trial_[static_cast<std::size_t>(k)] = *fluid_[static_cast<std::size_t>(k)];
     const Eigen::VectorXd aMid = (1 - am) * structure_->accelerations() + am * start.a;
     const Eigen::VectorXd H =
         fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), aMid, h);
@@ -300,7 +373,7 @@ void CoupledSolver::couplingStep(double h) {
   }
   if (residual > options_.tolerance) ++stats_.unconvergedSteps;
   // Accept: the fluid states of the last trial become the saved states.
-  for (std::size_t k = 0; k < fluid_.size(); ++k) *fluid_[k] = *trial_[k];
+  for (const int k : owned_) *fluid_[static_cast<std::size_t>(k)] = *trial_[static_cast<std::size_t>(k)];
   load_ = L;
   ++stats_.steps;
   stats_.maxIterationsInStep = std::max(stats_.maxIterationsInStep, it);
@@ -309,8 +382,11 @@ void CoupledSolver::couplingStep(double h) {
 }
 
 void CoupledSolver::advance(double dt_s) {
-  if (trial_.empty())
-    for (const auto& f : fluid_) trial_.push_back(std::make_unique<fluid::MpsSolver>(*f));
+  if (trial_.empty()) {
+    trial_.resize(fluid_.size());  // a strip of another rank has no trial state here
+    for (const int k : owned_)
+      trial_[static_cast<std::size_t>(k)] = std::make_unique<fluid::MpsSolver>(*fluid_[static_cast<std::size_t>(k)]);
+  }
   if (!(dt_s > 0.0)) return;
   const double tEnd = structure_->time_s() + dt_s;
   // Equal coupling steps of at most h_ (an output interval is never ended by a sliver of a step:
@@ -318,7 +394,7 @@ void CoupledSolver::advance(double dt_s) {
   const long long steps = std::max<long long>(1, static_cast<long long>(std::ceil(dt_s / h_ - 1e-9)));
   const double h = dt_s / static_cast<double>(steps);
   for (long long k = 0; k < steps; ++k) {
-    if (options_.cancelled && options_.cancelled()) throw std::runtime_error("cancelled");
+    if (cancelledEverywhere()) throw std::runtime_error("cancelled");
     couplingStep(k + 1 == steps ? tEnd - structure_->time_s() : h);
   }
 }

@@ -95,10 +95,14 @@ std::vector<double> lowestFrequencies(const StructureModel& m, const Scenario& s
 }
 
 // Tangential velocity and pressure around the circumference of one strip, in angle bins measured
-// like the deviation angle (from the low side, positive to the right looking downhole).
-void writeStripProfile(const fluid::MpsSolver& strip, const std::filesystem::path& dir, const std::string& tag) {
-  constexpr int kBins = 36;
-  std::vector<double> ang(kBins), ut(kBins, 0), p(kBins, 0), n(kBins, 0);
+// like the deviation angle (from the low side, positive to the right looking downhole): the bins'
+// sums, 3 x kBins (velocity, pressure, count).
+constexpr int kBins = 36;
+std::vector<double> stripProfileSums(const fluid::MpsSolver& strip) {
+  std::vector<double> sums(3 * kBins, 0.0);
+  double* ut = sums.data();
+  double* p = ut + kBins;
+  double* n = p + kBins;
   const auto& ps = strip.particles();
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != fluid::ParticleKind::Fluid) continue;
@@ -114,6 +118,14 @@ void writeStripProfile(const fluid::MpsSolver& strip, const std::filesystem::pat
     p[b] += ps.pressure_Pa[i];
     n[b] += 1;
   }
+  return sums;
+}
+
+void writeStripProfile(const std::vector<double>& sums, const std::filesystem::path& dir, const std::string& tag) {
+  std::vector<double> ang(kBins);
+  const double* ut = sums.data();
+  const double* p = ut + kBins;
+  const double* n = p + kBins;
   std::vector<double> xs, us, pres;
   io::CsvWriter csv((dir / ("strip_profile_" + tag + ".csv")).string(),
                     {"angle_deg", "tangential_velocity_m_s", "pressure_Pa", "particles"});
@@ -146,7 +158,13 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
 #endif
   const bool wet = s.fluid.has_value();
   const bool twoWay = wet && o.coupling == FluidCoupling::TwoWay;
-  const bool files = !o.outDir.empty();
+  // Several ranks (couplingOptions.comm): each steps its share of the strips and solves the whole
+  // structure; rank 0 alone writes the files and reports progress, except the VTU snapshots,
+  // which each strip's owner writes.
+  const std::shared_ptr<coupling::StripComm> comm =
+      o.couplingOptions.comm ? o.couplingOptions.comm : std::make_shared<coupling::StripComm>();
+  const bool root = comm->rank() == 0, parallel = comm->size() > 1;
+  const bool files = !o.outDir.empty() && root;
   const fs::path outDir = o.outDir;
   if (files) fs::create_directories(outDir);
 
@@ -156,6 +174,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   if (twoWay) {
     coupling::CouplingOptions co = o.couplingOptions;
     if (!co.cancelled) co.cancelled = o.cancelled;
+    co.comm = comm;
     coupled = std::make_unique<coupling::CoupledSolver>(s, d, SolverOptions::fromScenario(s), co);
     solver = &coupled->structure();
   } else {
@@ -200,7 +219,8 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   auto lastReport = wall0;
   for (long long k = 1; k <= outputs; ++k) {
     for (long long j = 0; j < perOutput; ++j) {
-      if (o.cancelled && o.cancelled()) throw std::runtime_error("cancelled");  // every step
+      // (two-way on several ranks: the coupled solver polls it, agreed over the ranks)
+      if (o.cancelled && !(twoWay && parallel) && o.cancelled()) throw std::runtime_error("cancelled");
       if (twoWay)
         coupled->advance(h);
       else
@@ -254,14 +274,15 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
       }
       ++windowSamples;
     }
-    if (files && o.vtk && twoWay)
+    if (!o.outDir.empty() && o.vtk && twoWay)
       for (int kk = 0; kk < coupled->map().strips(); ++kk) {
+        if (!coupled->ownsStrip(kk)) continue;  // its owner writes it (rank 0 made the folder)
         char name[64];
         std::snprintf(name, sizeof name, "strip%02d_%06lld.vtu", kk, k);
         coupled->strip(kk).writeVtu((outDir / name).string());
       }
     const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - lastReport).count() > 1.0 || k == outputs) {
+    if (root && (std::chrono::duration<double>(now - lastReport).count() > 1.0 || k == outputs)) {
       lastReport = now;
       const double elapsed = std::chrono::duration<double>(now - wall0).count();
       const double frac = static_cast<double>(k) / static_cast<double>(outputs);
@@ -279,9 +300,18 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
       }
     }
   }
-  if (o.progressToStderr) std::fprintf(stderr, "\n");
+  if (o.progressToStderr && root) std::fprintf(stderr, "\n");
   if (csv) csv->flush();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  // The mid strip's profile: its owner's bins, summed over the ranks (the others add -0.0).
+  std::vector<double> midProfile;
+  if (twoWay && !o.outDir.empty()) {
+    const int midStrip = coupled->map().strips() / 2;
+    midProfile = coupled->ownsStrip(midStrip) ? stripProfileSums(coupled->strip(midStrip))
+                                              : std::vector<double>(3 * kBins, -0.0);
+    comm->allreduceSum(midProfile.data(), static_cast<int>(midProfile.size()));
+  }
 
   if (files) {
     io::CsvWriter prof((outDir / "contact_profile.csv").string(),
@@ -311,7 +341,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     io::SvgPlot devPlot("Deviation angle at mid-string (+ right looking downhole)", "time (s)", "angle (deg)");
     devPlot.addLine("deviation angle", ts, devs);
     devPlot.save((outDir / "deviation_angle.svg").string());
-    if (twoWay) writeStripProfile(coupled->strip(coupled->map().strips() / 2), outDir, "mid");
+    if (twoWay) writeStripProfile(midProfile, outDir, "mid");
   }
 
   Scenario dry = s;
@@ -409,6 +439,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
       {"min_substep_s", st.minSubstep_s},
       {"particles", twoWay ? coupled->particles() : 0},
       {"nodes", model.nodes},
+      {"mpi_ranks", comm->size()},
       {"wall_time_s", wall},
       {"static_settle_converged", settled},
       {"lateral_damping_rate_1_s", model.lateralDampingRate_1_s},

@@ -18,11 +18,13 @@
 // Contact belongs to the structure (PHYSICS.md sec. 9): the fluid strip's pipe centre is held at
 // least two particle spacings off the wall, so the film under a contact is not resolved.
 // Hydrostatics (buoyancy) stay analytic in the structure; the strips carry no gravity.
+#include <exception>
 #include <functional>
 #include <memory>
 #include <vector>
 
 #include "annulus/coupling/relaxation.hpp"
+#include "annulus/coupling/strip_comm.hpp"
 #include "annulus/coupling/strip_map.hpp"
 #include "annulus/fluid/mps_solver.hpp"
 #include "annulus/geometry/derived.hpp"
@@ -38,7 +40,11 @@ struct CouplingOptions {
   bool addedMassPreconditioner = true;
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
-  std::function<bool()> cancelled;  // polled every coupling step
+  std::function<bool()> cancelled;  // polled every coupling step (agreed over the ranks)
+  // The processes that share the strips (strip_comm.hpp); null: this process steps them all.
+  // Every rank must construct and drive its CoupledSolver identically (same scenario, options and
+  // calls): each steps the strips it owns, the results are summed, the structure is solved on all.
+  std::shared_ptr<StripComm> comm;
 };
 
 struct StripReport {
@@ -77,7 +83,11 @@ class CoupledSolver {
   structure::StructureSolver& structure() { return *structure_; }
   const structure::StructureSolver& structure() const { return *structure_; }
   const std::vector<StripReport>& strips() const { return reports_; }
+  // A strip's accepted fluid state. Under several ranks only an owned strip's is current; one that
+  // this rank does not own stays as it was built (concentric, at rest).
   const fluid::MpsSolver& strip(int k) const { return *fluid_[static_cast<std::size_t>(k)]; }
+  bool ownsStrip(int k) const { return comm_->owns(k); }
+  const StripComm& comm() const { return *comm_; }
   const StripMap& map() const { return *map_; }
   const CouplingStatistics& statistics() const { return stats_; }
   const CouplingOptions& options() const { return options_; }
@@ -92,6 +102,10 @@ class CoupledSolver {
 
  private:
   void relocateStrips();
+  // After a strip loop: agrees over the ranks whether any strip failed and, if one did, throws on
+  // every rank (the local exception itself when there is one rank).
+  void agreeOnFailure(std::exception_ptr failure, const char* what);
+  bool cancelledEverywhere() const;
   void couplingStep(double h);
   void buildStrips();  // from the structure's current positions (offsets clamped)
   // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
@@ -105,6 +119,8 @@ class CoupledSolver {
   std::vector<std::unique_ptr<fluid::MpsSolver>> trial_;   // this iteration's
   std::unique_ptr<StripMap> map_;
   CouplingOptions options_;
+  std::shared_ptr<StripComm> comm_;  // never null: the serial default when none was given
+  std::vector<int> owned_;           // the strips this rank steps, ascending
   AitkenRelaxation aitken_;
   InterfaceQuasiNewton iqn_{0.5, 0};
   std::vector<StripReport> reports_;
