@@ -20,6 +20,7 @@
 
 namespace fs = std::filesystem;
 
+#ifdef ANNULUS_WITH_MPI
 namespace {
 std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -79,6 +80,7 @@ int run(const std::string& cmd) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 }  // namespace
+#endif
 
 TEST(MpiStrips, SerialAndTwoRanksGiveIdenticalSummaryAndTimeseries) {
 #ifndef ANNULUS_WITH_MPI
