@@ -115,9 +115,10 @@ md += ["", "## Why they differ (physics, not tuning)", "",
        "acts through buoyancy (lower normal force, lower torque) as in the study.",
        "- The two-way MPS solver (`--fluid-model two-way`, `deploy/paper-comparison.sh build/release "
        "calibration two-way`) is the model that can show those effects; on this horizontal case it does not "
-       "yet run through (issue 'Coupled solver' note: the strips start concentric and are moved to the "
-       "settled pipe, but the run fails near t = 0.03 s with a structure Newton failure as the fluid time "
-       "step collapses at the clamped narrow gap).",
+       "yet run through (issue 'Coupled solver' note: at the calibration preset the run stops near "
+       "t = 0.087 s with a structure Newton failure: the pipe lies on the wall while its strips are held "
+       "two particle spacings off it (eccentricity 0.52), the contact force chatters and the pipe lifts off; "
+       "a 4 m horizontal string that does not touch the wall runs through).",
        "- Natural frequencies: our wet model adds the internal fluid and the confined-annulus potential-flow "
        "added mass C_m rho_f A_o with C_m = (R0^2 + R2^2) / (R0^2 - R2^2) = 14.7 for the 2.5 mm gap (PHYSICS.md "
        "sec. 2): 58 kg/m against 11 kg/m of pipe and internal fluid, so sqrt(11/69) ~ 0.4, a drop of ~60 % and "
