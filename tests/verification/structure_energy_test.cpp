@@ -107,5 +107,62 @@ TEST(StructureEnergyVerification, StringDroppedOntoTheWallGravityWorkBalancesThr
   }
 }
 
+// The extra nodal damping the coupled solver uses for a film (setNodalLateralDamping): a 2x2
+// matrix that damps only y leaves the x motion exactly as without it, takes energy out of y, and
+// its work is in the audit (balance within 1% of the damped energy, rho_inf = 1).
+TEST(StructureEnergyVerification, NodalLateralDampingActsOnlyInItsDirectionAndItsWorkIsAudited) {
+  Scenario s = benchmark(16);
+  s.string.length_m = 4.0;
+  s.well.inclination_deg = 0.0;  // vertical: no lateral weight
+  s.operation.rotarySpeed_rpm = 0.0;
+  s.operation.feedForce_N = 0.0;
+  s.contact.frictionCoefficient = 0.0;
+  s.contact.bitFrictionCoefficient = 0.0;
+  SolverOptions o = SolverOptions::fromScenario(s);
+  o.rhoInfinity = 1.0;
+  auto run = [&](bool damped, EnergyAudit* audit) {
+    StructureSolver solver(StructureModel::fromScenario(s, derive(s)), o);
+    const StructureModel& m = solver.model();
+    Eigen::VectorXd q = solver.positions(), v = Eigen::VectorXd::Zero(q.size());
+    for (int i = 0; i < m.nodes; ++i) {  // first pinned-pinned shape, 5 mm/s at mid-span (no wall contact)
+      const double z = m.length_m() * i / (m.nodes - 1);
+      v(6 * i + kX) = v(6 * i + kY) = 0.005 * std::sin(kPi * z / m.length_m());
+      v(6 * i + kSlopeX) = v(6 * i + kSlopeY) = 0.005 * kPi / m.length_m() * std::cos(kPi * z / m.length_m());
+    }
+    solver.setState(0.0, q, v);
+    if (damped) {
+      Eigen::Matrix2d d;
+      d << 0.0, 0.0, 0.0, 2.0e4 * m.length_m() / (m.nodes - 1);  // 2e4 N s/m per metre, y only
+      solver.setNodalLateralDamping(std::vector<Eigen::Matrix2d>(static_cast<std::size_t>(m.nodes), d));
+    }
+    solver.resetEnergyAudit();
+    std::vector<Eigen::Vector2d> mid;
+    while (solver.time_s() < 0.05 - 1e-9) {
+      solver.advance(1e-4);
+      const int c = m.nodes / 2;
+      mid.emplace_back(solver.positions()(6 * c + kX), solver.positions()(6 * c + kY));
+    }
+    if (audit) *audit = solver.energyAudit();
+    return mid;
+  };
+  EnergyAudit a;
+  const auto free = run(false, nullptr), damped = run(true, &a);
+  double xDiff = 0, yFree = 0, yDamped = 0;
+  for (std::size_t i = 0; i < free.size(); ++i) {
+    xDiff = std::max(xDiff, std::abs(free[i].x() - damped[i].x()));
+    if (i + 1 > free.size() / 2) {  // the second half
+      yFree = std::max(yFree, std::abs(free[i].y()));
+      yDamped = std::max(yDamped, std::abs(damped[i].y()));
+    }
+  }
+  print("nodal damping in y", a);
+  std::printf("[measured] x differs by %.3g m; late y amplitude %.3g m free, %.3g m damped\n", xDiff, yFree, yDamped);
+  EXPECT_LT(xDiff, 1e-12);
+  EXPECT_EQ(a.wallNormal_J, 0.0);  // never at the wall
+  EXPECT_LT(yDamped, 0.5 * yFree);
+  ASSERT_LT(a.damping_J, 0.0);
+  EXPECT_LT(std::abs(a.residual_J()), 0.01 * std::abs(a.damping_J));
+}
+
 }  // namespace
 }  // namespace annulus::structure

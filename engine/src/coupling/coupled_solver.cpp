@@ -66,6 +66,7 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
     if (comm_->owns(k)) owned_.push_back(k);
 
   clearance_m_ = d.section.radialClearance_m;
+  annularAddedMass_kg_m_ = d.fluid ? d.fluid->annularAddedMassPerLength_kg_m : 0.0;
   maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
   fluidProps_.density_kg_m3 = f.density_kg_m3;
   fluidProps_.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
@@ -308,6 +309,27 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       r.offsetClamped = buf[1 + 4 * n + j] > 0.5;
     }
   }
+  // Clamped strips: the radial added mass and the squeeze film the held fluid cannot carry, in
+  // closed form (CouplingOptions::clampedStripClosure), from the structure's own state, so every
+  // rank adds the same.
+  if (options_.clampedStripClosure) {
+    const Eigen::VectorXd sa = field(a1, kX), sb = field(a1, kY);
+    for (int k = 0; k < K; ++k) {
+      StripReport& r = reports_[static_cast<std::size_t>(k)];
+      r.closureForce_N_m.setZero();
+      if (!r.offsetClamped) continue;
+      const Eigen::Vector2d e(sx1(k), sy1(k));
+      if (!(e.norm() > 0)) continue;
+      const Eigen::Vector2d n = e / e.norm();
+      const double vr = Eigen::Vector2d(su1(k), sv1(k)).dot(n), ar = Eigen::Vector2d(sa(k), sb(k)).dot(n);
+      const double squeeze = squeezeCoefficient_N_s_m2(e.norm(), sw(k));
+      const Eigen::Vector2d f = -(squeeze * vr + annularAddedMass_kg_m_ * ar) * n;
+      r.closureForce_N_m = f;
+      r.force_N_m += f;
+      qx(k) += f.x();
+      qy(k) += f.y();
+    }
+  }
   // Under several ranks this includes the wait for the slowest one: the run's fluid time.
   stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
   stats_.fluidSteps += fluidSteps;
@@ -329,10 +351,70 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     lastPreconditionerLoadNorm_ = pc.norm();
     L += pc;
   }
+  // Squeeze-film preconditioner (couplingStep): the structure's implicit film damping D v is
+  // handed back as a load, so what it finally feels is the closure's own force.
+  if (!filmDamping_.empty()) {
+    Eigen::VectorXd pc = Eigen::VectorXd::Zero(L.size());
+    for (int i = 0; i < nodes; ++i)
+      pc.segment<2>(kDofPerNode * i + kX) = filmDamping_[static_cast<std::size_t>(i)] * v1.segment<2>(kDofPerNode * i + kX);
+    lastPreconditionerLoadNorm_ += pc.norm();
+    L += pc;
+  }
   return L;
 }
 
+double CoupledSolver::squeezeCoefficient_N_s_m2(double offset_m, double spin_rad_s) const {
+  // Long-bearing pure squeeze (Hamrock): F/L = 12 pi mu (R2/c)^3 v_r / (1 - eps^2)^1.5, eps capped
+  // at 1 - filmMinimum/c; the film's viscosity at the spin's Couette shear rate across its thinnest part.
+  const double c = clearance_m_, R = annulusSpec_.innerRadius_m;
+  const double eps = std::min(offset_m / c, std::max(0.0, 1.0 - options_.filmMinimum_m / c));
+  const double shear = std::abs(spin_rad_s) * R / std::max(c * (1.0 - eps), options_.filmMinimum_m);
+  const double mu = fluidProps_.rheology.apparentViscosity_Pa_s(shear);
+  return 12.0 * kPi * mu * std::pow(R / c, 3) / std::pow(1.0 - eps * eps, 1.5);
+}
+
+void CoupledSolver::updateFilmDamping() {
+  // The clamped strips' squeeze film at the start of the step, D = C(eps) n n^T per unit length,
+  // lumped on the nodes through the strip map; the structure treats it implicitly.
+  filmDamping_.clear();
+  if (!options_.clampedStripClosure) {
+    structure_->setNodalLateralDamping({});
+    return;
+  }
+  const int nodes = structure_->model().nodes, K = map_->strips();
+  const Eigen::VectorXd& q = structure_->positions();
+  const Eigen::VectorXd& v = structure_->velocities();
+  Eigen::VectorXd x(nodes), y(nodes), w(nodes);
+  for (int i = 0; i < nodes; ++i) {
+    x(i) = q(kDofPerNode * i + kX);
+    y(i) = q(kDofPerNode * i + kY);
+    w(i) = v(kDofPerNode * i + kPhi);
+  }
+  const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y), sw = map_->toStrips(w);
+  Eigen::VectorXd dxx = Eigen::VectorXd::Zero(K), dxy = Eigen::VectorXd::Zero(K), dyy = Eigen::VectorXd::Zero(K);
+  bool any = false;
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Vector2d e(sx(k), sy(k));
+    if (!(e.norm() > maxFluidOffset_m_)) continue;  // the strip holds its own film
+    const Eigen::Vector2d n = e / e.norm();
+    const double cf = squeezeCoefficient_N_s_m2(e.norm(), sw(k));
+    dxx(k) = cf * n.x() * n.x();
+    dxy(k) = cf * n.x() * n.y();
+    dyy(k) = cf * n.y() * n.y();
+    any = true;
+  }
+  if (!any) {
+    structure_->setNodalLateralDamping({});
+    return;
+  }
+  const Eigen::VectorXd nxx = map_->toNodes(dxx), nxy = map_->toNodes(dxy), nyy = map_->toNodes(dyy);
+  filmDamping_.resize(static_cast<std::size_t>(nodes));
+  for (int i = 0; i < nodes; ++i) filmDamping_[static_cast<std::size_t>(i)] << nxx(i), nxy(i), nxy(i), nyy(i);
+  structure_->setNodalLateralDamping(filmDamping_);
+}
+
 void CoupledSolver::couplingStep(double h) {
+  updateFilmDamping();
   const structure::StructureSolver::Snapshot start = structure_->snapshot();
   // The structure's mass term acts on the generalised-alpha acceleration a_{n+1-am}
   // (Chung & Hulbert 1993); the preconditioner's load must use the same measure for m_a a to

@@ -63,6 +63,12 @@ void StructureSolver::setExternalNodalLoads(const Eigen::VectorXd& loads) {
   userLoads_ = loads;
 }
 
+void StructureSolver::setNodalLateralDamping(std::vector<Eigen::Matrix2d> damping) {
+  if (!damping.empty() && static_cast<int>(damping.size()) != model_.nodes)
+    throw std::invalid_argument("setNodalLateralDamping: expected one 2x2 matrix per node");
+  nodalDamping_ = std::move(damping);
+}
+
 Eigen::Vector3d StructureSolver::nodePosition_m(int node) const {
   double z = 0;
   for (int e = 0; e < node; ++e) z += model_.elements[e].length_m;
@@ -112,8 +118,10 @@ Eigen::VectorXd StructureSolver::internalForce(const Eigen::VectorXd& q, const E
     const Vector6 qi = q.segment<6>(6 * i), vi = v.segment<6>(6 * i);
     const Vector6 fi = nodalForce(i, qi, vi);
     f.segment<6>(6 * i) -= fi;
+    if (!nodalDamping_.empty()) f.segment<2>(6 * i + kX) += nodalDamping_[i] * vi.segment<2>(kX);
     if (!tangents) continue;
     NodalTangent& t = (*tangents)[i];
+    if (!nodalDamping_.empty()) t.dv.block<2, 2>(kX, kX) += nodalDamping_[i];
     if (law.enabled) {
       Matrix6 dq, dv;
       contactForceJacobian(law, qi, vi, dq, dv);
@@ -613,6 +621,10 @@ StructureSolver::Power StructureSolver::powerAtState() const {
   const ContactLaw& law = model_.contact;
   const int n = model_.nodes;
   p.damping = -v_.dot(lateralDamping_.cwiseProduct(v_));
+  for (std::size_t i = 0; i < nodalDamping_.size(); ++i) {
+    const Eigen::Vector2d vi = v_.segment<2>(6 * static_cast<Eigen::Index>(i) + kX);
+    p.damping -= vi.dot(nodalDamping_[i] * vi);
+  }
   p.gravity = gravity_.dot(v_);
   p.external = userLoads_.dot(v_);
   for (int i = 0; i < n; ++i) {

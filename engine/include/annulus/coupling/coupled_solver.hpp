@@ -40,6 +40,17 @@ struct CouplingOptions {
   bool addedMassPreconditioner = true;
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
+  // A strip whose pipe lies nearer the wall than the fluid resolves is held at the clamp: its wall
+  // no longer follows the pipe's radial motion, so its fluid carries neither the radial added
+  // mass nor the squeeze of the film under the pipe. With this on, such a strip adds both in
+  // closed form: -m_a (a.n) n (confined potential flow) and the long-bearing pure-squeeze film
+  // force -12 pi mu (R2/c)^3 (v.n) n / (1 - eps^2)^1.5 (Hamrock), eps at the pipe's own offset,
+  // at most 1 - filmMinimum_m / c (below that the Hertz contact takes over); the squeeze is made
+  // implicit in the structure (StructureSolver::setNodalLateralDamping, handed back as a load).
+  // Off by default: on the 20 m benchmark it moved the failure from t = 0.087 s to 0.108 s, where
+  // the film's suction on a pipe leaving the wall (-40 kN) ends the run (issue 5 note).
+  bool clampedStripClosure = false;
+  double filmMinimum_m = 20e-6;
   std::function<bool()> cancelled;  // polled every coupling step (agreed over the ranks)
   // The processes that share the strips (strip_comm.hpp); null: this process steps them all.
   // Every rank must construct and drive its CoupledSolver identically (same scenario, options and
@@ -54,6 +65,7 @@ struct StripReport {
   double torque_Nm_m = 0.0;                              // fluid on pipe about its axis, per length
   double eccentricity = 0.0;                             // seen by the fluid, / clearance
   bool offsetClamped = false;                            // pipe nearer the wall than the fluid resolves
+  Eigen::Vector2d closureForce_N_m = Eigen::Vector2d::Zero();  // clamped: closed-form film + added mass (in force_N_m)
 };
 
 struct CouplingStatistics {
@@ -128,6 +140,10 @@ class CoupledSolver {
   Eigen::VectorXd load_;         // converged external nodal load of the last step
   Eigen::SparseMatrix<double> preconditionerMatrix_;  // annular part of the consistent added mass
   double h_ = 0.0;
+  double annularAddedMass_kg_m_ = 0.0;  // C_m rho pi R2^2 (clamped-strip closure)
+  std::vector<Eigen::Matrix2d> filmDamping_;  // per node: the clamped strips' squeeze film, implicit in the structure
+  double squeezeCoefficient_N_s_m2(double offset_m, double spin_rad_s) const;
+  void updateFilmDamping();
   double clearance_m_ = 0.0, maxFluidOffset_m_ = 0.0;
   fluid::FluidProperties fluidProps_;
   fluid::MpsOptions mpsOptions_;

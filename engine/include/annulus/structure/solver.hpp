@@ -80,6 +80,10 @@ class StructureSolver {
   // External generalised nodal loads (size 6 nodes: Fx, Fy, Fz N; moments on the slopes N m;
   // torque about z N m), held constant over the next advance() (zero-order hold).
   void setExternalNodalLoads(const Eigen::VectorXd& loads);
+  // Extra lateral damping per node (2x2, N s/m, on the node's x-y velocity; symmetric positive
+  // semi-definite), treated implicitly like the structure's own damping (its work is counted in
+  // EnergyAudit::damping_J). Empty: none. The coupled solver puts a film's squeeze here.
+  void setNodalLateralDamping(std::vector<Eigen::Matrix2d> damping);
   // Advances the state by dt (one or more substeps). Throws std::runtime_error if a step cannot
   // converge even at the smallest substep.
   void advance(double dt_s);
@@ -166,6 +170,7 @@ class StructureSolver {
   BlockTridiagonal massBlocks_, stiffnessBlocks_;  // consistent M; K + Kg (linear part)
   Eigen::VectorXd lumpedMass_, lateralDamping_, nodalPolarInertia_;
   Eigen::VectorXd gravity_, userLoads_;
+  std::vector<Eigen::Matrix2d> nodalDamping_;
   Eigen::VectorXd q_, v_, a_, reactions_;
   std::vector<NodeContact> contacts_;
   double t_ = 0;
