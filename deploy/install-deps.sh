@@ -1,9 +1,6 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package annulus needs to build, test and serve.
 # Idempotent: installs only what is missing. Run as root (or it prints the command).
-# libopenblas0-openmp: the BLAS/LAPACK behind CHOLMOD's supernodal factorisation (the MPS pressure
-# solve); Debian's alternatives make it libblas.so.3 (with the reference BLAS a 100k-particle MPS
-# case runs 1.5x slower).
 # slurm*/munge: the Slurm batch backend and its tests (a throw-away single-node cluster,
 # tests/slurm/single-node.sh; no daemon is started or enabled by installing them).
 # libopenmpi-dev/openmpi-bin: `mpirun -np K annulus simulate` shares the fluid strips over ranks
@@ -12,7 +9,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libsuitesparse-dev libspectra-dev libopenblas0-openmp
+  libeigen3-dev libsuitesparse-dev libspectra-dev
   libgrpc++-dev libgrpc-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
