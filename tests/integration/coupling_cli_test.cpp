@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "support/test_helpers.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -28,16 +30,9 @@ TEST(CouplingCli, SimulateTwoWayWritesCouplingStatsStripPlotsAndVtu) {
   const fs::path dir = fs::path(testing::TempDir()) / "annulus-coupling-cli";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::string y = readFile(fs::path(ANNULUS_SOURCE_DIR) / "models/scenarios/paper-benchmark.yaml");
   // Vertical: the pipe stays near the axis, so the short run exercises the whole two-way path
   // without the pipe dropping onto the wall through a concentric fluid start (slow; issue note).
-  replace(y, "inclination_deg: 90.0", "inclination_deg: 0.0");
-  replace(y, "length_m: 20.0", "length_m: 4.0");
-  replace(y, "elements: 200", "elements: 16");
-  replace(y, "particle_spacing_m: 0.0003", "particle_spacing_m: 0.0006");
-  replace(y, "strips: 10", "strips: 2");
-  replace(y, "end_time_s: 3.0", "end_time_s: 0.004");
-  replace(y, "output_interval_s: 0.01", "output_interval_s: 0.002");
+  const std::string y = annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR);
   std::ofstream(dir / "wet.yaml") << y;
   const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() + " --vtk --out " +
                           (dir / "out").string() + " > " + (dir / "stdout").string() + " 2> " +

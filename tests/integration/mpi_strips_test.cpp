@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "support/test_helpers.hpp"
+
 namespace fs = std::filesystem;
 
 #ifdef ANNULUS_WITH_MPI
@@ -27,11 +29,6 @@ std::string readFile(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-void replace(std::string& s, const std::string& a, const std::string& b) {
-  const auto at = s.find(a);
-  ASSERT_NE(at, std::string::npos) << a;
-  s.replace(at, a.size(), b);
 }
 
 // Wall-clock figures and the rank count are the only keys that may differ.
@@ -94,14 +91,7 @@ TEST(MpiStrips, SerialAndTwoRanksGiveIdenticalSummaryAndTimeseries) {
   fs::create_directories(dir);
   // The short vertical two-way run of coupling_cli_test with 2 strips: one per rank, and the mid
   // strip (the profile's) is rank 1's, so the profile goes through the reduction too.
-  std::string y = readFile(fs::path(ANNULUS_SOURCE_DIR) / "models/scenarios/paper-benchmark.yaml");
-  replace(y, "inclination_deg: 90.0", "inclination_deg: 0.0");
-  replace(y, "length_m: 20.0", "length_m: 4.0");
-  replace(y, "elements: 200", "elements: 16");
-  replace(y, "particle_spacing_m: 0.0003", "particle_spacing_m: 0.0006");
-  replace(y, "strips: 10", "strips: 2");
-  replace(y, "end_time_s: 3.0", "end_time_s: 0.004");
-  replace(y, "output_interval_s: 0.01", "output_interval_s: 0.002");
+  const std::string y = annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR);
   std::ofstream(dir / "wet.yaml") << y;
   // One thread per process in both runs: the comparison is about the ranks, not OpenMP.
   const std::string env = "OMP_NUM_THREADS=1 ";

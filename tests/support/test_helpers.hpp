@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 namespace annulus::test {
@@ -49,6 +50,25 @@ inline std::string dryScenario(const std::string& sourceDir, double endTime_s, i
   rep("elements: 200", "elements: " + std::to_string(elements));
   rep("end_time_s: 3.0", "end_time_s: " + std::to_string(endTime_s));
   rep("output_interval_s: 0.01", "output_interval_s: " + std::to_string(endTime_s / 20));
+  return y;
+}
+
+// The paper-benchmark scenario made a short vertical two-way run (4 m, 16 elements, 2 strips at
+// 0.6 mm, 4 ms): the pipe stays near the axis, so it exercises the whole coupled path quickly.
+inline std::string shortVerticalWetScenario(const std::string& sourceDir) {
+  std::string y = readFile(sourceDir + "/models/scenarios/paper-benchmark.yaml");
+  auto rep = [&](const std::string& from, const std::string& to) {
+    const auto at = y.find(from);
+    if (at == std::string::npos) throw std::runtime_error("shortVerticalWetScenario: no '" + from + "'");
+    y.replace(at, from.size(), to);
+  };
+  rep("inclination_deg: 90.0", "inclination_deg: 0.0");
+  rep("length_m: 20.0", "length_m: 4.0");
+  rep("elements: 200", "elements: 16");
+  rep("particle_spacing_m: 0.0003", "particle_spacing_m: 0.0006");
+  rep("strips: 10", "strips: 2");
+  rep("end_time_s: 3.0", "end_time_s: 0.004");
+  rep("output_interval_s: 0.01", "output_interval_s: 0.002");
   return y;
 }
 

@@ -177,7 +177,7 @@ const char* GaussianProcess::queryKernel() { return queryFn() == detail::gpQuery
 void GaussianProcess::predict(const double* x, double& mean, double& variance,
                               Eigen::VectorXd& workspace) const {
   const Eigen::Index n = scaledPoints_.rows();
-  if (workspace.size() < 2 * n) workspace.resize(2 * n);
+  if (workspace.size() < n) workspace.resize(n);
   detail::GpQueryData g;
   g.points = scaledPoints_.data();
   g.invLengthScales = invLengthScales_.data();
@@ -188,7 +188,7 @@ void GaussianProcess::predict(const double* x, double& mean, double& variance,
   g.d = static_cast<int>(scaledPoints_.cols());
   g.signalVariance = hyper_.signalVariance;
   g.noiseVariance = hyper_.noiseVariance;
-  (portableKernel_ ? detail::gpQueryPortable : queryFn())(g, x, workspace.data(), workspace.data() + n, mean, variance);
+  (portableKernel_ ? detail::gpQueryPortable : queryFn())(g, x, workspace.data(), mean, variance);
 }
 
 void GaussianProcess::predictReference(const double* x, double& mean, double& variance) const {

@@ -14,12 +14,11 @@ struct GpQueryData {
   double signalVariance = 1.0, noiseVariance = 0.0;
 };
 
-// k and v: workspaces of n doubles. Mean and variance of a noisy observation at x.
-using GpQueryFn = void (*)(const GpQueryData&, const double* x, double* k, double* v, double& mean,
-                           double& variance);
+// k: a workspace of n doubles. Mean and variance of a noisy observation at x.
+using GpQueryFn = void (*)(const GpQueryData&, const double* x, double* k, double& mean, double& variance);
 
-void gpQueryPortable(const GpQueryData&, const double* x, double* k, double* v, double& mean, double& variance);
-void gpQueryAvx2(const GpQueryData&, const double* x, double* k, double* v, double& mean, double& variance);
+void gpQueryPortable(const GpQueryData&, const double* x, double* k, double& mean, double& variance);
+void gpQueryAvx2(const GpQueryData&, const double* x, double* k, double& mean, double& variance);
 bool gpQueryAvx2Usable();  // built with AVX2+FMA and the CPU has both
 
 }  // namespace annulus::rom::detail

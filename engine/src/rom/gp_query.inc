@@ -37,8 +37,7 @@ inline double expNegative(double a) {
 
 }  // namespace
 
-void ANNULUS_GP_QUERY_NAME(const GpQueryData& g, const double* x, double* k, double* v, double& mean,
-                           double& variance) {
+void ANNULUS_GP_QUERY_NAME(const GpQueryData& g, const double* x, double* k, double& mean, double& variance) {
   const int n = g.n;
   for (int i = 0; i < n; ++i) k[i] = 0.0;
   for (int j = 0; j < g.d; ++j) {
@@ -61,7 +60,6 @@ void ANNULUS_GP_QUERY_NAME(const GpQueryData& g, const double* x, double* k, dou
   // row block needs columns 0..its last row: L^-1 is lower). An axpy per column instead would
   // store and reload v 80 times. L^-1 is stored with ld >= n rows, the padding zero, so a block
   // may run past row n-1 and the padded rows add 0.
-  (void)v;
 #if defined(__AVX__)
   typedef double Vec __attribute__((vector_size(32)));  // GCC vector extension: one register of doubles
 #else

@@ -12,8 +12,8 @@ bool gpQueryAvx2Usable() {
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 #else
-void gpQueryAvx2(const GpQueryData& g, const double* x, double* k, double* v, double& mean, double& variance) {
-  gpQueryPortable(g, x, k, v, mean, variance);
+void gpQueryAvx2(const GpQueryData& g, const double* x, double* k, double& mean, double& variance) {
+  gpQueryPortable(g, x, k, mean, variance);
 }
 bool gpQueryAvx2Usable() { return false; }
 #endif

@@ -415,7 +415,7 @@ void StructureSolver::advance(double dt_s) {
     }
     stats_.steps += n;
     stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
-    updateOutputs();
+    if (!auditOn_) updateOutputs();  // the audit already did, after the last step
     return;
   }
   if (substep_s_ <= 0 || substep_s_ > dt_s) substep_s_ = dt_s;
@@ -466,7 +466,7 @@ void StructureSolver::advance(double dt_s) {
                                  " s even with substep " + std::to_string(substep_s_) + " s");
     }
   }
-  updateOutputs();
+  if (!auditOn_) updateOutputs();  // the audit already did, after the last accepted step
 }
 
 double StructureSolver::impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) const {

@@ -41,7 +41,7 @@ class GaussianProcess {
                                     const GpFitOptions& options);
 
   // Predictive mean and variance of a noisy observation at x (length d). Allocation-free when the
-  // caller passes a workspace of size 2n (n: number of training points; resized if smaller).
+  // caller passes a workspace of size n (the number of training points; resized if smaller).
   void predict(const double* x, double& mean, double& variance, Eigen::VectorXd& workspace) const;
   // The same through Eigen's triangular solve (the reference the fast kernel is tested against).
   void predictReference(const double* x, double& mean, double& variance) const;
