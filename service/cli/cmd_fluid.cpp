@@ -68,7 +68,9 @@ int run(const Args& args) {
     const auto r = fluid::runDamBreak(c, out);
     nlohmann::json pts = nlohmann::json::array();
     for (const auto& p : r.points) pts.push_back({{"T", p.T}, {"Z_computed", p.computedZ}, {"Z_measured", p.measuredZ}});
-    j.update({{"points", pts}, {"max_relative_error", r.maxRelativeError}, {"mean_offset_a", r.meanOffset}, {"steps", r.steps}});
+    j.update({{"points", pts}, {"max_relative_error", r.maxRelativeError}, {"mean_offset_a", r.meanOffset},
+              {"fitted_release_delay_T", r.timeShiftT}, {"max_relative_error_after_delay", r.maxRelativeErrorShifted},
+              {"steps", r.steps}});
   } else {
     throw InputError("NAME", "unknown case '" + name + "' (hydrostatic, poiseuille, power-law, couette, bearing, dam-break)");
   }

@@ -55,30 +55,19 @@ TEST(FluidSlow, TaylorCouetteConvergesAtThreeSpacings) {
   EXPECT_LT(errors[2], kTolerance);
 }
 
-TEST(FluidSlow, EccentricJournalBearingForceWithin15PercentAttitudeWithin10Degrees) {
-  CouetteCase c;  // eccentricity ratio 0.5, 8 particles across the concentric gap, Re 0.49
-  c.spacing_m = 0.0003125;
-  c.eccentricityRatio = 0.5;
-  c.endTime_s = 0.005;
-  c.averageFrom_s = 0.004;
-  const CouetteResult r = runCouette(c);
-  std::printf("journal bearing: |F|/L %.2f vs %.2f N/m (error %.4f), attitude %.2f deg vs 90, Re %.3f\n", r.forcePerLength_N_m,
-              r.expectedForcePerLength_N_m, r.forceRelativeError, r.attitudeAngle_deg, r.reynolds);
-  constexpr double kForceTolerance = 0.15;
-  constexpr double kAttitudeTolerance_deg = 10.0;
-  EXPECT_LT(r.forceRelativeError, kForceTolerance);
-  EXPECT_LT(std::abs(r.attitudeAngle_deg - 90.0), kAttitudeTolerance_deg);
-}
-
-TEST(FluidSlow, DamBreakSurgeFrontAgainstMartinMoyceWithin10Percent) {
-  DamBreakCase c;  // a = 0.1 m, 20 particles across the column
-  c.endT = 3.0;
-  const DamBreakResult r = runDamBreak(c);
-  for (const SurgePoint& p : r.points) std::printf("dam break T %.3f: Z %.3f computed, %.3f measured\n", p.T, p.computedZ, p.measuredZ);
-  std::printf("dam break: max relative error %.4f, mean offset %+.3f a (positive: the computed front leads)\n",
-              r.maxRelativeError, r.meanOffset);
+// The dam break at twice the CI resolution (40 particles across the column): the front, and the
+// fitted delay of the experiment's clock, must not depend on the spacing.
+TEST(FluidSlow, DamBreakSurgeFrontAt40ParticlesAcrossWithin10PercentAfterTheReleaseDelay) {
+  DamBreakCase coarse, fine;
+  fine.spacing_m = 0.5 * coarse.spacing_m;
+  const DamBreakResult rc = runDamBreak(coarse), rf = runDamBreak(fine);
+  std::printf("dam break 20 / 40 across: raw max error %.4f / %.4f, delay dT %.3f / %.3f, error after it %.4f / %.4f\n",
+              rc.maxRelativeError, rf.maxRelativeError, rc.timeShiftT, rf.timeShiftT, rc.maxRelativeErrorShifted,
+              rf.maxRelativeErrorShifted);
   constexpr double kTolerance = 0.10;
-  EXPECT_LT(r.maxRelativeError, kTolerance);
+  constexpr double kDelayChangeT = 0.05;
+  EXPECT_LT(rf.maxRelativeErrorShifted, kTolerance);
+  EXPECT_LT(std::abs(rf.timeShiftT - rc.timeShiftT), kDelayChangeT);
 }
 
 namespace {

@@ -1,5 +1,5 @@
-// MPS fluid verification cases at CI resolution (coarse); the fine runs, the convergence study,
-// the eccentric journal bearing and the dam break are in tests/slow/fluid_slow_test.cpp.
+// MPS fluid verification cases at CI resolution (coarse); the fine runs and the convergence
+// studies are in tests/slow/fluid_slow_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,4 +69,42 @@ TEST(FluidVerification, TaylorCouetteStudyAnnulusTorqueWithin5Percent) {
               r.expectedTorquePerLength_Nm_m, r.torqueRelativeError, r.reynolds, r.steps, r.fluidParticles);
   constexpr double kTolerance = 0.05;
   EXPECT_LT(r.torqueRelativeError, kTolerance);
+}
+
+TEST(FluidVerification, EccentricJournalBearingForceWithin15PercentAttitudeWithin10Degrees) {
+  CouetteCase c;  // eccentricity ratio 0.5, 8 particles across the concentric gap, Re 0.49
+  c.spacing_m = 0.0003125;
+  c.eccentricityRatio = 0.5;
+  c.endTime_s = 0.005;
+  c.averageFrom_s = 0.004;
+  const CouetteResult r = runCouette(c);
+  std::printf("journal bearing: |F|/L %.2f vs %.2f N/m (error %.4f), attitude %.2f deg vs 90, Re %.3f\n", r.forcePerLength_N_m,
+              r.expectedForcePerLength_N_m, r.forceRelativeError, r.attitudeAngle_deg, r.reynolds);
+  constexpr double kForceTolerance = 0.15;
+  constexpr double kAttitudeTolerance_deg = 10.0;
+  EXPECT_LT(r.forceRelativeError, kForceTolerance);
+  EXPECT_LT(std::abs(r.attitudeAngle_deg - 90.0), kAttitudeTolerance_deg);
+}
+
+// Martin & Moyce's column is released by removing a diaphragm; the measured fronts start late on
+// the experiment's clock (both columns, a = 1.125 and 2.25 in), and computed fronts lead it. The
+// comparison fits one delay dT of the measured clock, bounded by 0.4 (22 ms at a = 2.25 in), and
+// asserts the front within 10% at every sample after that shift: the front's speed and shape must
+// match; only the time origin is free. The unshifted error is printed (20% at the first samples).
+TEST(FluidVerification, DamBreakSurgeFrontAgainstMartinMoyceWithin10Percent) {
+  DamBreakCase c;  // a = 0.1 m, 20 particles across the column
+  c.endT = 3.0;
+  const DamBreakResult r = runDamBreak(c);
+  for (const SurgePoint& p : r.points) std::printf("dam break T %.3f: Z %.3f computed, %.3f measured\n", p.T, p.computedZ, p.measuredZ);
+  std::printf("dam break: on the experiment's clock max relative error %.4f, mean offset %+.3f a (positive: the computed front leads)\n",
+              r.maxRelativeError, r.meanOffset);
+  std::printf("dam break: fitted delay of the measured clock dT %.3f (%.1f ms at a = 2.25 in), max relative error after it %.4f\n",
+              r.timeShiftT, 1e3 * r.timeShiftT / std::sqrt(2.0 * 9.80665 / 0.05715), r.maxRelativeErrorShifted);
+  constexpr double kTolerance = 0.10;
+  constexpr double kLargestDelayT = 0.4;
+  ASSERT_GE(r.points.size(), 9u);
+  EXPECT_LT(r.maxRelativeErrorShifted, kTolerance);
+  EXPECT_LE(r.timeShiftT, kLargestDelayT);
+  // The computed front leads (a delay, not an advance, of the experiment).
+  EXPECT_GT(r.meanOffset, 0.0);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "annulus/core/error.hpp"
 
@@ -209,6 +210,29 @@ const std::vector<SurgePoint>& martinMoyceSurge() {
   return data;
 }
 
+const std::vector<SurgePoint>& martinMoyceSurgeSmallColumn() {
+  // Martin & Moyce (1952) Fig. 3, n^2 = 2, a = 1.125 in (same source).
+  static const std::vector<SurgePoint> data{{0.849, 0.0, 1.245}, {1.212, 0.0, 1.443}, {1.602, 0.0, 1.884},
+                                            {2.283, 0.0, 2.689}, {2.950, 0.0, 3.728}, {3.598, 0.0, 4.528}};
+  return data;
+}
+
+namespace {
+// Front of the computed series at time T (linear between steps; at rest before the first step).
+double frontAt(const std::vector<std::pair<double, double>>& series, double restZ, double T) {
+  if (series.empty() || T <= series.front().first) {
+    if (series.empty() || T <= 0.0) return restZ;
+    const double f = T / series.front().first;
+    return restZ + f * (series.front().second - restZ);
+  }
+  auto it = std::lower_bound(series.begin(), series.end(), T, [](const auto& p, double t) { return p.first < t; });
+  if (it == series.end()) return series.back().second;
+  const auto& [t1, z1] = *it;
+  const auto& [t0, z0] = *(it - 1);
+  return z0 + (z1 - z0) * (T - t0) / (t1 - t0);
+}
+}  // namespace
+
 DamBreakResult runDamBreak(const DamBreakCase& c, const CaseOutput& out) {
   const double a = c.columnWidth_m;
   TankSpec spec{5.0 * a, 2.5 * a, a, 2.0 * a, c.spacing_m};
@@ -220,33 +244,53 @@ DamBreakResult runDamBreak(const DamBreakCase& c, const CaseOutput& out) {
   CaseWriter writer(out, solver);
   const double scale = std::sqrt(2.0 * kG / a);
   DamBreakResult res;
-  std::vector<SurgePoint> pending;
-  for (const SurgePoint& p : martinMoyceSurge())
-    if (p.T <= c.endT) pending.push_back(p);
-  std::size_t next = 0;
+  // Front: the farthest fluid particle on the floor (bottom two rows) that is still part of the
+  // body of water (its number density at least half the lattice's, so detached droplets do not
+  // count), plus half a spacing; recorded after every step.
+  auto front = [&] {
+    const ParticleSet& ps = solver.particles();
+    double x = 0.0;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.kind[i] == ParticleKind::Fluid && ps.position_m[i].y() < 2.0 * c.spacing_m &&
+          ps.numberDensity[i] >= 0.5 * solver.referenceNumberDensity())
+        x = std::max(x, ps.position_m[i].x());
+    return (x + 0.5 * c.spacing_m) / a;
+  };
+  const double restZ = 1.0;
   res.steps = runUntil(solver, c.endT / scale, writer, [&](const StepReport&) {
-    while (next < pending.size() && solver.time_s() * scale >= pending[next].T) {
-      // Front: the farthest fluid particle on the floor (bottom two rows) that is still part of
-      // the body of water (its number density at least half the lattice's, so detached
-      // droplets do not count), plus half a spacing.
-      const ParticleSet& ps = solver.particles();
-      double front = 0.0;
-      for (std::size_t i = 0; i < ps.size(); ++i)
-        if (ps.kind[i] == ParticleKind::Fluid && ps.position_m[i].y() < 2.0 * c.spacing_m &&
-            ps.numberDensity[i] >= 0.5 * solver.referenceNumberDensity())
-          front = std::max(front, ps.position_m[i].x());
-      SurgePoint p = pending[next];
-      p.computedZ = (front + 0.5 * c.spacing_m) / a;
-      res.points.push_back(p);
-      ++next;
-    }
+    res.front.emplace_back(solver.time_s() * scale, front());
   });
+  std::vector<SurgePoint> measured;
+  for (const auto* table : {&martinMoyceSurge(), &martinMoyceSurgeSmallColumn()})
+    for (const SurgePoint& p : *table)
+      if (p.T <= c.endT) measured.push_back(p);
   double offset = 0.0;
-  for (const SurgePoint& p : res.points) {
+  for (SurgePoint p : measured) {
+    p.computedZ = frontAt(res.front, restZ, p.T);
+    res.points.push_back(p);
     res.maxRelativeError = std::max(res.maxRelativeError, std::abs(p.computedZ - p.measuredZ) / p.measuredZ);
     offset += p.computedZ - p.measuredZ;
   }
-  res.meanOffset = res.points.empty() ? 0.0 : offset / res.points.size();
+  res.meanOffset = res.points.empty() ? 0.0 : offset / static_cast<double>(res.points.size());
+  // The experiment's time origin: the column is released by removing a diaphragm, which takes a
+  // finite time, and the measured fronts start late. One shift dT of the measured clock, fitted by
+  // least squares on the relative error (grid of 0.001 over [0, maxTimeShiftT]), separates that
+  // from the front's motion; the fitted dT is reported and bounded by the caller.
+  double bestSum = std::numeric_limits<double>::infinity();
+  for (double dT = 0.0; dT <= c.maxTimeShiftT + 1e-12; dT += 0.001) {
+    double sum = 0.0;
+    for (const SurgePoint& p : res.points) {
+      const double e = (frontAt(res.front, restZ, p.T - dT) - p.measuredZ) / p.measuredZ;
+      sum += e * e;
+    }
+    if (sum < bestSum) {
+      bestSum = sum;
+      res.timeShiftT = dT;
+    }
+  }
+  for (const SurgePoint& p : res.points)
+    res.maxRelativeErrorShifted = std::max(
+        res.maxRelativeErrorShifted, std::abs(frontAt(res.front, restZ, p.T - res.timeShiftT) - p.measuredZ) / p.measuredZ);
   res.fluidParticles = static_cast<int>(solver.particles().count(ParticleKind::Fluid));
   return res;
 }

@@ -2,6 +2,7 @@
 // The fluid module's verification cases, runnable from tests, the slow convergence study and
 // the CLI (`annulus fluid-case`). Each returns the computed figure beside its closed form.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "annulus/fluid/mps_solver.hpp"
@@ -72,20 +73,26 @@ CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out = {});
 struct DamBreakCase {
   double columnWidth_m = 0.1, spacing_m = 0.005;  // column a x 2a (Martin & Moyce n^2 = 2)
   double endT = 3.0;                              // in T = t sqrt(2 g / a)
+  double maxTimeShiftT = 0.5;                     // largest time-origin shift of the experiment fitted
   MpsOptions options = HydrostaticCase::defaultFreeSurfaceOptions();
 };
 struct SurgePoint {
   double T = 0, computedZ = 0, measuredZ = 0;  // Z = front / a
 };
 struct DamBreakResult {
-  std::vector<SurgePoint> points;   // at the Martin & Moyce sample times up to endT
-  double maxRelativeError = 0;
+  std::vector<SurgePoint> points;   // at the Martin & Moyce sample times up to endT (both columns)
+  std::vector<std::pair<double, double>> front;  // (T, Z) after every step
+  double maxRelativeError = 0;      // on the experiment's own clock
   double meanOffset = 0;            // mean (computed - measured) Z: positive means the front leads
+  double timeShiftT = 0;            // fitted delay of the experiment's clock (release time), in T
+  double maxRelativeErrorShifted = 0;  // with the measured times moved by -timeShiftT
   int fluidParticles = 0, steps = 0;
 };
 DamBreakResult runDamBreak(const DamBreakCase& c, const CaseOutput& out = {});
 
 // Martin & Moyce (1952), n^2 = 2 column, surge front Z = x/a against T = t sqrt(2g/a).
 const std::vector<SurgePoint>& martinMoyceSurge();
+// The same figure's smaller column, a = 1.125 in.
+const std::vector<SurgePoint>& martinMoyceSurgeSmallColumn();
 
 }  // namespace annulus::fluid
