@@ -5,6 +5,10 @@
 # tests/slurm/single-node.sh; no daemon is started or enabled by installing them).
 # libopenmpi-dev/openmpi-bin: `mpirun -np K annulus simulate` shares the fluid strips over ranks
 # (the build is serial without them).
+# libopenblas0-serial: optimised BLAS for CHOLMOD's supernodal PPE factorisation (1.45x on a 100k
+# particle 2-D step). The serial build on purpose: the threaded ones (-pthread, -openmp) carry
+# 60 KiB of static TLS, which glibc carves out of every new thread's stack, and CivetWeb (the
+# metrics server) starts its threads with 100 KiB stacks: they overflowed in getnameinfo.
 set -euo pipefail
 
 PACKAGES=(
@@ -17,6 +21,7 @@ PACKAGES=(
   python3-grpcio python3-protobuf python3-grpc-tools prometheus chromium fonts-dejavu-core
   slurmctld slurmd slurm-client munge
   libopenmpi-dev openmpi-bin
+  libopenblas0-serial
 )
 
 missing=()
