@@ -383,11 +383,41 @@ void MpsSolver::applyGuards(double dt) {
   }
 }
 
-void MpsSolver::computeNumberDensity() {
-  ParticleSet& ps = domain_.particles;
+void MpsSolver::buildSmallPairs() {
+  const ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
   const auto& off = neighbours_.offsets();
   const auto& nb = neighbours_.indices();
+  pairOffsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] == ParticleKind::Dummy) continue;
+    int count = 0;
+    for (int s = off[i]; s < off[i + 1]; ++s)
+      count += box_.displacement(ps.position_m[i], ps.position_m[nb[s]]).norm() < reSmall_m_ ? 1 : 0;
+    pairOffsets_[static_cast<std::size_t>(i) + 1] = count;
+  }
+  for (int i = 0; i < n; ++i) pairOffsets_[static_cast<std::size_t>(i) + 1] += pairOffsets_[static_cast<std::size_t>(i)];
+  pairs_.resize(static_cast<std::size_t>(pairOffsets_[static_cast<std::size_t>(n)]));
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] == ParticleKind::Dummy) continue;
+    int at = pairOffsets_[static_cast<std::size_t>(i)];
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
+      const double dist = r.norm();
+      if (!(dist < reSmall_m_)) continue;
+      Pair& p = pairs_[static_cast<std::size_t>(at++)];
+      p.r_m = r;
+      p.w = mpsWeight(dist, reSmall_m_);
+      p.j = nb[s];
+    }
+  }
+}
+
+void MpsSolver::computeNumberDensity() {
+  ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
   const double beta = options_.surfaceThreshold;
   const bool free = !domain_.closed;
   const bool initialiseReference = wallReferenceDensity_.size() != ps.size();
@@ -401,8 +431,8 @@ void MpsSolver::computeNumberDensity() {
     }
     double sum = 0.0;
     int neighbours = 0;
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const double w = mpsWeight(box_.displacement(ps.position_m[i], ps.position_m[nb[s]]).norm(), reSmall_m_);
+    for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+      const double w = pairs_[static_cast<std::size_t>(s)].w;
       sum += w;
       neighbours += w > 0.0 ? 1 : 0;
     }
@@ -420,8 +450,6 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   const int n = static_cast<int>(ps.size());
   const int d = domain_.dimension;
   const double rho = fluid_.density_kg_m3;
-  const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
   PressureSystem sys;
   sys.unknownOf.assign(static_cast<std::size_t>(n), -1);
   int pinned = -1;
@@ -463,11 +491,12 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - reference) / n0Small_;
     if (mixed) {
       Eigen::Matrix3d g = Eigen::Matrix3d::Zero(), moment = Eigen::Matrix3d::Zero();
-      for (int s = off[i]; s < off[i + 1]; ++s) {
-        const int j = nb[s];
-        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+      for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+        const Pair& pair = pairs_[static_cast<std::size_t>(s)];
+        const int j = pair.j;
+        const Vec3& r = pair.r_m;
         const double dist = r.norm();
-        const double w = mpsWeight(dist, reSmall_m_);
+        const double w = pair.w;
         if (w <= 0.0) continue;
         Vec3 du = predicted_m_s_[j] - predicted_m_s_[i];
         // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
@@ -523,11 +552,9 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   for (int k = 0; k < count; ++k) {
     const int i = sys.particleOf[k];
     int c = 1;
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const int j = nb[s];
-      if (sys.unknownOf[j] >= 0 &&
-          mpsWeight(box_.displacement(ps.position_m[i], ps.position_m[j]).norm(), reSmall_m_) > 0.0)
-        ++c;
+    for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+      const Pair& pair = pairs_[static_cast<std::size_t>(s)];
+      if (sys.unknownOf[pair.j] >= 0 && pair.w > 0.0) ++c;
     }
     colCount[k + 1] = c;
   }
@@ -542,10 +569,11 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     std::vector<std::pair<int, double>> col;
     col.reserve(static_cast<std::size_t>(colCount[k + 1] - colCount[k]));
     double diag = 0.0;
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const int j = nb[s];
+    for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+      const Pair& pair = pairs_[static_cast<std::size_t>(s)];
+      const int j = pair.j;
       if (ps.kind[j] == ParticleKind::Dummy) continue;
-      const double w = mpsWeight(box_.displacement(ps.position_m[i], ps.position_m[j]).norm(), reSmall_m_);
+      const double w = pair.w;
       if (w <= 0.0) continue;
       diag += kLap * w;
       if (sys.unknownOf[j] >= 0) col.emplace_back(sys.unknownOf[j], -kLap * w);
@@ -601,8 +629,6 @@ void MpsSolver::correctVelocity(double dt) {
   const int n = static_cast<int>(ps.size());
   const int d = domain_.dimension;
   const double rho = fluid_.density_kg_m3;
-  const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
   const bool corrected = options_.correctedGradient;
   const bool useMin = options_.minPressureGradient;
   std::vector<Vec3> gradient(static_cast<std::size_t>(n), Vec3::Zero());
@@ -611,20 +637,19 @@ void MpsSolver::correctVelocity(double dt) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     double pRef = ps.pressure_Pa[i];
     if (useMin)
-      for (int s = off[i]; s < off[i + 1]; ++s) {
-        const int j = nb[s];
-        if (ps.kind[j] == ParticleKind::Dummy) continue;
-        if (box_.displacement(ps.position_m[i], ps.position_m[j]).norm() < reSmall_m_)
-          pRef = std::min(pRef, ps.pressure_Pa[j]);
+      for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+        const int j = pairs_[static_cast<std::size_t>(s)].j;
+        if (ps.kind[j] != ParticleKind::Dummy) pRef = std::min(pRef, ps.pressure_Pa[j]);
       }
     Vec3 g = Vec3::Zero();
     Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const int j = nb[s];
+    for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+      const Pair& pair = pairs_[static_cast<std::size_t>(s)];
+      const int j = pair.j;
       if (ps.kind[j] == ParticleKind::Dummy) continue;
-      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+      const Vec3& r = pair.r_m;
       const double dist = r.norm();
-      const double w = mpsWeight(dist, reSmall_m_);
+      const double w = pair.w;
       if (w <= 0.0) continue;
       const double f = w / (dist * dist);
       g += f * (ps.pressure_Pa[j] - pRef) * r;
@@ -863,6 +888,7 @@ StepReport MpsSolver::step(double dt) {
     box_.wrap(ps.position_m[i]);
   }
   applyGuards(dt);
+  buildSmallPairs();
   computeNumberDensity();
   solvePressure(dt, report);
   correctVelocity(dt);

@@ -147,6 +147,7 @@ class MpsSolver {
   void predictVelocity(double dt_s);
   void imposeAxialFlowRate(double dt_s);
   void applyGuards(double dt_s);
+  void buildSmallPairs();
   void computeNumberDensity();
   void solvePressure(double dt_s, StepReport& report);
   void correctVelocity(double dt_s);
@@ -173,6 +174,17 @@ class MpsSolver {
   std::vector<double> wallReferenceDensity_;  // number density of each wall particle at the start
   std::vector<char> surface_;
   std::vector<WallLoad> loads_;
+  // The pairs within the small radius at the positions of the pressure stage (after the
+  // prediction and the guards), with their displacement and weight: number density, PPE source
+  // and matrix, and the pressure gradient read these instead of rescanning the Verlet list, of
+  // which they are about a third.
+  struct Pair {
+    Vec3 r_m;       // x_j - x_i (minimum image)
+    double w = 0;   // mpsWeight(|r|, re_small)
+    int j = 0;
+  };
+  std::vector<int> pairOffsets_;
+  std::vector<Pair> pairs_;
   struct PpeState;
   std::shared_ptr<PpeState> ppe_;
 };
