@@ -13,11 +13,17 @@ struct PeriodicBox {
   Vec3 origin_m = Vec3::Zero();
   Vec3 length_m = Vec3::Zero();
 
-  // x_j - x_i with the minimum-image convention on periodic axes.
+  // x_j - x_i with the minimum-image convention on periodic axes. Positions are kept wrapped into
+  // the box (wrap), so one shift is nearly always enough.
   Vec3 displacement(const Vec3& xi, const Vec3& xj) const {
     Vec3 d = xj - xi;
     for (int a = 0; a < 3; ++a)
-      if (periodic[a]) d[a] -= length_m[a] * std::round(d[a] / length_m[a]);
+      if (periodic[a]) {
+        const double half = 0.5 * length_m[a];
+        if (d[a] >= half) d[a] -= length_m[a];
+        else if (d[a] < -half) d[a] += length_m[a];
+        if (std::abs(d[a]) > half) d[a] -= length_m[a] * std::round(d[a] / length_m[a]);  // not wrapped
+      }
     return d;
   }
   void wrap(Vec3& x) const {
@@ -38,6 +44,7 @@ class NeighbourList {
   double radius_m_ = 0.0;
   std::vector<int> offsets_, indices_;
   std::vector<int> cellOf_, cellStart_, cellParticles_;
+  std::vector<std::vector<int>> blocks_;  // per-thread rows during a build
 };
 
 }  // namespace annulus::fluid
