@@ -24,9 +24,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 #ifdef _OPENMP
 int maxThreads() { return omp_get_max_threads(); }
 int threadId() { return omp_get_thread_num(); }
+int threadCount() { return omp_get_num_threads(); }
 #else
 int maxThreads() { return 1; }
 int threadId() { return 0; }
+int threadCount() { return 1; }
 #endif
 
 void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) {
@@ -389,29 +391,41 @@ void MpsSolver::buildSmallPairs() {
   const auto& off = neighbours_.offsets();
   const auto& nb = neighbours_.indices();
   pairOffsets_.assign(static_cast<std::size_t>(n) + 1, 0);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    if (ps.kind[i] == ParticleKind::Dummy) continue;
-    int count = 0;
-    for (int s = off[i]; s < off[i + 1]; ++s)
-      count += box_.displacement(ps.position_m[i], ps.position_m[nb[s]]).norm() < reSmall_m_ ? 1 : 0;
-    pairOffsets_[static_cast<std::size_t>(i) + 1] = count;
+  // One scan: each thread collects the rows of its contiguous block, then the blocks are joined
+  // in order (the rows do not depend on the thread count).
+  const int threads = maxThreads();
+  if (static_cast<int>(pairBlocks_.size()) < threads) pairBlocks_.resize(static_cast<std::size_t>(threads));
+  std::vector<int> blockBegin(static_cast<std::size_t>(threads), n);
+  int blocks = 1;
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = threadId(), nt = threadCount();
+#pragma omp single
+    blocks = nt;
+    const int begin = static_cast<int>(static_cast<long>(n) * t / nt);
+    const int end = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
+    blockBegin[static_cast<std::size_t>(t)] = begin;
+    std::vector<Pair>& local = pairBlocks_[static_cast<std::size_t>(t)];
+    local.clear();
+    for (int i = begin; i < end; ++i) {
+      if (ps.kind[i] == ParticleKind::Dummy) continue;
+      const std::size_t before = local.size();
+      for (int s = off[i]; s < off[i + 1]; ++s) {
+        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
+        const double dist = r.norm();
+        if (!(dist < reSmall_m_)) continue;
+        local.push_back(Pair{r, mpsWeight(dist, reSmall_m_), nb[s]});
+      }
+      pairOffsets_[static_cast<std::size_t>(i) + 1] = static_cast<int>(local.size() - before);
+    }
   }
   for (int i = 0; i < n; ++i) pairOffsets_[static_cast<std::size_t>(i) + 1] += pairOffsets_[static_cast<std::size_t>(i)];
   pairs_.resize(static_cast<std::size_t>(pairOffsets_[static_cast<std::size_t>(n)]));
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    if (ps.kind[i] == ParticleKind::Dummy) continue;
-    int at = pairOffsets_[static_cast<std::size_t>(i)];
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
-      const double dist = r.norm();
-      if (!(dist < reSmall_m_)) continue;
-      Pair& p = pairs_[static_cast<std::size_t>(at++)];
-      p.r_m = r;
-      p.w = mpsWeight(dist, reSmall_m_);
-      p.j = nb[s];
-    }
+#pragma omp parallel num_threads(threads)
+  for (int t = threadId(); t < blocks; t += threadCount()) {
+    const std::vector<Pair>& local = pairBlocks_[static_cast<std::size_t>(t)];
+    const int begin = blockBegin[static_cast<std::size_t>(t)];
+    if (begin < n) std::copy(local.begin(), local.end(), pairs_.begin() + pairOffsets_[static_cast<std::size_t>(begin)]);
   }
 }
 

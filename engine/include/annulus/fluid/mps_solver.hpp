@@ -185,6 +185,7 @@ class MpsSolver {
   };
   std::vector<int> pairOffsets_;
   std::vector<Pair> pairs_;
+  std::vector<std::vector<Pair>> pairBlocks_;  // per-thread rows while building
   struct PpeState;
   std::shared_ptr<PpeState> ppe_;
 };
