@@ -3,7 +3,12 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
+#include <mutex>
 #include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace annulus::fluid {
 
@@ -21,6 +26,46 @@ double residualOf(const SparseMatrix& a, const Eigen::VectorXd& x, const Eigen::
   const double nb = b.norm();
   return nb > 0.0 ? (a * x - b).norm() / nb : (a * x).norm();
 }
+
+// CHOLMOD's supernodal factorisation opens OpenMP regions of a fixed 4 threads of its own
+// (SuiteSparse 5, whatever OMP_NUM_THREADS says) for copying update matrices. Those threads
+// then spin-wait: on a pinned core they took the CPU from the factorisation itself (a 10k
+// particle step: 83 ms wall for 69 ms CPU). While any PPE factorises, no OpenMP region may go
+// parallel; the count makes that safe for concurrent solvers on different threads.
+class SerialOpenMpSection {
+ public:
+  SerialOpenMpSection() {
+#ifdef _OPENMP
+    std::lock_guard lock(mutex());
+    if (depth()++ == 0) {
+      saved() = omp_get_max_active_levels();
+      omp_set_max_active_levels(0);
+    }
+#endif
+  }
+  ~SerialOpenMpSection() {
+#ifdef _OPENMP
+    std::lock_guard lock(mutex());
+    if (--depth() == 0) omp_set_max_active_levels(saved());
+#endif
+  }
+  SerialOpenMpSection(const SerialOpenMpSection&) = delete;
+  SerialOpenMpSection& operator=(const SerialOpenMpSection&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& depth() {
+    static int d = 0;
+    return d;
+  }
+  static int& saved() {
+    static int v = 1;
+    return v;
+  }
+};
 
 PressureSolveInfo solveCg(PressureSystem& s, double tolerance, int maxIterations) {
   Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
@@ -50,6 +95,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
                     static_cast<int>(m.lastInner.size()) == nnz && std::equal(outer, outer + n + 1, m.lastOuter.begin()) &&
                     std::equal(inner, inner + nnz, m.lastInner.begin());
   PressureSolveInfo info;
+  const SerialOpenMpSection serial;
   if (!same) {
     m.cholmod.analyzePattern(s.matrix);
     m.lastOuter.assign(outer, outer + n + 1);
