@@ -413,9 +413,16 @@ void CoupledSolver::updateFilmDamping() {
   structure_->setNodalLateralDamping(filmDamping_);
 }
 
-void CoupledSolver::couplingStep(double h) {
+void CoupledSolver::cutStep(double h, int cuts) {
+  ++stats_.stepCuts;
+  couplingStep(0.5 * h, cuts + 1);
+  couplingStep(0.5 * h, cuts + 1);
+}
+
+void CoupledSolver::couplingStep(double h, int cuts) {
   updateFilmDamping();
   const structure::StructureSolver::Snapshot start = structure_->snapshot();
+  const bool mayCut = cuts < options_.maxStepCuts;
   // The structure's mass term acts on the generalised-alpha acceleration a_{n+1-am}
   // (Chung & Hulbert 1993); the preconditioner's load must use the same measure for m_a a to
   // cancel exactly at convergence.
@@ -427,37 +434,52 @@ void CoupledSolver::couplingStep(double h) {
   Eigen::VectorXd L = load_;
   double residual = 0.0;
   int it = 0;
-  for (; it < options_.maxIterations; ++it) {
-    structure_->restore(start);
-    structure_->setExternalNodalLoads(L);
-    const auto ts = std::chrono::steady_clock::now();
-    structure_->advance(h);
-    stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
-    // Every iteration starts the fluid from the state at the beginning of the step.
-    // (only this rank's strips: the others' come back through the sum in fluidLoads)
-    for (const int k : owned_) *trial_[static_cast<std::size_t>(k)] = *fluid_[static_cast<std::size_t>(k)];
-    const Eigen::VectorXd aMid = (1 - am) * structure_->accelerations() + am * start.a;
-    const Eigen::VectorXd H =
-        fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), aMid, h);
-    // Relative to the size of the fluid load itself: with the preconditioner H is the small
-    // difference F_fluid + m_a a, and |H| alone would make any noise look like divergence.
-    const double scale = std::max({H.norm(), lastRawFluidLoadNorm_, lastPreconditionerLoadNorm_, 1e-12});
-    residual = (H - L).norm() / scale;
-    stats_.lastStepResiduals.push_back(residual);
-    ++stats_.iterations;
-    if (residual <= options_.tolerance || it + 1 == options_.maxIterations) {
-      L = H;
-      ++it;
-      break;
+  try {
+    for (; it < options_.maxIterations; ++it) {
+      structure_->restore(start);
+      structure_->setExternalNodalLoads(L);
+      const auto ts = std::chrono::steady_clock::now();
+      structure_->advance(h);
+      stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
+      // Every iteration starts the fluid from the state at the beginning of the step.
+      // (only this rank's strips: the others' come back through the sum in fluidLoads)
+      for (const int k : owned_) *trial_[static_cast<std::size_t>(k)] = *fluid_[static_cast<std::size_t>(k)];
+      const Eigen::VectorXd aMid = (1 - am) * structure_->accelerations() + am * start.a;
+      const Eigen::VectorXd H =
+          fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), aMid, h);
+      // Relative to the size of the fluid load itself: with the preconditioner H is the small
+      // difference F_fluid + m_a a, and |H| alone would make any noise look like divergence.
+      const double scale = std::max({H.norm(), lastRawFluidLoadNorm_, lastPreconditionerLoadNorm_, 1e-12});
+      residual = (H - L).norm() / scale;
+      stats_.lastStepResiduals.push_back(residual);
+      ++stats_.iterations;
+      if (residual <= options_.tolerance || it + 1 == options_.maxIterations) {
+        L = H;
+        ++it;
+        break;
+      }
+      L = options_.accelerator == CouplingOptions::Accelerator::Aitken ? aitken_.update(L, H)
+                                                                       : iqn_.update(L, H);
     }
-    L = options_.accelerator == CouplingOptions::Accelerator::Aitken ? aitken_.update(L, H)
-                                                                     : iqn_.update(L, H);
+  } catch (const std::runtime_error&) {
+    // The structure's Newton or a strip failed (identically on every rank: the structure is
+    // solved on all, strip failures are agreed): undo the step and take it in two halves.
+    if (!mayCut) throw;
+    structure_->restore(start);
+    cutStep(h, cuts);
+    return;
+  }
+  if (!(residual <= options_.cutResidualFactor * options_.tolerance) && mayCut) {
+    structure_->restore(start);
+    cutStep(h, cuts);
+    return;
   }
   if (residual > options_.tolerance) ++stats_.unconvergedSteps;
   // Accept: the fluid states of the last trial become the saved states.
   for (const int k : owned_) *fluid_[static_cast<std::size_t>(k)] = *trial_[static_cast<std::size_t>(k)];
   load_ = L;
   ++stats_.steps;
+  stats_.minCouplingStep_s = stats_.minCouplingStep_s > 0 ? std::min(stats_.minCouplingStep_s, h) : h;
   stats_.maxIterationsInStep = std::max(stats_.maxIterationsInStep, it);
   stats_.maxFinalResidual = std::max(stats_.maxFinalResidual, residual);
   if (stats_.residualHistory.size() < 100000) stats_.residualHistory.push_back(residual);

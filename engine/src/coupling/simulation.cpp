@@ -447,7 +447,10 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     for (const auto& r : coupled->strips())
       stripInfo.push_back({{"z_m", r.z_m}, {"particles", r.particles}, {"eccentricity", r.eccentricity},
                            {"offset_clamped", r.offsetClamped}});
-    summary["coupling"] = {{"mode", "two-way, Aitken-relaxed interface iterations, added-mass preconditioned"},
+    const bool aitken = coupled->options().accelerator == coupling::CouplingOptions::Accelerator::Aitken;
+    std::string mode = aitken ? "two-way, Aitken-relaxed interface iterations" : "two-way, interface quasi-Newton (IQN-ILS) iterations";
+    if (coupled->options().addedMassPreconditioner) mode += ", added-mass preconditioned";
+    summary["coupling"] = {{"mode", mode},
                            {"coupling_step_s", coupled->couplingStep_s()},
                            {"tolerance", coupled->options().tolerance},
                            {"steps", cs.steps},
@@ -456,6 +459,8 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
                            {"max_iterations_in_step", cs.maxIterationsInStep},
                            {"max_final_residual", cs.maxFinalResidual},
                            {"unconverged_steps", cs.unconvergedSteps},
+                           {"step_cuts", cs.stepCuts},
+                           {"min_coupling_step_s", cs.minCouplingStep_s},
                            {"fluid_wall_time_s", cs.fluidTime_s},
                            {"structure_wall_time_s", cs.structureTime_s},
                            {"fluid_steps", cs.fluidSteps},

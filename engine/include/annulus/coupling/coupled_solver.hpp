@@ -51,6 +51,12 @@ struct CouplingOptions {
   // the film's suction on a pipe leaving the wall (-40 kN) ends the run (issue 5 note).
   bool clampedStripClosure = false;
   double filmMinimum_m = 20e-6;
+  // Coupling step control: a step whose structure solve fails (Newton), whose strips fail, or
+  // whose interface iteration ends far from converged (final residual above
+  // cutResidualFactor * tolerance) is undone and redone as two half steps, at most maxStepCuts
+  // times in a row (h / 2^maxStepCuts). 0: never (the failure ends the run, as before).
+  int maxStepCuts = 4;
+  double cutResidualFactor = 10.0;
   std::function<bool()> cancelled;  // polled every coupling step (agreed over the ranks)
   // The processes that share the strips (strip_comm.hpp); null: this process steps them all.
   // Every rank must construct and drive its CoupledSolver identically (same scenario, options and
@@ -74,6 +80,8 @@ struct CouplingStatistics {
   int maxIterationsInStep = 0;
   double maxFinalResidual = 0.0;      // over all steps: the worst converged residual
   long long unconvergedSteps = 0;     // steps that hit maxIterations
+  long long stepCuts = 0;             // steps undone and redone as two halves (step control)
+  double minCouplingStep_s = 0.0;     // the shortest step taken
   std::vector<double> residualHistory;  // final residual of each step (capped at 100,000)
   std::vector<double> lastStepResiduals;  // every iteration's residual in the last step
   double fluidTime_s = 0.0, structureTime_s = 0.0;
@@ -118,7 +126,8 @@ class CoupledSolver {
   // every rank (the local exception itself when there is one rank).
   void agreeOnFailure(std::exception_ptr failure, const char* what);
   bool cancelledEverywhere() const;
-  void couplingStep(double h);
+  void couplingStep(double h, int cuts = 0);
+  void cutStep(double h, int cuts);
   void buildStrips();  // from the structure's current positions (offsets clamped)
   // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
   // velocity that gets it there), advances it over h, and returns the nodal load.
