@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "annulus/coupling/coupled_solver.hpp"
 #include "annulus/structure/modal.hpp"
@@ -111,6 +112,44 @@ TEST(CoupledFsi, PluckedWetStringRingDownAgainstModalWithConfinedAddedMass) {
   EXPECT_LT(fCoupled, 0.6 * dryModes[0].frequency_Hz);
   // Interface iterations stay bounded (IQN-ILS); unconverged steps are counted, not hidden.
   EXPECT_LE(double(c.statistics().iterations) / c.statistics().steps, 15.0);
+}
+
+// Coupling step control: a step that ends far from converged is undone and taken as two halves.
+// Undoing must leave nothing behind (structure, strips, interface load): two 2 ms steps cut twice
+// each must give exactly the run made of eight 0.5 ms steps. One interface iteration per step and
+// a tolerance no step meets force every cut.
+TEST(CoupledFsi, ACutCouplingStepIsExactlyItsTwoHalves) {
+  const Scenario s = ringDownScenario(1000.0);
+  const DerivedQuantities d = derive(s);
+  auto run = [&](double step_s, int cuts, int steps) {
+    CouplingOptions co;
+    co.couplingStep_s = step_s;
+    co.maxIterations = 1;
+    co.tolerance = 1e-14;
+    co.maxStepCuts = cuts;
+    auto c = std::make_unique<CoupledSolver>(s, d, SolverOptions::fromScenario(s), co);
+    StructureSolver& st = c->structure();
+    Eigen::VectorXd q = st.positions();
+    const StructureModel& m = st.model();
+    for (int i = 0; i < m.nodes; ++i) q(6 * i + kX) = 0.4e-3 * std::sin(kPi * i / (m.nodes - 1.0));
+    st.setState(0.0, q, Eigen::VectorXd::Zero(q.size()));
+    for (int k = 0; k < steps; ++k) c->advance(step_s);
+    return c;
+  };
+  const auto cut = run(2e-3, 2, 2), plain = run(5e-4, 0, 8);
+  const CouplingStatistics &a = cut->statistics(), &b = plain->statistics();
+  std::printf("step control: %lld steps, %lld cuts, shortest %.2e s; plain %lld steps; |dq| %.3e m of %.3e\n", a.steps,
+              a.stepCuts, a.minCouplingStep_s, b.steps, (cut->structure().positions() - plain->structure().positions()).norm(),
+              plain->structure().positions().norm());
+  EXPECT_EQ(a.steps, 8);
+  EXPECT_EQ(a.stepCuts, 6);  // each 2 ms step: one cut into 1 ms, two into 0.5 ms
+  EXPECT_DOUBLE_EQ(a.minCouplingStep_s, 5e-4);
+  EXPECT_EQ(b.stepCuts, 0);
+  EXPECT_NEAR(cut->structure().time_s(), plain->structure().time_s(), 1e-15);
+  EXPECT_LE((cut->structure().positions() - plain->structure().positions()).norm(),
+            1e-12 * plain->structure().positions().norm());
+  EXPECT_LE((cut->structure().velocities() - plain->structure().velocities()).norm(),
+            1e-12 * std::max(plain->structure().velocities().norm(), 1e-12));
 }
 
 TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
