@@ -310,9 +310,9 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     }
   }
   // Clamped strips: the radial added mass and the squeeze film the held fluid cannot carry, in
-  // closed form (CouplingOptions::clampedStripClosure), from the structure's own state, so every
-  // rank adds the same.
-  if (options_.clampedStripClosure) {
+  // closed form (CouplingOptions::clampedStripAddedMass / clampedStripSqueeze), from the
+  // structure's own state, so every rank adds the same.
+  if (options_.clampedStripAddedMass || options_.clampedStripSqueeze) {
     const Eigen::VectorXd sa = field(a1, kX), sb = field(a1, kY);
     for (int k = 0; k < K; ++k) {
       StripReport& r = reports_[static_cast<std::size_t>(k)];
@@ -322,8 +322,9 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       if (!(e.norm() > 0)) continue;
       const Eigen::Vector2d n = e / e.norm();
       const double vr = Eigen::Vector2d(su1(k), sv1(k)).dot(n), ar = Eigen::Vector2d(sa(k), sb(k)).dot(n);
-      const double squeeze = squeezeCoefficient_N_s_m2(e.norm(), sw(k));
-      const Eigen::Vector2d f = -(squeeze * vr + annularAddedMass_kg_m_ * ar) * n;
+      const double squeeze = options_.clampedStripSqueeze ? squeezeCoefficient_N_s_m2(e.norm(), sw(k)) : 0.0;
+      const double mass = options_.clampedStripAddedMass ? annularAddedMass_kg_m_ : 0.0;
+      const Eigen::Vector2d f = -(squeeze * vr + mass * ar) * n;
       r.closureForce_N_m = f;
       r.force_N_m += f;
       qx(k) += f.x();
@@ -377,7 +378,7 @@ void CoupledSolver::updateFilmDamping() {
   // The clamped strips' squeeze film at the start of the step, D = C(eps) n n^T per unit length,
   // lumped on the nodes through the strip map; the structure treats it implicitly.
   filmDamping_.clear();
-  if (!options_.clampedStripClosure) {
+  if (!options_.clampedStripSqueeze) {
     structure_->setNodalLateralDamping({});
     return;
   }

@@ -42,14 +42,19 @@ struct CouplingOptions {
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
   // A strip whose pipe lies nearer the wall than the fluid resolves is held at the clamp: its wall
   // no longer follows the pipe's radial motion, so its fluid carries neither the radial added
-  // mass nor the squeeze of the film under the pipe. With this on, such a strip adds both in
-  // closed form: -m_a (a.n) n (confined potential flow) and the long-bearing pure-squeeze film
-  // force -12 pi mu (R2/c)^3 (v.n) n / (1 - eps^2)^1.5 (Hamrock), eps at the pipe's own offset,
-  // at most 1 - filmMinimum_m / c (below that the Hertz contact takes over); the squeeze is made
-  // implicit in the structure (StructureSolver::setNodalLateralDamping, handed back as a load).
-  // Off by default: on the 20 m benchmark it moved the failure from t = 0.087 s to 0.108 s, where
-  // the film's suction on a pipe leaving the wall (-40 kN) ends the run (issue 5 note).
-  bool clampedStripClosure = false;
+  // mass nor the squeeze of the film under the pipe. Such a strip can add them in closed form:
+  //  - clampedStripAddedMass: -m_a (a.n) n (confined potential flow), which also keeps the
+  //    structure's radial added mass (the preconditioner's m_a a is no longer left uncancelled);
+  //  - clampedStripSqueeze: the long-bearing pure-squeeze film force
+  //    -12 pi mu (R2/c)^3 (v.n) n / (1 - eps^2)^1.5 (Hamrock), eps at the pipe's own offset, at
+  //    most 1 - filmMinimum_m / c (below that the Hertz contact takes over), made implicit in the
+  //    structure (StructureSolver::setNodalLateralDamping, handed back as a load).
+  // Both off by default. On the 20 m benchmark (calibration preset), where the default run stops
+  // at t = 0.0868 s: both on, 0.108 s (the film's suction on a pipe leaving the wall, -40 kN);
+  // the added mass alone, past 0.0868 s but running away by 0.097 s (the pipe 0.44 mm into the
+  // formation, strip loads of 1e5 N), stopped by hand (issue 5 notes).
+  bool clampedStripAddedMass = false;
+  bool clampedStripSqueeze = false;
   double filmMinimum_m = 20e-6;
   // Coupling step control: a step whose structure solve fails (Newton), whose strips fail, or
   // whose interface iteration ends far from converged (final residual above
