@@ -209,4 +209,18 @@ TEST(CoupledFsi, SpinningWetPipeDriveWorkBalancesFluidWorkAndKineticEnergyWithin
   ASSERT_GT(a.drive_J, 0.0);
   EXPECT_LT(a.externalLoads_J, 0.0);  // the string works on the mud
   EXPECT_LT(std::abs(a.residual_J()), 0.02 * a.drive_J);
+  // The same work seen from the fluid side: what the strips' fluid holds as kinetic energy plus
+  // what its viscosity dissipated (computed inside the MPS, from the particle velocity gradients).
+  const CouplingStatistics& cs = c.statistics();
+  const double onFluid = -a.externalLoads_J, fluidSide = cs.fluidKinetic_J + cs.fluidDissipated_J;
+  std::printf("[measured] fluid side: work on the mud %.4f J = fluid kinetic %.4f J + viscous dissipation %.4f J "
+              "(sum %.4f J, %+.1f%%)\n",
+              onFluid, cs.fluidKinetic_J, cs.fluidDissipated_J, fluidSide, 100.0 * (fluidSide - onFluid) / onFluid);
+  EXPECT_GT(cs.fluidKinetic_J, 0.0);
+  EXPECT_GT(cs.fluidDissipated_J, 0.0);
+  // Measured -17.0% at 4 particles across the gap: the MPS projection and shifting dissipate
+  // numerically, and the 1.2 mm Stokes layer is two particles thick, so the velocity gradient
+  // (and mu gamma_dot^2) is under-resolved. The bound guards that gap, it does not hide it.
+  constexpr double kFluidSideTolerance = 0.25;
+  EXPECT_LT(std::abs(fluidSide - onFluid), kFluidSideTolerance * onFluid);
 }

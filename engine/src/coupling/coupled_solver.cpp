@@ -274,6 +274,10 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     r.torque_Nm_m = qt(k);
     r.eccentricity = c.norm() / clearance_m_;
     r.offsetClamped = clamped;
+    if (options_.fluidEnergyAudit) {
+      r.kineticEnergy_J_m = strip.kineticEnergy_J();
+      r.dissipationRate_W_m = strip.viscousDissipationRate_W();
+    }
    } catch (...) {
     // No exception may leave an OpenMP region: keep the first and rethrow after the loop.
 #pragma omp critical(annulus_coupling_failure)
@@ -285,7 +289,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     // Each rank fills its own strips and -0.0 elsewhere (x + -0.0 == x exactly): the sum over the
     // ranks is the serial result bit for bit, on every rank.
     const std::size_t n = static_cast<std::size_t>(K);
-    std::vector<double> buf(1 + 5 * n, -0.0);
+    std::vector<double> buf(1 + 7 * n, -0.0);
     buf[0] = static_cast<double>(fluidSteps);
     for (const int k : owned_) {
       const std::size_t j = static_cast<std::size_t>(k);
@@ -294,6 +298,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       buf[1 + 2 * n + j] = qt(k);
       buf[1 + 3 * n + j] = reports_[j].eccentricity;
       buf[1 + 4 * n + j] = reports_[j].offsetClamped ? 1.0 : 0.0;
+      buf[1 + 5 * n + j] = reports_[j].kineticEnergy_J_m;
+      buf[1 + 6 * n + j] = reports_[j].dissipationRate_W_m;
     }
     comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
     fluidSteps = std::llround(buf[0]);
@@ -307,6 +313,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       r.torque_Nm_m = qt(k);
       r.eccentricity = buf[1 + 3 * n + j];
       r.offsetClamped = buf[1 + 4 * n + j] > 0.5;
+      r.kineticEnergy_J_m = buf[1 + 5 * n + j];
+      r.dissipationRate_W_m = buf[1 + 6 * n + j];
     }
   }
   // Clamped strips: the radial added mass and the squeeze film the held fluid cannot carry, in
@@ -479,6 +487,17 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   // Accept: the fluid states of the last trial become the saved states.
   for (const int k : owned_) *fluid_[static_cast<std::size_t>(k)] = *trial_[static_cast<std::size_t>(k)];
   load_ = L;
+  if (options_.fluidEnergyAudit) {
+    if (acceptedDissipationRate_W_m_.size() != reports_.size()) acceptedDissipationRate_W_m_.assign(reports_.size(), 0.0);
+    double kinetic = 0.0;
+    for (std::size_t k = 0; k < reports_.size(); ++k) {
+      const double length = map_->stations()[k].length_m();
+      kinetic += reports_[k].kineticEnergy_J_m * length;
+      stats_.fluidDissipated_J += 0.5 * (acceptedDissipationRate_W_m_[k] + reports_[k].dissipationRate_W_m) * h * length;
+      acceptedDissipationRate_W_m_[k] = reports_[k].dissipationRate_W_m;
+    }
+    stats_.fluidKinetic_J = kinetic;
+  }
   ++stats_.steps;
   stats_.minCouplingStep_s = stats_.minCouplingStep_s > 0 ? std::min(stats_.minCouplingStep_s, h) : h;
   stats_.maxIterationsInStep = std::max(stats_.maxIterationsInStep, it);

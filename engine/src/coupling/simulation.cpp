@@ -213,6 +213,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   const bool settled = twoWay ? coupled->settleStatic() : solver->settleStatic();
   solver->resetEnergyAudit();
   structure::EnergyAudit windowStartAudit;
+  double windowStartFluidKinetic_J = 0.0, windowStartFluidDissipated_J = 0.0;
   bool windowStarted = false;
   const double endTime = s.simulation.endTime_s;
   const double outDt = s.simulation.outputInterval_s > 0 ? s.simulation.outputInterval_s : endTime / 100;
@@ -286,6 +287,10 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     if (t >= s.simulation.averagingStart_s - 1e-12) {
       if (!windowStarted) {
         windowStartAudit = solver->energyAudit();
+        if (twoWay) {
+          windowStartFluidKinetic_J = coupled->statistics().fluidKinetic_J;
+          windowStartFluidDissipated_J = coupled->statistics().fluidDissipated_J;
+        }
         windowStarted = true;
       }
       sFric.add(fric);
@@ -439,7 +444,18 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   summary["tree_J_per_m"] = tree / L;
   summary["kinetic_energy_J"] = sKin.json();
   summary["natural_frequencies_Hz"] = freq;
-  if (windowStarted) summary["energy_balance"] = energyBalanceJson(windowStartAudit, solver->energyAudit(), twoWay);
+  if (windowStarted) {
+    summary["energy_balance"] = energyBalanceJson(windowStartAudit, solver->energyAudit(), twoWay);
+    if (twoWay && coupled->options().fluidEnergyAudit) {
+      // The fluid's side of the string's work on it (MPS strips, over their tributary lengths).
+      const coupling::CouplingStatistics& cs = coupled->statistics();
+      summary["energy_balance"]["fluid_side"] = {
+          {"fluid_kinetic_energy_change_J", cs.fluidKinetic_J - windowStartFluidKinetic_J},
+          {"viscous_dissipation_J", cs.fluidDissipated_J - windowStartFluidDissipated_J},
+          {"note", "from the particle velocities and their gradients; with the string's fluid_work_J it shows "
+                   "the MPS's own numerical dissipation (projection, shifting)"}};
+    }
+  }
   summary["regime"] = regime;
   if (twoWay) {
     const coupling::CouplingStatistics& cs = coupled->statistics();

@@ -181,6 +181,36 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio) const
   return us + ratio * (us - ps.velocity_m_s[i]);
 }
 
+double MpsSolver::shearRate_1_s(int i) const {
+  const ParticleSet& ps = domain_.particles;
+  const int d = domain_.dimension;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+  Eigen::Matrix3d grad = Eigen::Matrix3d::Zero();
+  Vec3 gradW = Vec3::Zero();
+  for (int s = off[i]; s < off[i + 1]; ++s) {
+    const int j = nb[s];
+    const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+    const double dist = r.norm();
+    const double w = mpsWeight(dist, reSmall_m_);
+    if (w <= 0.0) continue;
+    Vec3 uj = ps.velocity_m_s[j];
+    double wj = ps.axialVelocity_m_s[j];
+    if (ps.kind[j] != ParticleKind::Fluid) {
+      double ratio = 0.0;
+      uj = ghostVelocity(static_cast<std::size_t>(i), static_cast<std::size_t>(j), ratio);
+      if (ratio >= 0.0) wj = ps.axialVelocity_m_s[j] + ratio * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
+    }
+    const double f = w / (dist * dist);
+    grad += f * (uj - ps.velocity_m_s[i]) * r.transpose();
+    gradW += f * (wj - ps.axialVelocity_m_s[i]) * r;
+  }
+  grad *= d / n0Small_;
+  gradW *= d / n0Small_;
+  const Eigen::Matrix3d strain = 0.5 * (grad + grad.transpose());
+  return std::sqrt(2.0 * strain.squaredNorm() + gradW.squaredNorm());
+}
+
 void MpsSolver::computeViscosity() {
   ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
@@ -188,37 +218,37 @@ void MpsSolver::computeViscosity() {
     std::fill(ps.viscosity_Pa_s.begin(), ps.viscosity_Pa_s.end(), fluid_.rheology.viscosity_Pa_s);
     return;
   }
-  const int d = domain_.dimension;
-  const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
-    Eigen::Matrix3d grad = Eigen::Matrix3d::Zero();
-    Vec3 gradW = Vec3::Zero();
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const int j = nb[s];
-      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-      const double dist = r.norm();
-      const double w = mpsWeight(dist, reSmall_m_);
-      if (w <= 0.0) continue;
-      Vec3 uj = ps.velocity_m_s[j];
-      double wj = ps.axialVelocity_m_s[j];
-      if (ps.kind[j] != ParticleKind::Fluid) {
-        double ratio = 0.0;
-        uj = ghostVelocity(i, j, ratio);
-        if (ratio >= 0.0) wj = ps.axialVelocity_m_s[j] + ratio * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
-      }
-      const double f = w / (dist * dist);
-      grad += f * (uj - ps.velocity_m_s[i]) * r.transpose();
-      gradW += f * (wj - ps.axialVelocity_m_s[i]) * r;
-    }
-    grad *= d / n0Small_;
-    gradW *= d / n0Small_;
-    const Eigen::Matrix3d strain = 0.5 * (grad + grad.transpose());
-    const double shearRate = std::sqrt(2.0 * strain.squaredNorm() + gradW.squaredNorm());
-    ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(shearRate);
+    ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(shearRate_1_s(i));
   }
+}
+
+double MpsSolver::kineticEnergy_J() const {
+  const ParticleSet& ps = domain_.particles;
+  double e = 0.0;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.kind[i] == ParticleKind::Fluid)
+      e += 0.5 * particleMass_kg_ * (ps.velocity_m_s[i].squaredNorm() + ps.axialVelocity_m_s[i] * ps.axialVelocity_m_s[i]);
+  return e;
+}
+
+double MpsSolver::viscousDissipationRate_W() const {
+  const ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  if (neighbours_.offsets().size() != ps.size() + 1) return 0.0;  // before the first step
+  const double volume = particleMass_kg_ / fluid_.density_kg_m3;
+  std::vector<double> rate(static_cast<std::size_t>(n), 0.0);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (ps.kind[i] != ParticleKind::Fluid) continue;
+    const double g = shearRate_1_s(i);
+    rate[static_cast<std::size_t>(i)] = ps.viscosity_Pa_s[i] * g * g * volume;
+  }
+  double sum = 0.0;  // in particle order: the same for any thread count
+  for (const double r : rate) sum += r;
+  return sum;
 }
 
 void MpsSolver::predictVelocity(double dt) {

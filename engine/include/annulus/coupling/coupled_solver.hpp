@@ -61,6 +61,9 @@ struct CouplingOptions {
   // cutResidualFactor * tolerance) is undone and redone as two half steps, at most maxStepCuts
   // times in a row (h / 2^maxStepCuts). 0: never (the failure ends the run, as before).
   int maxStepCuts = 4;
+  // The strips' own energy: their fluid kinetic energy and viscous dissipation (MpsSolver), over
+  // the tributary lengths, for the energy balance seen from the fluid side.
+  bool fluidEnergyAudit = true;
   double cutResidualFactor = 10.0;
   std::function<bool()> cancelled;  // polled every coupling step (agreed over the ranks)
   // The processes that share the strips (strip_comm.hpp); null: this process steps them all.
@@ -77,6 +80,8 @@ struct StripReport {
   double eccentricity = 0.0;                             // seen by the fluid, / clearance
   bool offsetClamped = false;                            // pipe nearer the wall than the fluid resolves
   Eigen::Vector2d closureForce_N_m = Eigen::Vector2d::Zero();  // clamped: closed-form film + added mass (in force_N_m)
+  double kineticEnergy_J_m = 0.0;       // fluid kinetic energy per unit length (fluidEnergyAudit)
+  double dissipationRate_W_m = 0.0;     // viscous dissipation rate per unit length (fluidEnergyAudit)
 };
 
 struct CouplingStatistics {
@@ -87,6 +92,10 @@ struct CouplingStatistics {
   long long unconvergedSteps = 0;     // steps that hit maxIterations
   long long stepCuts = 0;             // steps undone and redone as two halves (step control)
   double minCouplingStep_s = 0.0;     // the shortest step taken
+  // fluidEnergyAudit: the strips' fluid kinetic energy now (they start at rest) and the viscous
+  // dissipation over the accepted steps (trapezoidal in time), over their tributary lengths.
+  double fluidKinetic_J = 0.0;
+  double fluidDissipated_J = 0.0;
   std::vector<double> residualHistory;  // final residual of each step (capped at 100,000)
   std::vector<double> lastStepResiduals;  // every iteration's residual in the last step
   double fluidTime_s = 0.0, structureTime_s = 0.0;
@@ -149,6 +158,7 @@ class CoupledSolver {
   std::vector<int> owned_;           // the strips this rank steps, ascending
   AitkenRelaxation aitken_;
   InterfaceQuasiNewton iqn_{0.5, 0};
+  std::vector<double> acceptedDissipationRate_W_m_;  // per strip, at the end of the last accepted step
   std::vector<StripReport> reports_;
   CouplingStatistics stats_;
   Eigen::VectorXd load_;         // converged external nodal load of the last step

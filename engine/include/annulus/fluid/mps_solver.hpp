@@ -137,6 +137,12 @@ class MpsSolver {
   double axialFlowRate_m3_s() const;
   double meanFluidViscosity_Pa_s() const;
   bool isSurface(std::size_t i) const { return surface_[i] != 0; }
+  // Energy of the fluid particles, per unit length in 2-D (J/m), total in 3-D (J): kinetic
+  // 1/2 m (|u|^2 + w^2) (w the axial field of a 2.5-D strip), and the viscous dissipation rate
+  // sum mu gamma_dot^2 V (W/m or W), gamma_dot^2 = 2 D:D + |grad w|^2 from the particle velocity
+  // gradient (mirror ghost velocities at the walls), at the current positions.
+  double kineticEnergy_J() const;
+  double viscousDissipationRate_W() const;
 
   // ParaView-readable particle snapshot: pressure, velocity, number density, viscosity, kind.
   void writeVtu(const std::string& path) const;
@@ -144,6 +150,7 @@ class MpsSolver {
  private:
   void updateWallParticles();
   void computeViscosity();
+  double shearRate_1_s(int i) const;  // from the Verlet list, small radius
   void predictVelocity(double dt_s);
   void imposeAxialFlowRate(double dt_s);
   void applyGuards(double dt_s);
