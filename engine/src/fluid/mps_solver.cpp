@@ -9,6 +9,7 @@
 
 #include "annulus/core/error.hpp"
 #include "annulus/io/vtu.hpp"
+#include "fluid/parallel_rows.hpp"
 #include "fluid/ppe.hpp"
 
 #ifdef _OPENMP
@@ -21,15 +22,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
-#ifdef _OPENMP
-int maxThreads() { return omp_get_max_threads(); }
-int threadId() { return omp_get_thread_num(); }
-int threadCount() { return omp_get_num_threads(); }
-#else
-int maxThreads() { return 1; }
-int threadId() { return 0; }
-int threadCount() { return 1; }
-#endif
+using detail::maxThreads;
+using detail::threadId;
 
 void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) {
   for (std::size_t w = 0; w < into.size(); ++w) {
@@ -417,46 +411,16 @@ void MpsSolver::applyGuards(double dt) {
 
 void MpsSolver::buildSmallPairs() {
   const ParticleSet& ps = domain_.particles;
-  const int n = static_cast<int>(ps.size());
   const auto& off = neighbours_.offsets();
   const auto& nb = neighbours_.indices();
-  pairOffsets_.assign(static_cast<std::size_t>(n) + 1, 0);
-  // One scan: each thread collects the rows of its contiguous block, then the blocks are joined
-  // in order (the rows do not depend on the thread count).
-  const int threads = maxThreads();
-  if (static_cast<int>(pairBlocks_.size()) < threads) pairBlocks_.resize(static_cast<std::size_t>(threads));
-  std::vector<int> blockBegin(static_cast<std::size_t>(threads), n);
-  int blocks = 1;
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = threadId(), nt = threadCount();
-#pragma omp single
-    blocks = nt;
-    const int begin = static_cast<int>(static_cast<long>(n) * t / nt);
-    const int end = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
-    blockBegin[static_cast<std::size_t>(t)] = begin;
-    std::vector<Pair>& local = pairBlocks_[static_cast<std::size_t>(t)];
-    local.clear();
-    for (int i = begin; i < end; ++i) {
-      if (ps.kind[i] == ParticleKind::Dummy) continue;
-      const std::size_t before = local.size();
-      for (int s = off[i]; s < off[i + 1]; ++s) {
-        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
-        const double dist = r.norm();
-        if (!(dist < reSmall_m_)) continue;
-        local.push_back(Pair{r, mpsWeight(dist, reSmall_m_), nb[s]});
-      }
-      pairOffsets_[static_cast<std::size_t>(i) + 1] = static_cast<int>(local.size() - before);
+  detail::buildRows(static_cast<int>(ps.size()), pairBlocks_, pairOffsets_, pairs_, [&](int i, std::vector<Pair>& row) {
+    if (ps.kind[i] == ParticleKind::Dummy) return;
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
+      const double dist = r.norm();
+      if (dist < reSmall_m_) row.push_back(Pair{r, mpsWeight(dist, reSmall_m_), nb[s]});
     }
-  }
-  for (int i = 0; i < n; ++i) pairOffsets_[static_cast<std::size_t>(i) + 1] += pairOffsets_[static_cast<std::size_t>(i)];
-  pairs_.resize(static_cast<std::size_t>(pairOffsets_[static_cast<std::size_t>(n)]));
-#pragma omp parallel num_threads(threads)
-  for (int t = threadId(); t < blocks; t += threadCount()) {
-    const std::vector<Pair>& local = pairBlocks_[static_cast<std::size_t>(t)];
-    const int begin = blockBegin[static_cast<std::size_t>(t)];
-    if (begin < n) std::copy(local.begin(), local.end(), pairs_.begin() + pairOffsets_[static_cast<std::size_t>(begin)]);
-  }
+  });
 }
 
 void MpsSolver::computeNumberDensity() {

@@ -7,23 +7,9 @@
 #include <string>
 
 #include "annulus/core/error.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include "fluid/parallel_rows.hpp"
 
 namespace annulus::fluid {
-namespace {
-#ifdef _OPENMP
-int maxThreads() { return omp_get_max_threads(); }
-int threadId() { return omp_get_thread_num(); }
-int threadCount() { return omp_get_num_threads(); }
-#else
-int maxThreads() { return 1; }
-int threadId() { return 0; }
-int threadCount() { return 1; }
-#endif
-}  // namespace
 
 void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box) {
   radius_m_ = radius_m;
@@ -117,37 +103,9 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
           }
         }
   };
-  // One scan: each thread collects the rows of its contiguous block of particles, then the blocks
-  // are joined in order (the same list, row by row, as a count-then-fill double scan).
-  offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
-  const int threads = maxThreads();
-  if (static_cast<int>(blocks_.size()) < threads) blocks_.resize(static_cast<std::size_t>(threads));
-  std::vector<int> blockBegin(static_cast<std::size_t>(threads) + 1, n);
-  int blocks = 1;
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = threadId(), nt = threadCount();
-#pragma omp single
-    blocks = nt;
-    const int begin = static_cast<int>(static_cast<long>(n) * t / nt);
-    const int end = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
-    blockBegin[static_cast<std::size_t>(t)] = begin;
-    std::vector<int>& local = blocks_[static_cast<std::size_t>(t)];
-    local.clear();
-    for (int i = begin; i < end; ++i) {
-      const std::size_t before = local.size();
-      visit(i, [&](int j) { local.push_back(j); });
-      offsets_[static_cast<std::size_t>(i) + 1] = static_cast<int>(local.size() - before);
-    }
-  }
-  for (int i = 0; i < n; ++i) offsets_[static_cast<std::size_t>(i) + 1] += offsets_[static_cast<std::size_t>(i)];
-  indices_.resize(static_cast<std::size_t>(offsets_[static_cast<std::size_t>(n)]));
-#pragma omp parallel num_threads(threads)
-  for (int t = threadId(); t < blocks; t += threadCount()) {
-    const std::vector<int>& local = blocks_[static_cast<std::size_t>(t)];
-    const int begin = blockBegin[static_cast<std::size_t>(t)];
-    if (begin < n) std::copy(local.begin(), local.end(), indices_.begin() + offsets_[static_cast<std::size_t>(begin)]);
-  }
+  detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) {
+    visit(i, [&](int j) { row.push_back(j); });
+  });
 }
 
 }  // namespace annulus::fluid
