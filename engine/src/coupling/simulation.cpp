@@ -236,7 +236,8 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
                                  "friction_torque_Nm", "bit_torque_Nm", "fluid_torque_Nm", "contact_force_N",
                                  "contact_nodes", "mid_x_m", "mid_y_m", "mid_lateral_displacement_m",
                                  "deviation_angle_deg", "kinetic_energy_J", "fluid_force_x_N", "fluid_force_y_N",
-                                 "coupling_iterations"});
+                                 "coupling_iterations", "drive_work_J", "wall_friction_work_J", "wall_normal_work_J",
+                                 "bit_work_J", "fluid_work_J"});
   std::vector<double> ts, tDrive, tFric, tBit, tFluid, fContact, orbitX, orbitY, devs;
   Stats sFric, sDrive, sDev, sContact, sLat, sKin, sFluid;
   double sfed = 0, tree = 0, fluidWork_J = 0, frictionWork_J = 0;
@@ -270,10 +271,14 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     const double fluidTq = twoWay ? coupled->fluidTorque_Nm() : 0.0;
     const Eigen::Vector2d ff = twoWay ? coupled->fluidForce_N() : Eigen::Vector2d::Zero();
     const long long iters = twoWay ? coupled->statistics().iterations : 0;
-    if (csv)
+    if (csv) {
+      // Works done on the string since the start (energy audit): where the kinetic energy comes from.
+      const structure::EnergyAudit& ea = solver->energyAudit();
       csv->row({t, omegaTop, solver->spinRate_rad_s(model.bitNode()), drive, fric, solver->bitTorque_Nm(), fluidTq,
                 solver->totalContactForce_N(), static_cast<double>(nContact), x, y, lat, dev,
-                solver->kineticEnergy_J(), ff.x(), ff.y(), static_cast<double>(iters - lastIterations)});
+                solver->kineticEnergy_J(), ff.x(), ff.y(), static_cast<double>(iters - lastIterations), ea.drive_J,
+                ea.wallFriction_J, ea.wallNormal_J, ea.bit_J, ea.externalLoads_J});
+    }
     lastIterations = iters;
     ts.push_back(t);
     tDrive.push_back(drive);
