@@ -274,6 +274,18 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     r.torque_Nm_m = qt(k);
     r.eccentricity = c.norm() / clearance_m_;
     r.offsetClamped = clamped;
+    // A clamped strip's wall does not follow the pipe's radial motion, so its radial load is not
+    // the pipe's: applied to the pipe it does work that the fluid never receives (on the 20 m
+    // benchmark +365 J within 10 ms as the pipe left the wall, issue 5 note). Only its
+    // tangential load and torque are handed over; the radial exchange at the wall is the
+    // contact's (and the optional closure's).
+    if (clamped && !options_.clampedStripRadialLoad && c.norm() > 0) {
+      const Eigen::Vector2d nr = c / c.norm(), f(qx(k), qy(k));
+      const Eigen::Vector2d ft = f - f.dot(nr) * nr;
+      qx(k) = ft.x();
+      qy(k) = ft.y();
+      r.force_N_m = ft;
+    }
     if (options_.fluidEnergyAudit) {
       r.kineticEnergy_J_m = strip.kineticEnergy_J();
       r.dissipationRate_W_m = strip.viscousDissipationRate_W();

@@ -53,6 +53,10 @@ struct CouplingOptions {
   // at t = 0.0868 s: both on, 0.108 s (the film's suction on a pipe leaving the wall, -40 kN);
   // the added mass alone, past 0.0868 s but running away by 0.097 s (the pipe 0.44 mm into the
   // formation, strip loads of 1e5 N), stopped by hand (issue 5 notes).
+  // Whether a clamped strip's radial load reaches the pipe. Off: only its tangential load and
+  // torque do (its wall does not follow the pipe radially, so the radial load's work on the pipe
+  // has no counterpart in the fluid).
+  bool clampedStripRadialLoad = false;
   bool clampedStripAddedMass = false;
   bool clampedStripSqueeze = false;
   double filmMinimum_m = 20e-6;
