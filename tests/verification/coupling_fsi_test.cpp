@@ -152,6 +152,38 @@ TEST(CoupledFsi, ACutCouplingStepIsExactlyItsTwoHalves) {
             1e-12 * std::max(plain->structure().velocities().norm(), 1e-12));
 }
 
+// The strip-offset map near the wall: the identity up to half a spacing below the fluid's limit,
+// then a smooth saturation below it; its Jacobian is its derivative (the load goes back as J^T F,
+// so the work the fluid receives is the work its load does on the pipe).
+TEST(CoupledFsi, StripOffsetMapIsSmoothBelowTheFluidLimitAndItsJacobianIsItsDerivative) {
+  const Scenario s = ringDownScenario(1000.0);
+  const DerivedQuantities d = derive(s);
+  CoupledSolver c(s, d, SolverOptions::fromScenario(s), CouplingOptions{});
+  const double rMax = c.maxFluidOffset_m(), clearance = d.section.radialClearance_m;
+  double worstJ = 0, last = 0;
+  for (double r = 0.0; r <= 1.2 * clearance; r += 0.01 * clearance) {
+    const Eigen::Vector2d e = r * Eigen::Vector2d(std::cos(0.7), std::sin(0.7));
+    Eigen::Matrix2d j;
+    bool limited = false;
+    const Eigen::Vector2d sOff = c.stripOffset(e, &j, &limited);
+    EXPECT_LT(sOff.norm(), rMax);
+    EXPECT_GE(sOff.norm(), last - 1e-15);  // monotonic
+    last = sOff.norm();
+    if (!limited) {
+      EXPECT_EQ((sOff - e).norm(), 0.0);
+    }
+    for (int a = 0; a < 2; ++a) {  // central differences
+      Eigen::Vector2d de = Eigen::Vector2d::Zero();
+      de(a) = 1e-9;
+      const Eigen::Vector2d fd = (c.stripOffset(e + de, nullptr, nullptr) - c.stripOffset(e - de, nullptr, nullptr)) / 2e-9;
+      worstJ = std::max(worstJ, (fd - j.col(a)).norm());
+    }
+  }
+  std::printf("strip offset map: limit %.3f mm of %.3f mm clearance, worst |J - finite difference| %.2e\n", 1e3 * rMax,
+              1e3 * clearance, worstJ);
+  EXPECT_LT(worstJ, 1e-6);
+}
+
 TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
   const Scenario s = ringDownScenario(1e-3);
   const DerivedQuantities d = derive(s);

@@ -100,6 +100,26 @@ bool CoupledSolver::settleStatic() {
   return ok;
 }
 
+Eigen::Vector2d CoupledSolver::stripOffset(const Eigen::Vector2d& e, Eigen::Matrix2d* jacobian, bool* limited) const {
+  const double r = e.norm(), rMax = maxFluidOffset_m_;
+  if (jacobian) jacobian->setIdentity();
+  if (limited) *limited = false;
+  if (!options_.consistentStripOffset) {
+    if (r <= rMax || !(r > 0)) return e;
+    if (limited) *limited = true;
+    return e * (rMax / r);  // hard clamp; the load is handed over whole
+  }
+  // Identity up to r1, then r1 + (rMax - r1) tanh((r - r1) / (rMax - r1)): C1 at r1, below rMax.
+  const double r1 = std::max(0.5 * rMax, rMax - 0.5 * annulusSpec_.spacing_m);
+  if (r <= r1 || !(r > 0)) return e;
+  if (limited) *limited = true;
+  const double band = rMax - r1, th = std::tanh((r - r1) / band);
+  const double sr = r1 + band * th, dsr = 1.0 - th * th;
+  const Eigen::Vector2d n = e / r;
+  if (jacobian) *jacobian = dsr * n * n.transpose() + (sr / r) * (Eigen::Matrix2d::Identity() - n * n.transpose());
+  return sr * n;
+}
+
 void CoupledSolver::relocateStrips() {
   // The strips are built concentric (an eccentric particle start next to the wall gives an
   // indefinite PPE); a settled pipe lies off-centre. Its inner wall is moved there gradually, at
@@ -114,11 +134,7 @@ void CoupledSolver::relocateStrips() {
   }
   const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y);
   const int K = map_->strips();
-  auto targetOf = [&](int k) {
-    Eigen::Vector2d target(sx(k), sy(k));
-    if (target.norm() > maxFluidOffset_m_) target *= maxFluidOffset_m_ / target.norm();
-    return target;
-  };
+  auto targetOf = [&](int k) { return stripOffset(Eigen::Vector2d(sx(k), sy(k)), nullptr, nullptr); };
   // The eccentricity follows from the structure alone: every rank sets it for every strip.
   for (int k = 0; k < K; ++k) reports_[static_cast<std::size_t>(k)].eccentricity = targetOf(k).norm() / clearance_m_;
   const int owned = static_cast<int>(owned_.size());
@@ -221,18 +237,13 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
    try {
     const int k = owned_[static_cast<std::size_t>(i)];
     fluid::MpsSolver& strip = *trial_[static_cast<std::size_t>(k)];
-    // Held off the wall by two spacings (contact is the structure's): clamp both ends.
-    auto clampOffset = [&](Eigen::Vector2d c, bool& clamped) {
-      const double e = c.norm();
-      if (e > maxFluidOffset_m_ && e > 0) {
-        clamped = true;
-        return Eigen::Vector2d(c / e * maxFluidOffset_m_);
-      }
-      return c;
-    };
-    bool clamped = false;
-    Eigen::Vector2d c = clampOffset(Eigen::Vector2d(sx0(k), sy0(k)), clamped);
-    const Eigen::Vector2d cEnd = clampOffset(Eigen::Vector2d(sx1(k), sy1(k)), clamped);
+    // Held off the wall by two spacings (contact is the structure's): both ends of the step go
+    // through the strip-offset map (stripOffset), whose Jacobian maps the load back.
+    bool limited0 = false, limited1 = false;
+    Eigen::Matrix2d j0, j1;
+    Eigen::Vector2d c = stripOffset(Eigen::Vector2d(sx0(k), sy0(k)), &j0, &limited0);
+    const Eigen::Vector2d cEnd = stripOffset(Eigen::Vector2d(sx1(k), sy1(k)), &j1, &limited1);
+    const bool clamped = limited0 || limited1;
     const Eigen::Vector2d c0 = c;
     // The wall moves linearly from its start to its end position while its velocity goes
     // linearly from the structure's start to end velocity (the fluid feels the change of
@@ -274,17 +285,13 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     r.torque_Nm_m = qt(k);
     r.eccentricity = c.norm() / clearance_m_;
     r.offsetClamped = clamped;
-    // A clamped strip's wall does not follow the pipe's radial motion, so its radial load is not
-    // the pipe's: applied to the pipe it does work that the fluid never receives (on the 20 m
-    // benchmark +365 J within 10 ms as the pipe left the wall, issue 5 note). Only its
-    // tangential load and torque are handed over; the radial exchange at the wall is the
-    // contact's (and the optional closure's).
-    if (clamped && !options_.clampedStripRadialLoad && c.norm() > 0) {
-      const Eigen::Vector2d nr = c / c.norm(), f(qx(k), qy(k));
-      const Eigen::Vector2d ft = f - f.dot(nr) * nr;
-      qx(k) = ft.x();
-      qy(k) = ft.y();
-      r.force_N_m = ft;
+    // The strip's wall moved by J (e1 - e0), so its load reaches the pipe as J^T F (J symmetric,
+    // taken at mid-step): the work the fluid receives is the work its load does on the pipe.
+    if (clamped && options_.consistentStripOffset) {
+      const Eigen::Vector2d f = 0.5 * (j0 + j1) * Eigen::Vector2d(qx(k), qy(k));
+      qx(k) = f.x();
+      qy(k) = f.y();
+      r.force_N_m = f;
     }
     if (options_.fluidEnergyAudit) {
       r.kineticEnergy_J_m = strip.kineticEnergy_J();

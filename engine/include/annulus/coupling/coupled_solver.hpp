@@ -53,10 +53,15 @@ struct CouplingOptions {
   // at t = 0.0868 s: both on, 0.108 s (the film's suction on a pipe leaving the wall, -40 kN);
   // the added mass alone, past 0.0868 s but running away by 0.097 s (the pipe 0.44 mm into the
   // formation, strip loads of 1e5 N), stopped by hand (issue 5 notes).
-  // Whether a clamped strip's radial load reaches the pipe. Off: only its tangential load and
-  // torque do (its wall does not follow the pipe radially, so the radial load's work on the pipe
-  // has no counterpart in the fluid).
-  bool clampedStripRadialLoad = false;
+  // How a strip follows a pipe that comes nearer the wall than the fluid resolves (offset above
+  // maxFluidOffset = clearance - 2 spacings). On: the strip's wall follows s(e), equal to the
+  // pipe's offset e up to half a spacing below the limit and saturating smoothly (tanh) to it,
+  // and the strip's load reaches the pipe as J^T F with J = ds/de, so the work the fluid receives
+  // and the work its load does on the pipe are the same (virtual work). Off: the hard clamp of
+  // sessions 3-4, which hands the pipe the strip's whole load; its radial part then did work that
+  // the fluid never received (on the 20 m benchmark +365 J within 10 ms as the pipe left the
+  // wall, issue 5 note).
+  bool consistentStripOffset = true;
   bool clampedStripAddedMass = false;
   bool clampedStripSqueeze = false;
   double filmMinimum_m = 20e-6;
@@ -130,6 +135,10 @@ class CoupledSolver {
   const CouplingStatistics& statistics() const { return stats_; }
   const CouplingOptions& options() const { return options_; }
   double couplingStep_s() const { return h_; }
+  // The strip wall's offset for a pipe offset e (CouplingOptions::consistentStripOffset), with
+  // its Jacobian ds/de and whether e is past the range the strip follows exactly.
+  Eigen::Vector2d stripOffset(const Eigen::Vector2d& e, Eigen::Matrix2d* jacobian, bool* limited) const;
+  double maxFluidOffset_m() const { return maxFluidOffset_m_; }
   int particles() const;
   // Resisting viscous torque of the fluid on the whole string (> 0 against positive spin), N m.
   double fluidTorque_Nm() const;
