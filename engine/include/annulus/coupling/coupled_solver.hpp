@@ -49,8 +49,8 @@ struct CouplingOptions {
   //    -12 pi mu (R2/c)^3 (v.n) n / (1 - eps^2)^1.5 (Hamrock), eps at the pipe's own offset, at
   //    most 1 - filmMinimum_m / c (below that the Hertz contact takes over), made implicit in the
   //    structure (StructureSolver::setNodalLateralDamping, handed back as a load).
-  // Both off by default. On the 20 m benchmark (calibration preset), where the default run stops
-  // at t = 0.0868 s: both on, 0.108 s (the film's suction on a pipe leaving the wall, -40 kN);
+  // Both off by default. Measured with the hard clamp (consistentStripOffset off) on the 20 m
+  // benchmark (calibration preset), where that run stops at t = 0.0868 s: both on, 0.108 s (the film's suction on a pipe leaving the wall, -40 kN);
   // the added mass alone, past 0.0868 s but running away by 0.097 s (the pipe 0.44 mm into the
   // formation, strip loads of 1e5 N), stopped by hand (issue 5 notes).
   // How a strip follows a pipe that comes nearer the wall than the fluid resolves (offset above
