@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "annulus/fluid/neighbours.hpp"
+#include "annulus/fluid/scratch.hpp"
 #include "annulus/fluid/particles.hpp"
 #include "annulus/fluid/rheology.hpp"
 
@@ -190,9 +191,10 @@ class MpsSolver {
     double w = 0;   // mpsWeight(|r|, re_small)
     int j = 0;
   };
-  std::vector<int> pairOffsets_;
-  std::vector<Pair> pairs_;
-  std::vector<std::vector<Pair>> pairBlocks_;  // per-thread rows while building
+  // Per-step scratch: rebuilt every step before it is read, so copies of the solver skip it.
+  Scratch<std::vector<int>> pairOffsets_;
+  Scratch<std::vector<Pair>> pairs_;
+  Scratch<std::vector<std::vector<Pair>>> pairBlocks_;  // per-thread rows while building
   struct PpeState;
   std::shared_ptr<PpeState> ppe_;
 };

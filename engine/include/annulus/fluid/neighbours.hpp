@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "annulus/fluid/particles.hpp"
+#include "annulus/fluid/scratch.hpp"
 
 namespace annulus::fluid {
 
@@ -44,7 +45,7 @@ class NeighbourList {
   double radius_m_ = 0.0;
   std::vector<int> offsets_, indices_;
   std::vector<int> cellOf_, cellStart_, cellParticles_;
-  std::vector<std::vector<int>> blocks_;  // per-thread rows during a build
+  Scratch<std::vector<std::vector<int>>> blocks_;  // per-thread rows during a build (not copied)
 };
 
 }  // namespace annulus::fluid
