@@ -30,9 +30,12 @@ function(annulus_test_folder folder label timeout)
     target_compile_definitions(${exe} PRIVATE ANNULUS_WITH_MPI=1 ANNULUS_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   endif()
   add_dependencies(${exe} annulus)
+  # ctest -j runs test processes side by side, each with an OpenMP team as wide as the machine:
+  # spin-waiting threads then wait on partners that are not scheduled (a 5 s hydrostatic tank
+  # took 274 s in CI next to its twin). Waiting threads sleep instead.
   gtest_discover_tests(${exe}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-    PROPERTIES LABELS ${label} TIMEOUT ${timeout}
+    PROPERTIES LABELS ${label} TIMEOUT ${timeout} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
