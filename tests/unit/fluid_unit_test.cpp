@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -98,7 +99,7 @@ TEST(FluidSolver, KinematicMomentumGivesTheAnnulusItsIncompressibleMeanFlow) {
   on.kinematicMomentum = true;
   MpsSolver solver(makeAnnulus2d({0.0355, 0.038, 0.0006}), f, on);
   const int pipe = solver.wallIndex("inner");
-  const Vec3 v(0.01, 0.0, 0.0);
+  const Vec3 v(0.5, 0.0, 0.0);
   for (int k = 0; k < 3; ++k) {
     solver.setWallMotion(pipe, solver.wall(pipe).centre_m, v, 0.0);
     solver.step(1e-4);
@@ -114,6 +115,34 @@ TEST(FluidSolver, KinematicMomentumGivesTheAnnulusItsIncompressibleMeanFlow) {
   const double a = 0.0355 * 0.0355, b = 0.038 * 0.038;
   EXPECT_NEAR(mean.x(), -v.x() * a / (b - a), 1e-9);
   EXPECT_NEAR(mean.y(), 0.0, 1e-9);
+}
+
+// A pipe driven fast into its film: the collision and wall-clearance guards push the fluid it
+// runs into, and the pipe must feel that push (the wall's share of the momentum), against its
+// motion on the whole (fluid that overtakes the trailing side pushes it forward, but the net
+// work of the guards on the pipe is a loss).
+TEST(FluidSolver, GuardImpulsesReachTheWallAsAReactionAgainstItsMotion) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  MpsSolver solver(makeAnnulus2d({0.0355, 0.038, 0.0006}), f, MpsOptions{});
+  const int pipe = solver.wallIndex("inner");
+  const Vec3 v(0.5, 0.0, 0.0);
+  double guardWork = 0.0, maxGuard = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    solver.setWallMotion(pipe, solver.wall(pipe).centre_m, v, 0.0);
+    solver.step(1e-4);
+    const Vec3 g = solver.wallLoad(pipe).guardForce_N;
+    ASSERT_TRUE(g.allFinite());
+    maxGuard = std::max(maxGuard, g.norm());
+    guardWork += 1e-4 * g.dot(v);
+    const Vec3 total = solver.wallLoad(pipe).force_N();
+    const Vec3 parts = solver.wallLoad(pipe).pressureForce_N + solver.wallLoad(pipe).viscousForce_N + g;
+    EXPECT_EQ(total, parts);
+  }
+  std::printf("[measured] pipe at 0.5 m/s into a 2.5 mm film: largest guard load %.4g N/m, guard work %.4g J/m\n", maxGuard,
+              guardWork);
+  EXPECT_GT(maxGuard, 1.0);    // the guards did act here (N/m)
+  EXPECT_LT(guardWork, 0.0);   // and took energy from the pipe
 }
 
 TEST(FluidSolver, NonPositiveDensityIsAnInputError) {

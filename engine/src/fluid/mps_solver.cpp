@@ -29,6 +29,7 @@ void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) 
   for (std::size_t w = 0; w < into.size(); ++w) {
     into[w].pressureForce_N += from[w].pressureForce_N;
     into[w].viscousForce_N += from[w].viscousForce_N;
+    into[w].guardForce_N += from[w].guardForce_N;
     into[w].torque_Nm += from[w].torque_Nm;
   }
 }
@@ -362,26 +363,48 @@ void MpsSolver::applyGuards(double dt) {
   ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
   const double l = domain_.spacing_m;
+  const double mass = particleMass_kg_;
+  // The wall takes the opposite of every impulse a guard gives a fluid particle, applied where
+  // the particle meets the wall; per-thread partials merged in thread order (deterministic).
+  std::vector<std::vector<WallLoad>> partial(static_cast<std::size_t>(maxThreads()), std::vector<WallLoad>(loads_.size()));
+  auto react = [&](std::vector<WallLoad>& local, int wall, const Vec3& at, const Vec3& dv) {
+    const Wall& w = domain_.walls[static_cast<std::size_t>(wall)];
+    const Vec3 force = -mass * dv / dt;
+    const double depth = -w.surface.signedDistance_m(at, w.centre_m);
+    const Vec3 xs = at + depth * w.surface.fluidNormal(at, w.centre_m);
+    local[static_cast<std::size_t>(wall)].guardForce_N += force;
+    local[static_cast<std::size_t>(wall)].torque_Nm += (xs - w.centre_m).cross(force);
+  };
   if (options_.collisionGuard) {
     const double limit = options_.collisionDistanceFactor * l;
     const double e = options_.collisionRestitution;
     const auto& off = neighbours_.offsets();
     const auto& nb = neighbours_.indices();
     std::vector<Vec3> kick(static_cast<std::size_t>(n), Vec3::Zero());
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      if (ps.kind[i] != ParticleKind::Fluid) continue;
-      for (int s = off[i]; s < off[i + 1]; ++s) {
-        const int j = nb[s];
-        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-        const double dist = r.norm();
-        if (dist >= limit || dist <= 0.0) continue;
-        const Vec3 unit = r / dist;
-        const double approach = (predicted_m_s_[i] - predicted_m_s_[j]).dot(unit);
-        if (approach <= 0.0) continue;
-        // Equal masses share the impulse; a wall is infinitely heavy and takes none of it.
-        const double share = ps.kind[j] == ParticleKind::Fluid ? 0.5 : 1.0;
-        kick[i] -= share * (1.0 + e) * approach * unit;
+#pragma omp parallel
+    {
+      std::vector<WallLoad>& local = partial[static_cast<std::size_t>(threadId())];
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        if (ps.kind[i] != ParticleKind::Fluid) continue;
+        for (int s = off[i]; s < off[i + 1]; ++s) {
+          const int j = nb[s];
+          const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+          const double dist = r.norm();
+          if (dist >= limit || dist <= 0.0) continue;
+          const Vec3 unit = r / dist;
+          const double approach = (predicted_m_s_[i] - predicted_m_s_[j]).dot(unit);
+          if (approach <= 0.0) continue;
+          // Equal masses share the impulse; a wall is infinitely heavy and takes none of the
+          // velocity, but all of the momentum.
+          if (ps.kind[j] == ParticleKind::Fluid) {
+            kick[i] -= 0.5 * (1.0 + e) * approach * unit;
+            continue;
+          }
+          const Vec3 dv = -(1.0 + e) * approach * unit;
+          kick[i] += dv;
+          if (ps.wall[j] >= 0) react(local, ps.wall[j], ps.position_m[j], dv);
+        }
       }
     }
 #pragma omp parallel for schedule(static)
@@ -394,19 +417,28 @@ void MpsSolver::applyGuards(double dt) {
   }
   if (options_.wallClearanceGuard) {
     const double clearance = options_.wallClearanceFactor * l;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      if (ps.kind[i] != ParticleKind::Fluid) continue;
-      for (const Wall& w : domain_.walls) {
-        const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
-        if (dist >= clearance) continue;
-        const Vec3 normal = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
-        ps.position_m[i] += (clearance - dist) * normal;
-        const double vn = (predicted_m_s_[i] - w.rigidVelocity_m_s(ps.position_m[i])).dot(normal);
-        if (vn < 0.0) predicted_m_s_[i] -= vn * normal;
+#pragma omp parallel
+    {
+      std::vector<WallLoad>& local = partial[static_cast<std::size_t>(threadId())];
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        if (ps.kind[i] != ParticleKind::Fluid) continue;
+        for (std::size_t k = 0; k < domain_.walls.size(); ++k) {
+          const Wall& w = domain_.walls[k];
+          const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
+          if (dist >= clearance) continue;
+          const Vec3 normal = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+          ps.position_m[i] += (clearance - dist) * normal;
+          const double vn = (predicted_m_s_[i] - w.rigidVelocity_m_s(ps.position_m[i])).dot(normal);
+          if (vn >= 0.0) continue;
+          const Vec3 dv = -vn * normal;
+          predicted_m_s_[i] += dv;
+          react(local, static_cast<int>(k), ps.position_m[i], dv);
+        }
       }
     }
   }
+  for (const auto& local : partial) mergeLoads(loads_, local);
 }
 
 void MpsSolver::buildSmallPairs() {

@@ -105,8 +105,12 @@ struct StepReport {
 struct WallLoad {
   Vec3 pressureForce_N = Vec3::Zero();
   Vec3 viscousForce_N = Vec3::Zero();
+  // Reaction to the momentum the collision and wall-clearance guards give fluid particles at
+  // this wall (-m dv / dt): without it a wall that runs into its fluid would push the fluid
+  // without feeling it, and the fluid's energy would come from nowhere.
+  Vec3 guardForce_N = Vec3::Zero();
   Vec3 torque_Nm = Vec3::Zero();
-  Vec3 force_N() const { return pressureForce_N + viscousForce_N; }
+  Vec3 force_N() const { return pressureForce_N + viscousForce_N + guardForce_N; }
 };
 
 class MpsSolver {
