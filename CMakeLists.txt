@@ -48,13 +48,7 @@ endif()
 message(STATUS "annulus: MPI strips ${ANNULUS_ENGINE_MPI}")
 include(FindSuiteSparse)
 
-# The git commit goes into model provenance and --version.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-  OUTPUT_VARIABLE ANNULUS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT ANNULUS_GIT_COMMIT)
-  set(ANNULUS_GIT_COMMIT "unknown")
-endif()
+# The git commit (model provenance, --version) is read at build time: engine/CMakeLists.txt.
 
 add_subdirectory(engine)
 if(ANNULUS_BUILD_SERVICE)

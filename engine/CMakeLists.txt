@@ -15,6 +15,17 @@ endif()
 # Both builds: sqrt without errno and a select without traps, or the kernel loop stays scalar.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/rom/gp_query_portable.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# The commit, regenerated at every build (rewritten only when it changes).
+set(ANNULUS_GIT_COMMIT_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/git_commit.cpp)
+add_custom_target(annulus_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${ANNULUS_GIT_COMMIT_SOURCE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${ANNULUS_GIT_COMMIT_SOURCE}
+  COMMENT "annulus: git commit" VERBATIM)
+execute_process(COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${ANNULUS_GIT_COMMIT_SOURCE}
+  -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake)
+target_sources(annulus_engine PRIVATE ${ANNULUS_GIT_COMMIT_SOURCE})
+add_dependencies(annulus_engine annulus_git_commit)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/include/annulus/version.hpp @ONLY)
 target_include_directories(annulus_engine PUBLIC

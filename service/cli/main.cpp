@@ -85,7 +85,7 @@ std::string Args::positional(std::size_t i, const std::string& name) const {
 
 namespace {
 void printUsage() {
-  std::cerr << "annulus " << annulus::kVersion << " (" << annulus::kGitCommit
+  std::cerr << "annulus " << annulus::kVersion << " (" << annulus::gitCommit()
             << "): drill-string / drilling-fluid FSI engine and advisory service\n\n"
             << "usage: annulus <command> [args]   (annulus <command> --help for details)\n\n";
   for (const auto& [name, c] : annulus::cli::registry())
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   if (name == "--version") {
-    std::cout << annulus::kVersion << " " << annulus::kGitCommit << "\n";
+    std::cout << annulus::kVersion << " " << annulus::gitCommit() << "\n";
     return kExitOk;
   }
   auto it = registry().find(name);

@@ -494,7 +494,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   }
   summary["solver"] = {
       {"version", kVersion},
-      {"git_commit", kGitCommit},
+      {"git_commit", gitCommit()},
       {"fluid_model", twoWay ? "two-way MPS strips" : wet ? "added-mass+buoyancy only" : "none (dry)"},
       {"integrator", toString(s.simulation.integrator)},
       {"linear_solver", toString(s.simulation.linearSolver)},

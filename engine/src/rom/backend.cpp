@@ -142,7 +142,7 @@ class SimulationBackend final : public RunBackend {
   std::string name() const override {
     return std::string(coupling_ == FluidCoupling::TwoWay ? "coupled" : "structure") + ":" + toString(fidelity_);
   }
-  std::string version() const override { return std::string(kVersion) + "+" + kGitCommit; }
+  std::string version() const override { return std::string(kVersion) + "+" + gitCommit(); }
   RunResult run(const Scenario& scenario) const override {
     const auto t0 = std::chrono::steady_clock::now();
     SimulationOptions o;

@@ -649,7 +649,7 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   m.provenance.solver = c.solverLabel.empty() ? backend.name() : c.solverLabel;
   m.provenance.solverVersion = backend.version();
   m.provenance.engineVersion = kVersion;
-  m.provenance.gitCommit = kGitCommit;
+  m.provenance.gitCommit = gitCommit();
   m.provenance.resolutionPreset = c.resolutionPreset;
   m.provenance.baseScenarioHash = scenarioHash(c.baseScenario);
   m.provenance.scenarioHashes = hashes;
