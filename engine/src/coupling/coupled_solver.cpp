@@ -28,13 +28,16 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 
 CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
                              const structure::SolverOptions& so, CouplingOptions co)
-    : options_(std::move(co)), aitken_(0.5, 1.0) {
+    : options_(std::move(co)), aitken_(0.5, 1.0), iqn_(0.5, options_.quasiNewtonReuseSteps) {
   comm_ = options_.comm ? options_.comm : std::make_shared<StripComm>();
   if (!s.fluid || !d.fluid)
     throw InputError("fluid", "the coupled solver needs a fluid block in the scenario");
   const FluidSpec& f = *s.fluid;
   ProblemList pl;
   pl.requireRange("coupling.tolerance", options_.tolerance, 0.0, 1.0, "", true);
+  if (options_.quasiNewtonReuseSteps < 0 || options_.quasiNewtonReuseSteps > 100)
+    pl.add("coupling.quasi_newton_reuse_steps", "value " + std::to_string(options_.quasiNewtonReuseSteps) +
+                                                    " out of range; allowed [0, 100]");
   if (options_.maxIterations < 1 || options_.maxIterations > 1000)
     pl.add("coupling.max_iterations", "value " + std::to_string(options_.maxIterations) +
                                           " out of range; allowed [1, 1000]");

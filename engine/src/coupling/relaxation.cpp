@@ -52,6 +52,12 @@ Eigen::VectorXd InterfaceQuasiNewton::update(const Eigen::VectorXd& x, const Eig
     dR_.push_back(r - lastR_);
     dH_.push_back(hx - lastH_);
     columnStep_.push_back(step_);
+    // Oldest first out beyond kMaxColumns: the least-squares fit stays small and recent.
+    if (dR_.size() > kMaxColumns) {
+      dR_.erase(dR_.begin());
+      dH_.erase(dH_.begin());
+      columnStep_.erase(columnStep_.begin());
+    }
   }
   lastR_ = r;
   lastH_ = hx;

@@ -39,6 +39,13 @@ struct CouplingOptions {
   double tolerance = 1e-3;       // relative interface-load residual
   bool addedMassPreconditioner = true;
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
+  // IQN-ILS keeps the secant pairs of this many earlier accepted steps (0: only this step's).
+  // The interface is low-dimensional (K strips x 3 loads plus the preconditioner's m_a a), so
+  // pairs from earlier steps could start a step with a usable Jacobian. Measured on the 20 m
+  // benchmark (calibration preset, 0-0.08 s, tolerance 1e-3): 5.75 iterations per step without
+  // reuse, 5.51 with 8 steps' pairs (tolerance 1e-2: 4.05 and 4.00), so it stays off: what the
+  // iterations resolve is the strips' step-to-step nonlinearity, not a missing Jacobian.
+  int quasiNewtonReuseSteps = 0;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
   // A strip whose pipe lies nearer the wall than the fluid resolves is held at the clamp: its wall
   // no longer follows the pipe's radial motion, so its fluid carries neither the radial added

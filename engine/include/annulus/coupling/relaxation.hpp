@@ -37,6 +37,7 @@ class InterfaceQuasiNewton {
   Eigen::VectorXd update(const Eigen::VectorXd& x, const Eigen::VectorXd& hx);
 
  private:
+  static constexpr std::size_t kMaxColumns = 60;
   double initialOmega_;
   int reuseSteps_;
   std::vector<Eigen::VectorXd> dR_, dH_;  // differences of residuals and of outputs
