@@ -10,7 +10,7 @@
 //      velocity and spin, advanced over h (sub-cycled at its own stable step);
 //   5. new load H(L) = nodal map of the strips' wall loads (+ the preconditioner term below);
 //   6. |H(L) - L| <= tol |H(L)| ends the step, else Aitken-relaxed L and back to 2.
-// Added-mass preconditioning: the structure carries the potential-flow added mass of the confined
+// Added-mass preconditioning (opt-in, addedMassPreconditioner): the structure carries the potential-flow added mass of the confined
 // annulus, m_a = C_m rho pi R2^2 (PHYSICS.md sec. 7), in its mass matrix, and the load it gets is
 // F_fluid + m_a a, so the m_a a terms cancel at convergence (the physics is the fluid's, not
 // C_m's) while the interface map's gain drops from ~m_a/m_s ~ 7 to the mismatch between the MPS
@@ -37,7 +37,13 @@ struct CouplingOptions {
   double couplingStep_s = 0.0;   // 0: the structure's nominal step, at most 5e-4 s
   int maxIterations = 10;
   double tolerance = 1e-3;       // relative interface-load residual
-  bool addedMassPreconditioner = true;
+  // Off by default since session 6: near the wall the strips' offset saturates (consistentStripOffset)
+  // and their fluid no longer carries the pipe's radial added mass, so a preconditioner with the
+  // full C_m leaves the interface iteration to remove ~5 string masses that the fluid does not
+  // have. Measured on the 20 m benchmark (calibration preset, tolerance 1e-2): with it 5.7
+  // iterations per step and the run stops at t = 0.227 s (0.281 s at 1e-3); without it 2.9 per
+  // step, 0 unconverged, and the 0.4 s run completes (issue 5 note).
+  bool addedMassPreconditioner = false;
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
   // IQN-ILS keeps the secant pairs of this many earlier accepted steps (0: only this step's).
   // The interface is low-dimensional (K strips x 3 loads plus the preconditioner's m_a a), so
