@@ -51,6 +51,15 @@ TEST(CouplingCli, SimulateTwoWayWritesCouplingStatsStripPlotsAndVtu) {
                         "strip_pressure_mid.svg", "strip_profile_mid.csv", "strip00_000001.vtu"})
     EXPECT_TRUE(fs::exists(dir / "out" / f) && fs::file_size(dir / "out" / f) > 100) << f;
   EXPECT_NE(readFile(dir / "stderr").find("ETA"), std::string::npos);
+  // The fluid side of the energy balance: with 50 L/min the pump's axial pressure gradient does
+  // work on the strips' fluid, and the residual is what the other four terms leave.
+  const auto& fs = j["energy_balance"]["fluid_side"];
+  EXPECT_GT(fs["pump_work_J"].get<double>(), 0.0);
+  EXPECT_NEAR(fs["residual_J"].get<double>(),
+              fs["work_from_string_J"].get<double>() + fs["pump_work_J"].get<double>() -
+                  fs["fluid_kinetic_energy_change_J"].get<double>() - fs["viscous_dissipation_J"].get<double>(),
+              1e-12);
+  EXPECT_DOUBLE_EQ(fs["work_from_string_J"].get<double>(), -j["energy_balance"]["fluid_work_J"].get<double>());
 }
 
 // The study's horizontal benchmark: the pipe settles onto the low side before the fluid starts,

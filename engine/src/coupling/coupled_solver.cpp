@@ -299,6 +299,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     if (options_.fluidEnergyAudit) {
       r.kineticEnergy_J_m = strip.kineticEnergy_J();
       r.dissipationRate_W_m = strip.viscousDissipationRate_W();
+      r.pumpWork_J_m = strip.pumpWork_J();
     }
    } catch (...) {
     // No exception may leave an OpenMP region: keep the first and rethrow after the loop.
@@ -311,7 +312,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     // Each rank fills its own strips and -0.0 elsewhere (x + -0.0 == x exactly): the sum over the
     // ranks is the serial result bit for bit, on every rank.
     const std::size_t n = static_cast<std::size_t>(K);
-    std::vector<double> buf(1 + 7 * n, -0.0);
+    std::vector<double> buf(1 + 8 * n, -0.0);
     buf[0] = static_cast<double>(fluidSteps);
     for (const int k : owned_) {
       const std::size_t j = static_cast<std::size_t>(k);
@@ -322,6 +323,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       buf[1 + 4 * n + j] = reports_[j].offsetClamped ? 1.0 : 0.0;
       buf[1 + 5 * n + j] = reports_[j].kineticEnergy_J_m;
       buf[1 + 6 * n + j] = reports_[j].dissipationRate_W_m;
+      buf[1 + 7 * n + j] = reports_[j].pumpWork_J_m;
     }
     comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
     fluidSteps = std::llround(buf[0]);
@@ -337,6 +339,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       r.offsetClamped = buf[1 + 4 * n + j] > 0.5;
       r.kineticEnergy_J_m = buf[1 + 5 * n + j];
       r.dissipationRate_W_m = buf[1 + 6 * n + j];
+      r.pumpWork_J_m = buf[1 + 7 * n + j];
     }
   }
   // Clamped strips: the radial added mass and the squeeze film the held fluid cannot carry, in
@@ -511,14 +514,16 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   load_ = L;
   if (options_.fluidEnergyAudit) {
     if (acceptedDissipationRate_W_m_.size() != reports_.size()) acceptedDissipationRate_W_m_.assign(reports_.size(), 0.0);
-    double kinetic = 0.0;
+    double kinetic = 0.0, pump = 0.0;
     for (std::size_t k = 0; k < reports_.size(); ++k) {
       const double length = map_->stations()[k].length_m();
       kinetic += reports_[k].kineticEnergy_J_m * length;
+      pump += reports_[k].pumpWork_J_m * length;
       stats_.fluidDissipated_J += 0.5 * (acceptedDissipationRate_W_m_[k] + reports_[k].dissipationRate_W_m) * h * length;
       acceptedDissipationRate_W_m_[k] = reports_[k].dissipationRate_W_m;
     }
     stats_.fluidKinetic_J = kinetic;
+    stats_.fluidPumpWork_J = pump;
   }
   ++stats_.steps;
   stats_.minCouplingStep_s = stats_.minCouplingStep_s > 0 ? std::min(stats_.minCouplingStep_s, h) : h;

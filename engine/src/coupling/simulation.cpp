@@ -213,7 +213,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   const bool settled = twoWay ? coupled->settleStatic() : solver->settleStatic();
   solver->resetEnergyAudit();
   structure::EnergyAudit windowStartAudit;
-  double windowStartFluidKinetic_J = 0.0, windowStartFluidDissipated_J = 0.0;
+  double windowStartFluidKinetic_J = 0.0, windowStartFluidDissipated_J = 0.0, windowStartFluidPump_J = 0.0;
   bool windowStarted = false;
   const double endTime = s.simulation.endTime_s;
   const double outDt = s.simulation.outputInterval_s > 0 ? s.simulation.outputInterval_s : endTime / 100;
@@ -295,6 +295,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
         if (twoWay) {
           windowStartFluidKinetic_J = coupled->statistics().fluidKinetic_J;
           windowStartFluidDissipated_J = coupled->statistics().fluidDissipated_J;
+          windowStartFluidPump_J = coupled->statistics().fluidPumpWork_J;
         }
         windowStarted = true;
       }
@@ -454,11 +455,19 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     if (twoWay && coupled->options().fluidEnergyAudit) {
       // The fluid's side of the string's work on it (MPS strips, over their tributary lengths).
       const coupling::CouplingStatistics& cs = coupled->statistics();
+      const double dKin = cs.fluidKinetic_J - windowStartFluidKinetic_J;
+      const double dissipated = cs.fluidDissipated_J - windowStartFluidDissipated_J;
+      const double pump = cs.fluidPumpWork_J - windowStartFluidPump_J;
+      const double fromString = -summary["energy_balance"]["fluid_work_J"].get<double>();
       summary["energy_balance"]["fluid_side"] = {
-          {"fluid_kinetic_energy_change_J", cs.fluidKinetic_J - windowStartFluidKinetic_J},
-          {"viscous_dissipation_J", cs.fluidDissipated_J - windowStartFluidDissipated_J},
-          {"note", "from the particle velocities and their gradients; with the string's fluid_work_J it shows "
-                   "the MPS's own numerical dissipation (projection, shifting)"}};
+          {"work_from_string_J", fromString},
+          {"pump_work_J", pump},
+          {"fluid_kinetic_energy_change_J", dKin},
+          {"viscous_dissipation_J", dissipated},
+          {"residual_J", fromString + pump - dKin - dissipated},
+          {"note", "from the particle velocities and their gradients: work from the string + pump work = dKE + "
+                   "viscous dissipation + residual; the residual is the MPS's own numerical dissipation "
+                   "(projection, shifting, guards) or gain, and the gradients' error at the strips' resolution"}};
     }
   }
   summary["regime"] = regime;

@@ -328,11 +328,17 @@ void MpsSolver::imposeAxialFlowRate(double dt) {
   // axial pressure gradient is the Lagrange multiplier of the flow-rate constraint.
   const double a = (*fluid_.axialFlowRate_m3_s - q) / (area * dt);
   axialPressureGradient_Pa_m_ = fluid_.density_kg_m3 * a;
+  // The pump's work on the fluid: the kinetic energy this uniform increment adds (the axial
+  // flow's viscous dissipation is paid from it, not by the walls).
+  const double dw = a * dt;
+  double work = 0.0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
-    if (axial) ps.axialVelocity_m_s[i] += a * dt;
-    else predicted_m_s_[i].z() += a * dt;
+    double& w = axial ? ps.axialVelocity_m_s[i] : predicted_m_s_[i].z();
+    work += particleMass_kg_ * (w * dw + 0.5 * dw * dw);
+    w += dw;
   }
+  pumpWork_J_ += work;
 }
 
 double MpsSolver::axialFlowRate_m3_s() const {

@@ -13,6 +13,10 @@
 namespace annulus::fluid {
 
 struct PressureSolver::Impl {
+  // A factorisation that finds the matrix not positive definite falls back to CG (solve below),
+  // so CHOLMOD's own warning on stderr (print level 2) is noise: at the 20 m benchmark's own
+  // resolution it printed 1909 times in 7 minutes. Errors (level 1) still print.
+  Impl() { cholmod.cholmod().print = 1; }
   Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> cholmod;
   bool analysed = false;
   std::vector<int> lastOuter, lastInner;

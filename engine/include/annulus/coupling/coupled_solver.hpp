@@ -104,6 +104,7 @@ struct StripReport {
   Eigen::Vector2d closureForce_N_m = Eigen::Vector2d::Zero();  // clamped: closed-form film + added mass (in force_N_m)
   double kineticEnergy_J_m = 0.0;       // fluid kinetic energy per unit length (fluidEnergyAudit)
   double dissipationRate_W_m = 0.0;     // viscous dissipation rate per unit length (fluidEnergyAudit)
+  double pumpWork_J_m = 0.0;            // cumulative work of the imposed axial flow, per length (fluidEnergyAudit)
 };
 
 struct CouplingStatistics {
@@ -118,6 +119,7 @@ struct CouplingStatistics {
   // dissipation over the accepted steps (trapezoidal in time), over their tributary lengths.
   double fluidKinetic_J = 0.0;
   double fluidDissipated_J = 0.0;
+  double fluidPumpWork_J = 0.0;       // the imposed axial flow's work on the strips' fluid
   std::vector<double> residualHistory;  // final residual of each step (capped at 100,000)
   std::vector<double> lastStepResiduals;  // every iteration's residual in the last step
   double fluidTime_s = 0.0, structureTime_s = 0.0;

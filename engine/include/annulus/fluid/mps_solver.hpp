@@ -147,6 +147,9 @@ class MpsSolver {
   // sum mu gamma_dot^2 V (W/m or W), gamma_dot^2 = 2 D:D + |grad w|^2 from the particle velocity
   // gradient (mirror ghost velocities at the walls), at the current positions.
   double kineticEnergy_J() const;
+  // Work done on the fluid by the imposed axial flow rate (the pump's pressure gradient) since the
+  // start, in J (per unit length in 2-D): what pays for the axial flow's dissipation.
+  double pumpWork_J() const { return pumpWork_J_; }
   double viscousDissipationRate_W() const;
 
   // ParaView-readable particle snapshot: pressure, velocity, number density, viscosity, kind.
@@ -178,6 +181,7 @@ class MpsSolver {
   double particleMass_kg_ = 0.0;
   int neighbourCount0_ = 0;  // rho l^d (per unit length in 2-D)
   double time_s_ = 0.0;
+  double pumpWork_J_ = 0.0;
   double axialPressureGradient_Pa_m_ = 0.0;
   double densityReferenceStep_s_ = 0.0;  // stable step at the start of the step (density term)
   mutable double stableStepCache_s_ = -1.0;  // stableTimeStep_s() of the current state; < 0: stale
