@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Our results beside the study's (PHYSICS.md sec. 8), exactly as measured: runs the engine on the
-# paper benchmark for each of the study's sweeps, keeps each fluid model's results in
-# models/reports/paper-comparison-<FLUID_MODEL>.json, and writes models/reports/paper-comparison.md
-# with one column per fluid model run so far. Never tuned to the paper's numbers.
+# paper benchmark for each of the study's sweeps, keeps each fluid model's results at each preset in
+# models/reports/paper-comparison-<FLUID_MODEL>-<FIDELITY>.json, and writes
+# models/reports/paper-comparison.md with one column per such run so far. Never tuned to the
+# paper's numbers.
 #   deploy/paper-comparison.sh [BUILD_DIR] [FIDELITY] [FLUID_MODEL] [JOBS] [SECTIONS]
 #   defaults: build/release, standard, added-mass, 2, all
 #   SECTIONS: comma list of modal, contact, torque (friction torque, SFED and TREE against flow
@@ -156,13 +157,16 @@ result = {"fidelity": fid, "fluid_model": fluid, "fluid_model_name": solver.get(
           "total_wall_s": time.time() - t0, "jobs": jobs, "rows": rows, "errors": errors, "runs": runs,
           "benchmark_regime": regime, "benchmark_solver": solver}
 os.makedirs(f"{root}/models/reports", exist_ok=True)
-json.dump(result, open(f"{root}/models/reports/paper-comparison-{fluid}.json", "w"), indent=2)
+json.dump(result, open(f"{root}/models/reports/paper-comparison-{fluid}-{fid}.json", "w"), indent=2)
 
 # The report: one column per fluid model that has been run.
-models = []
-for name in ["added-mass", "two-way"]:
-    p = f"{root}/models/reports/paper-comparison-{name}.json"
-    if os.path.exists(p): models.append(json.load(open(p)))
+import glob
+order = {"added-mass": 0, "two-way": 1}
+found = []
+for p in glob.glob(f"{root}/models/reports/paper-comparison-*.json"):
+    m = json.load(open(p))
+    if os.path.basename(p) == f"paper-comparison-{m.get('fluid_model')}-{m.get('fidelity')}.json": found.append(m)
+models = sorted(found, key=lambda m: (order.get(m["fluid_model"], 9), m["fluid_model"], m["fidelity"]))
 quantities, paper, notes = [], {}, {}
 for m in models:
     for r in m["rows"]:
@@ -196,5 +200,5 @@ for m in models:
         md += ["", f"## Runs that failed ({m['fluid_model']}, {m['fidelity']}; as reported by the engine)", ""] + \
               [f"- `{k}`: {v}" for k, v in m["errors"].items()]
 open(f"{root}/models/reports/paper-comparison.md", "w").write("\n".join(md) + "\n")
-print(f"wrote {root}/models/reports/paper-comparison.md and paper-comparison-{fluid}.json ({len(keys)} runs, {time.time()-t0:.0f} s)")
+print(f"wrote {root}/models/reports/paper-comparison.md and paper-comparison-{fluid}-{fid}.json ({len(keys)} runs, {time.time()-t0:.0f} s)")
 PYEOF
