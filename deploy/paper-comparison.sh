@@ -23,7 +23,8 @@ bin_, root = os.environ["ANNULUS_BIN"], os.environ["ANNULUS_ROOT"]
 fid, fluid = os.environ["ANNULUS_FIDELITY"], os.environ["ANNULUS_FLUID"]
 jobs = int(os.environ["ANNULUS_JOBS"])
 known = ["modal", "contact", "torque", "viscosity", "deviation", "kinetic"]
-sections = known if os.environ["ANNULUS_SECTIONS"] == "all" else os.environ["ANNULUS_SECTIONS"].split(",")
+report_only = os.environ["ANNULUS_SECTIONS"] == "report"
+sections = known if os.environ["ANNULUS_SECTIONS"] == "all" else [] if report_only else os.environ["ANNULUS_SECTIONS"].split(",")
 for s in sections:
     if s not in known: raise SystemExit(f"paper-comparison.sh: unknown section '{s}'; known: {', '.join(known)}")
 scenario = f"{root}/models/scenarios/paper-benchmark.yaml"
@@ -128,36 +129,38 @@ def build_rows():
             " / ".join(f"{(j['kinetic_energy_J']['max'] if 'error' not in j else float('nan')):.2f} J" for _, j in ke), "rising, up to 1384.69 J")
     return rows
 
-build_rows()
-planning = False
-keys = list(cache)
-print(f"paper-comparison: {len(keys)} runs, fidelity {fid}, fluid model {fluid}, {jobs} at a time", flush=True)
-with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
-    futures = {pool.submit(execute, k): k for k in keys}
-    done = 0
-    for fu in concurrent.futures.as_completed(futures):
-        k = futures[fu]
-        cache[k] = fu.result()
-        done += 1
-        el = time.time() - t0
-        eta = el / done * (len(keys) - done)
-        name = " ".join(k[0]) or "benchmark"
-        status = "FAILED: " + cache[k]["error"] if "error" in cache[k] else "ok"
-        print(f"[{el:7.1f} s, {done}/{len(keys)}, ETA {eta:6.0f} s] {name}{' dry' if k[1] else ''}: "
-              f"{cache[k]['_wall_s']:.1f} s, {status}", flush=True)
-rows = build_rows()
-errors = {" ".join(k[0]) + (" dry" if k[1] else "") or "benchmark": v["error"] for k, v in cache.items() if "error" in v}
-bench = cache.get(((), False), {})
-solver = bench.get("solver", {}) if bench and "error" not in bench else {}
-regime = bench.get("regime", {}) if bench and "error" not in bench else {}
-runs = [{"sets": list(k[0]), "dry": k[1], "wall_s": v["_wall_s"], "error": v.get("error"),
-         "coupling": v.get("coupling") if "error" not in v else None} for k, v in cache.items()]
-result = {"fidelity": fid, "fluid_model": fluid, "fluid_model_name": solver.get("fluid_model", fluid),
-          "engine": f"{solver.get('version', '?')} ({solver.get('git_commit', '?')})", "sections": sections,
-          "total_wall_s": time.time() - t0, "jobs": jobs, "rows": rows, "errors": errors, "runs": runs,
-          "benchmark_regime": regime, "benchmark_solver": solver}
-os.makedirs(f"{root}/models/reports", exist_ok=True)
-json.dump(result, open(f"{root}/models/reports/paper-comparison-{fluid}-{fid}.json", "w"), indent=2)
+if not report_only:
+    build_rows()
+    planning = False
+    keys = list(cache)
+    print(f"paper-comparison: {len(keys)} runs, fidelity {fid}, fluid model {fluid}, {jobs} at a time", flush=True)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(execute, k): k for k in keys}
+        done = 0
+        for fu in concurrent.futures.as_completed(futures):
+            k = futures[fu]
+            cache[k] = fu.result()
+            done += 1
+            el = time.time() - t0
+            eta = el / done * (len(keys) - done)
+            name = " ".join(k[0]) or "benchmark"
+            status = "FAILED: " + cache[k]["error"] if "error" in cache[k] else "ok"
+            print(f"[{el:7.1f} s, {done}/{len(keys)}, ETA {eta:6.0f} s] {name}{' dry' if k[1] else ''}: "
+                  f"{cache[k]['_wall_s']:.1f} s, {status}", flush=True)
+    rows = build_rows()
+    errors = {" ".join(k[0]) + (" dry" if k[1] else "") or "benchmark": v["error"] for k, v in cache.items() if "error" in v}
+    bench = cache.get(((), False), {})
+    solver = bench.get("solver", {}) if bench and "error" not in bench else {}
+    regime = bench.get("regime", {}) if bench and "error" not in bench else {}
+    runs = [{"sets": list(k[0]), "dry": k[1], "wall_s": v["_wall_s"], "error": v.get("error"),
+             "coupling": v.get("coupling") if "error" not in v else None} for k, v in cache.items()]
+    result = {"fidelity": fid, "fluid_model": fluid, "fluid_model_name": solver.get("fluid_model", fluid),
+              "engine": f"{solver.get('version', '?')} ({solver.get('git_commit', '?')})", "sections": sections,
+              "total_wall_s": time.time() - t0, "jobs": jobs, "rows": rows, "errors": errors, "runs": runs,
+              "benchmark_regime": regime, "benchmark_solver": solver}
+    os.makedirs(f"{root}/models/reports", exist_ok=True)
+    json.dump(result, open(f"{root}/models/reports/paper-comparison-{fluid}-{fid}.json", "w"), indent=2)
+
 
 # The report: one column per fluid model that has been run.
 import glob
@@ -200,5 +203,5 @@ for m in models:
         md += ["", f"## Runs that failed ({m['fluid_model']}, {m['fidelity']}; as reported by the engine)", ""] + \
               [f"- `{k}`: {v}" for k, v in m["errors"].items()]
 open(f"{root}/models/reports/paper-comparison.md", "w").write("\n".join(md) + "\n")
-print(f"wrote {root}/models/reports/paper-comparison.md and paper-comparison-{fluid}-{fid}.json ({len(keys)} runs, {time.time()-t0:.0f} s)")
+print(f"wrote {root}/models/reports/paper-comparison.md" + ("" if report_only else f" and paper-comparison-{fluid}-{fid}.json ({len(keys)} runs, {time.time()-t0:.0f} s)"))
 PYEOF
