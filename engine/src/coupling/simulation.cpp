@@ -66,7 +66,8 @@ Scenario applyFidelity(Scenario s, Fidelity f) {
 namespace {
 
 // The structure's energy audit over the averaging window (end minus start of the cumulative works).
-nlohmann::json energyBalanceJson(const structure::EnergyAudit& a, const structure::EnergyAudit& b, bool twoWay) {
+nlohmann::json energyBalanceJson(const structure::EnergyAudit& a, const structure::EnergyAudit& b, bool twoWay,
+                                 bool preconditioned) {
   const double drive = b.drive_J - a.drive_J;
   const double works = b.works_J() - a.works_J();
   const double dKin = b.kinetic_J - a.kinetic_J, dStrain = b.strain_J - a.strain_J;
@@ -84,10 +85,13 @@ nlohmann::json energyBalanceJson(const structure::EnergyAudit& a, const structur
           {"strain_energy_change_J", dStrain},
           {"residual_J", residual},
           {"residual_fraction_of_drive_work", drive != 0 ? residual / std::abs(drive) : 0.0},
-          {"note", twoWay ? "works done on the string (negative: dissipated); fluid_work_J is the strips' loads "
-                            "including the added-mass preconditioner's m_a a, whose work is the added mass's "
-                            "share of kinetic_energy_change_J; residual: the time integration's"
-                          : "works done on the string (negative: dissipated); residual: the time integration's"}};
+          {"note", twoWay && preconditioned
+                       ? "works done on the string (negative: dissipated); fluid_work_J is the strips' loads "
+                         "including the added-mass preconditioner's m_a a, whose work is the added mass's "
+                         "share of kinetic_energy_change_J; residual: the time integration's"
+                   : twoWay ? "works done on the string (negative: dissipated); fluid_work_J is the strips' loads; "
+                              "residual: the time integration's"
+                            : "works done on the string (negative: dissipated); residual: the time integration's"}};
 }
 
 
@@ -451,7 +455,8 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   summary["kinetic_energy_J"] = sKin.json();
   summary["natural_frequencies_Hz"] = freq;
   if (windowStarted) {
-    summary["energy_balance"] = energyBalanceJson(windowStartAudit, solver->energyAudit(), twoWay);
+    summary["energy_balance"] = energyBalanceJson(windowStartAudit, solver->energyAudit(), twoWay,
+                                                  twoWay && coupled->options().addedMassPreconditioner);
     if (twoWay && coupled->options().fluidEnergyAudit) {
       // The fluid's side of the string's work on it (MPS strips, over their tributary lengths).
       const coupling::CouplingStatistics& cs = coupled->statistics();
