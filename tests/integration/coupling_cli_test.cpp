@@ -81,13 +81,14 @@ TEST(CouplingCli, HorizontalSettledPipeStartsTheStripsEccentricWithoutBlowUp) {
   const int st = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << readFile(dir / "stderr");
   const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
-  ASSERT_EQ(j["coupling"]["strips"].size(), 2u);
+  ASSERT_EQ(j["coupling"]["strips"].size(), 1u);  // the calibration preset's one strip
   for (const auto& s : j["coupling"]["strips"]) {
     EXPECT_GT(s["eccentricity"].get<double>(), 0.4) << s.dump();  // lying on the low side, clamped
     EXPECT_TRUE(s["offset_clamped"].get<bool>());
   }
   EXPECT_EQ(j["coupling"]["unconverged_steps"].get<long long>(), 0);
-  const double perStep = j["coupling"]["fluid_steps"].get<double>() / j["coupling"]["iterations"].get<double>() / 2.0;
+  const double perStep = j["coupling"]["fluid_steps"].get<double>() / j["coupling"]["iterations"].get<double>() /
+                         static_cast<double>(j["coupling"]["strips"].size());
   EXPECT_LT(perStep, 5.0) << "fluid substeps per strip and interface iteration";
   for (const char* k : {"friction_torque_Nm", "drive_torque_Nm", "deviation_angle_deg", "contact_force_N"})
     EXPECT_TRUE(std::isfinite(j[k]["mean"].get<double>())) << k;

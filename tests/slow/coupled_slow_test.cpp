@@ -12,7 +12,7 @@
 namespace annulus {
 namespace {
 
-// At the calibration preset (2 strips at 0.6 mm, 40 elements, 0.4 s) the pipe lies on the low
+// At the calibration preset (1 strip at 0.6 mm since session 8, 40 elements, 0.4 s) the pipe lies on the low
 // side, climbs the wall and lifts off it at full rpm. Until session 6 the run stopped there
 // (t = 0.281 s, structure Newton failure after the strips' loads ran away). It must now run
 // through with every coupling step converged and no step cut, balance the string's energy over

@@ -1,7 +1,9 @@
 // Resonance risk (15% rule, levels, safe windows) and the calibration pipeline (resume, CLI).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <stdexcept>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -131,6 +133,49 @@ TEST(RomCalibrate, ResumesFromTheRunCacheWithIdenticalResult) {
     EXPECT_EQ(a.outputs[k].leaveOneOut.rmse, b.outputs[k].leaveOneOut.rmse);
   }
   fs::remove_all(dir);
+}
+
+// A backend that fails on the runs whose rotary speed is above a threshold.
+class FailingAboveBackend final : public RunBackend {
+ public:
+  explicit FailingAboveBackend(double rpm) : rpm_(rpm) {}
+  std::string name() const override { return "failing-above"; }
+  std::string version() const override { return "1"; }
+  RunResult run(const Scenario& s) const override {
+    if (s.operation.rotarySpeed_rpm > rpm_) throw std::runtime_error("diverged at t = 0.1 s");
+    return inner_.run(s);
+  }
+
+ private:
+  double rpm_;
+  AnalyticBackend inner_;
+};
+
+TEST(RomCalibrate, AFailedRunDoesNotStopTheOthersAndIsReportedWithItsScenario) {
+  Scenario base = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  std::vector<Scenario> runs;
+  for (double rpm : {100.0, 700.0, 200.0, 800.0, 300.0}) {
+    Scenario s = base;
+    s.operation.rotarySpeed_rpm = rpm;
+    runs.push_back(s);
+  }
+  const FailingAboveBackend backend(500.0);
+  for (int jobs : {1, 2}) {
+    LocalExecutor exec(backend, jobs);
+    std::vector<std::size_t> done;
+    std::string message;
+    try {
+      exec.execute(runs, [&](std::size_t i, const RunResult&) { done.push_back(i); });
+    } catch (const std::exception& e) {
+      message = e.what();
+    }
+    std::sort(done.begin(), done.end());
+    EXPECT_EQ(done, (std::vector<std::size_t>{0, 2, 4})) << "jobs " << jobs;
+    EXPECT_NE(message.find("2 of 5 runs failed"), std::string::npos) << message;
+    EXPECT_NE(message.find("run 2 (scenario " + scenarioHash(runs[1]).substr(0, 12) + "): diverged"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("run 4 (scenario"), std::string::npos) << message;
+  }
 }
 
 TEST(RomCalibrate, ConfigErrorsNameTheKey) {

@@ -56,7 +56,10 @@ Scenario applyFidelity(Scenario s, Fidelity f) {
   };
   switch (f) {
     case Fidelity::AsGiven: break;
-    case Fidelity::Calibration: set(40, 0.24, 2, 0.4); break;
+    // One strip (session 8; two before): the fluid is 98% of a two-way run's cost and each strip
+    // costs the same, so a strip fewer halves the run. The error this costs is measured on the
+    // 20 m benchmark against two strips (issue 5 note; models/reports/paper-comparison.md).
+    case Fidelity::Calibration: set(40, 0.24, 1, 0.4); break;
     case Fidelity::Standard: set(100, 0.18, 5, 1.5); break;
     case Fidelity::Fine: break;
   }

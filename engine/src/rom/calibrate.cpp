@@ -16,7 +16,9 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
@@ -249,9 +251,12 @@ void RunCache::put(const std::string& hash, const RunResult& r) const {
 
 void LocalExecutor::execute(const std::vector<Scenario>& runs,
                             const std::function<void(std::size_t, const RunResult&)>& onDone) {
+  // A failed run does not stop the others: every run that can finish is finished (and cached by
+  // onDone), so a long calibration with one bad point loses nothing; the failures are reported
+  // together at the end, each with its scenario and reason.
   std::atomic<std::size_t> next{0};
   std::mutex doneMutex;
-  std::exception_ptr failure;
+  std::vector<std::pair<std::size_t, std::string>> failures;
   auto worker = [&]() {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
@@ -260,10 +265,12 @@ void LocalExecutor::execute(const std::vector<Scenario>& runs,
         const RunResult r = backend_.run(runs[i]);
         const std::lock_guard<std::mutex> lock(doneMutex);
         onDone(i, r);
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(doneMutex);
+        failures.emplace_back(i, e.what());
       } catch (...) {
         const std::lock_guard<std::mutex> lock(doneMutex);
-        if (!failure) failure = std::current_exception();
-        next = runs.size();
+        failures.emplace_back(i, "unknown error");
       }
     }
   };
@@ -272,7 +279,13 @@ void LocalExecutor::execute(const std::vector<Scenario>& runs,
   for (int t = 1; t < n; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  if (failures.empty()) return;
+  std::sort(failures.begin(), failures.end());
+  std::string what = std::to_string(failures.size()) + " of " + std::to_string(runs.size()) +
+                     " runs failed (the others finished and are cached):";
+  for (const auto& [i, why] : failures)
+    what += "\n  run " + std::to_string(i + 1) + " (scenario " + scenarioHash(runs[i]).substr(0, 12) + "): " + why;
+  throw std::runtime_error(what);
 }
 
 AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& source,
