@@ -1,13 +1,29 @@
 #!/usr/bin/env bash
-# Reproduces the shipped model models/slimhole-76mm/model.json from its calibration config
-# (80 real runs of the engine through the `structure` backend; resumable through the run cache)
-# and its accuracy report models/slimhole-76mm/report/report.md.
+# Reproduces the shipped model models/slimhole-76mm/model.json and its accuracy report
+# models/slimhole-76mm/report/report.md.
+#   deploy/calibrate-shipped-model.sh            80 runs through the `structure` backend
+#                                                (fluid as buoyancy + added mass; ~1 minute)
+#   deploy/calibrate-shipped-model.sh two-way    80 two-way coupled runs (calibration-two-way.yaml;
+#                                                hours on 2 cores). Finished runs are cached in
+#                                                models/slimhole-76mm/two-way-runs/ (committed), so
+#                                                a killed calibration resumes where it stopped.
+# Further arguments go to `annulus calibrate` (e.g. --jobs 4).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+mode=structure
+if [[ "${1:-}" == "two-way" || "${1:-}" == "structure" ]]; then mode=$1; shift; fi
 bash deploy/install-deps.sh
 cmake --preset release
 cmake --build --preset release -j "$(nproc)" --target annulus
-./build/release/service/annulus calibrate models/slimhole-76mm/calibration.yaml \
-  --out models/slimhole-76mm/model.json --jobs "$(nproc)" --cache-dir var/calibration-cache "$@"
+# The runs share the cores as whole runs (--jobs); OpenMP threads inside each would only
+# oversubscribe them.
+export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
+if [[ "$mode" == "two-way" ]]; then
+  ./build/release/service/annulus calibrate models/slimhole-76mm/calibration-two-way.yaml \
+    --out models/slimhole-76mm/model.json --jobs "$(nproc)" "$@"
+else
+  ./build/release/service/annulus calibrate models/slimhole-76mm/calibration.yaml \
+    --out models/slimhole-76mm/model.json --jobs "$(nproc)" --cache-dir var/calibration-cache "$@"
+fi
 # The accuracy report (CV table, leave-one-out parity plots) beside the artifact.
 exec ./build/release/service/annulus model-report models/slimhole-76mm/model.json --out models/slimhole-76mm/report

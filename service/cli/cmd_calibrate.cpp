@@ -82,7 +82,8 @@ int run(const Args& args) {
   const rom::Model model(std::move(data));
   model.saveFile(out);
   std::cerr << "[calibrate] " << stats.runs << " runs (" << stats.cachedRuns << " from cache, "
-            << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns << " added) in "
+            << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns << " added, "
+            << stats.failedRuns << " failed and left out) in "
             << stats.wallTime_s << " s\n";
   std::cout << "model '" << model.data().name << "' written to " << out << "\n";
   std::cout << "cross-validated accuracy (LOO | " << model.data().outputs.front().folds << "-fold):\n";

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "annulus/rom/calibrate.hpp"
+#include "annulus/rom/model.hpp"
 #include "annulus/rom/resonance.hpp"
 
 namespace {
@@ -151,7 +152,7 @@ class FailingAboveBackend final : public RunBackend {
   AnalyticBackend inner_;
 };
 
-TEST(RomCalibrate, AFailedRunDoesNotStopTheOthersAndIsReportedWithItsScenario) {
+TEST(RomCalibrate, AFailedRunDoesNotStopTheOthers) {
   Scenario base = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   std::vector<Scenario> runs;
   for (double rpm : {100.0, 700.0, 200.0, 800.0, 300.0}) {
@@ -162,20 +163,61 @@ TEST(RomCalibrate, AFailedRunDoesNotStopTheOthersAndIsReportedWithItsScenario) {
   const FailingAboveBackend backend(500.0);
   for (int jobs : {1, 2}) {
     LocalExecutor exec(backend, jobs);
-    std::vector<std::size_t> done;
-    std::string message;
-    try {
-      exec.execute(runs, [&](std::size_t i, const RunResult&) { done.push_back(i); });
-    } catch (const std::exception& e) {
-      message = e.what();
-    }
-    std::sort(done.begin(), done.end());
-    EXPECT_EQ(done, (std::vector<std::size_t>{0, 2, 4})) << "jobs " << jobs;
-    EXPECT_NE(message.find("2 of 5 runs failed"), std::string::npos) << message;
-    EXPECT_NE(message.find("run 2 (scenario " + scenarioHash(runs[1]).substr(0, 12) + "): diverged"), std::string::npos)
-        << message;
-    EXPECT_NE(message.find("run 4 (scenario"), std::string::npos) << message;
+    std::vector<std::string> failure(runs.size(), "not called");
+    exec.execute(runs, [&](std::size_t i, const RunResult& r) { failure[i] = r.failure; });
+    EXPECT_EQ(failure, (std::vector<std::string>{"", "diverged at t = 0.1 s", "", "diverged at t = 0.1 s", ""}))
+        << "jobs " << jobs;
   }
+}
+
+// A calibration with failing points: the others are fitted, the failed ones are cached as failed
+// (a resume does not run them again), named in the provenance, and the artifact round-trips.
+TEST(RomCalibrate, FailedRunsAreCachedLeftOutOfTheFitAndNamedInTheProvenance) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_failed";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfgPath = (dir / "cal.yaml").string();
+  {
+    std::ofstream cfg(cfgPath);
+    cfg << "name: failed-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
+        << "backend: analytic\ndesign: {method: sobol, initial_runs: 12, adaptive_runs: 0, seed: 3}\n"
+        << "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+        << "surrogate: {restarts: 2, max_iterations: 60, cv_folds: 4}\n";
+  }
+  const CalibrationConfig c = loadCalibrationConfig(cfgPath);
+  const FailingAboveBackend backend(600.0);
+  CalibrationOptions o;
+  o.jobs = 2;
+  o.cacheDir = (dir / "cache").string();
+  CalibrationStats first, second;
+  const ModelData a = calibrate(c, backend, o, &first);
+  ASSERT_GT(first.failedRuns, 0);
+  ASSERT_LT(first.failedRuns, 6);
+  EXPECT_EQ(first.runs, 12);
+  EXPECT_EQ(a.trainingInputs.size(), static_cast<std::size_t>(12 - first.failedRuns));
+  for (const auto& p : a.trainingInputs) EXPECT_LE(p.rotarySpeed_rpm, 600.0);
+  ASSERT_EQ(a.provenance.failedRuns.size(), static_cast<std::size_t>(first.failedRuns));
+  EXPECT_EQ(a.provenance.scenarioHashes.size(), a.trainingInputs.size());
+  EXPECT_EQ(a.provenance.failedRuns[0].reason, "diverged at t = 0.1 s");
+  const auto back = Model::loadText(Model(a).toJsonText(), "round trip");
+  ASSERT_EQ(back->data().provenance.failedRuns.size(), a.provenance.failedRuns.size());
+  EXPECT_EQ(back->data().provenance.failedRuns[0].scenarioHash, a.provenance.failedRuns[0].scenarioHash);
+  // Resumed: nothing runs again, failed runs included.
+  const ModelData b = calibrate(c, backend, o, &second);
+  EXPECT_EQ(second.executedRuns, 0);
+  EXPECT_EQ(second.cachedRuns, 12);
+  EXPECT_EQ(second.failedRuns, first.failedRuns);
+  // Too many failures is an error, not a model.
+  const FailingAboveBackend mostFail(250.0);
+  o.cacheDir = (dir / "cache2").string();
+  try {
+    (void)calibrate(c, mostFail, o, nullptr);
+    ADD_FAILURE() << "expected too few runs to fit";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("too few left to fit"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 TEST(RomCalibrate, ConfigErrorsNameTheKey) {

@@ -16,6 +16,7 @@
 namespace annulus::rom {
 
 std::string runResultToJson(const RunResult& r) {
+  if (!r.failure.empty()) return nlohmann::json{{"failed", r.failure}, {"wall_time_s", r.wallTime_s}}.dump(2);
   const nlohmann::json j = {{"friction_torque_Nm", r.frictionTorque_Nm},
                             {"drive_torque_Nm", r.driveTorque_Nm},
                             {"deviation_angle_deg", r.deviationAngle_deg},
@@ -35,6 +36,13 @@ RunResult runResultFromJson(const std::string& text, const std::string& where) {
     throw InputError(where, std::string("not JSON: ") + e.what());
   }
   if (!j.is_object()) throw InputError(where, "must be a JSON object of run figures");
+  if (j.contains("failed")) {
+    RunResult f;
+    f.failure = j["failed"].is_string() ? j["failed"].get<std::string>() : j["failed"].dump();
+    if (f.failure.empty()) f.failure = "failed (no reason recorded)";
+    if (j.contains("wall_time_s") && j["wall_time_s"].is_number()) f.wallTime_s = j["wall_time_s"].get<double>();
+    return f;
+  }
   ProblemList p;
   auto num = [&](const char* key, bool required) {
     if (!j.contains(key)) {

@@ -251,27 +251,29 @@ void RunCache::put(const std::string& hash, const RunResult& r) const {
 
 void LocalExecutor::execute(const std::vector<Scenario>& runs,
                             const std::function<void(std::size_t, const RunResult&)>& onDone) {
-  // A failed run does not stop the others: every run that can finish is finished (and cached by
-  // onDone), so a long calibration with one bad point loses nothing; the failures are reported
-  // together at the end, each with its scenario and reason.
+  // A run that throws is handed on as a failed result (RunResult::failure, the reason), so one
+  // bad point neither stops the other runs nor loses their results.
   std::atomic<std::size_t> next{0};
   std::mutex doneMutex;
-  std::vector<std::pair<std::size_t, std::string>> failures;
   auto worker = [&]() {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
       if (i >= runs.size()) return;
+      const auto t0 = std::chrono::steady_clock::now();
+      RunResult r;
       try {
-        const RunResult r = backend_.run(runs[i]);
-        const std::lock_guard<std::mutex> lock(doneMutex);
-        onDone(i, r);
+        r = backend_.run(runs[i]);
       } catch (const std::exception& e) {
-        const std::lock_guard<std::mutex> lock(doneMutex);
-        failures.emplace_back(i, e.what());
+        r = RunResult{};
+        r.failure = e.what();
       } catch (...) {
-        const std::lock_guard<std::mutex> lock(doneMutex);
-        failures.emplace_back(i, "unknown error");
+        r = RunResult{};
+        r.failure = "unknown error";
       }
+      if (!r.failure.empty())
+        r.wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::lock_guard<std::mutex> lock(doneMutex);
+      onDone(i, r);
     }
   };
   const int n = std::min<int>(jobs_, static_cast<int>(std::max<std::size_t>(1, runs.size())));
@@ -279,13 +281,6 @@ void LocalExecutor::execute(const std::vector<Scenario>& runs,
   for (int t = 1; t < n; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
-  if (failures.empty()) return;
-  std::sort(failures.begin(), failures.end());
-  std::string what = std::to_string(failures.size()) + " of " + std::to_string(runs.size()) +
-                     " runs failed (the others finished and are cached):";
-  for (const auto& [i, why] : failures)
-    what += "\n  run " + std::to_string(i + 1) + " (scenario " + scenarioHash(runs[i]).substr(0, 12) + "): " + why;
-  throw std::runtime_error(what);
 }
 
 AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& source,
@@ -553,8 +548,42 @@ std::vector<RunResult> runPoints(const CalibrationConfig& c, const std::vector<O
     cache.put(pendingHash[j], r);  // persisted at once: a killed calibration resumes from here
     results[pendingIndex[j]] = r;
     progress.executed(pendingHash[j]);
+    if (!r.failure.empty())
+      progress.note("run " + pendingHash[j].substr(0, 12) + " FAILED (left out of the fit; cached as failed, delete " +
+                    pendingHash[j] + ".json in the cache to run it again): " + r.failure);
   });
   return results;
+}
+
+// The runs that finished, for the fit; the failed ones are listed in `failed`.
+struct Finished {
+  std::vector<OperatingPoint> points;
+  std::vector<RunResult> results;
+  std::vector<std::string> hashes;
+  std::vector<Provenance::FailedRun> failed;
+};
+
+Finished finishedRuns(const std::vector<OperatingPoint>& points, const std::vector<RunResult>& results,
+                      const std::vector<std::string>& hashes) {
+  Finished f;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!results[i].failure.empty()) {
+      f.failed.push_back({hashes[i], results[i].failure});
+      continue;
+    }
+    f.points.push_back(points[i]);
+    f.results.push_back(results[i]);
+    f.hashes.push_back(hashes[i]);
+  }
+  // A few failed points are a gap in the design; most of them failing is a broken setup.
+  if (f.points.size() < std::max<std::size_t>(4, (points.size() + 1) / 2)) {
+    std::string what = std::to_string(f.failed.size()) + " of " + std::to_string(points.size()) +
+                       " runs failed, too few left to fit:";
+    for (std::size_t k = 0; k < f.failed.size() && k < 10; ++k)
+      what += "\n  scenario " + f.failed[k].scenarioHash.substr(0, 12) + ": " + f.failed[k].reason;
+    throw std::runtime_error(what);
+  }
+  return f;
 }
 
 }  // namespace
@@ -608,7 +637,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   int round = 0;
   while (added < c.adaptiveRuns) {
     const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
-    const ModelData fit = fitSurrogate(c, points, results);
+    const Finished now = finishedRuns(points, results, hashes);
+    const ModelData fit = fitSurrogate(c, now.points, now.results);
     const Model model(fit);
     const Eigen::MatrixXd candUnit = sobol(c.candidates, std::min(dims, kSobolMaxDimension),
                                            1 + c.initialRuns + round * c.candidates);
@@ -658,20 +688,26 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
     ++round;
   }
 
-  ModelData m = fitSurrogate(c, points, results);
+  const Finished done = finishedRuns(points, results, hashes);
+  if (!done.failed.empty())
+    progress.note(std::to_string(done.failed.size()) + " of " + std::to_string(points.size()) +
+                  " runs failed and are left out of the fit (provenance.failed_runs)");
+  ModelData m = fitSurrogate(c, done.points, done.results);
   m.provenance.solver = c.solverLabel.empty() ? backend.name() : c.solverLabel;
   m.provenance.solverVersion = backend.version();
   m.provenance.engineVersion = kVersion;
   m.provenance.gitCommit = gitCommit();
   m.provenance.resolutionPreset = c.resolutionPreset;
   m.provenance.baseScenarioHash = scenarioHash(c.baseScenario);
-  m.provenance.scenarioHashes = hashes;
+  m.provenance.scenarioHashes = done.hashes;
+  m.provenance.failedRuns = done.failed;
   m.provenance.design = c.designMethod + " " + std::to_string(c.initialRuns) + " + adaptive " +
                         std::to_string(c.adaptiveRuns) + " (batch " + std::to_string(c.adaptiveBatch) +
                         "), seed " + std::to_string(c.seed) +
                         (addedCount ? " + " + std::to_string(addedCount) + " added runs" : "");
   if (stats) {
     stats->runs = static_cast<int>(points.size());
+    stats->failedRuns = static_cast<int>(done.failed.size());
     stats->addedRuns = addedCount;
     stats->cachedRuns = progress.cachedCount();
     stats->executedRuns = progress.executedCount();

@@ -37,6 +37,11 @@ json toJson(const ModelData& m) {
                      {"base_scenario_hash", p.baseScenarioHash},
                      {"scenario_hashes", p.scenarioHashes},
                      {"design", p.design}};
+  if (!p.failedRuns.empty()) {
+    json failed = json::array();
+    for (const auto& f : p.failedRuns) failed.push_back({{"scenario_hash", f.scenarioHash}, {"reason", f.reason}});
+    j["provenance"]["failed_runs"] = failed;
+  }
   j["base_scenario"] = json::parse(scenarioToJsonText(m.baseScenario, false));
   json env = json::array();
   for (const auto& e : m.envelope) env.push_back({{"input", e.input}, {"lo", e.lo}, {"hi", e.hi}});
@@ -179,6 +184,20 @@ ModelData fromJson(const json& j, ProblemList& problems) {
         for (const auto& x : *h)
           if (x.is_string()) m.provenance.scenarioHashes.push_back(x.get<std::string>());
           else problems.add("provenance.scenario_hashes", "must be an array of strings");
+    }
+    if (p->contains("failed_runs")) {  // optional: absent when every run finished
+      const json& f = p->at("failed_runs");
+      bool ok = f.is_array();
+      if (ok)
+        for (const auto& x : f) {
+          if (!x.is_object() || !x.contains("scenario_hash") || !x["scenario_hash"].is_string() ||
+              !x.contains("reason") || !x["reason"].is_string()) {
+            ok = false;
+            break;
+          }
+          m.provenance.failedRuns.push_back({x["scenario_hash"].get<std::string>(), x["reason"].get<std::string>()});
+        }
+      if (!ok) problems.add("provenance.failed_runs", "must be an array of {scenario_hash, reason} strings");
     }
   }
   if (const json* s = r.member(j, "", "base_scenario")) {

@@ -18,6 +18,10 @@ struct RunResult {
   double tree_J = 0.0;
   double tree_J_per_m = 0.0;
   double wallTime_s = 0.0;
+  // Non-empty: the run failed (why); its figures are meaningless. The calibration caches such a
+  // run as failed (a resume does not repeat it), leaves it out of the fit and names it in the
+  // model's provenance (failed_runs).
+  std::string failure;
 };
 
 // The run's figures as JSON (keys with units, as in the run cache and `annulus run-backend`), and

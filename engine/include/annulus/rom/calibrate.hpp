@@ -106,6 +106,7 @@ struct CalibrationOptions {
 
 struct CalibrationStats {
   int runs = 0;
+  int failedRuns = 0;  // of runs: failed, left out of the fit
   int addedRuns = 0;
   int cachedRuns = 0;
   int executedRuns = 0;

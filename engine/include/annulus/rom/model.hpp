@@ -54,6 +54,11 @@ struct Provenance {
   std::string baseScenarioHash;
   std::vector<std::string> scenarioHashes;  // one per training run
   std::string design;                       // e.g. "maximin-lhs 40 + adaptive 8, seed 7"
+  struct FailedRun {
+    std::string scenarioHash;
+    std::string reason;
+  };
+  std::vector<FailedRun> failedRuns;        // design points whose run failed: not in the fit
 };
 
 struct ModelData {
