@@ -76,6 +76,7 @@ MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
   p.requireRange("fluid.courantNumber", options_.courantNumber, 0.0, 1.0, "", true);
   p.requireRange("fluid.viscousSafety", options_.viscousSafety, 0.0, 1.0, "", true);
   p.requireRange("fluid.mixedSourceGamma", options_.mixedSourceGamma, 0.0, 1.0, "");
+  p.requireRange("fluid.ppeOrderingReuse", options_.ppeOrderingReuse, 0, 1000000, "");
   if (domain_.dimension != 2 && domain_.dimension != 3) p.add("fluid.dimension", "must be 2 or 3");
   if (domain_.particles.count(ParticleKind::Fluid) == 0) p.add("fluid.particles", "no fluid particles");
   if (fluid_.axialFlowRate_m3_s && domain_.flowArea_m2 <= 0.0)
@@ -103,6 +104,7 @@ MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
   surface_.assign(n, 0);
   loads_.assign(domain_.walls.size(), WallLoad{});
   ppe_ = std::make_shared<PpeState>();
+  ppe_->solver.setOrderingReuse(options_.ppeOrderingReuse);
   ParticleSet& ps = domain_.particles;
   for (std::size_t i = 0; i < n; ++i) ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(0.0);
   updateWallParticles();
@@ -649,6 +651,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   report.ppeIterations = info.iterations;
   report.ppeRelativeResidual = info.relativeResidual;
   report.ppeSymbolicReused = info.symbolicReused;
+  report.ppeOrderingReused = info.orderingReused;
 
   for (int i = 0; i < n; ++i) {
     const int k = sys.unknownOf[i];

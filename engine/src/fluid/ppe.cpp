@@ -12,18 +12,63 @@
 
 namespace annulus::fluid {
 
+// Eigen's CHOLMOD wrapper with one more way to analyse: with a given fill-reducing order.
+class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> {
+ public:
+  // perm empty: CHOLMOD's own ordering (AMD); else that order. Either way perm comes back as the
+  // order used (postordered) and the factor's nonzero count as lnz.
+  void analyze(const SparseMatrix& a, std::vector<int>& perm, double& lnz) {
+    if (m_cholmodFactor) {
+      cholmod_free_factor(&m_cholmodFactor, &cholmod());
+      m_cholmodFactor = nullptr;
+    }
+    cholmod_sparse A = Eigen::viewAsCholmod(a.selfadjointView<Eigen::Lower>());
+    const int savedMethods = cholmod().nmethods, savedOrdering = cholmod().method[0].ordering;
+    if (!perm.empty()) {
+      cholmod().nmethods = 1;
+      cholmod().method[0].ordering = CHOLMOD_GIVEN;
+      m_cholmodFactor = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &cholmod());
+      cholmod().nmethods = savedMethods;
+      cholmod().method[0].ordering = savedOrdering;
+    } else {
+      m_cholmodFactor = cholmod_analyze(&A, &cholmod());
+    }
+    lnz = cholmod().lnz;
+    perm.clear();
+    if (m_cholmodFactor && m_cholmodFactor->Perm) {
+      const int* p = static_cast<const int*>(m_cholmodFactor->Perm);
+      perm.assign(p, p + a.cols());
+    }
+    m_isInitialized = true;
+    m_info = m_cholmodFactor ? Eigen::Success : Eigen::NumericalIssue;
+    m_analysisIsOk = m_cholmodFactor != nullptr;
+    m_factorizationIsOk = false;
+  }
+};
+
 struct PressureSolver::Impl {
   // A factorisation that finds the matrix not positive definite falls back to CG (solve below),
   // so CHOLMOD's own warning on stderr (print level 2) is noise: at the 20 m benchmark's own
   // resolution it printed 1909 times in 7 minutes. Errors (level 1) still print.
   Impl() { cholmod.cholmod().print = 1; }
-  Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> cholmod;
+  OrderedCholmod cholmod;
   bool analysed = false;
   std::vector<int> lastOuter, lastInner;
+  // The fill-reducing order of the last analysis, over the unknowns' particles.
+  std::vector<int> perm, permParticles;
+  double freshLnz = 0.0;  // fill of the last fresh (AMD) order
+  int reusedInARow = 0;
+  int maxReuse = 0;
+  double fillLimit = 1.25;
 };
 
 PressureSolver::PressureSolver() : impl_(std::make_unique<Impl>()) {}
 PressureSolver::~PressureSolver() = default;
+
+void PressureSolver::setOrderingReuse(int maxReuse, double fillLimit) {
+  impl_->maxReuse = std::max(0, maxReuse);
+  impl_->fillLimit = std::max(1.0, fillLimit);
+}
 
 namespace {
 double residualOf(const SparseMatrix& a, const Eigen::VectorXd& x, const Eigen::VectorXd& b) {
@@ -101,7 +146,30 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   PressureSolveInfo info;
   const SerialOpenMpSection serial;
   if (!same) {
-    m.cholmod.analyzePattern(s.matrix);
+    // The pattern changed (particles moved): a new symbolic analysis. Its fill-reducing order is
+    // the last one where the unknowns are the same particles (their neighbours changed a little),
+    // else a fresh AMD, which also comes every maxReuse analyses or when the fill has grown.
+    const bool sameUnknowns = m.analysed && m.maxReuse > 0 && m.reusedInARow < m.maxReuse &&
+                              static_cast<int>(m.perm.size()) == n && s.particleOf == m.permParticles;
+    double lnz = 0.0;
+    bool reused = false;
+    if (sameUnknowns) {
+      std::vector<int> perm = m.perm;
+      m.cholmod.analyze(s.matrix, perm, lnz);
+        if (m.cholmod.info() == Eigen::Success && lnz <= m.fillLimit * m.freshLnz && static_cast<int>(perm.size()) == n) {
+        m.perm = std::move(perm);
+        reused = true;
+        ++m.reusedInARow;
+      }
+    }
+    if (!reused) {
+      m.perm.clear();
+      m.cholmod.analyze(s.matrix, m.perm, lnz);
+      m.freshLnz = lnz;
+      m.reusedInARow = 0;
+      m.permParticles = s.particleOf;
+    }
+    info.orderingReused = reused;
     m.lastOuter.assign(outer, outer + n + 1);
     m.lastInner.assign(inner, inner + nnz);
     m.analysed = true;

@@ -21,6 +21,7 @@ struct PressureSolveInfo {
   int iterations = 0;
   double relativeResidual = 0.0;
   bool symbolicReused = false;
+  bool orderingReused = false;  // CHOLMOD: new pattern, analysed with the last fill-reducing order
 };
 
 class PressureSolver {
@@ -29,6 +30,10 @@ class PressureSolver {
   PressureSolver();
   ~PressureSolver();
   PressureSolveInfo solve(PressureSystem& system, Kind kind, double tolerance, int maxIterations);
+  // CHOLMOD: a system whose pattern changed but whose unknowns are the same particles is analysed
+  // with the last fill-reducing order (no new AMD) up to this many times in a row, while the
+  // factor stays within orderingFillLimit of the fill of a fresh order. 0: AMD every time.
+  void setOrderingReuse(int maxReuse, double fillLimit = 1.25);
 
  private:
   struct Impl;

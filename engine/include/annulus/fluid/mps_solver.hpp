@@ -64,6 +64,10 @@ struct MpsOptions {
   double surfaceCountRatio = 0.85;  // and fewer neighbours than this share of the lattice's; 0: off
   bool clampNegativePressure = false;   // free-surface cases only, never in the closed annulus
   PpeSolverKind ppeSolver = PpeSolverKind::Auto;  // Auto: CHOLMOD in 2-D, PCG in 3-D
+  // CHOLMOD: analyses in a row that reuse the last AMD order while the unknowns are the same
+  // particles (PressureSolver::setOrderingReuse; 0: AMD at every new pattern). AMD was 8.6% of a
+  // two-way benchmark run (perf profile, session 8).
+  int ppeOrderingReuse = 20;
   double cgTolerance = 1.0e-8;
   int cgMaxIterations = 2000;
   double courantNumber = 0.2;
@@ -93,6 +97,7 @@ struct StepReport {
   int ppeIterations = 0;           // 1 for the direct solve
   double ppeRelativeResidual = 0.0;
   bool ppeSymbolicReused = false;  // CHOLMOD: same sparsity pattern, analysis skipped
+  bool ppeOrderingReused = false;  // CHOLMOD: new pattern, analysed with the last AMD order
   double ppeTime_s = 0.0;
   double stepTime_s = 0.0;
   double maxSpeed_m_s = 0.0;
