@@ -13,26 +13,111 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "annulus/core/error.hpp"
 #include "annulus/rom/calibrate.hpp"
 #include "annulus/rom/model.hpp"
+#include "annulus/rom/operating_point.hpp"
 #include "cli/command.hpp"
 #include "jobs/slurm.hpp"
 
 namespace annulus::cli {
 namespace {
 
-int run(const Args& args) {
-  const std::string configPath = args.positional(0, "CONFIG.yaml");
-  const std::string out = args.require("out");
-  rom::CalibrationOptions opt;
+int parseJobs(const Args& args) {
   if (auto j = args.value("jobs")) {
     char* end = nullptr;
     const long n = std::strtol(j->c_str(), &end, 10);
     if (end == j->c_str() || *end != '\0' || n < 1 || n > 1024)
       throw InputError("--jobs", "value '" + *j + "' must be an integer in [1, 1024]");
-    opt.jobs = static_cast<int>(n);
+    return static_cast<int>(n);
   }
+  return 1;
+}
+
+// --status: where a calibration stands, from its cache; runs nothing.
+int status(const Args& args, const std::string& configPath) {
+  const rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
+  const std::string cacheDir =
+      args.value("cache-dir").value_or(config.cacheDir.empty() ? args.value("out").value_or("") + ".cache" : config.cacheDir);
+  const rom::CalibrationPlan plan = rom::calibrationPlan(config, cacheDir);
+  const int jobs = parseJobs(args);
+  int done = 0, failed = 0;
+  double wall = 0.0;
+  for (const auto& r : plan.initial)
+    if (r.result) {
+      (r.result->failure.empty() ? done : failed) += 1;
+      wall += r.result->wallTime_s;
+    }
+  const int missing = static_cast<int>(plan.initial.size()) - done - failed;
+  const double mean = done + failed > 0 ? wall / (done + failed) : 0.0;
+  const double etaCore_s = mean * (missing + config.adaptiveRuns);
+  const auto& fields = rom::operatingPointFields();
+  if (args.has("json")) {
+    nlohmann::json runs = nlohmann::json::array();
+    for (std::size_t i = 0; i < plan.initial.size(); ++i) {
+      const auto& r = plan.initial[i];
+      nlohmann::json inputs;
+      for (const auto& f : fields) inputs[f.key] = r.point.*(f.member);
+      nlohmann::json j = {{"index", i + 1},
+                          {"scenario_hash", r.scenarioHash},
+                          {"status", !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed"},
+                          {"inputs", inputs}};
+      if (r.result && r.result->failure.empty())
+        j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
+      else if (r.result)
+        j["failure"] = r.result->failure;
+      runs.push_back(j);
+    }
+    std::cout << nlohmann::json{{"name", config.name},
+                                {"backend", config.backend},
+                                {"cache_dir", plan.cacheDir},
+                                {"initial_runs", plan.initial.size()},
+                                {"done", done},
+                                {"failed", failed},
+                                {"to_run", missing},
+                                {"adaptive_runs", config.adaptiveRuns},
+                                {"other_cached_runs", plan.otherCachedRuns},
+                                {"mean_run_wall_time_s", mean},
+                                {"remaining_wall_time_estimate_s", etaCore_s / jobs},
+                                {"jobs", jobs},
+                                {"runs", runs}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::printf("calibration '%s': backend %s, cache %s\n", config.name.c_str(), config.backend.c_str(),
+              plan.cacheDir.c_str());
+  std::printf("initial design: %zu runs (%s), %d done, %d failed, %d to run; then %d adaptive; %d other cached runs\n",
+              plan.initial.size(), config.designMethod.c_str(), done, failed, missing, config.adaptiveRuns,
+              plan.otherCachedRuns);
+  if (done + failed > 0)
+    std::printf("mean wall time of a finished run %.0f s: the %d runs left take about %.1f h with --jobs %d\n", mean,
+                missing + config.adaptiveRuns, etaCore_s / jobs / 3600.0, jobs);
+  std::printf("index,scenario_hash,status");
+  for (const auto& f : fields) std::printf(",%s", f.key);
+  std::printf(",friction_torque_Nm,deviation_angle_deg,contact_force_N,wall_time_s\n");
+  for (std::size_t i = 0; i < plan.initial.size(); ++i) {
+    const auto& r = plan.initial[i];
+    std::printf("%zu,%s,%s", i + 1, r.scenarioHash.substr(0, 12).c_str(),
+                !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed");
+    for (const auto& f : fields) std::printf(",%.6g", r.point.*(f.member));
+    if (r.result && r.result->failure.empty())
+      std::printf(",%.4f,%.3f,%.2f,%.1f\n", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
+                  r.result->contactForce_N, r.result->wallTime_s);
+    else
+      std::printf(",,,,\n");
+  }
+  return kExitOk;
+}
+
+int run(const Args& args) {
+  const std::string configPath = args.positional(0, "CONFIG.yaml");
+  if (args.has("status")) return status(args, configPath);
+  const std::string out = args.require("out");
+  rom::CalibrationOptions opt;
+  opt.jobs = parseJobs(args);
   const std::string executor = args.value("executor").value_or("local");
   if (executor != "local" && executor != "slurm")
     throw InputError("--executor", "'" + executor + "'; allowed: local, slurm");
@@ -99,7 +184,7 @@ int run(const Args& args) {
 }
 
 const Registrar reg({"calibrate",
-                     "annulus calibrate CONFIG.yaml --out MODEL.json [--executor local|slurm] [--jobs N] "
+                     "annulus calibrate CONFIG.yaml --out MODEL.json | --status [--json] [--executor local|slurm] [--jobs N] "
                      "[--cache-dir DIR] [--add-runs SUMMARY.json|DIR]... [--slurm-dir DIR] [--slurm-partition P] "
                      "[--slurm-time HH:MM:SS] [--slurm-annulus PATH]",
                      "Design of experiments, runs through the configured backend (resumable: finished "
@@ -107,10 +192,12 @@ const Registrar reg({"calibrate",
                      "cross-validated accuracy; writes the model artifact (JSON). --executor slurm submits "
                      "the runs as one sbatch job array per batch (SLURM_CONF from the environment; --jobs = tasks at a time); "
                      "--add-runs joins summary.json files of recomputations or simulate runs made with the "
-                     "same backend physics and preset.",
+                     "same backend physics and preset. --status prints where the calibration stands "
+                     "(each initial run: done, failed or to run, with its inputs and figures; the time left) "
+                     "from the cache, running nothing.",
                      {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition", "slurm-time",
                       "slurm-annulus"},
-                     {},
+                     {"status", "json"},
                      run});
 
 }  // namespace

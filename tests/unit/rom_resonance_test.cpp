@@ -265,6 +265,61 @@ TEST(RomCli, CalibrateThenPredictJson) {
                               (dir / "e2.txt").string() + " >/dev/null").c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 2);
   EXPECT_NE(readText((dir / "e2.txt").string()).find("did you mean 'rotary_speed_rpm'"), std::string::npos);
+  // --status reads the cache (m.json.cache, the default next to --out) and runs nothing.
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(model + ".cache"))
+    if (removed < 3 && e.path().extension() == ".json") {
+      fs::remove(e.path());
+      ++removed;
+    }
+  ASSERT_EQ(std::system((cli + " calibrate " + cfg + " --out " + model + " --status --json >" +
+                         (dir / "s.json").string()).c_str()), 0);
+  const std::string st = readText((dir / "s.json").string());
+  EXPECT_NE(st.find("\"done\": 7"), std::string::npos) << st.substr(0, 400);
+  EXPECT_NE(st.find("\"to_run\": 3"), std::string::npos) << st.substr(0, 400);
+  EXPECT_NE(st.find("\"rotary_speed_rpm\""), std::string::npos);
+  EXPECT_EQ(std::distance(fs::directory_iterator(model + ".cache"), fs::directory_iterator{}), 7);
+  fs::remove_all(dir);
+}
+
+// The plan of a calibration from its cache: every initial point with its status, in design order,
+// the same hashes as the model's provenance.
+TEST(RomCalibrate, StatusFromTheCacheListsDoneFailedAndToRun) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_status";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfgPath = (dir / "cal.yaml").string();
+  {
+    std::ofstream cfg(cfgPath);
+    cfg << "name: status-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
+        << "backend: analytic\ndesign: {method: maximin_lhs, initial_runs: 10, adaptive_runs: 0, seed: 5}\n"
+        << "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+        << "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n";
+  }
+  const CalibrationConfig c = loadCalibrationConfig(cfgPath);
+  CalibrationOptions o;
+  o.cacheDir = (dir / "cache").string();
+  const CalibrationPlan empty = calibrationPlan(c, o.cacheDir);
+  ASSERT_EQ(empty.initial.size(), 10u);
+  for (const auto& r : empty.initial) EXPECT_FALSE(r.result.has_value());
+  const FailingAboveBackend backend(600.0);
+  const ModelData m = calibrate(c, backend, o, nullptr);
+  fs::remove(fs::path(o.cacheDir) / (m.provenance.scenarioHashes[0] + ".json"));
+  const CalibrationPlan plan = calibrationPlan(c, o.cacheDir);
+  int done = 0, failed = 0, toRun = 0;
+  for (const auto& r : plan.initial) {
+    if (!r.result) ++toRun;
+    else if (r.result->failure.empty()) ++done;
+    else {
+      ++failed;
+      EXPECT_GT(r.point.rotarySpeed_rpm, 600.0);
+    }
+  }
+  EXPECT_EQ(toRun, 1);
+  EXPECT_EQ(failed, static_cast<int>(m.provenance.failedRuns.size()));
+  EXPECT_EQ(done, static_cast<int>(m.trainingInputs.size()) - 1);
+  EXPECT_EQ(plan.otherCachedRuns, 0);
   fs::remove_all(dir);
 }
 

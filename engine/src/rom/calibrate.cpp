@@ -588,6 +588,37 @@ Finished finishedRuns(const std::vector<OperatingPoint>& points, const std::vect
 
 }  // namespace
 
+namespace {
+Eigen::MatrixXd initialDesign(const CalibrationConfig& c, int dims) {
+  return c.designMethod == "sobol" ? sobol(c.initialRuns, dims, 1)  // skip the origin (a corner)
+                                   : maximinLatinHypercube(c.initialRuns, dims, c.seed);
+}
+}  // namespace
+
+CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& cacheDirIn) {
+  const std::string cacheDir = !cacheDirIn.empty() ? cacheDirIn : c.cacheDir;
+  if (cacheDir.empty()) throw InputError("cache_dir", "no cache directory given");
+  const int dims = varyingCount(c);
+  if (dims == 0) throw InputError("inputs", "no input varies (every range has lo == hi)");
+  CalibrationPlan plan;
+  plan.cacheDir = cacheDir;
+  plan.adaptiveRuns = c.adaptiveRuns;
+  std::set<std::string> design;
+  const RunCache cache(cacheDir);
+  for (const OperatingPoint& p : mapDesign(initialDesign(c, dims), c)) {
+    PlannedRun r;
+    r.point = p;
+    r.scenarioHash = scenarioHash(applyOperatingPoint(c.baseScenario, p));
+    r.result = cache.get(r.scenarioHash);
+    design.insert(r.scenarioHash);
+    plan.initial.push_back(std::move(r));
+  }
+  for (const auto& e : fs::directory_iterator(cacheDir))
+    if (e.is_regular_file() && e.path().extension() == ".json" && !design.count(e.path().stem().string()))
+      ++plan.otherCachedRuns;
+  return plan;
+}
+
 ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const CalibrationOptions& opt,
                     CalibrationStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -602,9 +633,7 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   Executor& exec = opt.executor ? *opt.executor : local;
   Progress progress(opt.progress, c.initialRuns + c.adaptiveRuns);
 
-  const Eigen::MatrixXd unit = c.designMethod == "sobol"
-                                   ? sobol(c.initialRuns, dims, 1)  // skip the origin (a corner)
-                                   : maximinLatinHypercube(c.initialRuns, dims, c.seed);
+  const Eigen::MatrixXd unit = initialDesign(c, dims);
   std::vector<OperatingPoint> points = mapDesign(unit, c);
   std::vector<std::string> hashes;
   progress.note(std::to_string(points.size()) + " initial runs (" + c.designMethod + ", " +

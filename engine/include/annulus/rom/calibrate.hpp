@@ -96,6 +96,22 @@ struct AddedRun {
 AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& source,
                              const CalibrationConfig& c, const RunBackend& backend);
 
+// Where a (long, resumable) calibration stands, from its cache alone; nothing is run. The initial
+// design in order (the adaptive points depend on the fit and are only counted): each point, its
+// scenario hash and its cached result if any; plus the other runs in the cache (adaptive or added).
+struct PlannedRun {
+  OperatingPoint point;
+  std::string scenarioHash;
+  std::optional<RunResult> result;  // absent: not run yet; result->failure non-empty: failed
+};
+struct CalibrationPlan {
+  std::vector<PlannedRun> initial;
+  int adaptiveRuns = 0;          // to come after the initial design (config)
+  int otherCachedRuns = 0;       // cache entries not in the initial design
+  std::string cacheDir;
+};
+CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& cacheDir);
+
 struct CalibrationOptions {
   int jobs = 1;
   std::string cacheDir;          // overrides the config's
