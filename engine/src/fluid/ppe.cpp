@@ -165,6 +165,11 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     if (!reused) {
       m.perm.clear();
       m.cholmod.analyze(s.matrix, m.perm, lnz);
+      if (m.cholmod.info() != Eigen::Success) {  // CHOLMOD could not analyse (out of memory): iterate
+        m.analysed = false;
+        m.perm.clear();
+        return solveCg(s, tolerance, maxIterations);
+      }
       m.freshLnz = lnz;
       m.reusedInARow = 0;
       m.permParticles = s.particleOf;
