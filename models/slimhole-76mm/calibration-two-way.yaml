@@ -1,8 +1,8 @@
 # Two-way calibration of the shipped model (issue 6): every run is the coupled solver, the
 # recursive drill string with Hertz contact two-way coupled to an MPS annulus strip, at the
 # calibration preset (40 elements, 1 strip at 0.6 mm = 4 particles across the 2.5 mm gap, 0.4 s
-# simulated, averaged over 0.2-0.4 s). About 5 minutes per run at 600 rpm on one core, so the
-# 80 runs take hours on 2 cores: finished runs are kept in two-way-runs/ (committed), and
+# simulated, averaged over 0.2-0.4 s). 336 s for the 600 rpm benchmark on one core, 145-1203 s
+# per run two at a time, so the 80 runs take about 5.4 hours on 2 cores: finished runs are kept in two-way-runs/ (committed), and
 # `deploy/calibrate-shipped-model.sh two-way` resumes where the last try stopped.
 name: slimhole-76mm
 version: 2.0.0
