@@ -257,6 +257,8 @@ TEST(RomCli, CalibrateThenPredictJson) {
   ASSERT_EQ(std::system((cli + " calibrate " + cfg + " --out " + model + " --jobs 2 2>" +
                          (dir / "err.txt").string() + " >/dev/null").c_str()), 0);
   EXPECT_NE(readText((dir / "err.txt").string()).find("ETA"), std::string::npos);
+  EXPECT_NE(readText((dir / "err.txt").string()).find(" rpm, "), std::string::npos);  // which point, what it gave
+  EXPECT_NE(readText((dir / "err.txt").string()).find("friction "), std::string::npos);
   ASSERT_EQ(std::system((cli + " predict --model " + model +
                          " --set rotary_speed_rpm=450 --json >" + (dir / "p.json").string()).c_str()), 0);
   EXPECT_NE(readText((dir / "p.json").string()).find("\"friction_torque_Nm\""), std::string::npos);

@@ -498,16 +498,27 @@ class Progress {
   Progress(std::ostream* out, int total) : out_(out), total_(total), t0_(std::chrono::steady_clock::now()) {}
   void setTotal(int total) { total_ = total; }
   void cached() { ++done_; ++cached_; }
-  void executed(const std::string& hash) {
+  // One line per finished run: which point (rpm, viscosity), what it gave, its own wall time, and
+  // the calibration's elapsed time and ETA.
+  void executed(const std::string& hash, const OperatingPoint& p, const RunResult& r) {
     ++done_;
     ++executed_;
     if (!out_) return;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     const double perRun = executed_ > 0 ? elapsed / executed_ : 0.0;
     const double eta = perRun * std::max(0, total_ - done_);
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "[calibrate] run %d/%d (%d cached) %s elapsed %.1f s ETA %.1f s\n",
-                  done_, total_, cached_, hash.substr(0, 12).c_str(), elapsed, eta);
+    char what[160];
+    if (r.failure.empty())
+      std::snprintf(what, sizeof what, "friction %.3f N m, deviation %.2f deg, contact %.1f N", r.frictionTorque_Nm,
+                    r.deviationAngle_deg, r.contactForce_N);
+    else
+      std::snprintf(what, sizeof what, "FAILED");
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "[calibrate] run %d/%d (%d cached) %s at %.0f rpm, %.3g m2/s: %s; run wall %.1f s; "
+                  "elapsed %.1f s ETA %.1f s\n",
+                  done_, total_, cached_, hash.substr(0, 12).c_str(), p.rotarySpeed_rpm, p.kinematicViscosity_m2_s,
+                  what, r.wallTime_s, elapsed, eta);
     *out_ << buf << std::flush;
   }
   void note(const std::string& s) {
@@ -547,7 +558,7 @@ std::vector<RunResult> runPoints(const CalibrationConfig& c, const std::vector<O
   exec.execute(pending, [&](std::size_t j, const RunResult& r) {
     cache.put(pendingHash[j], r);  // persisted at once: a killed calibration resumes from here
     results[pendingIndex[j]] = r;
-    progress.executed(pendingHash[j]);
+    progress.executed(pendingHash[j], points[pendingIndex[j]], r);
     if (!r.failure.empty())
       progress.note("run " + pendingHash[j].substr(0, 12) + " FAILED (left out of the fit; cached as failed, delete " +
                     pendingHash[j] + ".json in the cache to run it again): " + r.failure);
