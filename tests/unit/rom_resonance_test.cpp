@@ -89,6 +89,17 @@ std::string readText(const std::string& path) {
   return ss.str();
 }
 
+// A fresh scratch directory and an analytic-backend calibration config written into it: the
+// benchmark scenario, then `body` (design, inputs, surrogate keys).
+CalibrationConfig scratchConfig(const std::filesystem::path& dir, const std::string& name, const std::string& body) {
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string cfgPath = (dir / "cal.yaml").string();
+  std::ofstream(cfgPath) << "name: " << name << "\nscenario: " << ANNULUS_SOURCE_DIR
+                         << "/models/scenarios/paper-benchmark.yaml\nbackend: analytic\n" << body;
+  return loadCalibrationConfig(cfgPath);
+}
+
 TEST(RomCalibrate, ResumesFromTheRunCacheWithIdenticalResult) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_resume";
@@ -175,17 +186,10 @@ TEST(RomCalibrate, AFailedRunDoesNotStopTheOthers) {
 TEST(RomCalibrate, FailedRunsAreCachedLeftOutOfTheFitAndNamedInTheProvenance) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_failed";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string cfgPath = (dir / "cal.yaml").string();
-  {
-    std::ofstream cfg(cfgPath);
-    cfg << "name: failed-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
-        << "backend: analytic\ndesign: {method: sobol, initial_runs: 12, adaptive_runs: 0, seed: 3}\n"
-        << "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
-        << "surrogate: {restarts: 2, max_iterations: 60, cv_folds: 4}\n";
-  }
-  const CalibrationConfig c = loadCalibrationConfig(cfgPath);
+  const CalibrationConfig c = scratchConfig(dir, "failed-test",
+                                             "design: {method: sobol, initial_runs: 12, adaptive_runs: 0, seed: 3}\n"
+                                             "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+                                             "surrogate: {restarts: 2, max_iterations: 60, cv_folds: 4}\n");
   const FailingAboveBackend backend(600.0);
   CalibrationOptions o;
   o.jobs = 2;
@@ -289,17 +293,10 @@ TEST(RomCli, CalibrateThenPredictJson) {
 TEST(RomCalibrate, StatusFromTheCacheListsDoneFailedAndToRun) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_status";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string cfgPath = (dir / "cal.yaml").string();
-  {
-    std::ofstream cfg(cfgPath);
-    cfg << "name: status-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
-        << "backend: analytic\ndesign: {method: maximin_lhs, initial_runs: 10, adaptive_runs: 0, seed: 5}\n"
-        << "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
-        << "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n";
-  }
-  const CalibrationConfig c = loadCalibrationConfig(cfgPath);
+  const CalibrationConfig c = scratchConfig(dir, "status-test",
+                                             "design: {method: maximin_lhs, initial_runs: 10, adaptive_runs: 0, seed: 5}\n"
+                                             "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+                                             "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n");
   CalibrationOptions o;
   o.cacheDir = (dir / "cache").string();
   const CalibrationPlan empty = calibrationPlan(c, o.cacheDir);
