@@ -9,6 +9,8 @@
 # particle 2-D step). The serial build on purpose: the threaded ones (-pthread, -openmp) carry
 # 60 KiB of static TLS, which glibc carves out of every new thread's stack, and CivetWeb (the
 # metrics server) starts its threads with 100 KiB stacks: they overflowed in getnameinfo.
+# The serial build has no locks, so the engine takes turns at it across threads
+# (engine/src/fluid/ppe.cpp, BlasSection): concurrent calls corrupted CHOLMOD's factors.
 set -euo pipefail
 
 PACKAGES=(

@@ -1,9 +1,12 @@
 #include "fluid/ppe.hpp"
 
+#include <dlfcn.h>
+
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #ifdef _OPENMP
@@ -46,6 +49,48 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
   }
 };
 
+namespace {
+// CHOLMOD's supernodal factorisation and solve call the BLAS, and strips (OpenMP threads) and
+// calibration runs (std::threads) call CHOLMOD at the same time. Debian's serial OpenBLAS has no
+// locks: blas_memory_alloc can hand two threads the same packing buffer, and the factors come
+// out wrong (two threads factorising side by side: 13 to 18 of 150 factorisations failed as "not
+// positive definite" and 26 to 32 solutions were wrong; CI saw a 2-rank run leave the serial
+// figures). With such a BLAS the calls are serialised here; with a threaded OpenBLAS (locked) its
+// own threads are turned off instead (the strips are the parallelism); any other BLAS is taken
+// as thread safe. The check is at run time because the BLAS is chosen by Debian's alternatives.
+class BlasSection {
+ public:
+  BlasSection() {
+    if (mode() == Mode::Serialise) lock_.emplace(mutex());
+  }
+  static bool serialised() { return mode() == Mode::Serialise; }
+
+ private:
+  enum class Mode { Free, Serialise };
+  static Mode mode() {
+    static const Mode m = [] {
+      using GetParallel = int (*)();
+      using SetThreads = void (*)(int);
+      const auto getParallel = reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+      if (!getParallel) return Mode::Free;
+      if (getParallel() == 0) return Mode::Serialise;  // built without threads, so without locks
+      if (const auto setThreads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+        setThreads(1);
+      return Mode::Free;
+    }();
+    return m;
+  }
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::optional<std::lock_guard<std::mutex>> lock_;
+};
+
+}  // namespace
+
+constexpr double kDirectResidualLimit = 1e-6;
+
 struct PressureSolver::Impl {
   // A factorisation that finds the matrix not positive definite falls back to CG (solve below),
   // so CHOLMOD's own warning on stderr (print level 2) is noise: at the 20 m benchmark's own
@@ -64,6 +109,8 @@ struct PressureSolver::Impl {
 
 PressureSolver::PressureSolver() : impl_(std::make_unique<Impl>()) {}
 PressureSolver::~PressureSolver() = default;
+
+bool PressureSolver::blasCallsSerialised() { return BlasSection::serialised(); }
 
 void PressureSolver::setOrderingReuse(int maxReuse, double fillLimit) {
   impl_->maxReuse = std::max(0, maxReuse);
@@ -180,15 +227,27 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     m.analysed = true;
   }
   info.symbolicReused = same;
-  m.cholmod.factorize(s.matrix);
-  if (m.cholmod.info() != Eigen::Success) {
+  bool factorised = false;
+  {
+    const BlasSection blas;
+    m.cholmod.factorize(s.matrix);
+    factorised = m.cholmod.info() == Eigen::Success;
+    if (factorised) s.solution = m.cholmod.solve(s.rhs);
+  }
+  if (!factorised) {
     // Not positive definite (an isolated block without a Dirichlet row): iterate instead.
     m.analysed = false;
     return solveCg(s, tolerance, maxIterations);
   }
-  s.solution = m.cholmod.solve(s.rhs);
   info.iterations = 1;
   info.relativeResidual = residualOf(s.matrix, s.solution, s.rhs);
+  if (!(info.relativeResidual <= kDirectResidualLimit)) {
+    // A direct solve is exact to round-off (1e-14 to 1e-12 here); far more is a factor gone wrong.
+    // The iteration, warm-started, is the safe answer; the next call analyses afresh.
+    m.analysed = false;
+    info = solveCg(s, tolerance, maxIterations);
+    info.directRejected = true;
+  }
   return info;
 }
 

@@ -22,6 +22,7 @@ struct PressureSolveInfo {
   double relativeResidual = 0.0;
   bool symbolicReused = false;
   bool orderingReused = false;  // CHOLMOD: new pattern, analysed with the last fill-reducing order
+  bool directRejected = false;  // CHOLMOD's solution failed the residual check: CG answered
 };
 
 class PressureSolver {
@@ -34,6 +35,9 @@ class PressureSolver {
   // with the last fill-reducing order (no new AMD) up to this many times in a row, while the
   // factor stays within orderingFillLimit of the fill of a fresh order. 0: AMD every time.
   void setOrderingReuse(int maxReuse, double fillLimit = 1.25);
+  // Whether this process's BLAS is one that is unsafe from concurrent threads (serial OpenBLAS),
+  // so that CHOLMOD's factorisations and solves take turns (see ppe.cpp).
+  static bool blasCallsSerialised();
 
  private:
   struct Impl;
