@@ -22,7 +22,7 @@ void setThreads(int n) {
 #endif
 }
 
-MpsSolver channel2d(long particles) {
+MpsSolver channel2d(long particles, PpeFactorisation factorisation = PpeFactorisation::Auto) {
   // 100 fluid rows + 8 wall rows; the length sets the count.
   const double l = 1.0e-4;
   const int rows = 100;
@@ -30,7 +30,9 @@ MpsSolver channel2d(long particles) {
   FluidProperties f;
   f.rheology = Rheology::newtonian(1.0e-3);
   f.bodyAcceleration_m_s2 = Vec3(1.0, 0, 0);
-  return MpsSolver(makeChannel(rows * l, length, l), f, MpsOptions{});
+  MpsOptions o;
+  o.ppeFactorisation = factorisation;
+  return MpsSolver(makeChannel(rows * l, length, l), f, o);
 }
 
 MpsSolver annulus3d(long particles) {
@@ -47,8 +49,8 @@ MpsSolver annulus3d(long particles) {
   return solver;
 }
 
-void run(benchmark::State& state, MpsSolver solver) {
-  setThreads(static_cast<int>(state.range(1)));
+void run(benchmark::State& state, MpsSolver solver, int threads) {
+  setThreads(threads);
   const double dt = solver.stableTimeStep_s();
   solver.step(dt);  // first step: allocation and the first CHOLMOD analysis
   double ppe = 0.0, total = 0.0, iterations = 0.0;
@@ -67,10 +69,20 @@ void run(benchmark::State& state, MpsSolver solver) {
   state.counters["ppe_iterations"] = steps ? iterations / steps : 0.0;
 }
 
-void Channel2d(benchmark::State& state) { run(state, channel2d(state.range(0))); }
-void Annulus3d(benchmark::State& state) { run(state, annulus3d(state.range(0))); }
+void Channel2d(benchmark::State& state) { run(state, channel2d(state.range(0)), static_cast<int>(state.range(1))); }
+void Annulus3d(benchmark::State& state) { run(state, annulus3d(state.range(0)), static_cast<int>(state.range(1))); }
+// CHOLMOD's factor kind on one thread (range 1: 0 simplicial, 1 supernodal): the data behind
+// PressureSolver's switch to supernodal (ppe.cpp, kSupernodalSwitchSerialised).
+void Channel2dFactor(benchmark::State& state) {
+  const long n = state.range(0);
+  state.SetLabel(state.range(1) ? "supernodal" : "simplicial");
+  state.counters["supernodal"] = static_cast<double>(state.range(1));
+  run(state, channel2d(n, state.range(1) ? PpeFactorisation::Supernodal : PpeFactorisation::Simplicial), 1);
+}
 }  // namespace
 
+BENCHMARK(Channel2dFactor)->ArgsProduct({{10000, 40000, 100000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(Channel2d)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(Channel2d)->Args({1000000, 1})->Args({1000000, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);

@@ -26,7 +26,7 @@ using annulus::test::Cloud;
 PressureSystem lattice(int nx, int ny, unsigned seed) {
   Cloud cloud(nx, ny);
   cloud.rng.seed(seed);
-  return cloud.next(0.2);
+  return cloud.next(0.2, -1, 3 * nx);
 }
 
 TEST(FluidPpeThreads, ConcurrentFactorisationsOnTwoThreadsGiveTheSerialSolutionBitForBit) {
@@ -44,6 +44,7 @@ TEST(FluidPpeThreads, ConcurrentFactorisationsOnTwoThreadsGiveTheSerialSolutionB
   for (int k = 0; k < 2; ++k)
     for (int i = 0; i < 2; ++i) {
       PressureSolver solver;
+      solver.setFactorisation(PressureSolver::Factorisation::Supernodal);  // the BLAS path
       PressureSystem s = scaled(k, i);
       const auto info = solver.solve(s, PressureSolver::Kind::Cholmod, 1e-12, 10);
       ASSERT_EQ(info.iterations, 1) << "CHOLMOD, not the CG fallback";
@@ -55,10 +56,11 @@ TEST(FluidPpeThreads, ConcurrentFactorisationsOnTwoThreadsGiveTheSerialSolutionB
   std::atomic<int> fallbacks[2] = {0, 0};
   auto work = [&](int k) {
     PressureSolver solver;
+    solver.setFactorisation(PressureSolver::Factorisation::Supernodal);
     for (int i = 0; i < kSolves; ++i) {
       PressureSystem s = scaled(k, i);
       const auto info = solver.solve(s, PressureSolver::Kind::Cholmod, 1e-12, 10);
-      if (info.iterations != 1 || info.directRejected) ++fallbacks[k];
+      if (info.iterations != 1 || info.directRejected || !info.supernodal) ++fallbacks[k];
       if (s.solution != reference[k][i % 2]) ++mismatches[k];
     }
   };

@@ -1,5 +1,6 @@
 #pragma once
 // Test systems for the PPE solver (tests/unit/fluid_ppe_*_test.cpp).
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -25,7 +26,9 @@ struct Cloud {
   std::vector<double> x, y;
   std::mt19937 rng{7};
 
-  PressureSystem next(double step, int drop = -1) {
+  // window > 0: pairs only among points at most `window` apart in index (rows of the lattice), so
+  // that large clouds build in linear time; 0: every pair.
+  PressureSystem next(double step, int drop = -1, int window = 0) {
     std::uniform_real_distribution<double> u(-step, step);
     for (std::size_t a = 0; a < x.size(); ++a) {
       x[a] += u(rng);
@@ -38,7 +41,7 @@ struct Cloud {
     std::vector<Eigen::Triplet<double>> t;
     std::vector<double> diag(static_cast<std::size_t>(n), 1e-3);
     for (int a = 0; a < n; ++a)
-      for (int b = a + 1; b < n; ++b) {
+      for (int b = a + 1; b < (window > 0 ? std::min(n, a + window) : n); ++b) {
         const int pa = particle[a], pb = particle[b];
         const double r = std::hypot(x[pa] - x[pb], y[pa] - y[pb]);
         if (r >= 2.1) continue;

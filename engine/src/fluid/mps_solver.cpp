@@ -105,6 +105,9 @@ MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
   loads_.assign(domain_.walls.size(), WallLoad{});
   ppe_ = std::make_shared<PpeState>();
   ppe_->solver.setOrderingReuse(options_.ppeOrderingReuse);
+  ppe_->solver.setFactorisation(options_.ppeFactorisation == PpeFactorisation::Simplicial   ? PressureSolver::Factorisation::Simplicial
+                                : options_.ppeFactorisation == PpeFactorisation::Supernodal ? PressureSolver::Factorisation::Supernodal
+                                                                                            : PressureSolver::Factorisation::Auto);
   ParticleSet& ps = domain_.particles;
   for (std::size_t i = 0; i < n; ++i) ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(0.0);
   updateWallParticles();

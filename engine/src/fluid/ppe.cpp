@@ -15,12 +15,33 @@
 
 namespace annulus::fluid {
 
+constexpr double kDirectResidualLimit = 1e-6;
+constexpr double kSupernodalSwitchSerialised = 100.0;
+
 // Eigen's CHOLMOD wrapper with one more way to analyse: with a given fill-reducing order.
 class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> {
  public:
   // perm empty: CHOLMOD's own ordering (AMD); else that order. Either way perm comes back as the
   // order used (postordered) and the factor's nonzero count as lnz.
-  void analyze(const SparseMatrix& a, std::vector<int>& perm, double& lnz) {
+  void analyze(const SparseMatrix& a, std::vector<int>& perm, double& lnz, PressureSolver::Factorisation f,
+               bool serialisedBlas) {
+    switch (f) {
+      case PressureSolver::Factorisation::Simplicial:
+        setMode(Eigen::CholmodSimplicialLLt);
+        break;
+      case PressureSolver::Factorisation::Supernodal:
+        setMode(Eigen::CholmodSupernodalLLt);
+        break;
+      case PressureSolver::Factorisation::Auto:
+        setMode(Eigen::CholmodAuto);
+        break;
+    }
+    // CHOLMOD goes supernodal at 40 flops per factor entry. A BLAS that must take turns makes
+    // supernodal dearer, so then the switch is at kSupernodalSwitchSerialised: the annulus strips
+    // (32-46 at the calibration preset) stay simplicial, as fast on one thread and never waiting
+    // (two calibration runs side by side waited on each other 23 % of the time); a 10k particle
+    // channel (146) stays supernodal, 1.9x faster than simplicial.
+    cholmod().supernodal_switch = serialisedBlas ? kSupernodalSwitchSerialised : 40.0;
     if (m_cholmodFactor) {
       cholmod_free_factor(&m_cholmodFactor, &cholmod());
       m_cholmodFactor = nullptr;
@@ -47,6 +68,7 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
     m_analysisIsOk = m_cholmodFactor != nullptr;
     m_factorizationIsOk = false;
   }
+  bool supernodal() const { return m_cholmodFactor && m_cholmodFactor->is_super; }
 };
 
 namespace {
@@ -55,13 +77,15 @@ namespace {
 // locks: blas_memory_alloc can hand two threads the same packing buffer, and the factors come
 // out wrong (two threads factorising side by side: 13 to 18 of 150 factorisations failed as "not
 // positive definite" and 26 to 32 solutions were wrong; CI saw a 2-rank run leave the serial
-// figures). With such a BLAS the calls are serialised here; with a threaded OpenBLAS (locked) its
+// figures). With such a BLAS the supernodal calls are serialised here (and sparse factors stay
+// simplicial, which never calls the BLAS: OrderedCholmod::analyze); with a threaded OpenBLAS (locked) its
 // own threads are turned off instead (the strips are the parallelism); any other BLAS is taken
 // as thread safe. The check is at run time because the BLAS is chosen by Debian's alternatives.
 class BlasSection {
  public:
-  BlasSection() {
-    if (mode() == Mode::Serialise) lock_.emplace(mutex());
+  // needed: the calls will reach the BLAS (a supernodal factor); a simplicial one never does.
+  explicit BlasSection(bool needed) {
+    if (needed && mode() == Mode::Serialise) lock_.emplace(mutex());
   }
   static bool serialised() { return mode() == Mode::Serialise; }
 
@@ -89,7 +113,6 @@ class BlasSection {
 
 }  // namespace
 
-constexpr double kDirectResidualLimit = 1e-6;
 
 struct PressureSolver::Impl {
   // A factorisation that finds the matrix not positive definite falls back to CG (solve below),
@@ -105,12 +128,18 @@ struct PressureSolver::Impl {
   int reusedInARow = 0;
   int maxReuse = 0;
   double fillLimit = 1.25;
+  PressureSolver::Factorisation factorisation = PressureSolver::Factorisation::Auto;
 };
 
 PressureSolver::PressureSolver() : impl_(std::make_unique<Impl>()) {}
 PressureSolver::~PressureSolver() = default;
 
 bool PressureSolver::blasCallsSerialised() { return BlasSection::serialised(); }
+
+void PressureSolver::setFactorisation(Factorisation f) {
+  impl_->factorisation = f;
+  impl_->analysed = false;  // the next call analyses for the new kind of factor
+}
 
 void PressureSolver::setOrderingReuse(int maxReuse, double fillLimit) {
   impl_->maxReuse = std::max(0, maxReuse);
@@ -192,6 +221,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
                     std::equal(inner, inner + nnz, m.lastInner.begin());
   PressureSolveInfo info;
   const SerialOpenMpSection serial;
+  const Factorisation factorisation = m.factorisation;
   if (!same) {
     // The pattern changed (particles moved): a new symbolic analysis. Its fill-reducing order is
     // the last one where the unknowns are the same particles (their neighbours changed a little),
@@ -202,7 +232,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     bool reused = false;
     if (sameUnknowns) {
       std::vector<int> perm = m.perm;
-      m.cholmod.analyze(s.matrix, perm, lnz);
+      m.cholmod.analyze(s.matrix, perm, lnz, factorisation, BlasSection::serialised());
         if (m.cholmod.info() == Eigen::Success && lnz <= m.fillLimit * m.freshLnz && static_cast<int>(perm.size()) == n) {
         m.perm = std::move(perm);
         reused = true;
@@ -211,7 +241,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     }
     if (!reused) {
       m.perm.clear();
-      m.cholmod.analyze(s.matrix, m.perm, lnz);
+      m.cholmod.analyze(s.matrix, m.perm, lnz, factorisation, BlasSection::serialised());
       if (m.cholmod.info() != Eigen::Success) {  // CHOLMOD could not analyse (out of memory): iterate
         m.analysed = false;
         m.perm.clear();
@@ -228,8 +258,9 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   }
   info.symbolicReused = same;
   bool factorised = false;
+  info.supernodal = m.cholmod.supernodal();
   {
-    const BlasSection blas;
+    const BlasSection blas(info.supernodal);
     m.cholmod.factorize(s.matrix);
     factorised = m.cholmod.info() == Eigen::Success;
     if (factorised) s.solution = m.cholmod.solve(s.rhs);

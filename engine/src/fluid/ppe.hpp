@@ -22,12 +22,17 @@ struct PressureSolveInfo {
   double relativeResidual = 0.0;
   bool symbolicReused = false;
   bool orderingReused = false;  // CHOLMOD: new pattern, analysed with the last fill-reducing order
+  bool supernodal = false;      // CHOLMOD's factor was supernodal (BLAS), else simplicial
   bool directRejected = false;  // CHOLMOD's solution failed the residual check: CG answered
 };
 
 class PressureSolver {
  public:
   enum class Kind { Cholmod, ConjugateGradient };
+  // CHOLMOD's factor: Auto is CHOLMOD's own choice (supernodal, through the BLAS, when the factor
+  // is dense enough: 40 flops per entry, or 100 with a BLAS that must take turns across threads,
+  // see blasCallsSerialised; simplicial never calls the BLAS, so never waits for it).
+  enum class Factorisation { Auto, Simplicial, Supernodal };
   PressureSolver();
   ~PressureSolver();
   PressureSolveInfo solve(PressureSystem& system, Kind kind, double tolerance, int maxIterations);
@@ -38,6 +43,7 @@ class PressureSolver {
   // Whether this process's BLAS is one that is unsafe from concurrent threads (serial OpenBLAS),
   // so that CHOLMOD's factorisations and solves take turns (see ppe.cpp).
   static bool blasCallsSerialised();
+  void setFactorisation(Factorisation f);
 
  private:
   struct Impl;

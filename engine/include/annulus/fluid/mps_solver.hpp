@@ -15,6 +15,10 @@
 namespace annulus::fluid {
 
 enum class PpeSolverKind { Auto, Cholmod, ConjugateGradient };
+// CHOLMOD's factor (engine/src/fluid/ppe.hpp, PressureSolver::Factorisation): Auto is
+// supernodal when CHOLMOD finds the factor dense enough (a higher bar when a serial BLAS has to
+// be shared between threads), else simplicial.
+enum class PpeFactorisation { Auto, Simplicial, Supernodal };
 
 // Every stabilising improvement is a switch; the defaults are what the verification cases use.
 struct MpsOptions {
@@ -68,6 +72,7 @@ struct MpsOptions {
   // particles (PressureSolver::setOrderingReuse; 0: AMD at every new pattern). AMD was 8.6% of a
   // two-way benchmark run (perf profile, session 8).
   int ppeOrderingReuse = 20;
+  PpeFactorisation ppeFactorisation = PpeFactorisation::Auto;
   double cgTolerance = 1.0e-8;
   int cgMaxIterations = 2000;
   double courantNumber = 0.2;
