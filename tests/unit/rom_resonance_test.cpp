@@ -301,6 +301,7 @@ TEST(RomCalibrate, StatusFromTheCacheListsDoneFailedAndToRun) {
   o.cacheDir = (dir / "cache").string();
   const CalibrationPlan empty = calibrationPlan(c, o.cacheDir);
   ASSERT_EQ(empty.initial.size(), 10u);
+  EXPECT_FALSE(fs::exists(o.cacheDir)) << "a status writes nothing, not even an empty cache";
   for (const auto& r : empty.initial) EXPECT_FALSE(r.result.has_value());
   const FailingAboveBackend backend(600.0);
   const ModelData m = calibrate(c, backend, o, nullptr);

@@ -224,7 +224,9 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
 
 // ---------------------------------------------------------------- cache and executor
 
-RunCache::RunCache(std::string dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
+RunCache::RunCache(std::string dir, bool create) : dir_(std::move(dir)) {
+  if (create) fs::create_directories(dir_);
+}
 
 std::optional<RunResult> RunCache::get(const std::string& hash) const {
   std::ifstream in(fs::path(dir_) / (hash + ".json"));
@@ -615,7 +617,7 @@ CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& c
   plan.cacheDir = cacheDir;
   plan.adaptiveRuns = c.adaptiveRuns;
   std::set<std::string> design;
-  const RunCache cache(cacheDir);
+  const RunCache cache(cacheDir, /*create=*/false);  // a status runs nothing, so writes nothing
   for (const OperatingPoint& p : mapDesign(initialDesign(c, dims), c)) {
     PlannedRun r;
     r.point = p;
@@ -624,7 +626,8 @@ CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& c
     design.insert(r.scenarioHash);
     plan.initial.push_back(std::move(r));
   }
-  for (const auto& e : fs::directory_iterator(cacheDir))
+  std::error_code absent;
+  for (const auto& e : fs::directory_iterator(cacheDir, absent))
     if (e.is_regular_file() && e.path().extension() == ".json" && !design.count(e.path().stem().string()))
       ++plan.otherCachedRuns;
   return plan;

@@ -53,7 +53,8 @@ CalibrationConfig loadCalibrationConfig(const std::string& path);
 // Finished runs on disk, one JSON file per scenario hash; writes are atomic (temp + rename).
 class RunCache {
  public:
-  explicit RunCache(std::string dir);
+  // create: make the directory now (a calibration about to run); false reads only (`--status`).
+  explicit RunCache(std::string dir, bool create = true);
   std::optional<RunResult> get(const std::string& scenarioHash) const;
   void put(const std::string& scenarioHash, const RunResult& r) const;
   const std::string& dir() const { return dir_; }
