@@ -258,3 +258,42 @@ TEST(CoupledFsi, SpinningWetPipeDriveWorkBalancesFluidWorkAndKineticEnergyWithin
   constexpr double kFluidSideTolerance = 0.25;
   EXPECT_LT(std::abs(fluidSide - onFluid), kFluidSideTolerance * onFluid);
 }
+
+// The annular return flow drags the string up-hole: each strip's axial viscous traction reaches
+// the string's axial DOFs (CouplingOptions::exchangeAxialDrag), the whole string's share being the
+// strips' drags times their lengths, and in steady laminar flow that is the concentric annular
+// Poiseuille drag on the inner cylinder (Bird, Stewart & Lightfoot sec. 2.4; the pipe stays
+// centred here): F/L = 4 mu Q [(b^2-a^2)/ln(b/a) - 2a^2] / [b^4 - a^4 - (b^2-a^2)^2/ln(b/a)].
+TEST(CoupledFsi, AnnularReturnFlowDragsTheStringUpHoleAsAnnularPoiseuilleWithin35Percent) {
+  Scenario s = ringDownScenario(1200.0, 9.0e-5);  // the study's most viscous mud: steady in ms
+  s.fluid->flowRate_L_min = 50.0;
+  const DerivedQuantities d = derive(s);
+  CouplingOptions co;
+  co.couplingStep_s = 5e-4;
+  co.tolerance = 1e-2;
+  CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
+  const double a = 0.0355, b = 0.038, gap = b - a, nu = 9.0e-5, mu = nu * 1200.0;
+  const double eFold_s = gap * gap / (kPi * kPi * nu);  // slowest viscous mode of the gap
+  while (c.structure().time_s() < 6.0 * eFold_s) c.advance(c.couplingStep_s());
+  double stripSum = 0.0;
+  for (std::size_t k = 0; k < c.strips().size(); ++k)
+    stripSum += c.strips()[k].axialDrag_N_m * c.map().stations()[k].length_m();
+  const double Q = 50.0 / 60000.0, lnr = std::log(b / a), d2 = b * b - a * a;
+  const double steady = -4.0 * mu * Q * (d2 / lnr - 2.0 * a * a) / (b * b * b * b - a * a * a * a - d2 * d2 / lnr) * 1.5;
+  const double F = c.fluidAxialForce_N();
+  std::printf("[measured] axial drag on the 1.5 m string after %.1f ms: %.4f N (strips %.4f N), annular Poiseuille %.4f N: "
+              "error %+.1f%% at 4 particles across the gap\n",
+              1e3 * c.structure().time_s(), F, stripSum, steady, 100.0 * (F - steady) / steady);
+  EXPECT_LT(F, 0.0) << "the return flow goes up-hole (-z)";
+  EXPECT_NEAR(F, stripSum, 1e-9 * std::abs(stripSum)) << "the strips' drag, all of it, reaches the nodes";
+  // Measured -29.2% at 4 particles across the gap (the wall shear is under-resolved: at 8 across
+  // the strip alone is -6.4%, FluidVerification.ConcentricAnnularPoiseuilleInnerWallDrag...).
+  constexpr double kTolerance = 0.35;
+  EXPECT_LT(std::abs(F - steady), kTolerance * std::abs(steady));
+  // Off, the strips still measure it but the string gets none.
+  co.exchangeAxialDrag = false;
+  CoupledSolver off(s, d, SolverOptions::fromScenario(s), co);
+  for (int k = 0; k < 10; ++k) off.advance(off.couplingStep_s());
+  EXPECT_EQ(off.fluidAxialForce_N(), 0.0);
+  EXPECT_LT(off.strips()[0].axialDrag_N_m, 0.0);
+}

@@ -5,11 +5,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include "annulus/fluid/annular_strip.hpp"
 #include "annulus/fluid/cases.hpp"
 
 using namespace annulus::fluid;
 
 namespace {
+constexpr double kPiForTest = 3.14159265358979323846;
+
 // One settled tank serves both hydrostatic checks (mean and frame-to-frame noise).
 const HydrostaticResult& settledTank() {
   static const HydrostaticResult r = [] {
@@ -107,4 +110,35 @@ TEST(FluidVerification, DamBreakSurgeFrontAgainstMartinMoyceWithin10Percent) {
   EXPECT_LE(r.timeShiftT, kLargestDelayT);
   // The computed front leads (a delay, not an advance, of the experiment).
   EXPECT_GT(r.meanOffset, 0.0);
+}
+
+// Concentric annular Poiseuille flow (Bird, Stewart & Lightfoot, sec. 2.4): the axial viscous drag
+// on the inner cylinder per unit length, for flow rate Q between radii a < b, is
+//   F = 4 mu Q [(b^2 - a^2)/ln(b/a) - 2 a^2] / [b^4 - a^4 - (b^2 - a^2)^2/ln(b/a)],
+// the drag the coupled solver hands the string's axial DOF. The slim-hole annulus (71 mm pipe in
+// a 76 mm hole) at 8 particles across the gap, laminar (Re 72), after 6 viscous e-folding times.
+TEST(FluidVerification, ConcentricAnnularPoiseuilleInnerWallDragWithin10Percent) {
+  AnnularStripConfig c;
+  c.innerRadius_m = 0.0355;
+  c.outerRadius_m = 0.038;
+  c.spacing_m = 0.0025 / 8;
+  c.density_kg_m3 = 1000.0;
+  const double mu = 0.1;
+  c.rheology = Rheology::newtonian(mu);
+  c.flowRate_m3_s = 50.0 / 60000.0;
+  c.options = AnnularStripConfig::defaultOptions();
+  AnnularStrip strip(c);
+  const double a = c.innerRadius_m, b = c.outerRadius_m, gap = b - a;
+  const double eFold_s = gap * gap / (kPiForTest * kPiForTest * mu / c.density_kg_m3);
+  strip.advance(6.0 * eFold_s);
+  strip.advance(eFold_s);  // the mean over one more e-fold
+  const double lnr = std::log(b / a), d2 = b * b - a * a;
+  const double expected = 4.0 * mu * c.flowRate_m3_s * (d2 / lnr - 2.0 * a * a) / (b * b * b * b - a * a * a * a - d2 * d2 / lnr);
+  const double drag = strip.innerWallLoads().axialDrag_N_m;
+  const double error = std::abs(drag - expected) / expected;
+  std::printf("annular poiseuille: inner drag %.4f N/m vs %.4f N/m: error %.4f (%.1f ms simulated)\n", drag, expected,
+              error, 7e3 * eFold_s);
+  constexpr double kTolerance = 0.10;  // 8 particles across the gap
+  EXPECT_GT(drag, 0.0) << "the flow drags the pipe along with it";
+  EXPECT_LT(error, kTolerance);
 }

@@ -17,6 +17,7 @@ using structure::kDofPerNode;
 using structure::kPhi;
 using structure::kX;
 using structure::kY;
+using structure::kZ;
 
 namespace {
 
@@ -73,7 +74,8 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
   maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
   fluidProps_.density_kg_m3 = f.density_kg_m3;
   fluidProps_.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
-  fluidProps_.axialFlowRate_m3_s = d.fluid->flowRate_m3_s;
+  // The strips' +z is the string's (downhole): the mud comes back up the annulus, along -z.
+  fluidProps_.axialFlowRate_m3_s = -d.fluid->flowRate_m3_s;
   mpsOptions_.axialField = true;  // 2.5-D: the axial flow is carried as a field
   annulusSpec_.innerRadius_m = d.section.outerRadius_m;
   annulusSpec_.outerRadius_m = d.section.holeRadius_m;
@@ -230,7 +232,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   const Eigen::VectorXd sx0 = field(q0, kX), sy0 = field(q0, kY), sx1 = field(q1, kX),
                         sy1 = field(q1, kY), sw = field(v1, kPhi), su0 = field(v0, kX),
                         sv0 = field(v0, kY), su1 = field(v1, kX), sv1 = field(v1, kY);
-  Eigen::VectorXd qx(K), qy(K), qt(K);
+  Eigen::VectorXd qx(K), qy(K), qt(K), qz(K);
   const auto t0 = std::chrono::steady_clock::now();
   long long fluidSteps = 0;
   const int owned = static_cast<int>(owned_.size());
@@ -283,9 +285,11 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     qx(k) = force.x() / h;
     qy(k) = force.y() / h;
     qt(k) = torque / h;
+    qz(k) = force.z() / h;
     StripReport& r = reports_[static_cast<std::size_t>(k)];
     r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
     r.torque_Nm_m = qt(k);
+    r.axialDrag_N_m = qz(k);
     r.eccentricity = c.norm() / clearance_m_;
     r.offsetClamped = clamped;
     // The strip's wall moved by J (e1 - e0), so its load reaches the pipe as J^T F (J symmetric,
@@ -312,7 +316,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     // Each rank fills its own strips and -0.0 elsewhere (x + -0.0 == x exactly): the sum over the
     // ranks is the serial result bit for bit, on every rank.
     const std::size_t n = static_cast<std::size_t>(K);
-    std::vector<double> buf(1 + 8 * n, -0.0);
+    std::vector<double> buf(1 + 9 * n, -0.0);
     buf[0] = static_cast<double>(fluidSteps);
     for (const int k : owned_) {
       const std::size_t j = static_cast<std::size_t>(k);
@@ -324,6 +328,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       buf[1 + 5 * n + j] = reports_[j].kineticEnergy_J_m;
       buf[1 + 6 * n + j] = reports_[j].dissipationRate_W_m;
       buf[1 + 7 * n + j] = reports_[j].pumpWork_J_m;
+      buf[1 + 8 * n + j] = qz(k);
     }
     comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
     fluidSteps = std::llround(buf[0]);
@@ -340,6 +345,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       r.kineticEnergy_J_m = buf[1 + 5 * n + j];
       r.dissipationRate_W_m = buf[1 + 6 * n + j];
       r.pumpWork_J_m = buf[1 + 7 * n + j];
+      qz(k) = buf[1 + 8 * n + j];
+      r.axialDrag_N_m = qz(k);
     }
   }
   // Clamped strips: the radial added mass and the squeeze film the held fluid cannot carry, in
@@ -368,13 +375,16 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
   stats_.fluidSteps += fluidSteps;
 
-  const Eigen::VectorXd fx = map_->toNodes(qx), fy = map_->toNodes(qy), ft = map_->toNodes(qt);
+  const Eigen::VectorXd fx = map_->toNodes(qx), fy = map_->toNodes(qy), ft = map_->toNodes(qt),
+                        fz = map_->toNodes(qz);
   Eigen::VectorXd L = Eigen::VectorXd::Zero(kDofPerNode * nodes);
   for (int i = 0; i < nodes; ++i) {
     L(kDofPerNode * i + kX) = fx(i);
     L(kDofPerNode * i + kY) = fy(i);
     if (options_.exchangeTorque) L(kDofPerNode * i + kPhi) = ft(i);
+    if (options_.exchangeAxialDrag) L(kDofPerNode * i + kZ) = fz(i);
   }
+  lastFluidAxialForce_N_ = options_.exchangeAxialDrag ? fz.sum() : 0.0;
   lastFluidForce_N_ = Eigen::Vector2d(fx.sum(), fy.sum());
   lastFluidTorque_Nm_ = options_.exchangeTorque ? -ft.sum() : 0.0;
   lastFluidPower_W_ = L.dot(v1);

@@ -246,7 +246,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
                                  "coupling_iterations", "drive_work_J", "wall_friction_work_J", "wall_normal_work_J",
                                  "bit_work_J", "fluid_work_J"});
   std::vector<double> ts, tDrive, tFric, tBit, tFluid, fContact, orbitX, orbitY, devs;
-  Stats sFric, sDrive, sDev, sContact, sLat, sKin, sFluid;
+  Stats sFric, sDrive, sDev, sContact, sLat, sKin, sFluid, sAxial;
   double sfed = 0, tree = 0, fluidWork_J = 0, frictionWork_J = 0;
   // Window integrals by the trapezoidal rule between output samples (the window's first sample
   // opens it: a rectangle per sample would count one interval more than the window holds).
@@ -313,6 +313,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
       sLat.add(lat);
       sKin.add(solver->kineticEnergy_J());
       sFluid.add(fluidTq);
+      sAxial.add(twoWay ? coupled->fluidAxialForce_N() : 0.0);
       // SFED and TREE (PHYSICS.md sec. 6): trapezoids between the window's output samples.
       const double pf = fric * omegaTop, pd = drive * omegaTop, pl = fluidTq * omegaTop;
       if (windowSamples > 0) {
@@ -452,6 +453,8 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   summary["contact_force_N"] = sContact.json();
   summary["lateral_displacement_m"] = sLat.json();
   summary["fluid_torque_Nm"] = sFluid.json();
+  // Axial viscous drag of the annular flow on the whole string, along +z (downhole): < 0.
+  summary["fluid_axial_force_N"] = sAxial.json();
   summary["sfed_J_per_m"] = sfed;
   summary["tree_J"] = tree;
   summary["tree_J_per_m"] = tree / L;

@@ -53,6 +53,10 @@ struct CouplingOptions {
   // iterations resolve is the strips' step-to-step nonlinearity, not a missing Jacobian.
   int quasiNewtonReuseSteps = 0;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
+  // Axial viscous drag of the annular return flow (up-hole, -z) on the axial DOFs. Steady laminar
+  // flow of the benchmark's 50 L/min drags the 20 m string by 15.6 N in water, 1689 N in the
+  // study's most viscous mud (1.08e-1 Pa s): against a feed force of up to 15 kN.
+  bool exchangeAxialDrag = true;
   // A strip whose pipe lies nearer the wall than the fluid resolves is held at the clamp: its wall
   // no longer follows the pipe's radial motion, so its fluid carries neither the radial added
   // mass nor the squeeze of the film under the pipe. Such a strip can add them in closed form:
@@ -99,6 +103,7 @@ struct StripReport {
   int particles = 0;
   Eigen::Vector2d force_N_m = Eigen::Vector2d::Zero();  // fluid on pipe, per unit length
   double torque_Nm_m = 0.0;                              // fluid on pipe about its axis, per length
+  double axialDrag_N_m = 0.0;                            // fluid on pipe along +z (downhole), per length
   double eccentricity = 0.0;                             // seen by the fluid, / clearance
   bool offsetClamped = false;                            // pipe nearer the wall than the fluid resolves
   Eigen::Vector2d closureForce_N_m = Eigen::Vector2d::Zero();  // clamped: closed-form film + added mass (in force_N_m)
@@ -159,6 +164,9 @@ class CoupledSolver {
   double fluidTorque_Nm() const;
   // Lateral fluid force on the whole string, N.
   Eigen::Vector2d fluidForce_N() const;
+  // Axial viscous drag of the fluid on the whole string along +z (downhole), N: < 0 for the
+  // return flow up the annulus; 0 with exchangeAxialDrag off.
+  double fluidAxialForce_N() const { return lastFluidAxialForce_N_; }
   // Rate of work of the fluid on the string, W (negative: the fluid dissipates drive work).
   double fluidPower_W() const;
 
@@ -200,7 +208,7 @@ class CoupledSolver {
   fluid::FluidProperties fluidProps_;
   fluid::MpsOptions mpsOptions_;
   fluid::AnnulusSpec annulusSpec_;
-  double lastFluidTorque_Nm_ = 0.0, lastFluidPower_W_ = 0.0;
+  double lastFluidTorque_Nm_ = 0.0, lastFluidPower_W_ = 0.0, lastFluidAxialForce_N_ = 0.0;
   double lastRawFluidLoadNorm_ = 0.0, lastPreconditionerLoadNorm_ = 0.0;
   Eigen::Vector2d lastFluidForce_N_ = Eigen::Vector2d::Zero();
 };
