@@ -51,12 +51,13 @@ MpsSolver annulus3d(long particles) {
 
 void run(benchmark::State& state, MpsSolver solver, int threads) {
   setThreads(threads);
-  const double dt = solver.stableTimeStep_s();
-  solver.step(dt);  // first step: allocation and the first CHOLMOD analysis
+  // The stable step at every step: the body force accelerates the flow, and a step held at its
+  // value at rest broke the Courant limit (a 2k particle channel diverged at step 69 of 1 ms).
+  solver.step(solver.stableTimeStep_s());  // first step: allocation and the first CHOLMOD analysis
   double ppe = 0.0, total = 0.0, iterations = 0.0;
   long steps = 0;
   for (auto _ : state) {
-    const StepReport r = solver.step(dt);
+    const StepReport r = solver.step(solver.stableTimeStep_s());
     ppe += r.ppeTime_s;
     total += r.stepTime_s;
     iterations += r.ppeIterations;
@@ -81,7 +82,7 @@ void Channel2dFactor(benchmark::State& state) {
 }
 }  // namespace
 
-BENCHMARK(Channel2dFactor)->ArgsProduct({{10000, 40000, 100000}, {0, 1}})
+BENCHMARK(Channel2dFactor)->ArgsProduct({{2000, 10000, 40000, 100000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(Channel2d)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
