@@ -10,7 +10,7 @@
 # 60 KiB of static TLS, which glibc carves out of every new thread's stack, and CivetWeb (the
 # metrics server) starts its threads with 100 KiB stacks: they overflowed in getnameinfo.
 # The serial build has no locks, so the engine takes turns at it across threads
-# (engine/src/fluid/ppe.cpp, BlasSection): concurrent calls corrupted CHOLMOD's factors.
+# (engine/src/core/blas_section.hpp): concurrent calls corrupted CHOLMOD's factors.
 set -euo pipefail
 
 PACKAGES=(

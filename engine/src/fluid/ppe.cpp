@@ -1,12 +1,11 @@
 #include "fluid/ppe.hpp"
 
-#include <dlfcn.h>
+#include "core/blas_section.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
 #include <mutex>
-#include <optional>
 #include <stdexcept>
 
 #ifdef _OPENMP
@@ -71,48 +70,6 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
   bool supernodal() const { return m_cholmodFactor && m_cholmodFactor->is_super; }
 };
 
-namespace {
-// CHOLMOD's supernodal factorisation and solve call the BLAS, and strips (OpenMP threads) and
-// calibration runs (std::threads) call CHOLMOD at the same time. Debian's serial OpenBLAS has no
-// locks: blas_memory_alloc can hand two threads the same packing buffer, and the factors come
-// out wrong (two threads factorising side by side: 13 to 18 of 150 factorisations failed as "not
-// positive definite" and 26 to 32 solutions were wrong; CI saw a 2-rank run leave the serial
-// figures). With such a BLAS the supernodal calls are serialised here (and sparse factors stay
-// simplicial, which never calls the BLAS: OrderedCholmod::analyze); with a threaded OpenBLAS (locked) its
-// own threads are turned off instead (the strips are the parallelism); any other BLAS is taken
-// as thread safe. The check is at run time because the BLAS is chosen by Debian's alternatives.
-class BlasSection {
- public:
-  // needed: the calls will reach the BLAS (a supernodal factor); a simplicial one never does.
-  explicit BlasSection(bool needed) {
-    if (needed && mode() == Mode::Serialise) lock_.emplace(mutex());
-  }
-  static bool serialised() { return mode() == Mode::Serialise; }
-
- private:
-  enum class Mode { Free, Serialise };
-  static Mode mode() {
-    static const Mode m = [] {
-      using GetParallel = int (*)();
-      using SetThreads = void (*)(int);
-      const auto getParallel = reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
-      if (!getParallel) return Mode::Free;
-      if (getParallel() == 0) return Mode::Serialise;  // built without threads, so without locks
-      if (const auto setThreads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
-        setThreads(1);
-      return Mode::Free;
-    }();
-    return m;
-  }
-  static std::mutex& mutex() {
-    static std::mutex m;
-    return m;
-  }
-  std::optional<std::lock_guard<std::mutex>> lock_;
-};
-
-}  // namespace
-
 
 struct PressureSolver::Impl {
   // A factorisation that finds the matrix not positive definite falls back to CG (solve below),
@@ -134,7 +91,7 @@ struct PressureSolver::Impl {
 PressureSolver::PressureSolver() : impl_(std::make_unique<Impl>()) {}
 PressureSolver::~PressureSolver() = default;
 
-bool PressureSolver::blasCallsSerialised() { return BlasSection::serialised(); }
+bool PressureSolver::blasCallsSerialised() { return core::BlasSection::serialised(); }
 
 void PressureSolver::setFactorisation(Factorisation f) {
   impl_->factorisation = f;
@@ -232,7 +189,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     bool reused = false;
     if (sameUnknowns) {
       std::vector<int> perm = m.perm;
-      m.cholmod.analyze(s.matrix, perm, lnz, factorisation, BlasSection::serialised());
+      m.cholmod.analyze(s.matrix, perm, lnz, factorisation, core::BlasSection::serialised());
         if (m.cholmod.info() == Eigen::Success && lnz <= m.fillLimit * m.freshLnz && static_cast<int>(perm.size()) == n) {
         m.perm = std::move(perm);
         reused = true;
@@ -241,7 +198,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     }
     if (!reused) {
       m.perm.clear();
-      m.cholmod.analyze(s.matrix, m.perm, lnz, factorisation, BlasSection::serialised());
+      m.cholmod.analyze(s.matrix, m.perm, lnz, factorisation, core::BlasSection::serialised());
       if (m.cholmod.info() != Eigen::Success) {  // CHOLMOD could not analyse (out of memory): iterate
         m.analysed = false;
         m.perm.clear();
@@ -260,7 +217,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   bool factorised = false;
   info.supernodal = m.cholmod.supernodal();
   {
-    const BlasSection blas(info.supernodal);
+    const core::BlasSection blas(info.supernodal);
     m.cholmod.factorize(s.matrix);
     factorised = m.cholmod.info() == Eigen::Success;
     if (factorised) s.solution = m.cholmod.solve(s.rhs);

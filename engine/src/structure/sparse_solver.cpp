@@ -4,6 +4,8 @@
 
 #include <Eigen/UmfPackSupport>
 
+#include "core/blas_section.hpp"
+
 namespace annulus::structure {
 
 struct SparseLuSolver::Impl {
@@ -20,6 +22,7 @@ void SparseLuSolver::factor(const Eigen::SparseMatrix<double>& input) {
   impl_->matrix = input;
   impl_->matrix.makeCompressed();
   const Eigen::SparseMatrix<double>& a = impl_->matrix;
+  const core::BlasSection blas;  // UMFPACK's dense kernels are the BLAS's
   if (impl_->nonZeros != a.nonZeros()) {
     impl_->lu.analyzePattern(a);
     impl_->nonZeros = a.nonZeros();
@@ -33,7 +36,11 @@ void SparseLuSolver::factor(const Eigen::SparseMatrix<double>& input) {
 }
 
 Eigen::VectorXd SparseLuSolver::solve(const Eigen::VectorXd& b) const {
-  Eigen::VectorXd x = impl_->lu.solve(b);
+  Eigen::VectorXd x;
+  {
+    const core::BlasSection blas;
+    x = impl_->lu.solve(b);
+  }
   if (impl_->lu.info() != Eigen::Success) throw std::runtime_error("UMFPACK solve failed");
   return x;
 }
