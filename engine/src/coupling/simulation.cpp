@@ -348,9 +348,20 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
       const double elapsed = std::chrono::duration<double>(now - wall0).count();
       const double frac = static_cast<double>(k) / static_cast<double>(outputs);
       const double eta = elapsed / static_cast<double>(k) * static_cast<double>(outputs - k);
-      if (o.progressToStderr)
-        std::fprintf(stderr, "\rsimulate: t = %.4f / %.3f s (%5.1f%%), wall %.1f s, ETA %.1f s   ", t, endTime,
+      if (o.progressToStderr) {
+        std::fprintf(stderr, "\rsimulate: t = %.4f / %.3f s (%5.1f%%), wall %.1f s, ETA %.1f s", t, endTime,
                      100.0 * frac, elapsed, eta);
+        // Where a two-way run's time goes: coupling steps and their iterations, step cuts, the
+        // strips' fluid steps (a stall shows as one of these running away).
+        if (twoWay) {
+          const coupling::CouplingStatistics& cs = coupled->statistics();
+          std::fprintf(stderr, "; coupling %lld steps, %.2f it/step, %lld cuts, min step %.2g s; fluid %lld steps, %.0f%% of wall",
+                       cs.steps, cs.steps ? static_cast<double>(cs.iterations) / static_cast<double>(cs.steps) : 0.0,
+                       cs.stepCuts, cs.minCouplingStep_s, cs.fluidSteps,
+                       elapsed > 0.0 ? 100.0 * cs.fluidTime_s / elapsed : 0.0);
+        }
+        std::fprintf(stderr, "   ");
+      }
       if (o.progress) {
         nlohmann::json partial = {{"time_s", t},
                                   {"friction_torque_Nm", fric},
