@@ -1,6 +1,8 @@
 // --set KEY=VALUE and --dry on `simulate` and `modal`: the operating-point inputs of a scenario
 // changed from the command line (sweeps without editing files), validated like the file itself.
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "annulus/core/error.hpp"
 #include "annulus/rom/operating_point.hpp"
@@ -12,7 +14,12 @@ namespace annulus::cli {
 Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string& source) {
   const auto sets = args.values("set");
   if (sets.empty() && !args.has("dry")) return s;
-  if (args.has("dry")) s.fluid.reset();
+  // The scenario paths the overrides replace: a default the file left there is no longer one.
+  std::vector<std::string> replaced;
+  if (args.has("dry")) {
+    s.fluid.reset();
+    replaced.push_back("fluid.");
+  }
   for (const std::string& kv : sets) {
     const auto eq = kv.find('=');
     const std::string key = kv.substr(0, eq);
@@ -28,6 +35,13 @@ Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string&
     }
     const bool fluidKey = key == "flow_rate_L_min" || key == "density_kg_m3" || key == "kinematic_viscosity_m2_s";
     if (fluidKey && !s.fluid) throw InputError("--set " + key, "the scenario has no fluid block (dry run)");
+    replaced.push_back(key == "rotary_speed_rpm"           ? "operation.rotary_speed_rpm"
+                       : key == "feed_force_N"             ? "operation.feed_force_N"
+                       : key == "pump_pressure_Pa"         ? "operation.pump_pressure_Pa"
+                       : key == "friction_coefficient"     ? "contact.friction_coefficient"
+                       : key == "formation_modulus_Pa"     ? "well.formation.youngs_modulus_Pa"
+                       : key == "kinematic_viscosity_m2_s" ? "fluid.rheology."
+                                                           : "fluid." + key);
     if (key == "rotary_speed_rpm") s.operation.rotarySpeed_rpm = v;
     else if (key == "feed_force_N") s.operation.feedForce_N = v;
     else if (key == "pump_pressure_Pa") s.operation.pumpPressure_Pa = v;
@@ -44,8 +58,20 @@ Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string&
                                            "'? (operating-point keys of the scenario)");
     }
   }
-  // Through the loader again: every range and cross-field check applies to the result.
-  return loadScenarioText(scenarioToJsonText(s, false), source + " with --set/--dry");
+  // Through the loader again: every range and cross-field check applies to the result. The text
+  // it reads spells out every field, so the file's defaults are carried over by hand (the run's
+  // record, summary.json's scenario.applied_defaults, would otherwise lose them).
+  Scenario out = loadScenarioText(scenarioToJsonText(s, false), source + " with --set/--dry");
+  std::vector<std::string> defaults;
+  for (const std::string& d : s.appliedDefaults) {
+    bool gone = false;
+    for (const std::string& r : replaced) gone = gone || d.rfind(r, 0) == 0;
+    if (!gone) defaults.push_back(d);
+  }
+  for (const std::string& d : out.appliedDefaults)
+    if (std::find(defaults.begin(), defaults.end(), d) == defaults.end()) defaults.push_back(d);
+  out.appliedDefaults = std::move(defaults);
+  return out;
 }
 
 }  // namespace annulus::cli

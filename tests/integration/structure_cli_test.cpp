@@ -144,6 +144,14 @@ TEST(StructureCli, SimulateSetAndDryOverrideTheScenarioAndAreValidated) {
   const auto a = nlohmann::json::parse(readFile(dir / "a/summary.json"));
   EXPECT_DOUBLE_EQ(a["scenario"]["operation"]["rotary_speed_rpm"].get<double>(), 750.0);
   EXPECT_DOUBLE_EQ(a["scenario"]["fluid"]["density_kg_m3"].get<double>(), 1300.0);
+  // The record still says which values were the file's defaults (the override re-reads the
+  // scenario with every field spelled out); an overridden key is not among them.
+  std::ofstream(dir / "plain.yaml") << shortScenario(true);
+  ASSERT_EQ(runCli("simulate " + (dir / "plain.yaml").string() + " --fluid-model added-mass --out " + (dir / "p").string(),
+                   dir / "p.txt"), 0);
+  const auto p = nlohmann::json::parse(readFile(dir / "p/summary.json"));
+  ASSERT_FALSE(p["scenario"]["applied_defaults"].empty());
+  EXPECT_EQ(a["scenario"]["applied_defaults"], p["scenario"]["applied_defaults"]) << a["scenario"]["applied_defaults"].dump();
   ASSERT_EQ(runCli("simulate " + (dir / "wet.yaml").string() + " --dry --out " + (dir / "b").string(), dir / "b.txt"), 0)
       << readFile(dir / "b.txt.err");
   const auto b = nlohmann::json::parse(readFile(dir / "b/summary.json"));
