@@ -2,6 +2,7 @@
 // quiescent stability, strip API and determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -63,6 +64,29 @@ TEST(FluidNeighbours, CellListEqualsBruteForceWithPeriodicAxis) {
     std::sort(cells.begin(), cells.end());
     ASSERT_EQ(cells, brute) << "particle " << i;
   }
+}
+
+// The open-box branch of the cell scan (no periodic axis: the annulus strips), with a particle at
+// the far corner of the bounding box (the last cell).
+TEST(FluidNeighbours, CellListEqualsBruteForceInAnOpenBox) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> x(800);
+  for (Vec3& p : x) p = Vec3(0.3 * u(rng), 0.2 * u(rng), 0.0);
+  x[0] = Vec3(0.3, 0.2, 0.0);
+  x[1] = Vec3(0.3 - 0.049, 0.2, 0.0);  // in the next cell over, inside the radius
+  PeriodicBox box;
+  NeighbourList list;
+  const double radius = 0.05;
+  list.build(x, radius, 2, box);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::vector<int> brute, cells(list.indices().begin() + list.offsets()[i], list.indices().begin() + list.offsets()[i + 1]);
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (j != i && (x[j] - x[i]).squaredNorm() < radius * radius) brute.push_back(static_cast<int>(j));
+    std::sort(cells.begin(), cells.end());
+    ASSERT_EQ(cells, brute) << "particle " << i;
+  }
+  EXPECT_EQ(std::count(list.indices().begin() + list.offsets()[0], list.indices().begin() + list.offsets()[1], 1), 1);
 }
 
 TEST(FluidDomains, AnnulusHoldsItsAreaAndRejectsCoarseSpacing) {

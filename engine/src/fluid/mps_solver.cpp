@@ -19,6 +19,12 @@
 namespace annulus::fluid {
 
 namespace {
+
+// A squared distance above this is surely beyond radius re: sqrt(d2) > re even after rounding, so
+// a loop may skip the pair before taking the root, and the pairs it keeps are the ones it kept
+// when it took the root of every pair (the same arithmetic, bit for bit).
+inline double surelyBeyond2(double re_m) { return re_m * re_m * (1.0 + 1e-9); }
+
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -262,6 +268,7 @@ void MpsSolver::predictVelocity(double dt) {
   const auto& nb = neighbours_.indices();
   const bool axial = options_.axialField;
   const double mass = particleMass_kg_;
+  const double cut2 = surelyBeyond2(reLarge_m_);
   // Per-thread partial loads, merged in thread order so the sum is the same every run.
   std::vector<std::vector<WallLoad>> partial(static_cast<std::size_t>(maxThreads()), std::vector<WallLoad>(loads_.size()));
 #pragma omp parallel
@@ -276,7 +283,9 @@ void MpsSolver::predictVelocity(double dt) {
       for (int s = off[i]; s < off[i + 1]; ++s) {
         const int j = nb[s];
         const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-        const double w = mpsWeight(r.norm(), reLarge_m_);
+        const double d2 = r.squaredNorm();
+        if (d2 > cut2) continue;
+        const double w = mpsWeight(std::sqrt(d2), reLarge_m_);
         if (w <= 0.0) continue;
         if (ps.kind[j] == ParticleKind::Fluid) {
           const double muj = ps.viscosity_Pa_s[j];
@@ -392,6 +401,7 @@ void MpsSolver::applyGuards(double dt) {
     const auto& off = neighbours_.offsets();
     const auto& nb = neighbours_.indices();
     std::vector<Vec3> kick(static_cast<std::size_t>(n), Vec3::Zero());
+    const double cut2 = surelyBeyond2(limit);
 #pragma omp parallel
     {
       std::vector<WallLoad>& local = partial[static_cast<std::size_t>(threadId())];
@@ -401,7 +411,9 @@ void MpsSolver::applyGuards(double dt) {
         for (int s = off[i]; s < off[i + 1]; ++s) {
           const int j = nb[s];
           const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-          const double dist = r.norm();
+          const double d2 = r.squaredNorm();
+          if (d2 > cut2) continue;
+          const double dist = std::sqrt(d2);
           if (dist >= limit || dist <= 0.0) continue;
           const Vec3 unit = r / dist;
           const double approach = (predicted_m_s_[i] - predicted_m_s_[j]).dot(unit);
@@ -456,11 +468,14 @@ void MpsSolver::buildSmallPairs() {
   const ParticleSet& ps = domain_.particles;
   const auto& off = neighbours_.offsets();
   const auto& nb = neighbours_.indices();
+  const double cut2 = surelyBeyond2(reSmall_m_);
   detail::buildRows(static_cast<int>(ps.size()), pairBlocks_, pairOffsets_, pairs_, [&](int i, std::vector<Pair>& row) {
     if (ps.kind[i] == ParticleKind::Dummy) return;
     for (int s = off[i]; s < off[i + 1]; ++s) {
       const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
-      const double dist = r.norm();
+      const double d2 = r.squaredNorm();
+      if (d2 > cut2) continue;
+      const double dist = std::sqrt(d2);
       if (dist < reSmall_m_) row.push_back(Pair{r, mpsWeight(dist, reSmall_m_), nb[s]});
     }
   });
@@ -831,6 +846,7 @@ void MpsSolver::shiftParticles(double dt) {
   const auto& off = neighbours_.offsets();
   const auto& nb = neighbours_.indices();
   std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
+  const double cut2 = surelyBeyond2(reSmall_m_);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid || surface_[i]) continue;
@@ -839,7 +855,9 @@ void MpsSolver::shiftParticles(double dt) {
     for (int s = off[i]; s < off[i + 1]; ++s) {
       const int j = nb[s];
       const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-      const double dist = r.norm();
+      const double d2 = r.squaredNorm();
+      if (d2 > cut2) continue;
+      const double dist = std::sqrt(d2);
       const double w = mpsWeight(dist, reSmall_m_);
       if (w <= 0.0) continue;
       if (surface_[j]) nearSurface = true;

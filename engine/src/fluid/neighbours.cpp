@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "annulus/core/error.hpp"
 #include "fluid/parallel_rows.hpp"
@@ -76,36 +77,51 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
     for (int i = 0; i < n; ++i) cellParticles_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)])]++)] = i;
   }
   const double r2 = radius_m * radius_m;
-  // Visit the 3^d cells around particle i, calling f(j) for each neighbour within the radius.
-  auto visit = [&](int i, auto&& f) {
+  // Positions in cell order: a cell's scan reads contiguous memory. The rows come out exactly as a
+  // scan of x itself would give them (same cells, same order, same arithmetic).
+  std::vector<Vec3>& sorted = sortedPositions_;
+  sorted.resize(static_cast<std::size_t>(n));
+  for (int s = 0; s < n; ++s) sorted[static_cast<std::size_t>(s)] = x[static_cast<std::size_t>(cellParticles_[static_cast<std::size_t>(s)])];
+  const bool anyPeriodic = box.periodic[0] || box.periodic[1] || box.periodic[2];
+  // Visit the 3^d cells around particle i (z, then y, then x; particles of a cell by index),
+  // appending each neighbour within the radius to row.
+  auto visit = [&](int i, std::vector<int>& row, auto periodicTag) {
+    constexpr bool periodic = decltype(periodicTag)::value;
     const int c = cellOf_[static_cast<std::size_t>(i)];
     const int cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
     const Vec3& xi = x[static_cast<std::size_t>(i)];
-    std::array<int, 3> lo3{}, hi3{};
     const std::array<int, 3> cc{cx, cy, cz};
+    // The wrapped cell indices along each axis, in visiting order.
+    std::array<std::array<int, 3>, 3> index{};
+    std::array<int, 3> count{};
     for (int a = 0; a < 3; ++a) {
-      if (cells[a] == 1) { lo3[a] = 0; hi3[a] = 0; continue; }
-      lo3[a] = cc[a] - 1;
-      hi3[a] = cc[a] + 1;
-      if (!wrapCells[a]) { lo3[a] = std::max(lo3[a], 0); hi3[a] = std::min(hi3[a], cells[a] - 1); }
+      if (cells[a] == 1) { index[a][0] = 0; count[a] = 1; continue; }
+      int lo3 = cc[a] - 1, hi3 = cc[a] + 1;
+      if (!wrapCells[a]) { lo3 = std::max(lo3, 0); hi3 = std::min(hi3, cells[a] - 1); }
+      count[a] = 0;
+      for (int k = lo3; k <= hi3; ++k) index[a][static_cast<std::size_t>(count[a]++)] = (k + cells[a]) % cells[a];
     }
-    for (int kz = lo3[2]; kz <= hi3[2]; ++kz)
-      for (int ky = lo3[1]; ky <= hi3[1]; ++ky)
-        for (int kx = lo3[0]; kx <= hi3[0]; ++kx) {
-          const int wx = cells[0] == 1 ? 0 : (kx + cells[0]) % cells[0];
-          const int wy = cells[1] == 1 ? 0 : (ky + cells[1]) % cells[1];
-          const int wz = cells[2] == 1 ? 0 : (kz + cells[2]) % cells[2];
-          const int cell = wx + cells[0] * (wy + cells[1] * wz);
-          for (int s = cellStart_[static_cast<std::size_t>(cell)]; s < cellStart_[static_cast<std::size_t>(cell) + 1]; ++s) {
-            const int j = cellParticles_[static_cast<std::size_t>(s)];
-            if (j == i) continue;
-            if (box.displacement(xi, x[static_cast<std::size_t>(j)]).squaredNorm() < r2) f(j);
+    const Vec3* xs = sorted.data();
+    const int* ids = cellParticles_.data();
+    const int* start = cellStart_.data();
+    for (int kz = 0; kz < count[2]; ++kz)
+      for (int ky = 0; ky < count[1]; ++ky)
+        for (int kx = 0; kx < count[0]; ++kx) {
+          const int cell = index[0][static_cast<std::size_t>(kx)] +
+                           cells[0] * (index[1][static_cast<std::size_t>(ky)] + cells[1] * index[2][static_cast<std::size_t>(kz)]);
+          const int end = start[cell + 1];
+          for (int s = start[cell]; s < end; ++s) {
+            Vec3 d;
+            if constexpr (periodic) d = box.displacement(xi, xs[s]);
+            else d = xs[s] - xi;
+            if (d.squaredNorm() < r2 && ids[s] != i) row.push_back(ids[s]);
           }
         }
   };
-  detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) {
-    visit(i, [&](int j) { row.push_back(j); });
-  });
+  if (anyPeriodic)
+    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { visit(i, row, std::true_type{}); });
+  else
+    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { visit(i, row, std::false_type{}); });
 }
 
 }  // namespace annulus::fluid

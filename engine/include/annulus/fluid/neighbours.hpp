@@ -46,6 +46,7 @@ class NeighbourList {
   std::vector<int> offsets_, indices_;
   std::vector<int> cellOf_, cellStart_, cellParticles_;
   Scratch<std::vector<std::vector<int>>> blocks_;  // per-thread rows during a build (not copied)
+  Scratch<std::vector<Vec3>> sortedPositions_;     // positions in cell order during a build
 };
 
 }  // namespace annulus::fluid
