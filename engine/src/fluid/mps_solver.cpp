@@ -194,10 +194,13 @@ double MpsSolver::shearRate_1_s(int i) const {
   const auto& nb = neighbours_.indices();
   Eigen::Matrix3d grad = Eigen::Matrix3d::Zero();
   Vec3 gradW = Vec3::Zero();
+  const double cut2 = surelyBeyond2(reSmall_m_);
   for (int s = off[i]; s < off[i + 1]; ++s) {
     const int j = nb[s];
     const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-    const double dist = r.norm();
+    const double d2 = r.squaredNorm();
+    if (d2 > cut2) continue;
+    const double dist = std::sqrt(d2);
     const double w = mpsWeight(dist, reSmall_m_);
     if (w <= 0.0) continue;
     Vec3 uj = ps.velocity_m_s[j];
