@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # Reproduces the shipped model models/slimhole-76mm/model.json and its accuracy report
 # models/slimhole-76mm/report/report.md.
-#   deploy/calibrate-shipped-model.sh            80 runs through the `structure` backend
-#                                                (fluid as buoyancy + added mass; ~1 minute)
+#   deploy/calibrate-shipped-model.sh two-way-initial
+#                                                the shipped model (2.0.0-initial64): the two-way
+#                                                design's 64 initial runs, from the committed run
+#                                                cache (seconds; a missing run is run)
+#   deploy/calibrate-shipped-model.sh structure  version 1.0.0: 80 runs through the `structure`
+#                                                backend (fluid as buoyancy + added mass; ~1 minute)
 #   deploy/calibrate-shipped-model.sh two-way    80 two-way coupled runs (calibration-two-way.yaml;
 #                                                hours on 2 cores). Finished runs are cached in
 #                                                models/slimhole-76mm/two-way-runs/ (committed), so
@@ -10,8 +14,8 @@
 # Further arguments go to `annulus calibrate` (e.g. --jobs 4).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mode=structure
-if [[ "${1:-}" == "two-way" || "${1:-}" == "structure" ]]; then mode=$1; shift; fi
+mode=two-way-initial
+if [[ "${1:-}" == "two-way" || "${1:-}" == "two-way-initial" || "${1:-}" == "structure" ]]; then mode=$1; shift; fi
 bash deploy/install-deps.sh
 cmake --preset release
 cmake --build --preset release -j "$(nproc)" --target annulus
@@ -20,6 +24,9 @@ cmake --build --preset release -j "$(nproc)" --target annulus
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
 if [[ "$mode" == "two-way" ]]; then
   ./build/release/service/annulus calibrate models/slimhole-76mm/calibration-two-way.yaml \
+    --out models/slimhole-76mm/model.json --jobs "$(nproc)" "$@"
+elif [[ "$mode" == "two-way-initial" ]]; then
+  ./build/release/service/annulus calibrate models/slimhole-76mm/calibration-two-way-initial.yaml \
     --out models/slimhole-76mm/model.json --jobs "$(nproc)" "$@"
 else
   ./build/release/service/annulus calibrate models/slimhole-76mm/calibration.yaml \
