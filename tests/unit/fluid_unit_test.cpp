@@ -46,6 +46,18 @@ TEST(FluidKernel, SquareLatticeNumberDensityMatchesHandSum) {
   EXPECT_LT(c.lambda_m2, 4.41e-6);
 }
 
+// Each row of the cell list holds exactly the particles an O(N^2) search finds within the radius.
+static void expectRowsAreTheBruteForceNeighbours(const NeighbourList& list, const std::vector<Vec3>& x, double radius,
+                                                 const PeriodicBox& box) {
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::vector<int> brute, cells(list.indices().begin() + list.offsets()[i], list.indices().begin() + list.offsets()[i + 1]);
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (j != i && box.displacement(x[i], x[j]).squaredNorm() < radius * radius) brute.push_back(static_cast<int>(j));
+    std::sort(cells.begin(), cells.end());
+    ASSERT_EQ(cells, brute) << "particle " << i;
+  }
+}
+
 TEST(FluidNeighbours, CellListEqualsBruteForceWithPeriodicAxis) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -57,13 +69,7 @@ TEST(FluidNeighbours, CellListEqualsBruteForceWithPeriodicAxis) {
   NeighbourList list;
   const double radius = 0.07;
   list.build(x, radius, 2, box);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    std::vector<int> brute, cells(list.indices().begin() + list.offsets()[i], list.indices().begin() + list.offsets()[i + 1]);
-    for (std::size_t j = 0; j < x.size(); ++j)
-      if (j != i && box.displacement(x[i], x[j]).norm() < radius) brute.push_back(static_cast<int>(j));
-    std::sort(cells.begin(), cells.end());
-    ASSERT_EQ(cells, brute) << "particle " << i;
-  }
+  expectRowsAreTheBruteForceNeighbours(list, x, radius, box);
 }
 
 // The open-box branch of the cell scan (no periodic axis: the annulus strips), with a particle at
@@ -79,13 +85,7 @@ TEST(FluidNeighbours, CellListEqualsBruteForceInAnOpenBox) {
   NeighbourList list;
   const double radius = 0.05;
   list.build(x, radius, 2, box);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    std::vector<int> brute, cells(list.indices().begin() + list.offsets()[i], list.indices().begin() + list.offsets()[i + 1]);
-    for (std::size_t j = 0; j < x.size(); ++j)
-      if (j != i && (x[j] - x[i]).squaredNorm() < radius * radius) brute.push_back(static_cast<int>(j));
-    std::sort(cells.begin(), cells.end());
-    ASSERT_EQ(cells, brute) << "particle " << i;
-  }
+  expectRowsAreTheBruteForceNeighbours(list, x, radius, box);
   EXPECT_EQ(std::count(list.indices().begin() + list.offsets()[0], list.indices().begin() + list.offsets()[1], 1), 1);
 }
 
