@@ -48,8 +48,23 @@ def run(*sets, dry=False):
         return {"error": "planned"}
     return cache[key]
 
+# Each finished run is kept in a cache keyed by the engine build, fidelity, fluid model and the
+# run's settings, so an interrupted sweep resumes where it stopped (ANNULUS_PAPER_CACHE, default
+# build/paper-comparison-cache). A run that failed is not kept: the rerun tries it again.
+import hashlib
+engine_id = subprocess.run([bin_, "--version"], capture_output=True, text=True).stdout.strip()
+cache_dir = os.environ.get("ANNULUS_PAPER_CACHE") or f"{root}/build/paper-comparison-cache"
+def cache_path(key):
+    ident = json.dumps([engine_id, fid, fluid, list(key[0]), key[1]])
+    return f"{cache_dir}/{hashlib.sha256(ident.encode()).hexdigest()[:16]}.json"
+
 def execute(key):
     sets, dry = key
+    kept = cache_path(key)
+    if os.path.exists(kept):
+        res = json.load(open(kept))
+        res["_cached"] = True
+        return res
     out = f"{work}/run-{abs(hash(key))}"
     cmd = [bin_, "simulate", scenario, "--out", out, "--fidelity", fid, "--fluid-model", fluid]
     for s in sets: cmd += ["--set", s]
@@ -64,6 +79,10 @@ def execute(key):
     else:
         res = json.load(open(f"{out}/summary.json"))
     res["_wall_s"] = wall
+    if "error" not in res:
+        os.makedirs(cache_dir, exist_ok=True)
+        json.dump(res, open(kept + ".tmp", "w"))
+        os.replace(kept + ".tmp", kept)
     return res
 
 def modal(*sets):
@@ -146,7 +165,7 @@ if not report_only:
             name = " ".join(k[0]) or "benchmark"
             status = "FAILED: " + cache[k]["error"] if "error" in cache[k] else "ok"
             print(f"[{el:7.1f} s, {done}/{len(keys)}, ETA {eta:6.0f} s] {name}{' dry' if k[1] else ''}: "
-                  f"{cache[k]['_wall_s']:.1f} s, {status}", flush=True)
+                  f"{cache[k]['_wall_s']:.1f} s{' (cached)' if cache[k].get('_cached') else ''}, {status}", flush=True)
     rows = build_rows()
     errors = {" ".join(k[0]) + (" dry" if k[1] else "") or "benchmark": v["error"] for k, v in cache.items() if "error" in v}
     bench = cache.get(((), False), {})
@@ -156,7 +175,9 @@ if not report_only:
              "coupling": v.get("coupling") if "error" not in v else None} for k, v in cache.items()]
     result = {"fidelity": fid, "fluid_model": fluid, "fluid_model_name": solver.get("fluid_model", fluid),
               "engine": f"{solver.get('version', '?')} ({solver.get('git_commit', '?')})", "sections": sections,
-              "total_wall_s": time.time() - t0, "jobs": jobs, "rows": rows, "errors": errors, "runs": runs,
+              "total_wall_s": time.time() - t0, "jobs": jobs,
+              "runs_from_cache": sum(1 for v in cache.values() if v.get("_cached")),
+              "sum_run_wall_s": sum(v["_wall_s"] for v in cache.values()), "rows": rows, "errors": errors, "runs": runs,
               "benchmark_regime": regime, "benchmark_solver": solver}
     os.makedirs(f"{root}/models/reports", exist_ok=True)
     json.dump(result, open(f"{root}/models/reports/paper-comparison-{fluid}-{fid}.json", "w"), indent=2)
@@ -182,7 +203,9 @@ md = ["# Our results beside the study's (PHYSICS.md sec. 8)", "",
 for m in models:
     nruns = len(m["runs"])
     md.append(f"- `{m['fluid_model']}` ({m['fluid_model_name']}), fidelity preset `{m['fidelity']}`, engine {m['engine']}: "
-              f"{nruns} runs, {m['total_wall_s']:.0f} s wall with {m['jobs']} at a time; sections {', '.join(m['sections'])}.")
+              f"{nruns} runs, {m['total_wall_s']:.0f} s wall with {m['jobs']} at a time"
+              + (f" ({m['runs_from_cache']} runs taken from the run cache of an earlier invocation; the runs' own wall times add up to {m['sum_run_wall_s']:.0f} s)" if m.get("runs_from_cache") else "")
+              + f"; sections {', '.join(m['sections'])}.")
     if m["benchmark_regime"]:
         g = m["benchmark_regime"]
         md.append(f"  Benchmark regime: Couette Re {g.get('couette_reynolds', float('nan')):.0f}, Taylor {g.get('taylor_number', float('nan')):.3g}, "
