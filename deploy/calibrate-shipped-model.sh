@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # Reproduces the shipped model models/slimhole-76mm/model.json and its accuracy report
 # models/slimhole-76mm/report/report.md.
+#   deploy/calibrate-shipped-model.sh two-way    the shipped model (2.0.0): 80 two-way coupled runs
+#                                                (calibration-two-way.yaml: 64 maximin-LHS + 16
+#                                                adaptive), from the committed run cache
+#                                                models/slimhole-76mm/two-way-runs/ (seconds; a run
+#                                                missing from it is run, 80-3200 s each on 2 cores,
+#                                                and a killed calibration resumes where it stopped)
 #   deploy/calibrate-shipped-model.sh two-way-initial
-#                                                the shipped model (2.0.0-initial64): the two-way
-#                                                design's 64 initial runs, from the committed run
-#                                                cache (seconds; a missing run is run)
+#                                                2.0.0-initial64: the 64 initial runs alone
 #   deploy/calibrate-shipped-model.sh structure  version 1.0.0: 80 runs through the `structure`
 #                                                backend (fluid as buoyancy + added mass; ~1 minute)
-#   deploy/calibrate-shipped-model.sh two-way    80 two-way coupled runs (calibration-two-way.yaml;
-#                                                hours on 2 cores). Finished runs are cached in
-#                                                models/slimhole-76mm/two-way-runs/ (committed), so
-#                                                a killed calibration resumes where it stopped.
 # Further arguments go to `annulus calibrate` (e.g. --jobs 4).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mode=two-way-initial
+mode=two-way
 if [[ "${1:-}" == "two-way" || "${1:-}" == "two-way-initial" || "${1:-}" == "structure" ]]; then mode=$1; shift; fi
 bash deploy/install-deps.sh
 cmake --preset release

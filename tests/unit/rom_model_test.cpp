@@ -271,4 +271,38 @@ TEST(RomOperatingPoint, UnknownKeySuggestsTheClosest) {
   EXPECT_EQ(p.flowRate_L_min, 42);
 }
 
+// The shipped model's surrogate is fitted across the floating regime, where friction torque, SFED
+// and contact force approach 0 and a GP mean can dip below it: over a grid of the calibrated
+// envelope that reaches the floating corner (fast, viscous, low friction), the served means of
+// the non-negative outputs are never below 0 and every figure is finite.
+TEST(RomAdvisor, NonNegativeOutputsAreNeverServedBelowZeroOnTheShippedModel) {
+  const auto adv = Advisor::fromFile(std::string(ANNULUS_SOURCE_DIR) + "/models/slimhole-76mm/model.json");
+  const auto& env = adv->model().data().envelope;
+  OperatingPoint p = centrePoint();
+  int n = 0;
+  for (double rpmFrac : {0.0, 0.5, 0.85, 1.0})
+    for (double nuFrac : {0.0, 0.6, 1.0})
+      for (double muFrac : {0.0, 0.5, 1.0})
+        for (double feedFrac : {0.0, 1.0}) {
+          auto at = [&](const char* key, double f) {
+            for (const auto& e : env)
+              if (e.input == key) return e.lo + f * (e.hi - e.lo);
+            ADD_FAILURE() << "no envelope for " << key;
+            return 0.0;
+          };
+          p.rotarySpeed_rpm = at("rotary_speed_rpm", rpmFrac);
+          p.kinematicViscosity_m2_s = at("kinematic_viscosity_m2_s", nuFrac);
+          p.frictionCoefficient = at("friction_coefficient", muFrac);
+          p.feedForce_N = at("feed_force_N", feedFrac);
+          const Prediction r = adv->predict(p);
+          for (const Estimate* e : {&r.frictionTorque_Nm, &r.sfed_J_per_m, &r.tree_J, &r.contactForce_N}) {
+            EXPECT_GE(e->mean, 0.0) << p.rotarySpeed_rpm << " rpm, " << p.kinematicViscosity_m2_s << " m2/s";
+            EXPECT_TRUE(std::isfinite(e->std));
+          }
+          EXPECT_TRUE(std::isfinite(r.deviationAngle_deg.mean));
+          ++n;
+        }
+  EXPECT_EQ(n, 72);
+}
+
 }  // namespace

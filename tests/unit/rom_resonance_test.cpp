@@ -8,8 +8,13 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "annulus/rom/calibrate.hpp"
+#include "annulus/rom/backend.hpp"
 #include "annulus/rom/model.hpp"
+#include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/report.hpp"
 #include "annulus/rom/resonance.hpp"
 
 namespace {
@@ -320,6 +325,99 @@ TEST(RomCalibrate, StatusFromTheCacheListsDoneFailedAndToRun) {
   EXPECT_EQ(failed, static_cast<int>(m.provenance.failedRuns.size()));
   EXPECT_EQ(done, static_cast<int>(m.trainingInputs.size()) - 1);
   EXPECT_EQ(plan.otherCachedRuns, 0);
+  fs::remove_all(dir);
+}
+
+// SFED and TREE are learnt as the torque that does their work (outputWorkScale): the analytic
+// backend's SFED is its friction torque times omega t_avg / L exactly, so the surrogate's SFED,
+// divided back, must be its friction torque (to 1 %), at a point between the training runs; the
+// artifact keeps the target, round-trips it, and the report's LOO predictions give the stored CV.
+TEST(RomCalibrate, EnergyOutputsAreLearntAsTheTorqueThatDoesThem) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_per_work";
+  const CalibrationConfig c = scratchConfig(dir, "per-work-test",
+                                             "design: {method: maximin_lhs, initial_runs: 24, adaptive_runs: 0, seed: 11}\n"
+                                             "inputs: {rotary_speed_rpm: [200, 700], kinematic_viscosity_m2_s: "
+                                             "{range: [1.0e-6, 9.0e-5], spacing: log}}\n"
+                                             "surrogate: {restarts: 2, max_iterations: 80, cv_folds: 4}\n");
+  CalibrationOptions o;
+  o.cacheDir = (dir / "cache").string();
+  const Model m(calibrate(c, AnalyticBackend(), o, nullptr));
+  ASSERT_EQ(m.data().outputs.size(), static_cast<std::size_t>(kOutputCount));
+  EXPECT_EQ(m.data().outputs[0].target, kTargetResidual);
+  EXPECT_EQ(m.data().outputs[2].target, kTargetResidualPerWork);
+  EXPECT_EQ(m.data().outputs[3].target, kTargetResidualPerWork);
+  OperatingPoint p = m.data().trainingInputs[0];
+  p.rotarySpeed_rpm = 517;
+  p.kinematicViscosity_m2_s = 7.3e-6;
+  const Prediction pr = m.predict(p);
+  const Scenario s = applyOperatingPoint(m.data().baseScenario, p);
+  const DerivedQuantities d = derive(s);
+  const double w = outputWorkScale(s, d)[2];
+  EXPECT_NEAR(w, 517 * 2 * kPi / 60 * averagingWindow_s(s) / s.string.length_m, 1e-12 * w);
+  EXPECT_NEAR(pr.sfed_J_per_m.mean / w, pr.frictionTorque_Nm.mean, 0.01 * pr.frictionTorque_Nm.mean);
+  const RunResult truth = AnalyticBackend().run(s);
+  EXPECT_NEAR(pr.sfed_J_per_m.mean, truth.sfed_J_per_m, 0.03 * truth.sfed_J_per_m);
+  const auto again = Model::loadText(m.toJsonText());
+  const Prediction pr2 = again->predict(p);
+  EXPECT_EQ(again->data().outputs[2].target, kTargetResidualPerWork);
+  EXPECT_EQ(pr2.sfed_J_per_m.mean, pr.sfed_J_per_m.mean);
+  EXPECT_EQ(pr2.tree_J.std, pr.tree_J.std);
+  for (int k : {2, 3}) {
+    const auto loo = leaveOneOutPredictions(m, k);
+    double ssRes = 0, mean = 0;
+    for (const auto& l : loo) mean += l.computed / static_cast<double>(loo.size());
+    double ssTot = 0;
+    for (const auto& l : loo) {
+      ssRes += (l.computed - l.predicted) * (l.computed - l.predicted);
+      ssTot += (l.computed - mean) * (l.computed - mean);
+    }
+    EXPECT_NEAR(1.0 - ssRes / ssTot, m.data().outputs[static_cast<std::size_t>(k)].leaveOneOut.q2, 1e-9);
+  }
+  fs::remove_all(dir);
+}
+
+// Each adaptive round's choice is recorded in the cache with the runs it was fitted to; a resumed
+// calibration takes the recorded points instead of choosing again (so a change in the surrogate's
+// code never turns runs already made into new ones), and ignores a record fitted to other runs.
+TEST(RomCalibrate, AResumedCalibrationTakesTheAdaptivePointsChosenBefore) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_adaptive_record";
+  const CalibrationConfig c = scratchConfig(dir, "adaptive-record-test",
+                                             "design: {method: sobol, initial_runs: 10, adaptive_runs: 4, adaptive_batch: 2, "
+                                             "seed: 3, candidates: 64}\n"
+                                             "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+                                             "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n");
+  CalibrationOptions o;
+  o.cacheDir = (dir / "cache").string();
+  const AnalyticBackend backend;
+  const ModelData a = calibrate(c, backend, o, nullptr);
+  ASSERT_EQ(a.trainingInputs.size(), 14u);
+  const fs::path round1 = fs::path(o.cacheDir) / "adaptive-rounds" / "round-1.json";
+  ASSERT_TRUE(fs::exists(round1));
+  ASSERT_TRUE(fs::exists(fs::path(o.cacheDir) / "adaptive-rounds" / "round-2.json"));
+  nlohmann::json rec = nlohmann::json::parse(std::ifstream(round1));
+  ASSERT_EQ(rec["fitted_to"].size(), 10u);
+  ASSERT_EQ(rec["chosen"].size(), 2u);
+  EXPECT_EQ(rec["chosen"][0]["rotary_speed_rpm"].get<double>(), a.trainingInputs[10].rotarySpeed_rpm);
+  // An edited choice is what the rerun takes (the code would not choose 333 rpm, 1111 kg/m3).
+  rec["chosen"][0]["rotary_speed_rpm"] = 333.0;
+  rec["chosen"][0]["density_kg_m3"] = 1111.0;
+  std::ofstream(round1) << rec.dump();
+  CalibrationStats st;
+  const ModelData b = calibrate(c, backend, o, &st);
+  ASSERT_EQ(b.trainingInputs.size(), 14u);
+  EXPECT_EQ(b.trainingInputs[10].rotarySpeed_rpm, 333.0);
+  EXPECT_EQ(b.trainingInputs[10].density_kg_m3, 1111.0);
+  EXPECT_EQ(b.trainingInputs[11].rotarySpeed_rpm, a.trainingInputs[11].rotarySpeed_rpm);
+  EXPECT_GE(st.executedRuns, 1);  // the edited point is new
+  // A record fitted to other runs is not taken: the round is chosen again (and re-recorded).
+  rec["fitted_to"][0] = "0000000000000000";
+  std::ofstream(round1) << rec.dump();
+  const ModelData d = calibrate(c, backend, o, nullptr);
+  EXPECT_EQ(d.trainingInputs[10].rotarySpeed_rpm, a.trainingInputs[10].rotarySpeed_rpm);
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(round1))["chosen"][0]["rotary_speed_rpm"].get<double>(),
+            a.trainingInputs[10].rotarySpeed_rpm);
   fs::remove_all(dir);
 }
 

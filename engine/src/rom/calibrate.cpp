@@ -369,9 +369,15 @@ std::string isoNow() {
   return buf;
 }
 
+// SFED and TREE are learnt as the torque that does their work (features.hpp, outputWorkScale):
+// on the 64 initial two-way runs this took SFED's 5-fold Q2 from 0.59 to 0.95 and TREE's from
+// 0.97 to 0.999 (models/slimhole-76mm/README.md).
+std::string targetOf(int k) { return k == 2 || k == 3 ? kTargetResidualPerWork : kTargetResidual; }
+
 struct FeatureTable {
   Eigen::MatrixXd raw;  // n x kFeatureCount
   std::vector<OutputVector> baselines;
+  std::vector<OutputVector> workScales;  // outputWorkScale of each run
 };
 
 FeatureTable featureTable(const Scenario& base, const std::vector<OperatingPoint>& inputs) {
@@ -383,6 +389,7 @@ FeatureTable featureTable(const Scenario& base, const std::vector<OperatingPoint
     const FeatureVector f = dimensionlessGroups(s, d);
     for (int k = 0; k < kFeatureCount; ++k) t.raw(static_cast<Eigen::Index>(i), k) = f[k];
     t.baselines.push_back(softStringBaseline(s, d));
+    t.workScales.push_back(outputWorkScale(s, d));
   }
   return t;
 }
@@ -463,11 +470,14 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
   for (int k = 0; k < kOutputCount; ++k) {
     OutputModel o;
     o.name = outputNames()[k];
-    Eigen::VectorXd y(n), resid(n), base_k(n);
+    o.target = targetOf(k);
+    const bool perWork = o.target == kTargetResidualPerWork;
+    Eigen::VectorXd y(n), resid(n), base_k(n), work_k(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       y(i) = outputOf(results[static_cast<std::size_t>(i)], k);
       base_k(i) = ft.baselines[static_cast<std::size_t>(i)][k];
-      resid(i) = y(i) - base_k(i);
+      work_k(i) = perWork ? ft.workScales[static_cast<std::size_t>(i)][k] : 1.0;
+      resid(i) = (y(i) - base_k(i)) / work_k(i);
       o.observed.push_back(y(i));
     }
     o.targetMean = resid.mean();
@@ -480,12 +490,13 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
     const GaussianProcess gp(X, t, o.hyper);
     Eigen::VectorXd looMean, looVar;
     gp.leaveOneOut(looMean, looVar);
-    o.leaveOneOut = cvMetrics(y, base_k.array() + o.targetMean + o.targetScale * looMean.array(),
-                              o.targetScale * looVar.cwiseSqrt());
+    o.leaveOneOut = cvMetrics(y, base_k.array() + work_k.array() * (o.targetMean + o.targetScale * looMean.array()),
+                              o.targetScale * work_k.array() * looVar.cwiseSqrt().array());
     Eigen::VectorXd kfMean, kfSd;
     o.folds = std::max(2, std::min<int>(c.cvFolds, static_cast<int>(n)));
     kFoldPredictions(X, t, o.hyper, o.folds, opts.seed, kfMean, kfSd);
-    o.kFold = cvMetrics(y, base_k.array() + o.targetMean + o.targetScale * kfMean.array(), o.targetScale * kfSd);
+    o.kFold = cvMetrics(y, base_k.array() + work_k.array() * (o.targetMean + o.targetScale * kfMean.array()),
+                        o.targetScale * work_k.array() * kfSd.array());
     m.outputs.push_back(std::move(o));
   }
   return m;
@@ -494,6 +505,49 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
 // ---------------------------------------------------------------- pipeline
 
 namespace {
+
+// The record of one adaptive round: the scenario hashes of the finished runs the surrogate was
+// fitted to, and the points it chose (every operating-point field; doubles round-trip exactly).
+void writeAdaptiveRound(const fs::path& path, const std::vector<std::string>& fittedTo,
+                        const std::vector<OperatingPoint>& chosen) {
+  nlohmann::json j;
+  j["fitted_to"] = fittedTo;
+  j["chosen"] = nlohmann::json::array();
+  for (const OperatingPoint& p : chosen) {
+    nlohmann::json o;
+    for (const auto& f : operatingPointFields()) o[f.key] = p.*(f.member);
+    j["chosen"].push_back(o);
+  }
+  fs::create_directories(path.parent_path());
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(1) << "\n";
+  }
+  fs::rename(tmp, path);
+}
+
+std::optional<std::vector<OperatingPoint>> readAdaptiveRound(const fs::path& path,
+                                                             const std::vector<std::string>& fittedTo,
+                                                             int batch) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.at("fitted_to").get<std::vector<std::string>>() != fittedTo) return std::nullopt;
+    std::vector<OperatingPoint> out;
+    for (const auto& o : j.at("chosen")) {
+      OperatingPoint p;
+      for (const auto& f : operatingPointFields()) p.*(f.member) = o.at(f.key).get<double>();
+      validateOperatingPoint(p);
+      out.push_back(p);
+    }
+    if (static_cast<int>(out.size()) != batch) return std::nullopt;
+    return out;
+  } catch (const std::exception&) {
+    return std::nullopt;  // a damaged record: choose again
+  }
+}
 
 class Progress {
  public:
@@ -676,11 +730,28 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   // predictive std relative to the output's signal std, max over outputs). Within a round, points
   // are chosen greedily, each conditioning the GPs as if already observed (variance does not
   // depend on the observed value), so a batch spreads out.
+  //
+  // Each round's choice is kept in the cache (adaptive-rounds/round-N.json, with the runs it was fitted
+  // to): a resumed calibration takes the points already chosen instead of choosing again, so a
+  // change in the surrogate's code between sessions never turns runs already made into new ones.
+  // A record fitted to other runs (another design) is ignored and overwritten.
   int added = 0;
   int round = 0;
   while (added < c.adaptiveRuns) {
     const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
     const Finished now = finishedRuns(points, results, hashes);
+    const fs::path recordPath =
+        fs::path(cache.dir()) / "adaptive-rounds" / ("round-" + std::to_string(round + 1) + ".json");
+    if (std::optional<std::vector<OperatingPoint>> kept = readAdaptiveRound(recordPath, now.hashes, batch)) {
+      progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(kept->size()) +
+                    " points chosen before (" + recordPath.filename().string() + ")");
+      const std::vector<RunResult> more = runPoints(c, *kept, cache, exec, progress, hashes);
+      points.insert(points.end(), kept->begin(), kept->end());
+      results.insert(results.end(), more.begin(), more.end());
+      added += batch;
+      ++round;
+      continue;
+    }
     const ModelData fit = fitSurrogate(c, now.points, now.results);
     const Model model(fit);
     const Eigen::MatrixXd candUnit = sobol(c.candidates, std::min(dims, kSobolMaxDimension),
@@ -724,6 +795,7 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
     }
     progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(chosen.size()) +
                   " points where the surrogate is least sure");
+    writeAdaptiveRound(recordPath, now.hashes, chosen);
     const std::vector<RunResult> more = runPoints(c, chosen, cache, exec, progress, hashes);
     points.insert(points.end(), chosen.begin(), chosen.end());
     results.insert(results.end(), more.begin(), more.end());

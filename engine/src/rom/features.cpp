@@ -1,5 +1,6 @@
 #include "annulus/rom/features.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace annulus::rom {
@@ -59,6 +60,19 @@ OutputVector softStringBaseline(const Scenario& s, const DerivedQuantities& d) {
   y[3] = (y[0] + s.operation.sealTorque_Nm) * omega * window_s;
   y[4] = lateralWeight_N_m * s.string.length_m / std::sqrt(1.0 + mu * mu);
   return y;
+}
+
+OutputVector outputWorkScale(const Scenario& s, const DerivedQuantities& d) {
+  const double omega = std::max(std::abs(d.omega_rad_s), 2.0 * kPi / 60.0);
+  const double window_s = averagingWindow_s(s);
+  OutputVector w{};
+  w.fill(1.0);
+  // A zero window (no averaging) leaves the energies at zero whatever the torque: no scaling.
+  if (window_s > 0.0) {
+    w[2] = omega * window_s / s.string.length_m;
+    w[3] = omega * window_s;
+  }
+  return w;
 }
 
 }  // namespace annulus::rom

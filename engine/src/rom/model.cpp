@@ -1,5 +1,6 @@
 #include "annulus/rom/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -269,8 +270,10 @@ ModelData fromJson(const json& j, ProblemList& problems) {
         if (om.name != outputNames()[i])
           problems.add(path + ".name", "'" + om.name + "', expected '" + outputNames()[i] + "'");
         om.target = r.string(o, path, "target");
-        if (!om.target.empty() && om.target != "residual_to_soft_string")
-          problems.add(path + ".target", "'" + om.target + "' is not supported");
+        if (om.target.empty()) om.target = kTargetResidual;
+        if (om.target != kTargetResidual && om.target != kTargetResidualPerWork)
+          problems.add(path + ".target", "'" + om.target + "' is not supported (" + kTargetResidual + " or " +
+                                             kTargetResidualPerWork + ")");
         om.targetMean = r.number(o, path, "target_mean");
         om.targetScale = r.number(o, path, "target_scale");
         if (!(om.targetScale > 0)) problems.add(path + ".target_scale", "must be > 0");
@@ -369,7 +372,7 @@ Model::Model(ModelData data, std::string sourcePath)
     throw InputError("modal_rom", e.what());
   }
   Eigen::MatrixXd X(static_cast<Eigen::Index>(n), kFeatureCount);
-  std::vector<OutputVector> baselines(n);
+  std::vector<OutputVector> baselines(n), workScales(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Scenario s = applyOperatingPoint(baseForPredict_, data_.trainingInputs[i]);
     const DerivedQuantities d = derive(s);
@@ -377,12 +380,15 @@ Model::Model(ModelData data, std::string sourcePath)
     for (int k = 0; k < kFeatureCount; ++k)
       X(static_cast<Eigen::Index>(i), k) = (f[k] - data_.featureMean[k]) / data_.featureScale[k];
     baselines[i] = softStringBaseline(s, d);
+    workScales[i] = outputWorkScale(s, d);
   }
   for (int k = 0; k < kOutputCount; ++k) {
     const OutputModel& o = data_.outputs[k];
     Eigen::VectorXd t(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i)
-      t(static_cast<Eigen::Index>(i)) = (o.observed[i] - baselines[i][k] - o.targetMean) / o.targetScale;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double w = o.workScale(workScales[i], k);
+      t(static_cast<Eigen::Index>(i)) = ((o.observed[i] - baselines[i][k]) / w - o.targetMean) / o.targetScale;
+    }
     try {
       gps_[k] = GaussianProcess(X, t, o.hyper);
     } catch (const std::runtime_error& e) {
@@ -466,7 +472,7 @@ Prediction Model::predict(const OperatingPoint& p) const {
   const DerivedQuantities d = derive(s);
   FeatureVector z = dimensionlessGroups(s, d);
   for (int k = 0; k < kFeatureCount; ++k) z[k] = (z[k] - data_.featureMean[k]) / data_.featureScale[k];
-  const OutputVector base = softStringBaseline(s, d);
+  const OutputVector base = softStringBaseline(s, d), work = outputWorkScale(s, d);
 
   Prediction out;
   out.modelName = data_.name;
@@ -495,8 +501,10 @@ Prediction Model::predict(const OperatingPoint& p) const {
     double mean = 0, var = 0;
     gps_[k].predict(z.data(), mean, var, workspace);
     const OutputModel& o = data_.outputs[k];
-    estimates[k]->mean = base[k] + o.targetMean + o.targetScale * mean;
-    estimates[k]->std = o.targetScale * std::sqrt(var) * widen;
+    const double w = o.workScale(work, k);
+    estimates[k]->mean = base[k] + w * (o.targetMean + o.targetScale * mean);
+    if (outputIsNonNegative(k)) estimates[k]->mean = std::max(0.0, estimates[k]->mean);
+    estimates[k]->std = w * o.targetScale * std::sqrt(var) * widen;
   }
   out.uncertaintyWidening = widen;
   out.recomputationSuggested = !out.inEnvelope;

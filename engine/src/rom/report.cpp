@@ -25,10 +25,12 @@ std::vector<LooPoint> leaveOneOutPredictions(const Model& m, int output) {
   std::vector<LooPoint> out(d.trainingInputs.size());
   for (std::size_t i = 0; i < out.size(); ++i) {
     const Scenario s = applyOperatingPoint(d.baseScenario, d.trainingInputs[i]);
-    const double base = softStringBaseline(s, derive(s))[static_cast<std::size_t>(output)];
+    const DerivedQuantities dq = derive(s);
+    const double base = softStringBaseline(s, dq)[static_cast<std::size_t>(output)];
+    const double w = o.workScale(outputWorkScale(s, dq), output);
     out[i].computed = o.observed[i];
-    out[i].predicted = base + o.targetMean + o.targetScale * mean(static_cast<Eigen::Index>(i));
-    out[i].std = o.targetScale * std::sqrt(std::max(0.0, var(static_cast<Eigen::Index>(i))));
+    out[i].predicted = base + w * (o.targetMean + o.targetScale * mean(static_cast<Eigen::Index>(i)));
+    out[i].std = w * o.targetScale * std::sqrt(std::max(0.0, var(static_cast<Eigen::Index>(i))));
   }
   return out;
 }

@@ -40,4 +40,18 @@ OutputVector softStringBaseline(const Scenario& s, const DerivedQuantities& d);
 
 double averagingWindow_s(const Scenario& s);
 
+// What the GP's target of each output is divided by (target "residual_to_soft_string_per_work"):
+// the energy outputs are a torque times the angle turned in the window, SFED = T_eq omega t_avg / L
+// and TREE = T_eq omega t_avg, so they are learnt as that equivalent torque T_eq (N m), which
+// follows the friction and drive torque in every regime; the rpm, which no dimensionless input
+// carries alone, then leaves the target. 1 for the other outputs. omega is floored at 1 rpm so
+// that a 0 rpm query stays finite (the calibrated envelope starts at 100 rpm).
+OutputVector outputWorkScale(const Scenario& s, const DerivedQuantities& d);
+// Friction torque, SFED, TREE and contact force cannot be negative; the deviation angle can.
+// A served mean of a non-negative output is floored at 0 (a GP fitted across the floating regime,
+// where they approach 0, can dip below it); its std is left as the GP gives it.
+inline constexpr bool outputIsNonNegative(int k) { return k != 1; }
+inline constexpr const char* kTargetResidual = "residual_to_soft_string";
+inline constexpr const char* kTargetResidualPerWork = "residual_to_soft_string_per_work";
+
 }  // namespace annulus::rom

@@ -34,8 +34,14 @@ struct CvMetrics {
 
 struct OutputModel {
   std::string name;  // outputNames() entry
-  // The GP learns t = (y - baseline - targetMean) / targetScale, baseline = softStringBaseline.
+  // target "residual_to_soft_string": the GP learns t = (y - baseline - targetMean) / targetScale,
+  // baseline = softStringBaseline; "residual_to_soft_string_per_work": t = ((y - baseline) / w -
+  // targetMean) / targetScale, w = outputWorkScale (the energies as the torque that does them).
   std::string target = "residual_to_soft_string";
+  // The w that this output's target is divided by, from outputWorkScale(s, d).
+  double workScale(const OutputVector& w, int k) const {
+    return target == kTargetResidualPerWork ? w[static_cast<std::size_t>(k)] : 1.0;
+  }
   double targetMean = 0.0;
   double targetScale = 1.0;
   GpHyperparameters hyper;
