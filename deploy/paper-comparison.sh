@@ -37,7 +37,7 @@ def canon(sets):
     for s in sets:
         k, v = s.split("=")
         if k in base and abs(float(v) - base[k]) <= 1e-12 * abs(base[k]): continue
-        keep.append(s)
+        keep.append(f"{k}={float(v):.12g}")  # one spelling per value: 9e-5 and 9e-05 are one run
     return tuple(sorted(keep))
 
 cache, t0, planning = {}, time.time(), True
