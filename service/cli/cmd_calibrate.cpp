@@ -51,18 +51,33 @@ int status(const Args& args, const std::string& configPath) {
       wall += r.result->wallTime_s;
     }
   const int missing = static_cast<int>(plan.initial.size()) - done - failed;
-  const double mean = done + failed > 0 ? wall / (done + failed) : 0.0;
-  const double etaCore_s = mean * (missing + config.adaptiveRuns);
+  int adaptiveDone = 0, adaptiveFailed = 0;
+  for (const auto& r : plan.adaptive)
+    if (r.result) {
+      (r.result->failure.empty() ? adaptiveDone : adaptiveFailed) += 1;
+      wall += r.result->wallTime_s;
+    }
+  const int adaptiveToRun = static_cast<int>(plan.adaptive.size()) - adaptiveDone - adaptiveFailed;
+  const int toChoose = config.adaptiveRuns - static_cast<int>(plan.adaptive.size());
+  const int finishedCount = done + failed + adaptiveDone + adaptiveFailed;
+  const double mean = finishedCount > 0 ? wall / finishedCount : 0.0;
+  const int left = missing + adaptiveToRun + toChoose;
+  const double etaCore_s = mean * left;
   const auto& fields = rom::operatingPointFields();
+  // Initial design first, then the adaptive points chosen so far, numbered on.
+  std::vector<const rom::PlannedRun*> all;
+  for (const auto& r : plan.initial) all.push_back(&r);
+  for (const auto& r : plan.adaptive) all.push_back(&r);
   if (args.has("json")) {
     nlohmann::json runs = nlohmann::json::array();
-    for (std::size_t i = 0; i < plan.initial.size(); ++i) {
-      const auto& r = plan.initial[i];
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const auto& r = *all[i];
       nlohmann::json inputs;
       for (const auto& f : fields) inputs[f.key] = r.point.*(f.member);
       nlohmann::json j = {{"index", i + 1},
                           {"scenario_hash", r.scenarioHash},
                           {"status", !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed"},
+                          {"design", i < plan.initial.size() ? "initial" : "adaptive"},
                           {"inputs", inputs}};
       if (r.result && r.result->failure.empty())
         j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
@@ -78,6 +93,11 @@ int status(const Args& args, const std::string& configPath) {
                                 {"failed", failed},
                                 {"to_run", missing},
                                 {"adaptive_runs", config.adaptiveRuns},
+                                {"adaptive_chosen", plan.adaptive.size()},
+                                {"adaptive_done", adaptiveDone},
+                                {"adaptive_failed", adaptiveFailed},
+                                {"adaptive_to_run", adaptiveToRun},
+                                {"adaptive_to_choose", toChoose},
                                 {"other_cached_runs", plan.otherCachedRuns},
                                 {"mean_run_wall_time_s", mean},
                                 {"remaining_wall_time_estimate_s", etaCore_s / jobs},
@@ -89,25 +109,27 @@ int status(const Args& args, const std::string& configPath) {
   }
   std::printf("calibration '%s': backend %s, cache %s\n", config.name.c_str(), config.backend.c_str(),
               plan.cacheDir.c_str());
-  std::printf("initial design: %zu runs (%s), %d done, %d failed, %d to run; then %d adaptive; %d other cached runs\n",
+  std::printf("initial design: %zu runs (%s), %d done, %d failed, %d to run; then %d adaptive: %zu chosen (%d done, "
+              "%d failed, %d to run), %d still to choose; %d other cached runs\n",
               plan.initial.size(), config.designMethod.c_str(), done, failed, missing, config.adaptiveRuns,
-              plan.otherCachedRuns);
-  if (done + failed > 0)
+              plan.adaptive.size(), adaptiveDone, adaptiveFailed, adaptiveToRun, toChoose, plan.otherCachedRuns);
+  if (finishedCount > 0)
     std::printf("mean wall time of a finished run %.0f s: the %d runs left take about %.1f h with --jobs %d\n", mean,
-                missing + config.adaptiveRuns, etaCore_s / jobs / 3600.0, jobs);
+                left, etaCore_s / jobs / 3600.0, jobs);
   std::printf("index,scenario_hash,status");
   for (const auto& f : fields) std::printf(",%s", f.key);
-  std::printf(",friction_torque_Nm,deviation_angle_deg,contact_force_N,wall_time_s\n");
-  for (std::size_t i = 0; i < plan.initial.size(); ++i) {
-    const auto& r = plan.initial[i];
+  std::printf(",friction_torque_Nm,deviation_angle_deg,contact_force_N,wall_time_s,design\n");
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const auto& r = *all[i];
     std::printf("%zu,%s,%s", i + 1, r.scenarioHash.substr(0, 12).c_str(),
                 !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed");
     for (const auto& f : fields) std::printf(",%.6g", r.point.*(f.member));
     if (r.result && r.result->failure.empty())
-      std::printf(",%.4f,%.3f,%.2f,%.1f\n", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
+      std::printf(",%.4f,%.3f,%.2f,%.1f", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
                   r.result->contactForce_N, r.result->wallTime_s);
     else
-      std::printf(",,,,\n");
+      std::printf(",,,,");
+    std::printf(",%s\n", i < plan.initial.size() ? "initial" : "adaptive");
   }
   return kExitOk;
 }

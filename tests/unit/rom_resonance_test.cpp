@@ -400,6 +400,19 @@ TEST(RomCalibrate, AResumedCalibrationTakesTheAdaptivePointsChosenBefore) {
   ASSERT_EQ(rec["fitted_to"].size(), 10u);
   ASSERT_EQ(rec["chosen"].size(), 2u);
   EXPECT_EQ(rec["chosen"][0]["rotary_speed_rpm"].get<double>(), a.trainingInputs[10].rotarySpeed_rpm);
+  // --status lists the recorded points with their runs; a round with a run missing ends the list.
+  CalibrationPlan plan = calibrationPlan(c, o.cacheDir);
+  ASSERT_EQ(plan.adaptive.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(plan.adaptive[i].scenarioHash, a.provenance.scenarioHashes[10 + i]);
+    EXPECT_TRUE(plan.adaptive[i].result.has_value());
+  }
+  EXPECT_EQ(plan.otherCachedRuns, 0);
+  fs::remove(fs::path(o.cacheDir) / (a.provenance.scenarioHashes[11] + ".json"));
+  plan = calibrationPlan(c, o.cacheDir);
+  ASSERT_EQ(plan.adaptive.size(), 2u);
+  EXPECT_FALSE(plan.adaptive[1].result.has_value());
+  EXPECT_EQ(plan.otherCachedRuns, 2) << "round 2's runs, not listed while round 1 is incomplete";
   // An edited choice is what the rerun takes (the code would not choose 333 rpm, 1111 kg/m3).
   rec["chosen"][0]["rotary_speed_rpm"] = 333.0;
   rec["chosen"][0]["density_kg_m3"] = 1111.0;

@@ -680,6 +680,30 @@ CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& c
     design.insert(r.scenarioHash);
     plan.initial.push_back(std::move(r));
   }
+  // The recorded adaptive rounds, checked as calibrate() checks them: each fitted to the finished
+  // runs before it. A round with a run still to make ends the list (the next is fitted to it).
+  std::vector<std::string> finished;
+  for (const PlannedRun& r : plan.initial)
+    if (r.result && r.result->failure.empty()) finished.push_back(r.scenarioHash);
+  for (int round = 0, added = 0; added < c.adaptiveRuns; ++round) {
+    const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
+    const fs::path record = fs::path(cacheDir) / "adaptive-rounds" / ("round-" + std::to_string(round + 1) + ".json");
+    const std::optional<std::vector<OperatingPoint>> kept = readAdaptiveRound(record, finished, batch);
+    if (!kept) break;
+    bool complete = true;
+    for (const OperatingPoint& p : *kept) {
+      PlannedRun r;
+      r.point = p;
+      r.scenarioHash = scenarioHash(applyOperatingPoint(c.baseScenario, p));
+      r.result = cache.get(r.scenarioHash);
+      design.insert(r.scenarioHash);
+      complete = complete && r.result.has_value();
+      if (r.result && r.result->failure.empty()) finished.push_back(r.scenarioHash);
+      plan.adaptive.push_back(std::move(r));
+    }
+    added += batch;
+    if (!complete) break;
+  }
   std::error_code absent;
   for (const auto& e : fs::directory_iterator(cacheDir, absent))
     if (e.is_regular_file() && e.path().extension() == ".json" && !design.count(e.path().stem().string()))

@@ -98,8 +98,9 @@ AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& 
                              const CalibrationConfig& c, const RunBackend& backend);
 
 // Where a (long, resumable) calibration stands, from its cache alone; nothing is run. The initial
-// design in order (the adaptive points depend on the fit and are only counted): each point, its
-// scenario hash and its cached result if any; plus the other runs in the cache (adaptive or added).
+// design in order, then the adaptive points chosen so far (recorded rounds; the others depend on
+// fits still to come and are only counted): each point, its scenario hash and its cached result
+// if any; plus the other runs in the cache (added, or from another design).
 struct PlannedRun {
   OperatingPoint point;
   std::string scenarioHash;
@@ -107,6 +108,9 @@ struct PlannedRun {
 };
 struct CalibrationPlan {
   std::vector<PlannedRun> initial;
+  // The adaptive points already chosen (the rounds recorded in the cache's adaptive-rounds/ that a
+  // resumed calibration would take), in order; the rest of adaptiveRuns are still to be chosen.
+  std::vector<PlannedRun> adaptive;
   int adaptiveRuns = 0;          // to come after the initial design (config)
   int otherCachedRuns = 0;       // cache entries not in the initial design
   std::string cacheDir;
