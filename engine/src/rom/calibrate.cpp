@@ -471,12 +471,11 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
     OutputModel o;
     o.name = outputNames()[k];
     o.target = targetOf(k);
-    const bool perWork = o.target == kTargetResidualPerWork;
     Eigen::VectorXd y(n), resid(n), base_k(n), work_k(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       y(i) = outputOf(results[static_cast<std::size_t>(i)], k);
       base_k(i) = ft.baselines[static_cast<std::size_t>(i)][k];
-      work_k(i) = perWork ? ft.workScales[static_cast<std::size_t>(i)][k] : 1.0;
+      work_k(i) = o.workScale(ft.workScales[static_cast<std::size_t>(i)], k);
       resid(i) = (y(i) - base_k(i)) / work_k(i);
       o.observed.push_back(y(i));
     }
@@ -653,9 +652,61 @@ Finished finishedRuns(const std::vector<OperatingPoint>& points, const std::vect
   return f;
 }
 
-}  // namespace
+// One adaptive round's choice: the batch of candidates where the surrogate fitted to the finished
+// runs is least sure (largest predictive std relative to the output's signal std, max over
+// outputs), chosen greedily, each conditioning the GPs as if already observed (the variance does
+// not depend on the observed value), so a batch spreads out.
+std::vector<OperatingPoint> chooseAdaptivePoints(const CalibrationConfig& c, const Finished& now, int dims, int round,
+                                                 int batch) {
+  const ModelData fit = fitSurrogate(c, now.points, now.results);
+  const Model model(fit);
+  const Eigen::MatrixXd candUnit = sobol(c.candidates, std::min(dims, kSobolMaxDimension),
+                                         1 + c.initialRuns + round * c.candidates);
+  const std::vector<OperatingPoint> cand = mapDesign(candUnit, c);
+  std::vector<FeatureVector> candZ;
+  for (const auto& op : cand) candZ.push_back(model.normalisedFeatures(op));
+  std::vector<GaussianProcess> gps;
+  for (int k = 0; k < kOutputCount; ++k) gps.push_back(model.gp(k));
+  std::vector<OperatingPoint> chosen;
+  std::vector<bool> taken(cand.size(), false);
+  for (int b = 0; b < batch; ++b) {
+    std::size_t best = 0;
+    double bestScore = -1.0;
+    for (std::size_t i = 0; i < cand.size(); ++i) {
+      if (taken[i]) continue;
+      double score = 0.0;
+      for (int k = 0; k < kOutputCount; ++k) {
+        double m = 0, v = 0;
+        gps[k].predict(candZ[i].data(), m, v);
+        score = std::max(score, std::sqrt(v / gps[k].hyperparameters().signalVariance));
+      }
+      if (score > bestScore) {
+        bestScore = score;
+        best = i;
+      }
+    }
+    taken[best] = true;
+    chosen.push_back(cand[best]);
+    for (int k = 0; k < kOutputCount; ++k) {
+      Eigen::MatrixXd X(gps[k].size() + 1, kFeatureCount);
+      X.topRows(gps[k].size()) = gps[k].inputs();
+      for (int j = 0; j < kFeatureCount; ++j) X(gps[k].size(), j) = candZ[best][j];
+      Eigen::VectorXd t(gps[k].size() + 1);
+      t.head(gps[k].size()) = gps[k].targets();
+      double m = 0, v = 0;
+      gps[k].predict(candZ[best].data(), m, v);
+      t(gps[k].size()) = m;
+      gps[k] = GaussianProcess(X, t, gps[k].hyperparameters());
+    }
+  }
+  return chosen;
+}
 
-namespace {
+// Where round `round` (0-based) of the adaptive design is recorded in a run cache.
+fs::path adaptiveRoundPath(const std::string& cacheDir, int round) {
+  return fs::path(cacheDir) / "adaptive-rounds" / ("round-" + std::to_string(round + 1) + ".json");
+}
+
 Eigen::MatrixXd initialDesign(const CalibrationConfig& c, int dims) {
   return c.designMethod == "sobol" ? sobol(c.initialRuns, dims, 1)  // skip the origin (a corner)
                                    : maximinLatinHypercube(c.initialRuns, dims, c.seed);
@@ -687,8 +738,8 @@ CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& c
     if (r.result && r.result->failure.empty()) finished.push_back(r.scenarioHash);
   for (int round = 0, added = 0; added < c.adaptiveRuns; ++round) {
     const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
-    const fs::path record = fs::path(cacheDir) / "adaptive-rounds" / ("round-" + std::to_string(round + 1) + ".json");
-    const std::optional<std::vector<OperatingPoint>> kept = readAdaptiveRound(record, finished, batch);
+    const std::optional<std::vector<OperatingPoint>> kept =
+        readAdaptiveRound(adaptiveRoundPath(cacheDir, round), finished, batch);
     if (!kept) break;
     bool complete = true;
     for (const OperatingPoint& p : *kept) {
@@ -750,13 +801,9 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   if (!opt.addedRuns.empty())
     progress.note(std::to_string(addedCount) + " added runs joined the design");
 
-  // Adaptive rounds: fit, then add the candidates where the surrogate is least sure (largest
-  // predictive std relative to the output's signal std, max over outputs). Within a round, points
-  // are chosen greedily, each conditioning the GPs as if already observed (variance does not
-  // depend on the observed value), so a batch spreads out.
-  //
-  // Each round's choice is kept in the cache (adaptive-rounds/round-N.json, with the runs it was fitted
-  // to): a resumed calibration takes the points already chosen instead of choosing again, so a
+  // Adaptive rounds: fit, then add the candidates where the surrogate is least sure
+  // (chooseAdaptivePoints). Each round's choice is kept in the cache (adaptive-rounds/round-N.json,
+  // with the runs it was fitted to): a resumed calibration takes the points already chosen instead of choosing again, so a
   // change in the surrogate's code between sessions never turns runs already made into new ones.
   // A record fitted to other runs (another design) is ignored and overwritten.
   int added = 0;
@@ -764,62 +811,18 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   while (added < c.adaptiveRuns) {
     const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
     const Finished now = finishedRuns(points, results, hashes);
-    const fs::path recordPath =
-        fs::path(cache.dir()) / "adaptive-rounds" / ("round-" + std::to_string(round + 1) + ".json");
-    if (std::optional<std::vector<OperatingPoint>> kept = readAdaptiveRound(recordPath, now.hashes, batch)) {
-      progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(kept->size()) +
-                    " points chosen before (" + recordPath.filename().string() + ")");
-      const std::vector<RunResult> more = runPoints(c, *kept, cache, exec, progress, hashes);
-      points.insert(points.end(), kept->begin(), kept->end());
-      results.insert(results.end(), more.begin(), more.end());
-      added += batch;
-      ++round;
-      continue;
-    }
-    const ModelData fit = fitSurrogate(c, now.points, now.results);
-    const Model model(fit);
-    const Eigen::MatrixXd candUnit = sobol(c.candidates, std::min(dims, kSobolMaxDimension),
-                                           1 + c.initialRuns + round * c.candidates);
-    const std::vector<OperatingPoint> cand = mapDesign(candUnit, c);
-    std::vector<FeatureVector> candZ;
-    for (const auto& op : cand) candZ.push_back(model.normalisedFeatures(op));
-    std::vector<GaussianProcess> gps;
-    for (int k = 0; k < kOutputCount; ++k) gps.push_back(model.gp(k));
+    const fs::path recordPath = adaptiveRoundPath(cache.dir(), round);
     std::vector<OperatingPoint> chosen;
-    std::vector<bool> taken(cand.size(), false);
-    for (int b = 0; b < batch; ++b) {
-      std::size_t best = 0;
-      double bestScore = -1.0;
-      for (std::size_t i = 0; i < cand.size(); ++i) {
-        if (taken[i]) continue;
-        double score = 0.0;
-        for (int k = 0; k < kOutputCount; ++k) {
-          double m = 0, v = 0;
-          gps[k].predict(candZ[i].data(), m, v);
-          score = std::max(score, std::sqrt(v / gps[k].hyperparameters().signalVariance));
-        }
-        if (score > bestScore) {
-          bestScore = score;
-          best = i;
-        }
-      }
-      taken[best] = true;
-      chosen.push_back(cand[best]);
-      for (int k = 0; k < kOutputCount; ++k) {
-        Eigen::MatrixXd X(gps[k].size() + 1, kFeatureCount);
-        X.topRows(gps[k].size()) = gps[k].inputs();
-        for (int j = 0; j < kFeatureCount; ++j) X(gps[k].size(), j) = candZ[best][j];
-        Eigen::VectorXd t(gps[k].size() + 1);
-        t.head(gps[k].size()) = gps[k].targets();
-        double m = 0, v = 0;
-        gps[k].predict(candZ[best].data(), m, v);
-        t(gps[k].size()) = m;
-        gps[k] = GaussianProcess(X, t, gps[k].hyperparameters());
-      }
+    if (std::optional<std::vector<OperatingPoint>> kept = readAdaptiveRound(recordPath, now.hashes, batch)) {
+      chosen = std::move(*kept);
+      progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(chosen.size()) +
+                    " points chosen before (" + recordPath.filename().string() + ")");
+    } else {
+      chosen = chooseAdaptivePoints(c, now, dims, round, batch);
+      progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(chosen.size()) +
+                    " points where the surrogate is least sure");
+      writeAdaptiveRound(recordPath, now.hashes, chosen);
     }
-    progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(chosen.size()) +
-                  " points where the surrogate is least sure");
-    writeAdaptiveRound(recordPath, now.hashes, chosen);
     const std::vector<RunResult> more = runPoints(c, chosen, cache, exec, progress, hashes);
     points.insert(points.end(), chosen.begin(), chosen.end());
     results.insert(results.end(), more.begin(), more.end());
