@@ -61,6 +61,11 @@ TEST(RecomputationService, SubmitWatchCompleteGetListAndIdempotentRetry) {
   const fs::path dir = freshDir("basic");
   Server server(config(dir.string()));
   auto st = stub(server);
+  // One worker: a long run submitted first holds the short one QUEUED until it is cancelled, so
+  // the watch sees the short job before it ends however fast or loaded the machine is (a short
+  // job alone can end before the watch opens, and then the watch rightly sends one update).
+  v1::Recomputation blocker;
+  ASSERT_TRUE(submit(*st, dryScenario(4.9, 400), "blocker", &blocker).ok());
   v1::Recomputation job;
   ASSERT_TRUE(submit(*st, dryScenario(0.05, 20), "req-42", &job).ok());
   EXPECT_EQ(job.name().rfind("recomputations/", 0), 0u);
@@ -76,11 +81,20 @@ TEST(RecomputationService, SubmitWatchCompleteGetListAndIdempotentRetry) {
   v1::Recomputation update;
   int updates = 0;
   v1::RecomputationState last = v1::RECOMPUTATION_STATE_UNSPECIFIED;
+  v1::RecomputationState first = v1::RECOMPUTATION_STATE_UNSPECIFIED;
   while (reader->Read(&update)) {
-    ++updates;
+    if (++updates == 1) {
+      first = update.state();
+      grpc::ClientContext cctx;
+      v1::CancelRecomputationRequest c;
+      c.set_name(blocker.name());
+      v1::Recomputation cancelled;
+      ASSERT_TRUE(st->CancelRecomputation(&cctx, c, &cancelled).ok());
+    }
     last = update.state();
   }
   ASSERT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(first, v1::RECOMPUTATION_STATE_QUEUED);
   EXPECT_GE(updates, 2);
   EXPECT_EQ(last, v1::RECOMPUTATION_STATE_SUCCEEDED);
 
