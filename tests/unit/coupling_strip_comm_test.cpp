@@ -75,21 +75,24 @@ class ThreadComm final : public StripComm {
 
 // A 1.5 m vertical pipe, plucked laterally and spinning, with 3 strips: of 2 ranks, rank 0 owns
 // strips 0 and 2, rank 1 strip 1.
-Scenario scenario() {
-  return loadScenarioText(R"(
+Scenario scenario(int strips = 3, double flowRate_L_min = 0.0) {
+  std::string text = R"(
 name: strip-comm
 well: {hole_diameter_m: 0.076, inclination_deg: 0.0,
        formation: {youngs_modulus_Pa: 52.0e9, poisson_ratio: 0.26}}
 string: {length_m: 1.5, outer_diameter_m: 0.071, inner_diameter_m: 0.061, elements: 12,
          material: {youngs_modulus_Pa: 205.0e9, poisson_ratio: 0.29, density_kg_m3: 7850}}
-fluid: {density_kg_m3: 1000, flow_rate_L_min: 0,
+fluid: {density_kg_m3: 1000, flow_rate_L_min: FLOW,
         rheology: {model: newtonian, kinematic_viscosity_m2_s: 1.0e-6},
-        particle_spacing_m: 0.0006, strips: 3}
+        particle_spacing_m: 0.0006, strips: STRIPS}
 operation: {rotary_speed_rpm: 300, feed_force_N: 0, pump_pressure_Pa: 0}
 contact: {friction_coefficient: 0.3}
 boundary: {top_lateral: centred, bit_lateral: centred}
 simulation: {end_time_s: 0.1, output_interval_s: 0.001, rho_infinity: 1.0}
-)");
+)";
+  text.replace(text.find("FLOW"), 4, std::to_string(flowRate_L_min));
+  text.replace(text.find("STRIPS"), 6, std::to_string(strips));
+  return loadScenarioText(text);
 }
 
 struct Outcome {
@@ -102,13 +105,13 @@ struct Outcome {
   std::string error;
 };
 
-Outcome run(std::shared_ptr<StripComm> comm, int couplingSteps, std::function<bool()> cancelled = {}) {
+Outcome run(std::shared_ptr<StripComm> comm, int couplingSteps, std::function<bool()> cancelled = {},
+            int threads = 1, const Scenario& s = scenario()) {
 #ifdef _OPENMP
-  omp_set_num_threads(1);  // this thread's regions: the comparison is about the ranks
+  omp_set_num_threads(threads);  // this thread's regions (1: the comparison is about the ranks)
 #endif
   Outcome o;
   try {
-    const Scenario s = scenario();
     const DerivedQuantities d = derive(s);
     CouplingOptions co;
     co.couplingStep_s = 5e-4;
@@ -216,3 +219,25 @@ TEST(StripComm, ACancellationSeenByOneRankEndsEveryRank) {
   });
   for (std::size_t r = 0; r < ranks.size(); ++r) EXPECT_EQ(ranks[r].error, "cancelled") << "rank " << r;
 }
+
+#ifdef _OPENMP
+TEST(StripComm, OneStripOnTwoThreadsGivesTheOneThreadRunBitForBit) {
+  // Fewer strips than threads: the strip's own particle loops take the threads (chunked, with the
+  // wall loads summed in particle order), and the result must not depend on how many there are.
+  // With an axial flow, the axial field's viscous step reads its neighbours' old values.
+  const Scenario s = scenario(1, 40.0);
+  const Outcome one = run(nullptr, 4, {}, 1, s);
+  const Outcome two = run(nullptr, 4, {}, 2, s);
+  ASSERT_TRUE(one.error.empty()) << one.error;
+  ASSERT_TRUE(two.error.empty()) << two.error;
+  ASSERT_GT(one.fluidSteps, 0);
+  EXPECT_TRUE(two.q == one.q) << "max position difference " << (two.q - one.q).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(two.v == one.v);
+  EXPECT_EQ(two.iterations, one.iterations);
+  EXPECT_EQ(two.torque, one.torque);
+  EXPECT_TRUE(two.force == one.force);
+  ASSERT_EQ(two.ownedParticles.size(), 1u);
+  EXPECT_TRUE(two.ownedParticles[0] == one.ownedParticles[0]);
+  omp_set_num_threads(1);
+}
+#endif

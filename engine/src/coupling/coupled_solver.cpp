@@ -11,6 +11,10 @@
 #include "annulus/fluid/rheology.hpp"
 #include "annulus/structure/assembly.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace annulus::coupling {
 
 using structure::kDofPerNode;
@@ -23,6 +27,24 @@ namespace {
 
 double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+// Strips go to threads whole when there are enough of them to keep every thread busy; fewer
+// strips than threads are taken one at a time, each with all threads in its own particle loops.
+// (An outer region over 1 strip on 2 threads left one thread idle at its barrier and ran the
+// strip's loops on one, nested regions being inactive: 2 threads were no faster than 1. An outer
+// region made inactive by an if clause is no better: libgomp then starts a new team of threads
+// for every inner region, 0.4 ms each on this machine.)
+template <class Body>
+void forEachStrip(int owned, Body&& body) {
+#ifdef _OPENMP
+  if (owned >= omp_get_max_threads() && owned > 1) {
+#pragma omp parallel for schedule(dynamic)
+    for (int i = 0; i < owned; ++i) body(i);
+    return;
+  }
+#endif
+  for (int i = 0; i < owned; ++i) body(i);
 }
 
 }  // namespace
@@ -144,8 +166,7 @@ void CoupledSolver::relocateStrips() {
   for (int k = 0; k < K; ++k) reports_[static_cast<std::size_t>(k)].eccentricity = targetOf(k).norm() / clearance_m_;
   const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
-#pragma omp parallel for schedule(dynamic)
-  for (int i = 0; i < owned; ++i) {
+  forEachStrip(owned, [&](int i) {
     try {
       const int k = owned_[static_cast<std::size_t>(i)];
       fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
@@ -174,7 +195,7 @@ void CoupledSolver::relocateStrips() {
 #pragma omp critical(annulus_coupling_failure)
       if (!failure) failure = std::current_exception();
     }
-  }
+  });
   agreeOnFailure(failure, "moving the strips to the settled pipe");
   trial_.clear();
 }
@@ -237,8 +258,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   long long fluidSteps = 0;
   const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
-#pragma omp parallel for schedule(dynamic) reduction(+ : fluidSteps)
-  for (int i = 0; i < owned; ++i) {
+  std::vector<long long> stepsOf(static_cast<std::size_t>(owned), 0);
+  forEachStrip(owned, [&](int i) {
    try {
     const int k = owned_[static_cast<std::size_t>(i)];
     fluid::MpsSolver& strip = *trial_[static_cast<std::size_t>(k)];
@@ -281,7 +302,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       ++sub;
     }
     strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u1.x(), u1.y(), 0.0), sw(k));
-    fluidSteps += sub;
+    stepsOf[static_cast<std::size_t>(i)] = sub;
     qx(k) = force.x() / h;
     qy(k) = force.y() / h;
     qt(k) = torque / h;
@@ -310,7 +331,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
 #pragma omp critical(annulus_coupling_failure)
     if (!failure) failure = std::current_exception();
    }
-  }
+  });
+  for (const long long n : stepsOf) fluidSteps += n;
   agreeOnFailure(failure, "advancing the fluid strips");
   if (comm_->size() > 1) {
     // Each rank fills its own strips and -0.0 elsewhere (x + -0.0 == x exactly): the sum over the
@@ -478,6 +500,9 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   Eigen::VectorXd L = load_;
   double residual = 0.0;
   int it = 0;
+  // Every iteration starts its strips from the saved states at the same positions, so each would
+  // rebuild the same neighbour list: build it once, in the saved state, for all of them.
+  for (const int k : owned_) fluid_[static_cast<std::size_t>(k)]->refreshNeighbours();
   try {
     for (; it < options_.maxIterations; ++it) {
       structure_->restore(start);

@@ -28,8 +28,6 @@ inline double surelyBeyond2(double re_m) { return re_m * re_m * (1.0 + 1e-9); }
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
-using detail::maxThreads;
-using detail::threadId;
 
 void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) {
   for (std::size_t w = 0; w < into.size(); ++w) {
@@ -40,6 +38,22 @@ void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) 
   }
 }
 }  // namespace
+
+int MpsSolver::LoadTerms::prepare(int particles) {
+  count_ = (particles + detail::kParticleChunk - 1) / detail::kParticleChunk;
+  if (static_cast<int>(chunks_.size()) < count_) chunks_.resize(static_cast<std::size_t>(count_));
+  for (int c = 0; c < count_; ++c) chunks_[static_cast<std::size_t>(c)].clear();
+  return count_;
+}
+
+void MpsSolver::LoadTerms::sumInto(std::vector<WallLoad>& loads) const {
+  for (int c = 0; c < count_; ++c)
+    for (const LoadTerm& t : chunks_[static_cast<std::size_t>(c)]) {
+      WallLoad& l = loads[static_cast<std::size_t>(t.wall)];
+      (t.kind == LoadTerm::Viscous ? l.viscousForce_N : l.guardForce_N) += t.force_N;
+      l.torque_Nm += t.torque_Nm;
+    }
+}
 
 struct MpsSolver::PpeState {
   PressureSolver solver;
@@ -135,7 +149,7 @@ void MpsSolver::setWallMotion(int wall, const Vec3& centre_m, const Vec3& veloci
 void MpsSolver::updateWallParticles() {
   ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Fluid) continue;
     const Wall& w = domain_.walls[ps.wall[i]];
@@ -227,7 +241,7 @@ void MpsSolver::computeViscosity() {
     std::fill(ps.viscosity_Pa_s.begin(), ps.viscosity_Pa_s.end(), fluid_.rheology.viscosity_Pa_s);
     return;
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(shearRate_1_s(i));
@@ -249,7 +263,7 @@ double MpsSolver::viscousDissipationRate_W() const {
   if (neighbours_.offsets().size() != ps.size() + 1) return 0.0;  // before the first step
   const double volume = particleMass_kg_ / fluid_.density_kg_m3;
   std::vector<double> rate(static_cast<std::size_t>(n), 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     const double g = shearRate_1_s(i);
@@ -272,13 +286,17 @@ void MpsSolver::predictVelocity(double dt) {
   const bool axial = options_.axialField;
   const double mass = particleMass_kg_;
   const double cut2 = surelyBeyond2(reLarge_m_);
-  // Per-thread partial loads, merged in thread order so the sum is the same every run.
-  std::vector<std::vector<WallLoad>> partial(static_cast<std::size_t>(maxThreads()), std::vector<WallLoad>(loads_.size()));
-#pragma omp parallel
-  {
-    std::vector<WallLoad>& local = partial[static_cast<std::size_t>(threadId())];
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
+  // The wall's terms are recorded per chunk of particles and summed in particle order after the
+  // loop: the same sums bit for bit on any number of threads.
+  const int chunks = loadTerms_.prepare(n);
+  // The axial increments are applied after the loop: every particle's Laplacian reads the
+  // velocities at the start of the step (updated in place, a neighbour's read the new or the old
+  // value depending on which thread got there first).
+  if (axial) axialIncrement_m_s_.assign(static_cast<std::size_t>(n), 0.0);
+#pragma omp parallel for schedule(static, 1)
+  for (int c = 0; c < chunks; ++c) {
+    std::vector<LoadTerm>& terms = loadTerms_.chunk(c);
+    for (int i = c * detail::kParticleChunk, end = std::min(n, i + detail::kParticleChunk); i < end; ++i) {
       if (ps.kind[i] != ParticleKind::Fluid) continue;
       Vec3 lap = Vec3::Zero();
       double lapW = 0.0;
@@ -316,15 +334,17 @@ void MpsSolver::predictVelocity(double dt) {
         const Vec3 force = -mass * kLap * term;
         const double depth = -wall.surface.signedDistance_m(ps.position_m[j], wall.centre_m);
         const Vec3 xs = ps.position_m[j] + depth * wall.surface.fluidNormal(ps.position_m[j], wall.centre_m);
-        WallLoad& load = local[ps.wall[j]];
-        load.viscousForce_N += force;
-        load.torque_Nm += (xs - wall.centre_m).cross(force);
+        terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
       }
       predicted_m_s_[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
-      if (axial) ps.axialVelocity_m_s[i] += dt * kLap * lapW;
+      if (axial) axialIncrement_m_s_[static_cast<std::size_t>(i)] = dt * kLap * lapW;
     }
   }
-  for (const auto& local : partial) mergeLoads(loads_, local);
+  if (axial)
+    for (int i = 0; i < n; ++i) ps.axialVelocity_m_s[i] += axialIncrement_m_s_[static_cast<std::size_t>(i)];
+  std::vector<WallLoad> local(loads_.size());
+  loadTerms_.sumInto(local);
+  mergeLoads(loads_, local);
 }
 
 void MpsSolver::imposeAxialFlowRate(double dt) {
@@ -388,15 +408,15 @@ void MpsSolver::applyGuards(double dt) {
   const double l = domain_.spacing_m;
   const double mass = particleMass_kg_;
   // The wall takes the opposite of every impulse a guard gives a fluid particle, applied where
-  // the particle meets the wall; per-thread partials merged in thread order (deterministic).
-  std::vector<std::vector<WallLoad>> partial(static_cast<std::size_t>(maxThreads()), std::vector<WallLoad>(loads_.size()));
-  auto react = [&](std::vector<WallLoad>& local, int wall, const Vec3& at, const Vec3& dv) {
+  // the particle meets the wall; recorded per chunk of particles and summed in particle order
+  // (the same sums on any number of threads).
+  std::vector<WallLoad> local(loads_.size());
+  auto react = [&](std::vector<LoadTerm>& terms, int wall, const Vec3& at, const Vec3& dv) {
     const Wall& w = domain_.walls[static_cast<std::size_t>(wall)];
     const Vec3 force = -mass * dv / dt;
     const double depth = -w.surface.signedDistance_m(at, w.centre_m);
     const Vec3 xs = at + depth * w.surface.fluidNormal(at, w.centre_m);
-    local[static_cast<std::size_t>(wall)].guardForce_N += force;
-    local[static_cast<std::size_t>(wall)].torque_Nm += (xs - w.centre_m).cross(force);
+    terms.push_back(LoadTerm{wall, LoadTerm::Guard, force, (xs - w.centre_m).cross(force)});
   };
   if (options_.collisionGuard) {
     const double limit = options_.collisionDistanceFactor * l;
@@ -405,11 +425,11 @@ void MpsSolver::applyGuards(double dt) {
     const auto& nb = neighbours_.indices();
     std::vector<Vec3> kick(static_cast<std::size_t>(n), Vec3::Zero());
     const double cut2 = surelyBeyond2(limit);
-#pragma omp parallel
-    {
-      std::vector<WallLoad>& local = partial[static_cast<std::size_t>(threadId())];
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) {
+    const int chunks = loadTerms_.prepare(n);
+#pragma omp parallel for schedule(static, 1)
+    for (int c = 0; c < chunks; ++c) {
+      std::vector<LoadTerm>& terms = loadTerms_.chunk(c);
+      for (int i = c * detail::kParticleChunk, end = std::min(n, i + detail::kParticleChunk); i < end; ++i) {
         if (ps.kind[i] != ParticleKind::Fluid) continue;
         for (int s = off[i]; s < off[i + 1]; ++s) {
           const int j = nb[s];
@@ -429,11 +449,12 @@ void MpsSolver::applyGuards(double dt) {
           }
           const Vec3 dv = -(1.0 + e) * approach * unit;
           kick[i] += dv;
-          if (ps.wall[j] >= 0) react(local, ps.wall[j], ps.position_m[j], dv);
+          if (ps.wall[j] >= 0) react(terms, ps.wall[j], ps.position_m[j], dv);
         }
       }
     }
-#pragma omp parallel for schedule(static)
+    loadTerms_.sumInto(local);
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
     for (int i = 0; i < n; ++i) {
       if (ps.kind[i] != ParticleKind::Fluid) continue;
       predicted_m_s_[i] += kick[i];
@@ -443,11 +464,11 @@ void MpsSolver::applyGuards(double dt) {
   }
   if (options_.wallClearanceGuard) {
     const double clearance = options_.wallClearanceFactor * l;
-#pragma omp parallel
-    {
-      std::vector<WallLoad>& local = partial[static_cast<std::size_t>(threadId())];
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) {
+    const int chunks = loadTerms_.prepare(n);
+#pragma omp parallel for schedule(static, 1)
+    for (int c = 0; c < chunks; ++c) {
+      std::vector<LoadTerm>& terms = loadTerms_.chunk(c);
+      for (int i = c * detail::kParticleChunk, end = std::min(n, i + detail::kParticleChunk); i < end; ++i) {
         if (ps.kind[i] != ParticleKind::Fluid) continue;
         for (std::size_t k = 0; k < domain_.walls.size(); ++k) {
           const Wall& w = domain_.walls[k];
@@ -459,12 +480,13 @@ void MpsSolver::applyGuards(double dt) {
           if (vn >= 0.0) continue;
           const Vec3 dv = -vn * normal;
           predicted_m_s_[i] += dv;
-          react(local, static_cast<int>(k), ps.position_m[i], dv);
+          react(terms, static_cast<int>(k), ps.position_m[i], dv);
         }
       }
     }
+    loadTerms_.sumInto(local);
   }
-  for (const auto& local : partial) mergeLoads(loads_, local);
+  mergeLoads(loads_, local);
 }
 
 void MpsSolver::buildSmallPairs() {
@@ -491,7 +513,7 @@ void MpsSolver::computeNumberDensity() {
   const bool free = !domain_.closed;
   const bool initialiseReference = wallReferenceDensity_.size() != ps.size();
   if (initialiseReference) wallReferenceDensity_.assign(ps.size(), n0Small_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy) {
       ps.numberDensity[i] = n0Small_;
@@ -549,7 +571,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   // Closed domains only: next to a free surface the moment matrix is near singular and the
   // corrected form raised the tank's pressure noise (0.013 -> 0.023 of rho g H).
   const bool correctedDivergence = options_.correctedDivergence && domain_.closed;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
     // Wall particles never move, so a density error built into the wall lattice (curvature,
@@ -617,7 +639,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   // Matrix: a_ij = 2d/(lambda n0) w_ij, diagonal over every pressure-carrying neighbour.
   const double kLap = 2.0 * d / (lambdaSmall_m2_ * n0Small_);
   std::vector<int> colCount(static_cast<std::size_t>(count) + 1, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int k = 0; k < count; ++k) {
     const int i = sys.particleOf[k];
     int c = 1;
@@ -632,7 +654,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   a.resize(count, count);
   a.resizeNonZeros(colCount[count]);
   std::copy(colCount.begin(), colCount.end(), a.outerIndexPtr());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int k = 0; k < count; ++k) {
     const int i = sys.particleOf[k];
     std::vector<std::pair<int, double>> col;
@@ -702,7 +724,7 @@ void MpsSolver::correctVelocity(double dt) {
   const bool corrected = options_.correctedGradient;
   const bool useMin = options_.minPressureGradient;
   std::vector<Vec3> gradient(static_cast<std::size_t>(n), Vec3::Zero());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     double pRef = ps.pressure_Pa[i];
@@ -742,7 +764,7 @@ void MpsSolver::correctVelocity(double dt) {
     }
     gradient[i] = grad;
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     const Vec3 correction = -dt / rho * gradient[i];
@@ -789,7 +811,7 @@ void MpsSolver::enforceKinematicMomentum(double dt) {
   Vec3 delta = required / enclosed - mean;
   delta.z() = 0.0;
   const double rho = fluid_.density_kg_m3;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy) continue;
     ps.pressure_Pa[i] -= rho / dt * delta.dot(box_.displacement(centroid, ps.position_m[i]));
@@ -850,7 +872,7 @@ void MpsSolver::shiftParticles(double dt) {
   const auto& nb = neighbours_.indices();
   std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
   const double cut2 = surelyBeyond2(reSmall_m_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid || surface_[i]) continue;
     bool nearSurface = false;
@@ -874,7 +896,7 @@ void MpsSolver::shiftParticles(double dt) {
     if (len > cap) delta *= cap / len;
     shift[i] = delta;
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     ps.position_m[i] += shift[i];
@@ -896,7 +918,7 @@ void MpsSolver::relaxParticles(int iterations) {
     if (it % 4 == 0) neighbours_.build(ps.position_m, reSmall_m_ + l, d, box_);
     const auto& off = neighbours_.offsets();
     const auto& nb = neighbours_.indices();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
     for (int i = 0; i < n; ++i) {
       shift[i] = Vec3::Zero();
       if (ps.kind[i] != ParticleKind::Fluid) continue;
@@ -912,7 +934,7 @@ void MpsSolver::relaxParticles(int iterations) {
       if (len > 0.05 * l) delta *= 0.05 * l / len;
       shift[i] = delta;
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
     for (int i = 0; i < n; ++i) {
       if (ps.kind[i] != ParticleKind::Fluid) continue;
       ps.position_m[i] += shift[i];
@@ -927,6 +949,25 @@ void MpsSolver::relaxParticles(int iterations) {
   stableStepCache_s_ = -1.0;
 }
 
+bool MpsSolver::refreshNeighbours() {
+  const ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  // Verlet list: the search radius carries a skin, and the list is rebuilt only once some
+  // particle (fluid or moving wall) has moved half the skin since the last build.
+  const double skin = options_.neighbourSkinFactor * domain_.spacing_m;
+  double maxMove2 = 0.0;
+  if (builtAt_.size() == ps.size()) {
+#pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : maxMove2)
+    for (int i = 0; i < n; ++i) maxMove2 = std::max(maxMove2, box_.displacement(builtAt_[i], ps.position_m[i]).squaredNorm());
+  }
+  // A step moves particles by at most ~0.25 l (Courant 0.2 plus the pressure correction), so the
+  // list must also cover the motion within this step.
+  if (builtAt_.size() == ps.size() && 2.0 * std::sqrt(maxMove2) + 0.5 * domain_.spacing_m <= skin) return false;
+  neighbours_.build(ps.position_m, reLarge_m_ + skin, domain_.dimension, box_);
+  builtAt_ = ps.position_m;
+  return true;
+}
+
 StepReport MpsSolver::step(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("fluid.timeStep_s", "must be positive and finite");
   densityReferenceStep_s_ = std::max(dt, stableTimeStep_s());
@@ -936,25 +977,11 @@ StepReport MpsSolver::step(double dt) {
   for (WallLoad& l : loads_) l = WallLoad{};
   ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
-  // Verlet list: the search radius carries a skin, and the list is rebuilt only once some
-  // particle (fluid or moving wall) has moved half the skin since the last build.
-  const double skin = options_.neighbourSkinFactor * domain_.spacing_m;
-  double maxMove2 = 0.0;
-  if (builtAt_.size() == ps.size()) {
-#pragma omp parallel for schedule(static) reduction(max : maxMove2)
-    for (int i = 0; i < n; ++i) maxMove2 = std::max(maxMove2, box_.displacement(builtAt_[i], ps.position_m[i]).squaredNorm());
-  }
-  // A step moves particles by at most ~0.25 l (Courant 0.2 plus the pressure correction), so the
-  // list must also cover the motion within this step.
-  if (builtAt_.size() != ps.size() || 2.0 * std::sqrt(maxMove2) + 0.5 * domain_.spacing_m > skin) {
-    neighbours_.build(ps.position_m, reLarge_m_ + skin, domain_.dimension, box_);
-    builtAt_ = ps.position_m;
-    ++report.neighbourBuilds;
-  }
+  if (refreshNeighbours()) ++report.neighbourBuilds;
   computeViscosity();
   predictVelocity(dt);
   imposeAxialFlowRate(dt);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     ps.position_m[i] += dt * predicted_m_s_[i];

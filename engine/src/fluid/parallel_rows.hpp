@@ -20,26 +20,25 @@ inline int threadId() { return 0; }
 inline int threadCount() { return 1; }
 #endif
 
+// Particle loops are scheduled in chunks of this many: in a strip the fluid particles come first
+// and the wall and dummy particles after them, so halves of the index range (schedule(static))
+// gave one thread all the fluid and left the other waiting.
+constexpr int kParticleChunk = 64;
+
 // row(i, out) appends the entries of row i to out. On return entries[offsets[i] .. offsets[i+1])
-// is row i; blocks is per-thread scratch kept by the caller between builds.
+// is row i; blocks is scratch kept by the caller between builds. The rows are collected in
+// blocks of kParticleChunk items handed to the threads in turn (rows cost unevenly: fluid rows
+// are full, wall rows half, dummy rows often empty) and joined in order.
 template <class T, class Row>
 void buildRows(int n, std::vector<std::vector<T>>& blocks, std::vector<int>& offsets, std::vector<T>& entries, Row&& row) {
   offsets.assign(static_cast<std::size_t>(n) + 1, 0);
-  const int threads = maxThreads();
-  if (static_cast<int>(blocks.size()) < threads) blocks.resize(static_cast<std::size_t>(threads));
-  std::vector<int> blockBegin(static_cast<std::size_t>(threads), n);
-  int used = 1;
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = threadId(), nt = threadCount();
-#pragma omp single
-    used = nt;
-    const int begin = static_cast<int>(static_cast<long>(n) * t / nt);
-    const int end = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
-    blockBegin[static_cast<std::size_t>(t)] = begin;
-    std::vector<T>& local = blocks[static_cast<std::size_t>(t)];
+  const int count = (n + kParticleChunk - 1) / kParticleChunk;
+  if (static_cast<int>(blocks.size()) < count) blocks.resize(static_cast<std::size_t>(count));
+#pragma omp parallel for schedule(static, 1)
+  for (int b = 0; b < count; ++b) {
+    std::vector<T>& local = blocks[static_cast<std::size_t>(b)];
     local.clear();
-    for (int i = begin; i < end; ++i) {
+    for (int i = b * kParticleChunk, end = std::min(n, i + kParticleChunk); i < end; ++i) {
       const std::size_t before = local.size();
       row(i, local);
       offsets[static_cast<std::size_t>(i) + 1] = static_cast<int>(local.size() - before);
@@ -47,11 +46,10 @@ void buildRows(int n, std::vector<std::vector<T>>& blocks, std::vector<int>& off
   }
   for (int i = 0; i < n; ++i) offsets[static_cast<std::size_t>(i) + 1] += offsets[static_cast<std::size_t>(i)];
   entries.resize(static_cast<std::size_t>(offsets[static_cast<std::size_t>(n)]));
-#pragma omp parallel num_threads(threads)
-  for (int t = threadId(); t < used; t += threadCount()) {
-    const std::vector<T>& local = blocks[static_cast<std::size_t>(t)];
-    const int begin = blockBegin[static_cast<std::size_t>(t)];
-    if (begin < n) std::copy(local.begin(), local.end(), entries.begin() + offsets[static_cast<std::size_t>(begin)]);
+#pragma omp parallel for schedule(static, 1)
+  for (int b = 0; b < count; ++b) {
+    const std::vector<T>& local = blocks[static_cast<std::size_t>(b)];
+    std::copy(local.begin(), local.end(), entries.begin() + offsets[static_cast<std::size_t>(b) * kParticleChunk]);
   }
 }
 

@@ -128,6 +128,11 @@ class MpsSolver {
   MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options);
 
   StepReport step(double dt_s);
+  // Rebuilds the Verlet neighbour list if some particle has moved too far since it was built
+  // (step does this itself first): the coupled solver calls it on the state that every interface
+  // iteration of a step starts from, so the iterations' copies inherit the list instead of each
+  // building it again. Returns whether it rebuilt.
+  bool refreshNeighbours();
   // Packs the fluid particles before a run (shifting only, no physics): removes the voids left
   // where a lattice was cut by a curved or offset wall.
   void relaxParticles(int iterations);
@@ -213,6 +218,28 @@ class MpsSolver {
   Scratch<std::vector<int>> pairOffsets_;
   Scratch<std::vector<Pair>> pairs_;
   Scratch<std::vector<std::vector<Pair>>> pairBlocks_;  // per-thread rows while building
+  // A term of a wall's load from one fluid particle: the loops over particles record them per
+  // chunk of particles (detail::kParticleChunk), and sumInto adds them up in particle order, so
+  // the loads are the same sums bit for bit on any number of threads.
+  struct LoadTerm {
+    enum Kind { Viscous, Guard };
+    int wall = 0;
+    Kind kind = Viscous;
+    Vec3 force_N = Vec3::Zero();
+    Vec3 torque_Nm = Vec3::Zero();
+  };
+  class LoadTerms {
+   public:
+    int prepare(int particles);  // empties the chunks; returns how many there are
+    std::vector<LoadTerm>& chunk(int c) { return chunks_[static_cast<std::size_t>(c)]; }
+    void sumInto(std::vector<WallLoad>& loads) const;
+
+   private:
+    std::vector<std::vector<LoadTerm>> chunks_;
+    int count_ = 0;
+  };
+  Scratch<LoadTerms> loadTerms_;
+  Scratch<std::vector<double>> axialIncrement_m_s_;  // the viscous step of the axial field
   struct PpeState;
   std::shared_ptr<PpeState> ppe_;
 };
