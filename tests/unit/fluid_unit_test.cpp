@@ -179,15 +179,32 @@ TEST(FluidSolver, PpeIsSolvedToRoundOffAndCholmodReusesItsAnalysis) {
   FluidProperties f;
   f.rheology = Rheology::newtonian(1e-3);
   f.gravity_m_s2 = Vec3(0, -9.81, 0);
-  MpsSolver solver(makeChannel(0.01, 0.01, 0.0005), f, MpsOptions{});
+  // Every step factorised (no factor reuse): direct, to round-off, the analysis reused.
+  MpsOptions factorEveryStep;
+  factorEveryStep.ppeFactorReuseIterations = 0;
+  MpsSolver solver(makeChannel(0.01, 0.01, 0.0005), f, factorEveryStep);
   bool reused = false;
   for (int k = 0; k < 5; ++k) {
     const StepReport r = solver.step(1e-4);
     EXPECT_LT(r.ppeRelativeResidual, 1e-10);
     EXPECT_GT(r.ppeUnknowns, 0);
+    EXPECT_FALSE(r.ppeFactorReused);
     reused = reused || r.ppeSymbolicReused;
   }
   EXPECT_TRUE(reused);  // particles at rest: the pattern does not change
+  // The default: the first factor preconditions the later steps' CG, to the stated 1e-10 (true
+  // residual within 10x of it).
+  MpsSolver reusing(makeChannel(0.01, 0.01, 0.0005), f, MpsOptions{});
+  int factorReused = 0;
+  for (int k = 0; k < 5; ++k) {
+    const StepReport r = reusing.step(1e-4);
+    EXPECT_LT(r.ppeRelativeResidual, 1e-9);
+    factorReused += r.ppeFactorReused ? 1 : 0;
+    if (k == 0) {
+      EXPECT_FALSE(r.ppeFactorReused);
+    }
+  }
+  EXPECT_GE(factorReused, 3);
   MpsOptions cg;
   cg.ppeSolver = PpeSolverKind::ConjugateGradient;
   MpsSolver iterative(makeChannel(0.01, 0.01, 0.0005), f, cg);

@@ -125,6 +125,8 @@ MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
   loads_.assign(domain_.walls.size(), WallLoad{});
   ppe_ = std::make_shared<PpeState>();
   ppe_->solver.setOrderingReuse(options_.ppeOrderingReuse);
+  ppe_->solver.setFactorReuse(options_.ppeFactorReuseIterations, options_.ppeFactorRefreshIterations,
+                              options_.ppeFactorReuseTolerance);
   ppe_->solver.setFactorisation(options_.ppeFactorisation == PpeFactorisation::Simplicial   ? PressureSolver::Factorisation::Simplicial
                                 : options_.ppeFactorisation == PpeFactorisation::Supernodal ? PressureSolver::Factorisation::Supernodal
                                                                                             : PressureSolver::Factorisation::Auto);
@@ -695,6 +697,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   report.ppeRelativeResidual = info.relativeResidual;
   report.ppeSymbolicReused = info.symbolicReused;
   report.ppeOrderingReused = info.orderingReused;
+  report.ppeFactorReused = info.factorReused;
 
   for (int i = 0; i < n; ++i) {
     const int k = sys.unknownOf[i];

@@ -86,6 +86,13 @@ struct PressureSolver::Impl {
   int maxReuse = 0;
   double fillLimit = 1.25;
   PressureSolver::Factorisation factorisation = PressureSolver::Factorisation::Auto;
+  // The last numeric factor, kept as a preconditioner for systems over the same unknowns.
+  bool factorValid = false;
+  bool factorStale = false;  // the last reuse needed many iterations: factorise the next system
+  std::vector<int> factorParticles;
+  int reuseIterations = 0;
+  int refreshIterations = 0;
+  double reuseTolerance = 1e-10;
 };
 
 PressureSolver::PressureSolver() : impl_(std::make_unique<Impl>()) {}
@@ -96,6 +103,13 @@ bool PressureSolver::blasCallsSerialised() { return core::BlasSection::serialise
 void PressureSolver::setFactorisation(Factorisation f) {
   impl_->factorisation = f;
   impl_->analysed = false;  // the next call analyses for the new kind of factor
+  impl_->factorValid = false;
+}
+
+void PressureSolver::setFactorReuse(int maxIterations, int refreshIterations, double tolerance) {
+  impl_->reuseIterations = std::max(0, maxIterations);
+  impl_->refreshIterations = std::clamp(refreshIterations, 0, impl_->reuseIterations);
+  impl_->reuseTolerance = tolerance > 0.0 ? tolerance : 1e-10;
 }
 
 void PressureSolver::setOrderingReuse(int maxReuse, double fillLimit) {
@@ -162,6 +176,50 @@ PressureSolveInfo solveCg(PressureSystem& s, double tolerance, int maxIterations
 }
 }  // namespace
 
+namespace {
+// Conjugate gradients on s preconditioned with the factor of an earlier matrix over the same
+// unknowns (a near-exact preconditioner: a few iterations). False when it did not reach the
+// tolerance within maxIterations, or met a direction of non-positive curvature.
+bool solveWithOldFactor(PressureSystem& s, OrderedCholmod& factor, double tolerance, int maxIterations,
+                        PressureSolveInfo& info) {
+  const SparseMatrix& a = s.matrix;
+  const Eigen::VectorXd& b = s.rhs;
+  const double nb = b.norm();
+  if (!(nb > 0.0)) return false;
+  Eigen::VectorXd x = s.guess.size() == b.size() ? s.guess : Eigen::VectorXd::Zero(b.size());
+  Eigen::VectorXd r = b - a * x;
+  int it = 0;
+  if (r.norm() > tolerance * nb) {
+    Eigen::VectorXd z = factor.solve(r);
+    Eigen::VectorXd p = z;
+    double rz = r.dot(z);
+    for (;;) {
+      if (it == maxIterations) return false;
+      ++it;
+      const Eigen::VectorXd ap = a * p;
+      const double pap = p.dot(ap);
+      if (!(pap > 0.0) || !(rz > 0.0)) return false;
+      const double alpha = rz / pap;
+      x += alpha * p;
+      r -= alpha * ap;
+      if (r.norm() <= tolerance * nb) break;
+      z = factor.solve(r);
+      const double rzNext = r.dot(z);
+      p = z + (rzNext / rz) * p;
+      rz = rzNext;
+    }
+  }
+  // The recurrence's residual drifts from the true one: accept on the true residual only.
+  const double relative = residualOf(a, x, b);
+  if (!(relative <= 10.0 * tolerance)) return false;
+  s.solution = std::move(x);
+  info.iterations = it;
+  info.relativeResidual = relative;
+  info.factorReused = true;
+  return true;
+}
+}  // namespace
+
 PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tolerance, int maxIterations) {
   if (s.matrix.rows() == 0) {
     s.solution.resize(0);
@@ -179,6 +237,17 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   PressureSolveInfo info;
   const SerialOpenMpSection serial;
   const Factorisation factorisation = m.factorisation;
+  if (m.reuseIterations > 0 && m.factorValid && !m.factorStale && s.particleOf == m.factorParticles) {
+    info.supernodal = m.cholmod.supernodal();
+    const core::BlasSection blas(info.supernodal);
+    if (solveWithOldFactor(s, m.cholmod, m.reuseTolerance, m.reuseIterations, info)) {
+      m.factorStale = info.iterations > m.refreshIterations;
+      return info;
+    }
+    info = PressureSolveInfo{};
+  }
+  m.factorValid = false;
+  m.factorStale = false;
   if (!same) {
     // The pattern changed (particles moved): a new symbolic analysis. Its fill-reducing order is
     // the last one where the unknowns are the same particles (their neighbours changed a little),
@@ -229,7 +298,10 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   }
   info.iterations = 1;
   info.relativeResidual = residualOf(s.matrix, s.solution, s.rhs);
-  if (!(info.relativeResidual <= kDirectResidualLimit)) {
+  if (info.relativeResidual <= kDirectResidualLimit) {
+    m.factorValid = true;
+    m.factorParticles = s.particleOf;
+  } else {
     // A direct solve is exact to round-off (1e-14 to 1e-12 here); far more is a factor gone wrong.
     // The iteration, warm-started, is the safe answer; the next call analyses afresh.
     m.analysed = false;

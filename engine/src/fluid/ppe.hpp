@@ -24,6 +24,7 @@ struct PressureSolveInfo {
   bool orderingReused = false;  // CHOLMOD: new pattern, analysed with the last fill-reducing order
   bool supernodal = false;      // CHOLMOD's factor was supernodal (BLAS), else simplicial
   bool directRejected = false;  // CHOLMOD's solution failed the residual check: CG answered
+  bool factorReused = false;    // CHOLMOD: CG preconditioned with an earlier factor answered
 };
 
 class PressureSolver {
@@ -43,6 +44,12 @@ class PressureSolver {
   // Whether this process's BLAS is one that is unsafe from concurrent threads (serial OpenBLAS),
   // so that CHOLMOD's factorisations and solves take turns (see ppe.cpp).
   static bool blasCallsSerialised();
+  // CHOLMOD: while the unknowns are the same particles as at the last factorisation, solve by
+  // conjugate gradients preconditioned with that factor (warm-started from the guess) to the
+  // relative residual tolerance. The factor ages as the particles move: a system that takes more
+  // than maxIterations is factorised afresh, and after one that took more than
+  // refreshIterations the next is. maxIterations 0: factorise every system.
+  void setFactorReuse(int maxIterations, int refreshIterations, double tolerance);
   void setFactorisation(Factorisation f);
 
  private:

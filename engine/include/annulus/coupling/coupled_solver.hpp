@@ -50,7 +50,10 @@ struct CouplingOptions {
   // pairs from earlier steps could start a step with a usable Jacobian. Measured on the 20 m
   // benchmark (calibration preset, 0-0.08 s, tolerance 1e-3): 5.75 iterations per step without
   // reuse, 5.51 with 8 steps' pairs (tolerance 1e-2: 4.05 and 4.00), so it stays off: what the
-  // iterations resolve is the strips' step-to-step nonlinearity, not a missing Jacobian.
+  // iterations resolve is the strips' step-to-step nonlinearity, not a missing Jacobian. Nor did
+  // a better first iterate help (session 12): the last load extrapolated along its last change
+  // took 2.29 instead of 2.68 iterations per step over 0-0.05 s but 2.94 instead of 2.98 over the
+  // whole 0.4 s run (the loads' step-to-step noise), so the first iterate is the last load.
   int quasiNewtonReuseSteps = 0;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
   // Axial viscous drag of the annular return flow (up-hole, -z) on the axial DOFs. Steady laminar

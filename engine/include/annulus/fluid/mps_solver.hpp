@@ -73,6 +73,15 @@ struct MpsOptions {
   // two-way benchmark run (perf profile, session 8).
   int ppeOrderingReuse = 20;
   PpeFactorisation ppeFactorisation = PpeFactorisation::Auto;
+  // CHOLMOD: while the unknowns are the same particles, conjugate gradients preconditioned with
+  // the last factor, to ppeFactorReuseTolerance (relative residual); a system that takes more than
+  // ppeFactorReuseIterations is factorised, and so is the one after a solve that took more than
+  // ppeFactorRefreshIterations (PressureSolver::setFactorReuse; 0: factorise every step). The
+  // numeric factorisation was 28 % of a two-way benchmark run at the calibration preset
+  // (session 12, perf); 6 and 16 were the fastest of the settings tried there.
+  int ppeFactorReuseIterations = 16;
+  int ppeFactorRefreshIterations = 6;
+  double ppeFactorReuseTolerance = 1.0e-10;
   double cgTolerance = 1.0e-8;
   int cgMaxIterations = 2000;
   double courantNumber = 0.2;
@@ -103,6 +112,7 @@ struct StepReport {
   double ppeRelativeResidual = 0.0;
   bool ppeSymbolicReused = false;  // CHOLMOD: same sparsity pattern, analysis skipped
   bool ppeOrderingReused = false;  // CHOLMOD: new pattern, analysed with the last AMD order
+  bool ppeFactorReused = false;    // CHOLMOD: CG preconditioned with an earlier factor
   double ppeTime_s = 0.0;
   double stepTime_s = 0.0;
   double maxSpeed_m_s = 0.0;
