@@ -90,6 +90,13 @@ TEST(CouplingCli, HorizontalSettledPipeStartsTheStripsEccentricWithoutBlowUp) {
   const double perStep = j["coupling"]["fluid_steps"].get<double>() / j["coupling"]["iterations"].get<double>() /
                          static_cast<double>(j["coupling"]["strips"].size());
   EXPECT_LT(perStep, 5.0) << "fluid substeps per strip and interface iteration";
+  // Every fluid step's PPE is counted once: by the reused factor (with its CG iterations) or not.
+  const nlohmann::json& ppe = j["coupling"]["ppe"];
+  EXPECT_EQ(ppe["solves_by_reused_factor"].get<long long>() + ppe["other_solves"].get<long long>(),
+            j["coupling"]["fluid_steps"].get<long long>()) << ppe.dump();
+  EXPECT_GT(ppe["solves_by_reused_factor"].get<long long>(), 0) << ppe.dump();
+  EXPECT_GE(ppe["mean_cg_iterations_by_reused_factor"].get<double>(), 1.0);
+  EXPECT_LE(ppe["mean_cg_iterations_by_reused_factor"].get<double>(), 16.0);
   for (const char* k : {"friction_torque_Nm", "drive_torque_Nm", "deviation_angle_deg", "contact_force_N"})
     EXPECT_TRUE(std::isfinite(j[k]["mean"].get<double>())) << k;
 }

@@ -259,6 +259,10 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
   std::vector<long long> stepsOf(static_cast<std::size_t>(owned), 0);
+  struct PpeCounts {
+    long long reuses = 0, reuseIterations = 0, others = 0;
+  };
+  std::vector<PpeCounts> ppeOf(static_cast<std::size_t>(owned));
   forEachStrip(owned, [&](int i) {
    try {
     const int k = owned_[static_cast<std::size_t>(i)];
@@ -293,7 +297,14 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       // PPE source) is squeezed by a wall that moves in its velocity but not in its position.
       if (clamped) u = (cEnd - c0) / h;
       strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
-      strip.step(dt);
+      const fluid::StepReport rep = strip.step(dt);
+      PpeCounts& pc = ppeOf[static_cast<std::size_t>(i)];
+      if (rep.ppeFactorReused) {
+        ++pc.reuses;
+        pc.reuseIterations += rep.ppeIterations;
+      } else if (rep.ppeUnknowns > 0) {
+        ++pc.others;
+      }
       c = c0 + s1 * (cEnd - c0);
       const fluid::WallLoad& ld = strip.wallLoad(wall);
       force += ld.force_N() * dt;
@@ -333,41 +344,55 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
    }
   });
   for (const long long n : stepsOf) fluidSteps += n;
+  PpeCounts ppe;
+  for (const PpeCounts& pc : ppeOf) {
+    ppe.reuses += pc.reuses;
+    ppe.reuseIterations += pc.reuseIterations;
+    ppe.others += pc.others;
+  }
   agreeOnFailure(failure, "advancing the fluid strips");
   if (comm_->size() > 1) {
     // Each rank fills its own strips and -0.0 elsewhere (x + -0.0 == x exactly): the sum over the
     // ranks is the serial result bit for bit, on every rank.
     const std::size_t n = static_cast<std::size_t>(K);
-    std::vector<double> buf(1 + 9 * n, -0.0);
+    // The counts first (a count is exact in a double far beyond any run's), then per strip.
+    constexpr std::size_t kCounts = 4;
+    std::vector<double> buf(kCounts + 9 * n, -0.0);
     buf[0] = static_cast<double>(fluidSteps);
+    buf[1] = static_cast<double>(ppe.reuses);
+    buf[2] = static_cast<double>(ppe.reuseIterations);
+    buf[3] = static_cast<double>(ppe.others);
     for (const int k : owned_) {
       const std::size_t j = static_cast<std::size_t>(k);
-      buf[1 + j] = qx(k);
-      buf[1 + n + j] = qy(k);
-      buf[1 + 2 * n + j] = qt(k);
-      buf[1 + 3 * n + j] = reports_[j].eccentricity;
-      buf[1 + 4 * n + j] = reports_[j].offsetClamped ? 1.0 : 0.0;
-      buf[1 + 5 * n + j] = reports_[j].kineticEnergy_J_m;
-      buf[1 + 6 * n + j] = reports_[j].dissipationRate_W_m;
-      buf[1 + 7 * n + j] = reports_[j].pumpWork_J_m;
-      buf[1 + 8 * n + j] = qz(k);
+      buf[kCounts + j] = qx(k);
+      buf[kCounts + n + j] = qy(k);
+      buf[kCounts + 2 * n + j] = qt(k);
+      buf[kCounts + 3 * n + j] = reports_[j].eccentricity;
+      buf[kCounts + 4 * n + j] = reports_[j].offsetClamped ? 1.0 : 0.0;
+      buf[kCounts + 5 * n + j] = reports_[j].kineticEnergy_J_m;
+      buf[kCounts + 6 * n + j] = reports_[j].dissipationRate_W_m;
+      buf[kCounts + 7 * n + j] = reports_[j].pumpWork_J_m;
+      buf[kCounts + 8 * n + j] = qz(k);
     }
     comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
     fluidSteps = std::llround(buf[0]);
+    ppe.reuses = std::llround(buf[1]);
+    ppe.reuseIterations = std::llround(buf[2]);
+    ppe.others = std::llround(buf[3]);
     for (int k = 0; k < K; ++k) {
       const std::size_t j = static_cast<std::size_t>(k);
-      qx(k) = buf[1 + j];
-      qy(k) = buf[1 + n + j];
-      qt(k) = buf[1 + 2 * n + j];
+      qx(k) = buf[kCounts + j];
+      qy(k) = buf[kCounts + n + j];
+      qt(k) = buf[kCounts + 2 * n + j];
       StripReport& r = reports_[j];
       r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
       r.torque_Nm_m = qt(k);
-      r.eccentricity = buf[1 + 3 * n + j];
-      r.offsetClamped = buf[1 + 4 * n + j] > 0.5;
-      r.kineticEnergy_J_m = buf[1 + 5 * n + j];
-      r.dissipationRate_W_m = buf[1 + 6 * n + j];
-      r.pumpWork_J_m = buf[1 + 7 * n + j];
-      qz(k) = buf[1 + 8 * n + j];
+      r.eccentricity = buf[kCounts + 3 * n + j];
+      r.offsetClamped = buf[kCounts + 4 * n + j] > 0.5;
+      r.kineticEnergy_J_m = buf[kCounts + 5 * n + j];
+      r.dissipationRate_W_m = buf[kCounts + 6 * n + j];
+      r.pumpWork_J_m = buf[kCounts + 7 * n + j];
+      qz(k) = buf[kCounts + 8 * n + j];
       r.axialDrag_N_m = qz(k);
     }
   }
@@ -396,6 +421,9 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   // Under several ranks this includes the wait for the slowest one: the run's fluid time.
   stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
   stats_.fluidSteps += fluidSteps;
+  stats_.ppeFactorReuses += ppe.reuses;
+  stats_.ppeFactorReuseIterations += ppe.reuseIterations;
+  stats_.ppeOtherSolves += ppe.others;
 
   const Eigen::VectorXd fx = map_->toNodes(qx), fy = map_->toNodes(qy), ft = map_->toNodes(qt),
                         fz = map_->toNodes(qz);

@@ -516,6 +516,10 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
                            {"fluid_wall_time_s", cs.fluidTime_s},
                            {"structure_wall_time_s", cs.structureTime_s},
                            {"fluid_steps", cs.fluidSteps},
+                           {"ppe", {{"solves_by_reused_factor", cs.ppeFactorReuses},
+                                    {"mean_cg_iterations_by_reused_factor",
+                                     cs.ppeFactorReuses ? double(cs.ppeFactorReuseIterations) / cs.ppeFactorReuses : 0.0},
+                                    {"other_solves", cs.ppeOtherSolves}}},
                            {"strips", stripInfo},
                            {"energy_window_J", {{"wall_friction", frictionWork_J}, {"fluid_viscous", fluidWork_J}}}};
   } else {

@@ -132,6 +132,12 @@ struct CouplingStatistics {
   std::vector<double> lastStepResiduals;  // every iteration's residual in the last step
   double fluidTime_s = 0.0, structureTime_s = 0.0;
   long long fluidSteps = 0;
+  // The strips' pressure solves over all fluid steps (those of every interface iteration): by
+  // CG preconditioned with an earlier CHOLMOD factor (MpsOptions::ppeFactorReuseIterations), with
+  // their CG iterations, and the others (a fresh factorisation, or CG alone).
+  long long ppeFactorReuses = 0;
+  long long ppeFactorReuseIterations = 0;
+  long long ppeOtherSolves = 0;
 };
 
 class CoupledSolver {
