@@ -1,5 +1,6 @@
 // MPS fluid throughput: particle-steps per second and the PPE share, 2-D channel of 10k / 100k /
-// 1M particles and a 3-D periodic annular segment of ~100k, at 1 and 2 threads.
+// 1M particles and a 3-D periodic annular segment of ~100k, at 1 and 2 threads; the PPE's factor
+// reuse against a factorisation every step.
 // Run: build/ci/tests/bench_fluid --benchmark_filter=... (label slow; CI does not run it).
 #include <benchmark/benchmark.h>
 
@@ -22,7 +23,7 @@ void setThreads(int n) {
 #endif
 }
 
-MpsSolver channel2d(long particles, PpeFactorisation factorisation = PpeFactorisation::Auto) {
+MpsSolver channel2d(long particles, PpeFactorisation factorisation = PpeFactorisation::Auto, int factorReuse = -1) {
   // 100 fluid rows + 8 wall rows; the length sets the count.
   const double l = 1.0e-4;
   const int rows = 100;
@@ -32,6 +33,7 @@ MpsSolver channel2d(long particles, PpeFactorisation factorisation = PpeFactoris
   f.bodyAcceleration_m_s2 = Vec3(1.0, 0, 0);
   MpsOptions o;
   o.ppeFactorisation = factorisation;
+  if (factorReuse >= 0) o.ppeFactorReuseIterations = factorReuse;
   return MpsSolver(makeChannel(rows * l, length, l), f, o);
 }
 
@@ -80,8 +82,16 @@ void Channel2dFactor(benchmark::State& state) {
   state.counters["supernodal"] = static_cast<double>(state.range(1));
   run(state, channel2d(n, state.range(1) ? PpeFactorisation::Supernodal : PpeFactorisation::Simplicial), 1);
 }
+// The PPE with the last factor as CG preconditioner (range 1: 1) against a factorisation every
+// step (0), one thread: MpsOptions::ppeFactorReuseIterations.
+void Channel2dFactorReuse(benchmark::State& state) {
+  state.SetLabel(state.range(1) ? "factor reused" : "factorised every step");
+  run(state, channel2d(state.range(0), PpeFactorisation::Auto, state.range(1) ? MpsOptions{}.ppeFactorReuseIterations : 0), 1);
+}
 }  // namespace
 
+BENCHMARK(Channel2dFactorReuse)->ArgsProduct({{4000, 10000, 40000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(Channel2dFactor)->ArgsProduct({{2000, 10000, 40000, 100000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(Channel2d)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
