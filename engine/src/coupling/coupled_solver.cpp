@@ -258,11 +258,11 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   long long fluidSteps = 0;
   const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
-  std::vector<long long> stepsOf(static_cast<std::size_t>(owned), 0);
-  struct PpeCounts {
-    long long reuses = 0, reuseIterations = 0, others = 0;
+  // Per strip (summed after the loop, in strip order): fluid steps and how their PPEs were solved.
+  struct Counts {
+    long long steps = 0, reuses = 0, reuseIterations = 0, others = 0;
   };
-  std::vector<PpeCounts> ppeOf(static_cast<std::size_t>(owned));
+  std::vector<Counts> countsOf(static_cast<std::size_t>(owned));
   forEachStrip(owned, [&](int i) {
    try {
     const int k = owned_[static_cast<std::size_t>(i)];
@@ -298,7 +298,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       if (clamped) u = (cEnd - c0) / h;
       strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
       const fluid::StepReport rep = strip.step(dt);
-      PpeCounts& pc = ppeOf[static_cast<std::size_t>(i)];
+      Counts& pc = countsOf[static_cast<std::size_t>(i)];
       if (rep.ppeFactorReused) {
         ++pc.reuses;
         pc.reuseIterations += rep.ppeIterations;
@@ -313,7 +313,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       ++sub;
     }
     strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u1.x(), u1.y(), 0.0), sw(k));
-    stepsOf[static_cast<std::size_t>(i)] = sub;
+    countsOf[static_cast<std::size_t>(i)].steps = sub;
     qx(k) = force.x() / h;
     qy(k) = force.y() / h;
     qt(k) = torque / h;
@@ -343,9 +343,9 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     if (!failure) failure = std::current_exception();
    }
   });
-  for (const long long n : stepsOf) fluidSteps += n;
-  PpeCounts ppe;
-  for (const PpeCounts& pc : ppeOf) {
+  Counts ppe;
+  for (const Counts& pc : countsOf) {
+    fluidSteps += pc.steps;
     ppe.reuses += pc.reuses;
     ppe.reuseIterations += pc.reuseIterations;
     ppe.others += pc.others;
@@ -529,8 +529,15 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   double residual = 0.0;
   int it = 0;
   // Every iteration starts its strips from the saved states at the same positions, so each would
-  // rebuild the same neighbour list: build it once, in the saved state, for all of them.
-  for (const int k : owned_) fluid_[static_cast<std::size_t>(k)]->refreshNeighbours();
+  // rebuild the same neighbour list: build it once, in the saved state, for all of them. A build
+  // that fails (particles gone non-finite) is left to the strips' own step, whose failures the
+  // ranks agree on (agreeOnFailure) before any of them cuts the step.
+  for (const int k : owned_) {
+    try {
+      fluid_[static_cast<std::size_t>(k)]->refreshNeighbours();
+    } catch (const std::exception&) {
+    }
+  }
   try {
     for (; it < options_.maxIterations; ++it) {
       structure_->restore(start);

@@ -39,11 +39,16 @@ void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) 
 }
 }  // namespace
 
-int MpsSolver::LoadTerms::prepare(int particles) {
+template <class Body>
+void MpsSolver::LoadTerms::gather(int particles, Body&& body) {
   count_ = (particles + detail::kParticleChunk - 1) / detail::kParticleChunk;
   if (static_cast<int>(chunks_.size()) < count_) chunks_.resize(static_cast<std::size_t>(count_));
-  for (int c = 0; c < count_; ++c) chunks_[static_cast<std::size_t>(c)].clear();
-  return count_;
+#pragma omp parallel for schedule(static, 1)
+  for (int c = 0; c < count_; ++c) {
+    std::vector<LoadTerm>& terms = chunks_[static_cast<std::size_t>(c)];
+    terms.clear();
+    for (int i = c * detail::kParticleChunk, end = std::min(particles, i + detail::kParticleChunk); i < end; ++i) body(i, terms);
+  }
 }
 
 void MpsSolver::LoadTerms::sumInto(std::vector<WallLoad>& loads) const {
@@ -290,58 +295,53 @@ void MpsSolver::predictVelocity(double dt) {
   const double cut2 = surelyBeyond2(reLarge_m_);
   // The wall's terms are recorded per chunk of particles and summed in particle order after the
   // loop: the same sums bit for bit on any number of threads.
-  const int chunks = loadTerms_.prepare(n);
   // The axial increments are applied after the loop: every particle's Laplacian reads the
   // velocities at the start of the step (updated in place, a neighbour's read the new or the old
   // value depending on which thread got there first).
   if (axial) axialIncrement_m_s_.assign(static_cast<std::size_t>(n), 0.0);
-#pragma omp parallel for schedule(static, 1)
-  for (int c = 0; c < chunks; ++c) {
-    std::vector<LoadTerm>& terms = loadTerms_.chunk(c);
-    for (int i = c * detail::kParticleChunk, end = std::min(n, i + detail::kParticleChunk); i < end; ++i) {
-      if (ps.kind[i] != ParticleKind::Fluid) continue;
-      Vec3 lap = Vec3::Zero();
-      double lapW = 0.0;
-      const double mui = ps.viscosity_Pa_s[i];
-      for (int s = off[i]; s < off[i + 1]; ++s) {
-        const int j = nb[s];
-        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-        const double d2 = r.squaredNorm();
-        if (d2 > cut2) continue;
-        const double w = mpsWeight(std::sqrt(d2), reLarge_m_);
-        if (w <= 0.0) continue;
-        if (ps.kind[j] == ParticleKind::Fluid) {
-          const double muj = ps.viscosity_Pa_s[j];
-          // Harmonic mean keeps the flux continuous across a viscosity jump.
-          const double nu = 2.0 * mui * muj / (mui + muj) / rho;
-          lap += nu * w * (ps.velocity_m_s[j] - ps.velocity_m_s[i]);
-          if (axial) lapW += nu * w * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
-          continue;
-        }
-        double ratio = 0.0;
-        const Vec3 ghost = ghostVelocity(i, j, ratio);
-        const double nu = mui / rho;
-        Vec3 term = nu * w * (ghost - ps.velocity_m_s[i]);
-        if (axial) {
-          const double ws = ps.axialVelocity_m_s[j];
-          const double wGhost = ratio >= 0.0 ? ws + ratio * (ws - ps.axialVelocity_m_s[i]) : ws;
-          const double termW = nu * w * (wGhost - ps.axialVelocity_m_s[i]);
-          lapW += termW;
-          term.z() += termW;  // axial traction on the wall, carried in the z component
-        }
-        if (!axial) lap += term;
-        else lap += Vec3(term.x(), term.y(), 0.0);
-        // The wall takes the opposite of the momentum it gives fluid particle i.
-        const Wall& wall = domain_.walls[ps.wall[j]];
-        const Vec3 force = -mass * kLap * term;
-        const double depth = -wall.surface.signedDistance_m(ps.position_m[j], wall.centre_m);
-        const Vec3 xs = ps.position_m[j] + depth * wall.surface.fluidNormal(ps.position_m[j], wall.centre_m);
-        terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
+  loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
+    if (ps.kind[i] != ParticleKind::Fluid) return;
+    Vec3 lap = Vec3::Zero();
+    double lapW = 0.0;
+    const double mui = ps.viscosity_Pa_s[i];
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const int j = nb[s];
+      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+      const double d2 = r.squaredNorm();
+      if (d2 > cut2) continue;
+      const double w = mpsWeight(std::sqrt(d2), reLarge_m_);
+      if (w <= 0.0) continue;
+      if (ps.kind[j] == ParticleKind::Fluid) {
+        const double muj = ps.viscosity_Pa_s[j];
+        // Harmonic mean keeps the flux continuous across a viscosity jump.
+        const double nu = 2.0 * mui * muj / (mui + muj) / rho;
+        lap += nu * w * (ps.velocity_m_s[j] - ps.velocity_m_s[i]);
+        if (axial) lapW += nu * w * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
+        continue;
       }
-      predicted_m_s_[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
-      if (axial) axialIncrement_m_s_[static_cast<std::size_t>(i)] = dt * kLap * lapW;
+      double ratio = 0.0;
+      const Vec3 ghost = ghostVelocity(i, j, ratio);
+      const double nu = mui / rho;
+      Vec3 term = nu * w * (ghost - ps.velocity_m_s[i]);
+      if (axial) {
+        const double ws = ps.axialVelocity_m_s[j];
+        const double wGhost = ratio >= 0.0 ? ws + ratio * (ws - ps.axialVelocity_m_s[i]) : ws;
+        const double termW = nu * w * (wGhost - ps.axialVelocity_m_s[i]);
+        lapW += termW;
+        term.z() += termW;  // axial traction on the wall, carried in the z component
+      }
+      if (!axial) lap += term;
+      else lap += Vec3(term.x(), term.y(), 0.0);
+      // The wall takes the opposite of the momentum it gives fluid particle i.
+      const Wall& wall = domain_.walls[ps.wall[j]];
+      const Vec3 force = -mass * kLap * term;
+      const double depth = -wall.surface.signedDistance_m(ps.position_m[j], wall.centre_m);
+      const Vec3 xs = ps.position_m[j] + depth * wall.surface.fluidNormal(ps.position_m[j], wall.centre_m);
+      terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
     }
-  }
+    predicted_m_s_[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
+    if (axial) axialIncrement_m_s_[static_cast<std::size_t>(i)] = dt * kLap * lapW;
+  });
   if (axial)
     for (int i = 0; i < n; ++i) ps.axialVelocity_m_s[i] += axialIncrement_m_s_[static_cast<std::size_t>(i)];
   std::vector<WallLoad> local(loads_.size());
@@ -427,34 +427,29 @@ void MpsSolver::applyGuards(double dt) {
     const auto& nb = neighbours_.indices();
     std::vector<Vec3> kick(static_cast<std::size_t>(n), Vec3::Zero());
     const double cut2 = surelyBeyond2(limit);
-    const int chunks = loadTerms_.prepare(n);
-#pragma omp parallel for schedule(static, 1)
-    for (int c = 0; c < chunks; ++c) {
-      std::vector<LoadTerm>& terms = loadTerms_.chunk(c);
-      for (int i = c * detail::kParticleChunk, end = std::min(n, i + detail::kParticleChunk); i < end; ++i) {
-        if (ps.kind[i] != ParticleKind::Fluid) continue;
-        for (int s = off[i]; s < off[i + 1]; ++s) {
-          const int j = nb[s];
-          const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-          const double d2 = r.squaredNorm();
-          if (d2 > cut2) continue;
-          const double dist = std::sqrt(d2);
-          if (dist >= limit || dist <= 0.0) continue;
-          const Vec3 unit = r / dist;
-          const double approach = (predicted_m_s_[i] - predicted_m_s_[j]).dot(unit);
-          if (approach <= 0.0) continue;
-          // Equal masses share the impulse; a wall is infinitely heavy and takes none of the
-          // velocity, but all of the momentum.
-          if (ps.kind[j] == ParticleKind::Fluid) {
-            kick[i] -= 0.5 * (1.0 + e) * approach * unit;
-            continue;
-          }
-          const Vec3 dv = -(1.0 + e) * approach * unit;
-          kick[i] += dv;
-          if (ps.wall[j] >= 0) react(terms, ps.wall[j], ps.position_m[j], dv);
+    loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
+      if (ps.kind[i] != ParticleKind::Fluid) return;
+      for (int s = off[i]; s < off[i + 1]; ++s) {
+        const int j = nb[s];
+        const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
+        const double d2 = r.squaredNorm();
+        if (d2 > cut2) continue;
+        const double dist = std::sqrt(d2);
+        if (dist >= limit || dist <= 0.0) continue;
+        const Vec3 unit = r / dist;
+        const double approach = (predicted_m_s_[i] - predicted_m_s_[j]).dot(unit);
+        if (approach <= 0.0) continue;
+        // Equal masses share the impulse; a wall is infinitely heavy and takes none of the
+        // velocity, but all of the momentum.
+        if (ps.kind[j] == ParticleKind::Fluid) {
+          kick[i] -= 0.5 * (1.0 + e) * approach * unit;
+          continue;
         }
+        const Vec3 dv = -(1.0 + e) * approach * unit;
+        kick[i] += dv;
+        if (ps.wall[j] >= 0) react(terms, ps.wall[j], ps.position_m[j], dv);
       }
-    }
+    });
     loadTerms_.sumInto(local);
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
     for (int i = 0; i < n; ++i) {
@@ -466,26 +461,21 @@ void MpsSolver::applyGuards(double dt) {
   }
   if (options_.wallClearanceGuard) {
     const double clearance = options_.wallClearanceFactor * l;
-    const int chunks = loadTerms_.prepare(n);
-#pragma omp parallel for schedule(static, 1)
-    for (int c = 0; c < chunks; ++c) {
-      std::vector<LoadTerm>& terms = loadTerms_.chunk(c);
-      for (int i = c * detail::kParticleChunk, end = std::min(n, i + detail::kParticleChunk); i < end; ++i) {
-        if (ps.kind[i] != ParticleKind::Fluid) continue;
-        for (std::size_t k = 0; k < domain_.walls.size(); ++k) {
-          const Wall& w = domain_.walls[k];
-          const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
-          if (dist >= clearance) continue;
-          const Vec3 normal = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
-          ps.position_m[i] += (clearance - dist) * normal;
-          const double vn = (predicted_m_s_[i] - w.rigidVelocity_m_s(ps.position_m[i])).dot(normal);
-          if (vn >= 0.0) continue;
-          const Vec3 dv = -vn * normal;
-          predicted_m_s_[i] += dv;
-          react(terms, static_cast<int>(k), ps.position_m[i], dv);
-        }
+    loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
+      if (ps.kind[i] != ParticleKind::Fluid) return;
+      for (std::size_t k = 0; k < domain_.walls.size(); ++k) {
+        const Wall& w = domain_.walls[k];
+        const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
+        if (dist >= clearance) continue;
+        const Vec3 normal = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+        ps.position_m[i] += (clearance - dist) * normal;
+        const double vn = (predicted_m_s_[i] - w.rigidVelocity_m_s(ps.position_m[i])).dot(normal);
+        if (vn >= 0.0) continue;
+        const Vec3 dv = -vn * normal;
+        predicted_m_s_[i] += dv;
+        react(terms, static_cast<int>(k), ps.position_m[i], dv);
       }
-    }
+    });
     loadTerms_.sumInto(local);
   }
   mergeLoads(loads_, local);

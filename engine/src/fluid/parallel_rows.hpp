@@ -1,24 +1,10 @@
 #pragma once
-// Compressed rows built in one parallel scan, the same for any thread count: each thread collects
-// the rows of its contiguous block of items, and the blocks are joined in order.
+// Particle loops in chunks, and compressed rows built in one parallel scan, the same for any
+// thread count: the rows of each chunk of items are collected apart and joined in order.
 #include <algorithm>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace annulus::fluid::detail {
-
-#ifdef _OPENMP
-inline int maxThreads() { return omp_get_max_threads(); }
-inline int threadId() { return omp_get_thread_num(); }
-inline int threadCount() { return omp_get_num_threads(); }
-#else
-inline int maxThreads() { return 1; }
-inline int threadId() { return 0; }
-inline int threadCount() { return 1; }
-#endif
 
 // Particle loops are scheduled in chunks of this many: in a strip the fluid particles come first
 // and the wall and dummy particles after them, so halves of the index range (schedule(static))

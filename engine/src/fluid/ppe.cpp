@@ -174,9 +174,7 @@ PressureSolveInfo solveCg(PressureSystem& s, double tolerance, int maxIterations
   info.relativeResidual = residualOf(s.matrix, s.solution, s.rhs);
   return info;
 }
-}  // namespace
 
-namespace {
 // Conjugate gradients on s preconditioned with the factor of an earlier matrix over the same
 // unknowns (a near-exact preconditioner: a few iterations). False when it did not reach the
 // tolerance within maxIterations, or met a direction of non-positive curvature.
@@ -231,9 +229,6 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   const int nnz = static_cast<int>(s.matrix.nonZeros());
   const int* outer = s.matrix.outerIndexPtr();
   const int* inner = s.matrix.innerIndexPtr();
-  const bool same = m.analysed && static_cast<int>(m.lastOuter.size()) == n + 1 &&
-                    static_cast<int>(m.lastInner.size()) == nnz && std::equal(outer, outer + n + 1, m.lastOuter.begin()) &&
-                    std::equal(inner, inner + nnz, m.lastInner.begin());
   PressureSolveInfo info;
   const SerialOpenMpSection serial;
   const Factorisation factorisation = m.factorisation;
@@ -248,6 +243,9 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   }
   m.factorValid = false;
   m.factorStale = false;
+  const bool same = m.analysed && static_cast<int>(m.lastOuter.size()) == n + 1 &&
+                    static_cast<int>(m.lastInner.size()) == nnz && std::equal(outer, outer + n + 1, m.lastOuter.begin()) &&
+                    std::equal(inner, inner + nnz, m.lastInner.begin());
   if (!same) {
     // The pattern changed (particles moved): a new symbolic analysis. Its fill-reducing order is
     // the last one where the unknowns are the same particles (their neighbours changed a little),

@@ -228,9 +228,9 @@ class MpsSolver {
   Scratch<std::vector<int>> pairOffsets_;
   Scratch<std::vector<Pair>> pairs_;
   Scratch<std::vector<std::vector<Pair>>> pairBlocks_;  // per-thread rows while building
-  // A term of a wall's load from one fluid particle: the loops over particles record them per
-  // chunk of particles (detail::kParticleChunk), and sumInto adds them up in particle order, so
-  // the loads are the same sums bit for bit on any number of threads.
+  // A term of a wall's load from one fluid particle: gather records them per chunk of particles
+  // (detail::kParticleChunk), and sumInto adds them up in particle order, so the loads are the
+  // same sums bit for bit on any number of threads.
   struct LoadTerm {
     enum Kind { Viscous, Guard };
     int wall = 0;
@@ -240,9 +240,10 @@ class MpsSolver {
   };
   class LoadTerms {
    public:
-    int prepare(int particles);  // empties the chunks; returns how many there are
-    std::vector<LoadTerm>& chunk(int c) { return chunks_[static_cast<std::size_t>(c)]; }
-    void sumInto(std::vector<WallLoad>& loads) const;
+    // body(i, terms) for every particle i, the chunks in parallel, each with its own terms.
+    template <class Body>
+    void gather(int particles, Body&& body);
+    void sumInto(std::vector<WallLoad>& loads) const;  // in particle order
 
    private:
     std::vector<std::vector<LoadTerm>> chunks_;
