@@ -89,6 +89,38 @@ TEST(FluidNeighbours, CellListEqualsBruteForceInAnOpenBox) {
   EXPECT_EQ(std::count(list.indices().begin() + list.offsets()[0], list.indices().begin() + list.offsets()[1], 1), 1);
 }
 
+// Given the particles' kinds, the rows of dummy particles are left empty (nothing reads them) and
+// every other row is the full brute-force row, dummies included as neighbours.
+TEST(FluidNeighbours, DummyRowsAreEmptyAndTheOthersAreWholeWhenKindsAreGiven) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> x(700);
+  std::vector<ParticleKind> kind(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x[i] = Vec3(0.3 * u(rng), 0.2 * u(rng), 0.0);
+    kind[i] = i % 3 == 0 ? ParticleKind::Dummy : i % 3 == 1 ? ParticleKind::Wall : ParticleKind::Fluid;
+  }
+  PeriodicBox box;
+  const double radius = 0.05;
+  NeighbourList all, some;
+  all.build(x, radius, 2, box);
+  some.build(x, radius, 2, box, &kind);
+  int dummyNeighbours = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const std::vector<int> a(all.indices().begin() + all.offsets()[i], all.indices().begin() + all.offsets()[i + 1]);
+    const std::vector<int> b(some.indices().begin() + some.offsets()[i], some.indices().begin() + some.offsets()[i + 1]);
+    if (kind[i] == ParticleKind::Dummy) {
+      EXPECT_TRUE(b.empty()) << "dummy particle " << i;
+      continue;
+    }
+    ASSERT_EQ(a, b) << "particle " << i;  // the same neighbours in the same order
+    for (const int j : b) dummyNeighbours += kind[static_cast<std::size_t>(j)] == ParticleKind::Dummy;
+  }
+  EXPECT_GT(dummyNeighbours, 0);
+  const std::vector<ParticleKind> wrongSize(3, ParticleKind::Fluid);
+  EXPECT_THROW(some.build(x, radius, 2, box, &wrongSize), std::invalid_argument);
+}
+
 TEST(FluidDomains, AnnulusHoldsItsAreaAndRejectsCoarseSpacing) {
   const AnnulusSpec s{0.0355, 0.038, 0.0003125};
   const Domain d = makeAnnulus2d(s);

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 #include <limits>
 
 #include "annulus/core/error.hpp"
@@ -55,7 +56,8 @@ void MpsSolver::LoadTerms::sumInto(std::vector<WallLoad>& loads) const {
   for (int c = 0; c < count_; ++c)
     for (const LoadTerm& t : chunks_[static_cast<std::size_t>(c)]) {
       WallLoad& l = loads[static_cast<std::size_t>(t.wall)];
-      (t.kind == LoadTerm::Viscous ? l.viscousForce_N : l.guardForce_N) += t.force_N;
+      (t.kind == LoadTerm::Viscous ? l.viscousForce_N : t.kind == LoadTerm::Guard ? l.guardForce_N : l.pressureForce_N) +=
+          t.force_N;
       l.torque_Nm += t.torque_Nm;
     }
 }
@@ -175,7 +177,9 @@ double MpsSolver::stableTimeStep_s() const {
   if (stableStepCache_s_ > 0.0) return stableStepCache_s_;
   const ParticleSet& ps = domain_.particles;
   double speed = 0.0, nuMax = 0.0;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  const int n = static_cast<int>(ps.size());
+#pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : speed, nuMax)
+  for (int i = 0; i < n; ++i) {
     speed = std::max(speed, ps.velocity_m_s[i].norm());
     if (ps.kind[i] == ParticleKind::Fluid) nuMax = std::max(nuMax, ps.viscosity_Pa_s[i] / fluid_.density_kg_m3);
   }
@@ -563,6 +567,47 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   // Closed domains only: next to a free surface the moment matrix is near singular and the
   // corrected form raised the tank's pressure noise (0.013 -> 0.023 of rho g H).
   const bool correctedDivergence = options_.correctedDivergence && domain_.closed;
+  // The velocity divergence of particle i from its pairs, in D dimensions (the strips are 2-D:
+  // their 3-vectors' z components are zero, and 2 x 2 sums are the same sums).
+  auto divergence = [&](int i, auto dimensionTag) {
+    constexpr int D = decltype(dimensionTag)::value;
+    using VecD = Eigen::Matrix<double, D, 1>;
+    using MatD = Eigen::Matrix<double, D, D>;
+    MatD g = MatD::Zero(), moment = MatD::Zero();
+    for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+      const Pair& pair = pairs_[static_cast<std::size_t>(s)];
+      const int j = pair.j;
+      const double w = pair.w;
+      if (w <= 0.0) continue;
+      const VecD r = pair.r_m.head<D>();
+      const double dist = r.norm();
+      VecD du = (predicted_m_s_[j] - predicted_m_s_[i]).head<D>();
+      // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
+      // wall particle's velocity slides along the surface and carries no flux, but a discrete
+      // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
+      const bool wallI = ps.kind[i] != ParticleKind::Fluid, wallJ = ps.kind[j] != ParticleKind::Fluid;
+      if (normalWallFlux && wallI != wallJ) {
+        const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
+        const Wall& wk = domain_.walls[ps.wall[k]];
+        const VecD nk = wk.surface.fluidNormal(ps.position_m[k], wk.centre_m).head<D>();
+        du = du.dot(nk) * nk;
+      }
+      const double f = w / (dist * dist);
+      g += f * du * r.transpose();
+      if (correctedDivergence) moment += f * r * r.transpose();
+    }
+    double div = (D / n0Small_) * g.trace();
+    // Corrected divergence, tr(M^-1 G): exact for a linear velocity field on any particle
+    // arrangement, so a sheared layer sliding over the next (a staggered, then aligned
+    // neighbourhood every l / (shear rate l)) no longer reads as a pulsing divergence.
+    if (correctedDivergence && ps.kind[i] == ParticleKind::Fluid) {
+      const double scale = n0Small_ / D;
+      const double floor = D == 2 ? 0.25 * scale * scale : 0.25 * scale * scale * scale;
+      if (moment.determinant() > floor) div = (moment.inverse() * g.transpose()).trace();
+    }
+    return div;
+  };
+  const bool planar = d == 2;
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
@@ -572,45 +617,8 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     const double reference =
         ps.kind[i] == ParticleKind::Wall && options_.wallOwnReferenceDensity ? wallReferenceDensity_[i] : n0Small_;
     double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - reference) / n0Small_;
-    if (mixed) {
-      Eigen::Matrix3d g = Eigen::Matrix3d::Zero(), moment = Eigen::Matrix3d::Zero();
-      for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
-        const Pair& pair = pairs_[static_cast<std::size_t>(s)];
-        const int j = pair.j;
-        const Vec3& r = pair.r_m;
-        const double dist = r.norm();
-        const double w = pair.w;
-        if (w <= 0.0) continue;
-        Vec3 du = predicted_m_s_[j] - predicted_m_s_[i];
-        // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
-        // wall particle's velocity slides along the surface and carries no flux, but a discrete
-        // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
-        const bool wallI = ps.kind[i] != ParticleKind::Fluid, wallJ = ps.kind[j] != ParticleKind::Fluid;
-        if (normalWallFlux && wallI != wallJ) {
-          const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
-          const Wall& wk = domain_.walls[ps.wall[k]];
-          const Vec3 nk = wk.surface.fluidNormal(ps.position_m[k], wk.centre_m);
-          du = du.dot(nk) * nk;
-        }
-        const double f = w / (dist * dist);
-        g += f * du * r.transpose();
-        if (correctedDivergence) moment += f * r * r.transpose();
-      }
-      double div = (d / n0Small_) * g.trace();
-      // Corrected divergence, tr(M^-1 G): exact for a linear velocity field on any particle
-      // arrangement, so a sheared layer sliding over the next (a staggered, then aligned
-      // neighbourhood every l / (shear rate l)) no longer reads as a pulsing divergence.
-      if (correctedDivergence && ps.kind[i] == ParticleKind::Fluid) {
-        const double scale = n0Small_ / d;
-        if (d == 2) {
-          const Eigen::Matrix2d m2 = moment.topLeftCorner<2, 2>();
-          if (m2.determinant() > 0.25 * scale * scale) div = (m2.inverse() * g.topLeftCorner<2, 2>().transpose()).trace();
-        } else if (moment.determinant() > 0.25 * scale * scale * scale) {
-          div = (moment.inverse() * g.transpose()).trace();
-        }
-      }
-      b -= rho / dt * div;
-    }
+    if (mixed)
+      b -= rho / dt * (planar ? divergence(i, std::integral_constant<int, 2>{}) : divergence(i, std::integral_constant<int, 3>{}));
     source[i] = b;
   }
   if (domain_.closed) {
@@ -817,10 +825,10 @@ void MpsSolver::enforceKinematicMomentum(double dt) {
 
 void MpsSolver::accumulatePressureLoads() {
   const ParticleSet& ps = domain_.particles;
-  const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
-  for (std::size_t j = 0; j < ps.size(); ++j) {
-    if (ps.surfaceElement_m[j] <= 0.0) continue;
+  // Recorded per chunk and added to the loads in particle order (LoadTerms): the sums of a
+  // serial loop, on any number of threads.
+  loadTerms_.gather(static_cast<int>(ps.size()), [&](int j, std::vector<LoadTerm>& terms) {
+    if (ps.surfaceElement_m[j] <= 0.0) return;
     const Wall& w = domain_.walls[ps.wall[j]];
     // Surface integral of the first wall layer's pressure: F = -sum P n_fluid dA.
     const Vec3 normal = w.surface.fluidNormal(ps.position_m[j], w.centre_m);
@@ -828,27 +836,27 @@ void MpsSolver::accumulatePressureLoads() {
     Vec3 force = -ps.pressure_Pa[j] * area * normal;
     const double depth = -w.surface.signedDistance_m(ps.position_m[j], w.centre_m);
     const Vec3 xs = ps.position_m[j] + depth * normal;
-    loads_[ps.wall[j]].pressureForce_N += force;
-    loads_[ps.wall[j]].torque_Nm += (xs - w.centre_m).cross(force);
-    if (w.omega_rad_s == 0.0) continue;
+    terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Pressure, force, (xs - w.centre_m).cross(force)});
+    if (w.omega_rad_s == 0.0) return;
     // The pair exchange of the Laplacian carries mu (grad u) n only; the traction is
     // mu (grad u + grad u^T) n. At a no-slip rigid wall grad u^T n is known from the wall's own
     // motion: mu W^T n = -mu omega (z x n), W the spin tensor (zero for pure translation).
+    // mu: the mean over the fluid within re (small) of the wall particle.
     double mu = 0.0;
     int count = 0;
-    for (int s = off[j]; s < off[j + 1]; ++s)
-      if (ps.kind[nb[s]] == ParticleKind::Fluid &&
-          box_.displacement(ps.position_m[j], ps.position_m[nb[s]]).norm() < reLarge_m_) {
-        mu += ps.viscosity_Pa_s[nb[s]];
-        ++count;
-      }
-    if (count == 0) continue;
+    for (int s = pairOffsets_[j]; s < pairOffsets_[j + 1]; ++s) {
+      const int i = pairs_[static_cast<std::size_t>(s)].j;
+      if (ps.kind[i] != ParticleKind::Fluid) continue;
+      mu += ps.viscosity_Pa_s[i];
+      ++count;
+    }
+    if (count == 0) return;
     mu /= count;
     const Vec3 tangent = Vec3::UnitZ().cross(normal);
     force = -mu * w.omega_rad_s * area * tangent;
-    loads_[ps.wall[j]].viscousForce_N += force;
-    loads_[ps.wall[j]].torque_Nm += (xs - w.centre_m).cross(force);
-  }
+    terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - w.centre_m).cross(force)});
+  });
+  loadTerms_.sumInto(loads_);
 }
 
 void MpsSolver::shiftParticles(double dt) {
@@ -857,6 +865,7 @@ void MpsSolver::shiftParticles(double dt) {
   const int d = domain_.dimension;
   const double l = domain_.spacing_m;
   double speed = 0.0;
+#pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : speed)
   for (int i = 0; i < n; ++i) speed = std::max(speed, ps.velocity_m_s[i].norm());
   if (speed <= 0.0) return;
   const double diffusion = options_.shiftingCoefficient * l * speed * dt;
@@ -953,10 +962,17 @@ bool MpsSolver::refreshNeighbours() {
 #pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : maxMove2)
     for (int i = 0; i < n; ++i) maxMove2 = std::max(maxMove2, box_.displacement(builtAt_[i], ps.position_m[i]).squaredNorm());
   }
-  // A step moves particles by at most ~0.25 l (Courant 0.2 plus the pressure correction), so the
-  // list must also cover the motion within this step.
-  if (builtAt_.size() == ps.size() && 2.0 * std::sqrt(maxMove2) + 0.5 * domain_.spacing_m <= skin) return false;
-  neighbours_.build(ps.position_m, reLarge_m_ + skin, domain_.dimension, box_);
+  // The list is read at re (large) before this step moves the particles (the viscous terms) and
+  // at re (small) or less after it (pairs, shifting, guards, shear rate). Two particles close in
+  // by at most twice the largest move since the build, and a step moves them by at most ~0.25 l
+  // more (Courant 0.2 plus the pressure correction); the large radius's margin over the small
+  // one covers that too.
+  const double l = domain_.spacing_m;
+  const double moved = std::sqrt(maxMove2);
+  if (builtAt_.size() == ps.size() && 2.0 * moved <= skin &&
+      2.0 * (moved + 0.25 * l) <= skin + (reLarge_m_ - reSmall_m_))
+    return false;
+  neighbours_.build(ps.position_m, reLarge_m_ + skin, domain_.dimension, box_, &ps.kind);
   builtAt_ = ps.position_m;
   return true;
 }
@@ -994,7 +1010,14 @@ StepReport MpsSolver::step(double dt) {
   updateWallParticles();
   stableStepCache_s_ = -1.0;
   time_s_ += dt;
-  for (int i = 0; i < n; ++i) report.maxSpeed_m_s = std::max(report.maxSpeed_m_s, ps.velocity_m_s[i].norm());
+  double maxSpeed = 0.0;
+#pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : maxSpeed)
+  for (int i = 0; i < n; ++i) {
+    const double v = ps.velocity_m_s[i].norm();
+    // A NaN would lose every comparison: count it as infinite, so that the check below sees it.
+    maxSpeed = std::isfinite(v) ? std::max(maxSpeed, v) : std::numeric_limits<double>::infinity();
+  }
+  report.maxSpeed_m_s = maxSpeed;
   if (!std::isfinite(report.maxSpeed_m_s))
     throw std::runtime_error("MPS step diverged at t = " + formatNumber(time_s_) + " s");
   report.stepTime_s = secondsSince(t0);

@@ -12,7 +12,9 @@
 
 namespace annulus::fluid {
 
-void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box) {
+void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box,
+                          const std::vector<ParticleKind>* kinds) {
+  if (kinds && kinds->size() != x.size()) throw std::invalid_argument("NeighbourList::build: kinds and positions differ in size");
   radius_m_ = radius_m;
   const int n = static_cast<int>(x.size());
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max());
@@ -87,6 +89,7 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
   // appending each neighbour within the radius to row.
   auto visit = [&](int i, std::vector<int>& row, auto periodicTag) {
     constexpr bool periodic = decltype(periodicTag)::value;
+    if (kinds && (*kinds)[static_cast<std::size_t>(i)] == ParticleKind::Dummy) return;
     const int c = cellOf_[static_cast<std::size_t>(i)];
     const int cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
     const Vec3& xi = x[static_cast<std::size_t>(i)];

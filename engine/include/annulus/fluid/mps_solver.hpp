@@ -232,7 +232,7 @@ class MpsSolver {
   // (detail::kParticleChunk), and sumInto adds them up in particle order, so the loads are the
   // same sums bit for bit on any number of threads.
   struct LoadTerm {
-    enum Kind { Viscous, Guard };
+    enum Kind { Viscous, Guard, Pressure };
     int wall = 0;
     Kind kind = Viscous;
     Vec3 force_N = Vec3::Zero();

@@ -36,7 +36,10 @@ struct PeriodicBox {
 // Compressed rows: the neighbours of particle i are indices[offsets[i] .. offsets[i+1]), i excluded.
 class NeighbourList {
  public:
-  void build(const std::vector<Vec3>& position_m, double radius_m, int dimension, const PeriodicBox& box);
+  // kinds given: the rows of dummy particles are left empty (they are only ever neighbours; in an
+  // annulus strip they are half the particles). Every particle is still found as a neighbour.
+  void build(const std::vector<Vec3>& position_m, double radius_m, int dimension, const PeriodicBox& box,
+             const std::vector<ParticleKind>* kinds = nullptr);
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& indices() const { return indices_; }
   double radius_m() const { return radius_m_; }
