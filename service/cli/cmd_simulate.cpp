@@ -6,8 +6,10 @@
 // Started by mpirun (OpenMPI) with several processes, the ranks share the fluid strips
 // (annulus/coupling/strip_comm.hpp): rank 0 writes the files and prints; a serial run never
 // calls MPI.
+#include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <nlohmann/json.hpp>
@@ -44,13 +46,27 @@ int run(const Args& args) {
     o.coupling = FluidCoupling::AddedMassOnly;
   else
     throw InputError("--fluid-model", "'" + fm + "' is not one of two-way | added-mass");
-  if (auto t = args.value("coupling-tolerance")) {
+  // A number within [lo, hi], or an error naming the flag, its value and the range.
+  auto number = [&](const char* flag, double lo, double hi) -> std::optional<double> {
+    const auto t = args.value(flag);
+    if (!t) return std::nullopt;
+    double v = 0.0;
+    std::size_t used = 0;
     try {
-      o.couplingOptions.tolerance = std::stod(*t);
+      v = std::stod(*t, &used);
     } catch (...) {
-      throw InputError("--coupling-tolerance", "'" + *t + "' is not a number");
+      used = 0;
     }
-  }
+    if (used != t->size() || !std::isfinite(v))
+      throw InputError(std::string("--") + flag, "'" + *t + "' is not a number");
+    if (!(v >= lo && v <= hi))
+      throw InputError(std::string("--") + flag, "value " + formatNumber(v) + " is outside the allowed range [" +
+                                                     formatNumber(lo) + ", " + formatNumber(hi) + "]");
+    return v;
+  };
+  if (auto t = number("coupling-tolerance", 1e-8, 0.5)) o.couplingOptions.tolerance = *t;
+  // The coupling step (s); the default is the structure's nominal step, at most 5e-4 s.
+  if (auto h = number("coupling-step", 1e-6, 5e-3)) o.couplingOptions.couplingStep_s = *h;
   if (s.fluid && o.coupling == FluidCoupling::AddedMassOnly)
     std::cerr << "annulus simulate: fluid as buoyancy and added mass only (--fluid-model added-mass): "
                  "no film forces, no viscous torque\n";
@@ -107,12 +123,12 @@ int run(const Args& args) {
 
 const Registrar reg({"simulate",
                      "annulus simulate SCENARIO.yaml --out DIR [--vtk] [--json] [--fidelity as_given|calibration|"
-                     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X] [--set KEY=VALUE ...] [--dry]",
+                     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X] [--coupling-step SECONDS] [--set KEY=VALUE ...] [--dry]",
                      "Full run: drill-string dynamics with Hertz contact and friction, two-way coupled to MPS "
                      "annulus strips when the scenario has a fluid block. Writes summary.json, timeseries.csv, "
                      "contact_profile.csv, SVG plots (torques, orbit, contact force, deviation angle, strip "
                      "velocity/pressure) and, with --vtk, VTU snapshots of the strips for ParaView.",
-                     {"out", "fidelity", "fluid-model", "coupling-tolerance", "set"},
+                     {"out", "fidelity", "fluid-model", "coupling-tolerance", "coupling-step", "set"},
                      {"vtk", "json", "dry"},
                      run});
 

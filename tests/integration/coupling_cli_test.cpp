@@ -100,3 +100,33 @@ TEST(CouplingCli, HorizontalSettledPipeStartsTheStripsEccentricWithoutBlowUp) {
   for (const char* k : {"friction_torque_Nm", "drive_torque_Nm", "deviation_angle_deg", "contact_force_N"})
     EXPECT_TRUE(std::isfinite(j[k]["mean"].get<double>())) << k;
 }
+
+// The coupling flags are checked before anything runs: the error names the flag, its value and
+// the allowed range (or that it is not a number), and the exit status is non-zero.
+TEST(CouplingCli, BadCouplingFlagsNameTheFlagItsValueAndTheRange) {
+  const fs::path dir = fs::path(testing::TempDir()) / "annulus-coupling-cli-flags";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "wet.yaml") << annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR);
+  struct Case {
+    std::string flags, expect1, expect2;
+  };
+  const std::vector<Case> cases = {
+      {"--coupling-step -1e-4", "--coupling-step", "[1e-06, 0.005]"},
+      {"--coupling-step 0.5", "value 0.5", "[1e-06, 0.005]"},
+      {"--coupling-step 1e-4x", "--coupling-step", "not a number"},
+      {"--coupling-tolerance 2", "--coupling-tolerance", "[1e-08, 0.5]"},
+      {"--coupling-tolerance nan", "--coupling-tolerance", "not a number"},
+  };
+  for (const Case& c : cases) {
+    const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() + " --out " +
+                            (dir / "out").string() + " " + c.flags + " > /dev/null 2> " + (dir / "stderr").string();
+    const int st = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(st)) << c.flags;
+    EXPECT_NE(WEXITSTATUS(st), 0) << c.flags;
+    const std::string err = readFile(dir / "stderr");
+    EXPECT_NE(err.find(c.expect1), std::string::npos) << c.flags << ": " << err;
+    EXPECT_NE(err.find(c.expect2), std::string::npos) << c.flags << ": " << err;
+    EXPECT_FALSE(fs::exists(dir / "out" / "summary.json")) << c.flags;
+  }
+}

@@ -31,8 +31,14 @@ std::string readFile(const fs::path& p) {
   return ss.str();
 }
 
-// Wall-clock figures and the rank count are the only keys that may differ.
-const std::set<std::string> kExcluded = {"wall_time_s", "fluid_wall_time_s", "structure_wall_time_s", "mpi_ranks"};
+// Wall-clock figures (every key ending in wall_time_s) and the rank count are the only keys that
+// may differ.
+const std::set<std::string> kExcludedNames = {"mpi_ranks"};
+bool excluded(const std::string& key) {
+  const std::string clock = "wall_time_s";
+  return kExcludedNames.count(key) ||
+         (key.size() >= clock.size() && key.compare(key.size() - clock.size(), clock.size(), clock) == 0);
+}
 
 struct Comparison {
   int numbers = 0, others = 0;
@@ -43,7 +49,7 @@ struct Comparison {
 void compare(const nlohmann::json& a, const nlohmann::json& b, const std::string& path, Comparison& c) {
   if (a.is_object() && b.is_object()) {
     for (auto it = a.begin(); it != a.end(); ++it) {
-      if (kExcluded.count(it.key())) continue;
+      if (excluded(it.key())) continue;
       if (!b.contains(it.key())) {
         c.mismatches.push_back(path + "/" + it.key() + ": missing in the MPI run");
         continue;
@@ -51,7 +57,7 @@ void compare(const nlohmann::json& a, const nlohmann::json& b, const std::string
       compare(it.value(), b[it.key()], path + "/" + it.key(), c);
     }
     for (auto it = b.begin(); it != b.end(); ++it)
-      if (!kExcluded.count(it.key()) && !a.contains(it.key()))
+      if (!excluded(it.key()) && !a.contains(it.key()))
         c.mismatches.push_back(path + "/" + it.key() + ": missing in the serial run");
   } else if (a.is_array() && b.is_array()) {
     if (a.size() != b.size()) {
@@ -113,7 +119,7 @@ TEST(MpiStrips, SerialAndTwoRanksGiveIdenticalSummaryAndTimeseries) {
   Comparison c;
   compare(a, b, "", c);
   std::printf("serial vs 2 MPI ranks: %d numeric and %d other summary.json values compared (excluded: "
-              "wall_time_s, fluid_wall_time_s, structure_wall_time_s, mpi_ranks), %zu differ, max |diff| %g\n",
+              "*wall_time_s, mpi_ranks), %zu differ, max |diff| %g\n",
               c.numbers, c.others, c.mismatches.size(), c.maxAbsDiff);
   EXPECT_GT(c.numbers, 50);
   for (const auto& m : c.mismatches) ADD_FAILURE() << m;

@@ -51,13 +51,14 @@ void forEachStrip(int owned, Body&& body) {
 
 CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
                              const structure::SolverOptions& so, CouplingOptions co)
-    : options_(std::move(co)), aitken_(0.5, 1.0), iqn_(0.5, options_.quasiNewtonReuseSteps) {
+    : options_(std::move(co)), aitken_(0.5, 1.0), iqn_(options_.quasiNewtonInitialOmega, options_.quasiNewtonReuseSteps) {
   comm_ = options_.comm ? options_.comm : std::make_shared<StripComm>();
   if (!s.fluid || !d.fluid)
     throw InputError("fluid", "the coupled solver needs a fluid block in the scenario");
   const FluidSpec& f = *s.fluid;
   ProblemList pl;
   pl.requireRange("coupling.tolerance", options_.tolerance, 0.0, 1.0, "", true);
+  pl.requireRange("coupling.quasi_newton_initial_omega", options_.quasiNewtonInitialOmega, 0.0, 1.0, "", true);
   if (options_.quasiNewtonReuseSteps < 0 || options_.quasiNewtonReuseSteps > 100)
     pl.add("coupling.quasi_newton_reuse_steps", "value " + std::to_string(options_.quasiNewtonReuseSteps) +
                                                     " out of range; allowed [0, 100]");
@@ -261,6 +262,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   // Per strip (summed after the loop, in strip order): fluid steps and how their PPEs were solved.
   struct Counts {
     long long steps = 0, reuses = 0, reuseIterations = 0, others = 0;
+    double reuseTime_s = 0.0, otherTime_s = 0.0;
   };
   std::vector<Counts> countsOf(static_cast<std::size_t>(owned));
   forEachStrip(owned, [&](int i) {
@@ -302,8 +304,10 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       if (rep.ppeFactorReused) {
         ++pc.reuses;
         pc.reuseIterations += rep.ppeIterations;
+        pc.reuseTime_s += rep.ppeTime_s;
       } else if (rep.ppeUnknowns > 0) {
         ++pc.others;
+        pc.otherTime_s += rep.ppeTime_s;
       }
       c = c0 + s1 * (cEnd - c0);
       const fluid::WallLoad& ld = strip.wallLoad(wall);
@@ -332,11 +336,6 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       qy(k) = f.y();
       r.force_N_m = f;
     }
-    if (options_.fluidEnergyAudit) {
-      r.kineticEnergy_J_m = strip.kineticEnergy_J();
-      r.dissipationRate_W_m = strip.viscousDissipationRate_W();
-      r.pumpWork_J_m = strip.pumpWork_J();
-    }
    } catch (...) {
     // No exception may leave an OpenMP region: keep the first and rethrow after the loop.
 #pragma omp critical(annulus_coupling_failure)
@@ -349,6 +348,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     ppe.reuses += pc.reuses;
     ppe.reuseIterations += pc.reuseIterations;
     ppe.others += pc.others;
+    ppe.reuseTime_s += pc.reuseTime_s;
+    ppe.otherTime_s += pc.otherTime_s;
   }
   agreeOnFailure(failure, "advancing the fluid strips");
   if (comm_->size() > 1) {
@@ -356,12 +357,14 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
     // ranks is the serial result bit for bit, on every rank.
     const std::size_t n = static_cast<std::size_t>(K);
     // The counts first (a count is exact in a double far beyond any run's), then per strip.
-    constexpr std::size_t kCounts = 4;
-    std::vector<double> buf(kCounts + 9 * n, -0.0);
+    constexpr std::size_t kCounts = 6;
+    std::vector<double> buf(kCounts + 6 * n, -0.0);
     buf[0] = static_cast<double>(fluidSteps);
     buf[1] = static_cast<double>(ppe.reuses);
     buf[2] = static_cast<double>(ppe.reuseIterations);
     buf[3] = static_cast<double>(ppe.others);
+    buf[4] = ppe.reuseTime_s;  // times: summed over the ranks (CPU seconds of the solves)
+    buf[5] = ppe.otherTime_s;
     for (const int k : owned_) {
       const std::size_t j = static_cast<std::size_t>(k);
       buf[kCounts + j] = qx(k);
@@ -369,16 +372,15 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       buf[kCounts + 2 * n + j] = qt(k);
       buf[kCounts + 3 * n + j] = reports_[j].eccentricity;
       buf[kCounts + 4 * n + j] = reports_[j].offsetClamped ? 1.0 : 0.0;
-      buf[kCounts + 5 * n + j] = reports_[j].kineticEnergy_J_m;
-      buf[kCounts + 6 * n + j] = reports_[j].dissipationRate_W_m;
-      buf[kCounts + 7 * n + j] = reports_[j].pumpWork_J_m;
-      buf[kCounts + 8 * n + j] = qz(k);
+      buf[kCounts + 5 * n + j] = qz(k);
     }
     comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
     fluidSteps = std::llround(buf[0]);
     ppe.reuses = std::llround(buf[1]);
     ppe.reuseIterations = std::llround(buf[2]);
     ppe.others = std::llround(buf[3]);
+    ppe.reuseTime_s = buf[4];
+    ppe.otherTime_s = buf[5];
     for (int k = 0; k < K; ++k) {
       const std::size_t j = static_cast<std::size_t>(k);
       qx(k) = buf[kCounts + j];
@@ -389,10 +391,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       r.torque_Nm_m = qt(k);
       r.eccentricity = buf[kCounts + 3 * n + j];
       r.offsetClamped = buf[kCounts + 4 * n + j] > 0.5;
-      r.kineticEnergy_J_m = buf[kCounts + 5 * n + j];
-      r.dissipationRate_W_m = buf[kCounts + 6 * n + j];
-      r.pumpWork_J_m = buf[kCounts + 7 * n + j];
-      qz(k) = buf[kCounts + 8 * n + j];
+      qz(k) = buf[kCounts + 5 * n + j];
       r.axialDrag_N_m = qz(k);
     }
   }
@@ -424,6 +423,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   stats_.ppeFactorReuses += ppe.reuses;
   stats_.ppeFactorReuseIterations += ppe.reuseIterations;
   stats_.ppeOtherSolves += ppe.others;
+  stats_.ppeFactorReuseTime_s += ppe.reuseTime_s;
+  stats_.ppeOtherTime_s += ppe.otherTime_s;
 
   const Eigen::VectorXd fx = map_->toNodes(qx), fy = map_->toNodes(qy), ft = map_->toNodes(qt),
                         fz = map_->toNodes(qz);
@@ -513,6 +514,44 @@ void CoupledSolver::cutStep(double h, int cuts) {
   couplingStep(0.5 * h, cuts + 1);
 }
 
+void CoupledSolver::auditStrips() {
+  // The strips' own energy, of the accepted states only (the interface iterations' trial states
+  // are thrown away): their fluid kinetic energy, viscous dissipation rate and pump work.
+  const int owned = static_cast<int>(owned_.size());
+  std::exception_ptr failure;
+  forEachStrip(owned, [&](int i) {
+    try {
+      const int k = owned_[static_cast<std::size_t>(i)];
+      const fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
+      StripReport& r = reports_[static_cast<std::size_t>(k)];
+      r.kineticEnergy_J_m = strip.kineticEnergy_J();
+      r.dissipationRate_W_m = strip.viscousDissipationRate_W();
+      r.pumpWork_J_m = strip.pumpWork_J();
+    } catch (...) {
+#pragma omp critical(annulus_coupling_failure)
+      if (!failure) failure = std::current_exception();
+    }
+  });
+  agreeOnFailure(failure, "auditing the fluid strips' energy");
+  if (comm_->size() > 1) {
+    // As in fluidLoads: -0.0 where another rank owns the strip, so the sum is exact.
+    const std::size_t n = reports_.size();
+    std::vector<double> buf(3 * n, -0.0);
+    for (const int k : owned_) {
+      const std::size_t j = static_cast<std::size_t>(k);
+      buf[j] = reports_[j].kineticEnergy_J_m;
+      buf[n + j] = reports_[j].dissipationRate_W_m;
+      buf[2 * n + j] = reports_[j].pumpWork_J_m;
+    }
+    comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
+    for (std::size_t j = 0; j < n; ++j) {
+      reports_[j].kineticEnergy_J_m = buf[j];
+      reports_[j].dissipationRate_W_m = buf[n + j];
+      reports_[j].pumpWork_J_m = buf[2 * n + j];
+    }
+  }
+}
+
 void CoupledSolver::couplingStep(double h, int cuts) {
   updateFilmDamping();
   const structure::StructureSolver::Snapshot start = structure_->snapshot();
@@ -583,6 +622,7 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   for (const int k : owned_) *fluid_[static_cast<std::size_t>(k)] = *trial_[static_cast<std::size_t>(k)];
   load_ = L;
   if (options_.fluidEnergyAudit) {
+    auditStrips();
     if (acceptedDissipationRate_W_m_.size() != reports_.size()) acceptedDissipationRate_W_m_.assign(reports_.size(), 0.0);
     double kinetic = 0.0, pump = 0.0;
     for (std::size_t k = 0; k < reports_.size(); ++k) {

@@ -519,7 +519,9 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
                            {"ppe", {{"solves_by_reused_factor", cs.ppeFactorReuses},
                                     {"mean_cg_iterations_by_reused_factor",
                                      cs.ppeFactorReuses ? double(cs.ppeFactorReuseIterations) / cs.ppeFactorReuses : 0.0},
-                                    {"other_solves", cs.ppeOtherSolves}}},
+                                    {"other_solves", cs.ppeOtherSolves},
+                                    {"reused_factor_wall_time_s", cs.ppeFactorReuseTime_s},
+                                    {"other_wall_time_s", cs.ppeOtherTime_s}}},
                            {"strips", stripInfo},
                            {"energy_window_J", {{"wall_friction", frictionWork_J}, {"fluid_viscous", fluidWork_J}}}};
   } else {

@@ -47,14 +47,19 @@ struct CouplingOptions {
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
   // IQN-ILS keeps the secant pairs of this many earlier accepted steps (0: only this step's).
   // The interface is low-dimensional (K strips x 3 loads plus the preconditioner's m_a a), so
-  // pairs from earlier steps could start a step with a usable Jacobian. Measured on the 20 m
-  // benchmark (calibration preset, 0-0.08 s, tolerance 1e-3): 5.75 iterations per step without
-  // reuse, 5.51 with 8 steps' pairs (tolerance 1e-2: 4.05 and 4.00), so it stays off: what the
-  // iterations resolve is the strips' step-to-step nonlinearity, not a missing Jacobian. Nor did
-  // a better first iterate help (session 12): the last load extrapolated along its last change
-  // took 2.29 instead of 2.68 iterations per step over 0-0.05 s but 2.94 instead of 2.98 over the
-  // whole 0.4 s run (the loads' step-to-step noise), so the first iterate is the last load.
-  int quasiNewtonReuseSteps = 0;
+  // pairs from the last step start a step with a usable Jacobian. Measured on the 20 m benchmark
+  // (calibration preset, 0.4 s, tolerance 1e-3, session 13): 2.98 iterations per step with none,
+  // 2.80 with one step's (fluid steps 19829 -> 18960), 3.0 with four steps' and 14 step cuts (old
+  // pairs that no longer describe the strips send the first iterate astray). In session 6, with
+  // the added-mass preconditioner on: 5.75 without reuse, 5.51 with 8 steps' pairs. A better
+  // first iterate alone did not help (session 12): the last load extrapolated along its last
+  // change took 2.94 instead of 2.98 iterations per step over the 0.4 s run (the loads'
+  // step-to-step noise), so the first iterate is the last load.
+  int quasiNewtonReuseSteps = 1;
+  // The first update of a step without earlier pairs: L + omega (H(L) - L). Measured as above
+  // with one step's pairs: 0.5 gives 2.80 iterations per step, 1.0 gives 2.84; without reuse,
+  // 1.0 took 3.04 per step over the first 0.33 s.
+  double quasiNewtonInitialOmega = 0.5;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
   // Axial viscous drag of the annular return flow (up-hole, -z) on the axial DOFs. Steady laminar
   // flow of the benchmark's 50 L/min drags the 20 m string by 15.6 N in water, 1689 N in the
@@ -138,6 +143,8 @@ struct CouplingStatistics {
   long long ppeFactorReuses = 0;
   long long ppeFactorReuseIterations = 0;
   long long ppeOtherSolves = 0;
+  // Wall time of those solves (assembly excluded), summed over the strips (and ranks).
+  double ppeFactorReuseTime_s = 0.0, ppeOtherTime_s = 0.0;
 };
 
 class CoupledSolver {
@@ -185,6 +192,7 @@ class CoupledSolver {
   // every rank (the local exception itself when there is one rank).
   void agreeOnFailure(std::exception_ptr failure, const char* what);
   bool cancelledEverywhere() const;
+  void auditStrips();  // fluidEnergyAudit: the accepted strips' energy into reports_
   void couplingStep(double h, int cuts = 0);
   void cutStep(double h, int cuts);
   void buildStrips();  // from the structure's current positions (offsets clamped)
