@@ -285,6 +285,49 @@ double MpsSolver::viscousDissipationRate_W() const {
   return sum;
 }
 
+void MpsSolver::cacheWallGeometry() {
+  const ParticleSet& ps = domain_.particles;
+  const int n = static_cast<int>(ps.size());
+  const std::size_t walls = domain_.walls.size();
+  wallDepth_m_.assign(static_cast<std::size_t>(n), 0.0);
+  wallNormal_.assign(static_cast<std::size_t>(n), Vec3::Zero());
+  fluidWallDistance_m_.assign(static_cast<std::size_t>(n) * walls, 0.0);
+  fluidWallNormal_.assign(static_cast<std::size_t>(n) * walls, Vec3::Zero());
+#pragma omp parallel for schedule(static, detail::kParticleChunk)
+  for (int i = 0; i < n; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (ps.kind[i] != ParticleKind::Fluid) {
+      if (ps.wall[k] < 0) continue;
+      const Wall& w = domain_.walls[ps.wall[k]];
+      wallDepth_m_[k] = -w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
+      wallNormal_[k] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
+      continue;
+    }
+    for (std::size_t m = 0; m < walls; ++m) {
+      const Wall& w = domain_.walls[m];
+      fluidWallDistance_m_[k * walls + m] = w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
+      fluidWallNormal_[k * walls + m] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
+    }
+  }
+}
+
+Vec3 MpsSolver::cachedGhostVelocity(std::size_t i, std::size_t j, double& ratio) const {
+  const ParticleSet& ps = domain_.particles;
+  const Wall& w = domain_.walls[ps.wall[j]];
+  if (!options_.noSlipMirror) {
+    ratio = -1.0;
+    return ps.velocity_m_s[j];
+  }
+  const std::size_t at = i * domain_.walls.size() + static_cast<std::size_t>(ps.wall[j]);
+  const double l = domain_.spacing_m;
+  const double di = std::max(fluidWallDistance_m_[at], 0.1 * l);
+  const double dj = std::max(wallDepth_m_[j], 0.0);
+  ratio = std::min(dj / di, options_.mirrorRatioMax);
+  const Vec3 xs = ps.position_m[i] - di * fluidWallNormal_[at];
+  const Vec3 us = w.rigidVelocity_m_s(xs);
+  return us + ratio * (us - ps.velocity_m_s[i]);
+}
+
 void MpsSolver::predictVelocity(double dt) {
   ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
@@ -303,6 +346,7 @@ void MpsSolver::predictVelocity(double dt) {
   // velocities at the start of the step (updated in place, a neighbour's read the new or the old
   // value depending on which thread got there first).
   if (axial) axialIncrement_m_s_.assign(static_cast<std::size_t>(n), 0.0);
+  cacheWallGeometry();
   loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
     if (ps.kind[i] != ParticleKind::Fluid) return;
     Vec3 lap = Vec3::Zero();
@@ -324,7 +368,7 @@ void MpsSolver::predictVelocity(double dt) {
         continue;
       }
       double ratio = 0.0;
-      const Vec3 ghost = ghostVelocity(i, j, ratio);
+      const Vec3 ghost = cachedGhostVelocity(static_cast<std::size_t>(i), static_cast<std::size_t>(j), ratio);
       const double nu = mui / rho;
       Vec3 term = nu * w * (ghost - ps.velocity_m_s[i]);
       if (axial) {
@@ -339,8 +383,7 @@ void MpsSolver::predictVelocity(double dt) {
       // The wall takes the opposite of the momentum it gives fluid particle i.
       const Wall& wall = domain_.walls[ps.wall[j]];
       const Vec3 force = -mass * kLap * term;
-      const double depth = -wall.surface.signedDistance_m(ps.position_m[j], wall.centre_m);
-      const Vec3 xs = ps.position_m[j] + depth * wall.surface.fluidNormal(ps.position_m[j], wall.centre_m);
+      const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] * wallNormal_[static_cast<std::size_t>(j)];
       terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
     }
     predicted_m_s_[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
@@ -587,9 +630,9 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
       // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
       const bool wallI = ps.kind[i] != ParticleKind::Fluid, wallJ = ps.kind[j] != ParticleKind::Fluid;
       if (normalWallFlux && wallI != wallJ) {
+        // (the wall particles have not moved since cacheWallGeometry: walls move at the step's end)
         const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
-        const Wall& wk = domain_.walls[ps.wall[k]];
-        const VecD nk = wk.surface.fluidNormal(ps.position_m[k], wk.centre_m).head<D>();
+        const VecD nk = wallNormal_[k].head<D>();
         du = du.dot(nk) * nk;
       }
       const double f = w / (dist * dist);
@@ -830,12 +873,12 @@ void MpsSolver::accumulatePressureLoads() {
   loadTerms_.gather(static_cast<int>(ps.size()), [&](int j, std::vector<LoadTerm>& terms) {
     if (ps.surfaceElement_m[j] <= 0.0) return;
     const Wall& w = domain_.walls[ps.wall[j]];
-    // Surface integral of the first wall layer's pressure: F = -sum P n_fluid dA.
-    const Vec3 normal = w.surface.fluidNormal(ps.position_m[j], w.centre_m);
+    // Surface integral of the first wall layer's pressure: F = -sum P n_fluid dA. (The wall
+    // particles have not moved since cacheWallGeometry: walls move at the step's end.)
+    const Vec3& normal = wallNormal_[static_cast<std::size_t>(j)];
     const double area = ps.surfaceElement_m[j];
     Vec3 force = -ps.pressure_Pa[j] * area * normal;
-    const double depth = -w.surface.signedDistance_m(ps.position_m[j], w.centre_m);
-    const Vec3 xs = ps.position_m[j] + depth * normal;
+    const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] * normal;
     terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Pressure, force, (xs - w.centre_m).cross(force)});
     if (w.omega_rad_s == 0.0) return;
     // The pair exchange of the Laplacian carries mu (grad u) n only; the traction is

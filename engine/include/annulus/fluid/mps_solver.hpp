@@ -251,6 +251,15 @@ class MpsSolver {
   };
   Scratch<LoadTerms> loadTerms_;
   Scratch<std::vector<double>> axialIncrement_m_s_;  // the viscous step of the axial field
+  // The wall geometry the viscous step reads for every fluid-wall pair, once per particle at the
+  // start of the step (cacheWallGeometry): each wall particle's depth behind its wall and that
+  // wall's fluid normal there; each fluid particle's signed distance to, and fluid normal of,
+  // every wall (walls.size() entries per particle).
+  Scratch<std::vector<double>> wallDepth_m_, fluidWallDistance_m_;
+  Scratch<std::vector<Vec3>> wallNormal_, fluidWallNormal_;
+  void cacheWallGeometry();
+  // ghostVelocity from the cached geometry (the same arithmetic, so the same values).
+  Vec3 cachedGhostVelocity(std::size_t i, std::size_t j, double& ratio) const;
   struct PpeState;
   std::shared_ptr<PpeState> ppe_;
 };
