@@ -119,7 +119,10 @@ TEST(CoupledFsi, PluckedWetStringRingDownAgainstModalWithConfinedAddedMass) {
 // Coupling step control: a step that ends far from converged is undone and taken as two halves.
 // Undoing must leave nothing behind (structure, strips, interface load): two 2 ms steps cut twice
 // each must give exactly the run made of eight 0.5 ms steps. One interface iteration per step and
-// a tolerance no step meets force every cut.
+// a tolerance no step meets force every cut. One thing is shared by design and not undone: the
+// strips' PPE keeps its last CHOLMOD factor as the preconditioner of later solves, so the undone
+// attempt can leave the halves a different (equally good) preconditioner, and their PCG solves
+// (to 1e-10) differ at round-off: 1.6e-12 of the positions with a refresh after 8 iterations.
 TEST(CoupledFsi, ACutCouplingStepIsExactlyItsTwoHalves) {
   const Scenario s = ringDownScenario(1000.0);
   const DerivedQuantities d = derive(s);
@@ -149,9 +152,9 @@ TEST(CoupledFsi, ACutCouplingStepIsExactlyItsTwoHalves) {
   EXPECT_EQ(b.stepCuts, 0);
   EXPECT_NEAR(cut->structure().time_s(), plain->structure().time_s(), 1e-15);
   EXPECT_LE((cut->structure().positions() - plain->structure().positions()).norm(),
-            1e-12 * plain->structure().positions().norm());
+            1e-11 * plain->structure().positions().norm());
   EXPECT_LE((cut->structure().velocities() - plain->structure().velocities()).norm(),
-            1e-12 * std::max(plain->structure().velocities().norm(), 1e-12));
+            1e-11 * std::max(plain->structure().velocities().norm(), 1e-12));
 }
 
 // The strip-offset map near the wall: the identity up to half a spacing below the fluid's limit,

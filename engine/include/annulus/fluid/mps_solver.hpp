@@ -78,9 +78,14 @@ struct MpsOptions {
   // ppeFactorReuseIterations is factorised, and so is the one after a solve that took more than
   // ppeFactorRefreshIterations (PressureSolver::setFactorReuse; 0: factorise every step). The
   // numeric factorisation was 28 % of a two-way benchmark run at the calibration preset
-  // (session 12, perf); 6 and 16 were the fastest of the settings tried there.
+  // (session 12, perf); 6 and 16 were the fastest of the settings tried there. Session 13, the
+  // whole 0.4 s benchmark at that preset (18,900-19,100 PPE solves): the PPE took 41.6 s with a
+  // refresh after 6 iterations and 30.1 s after 10 (two threads, run one after the other); three
+  // runs side by side on one thread each, 42.4 s after 8 (1863 factorisations, 6.5 iterations a
+  // reuse), 43.0 s after 10 (1046, 7.7), 45.3 s after 13 (594, 9.6). A factorisation costs as
+  // much as ~25 of the reused factor's iterations, and the iterations grow by about one a step.
   int ppeFactorReuseIterations = 16;
-  int ppeFactorRefreshIterations = 6;
+  int ppeFactorRefreshIterations = 8;
   double ppeFactorReuseTolerance = 1.0e-10;
   double cgTolerance = 1.0e-8;
   int cgMaxIterations = 2000;
