@@ -173,6 +173,53 @@ TEST(FluidSolver, KinematicMomentumGivesTheAnnulusItsIncompressibleMeanFlow) {
   EXPECT_NEAR(mean.y(), 0.0, 1e-9);
 }
 
+// The Verlet list is kept over steps while it still covers re (large) before a step's motion and
+// re (small) after it (MpsSolver::refreshNeighbours). Against a list rebuilt every step (no skin:
+// any motion rebuilds it) on a pipe spinning at 600 rpm and whirling, the particles must end where
+// the every-step run puts them to round-off (the rows' order differs): a pair the kept list missed
+// would move them by its weight, orders of magnitude more.
+TEST(FluidSolver, KeptVerletListGivesTheEveryStepRebuildToRoundOff) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  MpsOptions kept, everyStep;
+  everyStep.neighbourSkinFactor = 0.0;
+  // The fluid starts in the Couette flow of the spinning pipe, u(r) = A r + B / r: the particles
+  // by the pipe move 0.2 spacings a step from the first step on.
+  const double r1 = 0.0355, r2 = 0.038, omega = 600.0 * 2.0 * 3.14159265358979 / 60.0;
+  const double couetteA = -omega * r1 * r1 / (r2 * r2 - r1 * r1), couetteB = omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+  Domain domain = makeAnnulus2d({r1, r2, 0.0006});
+  for (std::size_t i = 0; i < domain.particles.size(); ++i) {
+    if (domain.particles.kind[i] != ParticleKind::Fluid) continue;
+    const Vec3& x = domain.particles.position_m[i];
+    const double r = std::hypot(x.x(), x.y());
+    domain.particles.velocity_m_s[i] = (couetteA * r + couetteB / r) / r * Vec3(-x.y(), x.x(), 0.0);
+  }
+  MpsSolver a(domain, f, kept), b(domain, f, everyStep);
+  const int pipe = a.wallIndex("inner");
+  int buildsA = 0, buildsB = 0;
+  const int steps = 40;
+  for (int k = 0; k < steps; ++k) {
+    const Vec3 v(0.02 * std::cos(0.3 * k), 0.02 * std::sin(0.3 * k), 0.0);  // a slow whirl
+    a.setWallMotion(pipe, a.wall(pipe).centre_m, v, omega);
+    b.setWallMotion(pipe, b.wall(pipe).centre_m, v, omega);
+    const double dt = a.stableTimeStep_s();
+    buildsA += a.step(dt).neighbourBuilds;
+    buildsB += b.step(dt).neighbourBuilds;
+  }
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i)
+    worst = std::max(worst, (a.particles().position_m[i] - b.particles().position_m[i]).norm());
+  const double load = (a.wallLoad(pipe).force_N() - b.wallLoad(pipe).force_N()).norm();
+  std::printf("[measured] %d steps at 600 rpm: list builds %d kept, %d every step; largest position difference %.3g m, "
+              "pipe load difference %.3g of %.3g N/m\n",
+              steps, buildsA, buildsB, worst, load, b.wallLoad(pipe).force_N().norm());
+  EXPECT_EQ(buildsB, steps);
+  EXPECT_LE(buildsA, steps * 3 / 4);  // the kept list saves builds (about every other step here)
+  EXPECT_GE(buildsA, 2);
+  EXPECT_LT(worst, 1e-12);  // 0.6 mm spacing: 2e-9 of a spacing
+  EXPECT_LT(load, 1e-6 * std::max(1.0, b.wallLoad(pipe).force_N().norm()));
+}
+
 // A pipe driven fast into its film: the collision and wall-clearance guards push the fluid it
 // runs into, and the pipe must feel that push (the wall's share of the momentum), against its
 // motion on the whole (fluid that overtakes the trailing side pushes it forward, but the net
