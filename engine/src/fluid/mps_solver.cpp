@@ -194,7 +194,7 @@ double MpsSolver::stableTimeStep_s() const {
   return dt;
 }
 
-Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio) const {
+Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool cachedGeometry) const {
   const ParticleSet& ps = domain_.particles;
   const Wall& w = domain_.walls[ps.wall[j]];
   if (!options_.noSlipMirror) {
@@ -203,11 +203,23 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio) const
   }
   // Mirror no-slip (Morris et al. 1997): extrapolate linearly from fluid particle i through the
   // wall surface, u_j = u_s + (d_j / d_i)(u_s - u_i), u_s the wall velocity at the surface.
+  double distanceI = 0.0, depthJ = 0.0;
+  Vec3 normalI;
+  if (cachedGeometry) {
+    const std::size_t at = i * domain_.walls.size() + static_cast<std::size_t>(ps.wall[j]);
+    distanceI = fluidWallDistance_m_[at];
+    depthJ = wallDepth_m_[j];
+    normalI = fluidWallNormal_[at];
+  } else {
+    distanceI = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
+    depthJ = -w.surface.signedDistance_m(ps.position_m[j], w.centre_m);
+    normalI = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+  }
   const double l = domain_.spacing_m;
-  const double di = std::max(w.surface.signedDistance_m(ps.position_m[i], w.centre_m), 0.1 * l);
-  const double dj = std::max(-w.surface.signedDistance_m(ps.position_m[j], w.centre_m), 0.0);
+  const double di = std::max(distanceI, 0.1 * l);
+  const double dj = std::max(depthJ, 0.0);
   ratio = std::min(dj / di, options_.mirrorRatioMax);
-  const Vec3 xs = ps.position_m[i] - di * w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+  const Vec3 xs = ps.position_m[i] - di * normalI;
   const Vec3 us = w.rigidVelocity_m_s(xs);
   return us + ratio * (us - ps.velocity_m_s[i]);
 }
@@ -311,23 +323,6 @@ void MpsSolver::cacheWallGeometry() {
   }
 }
 
-Vec3 MpsSolver::cachedGhostVelocity(std::size_t i, std::size_t j, double& ratio) const {
-  const ParticleSet& ps = domain_.particles;
-  const Wall& w = domain_.walls[ps.wall[j]];
-  if (!options_.noSlipMirror) {
-    ratio = -1.0;
-    return ps.velocity_m_s[j];
-  }
-  const std::size_t at = i * domain_.walls.size() + static_cast<std::size_t>(ps.wall[j]);
-  const double l = domain_.spacing_m;
-  const double di = std::max(fluidWallDistance_m_[at], 0.1 * l);
-  const double dj = std::max(wallDepth_m_[j], 0.0);
-  ratio = std::min(dj / di, options_.mirrorRatioMax);
-  const Vec3 xs = ps.position_m[i] - di * fluidWallNormal_[at];
-  const Vec3 us = w.rigidVelocity_m_s(xs);
-  return us + ratio * (us - ps.velocity_m_s[i]);
-}
-
 void MpsSolver::predictVelocity(double dt) {
   ParticleSet& ps = domain_.particles;
   const int n = static_cast<int>(ps.size());
@@ -368,7 +363,7 @@ void MpsSolver::predictVelocity(double dt) {
         continue;
       }
       double ratio = 0.0;
-      const Vec3 ghost = cachedGhostVelocity(static_cast<std::size_t>(i), static_cast<std::size_t>(j), ratio);
+      const Vec3 ghost = ghostVelocity(static_cast<std::size_t>(i), static_cast<std::size_t>(j), ratio, true);
       const double nu = mui / rho;
       Vec3 term = nu * w * (ghost - ps.velocity_m_s[i]);
       if (axial) {

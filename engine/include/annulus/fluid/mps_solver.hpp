@@ -199,7 +199,8 @@ class MpsSolver {
   void shiftParticles(double dt_s);
   void enforceKinematicMomentum(double dt_s);
   void accumulatePressureLoads();
-  Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio) const;
+  // cachedGeometry: from cacheWallGeometry (the viscous step), else computed here.
+  Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool cachedGeometry = false) const;
 
   Domain domain_;
   FluidProperties fluid_;
@@ -263,8 +264,6 @@ class MpsSolver {
   Scratch<std::vector<double>> wallDepth_m_, fluidWallDistance_m_;
   Scratch<std::vector<Vec3>> wallNormal_, fluidWallNormal_;
   void cacheWallGeometry();
-  // ghostVelocity from the cached geometry (the same arithmetic, so the same values).
-  Vec3 cachedGhostVelocity(std::size_t i, std::size_t j, double& ratio) const;
   struct PpeState;
   std::shared_ptr<PpeState> ppe_;
 };
