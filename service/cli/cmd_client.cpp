@@ -21,16 +21,6 @@
 namespace annulus::cli {
 namespace {
 
-double parseNumber(const std::string& path, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw InputError(path, "'" + text + "' is not a number");
-}
-
 // --set KEY=VALUE over the OperatingPoint fields (proto names, SI units).
 v1::OperatingPoint pointFromSets(const Args& args) {
   v1::OperatingPoint p;

@@ -14,14 +14,8 @@ namespace annulus::cli {
 namespace {
 
 double parsePositive(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !(v > 0.0)) throw InputError("--" + flag, "must be a positive number, got '" + text + "'");
+  const double v = parseNumber("--" + flag, text);
+  if (!(v > 0.0)) throw InputError("--" + flag, "must be a positive number, got '" + text + "'");
   return v;
 }
 

@@ -6,10 +6,8 @@
 // Started by mpirun (OpenMPI) with several processes, the ranks share the fluid strips
 // (annulus/coupling/strip_comm.hpp): rank 0 writes the files and prints; a serial run never
 // calls MPI.
-#include <cmath>
 #include <iostream>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <nlohmann/json.hpp>
@@ -46,27 +44,9 @@ int run(const Args& args) {
     o.coupling = FluidCoupling::AddedMassOnly;
   else
     throw InputError("--fluid-model", "'" + fm + "' is not one of two-way | added-mass");
-  // A number within [lo, hi], or an error naming the flag, its value and the range.
-  auto number = [&](const char* flag, double lo, double hi) -> std::optional<double> {
-    const auto t = args.value(flag);
-    if (!t) return std::nullopt;
-    double v = 0.0;
-    std::size_t used = 0;
-    try {
-      v = std::stod(*t, &used);
-    } catch (...) {
-      used = 0;
-    }
-    if (used != t->size() || !std::isfinite(v))
-      throw InputError(std::string("--") + flag, "'" + *t + "' is not a number");
-    if (!(v >= lo && v <= hi))
-      throw InputError(std::string("--") + flag, "value " + formatNumber(v) + " is outside the allowed range [" +
-                                                     formatNumber(lo) + ", " + formatNumber(hi) + "]");
-    return v;
-  };
-  if (auto t = number("coupling-tolerance", 1e-8, 0.5)) o.couplingOptions.tolerance = *t;
+  if (auto t = args.number("coupling-tolerance", 1e-8, 0.5)) o.couplingOptions.tolerance = *t;
   // The coupling step (s); the default is the structure's nominal step, at most 5e-4 s.
-  if (auto h = number("coupling-step", 1e-6, 5e-3)) o.couplingOptions.couplingStep_s = *h;
+  if (auto h = args.number("coupling-step", 1e-6, 5e-3)) o.couplingOptions.couplingStep_s = *h;
   if (s.fluid && o.coupling == FluidCoupling::AddedMassOnly)
     std::cerr << "annulus simulate: fluid as buoyancy and added mass only (--fluid-model added-mass): "
                  "no film forces, no viscous torque\n";

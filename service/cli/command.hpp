@@ -22,11 +22,17 @@ class Args {
   std::vector<std::string> values(const std::string& flag) const;  // every occurrence
   std::string require(const std::string& flag) const;              // or InputError
   std::string positional(std::size_t i, const std::string& name) const;  // or InputError
+  // --flag as a number within [lo, hi]; nothing when absent; else InputError naming the flag,
+  // its value and the range (or that it is not a number).
+  std::optional<double> number(const std::string& flag, double lo, double hi) const;
 
  private:
   std::vector<std::string> positionals_;
   std::multimap<std::string, std::string> flags_;
 };
+
+// The whole of text as a finite number, or InputError(field, "'text' is not a number").
+double parseNumber(const std::string& field, const std::string& text);
 
 struct Command {
   std::string name;

@@ -1,4 +1,5 @@
 // The `annulus` command: dispatches to the registered subcommands.
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -74,6 +75,28 @@ std::string Args::require(const std::string& flag) const {
   auto v = value(flag);
   if (!v) throw InputError("--" + flag, "required flag is missing");
   return *v;
+}
+
+double parseNumber(const std::string& field, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v)) throw InputError(field, "'" + text + "' is not a number");
+  return v;
+}
+
+std::optional<double> Args::number(const std::string& flag, double lo, double hi) const {
+  const auto text = value(flag);
+  if (!text) return std::nullopt;
+  const double v = parseNumber("--" + flag, *text);
+  if (!(v >= lo && v <= hi))
+    throw InputError("--" + flag, "value " + formatNumber(v) + " is outside the allowed range [" + formatNumber(lo) + ", " +
+                                      formatNumber(hi) + "]");
+  return v;
 }
 
 std::string Args::positional(std::size_t i, const std::string& name) const {
