@@ -224,20 +224,50 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool 
   return us + ratio * (us - ps.velocity_m_s[i]);
 }
 
+// About a third (re_small) to two thirds (re_large) of a row's Verlet candidates are within the
+// radius, in no order a branch could predict: a mispredicted branch per candidate, then a root
+// and a division that waited on it, made the small-pair scan 15 % of a two-way run (perf,
+// session 14). So each candidate is written to the next slot unconditionally and the slot kept
+// only when within the cut, without a branch; the callers take the roots of the kept ones in a
+// second pass. The same pairs in the same order as one branching loop: the same sums, bit for bit.
+std::size_t MpsSolver::gatherWithin(int i, double cut2, Pair* out) const {
+  const ParticleSet& ps = domain_.particles;
+  const auto& off = neighbours_.offsets();
+  const auto& nb = neighbours_.indices();
+  const Vec3 xi = ps.position_m[i];
+  std::size_t kept = 0;
+  for (int s = off[i]; s < off[i + 1]; ++s) {
+    const int j = nb[s];
+    const Vec3 r = box_.displacement(xi, ps.position_m[j]);
+    const double d2 = r.squaredNorm();
+    out[kept] = Pair{r, d2, j};
+    kept += d2 <= cut2 ? 1 : 0;
+  }
+  return kept;
+}
+
+namespace {
+// Per-thread room for one row's candidates (gatherWithin), kept between rows and steps.
+template <class T>
+T* rowScratch(std::size_t size) {
+  thread_local std::vector<T> scratch;
+  if (scratch.size() < size) scratch.resize(size);
+  return scratch.data();
+}
+}  // namespace
+
 double MpsSolver::shearRate_1_s(int i) const {
   const ParticleSet& ps = domain_.particles;
   const int d = domain_.dimension;
   const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
   Eigen::Matrix3d grad = Eigen::Matrix3d::Zero();
   Vec3 gradW = Vec3::Zero();
-  const double cut2 = surelyBeyond2(reSmall_m_);
-  for (int s = off[i]; s < off[i + 1]; ++s) {
-    const int j = nb[s];
-    const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-    const double d2 = r.squaredNorm();
-    if (d2 > cut2) continue;
-    const double dist = std::sqrt(d2);
+  Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
+  const std::size_t kept = gatherWithin(i, surelyBeyond2(reSmall_m_), near);
+  for (std::size_t q = 0; q < kept; ++q) {
+    const int j = near[q].j;
+    const Vec3& r = near[q].r_m;
+    const double dist = std::sqrt(near[q].w);
     const double w = mpsWeight(dist, reSmall_m_);
     if (w <= 0.0) continue;
     Vec3 uj = ps.velocity_m_s[j];
@@ -331,7 +361,6 @@ void MpsSolver::predictVelocity(double dt) {
   const double kLap = 2.0 * d / (lambdaLarge_m2_ * n0Large_);  // PHYSICS.md sec. 4 Laplacian
   const Vec3 accel = fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2;
   const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
   const bool axial = options_.axialField;
   const double mass = particleMass_kg_;
   const double cut2 = surelyBeyond2(reLarge_m_);
@@ -347,17 +376,20 @@ void MpsSolver::predictVelocity(double dt) {
     Vec3 lap = Vec3::Zero();
     double lapW = 0.0;
     const double mui = ps.viscosity_Pa_s[i];
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const int j = nb[s];
-      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-      const double d2 = r.squaredNorm();
-      if (d2 > cut2) continue;
-      const double w = mpsWeight(std::sqrt(d2), reLarge_m_);
+    // The harmonic mean below for a neighbour of the same viscosity (every pair of a Newtonian
+    // fluid): the same expression, evaluated once.
+    const double nuSame = 2.0 * mui * mui / (mui + mui) / rho;
+    Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
+    const std::size_t kept = gatherWithin(i, cut2, near);
+    for (std::size_t q = 0; q < kept; ++q) near[q].w = mpsWeight(std::sqrt(near[q].w), reLarge_m_);
+    for (std::size_t q = 0; q < kept; ++q) {
+      const int j = near[q].j;
+      const double w = near[q].w;
       if (w <= 0.0) continue;
       if (ps.kind[j] == ParticleKind::Fluid) {
         const double muj = ps.viscosity_Pa_s[j];
         // Harmonic mean keeps the flux continuous across a viscosity jump.
-        const double nu = 2.0 * mui * muj / (mui + muj) / rho;
+        const double nu = muj == mui ? nuSame : 2.0 * mui * muj / (mui + muj) / rho;
         lap += nu * w * (ps.velocity_m_s[j] - ps.velocity_m_s[i]);
         if (axial) lapW += nu * w * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
         continue;
@@ -526,17 +558,23 @@ void MpsSolver::applyGuards(double dt) {
 void MpsSolver::buildSmallPairs() {
   const ParticleSet& ps = domain_.particles;
   const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
   const double cut2 = surelyBeyond2(reSmall_m_);
+  const double re = reSmall_m_;
+  // The candidates within the cut go straight to the row's end (gatherWithin), then the ones
+  // within re_small get their weights in place.
   detail::buildRows(static_cast<int>(ps.size()), pairBlocks_, pairOffsets_, pairs_, [&](int i, std::vector<Pair>& row) {
     if (ps.kind[i] == ParticleKind::Dummy) return;
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[nb[s]]);
-      const double d2 = r.squaredNorm();
-      if (d2 > cut2) continue;
-      const double dist = std::sqrt(d2);
-      if (dist < reSmall_m_) row.push_back(Pair{r, mpsWeight(dist, reSmall_m_), nb[s]});
+    const std::size_t first = row.size();
+    row.resize(first + static_cast<std::size_t>(off[i + 1] - off[i]));
+    Pair* out = row.data() + first;
+    const std::size_t kept = gatherWithin(i, cut2, out);
+    std::size_t within = 0;
+    for (std::size_t k = 0; k < kept; ++k) {
+      const double dist = std::sqrt(out[k].w);
+      out[within] = Pair{out[k].r_m, mpsWeight(dist, re), out[k].j};
+      within += dist < re ? 1 : 0;
     }
+    row.resize(first + within);
   });
 }
 
@@ -909,7 +947,6 @@ void MpsSolver::shiftParticles(double dt) {
   const double diffusion = options_.shiftingCoefficient * l * speed * dt;
   const double cap = options_.maxShiftFactor * l;
   const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
   std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
   const double cut2 = surelyBeyond2(reSmall_m_);
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
@@ -917,12 +954,12 @@ void MpsSolver::shiftParticles(double dt) {
     if (ps.kind[i] != ParticleKind::Fluid || surface_[i]) continue;
     bool nearSurface = false;
     Vec3 gradC = Vec3::Zero();
-    for (int s = off[i]; s < off[i + 1]; ++s) {
-      const int j = nb[s];
-      const Vec3 r = box_.displacement(ps.position_m[i], ps.position_m[j]);
-      const double d2 = r.squaredNorm();
-      if (d2 > cut2) continue;
-      const double dist = std::sqrt(d2);
+    Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
+    const std::size_t kept = gatherWithin(i, cut2, near);
+    for (std::size_t q = 0; q < kept; ++q) {
+      const int j = near[q].j;
+      const Vec3& r = near[q].r_m;
+      const double dist = std::sqrt(near[q].w);
       const double w = mpsWeight(dist, reSmall_m_);
       if (w <= 0.0) continue;
       if (surface_[j]) nearSurface = true;

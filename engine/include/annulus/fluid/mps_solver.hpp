@@ -199,6 +199,11 @@ class MpsSolver {
   void shiftParticles(double dt_s);
   void enforceKinematicMomentum(double dt_s);
   void accumulatePressureLoads();
+  struct Pair;
+  // Pass 1 of a scan of row i of the Verlet list at the current positions: writes the candidates
+  // within cut2 (a squared distance) to out[0 ..) in row order, as Pairs whose w holds the
+  // squared distance, and returns their count; out has room for the whole row.
+  std::size_t gatherWithin(int i, double cut2, Pair* out) const;
   // cachedGeometry: from cacheWallGeometry (the viscous step), else computed here.
   Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool cachedGeometry = false) const;
 
