@@ -6,6 +6,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #ifdef _OPENMP
@@ -118,9 +119,33 @@ void PressureSolver::setOrderingReuse(int maxReuse, double fillLimit) {
 }
 
 namespace {
+// y = A x for a PPE matrix (symmetric, both triangles stored, columns sorted): row i is column i,
+// so each y_i is the sum Eigen's column-major product forms, term for term in the same order
+// (the same bits), and the rows go to the threads in chunks. It was a third of the serial PCG
+// around the reused factor (session 14).
+// With b: b - A x, each b_i less the terms one by one, as Eigen forms b - A * x.
+Eigen::VectorXd symmetricProduct(const SparseMatrix& a, const Eigen::VectorXd& x, const Eigen::VectorXd* b = nullptr) {
+  const int n = static_cast<int>(a.cols());
+  Eigen::VectorXd y(n);
+  const int* outer = a.outerIndexPtr();
+  const int* inner = a.innerIndexPtr();
+  const double* value = a.valuePtr();
+#pragma omp parallel for schedule(static, 512) if (n >= 2048)
+  for (int i = 0; i < n; ++i) {
+    double sum = b ? (*b)[i] : 0.0;
+    if (b)
+      for (int k = outer[i]; k < outer[i + 1]; ++k) sum -= x[inner[k]] * value[k];
+    else
+      for (int k = outer[i]; k < outer[i + 1]; ++k) sum += x[inner[k]] * value[k];
+    y[i] = sum;
+  }
+  return y;
+}
+
 double residualOf(const SparseMatrix& a, const Eigen::VectorXd& x, const Eigen::VectorXd& b) {
   const double nb = b.norm();
-  return nb > 0.0 ? (a * x - b).norm() / nb : (a * x).norm();
+  const Eigen::VectorXd ax = symmetricProduct(a, x);
+  return nb > 0.0 ? (ax - b).norm() / nb : ax.norm();
 }
 
 // CHOLMOD's supernodal factorisation opens OpenMP regions of a fixed 4 threads of its own
@@ -185,7 +210,7 @@ bool solveWithOldFactor(PressureSystem& s, OrderedCholmod& factor, double tolera
   const double nb = b.norm();
   if (!(nb > 0.0)) return false;
   Eigen::VectorXd x = s.guess.size() == b.size() ? s.guess : Eigen::VectorXd::Zero(b.size());
-  Eigen::VectorXd r = b - a * x;
+  Eigen::VectorXd r = symmetricProduct(a, x, &b);
   int it = 0;
   if (r.norm() > tolerance * nb) {
     Eigen::VectorXd z = factor.solve(r);
@@ -194,7 +219,7 @@ bool solveWithOldFactor(PressureSystem& s, OrderedCholmod& factor, double tolera
     for (;;) {
       if (it == maxIterations) return false;
       ++it;
-      const Eigen::VectorXd ap = a * p;
+      const Eigen::VectorXd ap = symmetricProduct(a, p);
       const double pap = p.dot(ap);
       if (!(pap > 0.0) || !(rz > 0.0)) return false;
       const double alpha = rz / pap;
@@ -230,10 +255,13 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   const int* outer = s.matrix.outerIndexPtr();
   const int* inner = s.matrix.innerIndexPtr();
   PressureSolveInfo info;
-  const SerialOpenMpSection serial;
+  // Only CHOLMOD's supernodal path opens OpenMP regions of its own (the analysis is serialised
+  // too, as it may choose supernodal); a simplicial factor leaves the products above parallel.
+  std::optional<SerialOpenMpSection> serial;
   const Factorisation factorisation = m.factorisation;
   if (m.reuseIterations > 0 && m.factorValid && !m.factorStale && s.particleOf == m.factorParticles) {
     info.supernodal = m.cholmod.supernodal();
+    if (info.supernodal) serial.emplace();
     const core::BlasSection blas(info.supernodal);
     if (solveWithOldFactor(s, m.cholmod, m.reuseTolerance, m.reuseIterations, info)) {
       m.factorStale = info.iterations > m.refreshIterations;
@@ -247,6 +275,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
                     static_cast<int>(m.lastInner.size()) == nnz && std::equal(outer, outer + n + 1, m.lastOuter.begin()) &&
                     std::equal(inner, inner + nnz, m.lastInner.begin());
   if (!same) {
+    if (!serial) serial.emplace();
     // The pattern changed (particles moved): a new symbolic analysis. Its fill-reducing order is
     // the last one where the unknowns are the same particles (their neighbours changed a little),
     // else a fresh AMD, which also comes every maxReuse analyses or when the fill has grown.
@@ -283,6 +312,8 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   info.symbolicReused = same;
   bool factorised = false;
   info.supernodal = m.cholmod.supernodal();
+  if (info.supernodal && !serial) serial.emplace();
+  if (!info.supernodal) serial.reset();
   {
     const core::BlasSection blas(info.supernodal);
     m.cholmod.factorize(s.matrix);
