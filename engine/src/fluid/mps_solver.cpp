@@ -733,8 +733,12 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int k = 0; k < count; ++k) {
     const int i = sys.particleOf[k];
-    std::vector<std::pair<int, double>> col;
-    col.reserve(static_cast<std::size_t>(colCount[k + 1] - colCount[k]));
+    // Written in place in pair order, then insertion-sorted by row: the ~14 rows of a column are
+    // distinct, so this is the order a sort of (row, value) pairs gives, without a heap vector
+    // and std::sort per column (session 14).
+    int* rows = a.innerIndexPtr() + colCount[k];
+    double* values = a.valuePtr() + colCount[k];
+    int m = 0;
     double diag = 0.0;
     for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
       const Pair& pair = pairs_[static_cast<std::size_t>(s)];
@@ -743,15 +747,25 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
       const double w = pair.w;
       if (w <= 0.0) continue;
       diag += kLap * w;
-      if (sys.unknownOf[j] >= 0) col.emplace_back(sys.unknownOf[j], -kLap * w);
+      if (sys.unknownOf[j] >= 0) {
+        rows[m] = sys.unknownOf[j];
+        values[m] = -kLap * w;
+        ++m;
+      }
     }
-    col.emplace_back(k, diag);
-    std::sort(col.begin(), col.end());
-    int at = colCount[k];
-    for (const auto& [row, value] : col) {
-      a.innerIndexPtr()[at] = row;
-      a.valuePtr()[at] = value;
-      ++at;
+    rows[m] = k;
+    values[m] = diag;
+    ++m;
+    for (int p = 1; p < m; ++p) {
+      const int row = rows[p];
+      const double value = values[p];
+      int q = p;
+      for (; q > 0 && rows[q - 1] > row; --q) {
+        rows[q] = rows[q - 1];
+        values[q] = values[q - 1];
+      }
+      rows[q] = row;
+      values[q] = value;
     }
   }
   // Warm start for the iterative path: the last pressure relative to the reference particle.
