@@ -183,6 +183,17 @@ void writeStripProfile(const std::vector<double>& sums, const std::filesystem::p
 
 }  // namespace
 
+// A two-way run's cost per simulated second grows while the string spins up (the fluid steps
+// shrink with the wall speed): 3.5x over the benchmark's 0.2 s ramp at the calibration preset,
+// where the mean rate since the start promised a third of the time left at 20 % (session 14).
+double progressEta_s(const std::vector<double>& wallAtOutput_s, long long outputs) {
+  const long long done = static_cast<long long>(wallAtOutput_s.size()) - 1;
+  if (done < 1 || outputs <= done) return 0.0;
+  const long long recent = std::max(1LL, done / 4);
+  const double span = wallAtOutput_s.back() - wallAtOutput_s[static_cast<std::size_t>(done - recent)];
+  return std::max(0.0, span / static_cast<double>(recent) * static_cast<double>(outputs - done));
+}
+
 std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
   namespace fs = std::filesystem;
   const DerivedQuantities d = derive(s);
@@ -258,6 +269,9 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
 
   const auto wall0 = std::chrono::steady_clock::now();
   auto lastReport = wall0;
+  // Wall time at the end of each output interval (index 0: the start), for the ETA below.
+  std::vector<double> wallAtOutput{0.0};
+  wallAtOutput.reserve(static_cast<std::size_t>(outputs) + 1);
   for (long long k = 1; k <= outputs; ++k) {
     for (long long j = 0; j < perOutput; ++j) {
       // (two-way on several ranks: the coupled solver polls it, agreed over the ranks)
@@ -343,11 +357,12 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
         coupled->strip(kk).writeVtu((outDir / name).string());
       }
     const auto now = std::chrono::steady_clock::now();
+    wallAtOutput.push_back(std::chrono::duration<double>(now - wall0).count());
     if (root && (std::chrono::duration<double>(now - lastReport).count() > 1.0 || k == outputs)) {
       lastReport = now;
-      const double elapsed = std::chrono::duration<double>(now - wall0).count();
+      const double elapsed = wallAtOutput.back();
       const double frac = static_cast<double>(k) / static_cast<double>(outputs);
-      const double eta = elapsed / static_cast<double>(k) * static_cast<double>(outputs - k);
+      const double eta = progressEta_s(wallAtOutput, outputs);
       if (o.progressToStderr) {
         std::fprintf(stderr, "\rsimulate: t = %.4f / %.3f s (%5.1f%%), wall %.1f s, ETA %.1f s", t, endTime,
                      100.0 * frac, elapsed, eta);

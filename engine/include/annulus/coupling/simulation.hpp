@@ -5,6 +5,7 @@
 // (timeseries.csv, contact_profile.csv, SVG plots, VTU snapshots of the strips).
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "annulus/coupling/coupled_solver.hpp"
 #include "annulus/scenario/scenario.hpp"
@@ -42,5 +43,11 @@ struct SimulationOptions {
 
 // Runs the scenario; returns summary.json's text. Throws InputError for an invalid scenario.
 std::string runSimulation(const Scenario& s, const SimulationOptions& o);
+
+// The progress line's ETA (s): wallAtOutput_s[k] is the wall time at the end of output interval
+// k (index 0 the start, so k intervals are done when it holds k + 1 values), of outputs in all.
+// The rate is that of the last quarter of the intervals done (at least one), not the mean since
+// the start: a two-way run's cost per simulated second grows while the string spins up.
+double progressEta_s(const std::vector<double>& wallAtOutput_s, long long outputs);
 
 }  // namespace annulus
