@@ -184,8 +184,9 @@ void writeStripProfile(const std::vector<double>& sums, const std::filesystem::p
 }  // namespace
 
 // A two-way run's cost per simulated second grows while the string spins up (the fluid steps
-// shrink with the wall speed): 3.5x over the benchmark's 0.2 s ramp at the calibration preset,
-// where the mean rate since the start promised a third of the time left at 20 % (session 14).
+// shrink with the wall speed): at the calibration preset 0.29 s per simulated ms over the last
+// 0.1 s against 0.065 over the first 0.04 s, and the mean rate since the start promised a third
+// of the time left at 20 % (session 14).
 double progressEta_s(const std::vector<double>& wallAtOutput_s, long long outputs) {
   const long long done = static_cast<long long>(wallAtOutput_s.size()) - 1;
   if (done < 1 || outputs <= done) return 0.0;
