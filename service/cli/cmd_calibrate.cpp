@@ -25,17 +25,6 @@
 namespace annulus::cli {
 namespace {
 
-int parseJobs(const Args& args) {
-  if (auto j = args.value("jobs")) {
-    char* end = nullptr;
-    const long n = std::strtol(j->c_str(), &end, 10);
-    if (end == j->c_str() || *end != '\0' || n < 1 || n > 1024)
-      throw InputError("--jobs", "value '" + *j + "' must be an integer in [1, 1024]");
-    return static_cast<int>(n);
-  }
-  return 1;
-}
-
 // --status: where a calibration stands, from its cache; runs nothing.
 int status(const Args& args, const std::string& configPath) {
   const rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);

@@ -20,14 +20,6 @@
 namespace annulus::cli {
 namespace {
 
-Fidelity parseFidelity(const std::string& v) {
-  if (v == "as_given") return Fidelity::AsGiven;
-  if (v == "calibration") return Fidelity::Calibration;
-  if (v == "standard") return Fidelity::Standard;
-  if (v == "fine") return Fidelity::Fine;
-  throw InputError("--fidelity", "'" + v + "' is not one of as_given | calibration | standard | fine");
-}
-
 int run(const Args& args) {
   const std::string path = args.positional(0, "SCENARIO.yaml");
   const std::string outDir = args.require("out");
@@ -37,13 +29,7 @@ int run(const Args& args) {
   o.outDir = outDir;
   o.vtk = args.has("vtk");
   o.progressToStderr = true;
-  const std::string fm = args.value("fluid-model").value_or("two-way");
-  if (fm == "two-way")
-    o.coupling = FluidCoupling::TwoWay;
-  else if (fm == "added-mass")
-    o.coupling = FluidCoupling::AddedMassOnly;
-  else
-    throw InputError("--fluid-model", "'" + fm + "' is not one of two-way | added-mass");
+  o.coupling = parseFluidModel(args.value("fluid-model").value_or("two-way"));
   if (auto t = args.number("coupling-tolerance", 1e-8, 0.5)) o.couplingOptions.tolerance = *t;
   // The coupling step (s); the default is the structure's nominal step, at most 5e-4 s.
   if (auto h = args.number("coupling-step", 1e-6, 5e-3)) o.couplingOptions.couplingStep_s = *h;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "annulus/coupling/simulation.hpp"
 #include "annulus/scenario/scenario.hpp"
 
 namespace annulus::cli {
@@ -53,6 +54,13 @@ struct Registrar {
 // kinematic_viscosity_m2_s, density_kg_m3, friction_coefficient, formation_modulus_Pa,
 // pump_pressure_Pa) and --dry (no fluid block) applied to a loaded scenario, re-validated.
 Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string& source);
+
+// The run flags that several commands take, parsed in one place (InputError naming the flag, its
+// value and the choices): --fidelity as_given|calibration|standard|fine, --fluid-model
+// two-way|added-mass, --jobs N (an integer in [1, 1024], 1 when absent).
+Fidelity parseFidelity(const std::string& value);
+FluidCoupling parseFluidModel(const std::string& value);
+int parseJobs(const Args& args);
 
 // Exit codes (CONTRACTS.md): 0 ok, 2 bad input, 1 anything else.
 inline constexpr int kExitOk = 0;

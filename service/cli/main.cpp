@@ -1,6 +1,7 @@
 // The `annulus` command: dispatches to the registered subcommands.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 
@@ -97,6 +98,17 @@ std::optional<double> Args::number(const std::string& flag, double lo, double hi
     throw InputError("--" + flag, "value " + formatNumber(v) + " is outside the allowed range [" + formatNumber(lo) + ", " +
                                       formatNumber(hi) + "]");
   return v;
+}
+
+int parseJobs(const Args& args) {
+  if (auto j = args.value("jobs")) {
+    char* end = nullptr;
+    const long n = std::strtol(j->c_str(), &end, 10);
+    if (end == j->c_str() || *end != '\0' || n < 1 || n > 1024)
+      throw InputError("--jobs", "value '" + *j + "' must be an integer in [1, 1024]");
+    return static_cast<int>(n);
+  }
+  return 1;
 }
 
 std::string Args::positional(std::size_t i, const std::string& name) const {

@@ -1,5 +1,6 @@
 // --set KEY=VALUE and --dry on `simulate` and `modal`: the operating-point inputs of a scenario
-// changed from the command line (sweeps without editing files), validated like the file itself.
+// changed from the command line (sweeps without editing files), validated like the file itself;
+// and the run flags (--fidelity, --fluid-model) that decide what a run of it costs.
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -72,6 +73,20 @@ Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string&
     if (std::find(defaults.begin(), defaults.end(), d) == defaults.end()) defaults.push_back(d);
   out.appliedDefaults = std::move(defaults);
   return out;
+}
+
+Fidelity parseFidelity(const std::string& v) {
+  if (v == "as_given") return Fidelity::AsGiven;
+  if (v == "calibration") return Fidelity::Calibration;
+  if (v == "standard") return Fidelity::Standard;
+  if (v == "fine") return Fidelity::Fine;
+  throw InputError("--fidelity", "'" + v + "' is not one of as_given | calibration | standard | fine");
+}
+
+FluidCoupling parseFluidModel(const std::string& v) {
+  if (v == "two-way") return FluidCoupling::TwoWay;
+  if (v == "added-mass") return FluidCoupling::AddedMassOnly;
+  throw InputError("--fluid-model", "'" + v + "' is not one of two-way | added-mass");
 }
 
 }  // namespace annulus::cli
