@@ -86,6 +86,7 @@ SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* c
   const int inner = solver.wallIndex("inner");
   solver.setWallMotion(inner, solver.wall(inner).centre_m, Vec3::Zero(), c.omega_rad_s);
   SegmentCheckSide out;
+  const double wallSpeed = std::abs(c.omega_rad_s) * c.innerRadius_m;  // the fluctuations' scale
   Vec3 force = Vec3::Zero();
   double torque = 0.0, gradient = 0.0, fluctuation = 0.0;
   int samples = 0;
@@ -103,7 +104,7 @@ SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* c
     const WallLoad& l = solver.wallLoad(inner);
     const Vec3 f = l.force_N() / perLength;
     const double tz = l.torque_Nm.z() / perLength;
-    const double fl = axialFluctuation_m_s(solver, strip, c.outerRadius_m, c.spacing_m, c.sectors);
+    const double fl = wallSpeed > 0.0 ? axialFluctuation_m_s(solver, strip, c.outerRadius_m, c.spacing_m, c.sectors) / wallSpeed : 0.0;
     if (csv)
       *csv << (strip ? "strip" : "segment") << ',' << solver.time_s() << ',' << tz << ',' << f.x() << ',' << f.y() << ','
            << solver.axialPressureGradient_Pa_m() << ',' << fl << '\n';
@@ -121,8 +122,7 @@ SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* c
   out.attitudeAngle_deg = std::atan2(std::abs(out.forceY_N_m), out.forceX_N_m) * 180.0 / kPi;
   out.torque_Nm_m = torque / n;
   out.axialPressureGradient_Pa_m = gradient / n;
-  const double wallSpeed = std::abs(c.omega_rad_s) * c.innerRadius_m;  // the fluctuations' scale
-  out.axialFluctuation = wallSpeed > 0.0 ? fluctuation / n / wallSpeed : 0.0;
+  out.axialFluctuation = fluctuation / n;
   out.particles = static_cast<int>(solver.particles().size());
   out.fluidParticles = static_cast<int>(solver.particles().count(ParticleKind::Fluid));
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
