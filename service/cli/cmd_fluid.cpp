@@ -90,7 +90,6 @@ int run(const Args& args) {
       c.axialLength_m = 2.0 * (c.outerRadius_m - c.innerRadius_m);  // one Taylor cell pair
       c.endTime_s = 0.02;
       c.averageFrom_s = 0.015;
-      c.relaxIterations = 200;
     }
     if (spacing) c.spacing_m = *spacing;
     c.axialLength_m = std::max(c.axialLength_m, 8.0 * c.spacing_m);

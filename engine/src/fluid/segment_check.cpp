@@ -69,7 +69,7 @@ SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* c
     domain = makeAnnulus3d(spec);
     perLength = domain.periodicLength_m.z();
   }
-  // A seeded random velocity seed: z-invariant start positions and velocities stay z-invariant in
+  // Seeded random velocity noise: z-invariant start positions and velocities stay z-invariant in
   // the segment to round-off (no axial velocity grows from nothing), so an instability needs one.
   if (c.perturbation > 0.0) {
     std::mt19937_64 rng(c.seed);
