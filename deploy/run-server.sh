@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
 cmake --preset release
-cmake --build --preset release -j "$(nproc)"
+# Only the server binary: the tests and benchmarks are run-tests.sh's business.
+cmake --build --preset release -j "$(nproc)" --target annulus
 
 # The shipped model (models/slimhole-76mm/model.json) unless ANNULUS_MODEL names another.
 model="${ANNULUS_MODEL:-models/slimhole-76mm/model.json}"
