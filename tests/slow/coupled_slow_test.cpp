@@ -12,9 +12,9 @@
 namespace annulus {
 namespace {
 
-// At the calibration preset (1 strip at 0.6 mm since session 8, 40 elements, 0.4 s) the pipe lies on the low
-// side, climbs the wall and lifts off it at full rpm. Until session 6 the run stopped there
-// (t = 0.281 s, structure Newton failure after the strips' loads ran away). It must now run
+// At the calibration preset (1 strip at 0.6 mm, 40 elements, 0.4 s) the pipe lies on the low
+// side, climbs the wall and lifts off it at full rpm, where the strips' loads can run away and
+// fail the structure's Newton solve. It must run
 // through with every coupling step converged and no step cut, balance the string's energy over
 // its averaging window to 1% of the drive work, and the fluid must take energy from the string,
 // not give it.

@@ -103,11 +103,8 @@ TEST(CoupledFsi, PluckedWetStringRingDownAgainstModalWithConfinedAddedMass) {
               c.particles());
   ASSERT_TRUE(std::isfinite(fCoupled));
   // Measured at this CI resolution (4 particles across the 2.5 mm gap): 30.21 Hz against 28.60 Hz
-  // (+5.6%; 29.90 Hz with the added-mass preconditioner, off by default since session 6, which
-  // took 4.6 iterations per step here against 7.6 now: with the 2.9 kg/m of bore water the strip
-  // carries ~53 kg/m of annular added mass against the potential-flow 58.3; a prescribed 30 Hz
-  // oscillation of the same strip gives 62.9).
-  // Before the wall-normal flux and corrected divergence of the PPE source it was 33.0 Hz (+15.5%).
+  // (+5.6%: with the 2.9 kg/m of bore water the strip carries ~53 kg/m of annular added mass
+  // against the potential-flow 58.3; a prescribed 30 Hz oscillation of the same strip gives 62.9).
   // The tolerance: within 10% of the C_m frequency.
   EXPECT_NEAR(fCoupled, fModal, 0.10 * fModal);
   // The fluid's added mass is real: far below the dry frequency.
