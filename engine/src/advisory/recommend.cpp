@@ -205,6 +205,114 @@ std::string describePoint(const Evaluated& e, Objective obj) {
   return s;
 }
 
+// The search box: the rig's limits, in log10 for viscosity.
+Box searchBox(const RigLimits& L) {
+  Box box;
+  const std::array<Range, kDims> ranges = {L.rotarySpeed_rpm, L.flowRate_L_min,
+                                           L.kinematicViscosity_m2_s, L.density_kg_m3};
+  for (int d = 0; d < kDims; ++d) {
+    box.lo[d] = d == 2 ? std::log10(ranges[d].min) : ranges[d].min;
+    box.hi[d] = d == 2 ? std::log10(ranges[d].max) : ranges[d].max;
+  }
+  return box;
+}
+
+std::array<double, kDims> clampToBox(std::array<double, kDims> v, const Box& box) {
+  for (int d = 0; d < kDims; ++d) v[d] = std::clamp(v[d], box.lo[d], box.hi[d]);
+  return v;
+}
+
+// The best setpoints within the box: the current point pulled inside the rig limits, a Halton
+// start set over the box, then a compass search from the best of those, halving its step until
+// 1/64 of the first (or until the evaluation budget runs out).
+Evaluated searchBest(Search& search, const RecommendRequest& req, const Box& box, const Evaluated& current) {
+  Evaluated best = current;
+  auto consider = [&](const Evaluated& e) {
+    if (e.betterThan(best)) best = e;
+  };
+  const std::array<double, kDims> x0 = clampToBox(toVector(req.current), box);
+  if (x0 != toVector(req.current) && !search.exhausted())
+    consider(search.evaluate(fromVector(req.current, x0)));
+  constexpr int kStartPoints = 32;
+  constexpr std::array<int, kDims> kBases = {2, 3, 5, 7};
+  for (int i = 1; i <= kStartPoints && !search.exhausted(); ++i) {
+    std::array<double, kDims> v{};
+    for (int d = 0; d < kDims; ++d) v[d] = box.lo[d] + halton(i, kBases[d]) * (box.hi[d] - box.lo[d]);
+    consider(search.evaluate(fromVector(req.current, v)));
+  }
+  std::array<double, kDims> step{};
+  for (int d = 0; d < kDims; ++d) step[d] = 0.25 * (box.hi[d] - box.lo[d]);
+  double scale = 1.0;
+  while (scale > 1.0 / 64 && !search.exhausted()) {
+    bool improved = false;
+    for (int d = 0; d < kDims && !search.exhausted(); ++d) {
+      if (step[d] <= 0) continue;
+      for (double sgn : {+1.0, -1.0}) {
+        if (search.exhausted()) break;
+        std::array<double, kDims> v = toVector(best.point);
+        v[d] += sgn * step[d] * scale;
+        v = clampToBox(v, box);
+        if (v == toVector(best.point)) continue;
+        const Evaluated e = search.evaluate(fromVector(req.current, v));
+        if (e.betterThan(best)) {
+          best = e;
+          improved = true;
+        }
+      }
+    }
+    if (!improved) scale *= 0.5;
+  }
+  return best;
+}
+
+// Single-parameter changes toward the best point, ranked by their own improvement (at most one
+// evaluation per setpoint after the search, the best three kept).
+std::vector<SingleChange> singleChanges(Search& search, const RecommendRequest& req, const Evaluated& current,
+                                        const Evaluated& best) {
+  std::vector<SingleChange> changes;
+  for (int d = 0; d < kDims; ++d) {
+    const double from = getSetpoint(req.current, d), to = getSetpoint(best.point, d);
+    if (std::abs(to - from) <= 1e-12 * std::max(1.0, std::abs(from))) continue;
+    OperatingPoint p = req.current;
+    setSetpoint(p, d, to);
+    const Evaluated e = search.evaluate(p);
+    const Estimate imp{current.objective - e.objective, std::hypot(current.objectiveStd, e.objectiveStd)};
+    if (imp.mean > 0) changes.push_back({kNames[d], from, to, imp});
+  }
+  std::sort(changes.begin(), changes.end(),
+            [](const SingleChange& a, const SingleChange& b) { return a.improvement.mean > b.improvement.mean; });
+  if (changes.size() > 3) changes.resize(3);
+  return changes;
+}
+
+// The reasons a person reads: where the current point stands, what was recommended and why.
+std::vector<std::string> reasons(const Recommendation& out, const Evaluated& current, const Evaluated& best,
+                                 const RecommendRequest& req) {
+  std::vector<std::string> r;
+  r.push_back("current point: " + describePoint(current, req.objective));
+  if (!current.feasible()) {
+    std::string w = "current point violates:";
+    for (const auto& s : current.why) w += " " + s + ";";
+    r.push_back(w);
+  }
+  if (out.outsideEnvelope)
+    r.push_back(
+        "the current point is outside the model's calibrated envelope: its prediction is an "
+        "extrapolation with widened uncertainty; only setpoints inside the envelope are "
+        "recommended, and a full recomputation at the current point is suggested");
+  if (best.feasible()) {
+    r.push_back("recommended point: " + describePoint(best, req.objective));
+    r.push_back("expected improvement " + formatNumber(std::round(out.improvement.mean * 100) / 100) +
+                " +- " + formatNumber(std::round(out.improvement.std * 100) / 100) + " (" +
+                formatNumber(std::round(out.improvementFraction * 1000) / 10) + "%)");
+  } else {
+    std::string w = "no setpoint within the limits meets every constraint; the least-violating one fails:";
+    for (const auto& s : best.why) w += " " + s + ";";
+    r.push_back(w);
+  }
+  return r;
+}
+
 }  // namespace
 
 Recommendation recommend(const RecommendRequest& req, const PredictFn& predict, const RuleSet* rules) {
@@ -218,61 +326,7 @@ Recommendation recommend(const RecommendRequest& req, const PredictFn& predict, 
   out.currentFeasible = current.feasible();
   out.outsideEnvelope = !current.prediction.inEnvelope;
 
-  // The search box: the rig's limits, in log10 for viscosity.
-  Box box;
-  const RigLimits& L = req.limits;
-  const std::array<Range, kDims> ranges = {L.rotarySpeed_rpm, L.flowRate_L_min,
-                                           L.kinematicViscosity_m2_s, L.density_kg_m3};
-  for (int d = 0; d < kDims; ++d) {
-    box.lo[d] = d == 2 ? std::log10(ranges[d].min) : ranges[d].min;
-    box.hi[d] = d == 2 ? std::log10(ranges[d].max) : ranges[d].max;
-  }
-  auto clampToBox = [&](std::array<double, kDims> v) {
-    for (int d = 0; d < kDims; ++d) v[d] = std::clamp(v[d], box.lo[d], box.hi[d]);
-    return v;
-  };
-
-  Evaluated best = current;
-  auto consider = [&](const Evaluated& e) {
-    if (e.betterThan(best)) best = e;
-  };
-
-  // Current point pulled inside the rig limits, then a Halton start set over the box.
-  const std::array<double, kDims> x0 = clampToBox(toVector(req.current));
-  if (x0 != toVector(req.current) && !search.exhausted())
-    consider(search.evaluate(fromVector(req.current, x0)));
-  constexpr int kStartPoints = 32;
-  constexpr std::array<int, kDims> kBases = {2, 3, 5, 7};
-  for (int i = 1; i <= kStartPoints && !search.exhausted(); ++i) {
-    std::array<double, kDims> v{};
-    for (int d = 0; d < kDims; ++d) v[d] = box.lo[d] + halton(i, kBases[d]) * (box.hi[d] - box.lo[d]);
-    consider(search.evaluate(fromVector(req.current, v)));
-  }
-
-  // Compass search from the best so far.
-  std::array<double, kDims> step{};
-  for (int d = 0; d < kDims; ++d) step[d] = 0.25 * (box.hi[d] - box.lo[d]);
-  double scale = 1.0;
-  while (scale > 1.0 / 64 && !search.exhausted()) {
-    bool improved = false;
-    for (int d = 0; d < kDims && !search.exhausted(); ++d) {
-      if (step[d] <= 0) continue;
-      for (double sgn : {+1.0, -1.0}) {
-        if (search.exhausted()) break;
-        std::array<double, kDims> v = toVector(best.point);
-        v[d] += sgn * step[d] * scale;
-        v = clampToBox(v);
-        if (v == toVector(best.point)) continue;
-        const Evaluated e = search.evaluate(fromVector(req.current, v));
-        if (e.betterThan(best)) {
-          best = e;
-          improved = true;
-        }
-      }
-    }
-    if (!improved) scale *= 0.5;
-  }
-
+  const Evaluated best = searchBest(search, req, searchBox(req.limits), current);
   out.feasibleFound = best.feasible();
   out.best = best.point;
   out.bestPrediction = best.prediction;
@@ -283,21 +337,7 @@ Recommendation recommend(const RecommendRequest& req, const PredictFn& predict, 
                      std::hypot(current.objectiveStd, best.objectiveStd)};
   out.improvementFraction =
       current.objective != 0 ? out.improvement.mean / std::abs(current.objective) : 0.0;
-
-  // Single-parameter changes toward the best point, ranked by their own improvement.
-  for (int d = 0; d < kDims; ++d) {
-    const double from = getSetpoint(req.current, d), to = getSetpoint(best.point, d);
-    // Bounded extra work: at most one evaluation per setpoint after the search.
-    if (std::abs(to - from) <= 1e-12 * std::max(1.0, std::abs(from))) continue;
-    OperatingPoint p = req.current;
-    setSetpoint(p, d, to);
-    const Evaluated e = search.evaluate(p);
-    const Estimate imp{current.objective - e.objective, std::hypot(current.objectiveStd, e.objectiveStd)};
-    if (imp.mean > 0) out.singleChanges.push_back({kNames[d], from, to, imp});
-  }
-  std::sort(out.singleChanges.begin(), out.singleChanges.end(),
-            [](const SingleChange& a, const SingleChange& b) { return a.improvement.mean > b.improvement.mean; });
-  if (out.singleChanges.size() > 3) out.singleChanges.resize(3);
+  out.singleChanges = singleChanges(search, req, current, best);
 
   if (rules) {
     RuleContext ctx{req.current, current.prediction, std::nullopt};
@@ -305,30 +345,8 @@ Recommendation recommend(const RecommendRequest& req, const PredictFn& predict, 
       out.rules.push_back({f.rule->id, f.rule->title, toString(f.rule->severity), f.rule->action,
                            f.rule->rationale, f.rule->source, f.matched});
   }
-
-  out.reasons.push_back("current point: " + describePoint(current, req.objective));
-  if (!current.feasible()) {
-    std::string w = "current point violates:";
-    for (const auto& s : current.why) w += " " + s + ";";
-    out.reasons.push_back(w);
-  }
-  if (out.outsideEnvelope) {
-    out.recomputationSuggested = true;
-    out.reasons.push_back(
-        "the current point is outside the model's calibrated envelope: its prediction is an "
-        "extrapolation with widened uncertainty; only setpoints inside the envelope are "
-        "recommended, and a full recomputation at the current point is suggested");
-  }
-  if (best.feasible()) {
-    out.reasons.push_back("recommended point: " + describePoint(best, req.objective));
-    out.reasons.push_back("expected improvement " + formatNumber(std::round(out.improvement.mean * 100) / 100) +
-                          " +- " + formatNumber(std::round(out.improvement.std * 100) / 100) + " (" +
-                          formatNumber(std::round(out.improvementFraction * 1000) / 10) + "%)");
-  } else {
-    std::string w = "no setpoint within the limits meets every constraint; the least-violating one fails:";
-    for (const auto& s : best.why) w += " " + s + ";";
-    out.reasons.push_back(w);
-  }
+  out.recomputationSuggested = out.outsideEnvelope;
+  out.reasons = reasons(out, current, best, req);
   out.evaluations = search.evaluations();
   out.elapsed_s = search.elapsed_s();
   return out;

@@ -12,85 +12,90 @@
 
 namespace annulus::fluid {
 
-void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box,
-                          const std::vector<ParticleKind>* kinds) {
-  if (kinds && kinds->size() != x.size()) throw std::invalid_argument("NeighbourList::build: kinds and positions differ in size");
-  radius_m_ = radius_m;
-  const int n = static_cast<int>(x.size());
+namespace {
+
+// The cell grid of a build: cells of at least the kernel radius over the particles' bounding box,
+// or over the period along a periodic axis.
+struct CellGrid {
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max());
   Vec3 hi = Vec3::Constant(std::numeric_limits<double>::lowest());
+  std::array<int, 3> cells{1, 1, 1};
+  std::array<bool, 3> wrapCells{false, false, false};
+  Vec3 cellSize = Vec3::Zero();
+
+  int count() const { return cells[0] * cells[1] * cells[2]; }
+  int coord(const Vec3& p, int a, const PeriodicBox& box) const {
+    int c = static_cast<int>(std::floor((p[a] - lo[a]) / cellSize[a]));
+    if (box.periodic[a]) c = ((c % cells[a]) + cells[a]) % cells[a];
+    return std::clamp(c, 0, cells[a] - 1);
+  }
+  int cellOf(const Vec3& p, const PeriodicBox& box) const {
+    return coord(p, 0, box) + cells[0] * (coord(p, 1, box) + cells[1] * coord(p, 2, box));
+  }
+};
+
+// The particles' bounding box. Throws when a position is non-finite, or when the particles spread
+// over far more cells than there are particles: they have left the domain (a wall was crossed,
+// the step diverged), and the cell grid would not fit in memory either.
+void boundParticles(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box,
+                    CellGrid& g) {
   for (std::size_t i = 0; i < x.size(); ++i) {
     const Vec3& p = x[i];
     if (!p.allFinite())
       throw std::runtime_error("MPS: particle " + std::to_string(i) + " has a non-finite position: the fluid step diverged");
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+    g.lo = g.lo.cwiseMin(p);
+    g.hi = g.hi.cwiseMax(p);
   }
-  // Particles spread over far more cells than there are particles have left the domain (a wall
-  // was crossed, the step diverged); the cell grid would not fit in memory either.
-  {
-    double cellsTotal = 1.0;
-    for (int a = 0; a < dimension; ++a)
-      if (!box.periodic[a]) cellsTotal *= std::max(1.0, (hi[a] - lo[a]) / radius_m + 1.0);
-    const double limit = std::max(1e6, 64.0 * static_cast<double>(x.size()));
-    if (cellsTotal > limit)
-      throw std::runtime_error("MPS: particles spread over " + formatNumber((hi - lo).head(dimension).maxCoeff()) +
-                               " m, " + formatNumber(cellsTotal) + " kernel cells for " + std::to_string(x.size()) +
-                               " particles: some left the domain (the fluid step diverged)");
-  }
-  std::array<int, 3> cells{1, 1, 1};
-  std::array<bool, 3> wrapCells{false, false, false};
+  double cellsTotal = 1.0;
+  for (int a = 0; a < dimension; ++a)
+    if (!box.periodic[a]) cellsTotal *= std::max(1.0, (g.hi[a] - g.lo[a]) / radius_m + 1.0);
+  const double limit = std::max(1e6, 64.0 * static_cast<double>(x.size()));
+  if (cellsTotal > limit)
+    throw std::runtime_error("MPS: particles spread over " + formatNumber((g.hi - g.lo).head(dimension).maxCoeff()) +
+                             " m, " + formatNumber(cellsTotal) + " kernel cells for " + std::to_string(x.size()) +
+                             " particles: some left the domain (the fluid step diverged)");
+}
+
+// Cells along each axis; along a periodic one the grid spans exactly one period.
+void layOutCells(double radius_m, int dimension, const PeriodicBox& box, CellGrid& g) {
   for (int a = 0; a < dimension; ++a) {
     if (box.periodic[a]) {
       if (box.length_m[a] < 2.0 * radius_m)
         throw InputError("fluid.periodicLength_m", "periodic length " + formatNumber(box.length_m[a]) +
                                                        " m is shorter than twice the kernel radius");
-      lo[a] = box.origin_m[a];
-      hi[a] = box.origin_m[a] + box.length_m[a];
-      cells[a] = static_cast<int>(std::floor(box.length_m[a] / radius_m));
+      g.lo[a] = box.origin_m[a];
+      g.hi[a] = box.origin_m[a] + box.length_m[a];
+      g.cells[a] = static_cast<int>(std::floor(box.length_m[a] / radius_m));
       // Fewer than 3 cells would visit a cell twice through the wrap: one cell, minimum image.
-      if (cells[a] < 3) cells[a] = 1;
-      wrapCells[a] = cells[a] >= 3;
+      if (g.cells[a] < 3) g.cells[a] = 1;
+      g.wrapCells[a] = g.cells[a] >= 3;
     } else {
-      cells[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / radius_m)) + 1);
+      g.cells[a] = std::max(1, static_cast<int>(std::floor((g.hi[a] - g.lo[a]) / radius_m)) + 1);
     }
   }
-  const int nCells = cells[0] * cells[1] * cells[2];
-  const Vec3 cellSize((box.periodic[0] ? box.length_m[0] / cells[0] : radius_m),
-                      (box.periodic[1] ? box.length_m[1] / cells[1] : radius_m),
-                      (box.periodic[2] ? box.length_m[2] / cells[2] : radius_m));
-  auto cellCoord = [&](const Vec3& p, int a) {
-    int c = static_cast<int>(std::floor((p[a] - lo[a]) / cellSize[a]));
-    if (box.periodic[a]) c = ((c % cells[a]) + cells[a]) % cells[a];
-    return std::clamp(c, 0, cells[a] - 1);
-  };
-  cellOf_.resize(static_cast<std::size_t>(n));
-  cellStart_.assign(static_cast<std::size_t>(nCells) + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    const Vec3& p = x[static_cast<std::size_t>(i)];
-    const int c = cellCoord(p, 0) + cells[0] * (cellCoord(p, 1) + cells[1] * cellCoord(p, 2));
-    cellOf_[static_cast<std::size_t>(i)] = c;
-    ++cellStart_[static_cast<std::size_t>(c) + 1];
-  }
-  for (int c = 0; c < nCells; ++c) cellStart_[static_cast<std::size_t>(c) + 1] += cellStart_[static_cast<std::size_t>(c)];
-  cellParticles_.resize(static_cast<std::size_t>(n));
-  {
-    std::vector<int> fill(cellStart_.begin(), cellStart_.end() - 1);
-    for (int i = 0; i < n; ++i) cellParticles_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)])]++)] = i;
-  }
-  const double r2 = radius_m * radius_m;
-  // Positions in cell order: a cell's scan reads contiguous memory. The rows come out exactly as a
-  // scan of x itself would give them (same cells, same order, same arithmetic).
-  std::vector<Vec3>& sorted = sortedPositions_;
-  sorted.resize(static_cast<std::size_t>(n));
-  for (int s = 0; s < n; ++s) sorted[static_cast<std::size_t>(s)] = x[static_cast<std::size_t>(cellParticles_[static_cast<std::size_t>(s)])];
-  const bool anyPeriodic = box.periodic[0] || box.periodic[1] || box.periodic[2];
-  // Visit the 3^d cells around particle i (z, then y, then x; particles of a cell by index),
-  // appending each neighbour within the radius to row.
-  auto visit = [&](int i, std::vector<int>& row, auto periodicTag) {
-    constexpr bool periodic = decltype(periodicTag)::value;
+  g.cellSize = Vec3((box.periodic[0] ? box.length_m[0] / g.cells[0] : radius_m),
+                    (box.periodic[1] ? box.length_m[1] / g.cells[1] : radius_m),
+                    (box.periodic[2] ? box.length_m[2] / g.cells[2] : radius_m));
+}
+
+// One row of the list: the neighbours of particle i within the radius, from the 3^d cells around
+// its own (z, then y, then x; particles of a cell by index), in the cell-ordered positions.
+struct RowScan {
+  const std::vector<Vec3>& x;
+  const std::vector<ParticleKind>* kinds;
+  const PeriodicBox& box;
+  const CellGrid& g;
+  const std::vector<int>& cellOf;
+  const std::vector<int>& cellStart;
+  const std::vector<int>& cellParticles;
+  const std::vector<Vec3>& sorted;
+  double r2;
+
+  template <bool periodic>
+  void operator()(int i, std::vector<int>& row) const {
     if (kinds && (*kinds)[static_cast<std::size_t>(i)] == ParticleKind::Dummy) return;
-    const int c = cellOf_[static_cast<std::size_t>(i)];
+    const std::array<int, 3>& cells = g.cells;
+    const int c = cellOf[static_cast<std::size_t>(i)];
     const int cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
     const Vec3& xi = x[static_cast<std::size_t>(i)];
     const std::array<int, 3> cc{cx, cy, cz};
@@ -100,13 +105,13 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
     for (int a = 0; a < 3; ++a) {
       if (cells[a] == 1) { index[a][0] = 0; count[a] = 1; continue; }
       int lo3 = cc[a] - 1, hi3 = cc[a] + 1;
-      if (!wrapCells[a]) { lo3 = std::max(lo3, 0); hi3 = std::min(hi3, cells[a] - 1); }
+      if (!g.wrapCells[a]) { lo3 = std::max(lo3, 0); hi3 = std::min(hi3, cells[a] - 1); }
       count[a] = 0;
       for (int k = lo3; k <= hi3; ++k) index[a][static_cast<std::size_t>(count[a]++)] = (k + cells[a]) % cells[a];
     }
     const Vec3* xs = sorted.data();
-    const int* ids = cellParticles_.data();
-    const int* start = cellStart_.data();
+    const int* ids = cellParticles.data();
+    const int* start = cellStart.data();
     for (int kz = 0; kz < count[2]; ++kz)
       for (int ky = 0; ky < count[1]; ++ky)
         for (int kx = 0; kx < count[0]; ++kx) {
@@ -120,11 +125,43 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
             if (d.squaredNorm() < r2 && ids[s] != i) row.push_back(ids[s]);
           }
         }
-  };
-  if (anyPeriodic)
-    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { visit(i, row, std::true_type{}); });
+  }
+};
+
+}  // namespace
+
+// Counting sort of the particles by cell, and their positions in cell order: a cell's scan then
+// reads contiguous memory. The rows come out exactly as a scan of the positions themselves would
+// give them (same cells, same order, same arithmetic).
+void NeighbourList::binParticles(const std::vector<Vec3>& x, int nCells) {
+  const int n = static_cast<int>(x.size());
+  cellStart_.assign(static_cast<std::size_t>(nCells) + 1, 0);
+  for (int i = 0; i < n; ++i) ++cellStart_[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)]) + 1];
+  for (int c = 0; c < nCells; ++c) cellStart_[static_cast<std::size_t>(c) + 1] += cellStart_[static_cast<std::size_t>(c)];
+  cellParticles_.resize(static_cast<std::size_t>(n));
+  std::vector<int> fill(cellStart_.begin(), cellStart_.end() - 1);
+  for (int i = 0; i < n; ++i) cellParticles_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)])]++)] = i;
+  std::vector<Vec3>& sorted = sortedPositions_;
+  sorted.resize(static_cast<std::size_t>(n));
+  for (int s = 0; s < n; ++s) sorted[static_cast<std::size_t>(s)] = x[static_cast<std::size_t>(cellParticles_[static_cast<std::size_t>(s)])];
+}
+
+void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box,
+                          const std::vector<ParticleKind>* kinds) {
+  if (kinds && kinds->size() != x.size()) throw std::invalid_argument("NeighbourList::build: kinds and positions differ in size");
+  radius_m_ = radius_m;
+  const int n = static_cast<int>(x.size());
+  CellGrid g;
+  boundParticles(x, radius_m, dimension, box, g);
+  layOutCells(radius_m, dimension, box, g);
+  cellOf_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) cellOf_[static_cast<std::size_t>(i)] = g.cellOf(x[static_cast<std::size_t>(i)], box);
+  binParticles(x, g.count());
+  const RowScan scan{x, kinds, box, g, cellOf_, cellStart_, cellParticles_, sortedPositions_, radius_m * radius_m};
+  if (box.periodic[0] || box.periodic[1] || box.periodic[2])
+    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { scan.operator()<true>(i, row); });
   else
-    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { visit(i, row, std::false_type{}); });
+    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { scan.operator()<false>(i, row); });
 }
 
 }  // namespace annulus::fluid

@@ -110,6 +110,45 @@ double ModalRom::effectiveTension_N(const Scenario& s, const DerivedQuantities& 
   return t;
 }
 
+namespace {
+
+// The free DOFs of each DOF group, with groups merged where any of the matrices couples them
+// (so the split into independent eigenproblems is exact, never assumed). dofsOf[g] is empty for
+// a group merged into a lower one.
+struct DofPartition {
+  std::array<int, 4> parent = {0, 1, 2, 3};
+  std::array<std::vector<int>, 4> dofsOf;
+};
+
+DofPartition partitionDofs(const structure::StructureModel& model,
+                           const std::array<const SparseMatrix*, 4>& matrices) {
+  DofPartition p;
+  std::vector<bool> isFree(static_cast<std::size_t>(model.dofs()), true);
+  for (int j : structure::constrainedDofs(model)) isFree[static_cast<std::size_t>(j)] = false;
+  double scale = 0.0;
+  for (const SparseMatrix* mat : matrices)
+    for (int k = 0; k < mat->outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) scale = std::max(scale, std::abs(it.value()));
+  for (const SparseMatrix* mat : matrices)
+    for (int k = 0; k < mat->outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) {
+        if (std::abs(it.value()) <= 1e-14 * scale) continue;
+        const int gr = dofGroup(static_cast<int>(it.row()) % structure::kDofPerNode);
+        const int gc = dofGroup(static_cast<int>(it.col()) % structure::kDofPerNode);
+        const int a = find(p.parent, gr), b = find(p.parent, gc);
+        if (a != b) p.parent[std::max(a, b)] = std::min(a, b);
+      }
+  for (int j = 0; j < model.dofs(); ++j)
+    if (isFree[static_cast<std::size_t>(j)])
+      p.dofsOf[static_cast<std::size_t>(find(p.parent, dofGroup(j % structure::kDofPerNode)))].push_back(j);
+  return p;
+}
+
+// Mode kind of a DOF group before merging: 0 lateral (both bending planes), 2 axial, 1 torsional.
+int groupKind(int g) { return g <= 1 ? 0 : (g == 2 ? 2 : 1); }
+
+}  // namespace
+
 ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : options_(options) {
   // Unit loads: fluid density 1 kg/m3 (added mass per kg/m3) and 1 N of effective tension.
   Scenario unit = base;
@@ -122,82 +161,75 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
   const SparseMatrix& M = mats.dryMass_kg;
   const SparseMatrix& A = mats.addedMass_kg;
   const SparseMatrix G = structure::assembleGeometricStiffnessPerUnitTension(model);
-
-  const std::vector<int> fixed = structure::constrainedDofs(model);
-  std::vector<bool> isFree(static_cast<std::size_t>(model.dofs()), true);
-  for (int j : fixed) isFree[static_cast<std::size_t>(j)] = false;
-
-  // Merge DOF groups that any matrix couples (so the split is exact, never assumed).
-  std::array<int, 4> parent = {0, 1, 2, 3};
-  double scale = 0.0;
-  for (const SparseMatrix* mat : {&K, &M, &A, &G})
-    for (int k = 0; k < mat->outerSize(); ++k)
-      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) scale = std::max(scale, std::abs(it.value()));
-  for (const SparseMatrix* mat : {&K, &M, &A, &G})
-    for (int k = 0; k < mat->outerSize(); ++k)
-      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) {
-        if (std::abs(it.value()) <= 1e-14 * scale) continue;
-        const int gr = dofGroup(static_cast<int>(it.row()) % structure::kDofPerNode);
-        const int gc = dofGroup(static_cast<int>(it.col()) % structure::kDofPerNode);
-        const int a = find(parent, gr), b = find(parent, gc);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-      }
-  std::array<std::vector<int>, 4> dofsOf;
-  for (int j = 0; j < model.dofs(); ++j)
-    if (isFree[static_cast<std::size_t>(j)]) dofsOf[static_cast<std::size_t>(find(parent, dofGroup(j % structure::kDofPerNode)))].push_back(j);
+  DofPartition part = partitionDofs(model, {&K, &M, &A, &G});
 
   std::vector<std::array<Eigen::MatrixXd, 4>> solvedBlocks;  // K, M, A, G of each group so far
   for (int g = 0; g < 4; ++g) {
-    const std::vector<int>& idx = dofsOf[static_cast<std::size_t>(g)];
+    const std::vector<int>& idx = part.dofsOf[static_cast<std::size_t>(g)];
     if (idx.empty()) continue;
-    const Eigen::MatrixXd Kg = denseBlock(K, idx), Mg = denseBlock(M, idx);
-    const Eigen::MatrixXd Ag = denseBlock(A, idx), Gg = denseBlock(G, idx);
-    // The two bending planes usually carry identical matrices: reuse the first plane's basis.
-    bool reused = false;
-    for (std::size_t h = 0; h < solvedBlocks.size() && !reused; ++h) {
-      const auto& b = solvedBlocks[h];
-      if (b[0].rows() == Kg.rows() && b[0] == Kg && b[1] == Mg && b[2] == Ag && b[3] == Gg &&
-          groups_[h].kind == (g <= 1 ? 0 : (g == 2 ? 2 : 1))) {
-        Group copy = groups_[h];
-        copy.sameAs = static_cast<int>(h);
-        basisSize_ += static_cast<int>(copy.dryEigen.size());
-        groups_.push_back(std::move(copy));
-        solvedBlocks.push_back(b);
-        reused = true;
-      }
-    }
-    if (reused) continue;
-    solvedBlocks.push_back({Kg, Mg, Ag, Gg});
-    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dry(Kg, Mg);
-    if (dry.info() != Eigen::Success) throw std::runtime_error("modal ROM: dry eigenproblem failed");
-    const int r = std::min<int>(std::min(options.basisModesPerGroup, kMaxBasisPerGroup), static_cast<int>(idx.size()));
-    const Eigen::MatrixXd phi = dry.eigenvectors().leftCols(r);  // M-orthonormal
-    Group grp;
-    grp.kind = g <= 1 ? 0 : (g == 2 ? 2 : 1);
-    if (find(parent, 0) == find(parent, 3) && g == find(parent, 0)) grp.kind = 0;
-    grp.dryEigen = dry.eigenvalues().head(r);
-    grp.addedMass = phi.transpose() * Ag * phi;
-    grp.geometric = phi.transpose() * Gg * phi;
-    grp.addedMass = 0.5 * (grp.addedMass + grp.addedMass.transpose()).eval();
-    grp.geometric = 0.5 * (grp.geometric + grp.geometric.transpose()).eval();
-    grp.loadDependent = grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
-    grp.blocks = coupledBlocks(grp, options.decoupleThreshold);
-    grp.diagStiffness = grp.dryEigen;
-    grp.diagAddedMass = grp.addedMass.diagonal();
-    grp.diagGeometric = grp.geometric.diagonal();
-    for (std::size_t h = 0; h < groups_.size(); ++h) {
-      const Group& o = groups_[h];
-      if (o.dryEigen.size() == grp.dryEigen.size() && o.kind == grp.kind &&
-          (o.dryEigen - grp.dryEigen).cwiseAbs().maxCoeff() <= 1e-12 * grp.dryEigen.cwiseAbs().maxCoeff() &&
-          (o.addedMass - grp.addedMass).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.addedMass.cwiseAbs().maxCoeff()) &&
-          (o.geometric - grp.geometric).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.geometric.cwiseAbs().maxCoeff())) {
-        grp.sameAs = static_cast<int>(h);
-        break;
-      }
-    }
-    basisSize_ += r;
-    groups_.push_back(std::move(grp));
+    std::array<Eigen::MatrixXd, 4> blocks{denseBlock(K, idx), denseBlock(M, idx), denseBlock(A, idx),
+                                          denseBlock(G, idx)};
+    if (reuseSolvedGroup(solvedBlocks, blocks, groupKind(g))) continue;
+    const bool mergedLateralTorsion = find(part.parent, 0) == find(part.parent, 3) && g == find(part.parent, 0);
+    solvedBlocks.push_back(blocks);
+    addDryBasisGroup(blocks, mergedLateralTorsion ? 0 : groupKind(g));
   }
+}
+
+// The two bending planes usually carry identical matrices: a group equal to one solved before,
+// of the same kind, reuses that group's basis.
+bool ModalRom::reuseSolvedGroup(std::vector<std::array<Eigen::MatrixXd, 4>>& solvedBlocks,
+                                const std::array<Eigen::MatrixXd, 4>& blocks, int kind) {
+  for (std::size_t h = 0; h < solvedBlocks.size(); ++h) {
+    const auto& b = solvedBlocks[h];
+    if (b[0].rows() == blocks[0].rows() && b[0] == blocks[0] && b[1] == blocks[1] && b[2] == blocks[2] &&
+        b[3] == blocks[3] && groups_[h].kind == kind) {
+      Group copy = groups_[h];
+      copy.sameAs = static_cast<int>(h);
+      basisSize_ += static_cast<int>(copy.dryEigen.size());
+      groups_.push_back(std::move(copy));
+      solvedBlocks.push_back(b);
+      return true;
+    }
+  }
+  return false;
+}
+
+// Solves the group's dry eigenproblem K phi = Lambda M phi, keeps the lowest modes as its basis
+// and projects the unit added mass and geometric stiffness on it (docs/physics.md sec. 7).
+void ModalRom::addDryBasisGroup(const std::array<Eigen::MatrixXd, 4>& blocks, int kind) {
+  const Eigen::MatrixXd& Kg = blocks[0];
+  const Eigen::MatrixXd& Mg = blocks[1];
+  const Eigen::MatrixXd& Ag = blocks[2];
+  const Eigen::MatrixXd& Gg = blocks[3];
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dry(Kg, Mg);
+  if (dry.info() != Eigen::Success) throw std::runtime_error("modal ROM: dry eigenproblem failed");
+  const int r = std::min<int>(std::min(options_.basisModesPerGroup, kMaxBasisPerGroup), static_cast<int>(Kg.rows()));
+  const Eigen::MatrixXd phi = dry.eigenvectors().leftCols(r);  // M-orthonormal
+  Group grp;
+  grp.kind = kind;
+  grp.dryEigen = dry.eigenvalues().head(r);
+  grp.addedMass = phi.transpose() * Ag * phi;
+  grp.geometric = phi.transpose() * Gg * phi;
+  grp.addedMass = 0.5 * (grp.addedMass + grp.addedMass.transpose()).eval();
+  grp.geometric = 0.5 * (grp.geometric + grp.geometric.transpose()).eval();
+  grp.loadDependent = grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
+  grp.blocks = coupledBlocks(grp, options_.decoupleThreshold);
+  grp.diagStiffness = grp.dryEigen;
+  grp.diagAddedMass = grp.addedMass.diagonal();
+  grp.diagGeometric = grp.geometric.diagonal();
+  for (std::size_t h = 0; h < groups_.size(); ++h) {
+    const Group& o = groups_[h];
+    if (o.dryEigen.size() == grp.dryEigen.size() && o.kind == grp.kind &&
+        (o.dryEigen - grp.dryEigen).cwiseAbs().maxCoeff() <= 1e-12 * grp.dryEigen.cwiseAbs().maxCoeff() &&
+        (o.addedMass - grp.addedMass).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.addedMass.cwiseAbs().maxCoeff()) &&
+        (o.geometric - grp.geometric).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.geometric.cwiseAbs().maxCoeff())) {
+      grp.sameAs = static_cast<int>(h);
+      break;
+    }
+  }
+  basisSize_ += r;
+  groups_.push_back(std::move(grp));
 }
 
 int ModalRom::unsortedEigenvalues(double rho, double tension, double* lambda, int* kind) const {

@@ -45,6 +45,8 @@ class NeighbourList {
   double radius_m() const { return radius_m_; }
 
  private:
+  // Sorts the particles by cellOf_ (counting sort) into cellStart_, cellParticles_, sortedPositions_.
+  void binParticles(const std::vector<Vec3>& position_m, int nCells);
   double radius_m_ = 0.0;
   std::vector<int> offsets_, indices_;
   std::vector<int> cellOf_, cellStart_, cellParticles_;

@@ -9,6 +9,7 @@
 // The FE problem separates by DOF group (bending x-z, bending y-z, axial, torsion) when the
 // matrices do not couple them; the ROM detects that and keeps one small problem per group, and
 // solves identical groups (the two bending planes without an anisotropic support) once.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,9 @@ class ModalRom {
     Eigen::VectorXd diagStiffness, diagAddedMass, diagGeometric;  // of the 1x1 blocks, by mode (else unused)
   };
   static std::vector<Group::Block> coupledBlocks(const Group& grp, double threshold);
+  bool reuseSolvedGroup(std::vector<std::array<Eigen::MatrixXd, 4>>& solvedBlocks,
+                        const std::array<Eigen::MatrixXd, 4>& blocks, int kind);
+  void addDryBasisGroup(const std::array<Eigen::MatrixXd, 4>& blocks, int kind);
   int unsortedEigenvalues(double density_kg_m3, double effectiveTension_N, double* lambda, int* kind) const;
   std::vector<Group> groups_;
   ModalRomOptions options_;
