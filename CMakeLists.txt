@@ -34,6 +34,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenMP)
+# SHA-256 of the model artifact's checksum (libssl-dev) and the GP's L-BFGS (liblbfgspp-dev, header
+# only, no CMake package of its own).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_path(LBFGSPP_INCLUDE_DIR NAMES LBFGS.h REQUIRED)
 # MPI (OpenMPI on Debian: libopenmpi-dev openmpi-bin) is optional: without it the build is serial.
 set(ANNULUS_ENGINE_MPI OFF)
 if(ANNULUS_WITH_MPI)

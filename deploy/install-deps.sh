@@ -5,6 +5,8 @@
 # tests/slurm/single-node.sh; no daemon is started or enabled by installing them).
 # libopenmpi-dev/openmpi-bin: `mpirun -np K annulus simulate` shares the fluid strips over ranks
 # (the build is serial without them).
+# libssl-dev: SHA-256 of the model artifact's checksum (OpenSSL EVP); liblbfgspp-dev: the L-BFGS
+# optimiser of the GP hyperparameters (header only).
 # libopenblas0-serial: optimised BLAS for CHOLMOD's supernodal PPE factorisation (1.45x on a 100k
 # particle 2-D step). The serial build on purpose: the threaded ones (-pthread, -openmp) carry
 # 60 KiB of static TLS, which glibc carves out of every new thread's stack, and CivetWeb (the
@@ -24,6 +26,7 @@ PACKAGES=(
   slurmctld slurmd slurm-client munge
   libopenmpi-dev openmpi-bin
   libopenblas0-serial
+  libssl-dev liblbfgspp-dev
 )
 
 missing=()

@@ -2,11 +2,11 @@
 // run backend (analytic | structure[:preset] | coupled[:preset]), its figures written as JSON.
 // What the Slurm executor submits for each run, so that a run on a cluster node is the same code,
 // and gives the same numbers, as a run in `annulus calibrate --executor local`.
-#include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <stdexcept>
 
 #include "annulus/core/error.hpp"
+#include "annulus/io/atomic_file.hpp"
 #include "annulus/rom/backend.hpp"
 #include "annulus/scenario/scenario.hpp"
 #include "cli/command.hpp"
@@ -20,13 +20,11 @@ int run(const Args& args) {
   const auto backend = rom::makeRunBackend(args.require("backend"));
   const Scenario s = loadScenarioFile(path);
   const rom::RunResult r = backend->run(s);
-  const std::string tmp = out + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << rom::runResultToJson(r) << "\n";
-    if (!f) throw InputError("--out", "cannot write '" + out + "'");
+  try {
+    io::writeFileAtomically(out, rom::runResultToJson(r) + "\n");  // a reader sees all or none
+  } catch (const std::runtime_error&) {
+    throw InputError("--out", "cannot write '" + out + "'");
   }
-  std::filesystem::rename(tmp, out);  // atomic: a reader sees the whole result or none
   std::cout << "wrote " << out << " (" << backend->name() << ", scenario " << scenarioHash(s) << ", "
             << r.wallTime_s << " s)\n";
   return kExitOk;

@@ -24,12 +24,12 @@ int run(const Args& args) {
   const std::string path = args.positional(0, "SCENARIO.yaml");
   const std::string outDir = args.require("out");
   Scenario s = applyScenarioOverrides(loadScenarioFile(path), args, path);
-  s = applyFidelity(s, parseFidelity(args.value("fidelity").value_or("as_given")));
+  s = applyFidelity(s, fidelityFlag(args));
   SimulationOptions o;
   o.outDir = outDir;
   o.vtk = args.has("vtk");
   o.progressToStderr = true;
-  o.coupling = parseFluidModel(args.value("fluid-model").value_or("two-way"));
+  o.coupling = fluidModelFlag(args);
   if (auto t = args.number("coupling-tolerance", 1e-8, 0.5)) o.couplingOptions.tolerance = *t;
   // The coupling step (s); the default is the structure's nominal step, at most 5e-4 s.
   if (auto h = args.number("coupling-step", 1e-6, 5e-3)) o.couplingOptions.couplingStep_s = *h;

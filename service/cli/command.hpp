@@ -32,9 +32,6 @@ class Args {
   std::multimap<std::string, std::string> flags_;
 };
 
-// The whole of text as a finite number, or InputError(field, "'text' is not a number").
-double parseNumber(const std::string& field, const std::string& text);
-
 struct Command {
   std::string name;
   std::string usage;    // one line: "annulus validate SCENARIO.yaml [--json]"
@@ -55,11 +52,12 @@ struct Registrar {
 // pump_pressure_Pa) and --dry (no fluid block) applied to a loaded scenario, re-validated.
 Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string& source);
 
-// The run flags that several commands take, parsed in one place (InputError naming the flag, its
-// value and the choices): --fidelity as_given|calibration|standard|fine, --fluid-model
-// two-way|added-mass, --jobs N (an integer in [1, 1024], 1 when absent).
-Fidelity parseFidelity(const std::string& value);
-FluidCoupling parseFluidModel(const std::string& value);
+// The run flags that several commands take (InputError naming the flag, its value and the
+// choices; the names are annulus/coupling/fidelity.hpp's): --fidelity
+// as_given|calibration|standard|fine (as_given when absent), --fluid-model two-way|added-mass
+// (two-way when absent), --jobs N (an integer in [1, 1024], 1 when absent).
+Fidelity fidelityFlag(const Args& args);
+FluidCoupling fluidModelFlag(const Args& args);
 int parseJobs(const Args& args);
 
 // Exit codes (CONTRACTS.md): 0 ok, 2 bad input, 1 anything else.

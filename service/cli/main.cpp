@@ -78,18 +78,6 @@ std::string Args::require(const std::string& flag) const {
   return *v;
 }
 
-double parseNumber(const std::string& field, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) throw InputError(field, "'" + text + "' is not a number");
-  return v;
-}
-
 std::optional<double> Args::number(const std::string& flag, double lo, double hi) const {
   const auto text = value(flag);
   if (!text) return std::nullopt;

@@ -1,10 +1,5 @@
 #include "jobs/slurm.hpp"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -12,15 +7,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <sstream>
 #include <thread>
 
 #include "annulus/core/error.hpp"
+#include "annulus/core/process.hpp"
+#include "annulus/io/atomic_file.hpp"
 #include "annulus/scenario/scenario.hpp"
 #include "annulus/scenario/scenario_json.hpp"
-
-extern char** environ;
 
 namespace annulus::jobs {
 namespace fs = std::filesystem;
@@ -35,127 +29,6 @@ const char* toString(SlurmState s) {
     case SlurmState::Unknown: break;
   }
   return "unknown";
-}
-
-CommandResult runCommand(const std::vector<std::string>& argv, const std::vector<std::string>& env,
-                         double timeout_s) {
-  CommandResult r;
-  if (argv.empty()) {
-    r.err = "no command";
-    return r;
-  }
-  // Everything the child needs is prepared before fork (the server is multi-threaded).
-  // Resolve the program on PATH here: the child only calls async-signal-safe functions.
-  std::string program = argv[0];
-  if (program.find('/') == std::string::npos) {
-    std::string path = std::getenv("PATH") ? std::getenv("PATH") : "/usr/bin:/bin";
-    std::istringstream dirs(path);
-    std::string d;
-    bool found = false;
-    while (std::getline(dirs, d, ':'))
-      if (!d.empty() && access((d + "/" + program).c_str(), X_OK) == 0) {
-        program = d + "/" + program;
-        found = true;
-        break;
-      }
-    if (!found) {
-      r.err = "'" + argv[0] + "' is not installed (not found on PATH)";
-      return r;
-    }
-  }
-  std::vector<char*> args;
-  args.push_back(program.data());
-  for (std::size_t i = 1; i < argv.size(); ++i) args.push_back(const_cast<char*>(argv[i].c_str()));
-  args.push_back(nullptr);
-  std::map<std::string, std::string> merged;
-  for (char** e = environ; e && *e; ++e) {
-    const std::string kv(*e);
-    const auto eq = kv.find('=');
-    merged[kv.substr(0, eq)] = eq == std::string::npos ? "" : kv.substr(eq + 1);
-  }
-  for (const auto& kv : env) {
-    const auto eq = kv.find('=');
-    merged[kv.substr(0, eq)] = eq == std::string::npos ? "" : kv.substr(eq + 1);
-  }
-  std::vector<std::string> envStrings;
-  for (const auto& [k, v] : merged) envStrings.push_back(k + "=" + v);
-  std::vector<char*> envp;
-  for (auto& s : envStrings) envp.push_back(s.data());
-  envp.push_back(nullptr);
-
-  int outPipe[2], errPipe[2];
-  if (pipe2(outPipe, O_CLOEXEC) != 0) {
-    r.err = std::string("pipe: ") + std::strerror(errno);
-    return r;
-  }
-  if (pipe2(errPipe, O_CLOEXEC) != 0) {
-    close(outPipe[0]);
-    close(outPipe[1]);
-    r.err = std::string("pipe: ") + std::strerror(errno);
-    return r;
-  }
-  const pid_t pid = fork();
-  if (pid < 0) {
-    for (int fd : {outPipe[0], outPipe[1], errPipe[0], errPipe[1]}) close(fd);
-    r.err = std::string("fork: ") + std::strerror(errno);
-    return r;
-  }
-  if (pid == 0) {
-    dup2(outPipe[1], STDOUT_FILENO);
-    dup2(errPipe[1], STDERR_FILENO);
-    const int devnull = open("/dev/null", O_RDONLY);
-    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    execve(args[0], args.data(), envp.data());
-    const char msg[] = "cannot execute the command\n";
-    (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
-    _exit(127);
-  }
-  close(outPipe[1]);
-  close(errPipe[1]);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  pollfd fds[2] = {{outPipe[0], POLLIN, 0}, {errPipe[0], POLLIN, 0}};
-  int open = 2;
-  bool timedOut = false;
-  char buf[4096];
-  while (open > 0) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      timedOut = true;
-      break;
-    }
-    const int n = poll(fds, 2, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (n < 0 && errno != EINTR) break;
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      const ssize_t got = read(fds[i].fd, buf, sizeof buf);
-      if (got > 0) {
-        (i == 0 ? r.out : r.err).append(buf, static_cast<std::size_t>(got));
-      } else if (got == 0 || (errno != EINTR && errno != EAGAIN)) {
-        close(fds[i].fd);
-        fds[i].fd = -1;
-        --open;
-      }
-    }
-  }
-  for (auto& f : fds)
-    if (f.fd >= 0) close(f.fd);
-  if (timedOut) kill(pid, SIGKILL);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (timedOut) {
-    r.exitCode = -1;
-    r.err += "\n" + argv[0] + " did not finish within " + formatNumber(timeout_s) + " s and was killed";
-  } else {
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  return r;
-}
-
-std::string selfExecutable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("annulus") : p.string();
 }
 
 namespace {
@@ -185,15 +58,13 @@ void writeJobScript(const std::string& path, const std::vector<std::string>& arg
   s << "#!/bin/sh\n# written by annulus for sbatch\nexec";
   for (const auto& a : argv) s << " " << quote(a);
   s << "\n";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << s.str();
-    if (!out) throw SlurmError("cannot write the job script " + path);
+  try {
+    io::writeFileAtomically(path, s.str(),
+                            fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                fs::perms::others_read | fs::perms::others_exec);
+  } catch (const std::runtime_error&) {
+    throw SlurmError("cannot write the job script " + path);
   }
-  fs::permissions(tmp, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                           fs::perms::others_read | fs::perms::others_exec);
-  fs::rename(tmp, path);
 }
 
 std::string fileTail(const std::string& path, std::size_t maxBytes) {

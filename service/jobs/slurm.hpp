@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "annulus/core/process.hpp"
 #include "annulus/rom/calibrate.hpp"
 
 namespace annulus::jobs {
@@ -41,19 +42,10 @@ struct SlurmJobStatus {
   std::string reason;
 };
 
-// Output of a child process run without a shell.
-struct CommandResult {
-  int exitCode = -1;  // -1: could not be started or was killed
-  std::string out;
-  std::string err;
-};
-// `env` entries are NAME=VALUE added to this process's environment. Kills the child after
-// `timeout_s` (exitCode -1, err says so).
-CommandResult runCommand(const std::vector<std::string>& argv, const std::vector<std::string>& env,
-                         double timeout_s);
-
-// Path of the running executable (/proc/self/exe).
-std::string selfExecutable();
+// The client tools run as child processes without a shell (annulus/core/process.hpp).
+using process::CommandResult;
+using process::runCommand;
+using process::selfExecutable;
 
 class SlurmClient {
  public:

@@ -13,6 +13,7 @@
 
 #include "annulus/advisory/prediction_json.hpp"
 #include "annulus/coupling/simulation.hpp"
+#include "annulus/io/atomic_file.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/scenario/scenario_json.hpp"
@@ -83,12 +84,12 @@ void toProto(const jobs::JobRecord& r, v1::Recomputation* out) {
 }
 
 Fidelity parseFidelity(const std::string& v, ProblemList& pl) {
-  if (v.empty() || v == "calibration") return Fidelity::Calibration;
-  if (v == "standard") return Fidelity::Standard;
-  if (v == "fine") return Fidelity::Fine;
-  if (v == "as_given") return Fidelity::AsGiven;
-  pl.add("recomputation.fidelity", "'" + v + "' is not one of calibration | standard | fine | as_given");
-  return Fidelity::Calibration;
+  try {
+    return annulus::parseFidelity(v.empty() ? "calibration" : v, "recomputation.fidelity");
+  } catch (const InputError& e) {
+    for (const auto& p : e.problems()) pl.add(p.path, p.message);
+    return Fidelity::Calibration;
+  }
 }
 
 // What a request may cost (limits named in the error).
@@ -159,7 +160,7 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
       summary = nlohmann::json::parse(runOnSlurm(job, ctx, toString(fidelity), fluidModel));
     } else {
       SimulationOptions o;
-      o.coupling = fluidModel == "added-mass" ? FluidCoupling::AddedMassOnly : FluidCoupling::TwoWay;
+      o.coupling = fluidCouplingFromString(fluidModel).value_or(FluidCoupling::TwoWay);
       o.cancelled = ctx.cancelled;
       o.threads = config_.recomputationThreads > 0
                       ? config_.recomputationThreads
@@ -210,16 +211,6 @@ bool parseProgressLine(const std::string& text, double& t, double& fraction, dou
   return std::isfinite(t) && std::isfinite(fraction) && std::isfinite(eta);
 }
 
-void writeAtomically(const std::filesystem::path& p, const std::string& text) {
-  const std::filesystem::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + p.string());
-  }
-  std::filesystem::rename(tmp, p);
-}
-
 }  // namespace
 
 std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
@@ -241,13 +232,13 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
   }
   if (slurmId.empty()) {
     fs::remove(summaryFile);
-    writeAtomically(dir / "scenario.yaml", nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
+    io::writeFileAtomically(dir / "scenario.yaml", nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
     jobs::writeJobScript((dir / "job.sh").string(),
                          {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
                           (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel});
     slurmId = slurm_->submit((dir / "job.sh").string(), "annulus-recomputation-" + job.id,
                              (dir / "stdout.txt").string(), errFile.string());
-    writeAtomically(idFile, slurmId);
+    io::writeFileAtomically(idFile, slurmId);
   }
   const nlohmann::json executor = {{"kind", "slurm"}, {"slurm_job_id", slurmId}};
   ctx.progress(0.0, -1.0, nlohmann::json({{"executor", executor}}).dump());
@@ -311,8 +302,11 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
     }
     const Fidelity f = parseFidelity(r.fidelity(), pl);
     const std::string fluidModel = r.fluid_model().empty() ? "two-way" : r.fluid_model();
-    if (fluidModel != "two-way" && fluidModel != "added-mass")
-      pl.add("recomputation.fluid_model", "'" + fluidModel + "' is not one of two-way | added-mass");
+    try {
+      parseFluidModel(fluidModel, "recomputation.fluid_model");
+    } catch (const InputError& e) {
+      for (const auto& p : e.problems()) pl.add(p.path, p.message);
+    }
     checkCost(applyFidelity(s, f), pl);
     if (req->request_id().size() > 200) pl.add("request_id", "longer than 200 characters");
     pl.throwIfAny();

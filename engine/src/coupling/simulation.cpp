@@ -17,7 +17,6 @@
 #include "annulus/geometry/derived.hpp"
 #include "annulus/io/csv.hpp"
 #include "annulus/io/svg_plot.hpp"
-#include "annulus/rom/features.hpp"
 #include "annulus/scenario/scenario_json.hpp"
 #include "annulus/structure/contact.hpp"
 #include "annulus/structure/modal.hpp"
@@ -26,16 +25,6 @@
 namespace annulus {
 
 using namespace annulus::structure;
-
-const char* toString(Fidelity f) {
-  switch (f) {
-    case Fidelity::AsGiven: return "as_given";
-    case Fidelity::Calibration: return "calibration";
-    case Fidelity::Standard: return "standard";
-    case Fidelity::Fine: return "fine";
-  }
-  return "?";
-}
 
 Scenario applyFidelity(Scenario s, Fidelity f) {
   // Resolution only: physics inputs are never touched. Spacing keeps >= 4 particles across the
@@ -463,7 +452,7 @@ std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
     regime = {{"couette_reynolds", f.couetteReynolds},
               {"taylor_number", f.taylorNumber},
               {"axial_reynolds", f.axialReynolds},
-              {"sommerfeld_number", rom::sommerfeldNumber(s, d)},
+              {"sommerfeld_number", sommerfeldNumber(s, d)},
               {"taylor_vortices_expected", f.taylorVorticesExpected},
               {"strips_with_clamped_offset", clamped},
               {"approximations", notes}};

@@ -73,13 +73,20 @@ std::string RunBackend::incompatibility(const Scenario&, const std::string&) con
   return "the " + name() + " backend does not take runs made by the full solver";
 }
 
-RunResult runResultFromSummary(const std::string& summaryJson, const std::string& where) {
+namespace {
+
+nlohmann::json parseSummary(const std::string& summaryJson, const std::string& where) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(summaryJson);
   } catch (const std::exception& e) {
     throw InputError(where, std::string("not JSON: ") + e.what());
   }
+  if (!j.is_object()) throw InputError(where, "not a JSON object (is this a summary.json?)");
+  return j;
+}
+
+RunResult runResultOf(const nlohmann::json& j, const std::string& where) {
   ProblemList p;
   auto mean = [&](const char* k) {
     if (!j.contains(k) || !j[k].is_object() || !j[k].contains("mean") || !j[k]["mean"].is_number()) {
@@ -107,6 +114,38 @@ RunResult runResultFromSummary(const std::string& summaryJson, const std::string
     r.wallTime_s = j["solver"]["wall_time_s"].get<double>();
   p.throwIfAny();
   return r;
+}
+
+double numberAt(const nlohmann::json& j, const char* pointer) {
+  const nlohmann::json::json_pointer ptr(pointer);
+  return j.contains(ptr) && j.at(ptr).is_number() ? j.at(ptr).get<double>() : std::nan("");
+}
+
+}  // namespace
+
+RunResult runResultFromSummary(const std::string& summaryJson, const std::string& where) {
+  return runResultOf(parseSummary(summaryJson, where), where);
+}
+
+SummaryIdentity summaryIdentity(const std::string& summaryJson, const std::string& where) {
+  const nlohmann::json j = parseSummary(summaryJson, where);
+  SummaryIdentity id;
+  if (j.contains("scenario_hash") && j["scenario_hash"].is_string())
+    id.scenarioHash = j["scenario_hash"].get<std::string>();
+  if (j.contains("solver") && j["solver"].is_object() && j["solver"].contains("fluid_model") &&
+      j["solver"]["fluid_model"].is_string())
+    id.fluidModel = j["solver"]["fluid_model"].get<std::string>();
+  return id;
+}
+
+SummaryFigures summaryFigures(const std::string& summaryJson, const std::string& where) {
+  const nlohmann::json j = parseSummary(summaryJson, where);
+  SummaryFigures f;
+  f.run = runResultOf(j, where);
+  f.lateralDisplacementMean_m = numberAt(j, "/lateral_displacement_m/mean");
+  f.kineticEnergyMax_J = numberAt(j, "/kinetic_energy_J/max");
+  f.couplingMeanIterationsPerStep = numberAt(j, "/coupling/mean_iterations_per_step");
+  return f;
 }
 
 RunResult AnalyticBackend::run(const Scenario& s) const {
@@ -161,16 +200,16 @@ class SimulationBackend final : public RunBackend {
   }
 
   std::string incompatibility(const Scenario& requested, const std::string& summaryJson) const override {
-    const nlohmann::json j = nlohmann::json::parse(summaryJson);
-    if (!j.contains("scenario_hash") || !j.contains("solver") || !j["solver"].contains("fluid_model"))
+    const SummaryIdentity id = summaryIdentity(summaryJson, "summary");
+    if (id.scenarioHash.empty() || id.fluidModel.empty())
       return "it has no scenario_hash or solver.fluid_model (not a summary.json of this engine)";
-    const std::string fm = j["solver"]["fluid_model"].get<std::string>();
-    const bool twoWay = fm.rfind("two-way", 0) == 0;
+    const std::string& fm = id.fluidModel;
+    const bool twoWay = isTwoWayFluidModelText(fm);
     if (twoWay != (coupling_ == FluidCoupling::TwoWay))
       return "its fluid model is '" + fm + "' but the " + name() + " backend runs " +
              (coupling_ == FluidCoupling::TwoWay ? "two-way MPS strips" : "added mass and buoyancy only");
     const std::string want = scenarioHash(applyFidelity(requested, fidelity_));
-    const std::string got = j["scenario_hash"].get<std::string>();
+    const std::string& got = id.scenarioHash;
     if (want != got)
       return "its scenario (hash " + got.substr(0, 12) + ") is not the calibration's base scenario at this "
              "operating point with the " + toString(fidelity_) + " preset (hash " + want.substr(0, 12) +
@@ -191,11 +230,10 @@ std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
   const auto colon = name.find(':');
   const std::string kind = name.substr(0, colon);
   const std::string preset = colon == std::string::npos ? "calibration" : name.substr(colon + 1);
-  Fidelity f = Fidelity::Calibration;
-  if (preset == "standard") f = Fidelity::Standard;
-  else if (preset == "fine") f = Fidelity::Fine;
-  else if (preset != "calibration")
+  const std::optional<Fidelity> parsed = fidelityFromString(preset);
+  if (!parsed || *parsed == Fidelity::AsGiven)
     throw InputError("backend", "unknown fidelity '" + preset + "'; known: calibration, standard, fine");
+  const Fidelity f = *parsed;
   if (kind == "coupled") return std::make_unique<SimulationBackend>(FluidCoupling::TwoWay, f);
   if (kind == "structure") return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f);
   throw InputError("backend", "unknown run backend '" + name +

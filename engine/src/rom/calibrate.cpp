@@ -20,8 +20,10 @@
 #include <thread>
 #include <utility>
 
+#include "annulus/core/did_you_mean.hpp"
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
+#include "annulus/io/atomic_file.hpp"
 #include "annulus/rom/doe.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/version.hpp"
@@ -34,37 +36,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string didYouMean(const std::string& key, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t bestD = std::string::npos;
-  for (const auto& k : known) {
-    // Edit distance, small strings.
-    std::vector<std::size_t> row(k.size() + 1);
-    std::iota(row.begin(), row.end(), std::size_t{0});
-    for (std::size_t i = 1; i <= key.size(); ++i) {
-      std::size_t diag = row[0];
-      row[0] = i;
-      for (std::size_t j = 1; j <= k.size(); ++j) {
-        const std::size_t up = row[j];
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (key[i - 1] == k[j - 1] ? 0u : 1u)});
-        diag = up;
-      }
-    }
-    if (row[k.size()] < bestD) {
-      bestD = row[k.size()];
-      best = k;
-    }
-  }
-  return best;
-}
-
 void checkKeys(const YAML::Node& n, const std::string& path, const std::vector<std::string>& known,
                ProblemList& p) {
   if (!n.IsMap()) return;
   for (const auto& kv : n) {
     const std::string k = kv.first.as<std::string>();
     if (std::find(known.begin(), known.end(), k) == known.end())
-      p.add(path.empty() ? k : path + "." + k, "unknown key; did you mean '" + didYouMean(k, known) + "'?");
+      p.add(path.empty() ? k : path + "." + k, "unknown key; did you mean '" + closestMatch(k, known) + "'?");
   }
 }
 
@@ -241,14 +219,7 @@ std::optional<RunResult> RunCache::get(const std::string& hash) const {
 }
 
 void RunCache::put(const std::string& hash, const RunResult& r) const {
-  const fs::path final = fs::path(dir_) / (hash + ".json");
-  const fs::path tmp = fs::path(dir_) / (hash + ".json.tmp" + std::to_string(
-      std::hash<std::thread::id>{}(std::this_thread::get_id())));
-  {
-    std::ofstream out(tmp);
-    out << runResultToJson(r) << "\n";
-  }
-  fs::rename(tmp, final);
+  io::writeFileAtomically(fs::path(dir_) / (hash + ".json"), runResultToJson(r) + "\n");
 }
 
 void LocalExecutor::execute(const std::vector<Scenario>& runs,
@@ -518,12 +489,7 @@ void writeAdaptiveRound(const fs::path& path, const std::vector<std::string>& fi
     j["chosen"].push_back(o);
   }
   fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << "\n";
-  }
-  fs::rename(tmp, path);
+  io::writeFileAtomically(path, j.dump(1) + "\n");
 }
 
 std::optional<std::vector<OperatingPoint>> readAdaptiveRound(const fs::path& path,

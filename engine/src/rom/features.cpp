@@ -23,17 +23,6 @@ double averagingWindow_s(const Scenario& s) {
   return std::max(0.0, s.simulation.endTime_s - s.simulation.averagingStart_s);
 }
 
-double sommerfeldNumber(const Scenario& s, const DerivedQuantities& d) {
-  if (!d.fluid || !s.fluid) return 0.0;
-  const double R2 = d.section.outerRadius_m, c = d.section.radialClearance_m;
-  const double lateralWeight_N_m =
-      std::abs(d.buoyedWeightPerLength_N_m * std::sin(s.well.inclination_deg * kPi / 180.0));
-  const double load_Pa = std::max(lateralWeight_N_m, 1e-9) / (2.0 * R2);
-  const double dynamicViscosity_Pa_s = s.fluid->density_kg_m3 * d.fluid->referenceKinematicViscosity_m2_s;
-  const double speed_rev_s = std::abs(d.omega_rad_s) / (2.0 * kPi);
-  return dynamicViscosity_Pa_s * speed_rev_s / load_Pa * (R2 / c) * (R2 / c);
-}
-
 FeatureVector dimensionlessGroups(const Scenario& s, const DerivedQuantities& d) {
   FeatureVector f{};
   f[0] = std::log10(sommerfeldNumber(s, d) + 1e-6);

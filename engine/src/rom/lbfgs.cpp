@@ -1,82 +1,61 @@
 #include "annulus/rom/lbfgs.hpp"
 
+#include <LBFGS.h>
+
 #include <cmath>
-#include <deque>
+#include <limits>
+#include <stdexcept>
 
 namespace annulus::rom {
 
+namespace {
+// Restarts from the best point with an empty memory after a failed line search (at most this many).
+constexpr int kMaxRestarts = 20;
+}  // namespace
+
 LbfgsResult minimiseLbfgs(const Objective& f, const Eigen::VectorXd& x0, const LbfgsOptions& opt) {
+  LBFGSpp::LBFGSParam<double> param;
+  param.m = opt.memory;
+  param.max_linesearch = opt.maxLineSearchSteps;
+  param.epsilon = opt.gradientTolerance;
+  param.epsilon_rel = 0.0;
+  param.past = opt.relativeDecreaseTolerance > 0 ? 1 : 0;
+  param.delta = opt.relativeDecreaseTolerance;
+  // Wolfe's curvature condition keeps every stored pair's s'y > 0, so the inverse-Hessian
+  // estimate stays positive definite and each direction descends.
+  param.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_WOLFE;
+
+  // The best point evaluated: where the run ends when the line search gives up (LBFGS++ throws
+  // then, and its x is the last trial point, not the last accepted one).
   LbfgsResult r;
-  Eigen::VectorXd x = x0, g(x0.size()), gNew(x0.size());
-  double fx = f(x, g);
-  r.evaluations = 1;
-  std::deque<Eigen::VectorXd> sHist, yHist;
-  std::deque<double> rhoHist;
-  for (r.iterations = 0; r.iterations < opt.maxIterations; ++r.iterations) {
-    if (!std::isfinite(fx)) break;
-    if (g.lpNorm<Eigen::Infinity>() <= opt.gradientTolerance * std::max(1.0, std::abs(fx))) {
-      r.converged = true;
+  r.x = x0;
+  r.value = std::numeric_limits<double>::infinity();
+  auto objective = [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+    double v = f(x, g);
+    ++r.evaluations;
+    if (!std::isfinite(v)) v = std::numeric_limits<double>::infinity();
+    if (v < r.value) {
+      r.value = v;
+      r.x = x;
+    }
+    return v;
+  };
+  for (int attempt = 0; attempt <= kMaxRestarts && r.iterations < opt.maxIterations; ++attempt) {
+    param.max_iterations = opt.maxIterations - r.iterations;
+    LBFGSpp::LBFGSSolver<double> solver(param);
+    Eigen::VectorXd x = r.x;
+    const double before = r.value;
+    double fx = 0.0;
+    try {
+      const int k = solver.minimize(objective, x, fx);
+      r.iterations += k;
+      r.converged = k < param.max_iterations;
       break;
-    }
-    // Two-loop recursion: d = -H g with H0 = gamma I, gamma = s'y / y'y of the newest pair.
-    Eigen::VectorXd q = g;
-    const int m = static_cast<int>(sHist.size());
-    std::vector<double> alpha(m);
-    for (int i = m - 1; i >= 0; --i) {
-      alpha[i] = rhoHist[i] * sHist[i].dot(q);
-      q -= alpha[i] * yHist[i];
-    }
-    if (m > 0) q *= sHist.back().dot(yHist.back()) / yHist.back().squaredNorm();
-    for (int i = 0; i < m; ++i) {
-      const double beta = rhoHist[i] * yHist[i].dot(q);
-      q += (alpha[i] - beta) * sHist[i];
-    }
-    Eigen::VectorXd d = -q;
-    double slope = g.dot(d);
-    if (!(slope < 0)) {  // not a descent direction: restart from steepest descent
-      sHist.clear(); yHist.clear(); rhoHist.clear();
-      d = -g;
-      slope = -g.squaredNorm();
-    }
-    // First iteration: a unit-length trial step, since the scale of H is unknown.
-    double step = m == 0 ? std::min(1.0, 1.0 / std::max(1e-12, g.norm())) : 1.0;
-    Eigen::VectorXd xNew;
-    double fNew = 0;
-    bool accepted = false;
-    for (int ls = 0; ls < 40; ++ls) {
-      xNew = x + step * d;
-      fNew = f(xNew, gNew);
-      ++r.evaluations;
-      if (std::isfinite(fNew) && fNew <= fx + 1e-4 * step * slope) {  // Armijo, c1 = 1e-4
-        accepted = true;
-        break;
-      }
-      step *= 0.5;
-    }
-    if (!accepted) break;
-    const Eigen::VectorXd s = xNew - x, y = gNew - g;
-    const double sy = s.dot(y);
-    const double decrease = fx - fNew;
-    x = xNew;
-    g = gNew;
-    fx = fNew;
-    // Keep the pair only when the curvature condition holds, so H stays positive definite.
-    if (sy > 1e-12 * s.norm() * y.norm()) {
-      sHist.push_back(s);
-      yHist.push_back(y);
-      rhoHist.push_back(1.0 / sy);
-      if (static_cast<int>(sHist.size()) > opt.memory) {
-        sHist.pop_front(); yHist.pop_front(); rhoHist.pop_front();
-      }
-    }
-    if (decrease <= opt.relativeDecreaseTolerance * std::max(1.0, std::abs(fx))) {
-      r.converged = true;
-      ++r.iterations;
-      break;
+    } catch (const std::exception&) {
+      ++r.iterations;  // at least the step that failed; LBFGS++ does not say how many went before
+      if (!(r.value < before)) break;  // no progress since the last restart: a minimum to round-off
     }
   }
-  r.x = x;
-  r.value = fx;
   return r;
 }
 

@@ -9,6 +9,7 @@
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/io/atomic_file.hpp"
 #include "annulus/rom/sha256.hpp"
 #include "annulus/scenario/scenario_json.hpp"
 
@@ -449,14 +450,7 @@ std::string Model::toJsonText(int indent) const {
 }
 
 void Model::saveFile(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << toJsonText(2) << "\n";
-    if (!out) throw std::runtime_error("write failed: " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  io::writeFileAtomically(path, toJsonText(2) + "\n");
 }
 
 FeatureVector Model::normalisedFeatures(const OperatingPoint& p) const {

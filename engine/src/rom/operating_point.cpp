@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "annulus/core/did_you_mean.hpp"
 #include "annulus/core/error.hpp"
 
 namespace annulus::rom {
@@ -37,36 +38,10 @@ int operatingPointFieldIndex(std::string_view key) {
   return -1;
 }
 
-namespace {
-
-std::size_t editDistance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0u : 1u)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
-
 std::string closestOperatingPointKey(std::string_view key) {
-  std::string best;
-  std::size_t bestD = std::string::npos;
-  for (const auto& f : operatingPointFields()) {
-    const std::size_t dist = editDistance(key, f.key);
-    if (dist < bestD) {
-      bestD = dist;
-      best = f.key;
-    }
-  }
-  return best;
+  std::vector<std::string> keys;
+  for (const auto& f : operatingPointFields()) keys.emplace_back(f.key);
+  return closestMatch(key, keys);
 }
 
 void setOperatingPointField(OperatingPoint& p, std::string_view key, double value) {

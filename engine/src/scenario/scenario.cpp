@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "annulus/core/did_you_mean.hpp"
 #include "annulus/scenario/scenario_json.hpp"
 #include "annulus/units/units.hpp"
 
@@ -31,20 +32,6 @@ const char* toString(LinearSolverPath v) {
 }
 
 namespace {
-
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
 
 std::string describeNode(const YAML::Node& n) {
   if (n.IsScalar()) return "'" + n.Scalar() + "'";
@@ -192,12 +179,8 @@ class MapReader {
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string k = it->first.as<std::string>();
       if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
-      std::string best;
-      std::size_t bestD = 1000;
-      for (const auto& c : known_) {
-        const std::size_t d = editDistance(k, c);
-        if (d < bestD) bestD = d, best = c;
-      }
+      std::size_t bestD = 0;
+      const std::string best = closestMatch(k, known_, &bestD);
       std::string msg = "unknown key";
       if (!best.empty() && bestD <= std::max<std::size_t>(3, k.size() / 3))
         msg += "; did you mean '" + best + "'?";

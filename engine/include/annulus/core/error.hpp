@@ -42,4 +42,7 @@ class ProblemList {
 // Formats a double the way messages show it (shortest round-trip form).
 std::string formatNumber(double value);
 
+// The whole of `text` as a finite number, or InputError(field, "'text' is not a number").
+double parseNumber(const std::string& field, const std::string& text);
+
 }  // namespace annulus

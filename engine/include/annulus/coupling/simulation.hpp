@@ -8,18 +8,11 @@
 #include <vector>
 
 #include "annulus/coupling/coupled_solver.hpp"
+#include "annulus/coupling/fidelity.hpp"
 #include "annulus/scenario/scenario.hpp"
 
 namespace annulus {
 
-enum class FluidCoupling {
-  TwoWay,          // MPS strips, iterated interface (the default with a fluid block)
-  AddedMassOnly,   // buoyancy + potential-flow added mass; no film forces, no viscous torque
-};
-
-// Fidelity presets for recomputation and calibration: what a run may cost.
-enum class Fidelity { AsGiven, Calibration, Standard, Fine };
-const char* toString(Fidelity f);
 // Overrides the resolution keys of the scenario (elements, particle spacing, strips, simulated
 // time) by preset; AsGiven leaves it unchanged.
 Scenario applyFidelity(Scenario s, Fidelity f);

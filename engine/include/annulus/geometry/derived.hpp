@@ -61,4 +61,8 @@ struct DerivedQuantities {
 
 DerivedQuantities derive(const Scenario& s);
 
+// Sommerfeld number of the string as a journal bearing, S = (rho nu N / P) (R2 / c)^2, N in rev/s
+// and P = w_b / (2 R2) the lateral load per projected area (PHYSICS.md sec. 7); 0 when dry.
+double sommerfeldNumber(const Scenario& s, const DerivedQuantities& d);
+
 }  // namespace annulus

@@ -42,8 +42,27 @@ class RunBackend {
   virtual std::string incompatibility(const Scenario& requested, const std::string& summaryJson) const;
 };
 
-// The run figures of a summary.json (CONTRACTS.md keys: the means over the averaging window).
+// summary.json (CONTRACTS.md) is read here only. The run figures (the means over the averaging
+// window); InputError naming `where` and the key when one is missing.
 RunResult runResultFromSummary(const std::string& summaryJson, const std::string& where);
+
+// Which run a summary.json records: its scenario_hash and solver.fluid_model text, each empty
+// when absent. InputError naming `where` when the text is no JSON object.
+struct SummaryIdentity {
+  std::string scenarioHash;
+  std::string fluidModel;
+};
+SummaryIdentity summaryIdentity(const std::string& summaryJson, const std::string& where);
+
+// The run figures and those a sweep tabulates beside them, NaN where the run has none (a dry run
+// has no coupling iterations).
+struct SummaryFigures {
+  RunResult run;
+  double lateralDisplacementMean_m = 0.0;
+  double kineticEnergyMax_J = 0.0;
+  double couplingMeanIterationsPerStep = 0.0;
+};
+SummaryFigures summaryFigures(const std::string& summaryJson, const std::string& where);
 
 // TEST BACKEND, NOT PHYSICS: the soft-string baseline (features.hpp) with simple closed-form fluid
 // corrections, so that the calibration pipeline, the GP and the artifact can be exercised before

@@ -12,8 +12,7 @@ inline constexpr int kFeatureCount = 8;
 inline constexpr int kOutputCount = 5;
 
 // The groups, in the artifact's order:
-//  0 log10(Sommerfeld + 1e-6), Sommerfeld S = (rho nu N / P) (R2 / c)^2, N in rev/s, P = w_b / (2 R2)
-//    the load per projected area (journal bearing, PHYSICS.md sec. 7)
+//  0 log10(Sommerfeld + 1e-6), sommerfeldNumber in annulus/geometry/derived.hpp
 //  1 log10(1 + Taylor number omega^2 R2 c^3 / nu^2)
 //  2 log10(1 + axial Reynolds number V 2c / nu)
 //  3 buoyancy ratio rho_f / rho_steel
@@ -25,7 +24,6 @@ inline constexpr int kOutputCount = 5;
 const std::array<const char*, kFeatureCount>& featureNames();
 using FeatureVector = std::array<double, kFeatureCount>;
 
-double sommerfeldNumber(const Scenario& s, const DerivedQuantities& d);
 FeatureVector dimensionlessGroups(const Scenario& s, const DerivedQuantities& d);
 
 // Output order of the surrogate (keys as in summary.json, CONTRACTS.md).

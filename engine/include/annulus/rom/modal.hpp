@@ -12,7 +12,7 @@
 // All are merged, sorted by frequency and truncated to `count`.
 #include <vector>
 
-#include "annulus/advisory/types.hpp"
+#include "annulus/model/prediction.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/scenario/scenario.hpp"
 

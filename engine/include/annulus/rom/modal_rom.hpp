@@ -14,7 +14,7 @@
 
 #include <Eigen/Dense>
 
-#include "annulus/advisory/types.hpp"
+#include "annulus/model/prediction.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/scenario/scenario.hpp"
 #include "annulus/structure/model.hpp"

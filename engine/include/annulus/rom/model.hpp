@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "annulus/advisory/types.hpp"
+#include "annulus/model/operating_point.hpp"
+#include "annulus/model/prediction.hpp"
 #include "annulus/rom/features.hpp"
 #include "annulus/rom/gp.hpp"
 #include "annulus/rom/modal_rom.hpp"

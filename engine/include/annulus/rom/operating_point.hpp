@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-#include "annulus/advisory/types.hpp"
+#include "annulus/model/operating_point.hpp"
 #include "annulus/scenario/scenario.hpp"
 
 namespace annulus::rom {

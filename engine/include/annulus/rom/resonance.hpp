@@ -4,7 +4,7 @@
 // omega D_pipe / (D_hole - D_pipe); industry practice keeps 15% separation.
 #include <vector>
 
-#include "annulus/advisory/types.hpp"
+#include "annulus/model/prediction.hpp"
 
 namespace annulus::rom {
 

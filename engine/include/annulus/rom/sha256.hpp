@@ -1,6 +1,6 @@
 #pragma once
-// SHA-256 (FIPS 180-4) of a byte string, as lowercase hex. Used for the model artifact's
-// checksum over its canonical content; written here to keep the engine free of a crypto dependency.
+// SHA-256 (FIPS 180-4) of a byte string, as lowercase hex, through OpenSSL's EVP interface. Used
+// for the model artifact's checksum over its canonical content.
 #include <string>
 #include <string_view>
 

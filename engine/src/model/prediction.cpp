@@ -1,4 +1,4 @@
-#include "annulus/advisory/types.hpp"
+#include "annulus/model/prediction.hpp"
 
 namespace annulus {
 
