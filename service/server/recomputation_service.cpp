@@ -232,7 +232,9 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
   }
   if (slurmId.empty()) {
     fs::remove(summaryFile);
-    io::writeFileAtomically(dir / "scenario.yaml", nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
+    io::writeFileAtomically(
+        dir / "scenario.yaml",
+        nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
     jobs::writeJobScript((dir / "job.sh").string(),
                          {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
                           (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel});

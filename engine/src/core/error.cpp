@@ -69,7 +69,8 @@ double parseNumber(const std::string& field, const std::string& text) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) throw InputError(field, "'" + text + "' is not a number");
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw InputError(field, "'" + text + "' is not a number");
   return v;
 }
 

@@ -106,7 +106,8 @@ double sommerfeldNumber(const Scenario& s, const DerivedQuantities& d) {
   const double lateralWeight_N_m =
       std::abs(d.buoyedWeightPerLength_N_m * std::sin(s.well.inclination_deg * kPi / 180.0));
   const double load_Pa = std::max(lateralWeight_N_m, 1e-9) / (2.0 * R2);
-  const double dynamicViscosity_Pa_s = s.fluid->density_kg_m3 * d.fluid->referenceKinematicViscosity_m2_s;
+  const double dynamicViscosity_Pa_s =
+      s.fluid->density_kg_m3 * d.fluid->referenceKinematicViscosity_m2_s;
   const double speed_rev_s = std::abs(d.omega_rad_s) / (2.0 * kPi);
   return dynamicViscosity_Pa_s * speed_rev_s / load_Pa * (R2 / c) * (R2 / c);
 }

@@ -42,7 +42,8 @@ void checkKeys(const YAML::Node& n, const std::string& path, const std::vector<s
   for (const auto& kv : n) {
     const std::string k = kv.first.as<std::string>();
     if (std::find(known.begin(), known.end(), k) == known.end())
-      p.add(path.empty() ? k : path + "." + k, "unknown key; did you mean '" + closestMatch(k, known) + "'?");
+      p.add(path.empty() ? k : path + "." + k,
+            "unknown key; did you mean '" + closestMatch(k, known) + "'?");
   }
 }
 
