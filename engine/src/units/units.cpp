@@ -112,6 +112,20 @@ const std::vector<UnitDef>& table() {
       {"m/h", Q::Velocity, 1.0 / 3600.0, true},
       {"ft/min", Q::Velocity, kFoot_m / 60.0, true},
       {"ft/h", Q::Velocity, kFoot_m / 3600.0, true},
+      // linear mass (pipe weight per length, "lb/ft" in the field)
+      {"kg/m", Q::LinearMass, 1.0, true},
+      {"lbm/ft", Q::LinearMass, kLbm_kg / kFoot_m, true},
+      {"lb/ft", Q::LinearMass, kLbm_kg / kFoot_m, false},
+      // plane angle
+      {"rad", Q::PlaneAngle, 1.0, true},
+      {"dega", Q::PlaneAngle, kPi / 180.0, true},
+      {"deg", Q::PlaneAngle, kPi / 180.0, false},
+      // dogleg severity (curvature of the well path)
+      {"rad/m", Q::DoglegSeverity, 1.0, true},
+      {"dega/30m", Q::DoglegSeverity, kPi / 180.0 / 30.0, true},
+      {"deg/30m", Q::DoglegSeverity, kPi / 180.0 / 30.0, false},
+      {"dega/100ft", Q::DoglegSeverity, kPi / 180.0 / (100.0 * kFoot_m), true},
+      {"deg/100ft", Q::DoglegSeverity, kPi / 180.0 / (100.0 * kFoot_m), false},
   };
   return t;
 }
@@ -137,6 +151,9 @@ const char* quantityName(Quantity q) {
     case Quantity::Length: return "length";
     case Quantity::YieldStress: return "yield stress";
     case Quantity::Velocity: return "velocity";
+    case Quantity::LinearMass: return "linear mass";
+    case Quantity::PlaneAngle: return "plane angle";
+    case Quantity::DoglegSeverity: return "dogleg severity";
   }
   return "?";
 }
@@ -154,6 +171,9 @@ const char* siUnit(Quantity q) {
     case Quantity::Length: return "m";
     case Quantity::YieldStress: return "Pa";
     case Quantity::Velocity: return "m/s";
+    case Quantity::LinearMass: return "kg/m";
+    case Quantity::PlaneAngle: return "rad";
+    case Quantity::DoglegSeverity: return "rad/m";
   }
   return "?";
 }

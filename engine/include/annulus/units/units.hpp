@@ -19,6 +19,9 @@ enum class Quantity {
   Length,              // m
   YieldStress,         // Pa
   Velocity,            // m/s
+  LinearMass,          // kg/m (pipe weight per length: lbm/ft)
+  PlaneAngle,          // rad
+  DoglegSeverity,      // rad/m (curvature: dega/30m, dega/100ft)
 };
 
 const char* quantityName(Quantity q);  // "rotary speed", "force", ...

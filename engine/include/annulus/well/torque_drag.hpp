@@ -1,0 +1,110 @@
+#pragma once
+// Soft-string torque & drag along the minimum-curvature path (docs/torque-drag.md sec. 2,
+// after Johancsik, Friesen & Dawson 1984): the string lies on the wall, the normal force per
+// metre is N = |F dt/ds + w (e_z - (e_z.t) t)|, friction mu N splits between the axial and the
+// tangential direction by the velocity ratio; integrated from the bit up.
+// The API is plain structs so that a service (an RPC) is a thin adapter over it.
+#include <string>
+#include <vector>
+
+#include "annulus/well/buckling.hpp"
+#include "annulus/well/trajectory.hpp"
+#include "annulus/well/well.hpp"
+
+namespace annulus::well {
+
+enum class OperationKind {
+  PickUp,
+  SlackOff,
+  RotatingOffBottom,
+  Drilling,
+  Sliding,
+  TrippingRotating
+};
+const char* toString(OperationKind k);  // "pick_up", "slack_off", ... (the JSON keys)
+const std::vector<OperationKind>& allOperations();
+
+struct Operation {
+  OperationKind kind = OperationKind::PickUp;
+  double weightOnBit_N = 0.0;    // drilling, sliding
+  double bitTorque_Nm = 0.0;     // drilling
+  double tripSpeed_m_s = 0.0;    // tripping_rotating: > 0 pulling out, < 0 running in
+  double rotarySpeed_rpm = 0.0;  // tripping_rotating
+};
+// The operation with the well file's operating parameters.
+Operation operationFor(OperationKind kind, const WellOperations& p);
+
+struct TorqueDragOptions {
+  // Largest integration step; cells also break at survey stations, hole-section joints and
+  // component joints. 1 m converges the surface figures to < 1e-7 relative
+  // (tests/verification/well_convergence_test.cpp).
+  double maxStep_m = 1.0;
+  // Friction coefficients used instead of the hole sections' (broomstick, calibration);
+  // negative = the section's own.
+  double casedFriction = -1.0;
+  double openFriction = -1.0;
+};
+
+// The string at one bit depth, cut into integration cells with everything an operation needs
+// (geometry at the nodes and cell midpoints, weight, friction, radii, buckling limits): built
+// once, then each operation is a cheap sweep from the bit up.
+struct StringGrid {
+  struct Geometry {
+    Vec3 tangent;
+    Vec3 curvature_1_m;  // dt/ds
+  };
+  struct Cell {
+    double topMd_m;
+    double length_m;
+    Geometry top, mid, bottom;  // evaluated inside the cell's own arc
+    double weight_N_m;          // buoyed
+    double friction;            // mu
+    double torqueRadius_m;
+    double bendingStiffness_Nm2;
+    double radialClearance_m;
+    int component;    // index into Well::stringComponents (from the bit up)
+    int holeSection;  // index into Well::holeSections
+  };
+  std::vector<Cell> cells;  // from the surface down
+  double bitDepth_m = 0.0;
+};
+
+// The string with its bit at bitDepth_m (the top component lengthened or shortened to reach the
+// surface). bitDepth_m must be within (0, hole bottom].
+StringGrid buildGrid(const Well& w, const Trajectory& path, double bitDepth_m,
+                     const TorqueDragOptions& o = {});
+
+struct StationResult {
+  double md_m;
+  double tension_N;  // effective tension (compression negative)
+  double torque_Nm;
+  double sideForce_N_m;  // wall contact force per length
+  BucklingState buckling;
+  double sinusoidalLimit_N;  // compressive force at which the string buckles sinusoidally
+  double helicalLimit_N;
+};
+
+struct BuckledInterval {
+  double topMd_m, bottomMd_m;
+  BucklingState worst;
+};
+
+struct OperationResult {
+  OperationKind kind;
+  double hookload_N = 0.0;  // block weight excluded
+  double surfaceTorque_Nm = 0.0;
+  std::vector<StationResult> stations;  // from the surface down, one per grid node
+  std::vector<BuckledInterval> buckled;
+};
+
+// One operation; when stations is false only the surface figures are kept (broomstick).
+OperationResult solve(const StringGrid& g, const Operation& op, bool stations = true);
+
+struct TorqueDragReport {
+  double bitDepth_m = 0.0;
+  std::vector<OperationResult> operations;  // allOperations() order; tripping_rotating only
+                                            // when the well gives a trip speed and rpm
+};
+TorqueDragReport analyse(const Well& w, const TorqueDragOptions& o = {});
+
+}  // namespace annulus::well
