@@ -98,8 +98,9 @@ OperationResult solve(const StringGrid& g, const Operation& op, bool keepStation
       r.stations.push_back(station(c.topMd_m + c.length_m, F, T, c, c.bottom));
     const Motion m = motionOf(op, c.torqueRadius_m);
     const double w = c.weight_N_m, h = c.length_m;
-    const double axial = -m.axialSign * m.axialShare * c.friction;
-    const double tors = m.tangentialShare * c.friction * c.torqueRadius_m;
+    const double mu = op.friction >= 0.0 ? op.friction : c.friction;
+    const double axial = -m.axialSign * m.axialShare * mu;
+    const double tors = m.tangentialShare * mu * c.torqueRadius_m;
     const double n1 = normalForce(F, c.bottom, w);
     const double k1 = w * c.bottom.tangent[2] + axial * n1;
     const double n2 = normalForce(F + 0.5 * h * k1, c.mid, w);

@@ -30,6 +30,7 @@ struct Operation {
   double bitTorque_Nm = 0.0;     // drilling
   double tripSpeed_m_s = 0.0;    // tripping_rotating: > 0 pulling out, < 0 running in
   double rotarySpeed_rpm = 0.0;  // tripping_rotating
+  double friction = -1.0;        // >= 0: this coefficient in every cell (broomstick)
 };
 // The operation with the well file's operating parameters.
 Operation operationFor(OperationKind kind, const WellOperations& p);
