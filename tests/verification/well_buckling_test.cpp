@@ -36,6 +36,16 @@ TEST(WellBucklingDawsonPaslay, SinusoidalAndHelicalLimitsMatchFormulas) {
   EXPECT_EQ(well::classify(+10.0 * l.helical_N, l), BucklingState::None);  // tension
 }
 
+// Vertical hole: the inclined forms vanish; the near-vertical limits (Wu, Juvkam-Wold & Lu 1993)
+// 2.55 and 5.55 (E I w^2)^(1/3) hold instead, to 1e-12 relative.
+TEST(WellBucklingVerticalWu, VerticalLimitsMatchFormulas) {
+  const double EI = 7.3e6, w = 920.0;
+  const auto l = well::straightHoleLimits(EI, w, 0.0, 0.03);
+  const double c = std::cbrt(EI * w * w);
+  EXPECT_NEAR(l.sinusoidal_N, 2.55 * c, 1e-12 * c);
+  EXPECT_NEAR(l.helical_N, 5.55 * c, 1e-12 * c);
+}
+
 // A horizontal string pushed into the hole (sliding with weight on bit): the compression grows
 // from WOB at the bit by mu w per metre upwards. Below the sinusoidal limit nothing is flagged;
 // past it the top of the string is flagged from the surface to where the compression equals F_s

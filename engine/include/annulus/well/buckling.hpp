@@ -13,12 +13,17 @@ struct BucklingLimits {
   double helical_N;
 };
 
-// Straight hole: F_s = 2 sqrt(E I w sin a / r_c), F_h = 2 sqrt(2) sqrt(E I w sin a / r_c).
+// Near-vertical hole, where the inclined forms vanish with sin a (Wu, Juvkam-Wold & Lu 1993,
+// after Lubinski): F_s = 2.55 (E I w^2)^(1/3), F_h = 5.55 (E I w^2)^(1/3).
+BucklingLimits verticalHoleLimits(double bendingStiffness_Nm2, double weight_N_m);
+// Straight hole: F_s = 2 sqrt(E I w sin a / r_c), F_h = 2 sqrt(2) sqrt(E I w sin a / r_c), each
+// at least the near-vertical limit.
 BucklingLimits straightHoleLimits(double bendingStiffness_Nm2, double weight_N_m,
                                   double inclination_rad, double radialClearance_m);
 // Curved hole, compression pushing the string to the outside of the curve (build or turn
 // sections): F_s = (4 E I k / r_c) (1 + sqrt(1 + w r_c sin a / (4 E I k^2))); reduces to the
-// straight form as k -> 0. The helical limit keeps the straight-hole ratio sqrt(2).
+// straight form as k -> 0. The helical limit keeps the straight-hole ratio sqrt(2). Both at least
+// the near-vertical limit.
 BucklingLimits curvedHoleLimits(double bendingStiffness_Nm2, double weight_N_m,
                                 double inclination_rad, double radialClearance_m,
                                 double curvature_1_m);
