@@ -28,17 +28,19 @@ std::vector<BroomstickPoint> broomstick(const Well& w, const std::vector<double>
   out.reserve(frictions.size() * depths_m.size());
   for (double d : depths_m) {
     const StringGrid g = buildGrid(w, path, d, o);
-    for (double mu : frictions) {
-      Operation op;
-      op.friction = mu;
-      op.kind = OperationKind::PickUp;
-      const double pu = solve(g, op, false).hookload_N;
-      op.kind = OperationKind::SlackOff;
-      const double so = solve(g, op, false).hookload_N;
-      op.kind = OperationKind::RotatingOffBottom;
-      const OperationResult rot = solve(g, op, false);
-      out.push_back({d, mu, pu, so, rot.hookload_N, rot.surfaceTorque_Nm});
-    }
+    std::vector<Operation> ops;
+    for (double mu : frictions)
+      for (OperationKind k :
+           {OperationKind::PickUp, OperationKind::SlackOff, OperationKind::RotatingOffBottom}) {
+        Operation op;
+        op.kind = k;
+        op.friction = mu;
+        ops.push_back(op);
+      }
+    const std::vector<OperationResult> r = solveSurface(g, ops);
+    for (std::size_t m = 0; m < frictions.size(); ++m)
+      out.push_back({d, frictions[m], r[3 * m].hookload_N, r[3 * m + 1].hookload_N,
+                     r[3 * m + 2].hookload_N, r[3 * m + 2].surfaceTorque_Nm});
   }
   return out;
 }

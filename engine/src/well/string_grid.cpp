@@ -45,8 +45,9 @@ std::vector<double> breakpoints(const Well& w, const Trajectory& path, double bi
 }
 
 StringGrid::Geometry geometryAt(const Trajectory& path, double md_m, std::size_t arc) {
-  const PathPoint p = path.atOnArc(md_m, arc);
-  return {p.tangent, p.curvature_1_m};
+  StringGrid::Geometry g{};
+  path.verticalComponents(md_m, arc, g.tz, g.kz_1_m, g.kk_1_m2);
+  return g;
 }
 
 }  // namespace
@@ -84,7 +85,8 @@ StringGrid buildGrid(const Well& w, const Trajectory& path, double bitDepth_m,
       StringGrid::Cell cell;
       cell.topMd_m = bp[j] + k * h;
       cell.length_m = h;
-      cell.top = geometryAt(path, cell.topMd_m, arc);
+      // A cell's top is the bottom of the one above it on the same arc.
+      cell.top = k > 0 ? g.cells.back().bottom : geometryAt(path, cell.topMd_m, arc);
       cell.mid = geometryAt(path, cell.topMd_m + 0.5 * h, arc);
       cell.bottom = geometryAt(path, cell.topMd_m + h, arc);
       cell.weight_N_m = buoyedWeight_N_m(c, w.mudDensity_kg_m3);

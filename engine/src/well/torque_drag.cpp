@@ -41,35 +41,48 @@ Motion motionOf(const Operation& op, double radius_m) {
 }
 
 double normalForce(double F, const StringGrid::Geometry& g, double w) {
-  const Vec3& t = g.tangent;
-  const Vec3& k = g.curvature_1_m;
-  const double tz = t[2];
-  const double x = F * k[0] - w * tz * t[0];
-  const double y = F * k[1] - w * tz * t[1];
-  const double z = F * k[2] + w * (1.0 - tz * tz);
-  return std::sqrt(x * x + y * y + z * z);
+  const double n2 = F * F * g.kk_1_m2 + 2.0 * F * w * g.kz_1_m + w * w * (1.0 - g.tz * g.tz);
+  return std::sqrt(std::max(0.0, n2));
 }
 
 StationResult station(double md, double F, double T, const StringGrid::Cell& c,
                       const StringGrid::Geometry& g) {
   StationResult s{md, F, T, normalForce(F, g, c.weight_N_m), BucklingState::None, 0.0, 0.0};
-  // Curved-hole limit where compression presses the string onto the side its weight does.
-  const Vec3& t = g.tangent;
-  const Vec3 low = {-t[2] * t[0], -t[2] * t[1], 1.0 - t[2] * t[2]};
-  const double pressesLow =
-      -(g.curvature_1_m[0] * low[0] + g.curvature_1_m[1] * low[1] + g.curvature_1_m[2] * low[2]);
-  const double inc = std::acos(std::clamp(t[2], -1.0, 1.0));
-  const double kappa =
-      std::sqrt(g.curvature_1_m[0] * g.curvature_1_m[0] + g.curvature_1_m[1] * g.curvature_1_m[1] +
-                g.curvature_1_m[2] * g.curvature_1_m[2]);
+  // Compression (-F) pushes along -k; it presses the string onto the low side, where its weight
+  // does, when -k . (e_z - t_z t) = -k_z > 0 (a build): the curved-hole limit applies there.
+  const double inc = std::acos(std::clamp(g.tz, -1.0, 1.0));
+  const double kappa = std::sqrt(g.kk_1_m2);
   const BucklingLimits l =
-      pressesLow > 0.0
+      -g.kz_1_m > 0.0
           ? curvedHoleLimits(c.bendingStiffness_Nm2, c.weight_N_m, inc, c.radialClearance_m, kappa)
           : straightHoleLimits(c.bendingStiffness_Nm2, c.weight_N_m, inc, c.radialClearance_m);
   s.sinusoidalLimit_N = l.sinusoidal_N;
   s.helicalLimit_N = l.helical_N;
   s.buckling = classify(F, l);
   return s;
+}
+
+// One RK4 step over cell c from its bottom to its top: F and T at the bottom in, at the top out.
+inline void rk4Step(const StringGrid::Cell& c, const Operation& op, double& F, double& T) {
+  const Motion m = motionOf(op, c.torqueRadius_m);
+  const double w = c.weight_N_m, h = c.length_m;
+  const double mu = op.friction >= 0.0 ? op.friction : c.friction;
+  const double axial = -m.axialSign * m.axialShare * mu;
+  const double tors = m.tangentialShare * mu * c.torqueRadius_m;
+  const double n1 = normalForce(F, c.bottom, w);
+  const double k1 = w * c.bottom.tz + axial * n1;
+  const double n2 = normalForce(F + 0.5 * h * k1, c.mid, w);
+  const double k2 = w * c.mid.tz + axial * n2;
+  const double n3 = normalForce(F + 0.5 * h * k2, c.mid, w);
+  const double k3 = w * c.mid.tz + axial * n3;
+  const double n4 = normalForce(F + h * k3, c.top, w);
+  const double k4 = w * c.top.tz + axial * n4;
+  F += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  T += h / 6.0 * tors * (n1 + 2.0 * n2 + 2.0 * n3 + n4);
+}
+
+double bitTorque(const Operation& op) {
+  return op.kind == OperationKind::Drilling ? op.bitTorque_Nm : 0.0;
 }
 
 std::vector<BuckledInterval> buckledIntervals(const std::vector<StationResult>& st) {
@@ -90,27 +103,13 @@ OperationResult solve(const StringGrid& g, const Operation& op, bool keepStation
   OperationResult r;
   r.kind = op.kind;
   double F = -op.weightOnBit_N;
-  double T = op.kind == OperationKind::Drilling ? op.bitTorque_Nm : 0.0;
+  double T = bitTorque(op);
   if (keepStations) r.stations.reserve(g.cells.size() + 1);
   for (std::size_t i = g.cells.size(); i-- > 0;) {
     const StringGrid::Cell& c = g.cells[i];
     if (keepStations && i + 1 == g.cells.size())
       r.stations.push_back(station(c.topMd_m + c.length_m, F, T, c, c.bottom));
-    const Motion m = motionOf(op, c.torqueRadius_m);
-    const double w = c.weight_N_m, h = c.length_m;
-    const double mu = op.friction >= 0.0 ? op.friction : c.friction;
-    const double axial = -m.axialSign * m.axialShare * mu;
-    const double tors = m.tangentialShare * mu * c.torqueRadius_m;
-    const double n1 = normalForce(F, c.bottom, w);
-    const double k1 = w * c.bottom.tangent[2] + axial * n1;
-    const double n2 = normalForce(F + 0.5 * h * k1, c.mid, w);
-    const double k2 = w * c.mid.tangent[2] + axial * n2;
-    const double n3 = normalForce(F + 0.5 * h * k2, c.mid, w);
-    const double k3 = w * c.mid.tangent[2] + axial * n3;
-    const double n4 = normalForce(F + h * k3, c.top, w);
-    const double k4 = w * c.top.tangent[2] + axial * n4;
-    F += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    T += h / 6.0 * tors * (n1 + 2.0 * n2 + 2.0 * n3 + n4);
+    rk4Step(c, op, F, T);
     if (keepStations) r.stations.push_back(station(c.topMd_m, F, T, c, c.top));
   }
   r.hookload_N = F;
@@ -120,6 +119,23 @@ OperationResult solve(const StringGrid& g, const Operation& op, bool keepStation
     r.buckled = buckledIntervals(r.stations);
   }
   return r;
+}
+
+std::vector<OperationResult> solveSurface(const StringGrid& g, const std::vector<Operation>& ops) {
+  std::vector<double> F(ops.size()), T(ops.size());
+  for (std::size_t j = 0; j < ops.size(); ++j) {
+    F[j] = -ops[j].weightOnBit_N;
+    T[j] = bitTorque(ops[j]);
+  }
+  for (std::size_t i = g.cells.size(); i-- > 0;)
+    for (std::size_t j = 0; j < ops.size(); ++j) rk4Step(g.cells[i], ops[j], F[j], T[j]);
+  std::vector<OperationResult> out(ops.size());
+  for (std::size_t j = 0; j < ops.size(); ++j) {
+    out[j].kind = ops[j].kind;
+    out[j].hookload_N = F[j];
+    out[j].surfaceTorque_Nm = T[j];
+  }
+  return out;
 }
 
 }  // namespace annulus::well

@@ -64,6 +64,17 @@ std::size_t Trajectory::arcIndex(double md_m) const {
 
 PathPoint Trajectory::at(double md_m) const { return atOnArc(md_m, arcIndex(md_m)); }
 
+void Trajectory::verticalComponents(double md_m, std::size_t i, double& tz, double& kz_1_m,
+                                    double& kk_1_m2) const {
+  const Arc& arc = arcs_[i];
+  const double kappa = arc.dogleg_rad > kStraight_rad ? arc.dogleg_rad / arc.length_m : 0.0;
+  const double phi = kappa * (md_m - stations_[i].md_m);
+  const double c = std::cos(phi), s = std::sin(phi);
+  tz = c * arc.t1[2] + s * arc.normal[2];
+  kz_1_m = kappa * (c * arc.normal[2] - s * arc.t1[2]);
+  kk_1_m2 = kappa * kappa;
+}
+
 PathPoint Trajectory::atOnArc(double md_m, std::size_t i) const {
   const Arc& arc = arcs_[i];
   const double ds = md_m - stations_[i].md_m;  // may run past the last station (straight on)

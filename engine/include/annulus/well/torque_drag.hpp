@@ -50,9 +50,12 @@ struct TorqueDragOptions {
 // (geometry at the nodes and cell midpoints, weight, friction, radii, buckling limits): built
 // once, then each operation is a cheap sweep from the bit up.
 struct StringGrid {
+  // What the normal force needs of the path at a point: with t the tangent and k = dt/ds
+  // (k is normal to t), |F k + w (e_z - t_z t)|^2 = F^2 |k|^2 + 2 F w k_z + w^2 (1 - t_z^2).
   struct Geometry {
-    Vec3 tangent;
-    Vec3 curvature_1_m;  // dt/ds
+    double tz;       // t . e_z = cos(inclination)
+    double kz_1_m;   // k . e_z (< 0: the path curves toward the high side, a build)
+    double kk_1_m2;  // |k|^2, the curvature squared
   };
   struct Cell {
     double topMd_m;
@@ -98,8 +101,11 @@ struct OperationResult {
   std::vector<BuckledInterval> buckled;
 };
 
-// One operation; when stations is false only the surface figures are kept (broomstick).
+// One operation; when stations is false only the surface figures are kept.
 OperationResult solve(const StringGrid& g, const Operation& op, bool stations = true);
+// Several operations over the same grid in one sweep, surface figures only (the broomstick):
+// the same arithmetic as solve(), interleaved so that the sweeps overlap in the CPU.
+std::vector<OperationResult> solveSurface(const StringGrid& g, const std::vector<Operation>& ops);
 
 struct TorqueDragReport {
   double bitDepth_m = 0.0;

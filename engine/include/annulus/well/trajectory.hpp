@@ -29,6 +29,10 @@ class Trajectory {
   // cell that ends on a station takes both ends from its own arc.
   PathPoint atOnArc(double md_m, std::size_t arc) const;
   std::size_t arcIndex(double md_m) const;
+  // Only the vertical components of the tangent and of dt/ds, and |dt/ds|^2, on arc `arc`
+  // (the soft-string sweep's needs; one sin/cos pair).
+  void verticalComponents(double md_m, std::size_t arc, double& tz, double& kz_1_m,
+                          double& kk_1_m2) const;
   const std::vector<SurveyStation>& stations() const { return stations_; }
   // Position of each station (same order as stations()).
   const std::vector<Vec3>& stationPositions_m() const { return positions_; }
