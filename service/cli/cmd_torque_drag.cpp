@@ -10,10 +10,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "annulus/advisory/advisor.hpp"
 #include "annulus/io/csv.hpp"
 #include "annulus/io/svg_plot.hpp"
+#include "annulus/rom/model.hpp"
 #include "annulus/units/units.hpp"
 #include "annulus/well/broomstick.hpp"
+#include "annulus/well/section.hpp"
 #include "annulus/well/torque_drag.hpp"
 #include "cli/command.hpp"
 
@@ -79,6 +82,44 @@ nlohmann::json reportJson(const Well& w, const TorqueDragReport& rep, const Torq
                   {"note", "no surrogate model is given: the whole string is soft-string"}};
   j["applied_defaults"] = w.appliedDefaults;
   return j;
+}
+
+// The surrogate's section (--model): rotating off bottom and drilling take their torque from it
+// where the well matches the model's geometry at the bit.
+nlohmann::json applySection(const Well& w, const std::string& modelPath, TorqueDragReport& rep,
+                            const TorqueDragOptions& o) {
+  const auto advisor = Advisor::fromFile(modelPath);
+  const Scenario& base = advisor->model().data().baseScenario;
+  OperatingPoint conditions;
+  conditions.flowRate_L_min = base.fluid ? base.fluid->flowRate_L_min : 0.0;
+  conditions.kinematicViscosity_m2_s =
+      base.fluid ? base.fluid->rheology.kinematicViscosity_m2_s : 1e-6;
+  conditions.formationModulus_Pa = base.well.formation.youngsModulus_Pa;
+  conditions.pumpPressure_Pa = base.operation.pumpPressure_Pa;
+  nlohmann::json intervals = nlohmann::json::array();
+  std::string note;
+  for (OperationResult& r : rep.operations) {
+    if (r.kind != OperationKind::RotatingOffBottom && r.kind != OperationKind::Drilling) continue;
+    const WellTorque t = torqueWithSection(w, *advisor, r.kind, conditions, o);
+    note = t.section.note;
+    r = t.operation;
+    if (!t.section.fromSurrogate) continue;
+    const SectionTorque& s = t.section;
+    intervals.push_back(
+        {{"operation", toString(r.kind)},
+         {"top_md_m", s.interval.topMd_m},
+         {"bottom_md_m", s.interval.bottomMd_m},
+         {"model", s.modelName},
+         {"model_version", s.modelVersion},
+         {"friction_torque_Nm",
+          {{"mean", s.frictionTorque_Nm.mean}, {"std", s.frictionTorque_Nm.std}}},
+         {"contact_force_N", {{"mean", s.contactForce_N.mean}, {"std", s.contactForce_N.std}}},
+         {"soft_string_torque_Nm", t.softStringTorque_Nm},
+         {"bit_torque_Nm", t.bitTorque_Nm},
+         {"surface_torque_Nm", t.surfaceTorque_Nm},
+         {"surface_torque_sigma_Nm", t.surfaceTorqueSigma_Nm}});
+  }
+  return {{"intervals", intervals}, {"note", note}, {"model_path", modelPath}};
 }
 
 void writeProfilesCsv(const fs::path& file, const Trajectory& path, const TorqueDragReport& rep) {
@@ -170,8 +211,11 @@ void printReport(const Well& w, const TorqueDragReport& rep, const TorqueDragOpt
 int runReport(const Args& args, const Well& w) {
   const TorqueDragOptions o = optionsFrom(args);
   const double profileStep_m = args.number("profile-step", 0.0, 10000.0).value_or(10.0);
-  const TorqueDragReport rep = analyse(w, o);
-  const nlohmann::json j = reportJson(w, rep, o, profileStep_m);
+  TorqueDragReport rep = analyse(w, o);
+  nlohmann::json section;
+  if (auto m = args.value("model")) section = applySection(w, *m, rep, o);
+  nlohmann::json j = reportJson(w, rep, o, profileStep_m);
+  if (!section.is_null()) j["section"] = section;
   if (auto out = args.value("out")) {
     const fs::path dir = *out;
     fs::create_directories(dir);
@@ -307,6 +351,8 @@ int runBroomstick(const Args& args, const Well& w) {
 
 int run(const Args& args) {
   const Well w = loadWellFile(args.positional(0, "WELL.yaml"));
+  if (args.has("model") && args.has("broomstick"))
+    throw InputError("--model", "applies without --broomstick only");
   for (const char* f : {"friction", "depths", "measured"})
     if (args.has(f) && !args.has("broomstick"))
       throw InputError(std::string("--") + f, "applies only with --broomstick");
@@ -316,14 +362,17 @@ int run(const Args& args) {
 const Registrar reg(
     {"torque-drag",
      "annulus torque-drag WELL.yaml [--json] [--out DIR] [--step M] [--profile-step M] "
+     "[--model MODEL.json] "
      "[--broomstick [--friction 0.1,0.2,...] [--depths FROM:TO:STEP] [--measured FILE.csv]]",
      "Whole-well soft-string torque & drag: hookload and surface torque for pick-up, slack-off, "
      "rotating off bottom, drilling, sliding and tripping with rotation; profiles of tension, "
      "torque, side force and buckling (--out DIR: torque-drag.json, profiles.csv and SVG plots). "
+     "--model: where the hole and pipe at the bit match the model's section, rotating and "
+     "drilling take that interval's torque from the surrogate (with its sigma). "
      "--broomstick: hookloads and rotating torque against bit depth per friction coefficient "
      "(broomstick.csv, SVG), with measured points (CSV: bit_depth_m, pick_up_hookload_N, "
      "slack_off_hookload_N, rotating_hookload_N, rotating_torque_Nm) laid over.",
-     {"out", "step", "profile-step", "friction", "depths", "measured"},
+     {"out", "step", "profile-step", "friction", "depths", "measured", "model"},
      {"json", "broomstick"},
      run});
 

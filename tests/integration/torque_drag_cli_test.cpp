@@ -91,6 +91,26 @@ TEST(TorqueDragCli, BroomstickWithMeasuredPoints) {
             std::string::npos);
 }
 
+TEST(TorqueDragCli, ModelGivesTheSlimHoleSectionItsTorque) {
+  int rc = -1;
+  const std::string out = stdoutOf(std::string("torque-drag ") + ANNULUS_SOURCE_DIR +
+                                       "/models/wells/slimhole-horizontal.yaml --json --model " +
+                                       ANNULUS_SOURCE_DIR "/models/slimhole-76mm/model.json",
+                                   &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  ASSERT_EQ(j["section"]["intervals"].size(), 2u) << j["section"].dump();
+  const auto& iv = j["section"]["intervals"][0];
+  EXPECT_EQ(iv["operation"], "rotating_off_bottom");
+  EXPECT_DOUBLE_EQ(iv["top_md_m"].get<double>(), 750.0);
+  EXPECT_GT(iv["friction_torque_Nm"]["std"].get<double>(), 0.0);
+  EXPECT_NEAR(iv["surface_torque_Nm"].get<double>(),
+              j["operations"]["rotating_off_bottom"]["surface_torque_Nm"].get<double>(), 1e-9);
+  EXPECT_NEAR(iv["soft_string_torque_Nm"].get<double>() +
+                  iv["friction_torque_Nm"]["mean"].get<double>(),
+              iv["surface_torque_Nm"].get<double>(), 1e-9);
+}
+
 TEST(TorqueDragCli, BadInputExitsTwoNamingTheEntry) {
   const fs::path dir = freshDir("td", "bad");
   std::string well = readFile(kJWell);

@@ -30,11 +30,13 @@ int componentAt(const std::vector<double>& bottoms, double md_m) {
 }
 
 std::vector<double> breakpoints(const Well& w, const Trajectory& path, double bitDepth_m,
-                                const std::vector<double>& bottoms) {
+                                const std::vector<double>& bottoms,
+                                const std::vector<double>& extra) {
   std::vector<double> b = {0.0, bitDepth_m};
   for (const SurveyStation& s : path.stations()) b.push_back(s.md_m);
   for (const HoleSection& h : w.holeSections) b.push_back(h.bottomMd_m);
   for (double m : bottoms) b.push_back(m);
+  b.insert(b.end(), extra.begin(), extra.end());
   std::vector<double> out;
   std::sort(b.begin(), b.end());
   for (double m : b) {
@@ -62,7 +64,7 @@ StringGrid buildGrid(const Well& w, const Trajectory& path, double bitDepth_m,
   if (!(o.maxStep_m > 0.0))
     throw InputError("max_step_m", "value " + formatNumber(o.maxStep_m) + " must be > 0 m");
   const std::vector<double> bottoms = componentBottoms(w, bitDepth_m);
-  const std::vector<double> bp = breakpoints(w, path, bitDepth_m, bottoms);
+  const std::vector<double> bp = breakpoints(w, path, bitDepth_m, bottoms, o.extraBreakpoints_m);
   StringGrid g;
   g.bitDepth_m = bitDepth_m;
   for (std::size_t j = 0; j + 1 < bp.size(); ++j) {

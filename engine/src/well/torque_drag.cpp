@@ -68,7 +68,12 @@ inline void rk4Step(const StringGrid::Cell& c, const Operation& op, double& F, d
   const double w = c.weight_N_m, h = c.length_m;
   const double mu = op.friction >= 0.0 ? op.friction : c.friction;
   const double axial = -m.axialSign * m.axialShare * mu;
-  const double tors = m.tangentialShare * mu * c.torqueRadius_m;
+  double tors = m.tangentialShare * mu * c.torqueRadius_m;
+  if (op.torqueInterval) {
+    const double mid = c.topMd_m + 0.5 * h;
+    const auto& iv = *op.torqueInterval;
+    if (mid > iv.topMd_m && mid < iv.bottomMd_m) tors = 0.0;
+  }
   const double n1 = normalForce(F, c.bottom, w);
   const double k1 = w * c.bottom.tz + axial * n1;
   const double n2 = normalForce(F + 0.5 * h * k1, c.mid, w);
@@ -79,6 +84,10 @@ inline void rk4Step(const StringGrid::Cell& c, const Operation& op, double& F, d
   const double k4 = w * c.top.tz + axial * n4;
   F += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   T += h / 6.0 * tors * (n1 + 2.0 * n2 + 2.0 * n3 + n4);
+  // The interval's own torque joins at its top node.
+  if (op.torqueInterval && m.tangentialShare > 0.0 &&
+      std::abs(c.topMd_m - op.torqueInterval->topMd_m) < 1e-6)
+    T += op.torqueInterval->torque_Nm;
 }
 
 double bitTorque(const Operation& op) {

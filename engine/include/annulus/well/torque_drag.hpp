@@ -4,6 +4,7 @@
 // metre is N = |F dt/ds + w (e_z - (e_z.t) t)|, friction mu N splits between the axial and the
 // tangential direction by the velocity ratio; integrated from the bit up.
 // The API is plain structs so that a service (an RPC) is a thin adapter over it.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,13 @@ struct Operation {
   double tripSpeed_m_s = 0.0;    // tripping_rotating: > 0 pulling out, < 0 running in
   double rotarySpeed_rpm = 0.0;  // tripping_rotating
   double friction = -1.0;        // >= 0: this coefficient in every cell (broomstick)
+  // An interval whose friction torque comes from elsewhere (the surrogate, section.hpp): no
+  // soft-string torque inside it; torque_Nm is added at its top. Its ends must be grid nodes
+  // (TorqueDragOptions::extraBreakpoints_m).
+  struct TorqueInterval {
+    double topMd_m = 0.0, bottomMd_m = 0.0, torque_Nm = 0.0;
+  };
+  std::optional<TorqueInterval> torqueInterval;
 };
 // The operation with the well file's operating parameters.
 Operation operationFor(OperationKind kind, const WellOperations& p);
@@ -44,6 +52,8 @@ struct TorqueDragOptions {
   // negative = the section's own.
   double casedFriction = -1.0;
   double openFriction = -1.0;
+  // More MDs where cells must break (a surrogate interval's ends).
+  std::vector<double> extraBreakpoints_m;
 };
 
 // The string at one bit depth, cut into integration cells with everything an operation needs
