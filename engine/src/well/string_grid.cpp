@@ -98,6 +98,7 @@ StringGrid buildGrid(const Well& w, const Trajectory& path, double bitDepth_m,
       cell.radialClearance_m = 0.5 * (hs.innerDiameter_m - c.outerDiameter_m);
       cell.component = ci;
       cell.holeSection = hi;
+      cell.cased = hs.cased;
       g.cells.push_back(cell);
     }
   }

@@ -66,7 +66,8 @@ StationResult station(double md, double F, double T, const StringGrid::Cell& c,
 inline void rk4Step(const StringGrid::Cell& c, const Operation& op, double& F, double& T) {
   const Motion m = motionOf(op, c.torqueRadius_m);
   const double w = c.weight_N_m, h = c.length_m;
-  const double mu = op.friction >= 0.0 ? op.friction : c.friction;
+  const double own = c.cased ? op.casedFriction : op.openFriction;
+  const double mu = op.friction >= 0.0 ? op.friction : own >= 0.0 ? own : c.friction;
   const double axial = -m.axialSign * m.axialShare * mu;
   double tors = m.tangentialShare * mu * c.torqueRadius_m;
   if (op.torqueInterval) {

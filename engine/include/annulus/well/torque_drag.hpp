@@ -32,6 +32,8 @@ struct Operation {
   double tripSpeed_m_s = 0.0;    // tripping_rotating: > 0 pulling out, < 0 running in
   double rotarySpeed_rpm = 0.0;  // tripping_rotating
   double friction = -1.0;        // >= 0: this coefficient in every cell (broomstick)
+  double casedFriction = -1.0;   // >= 0: in every cased cell (calibration); after `friction`
+  double openFriction = -1.0;    // >= 0: in every open-hole cell
   // An interval whose friction torque comes from elsewhere (the surrogate, section.hpp): no
   // soft-string torque inside it; torque_Nm is added at its top. Its ends must be grid nodes
   // (TorqueDragOptions::extraBreakpoints_m).
@@ -78,6 +80,7 @@ struct StringGrid {
     double radialClearance_m;
     int component;    // index into Well::stringComponents (from the bit up)
     int holeSection;  // index into Well::holeSections
+    bool cased;
   };
   std::vector<Cell> cells;  // from the surface down
   double bitDepth_m = 0.0;

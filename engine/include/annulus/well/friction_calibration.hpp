@@ -1,0 +1,43 @@
+#pragma once
+// Cased and open-hole friction coefficients from surface measurements (docs/torque-drag.md
+// sec. 8): bounded weighted least squares over pick-up / slack-off hookloads and rotating
+// off-bottom torque at one or more bit depths, with the 1-sigma of each coefficient from the
+// measurement noise (the inverse of J^T W J at the optimum).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "annulus/well/torque_drag.hpp"
+
+namespace annulus::well {
+
+struct SurfaceMeasurement {
+  double bitDepth_m = 0.0;
+  std::optional<double> pickUpHookload_N, slackOffHookload_N, rotatingTorque_Nm;
+};
+
+struct FrictionCalibrationOptions {
+  double lowerBound = 0.0, upperBound = 1.0;  // for both coefficients
+  double hookloadSigma_N = 5000.0;            // measurement noise, 1 sigma
+  double torqueSigma_Nm = 500.0;
+  int maxIterations = 50;
+  TorqueDragOptions torqueDrag;
+};
+
+struct FrictionCalibration {
+  double cased = 0.0, open = 0.0;            // estimates (the well's own where not identifiable)
+  double casedSigma = 0.0, openSigma = 0.0;  // 1 sigma; infinity where not identifiable
+  bool casedIdentifiable = false, openIdentifiable = false;
+  bool casedAtBound = false, openAtBound = false;
+  double rmsNormalisedResidual = 0.0;  // sqrt(mean(((model - measured) / sigma)^2))
+  int iterations = 0;
+  int residuals = 0;
+};
+
+// InputError naming "measurements[i]..." for a bit depth outside the hole or a measurement
+// with no figure, or "measurements" when there is none.
+FrictionCalibration calibrateFriction(const Well& w,
+                                      const std::vector<SurfaceMeasurement>& measurements,
+                                      const FrictionCalibrationOptions& o = {});
+
+}  // namespace annulus::well
