@@ -16,6 +16,7 @@
 #include "annulus/rom/model.hpp"
 #include "annulus/units/units.hpp"
 #include "annulus/well/broomstick.hpp"
+#include "annulus/well/friction_calibration.hpp"
 #include "annulus/well/section.hpp"
 #include "annulus/well/torque_drag.hpp"
 #include "cli/command.hpp"
@@ -349,13 +350,70 @@ int runBroomstick(const Args& args, const Well& w) {
   return kExitOk;
 }
 
+nlohmann::json calibrationJson(const FrictionCalibration& c) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  return {{"cased_friction", c.cased},
+          {"cased_friction_sigma", num(c.casedSigma)},
+          {"cased_identifiable", c.casedIdentifiable},
+          {"cased_at_bound", c.casedAtBound},
+          {"open_friction", c.open},
+          {"open_friction_sigma", num(c.openSigma)},
+          {"open_identifiable", c.openIdentifiable},
+          {"open_at_bound", c.openAtBound},
+          {"rms_normalised_residual", c.rmsNormalisedResidual},
+          {"residuals", c.residuals},
+          {"iterations", c.iterations}};
+}
+
+// --calibrate FILE.csv: cased and open-hole friction from all the measurements together, and a
+// friction-versus-depth log (each bit depth on its own).
+int runCalibration(const Args& args, const Well& w) {
+  const std::vector<MeasuredPoint> pts = loadMeasuredCsv(*args.value("calibrate"));
+  FrictionCalibrationOptions o;
+  o.torqueDrag = optionsFrom(args);
+  if (auto s = args.number("hookload-sigma", 1.0, 1e7)) o.hookloadSigma_N = *s;
+  if (auto s = args.number("torque-sigma", 0.01, 1e6)) o.torqueSigma_Nm = *s;
+  std::vector<SurfaceMeasurement> m;
+  for (const MeasuredPoint& p : pts)
+    m.push_back({p.bitDepth_m, p.pickUpHookload_N, p.slackOffHookload_N, p.rotatingTorque_Nm});
+  const FrictionCalibration all = calibrateFriction(w, m, o);
+  nlohmann::json log = nlohmann::json::array();
+  for (const SurfaceMeasurement& one : m) {
+    nlohmann::json row = calibrationJson(calibrateFriction(w, {one}, o));
+    row["bit_depth_m"] = one.bitDepth_m;
+    log.push_back(row);
+  }
+  const nlohmann::json j = {{"well", w.name},
+                            {"hookload_sigma_N", o.hookloadSigma_N},
+                            {"torque_sigma_Nm", o.torqueSigma_Nm},
+                            {"calibration", calibrationJson(all)},
+                            {"friction_log", log}};
+  if (auto out = args.value("out")) {
+    fs::create_directories(*out);
+    std::ofstream((fs::path(*out) / "friction-calibration.json").string()) << j.dump(2) << "\n";
+  }
+  if (args.has("json")) {
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("friction from %d figures at %zu bit depths (noise %g N, %g N.m):\n", all.residuals,
+              m.size(), o.hookloadSigma_N, o.torqueSigma_Nm);
+  std::printf("  cased %.4f +- %.4f%s   open hole %.4f +- %.4f%s\n", all.cased, all.casedSigma,
+              all.casedIdentifiable ? "" : " (not reached)", all.open, all.openSigma,
+              all.openIdentifiable ? "" : " (not reached)");
+  return kExitOk;
+}
+
 int run(const Args& args) {
   const Well w = loadWellFile(args.positional(0, "WELL.yaml"));
+  if (args.has("calibrate") && (args.has("broomstick") || args.has("model")))
+    throw InputError("--calibrate", "applies without --broomstick and --model only");
   if (args.has("model") && args.has("broomstick"))
     throw InputError("--model", "applies without --broomstick only");
   for (const char* f : {"friction", "depths", "measured"})
     if (args.has(f) && !args.has("broomstick"))
       throw InputError(std::string("--") + f, "applies only with --broomstick");
+  if (args.has("calibrate")) return runCalibration(args, w);
   return args.has("broomstick") ? runBroomstick(args, w) : runReport(args, w);
 }
 
@@ -363,7 +421,8 @@ const Registrar reg(
     {"torque-drag",
      "annulus torque-drag WELL.yaml [--json] [--out DIR] [--step M] [--profile-step M] "
      "[--model MODEL.json] "
-     "[--broomstick [--friction 0.1,0.2,...] [--depths FROM:TO:STEP] [--measured FILE.csv]]",
+     "[--broomstick [--friction 0.1,0.2,...] [--depths FROM:TO:STEP] [--measured FILE.csv]] "
+     "[--calibrate FILE.csv [--hookload-sigma N] [--torque-sigma N.m]]",
      "Whole-well soft-string torque & drag: hookload and surface torque for pick-up, slack-off, "
      "rotating off bottom, drilling, sliding and tripping with rotation; profiles of tension, "
      "torque, side force and buckling (--out DIR: torque-drag.json, profiles.csv and SVG plots). "
@@ -371,8 +430,11 @@ const Registrar reg(
      "drilling take that interval's torque from the surrogate (with its sigma). "
      "--broomstick: hookloads and rotating torque against bit depth per friction coefficient "
      "(broomstick.csv, SVG), with measured points (CSV: bit_depth_m, pick_up_hookload_N, "
-     "slack_off_hookload_N, rotating_hookload_N, rotating_torque_Nm) laid over.",
-     {"out", "step", "profile-step", "friction", "depths", "measured", "model"},
+     "slack_off_hookload_N, rotating_hookload_N, rotating_torque_Nm) laid over. "
+     "--calibrate: cased and open-hole friction coefficients (with 1 sigma) from such a CSV, "
+     "and per bit depth.",
+     {"out", "step", "profile-step", "friction", "depths", "measured", "model", "calibrate",
+      "hookload-sigma", "torque-sigma"},
      {"json", "broomstick"},
      run});
 

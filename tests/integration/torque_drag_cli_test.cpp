@@ -106,9 +106,34 @@ TEST(TorqueDragCli, ModelGivesTheSlimHoleSectionItsTorque) {
   EXPECT_GT(iv["friction_torque_Nm"]["std"].get<double>(), 0.0);
   EXPECT_NEAR(iv["surface_torque_Nm"].get<double>(),
               j["operations"]["rotating_off_bottom"]["surface_torque_Nm"].get<double>(), 1e-9);
-  EXPECT_NEAR(iv["soft_string_torque_Nm"].get<double>() +
-                  iv["friction_torque_Nm"]["mean"].get<double>(),
-              iv["surface_torque_Nm"].get<double>(), 1e-9);
+  EXPECT_NEAR(
+      iv["soft_string_torque_Nm"].get<double>() + iv["friction_torque_Nm"]["mean"].get<double>(),
+      iv["surface_torque_Nm"].get<double>(), 1e-9);
+}
+
+// Figures from the broomstick at mu 0.3 (every hole section) calibrate back to 0.3.
+TEST(TorqueDragCli, CalibrateRecoversTheBroomsticksFriction) {
+  const fs::path dir = freshDir("td", "cal");
+  int rc = -1;
+  const auto b = nlohmann::json::parse(stdoutOf(
+      "torque-drag " + kJWell + " --broomstick --friction 0.3 --depths 2000:3000:500 --json", &rc));
+  ASSERT_EQ(rc, 0);
+  std::ofstream csv(dir / "m.csv");
+  csv.precision(17);
+  csv << "bit_depth_m,pick_up_hookload_N,slack_off_hookload_N,rotating_torque_Nm\n";
+  for (const auto& p : b["points"])
+    csv << p["bit_depth_m"].get<double>() << "," << p["pick_up_hookload_N"].get<double>() << ","
+        << p["slack_off_hookload_N"].get<double>() << "," << p["rotating_torque_Nm"].get<double>()
+        << "\n";
+  csv.close();
+  const std::string out =
+      stdoutOf("torque-drag " + kJWell + " --json --calibrate " + (dir / "m.csv").string(), &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_NEAR(j["calibration"]["cased_friction"].get<double>(), 0.3, 1e-5);
+  EXPECT_NEAR(j["calibration"]["open_friction"].get<double>(), 0.3, 1e-5);
+  EXPECT_TRUE(j["calibration"]["open_friction_sigma"].is_number());
+  EXPECT_EQ(j["friction_log"].size(), 3u);
 }
 
 TEST(TorqueDragCli, BadInputExitsTwoNamingTheEntry) {

@@ -75,6 +75,17 @@ TEST(WellFrictionCalibration, OpenHoleNotIdentifiableWithTheBitInTheCasing) {
   EXPECT_NEAR(c.cased, 0.25, 1e-6);
 }
 
+TEST(WellFrictionCalibration, OneHookloadCannotSeparateTheTwo) {
+  const well::Well w = well::loadWellFile(kJWell);
+  auto m = synthetic(w, 0.2, 0.3, {3000});
+  m[0].slackOffHookload_N.reset();
+  m[0].rotatingTorque_Nm.reset();
+  const auto c = well::calibrateFriction(w, m);
+  EXPECT_TRUE(std::isinf(c.casedSigma));
+  EXPECT_TRUE(std::isinf(c.openSigma));
+  EXPECT_TRUE(std::isfinite(c.cased) && std::isfinite(c.open));
+}
+
 TEST(WellFrictionCalibration, TruthBeyondTheBoundsStopsAtTheBound) {
   const well::Well w = well::loadWellFile(kJWell);
   well::FrictionCalibrationOptions o;

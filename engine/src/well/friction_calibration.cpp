@@ -109,7 +109,10 @@ FrictionCalibration calibrateFriction(const Well& w, const std::vector<SurfaceMe
   const double inf = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 2; ++k)
     if (!ident[k]) A.row(k).setZero(), A.col(k).setZero(), A(k, k) = 1.0;
-  const Eigen::Matrix2d cov = A.inverse();
+  // Fewer independent figures than coefficients (one hookload for both): no finite sigma.
+  const bool separable = std::abs(A.determinant()) > 1e-10 * std::abs(A(0, 0) * A(1, 1));
+  const Eigen::Matrix2d cov =
+      separable ? Eigen::Matrix2d(A.inverse()) : Eigen::Matrix2d::Constant(inf);
   out.cased = ident[0] ? mu[0] : start[0];
   out.open = ident[1] ? mu[1] : start[1];
   out.casedIdentifiable = ident[0];

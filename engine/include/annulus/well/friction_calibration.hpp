@@ -25,8 +25,10 @@ struct FrictionCalibrationOptions {
 };
 
 struct FrictionCalibration {
-  double cased = 0.0, open = 0.0;            // estimates (the well's own where not identifiable)
-  double casedSigma = 0.0, openSigma = 0.0;  // 1 sigma; infinity where not identifiable
+  double cased = 0.0, open = 0.0;  // estimates (the well's own where not identifiable)
+  // 1 sigma; infinity where not identifiable, or where the figures cannot separate the two
+  // (a single hookload with both cased and open hole in reach).
+  double casedSigma = 0.0, openSigma = 0.0;
   bool casedIdentifiable = false, openIdentifiable = false;
   bool casedAtBound = false, openAtBound = false;
   double rmsNormalisedResidual = 0.0;  // sqrt(mean(((model - measured) / sigma)^2))
