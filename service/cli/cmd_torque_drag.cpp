@@ -147,7 +147,11 @@ void plotProfiles(const fs::path& dir, const Well& w, const TorqueDragReport& re
   io::SvgPlot side("Side force (" + w.name + ")", "measured depth (m)", "side force (N/m)");
   for (const OperationResult& r : rep.operations) {
     std::vector<double> md, t, q, n;
-    for (const StationResult& s : r.stations) {
+    // At most about 1,000 points a line (the CSV keeps every station).
+    const std::size_t stride = std::max<std::size_t>(1, r.stations.size() / 1000);
+    for (std::size_t i = 0; i < r.stations.size(); ++i) {
+      if (i % stride != 0 && i + 1 != r.stations.size()) continue;
+      const StationResult& s = r.stations[i];
       md.push_back(s.md_m);
       t.push_back(kN(s.tension_N));
       q.push_back(kNm(s.torque_Nm));
