@@ -113,3 +113,28 @@ TEST(WellConstantBuildAadnoy, HoistingAndLoweringMatchClosedForm) {
 }
 
 }  // namespace
+
+namespace {
+
+// Tripping and rotating together on a straight inclined string: the friction mu N keeps its
+// magnitude and points against the slip velocity, so with v the trip speed and omega r the
+// surface speed, hookload = w L (cos a + f_a mu sin a) and torque = f_t mu w L r sin a,
+// f_a = v / sqrt(v^2 + (omega r)^2), f_t = omega r / sqrt(...). Tolerance 1e-9 relative.
+TEST(WellTrippingRotatingVelocityRatio, FrictionSplitsByTheVelocityRatio) {
+  const double a = deg(45), mu = 0.3, L = 1500.0, r = 0.5 * 0.127;
+  const well::Well w = simpleWell({{0, 45, 0}, {L, 45, 0}}, mu);
+  const double wl = well::buoyedWeight_N_m(w.stringComponents[0], w.mudDensity_kg_m3) * L;
+  for (double v : {0.5, -0.5}) {
+    well::Operation o = op(OperationKind::TrippingRotating);
+    o.tripSpeed_m_s = v;
+    o.rotarySpeed_rpm = 120;
+    const double vt = 120 * 2 * kPi / 60 * r;
+    const double fa = std::abs(v) / std::hypot(v, vt), ft = vt / std::hypot(v, vt);
+    const auto res = solveOp(w, o);
+    const double sign = v > 0 ? 1.0 : -1.0;  // pulling out adds friction to the hookload
+    EXPECT_NEAR(res.hookload_N, wl * (std::cos(a) + sign * fa * mu * std::sin(a)), 1e-9 * wl);
+    EXPECT_NEAR(res.surfaceTorque_Nm, ft * mu * wl * r * std::sin(a), 1e-9 * wl * r);
+  }
+}
+
+}  // namespace
