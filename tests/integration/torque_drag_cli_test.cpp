@@ -1,4 +1,4 @@
-// `annulus torque-drag` as a user runs it: exit codes, JSON keys (CONTRACTS.md "Well file"),
+// `annulus torque-drag` as a user runs it: exit codes, JSON keys (docs/interfaces.md "Well file"),
 // the files under --out, the broomstick with measured points, bad input naming the entry.
 #include <gtest/gtest.h>
 

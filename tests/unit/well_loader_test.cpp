@@ -1,5 +1,5 @@
 // The well file loader: a shipped well loads in field units; every bad entry is an InputError
-// naming its key path (CONTRACTS.md "Well file").
+// naming its key path (docs/interfaces.md "Well file").
 #include <gtest/gtest.h>
 
 #include <cmath>

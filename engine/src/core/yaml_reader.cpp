@@ -1,4 +1,4 @@
-// Shared YAML input reader (see yaml_reader.hpp); CONTRACTS.md "Scenario file", "Well file".
+// Shared YAML input reader (see yaml_reader.hpp); docs/interfaces.md "Scenario file", "Well file".
 #include "core/yaml_reader.hpp"
 
 #include <algorithm>

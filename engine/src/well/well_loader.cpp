@@ -1,4 +1,4 @@
-// Well file loader and validation (CONTRACTS.md "Well file"; docs/torque-drag.md).
+// Well file loader and validation (docs/interfaces.md "Well file"; docs/torque-drag.md).
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>

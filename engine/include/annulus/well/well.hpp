@@ -1,5 +1,5 @@
 #pragma once
-// The whole well: survey, hole sections, drill string and operating parameters (CONTRACTS.md
+// The whole well: survey, hole sections, drill string and operating parameters (docs/interfaces.md
 // "Well file"; docs/torque-drag.md). SI inside, the unit in every field name.
 #include <optional>
 #include <string>
@@ -62,7 +62,7 @@ struct Well {
   const HoleSection& sectionAt(double md_m) const;
 };
 
-// Buoyed weight per metre of a component in the well's mud (PHYSICS.md sec. 10):
+// Buoyed weight per metre of a component in the well's mud (docs/physics.md sec. 10):
 // linear mass x g0 x (1 - mud density / material density).
 double buoyedWeight_N_m(const StringComponent& c, double mudDensity_kg_m3);
 double linearMass_kg_m(const StringComponent& c);
