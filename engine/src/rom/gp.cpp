@@ -220,4 +220,10 @@ void GaussianProcess::leaveOneOut(Eigen::VectorXd& mean, Eigen::VectorXd& varian
   variance = diagInv.cwiseInverse();
 }
 
+Eigen::VectorXd GaussianProcess::solve(const Eigen::VectorXd& b) const {
+  Eigen::VectorXd v = L_.triangularView<Eigen::Lower>().solve(b);
+  L_.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+  return v;
+}
+
 }  // namespace annulus::rom

@@ -53,6 +53,9 @@ class GaussianProcess {
 
   // Leave-one-out predictions with fixed hyperparameters (R&W eq. 5.12): mean and variance per point.
   void leaveOneOut(Eigen::VectorXd& mean, Eigen::VectorXd& variance) const;
+  // (K + sigma_n^2 I)^-1 b for the training points' covariance (generalised least squares on a
+  // regressor, as the co-kriging's scale factor needs).
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 
   int size() const { return static_cast<int>(y_.size()); }
   int dimension() const { return static_cast<int>(X_.cols()); }
