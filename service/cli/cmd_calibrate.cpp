@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -17,6 +18,7 @@
 
 #include "annulus/core/error.hpp"
 #include "annulus/rom/calibrate.hpp"
+#include "annulus/rom/calibrate_levels.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "cli/command.hpp"
@@ -24,6 +26,59 @@
 
 namespace annulus::cli {
 namespace {
+
+const char* runStatus(const rom::PlannedRun& r) {
+  return !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed";
+}
+
+// The fine level's part of --status: its design (recorded, or what the finished coarse runs give
+// now) and each run's state, from the fine cache.
+nlohmann::json fineStatusJson(const rom::FineLevelPlan& f) {
+  nlohmann::json runs = nlohmann::json::array();
+  int done = 0, failed = 0;
+  for (const auto& r : f.planned) {
+    nlohmann::json inputs;
+    for (const auto& field : rom::operatingPointFields()) inputs[field.key] = r.point.*(field.member);
+    nlohmann::json j = {{"scenario_hash", r.scenarioHash}, {"status", runStatus(r)}, {"inputs", inputs}};
+    if (r.result && r.result->failure.empty()) j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
+    else if (r.result) j["failure"] = r.result->failure;
+    if (r.result) ++(r.result->failure.empty() ? done : failed);
+    runs.push_back(j);
+  }
+  return {{"name", f.name},
+          {"backend", f.backend},
+          {"cache_dir", f.cacheDir},
+          {"runs", f.runs},
+          {"design", f.designRecorded ? "recorded" : f.planned.empty() ? "to_choose" : "planned"},
+          {"done", done},
+          {"failed", failed},
+          {"to_run", f.runs - done - failed},
+          {"planned_runs", runs}};
+}
+
+void printFineStatus(const rom::FineLevelPlan& f) {
+  const nlohmann::json j = fineStatusJson(f);
+  std::printf("level '%s': backend %s, cache %s: %d runs nested in the coarse design (%s), %d done, %d "
+              "failed, %d to run\n",
+              f.name.c_str(), f.backend.c_str(), f.cacheDir.c_str(), f.runs,
+              j["design"].get<std::string>().c_str(), j["done"].get<int>(), j["failed"].get<int>(),
+              j["to_run"].get<int>());
+  if (!f.planned.empty()) {
+    std::printf("level,scenario_hash,status");
+    for (const auto& field : rom::operatingPointFields()) std::printf(",%s", field.key);
+    std::printf(",friction_torque_Nm,deviation_angle_deg,contact_force_N,wall_time_s\n");
+  }
+  for (const auto& r : f.planned) {
+    std::printf("%s,%s,%s", f.name.c_str(), r.scenarioHash.substr(0, 12).c_str(), runStatus(r));
+    for (const auto& field : rom::operatingPointFields()) std::printf(",%.6g", r.point.*(field.member));
+    if (r.result && r.result->failure.empty())
+      std::printf(",%.4f,%.3f,%.2f,%.1f", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
+                  r.result->contactForce_N, r.result->wallTime_s);
+    else
+      std::printf(",,,,");
+    std::printf("\n");
+  }
+}
 
 // --status: where a calibration stands, from its cache; runs nothing.
 int status(const Args& args, const std::string& configPath) {
@@ -57,6 +112,8 @@ int status(const Args& args, const std::string& configPath) {
   std::vector<const rom::PlannedRun*> all;
   for (const auto& r : plan.initial) all.push_back(&r);
   for (const auto& r : plan.adaptive) all.push_back(&r);
+  std::optional<rom::FineLevelPlan> fine;
+  if (!config.levels.empty()) fine = rom::fineLevelPlan(config, plan);
   if (args.has("json")) {
     nlohmann::json runs = nlohmann::json::array();
     for (std::size_t i = 0; i < all.size(); ++i) {
@@ -74,7 +131,7 @@ int status(const Args& args, const std::string& configPath) {
         j["failure"] = r.result->failure;
       runs.push_back(j);
     }
-    std::cout << nlohmann::json{{"name", config.name},
+    nlohmann::json out = nlohmann::json{{"name", config.name},
                                 {"backend", config.backend},
                                 {"cache_dir", plan.cacheDir},
                                 {"initial_runs", plan.initial.size()},
@@ -91,9 +148,11 @@ int status(const Args& args, const std::string& configPath) {
                                 {"mean_run_wall_time_s", mean},
                                 {"remaining_wall_time_estimate_s", etaCore_s / jobs},
                                 {"jobs", jobs},
-                                {"runs", runs}}
-                     .dump(2)
-              << "\n";
+                                {"runs", runs}};
+    if (fine)
+      out["levels"] = nlohmann::json::array(
+          {{{"name", config.coarseLevelName}, {"backend", config.backend}}, fineStatusJson(*fine)});
+    std::cout << out.dump(2) << "\n";
     return kExitOk;
   }
   std::printf("calibration '%s': backend %s, cache %s\n", config.name.c_str(), config.backend.c_str(),
@@ -120,6 +179,7 @@ int status(const Args& args, const std::string& configPath) {
       std::printf(",,,,");
     std::printf(",%s\n", i < plan.initial.size() ? "initial" : "adaptive");
   }
+  if (fine) printFineStatus(*fine);
   return kExitOk;
 }
 
@@ -174,13 +234,30 @@ int run(const Args& args) {
     opt.executor = slurmExec.get();
   }
   rom::CalibrationStats stats;
-  rom::ModelData data = rom::calibrate(config, *backend, opt, &stats);
+  rom::FineLevelStats fineStats;
+  std::unique_ptr<rom::RunBackend> fineBackend;
+  std::unique_ptr<jobs::SlurmExecutor> fineSlurmExec;
+  if (!config.levels.empty()) {
+    fineBackend = rom::makeRunBackend(config.levels.front().backend);
+    if (slurm)
+      fineSlurmExec = std::make_unique<jobs::SlurmExecutor>(
+          *slurm, config.levels.front().backend, opt.jobs,
+          [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
+  }
+  rom::ModelData data = config.levels.empty()
+                            ? rom::calibrate(config, *backend, opt, &stats)
+                            : rom::calibrateLevels(config, *backend, *fineBackend, opt, fineSlurmExec.get(),
+                                                   &stats, &fineStats);
   const rom::Model model(std::move(data));
   model.saveFile(out);
   std::cerr << "[calibrate] " << stats.runs << " runs (" << stats.cachedRuns << " from cache, "
             << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns << " added, "
             << stats.failedRuns << " failed and left out) in "
             << stats.wallTime_s << " s\n";
+  if (fineBackend)
+    std::cerr << "[calibrate] level '" << config.levels.front().name << "': " << fineStats.runs << " runs ("
+              << fineStats.cachedRuns << " from cache, " << fineStats.executedRuns << " executed, "
+              << fineStats.failedRuns << " failed and left out)\n";
   std::cout << "model '" << model.data().name << "' written to " << out << "\n";
   std::cout << "cross-validated accuracy (LOO | " << model.data().outputs.front().folds << "-fold):\n";
   for (const auto& o : model.data().outputs) {
@@ -190,6 +267,18 @@ int run(const Args& args) {
                   o.leaveOneOut.q2, o.kFold.q2, o.leaveOneOut.rmse, o.kFold.rmse, o.leaveOneOut.coverage95,
                   o.kFold.coverage95);
     std::cout << buf;
+  }
+  if (const auto& f = model.data().fine) {
+    std::cout << "level '" << f->name << "' (served; " << f->inputs.size()
+              << " runs): LOO over its runs | the coarse level predicting them\n";
+    for (std::size_t k = 0; k < f->outputs.size(); ++k) {
+      const auto& o = f->outputs[k];
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "  %-22s Q2 %.4f | %.4f  RMSE %.4g | %.4g  95%%-coverage %.2f | %.2f  rho %.3f\n",
+                    rom::outputNames()[k], o.leaveOneOut.q2, o.coarseOnFine.q2, o.leaveOneOut.rmse,
+                    o.coarseOnFine.rmse, o.leaveOneOut.coverage95, o.coarseOnFine.coverage95, o.cokriging.rho);
+      std::cout << buf;
+    }
   }
   return kExitOk;
 }
@@ -205,7 +294,9 @@ const Registrar reg({"calibrate",
                      "--add-runs joins summary.json files of recomputations or simulate runs made with the "
                      "same backend physics and preset. --status prints where the calibration stands "
                      "(each initial run: done, failed or to run, with its inputs and figures; the time left) "
-                     "from the cache, running nothing.",
+                     "from the cache, running nothing. A config with `levels:` (coarse, then fine: design nested, runs N) "
+                     "also runs a maximin subset of the coarse runs through the fine level's backend (its own cache) "
+                     "and writes a two-level model that serves the fine level (co-kriging); --status shows both.",
                      {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition", "slurm-time",
                       "slurm-annulus"},
                      {"status", "json"},

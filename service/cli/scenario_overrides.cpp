@@ -80,7 +80,9 @@ Fidelity parseFidelity(const std::string& v) {
   if (v == "calibration") return Fidelity::Calibration;
   if (v == "standard") return Fidelity::Standard;
   if (v == "fine") return Fidelity::Fine;
-  throw InputError("--fidelity", "'" + v + "' is not one of as_given | calibration | standard | fine");
+  if (v == "calibration_fine") return Fidelity::CalibrationFine;
+  throw InputError("--fidelity",
+                   "'" + v + "' is not one of as_given | calibration | calibration_fine | standard | fine");
 }
 
 FluidCoupling parseFluidModel(const std::string& v) {

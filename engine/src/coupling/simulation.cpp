@@ -33,6 +33,7 @@ const char* toString(Fidelity f) {
     case Fidelity::Calibration: return "calibration";
     case Fidelity::Standard: return "standard";
     case Fidelity::Fine: return "fine";
+    case Fidelity::CalibrationFine: return "calibration_fine";
   }
   return "?";
 }
@@ -62,6 +63,7 @@ Scenario applyFidelity(Scenario s, Fidelity f) {
     case Fidelity::Calibration: set(40, 0.24, 1, 0.4); break;
     case Fidelity::Standard: set(100, 0.18, 5, 1.5); break;
     case Fidelity::Fine: break;
+    case Fidelity::CalibrationFine: set(40, 0.12, 1, 0.4); break;  // 8 particles across the gap
   }
   return s;
 }

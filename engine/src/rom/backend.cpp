@@ -117,7 +117,7 @@ RunResult AnalyticBackend::run(const Scenario& s) const {
   const double liftFraction = S / (S + 0.05);
   const double V = d.fluid ? d.fluid->annularMeanVelocity_m_s : 0.0;
   const double flowFactor = 1.0 - 0.3 * V / (V + 1.0);
-  const double normalScale = (1.0 - liftFraction) * flowFactor;
+  const double normalScale = (1.0 - liftFraction) * flowFactor * (fine_ ? 1.0 - 0.03 * liftFraction : 1.0);
   const double omega = std::abs(d.omega_rad_s);
   const double window_s = averagingWindow_s(s);
   double viscousTorque_Nm = 0.0;
@@ -131,6 +131,7 @@ RunResult AnalyticBackend::run(const Scenario& s) const {
   r.frictionTorque_Nm = base[0] * normalScale;
   r.driveTorque_Nm = r.frictionTorque_Nm + viscousTorque_Nm + s.operation.sealTorque_Nm;
   r.deviationAngle_deg = base[1] * (1.0 - liftFraction) - 60.0 * liftFraction;
+  if (fine_) r.deviationAngle_deg = 0.75 * r.deviationAngle_deg + 3.0 * liftFraction;
   r.contactForce_N = base[4] * normalScale;
   r.sfed_J_per_m = r.frictionTorque_Nm * omega * window_s / s.string.length_m;
   r.tree_J = r.driveTorque_Nm * omega * window_s;
@@ -187,6 +188,7 @@ class SimulationBackend final : public RunBackend {
 
 std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
   if (name == "analytic") return std::make_unique<AnalyticBackend>();
+  if (name == "analytic:fine") return std::make_unique<AnalyticBackend>(true);
   // "coupled" / "structure", optionally ":calibration" | ":standard" | ":fine" (default calibration).
   const auto colon = name.find(':');
   const std::string kind = name.substr(0, colon);
@@ -194,12 +196,14 @@ std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
   Fidelity f = Fidelity::Calibration;
   if (preset == "standard") f = Fidelity::Standard;
   else if (preset == "fine") f = Fidelity::Fine;
+  else if (preset == "calibration_fine") f = Fidelity::CalibrationFine;
   else if (preset != "calibration")
-    throw InputError("backend", "unknown fidelity '" + preset + "'; known: calibration, standard, fine");
+    throw InputError("backend", "unknown fidelity '" + preset +
+                                    "'; known: calibration, calibration_fine, standard, fine");
   if (kind == "coupled") return std::make_unique<SimulationBackend>(FluidCoupling::TwoWay, f);
   if (kind == "structure") return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f);
   throw InputError("backend", "unknown run backend '" + name +
-                                  "'; known: coupled[:preset], structure[:preset], analytic (test backend)");
+                                  "'; known: coupled[:preset], structure[:preset], analytic, analytic:fine (test backends)");
 }
 
 }  // namespace annulus::rom

@@ -25,6 +25,8 @@
 #include "annulus/rom/doe.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/version.hpp"
+#include "calibrate_levels_config.hpp"
+#include "yaml_keys.hpp"
 
 namespace annulus::rom {
 
@@ -34,39 +36,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string didYouMean(const std::string& key, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t bestD = std::string::npos;
-  for (const auto& k : known) {
-    // Edit distance, small strings.
-    std::vector<std::size_t> row(k.size() + 1);
-    std::iota(row.begin(), row.end(), std::size_t{0});
-    for (std::size_t i = 1; i <= key.size(); ++i) {
-      std::size_t diag = row[0];
-      row[0] = i;
-      for (std::size_t j = 1; j <= k.size(); ++j) {
-        const std::size_t up = row[j];
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (key[i - 1] == k[j - 1] ? 0u : 1u)});
-        diag = up;
-      }
-    }
-    if (row[k.size()] < bestD) {
-      bestD = row[k.size()];
-      best = k;
-    }
-  }
-  return best;
-}
-
-void checkKeys(const YAML::Node& n, const std::string& path, const std::vector<std::string>& known,
-               ProblemList& p) {
-  if (!n.IsMap()) return;
-  for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
-    if (std::find(known.begin(), known.end(), k) == known.end())
-      p.add(path.empty() ? k : path + "." + k, "unknown key; did you mean '" + didYouMean(k, known) + "'?");
-  }
-}
+using detail::checkKeys;
 
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
@@ -112,7 +82,7 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   CalibrationConfig c;
   checkKeys(root, "", {"name", "version", "description", "scenario", "backend", "solver_label",
                        "resolution_preset", "design", "inputs", "surrogate", "resonance", "modal_rom",
-                       "cache_dir"}, p);
+                       "cache_dir", "levels"}, p);
   c.name = readString(root, "name", "");
   if (c.name.empty()) p.add("name", "missing");
   c.version = readString(root, "version", c.version);
@@ -216,6 +186,7 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
     }
     c.modes = readInt(r, "resonance", "modes", 1, 64, c.modes, p);
   }
+  if (const YAML::Node lv = root["levels"]) detail::readLevelsConfig(lv, path, root["backend"].IsDefined(), c, p);
   p.throwIfAny();
   c.resonance.holeDiameter_m = c.baseScenario.well.holeDiameter_m;
   c.resonance.pipeDiameter_m = c.baseScenario.string.outerDiameter_m;

@@ -11,6 +11,8 @@
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/rom/sha256.hpp"
 #include "annulus/scenario/scenario_json.hpp"
+#include "json_reader.hpp"
+#include "model_levels.hpp"
 
 namespace annulus::rom {
 
@@ -89,68 +91,11 @@ json toJson(const ModelData& m) {
                     {"elements", m.modal.elements},
                     {"basis_modes_per_group", m.modal.basisModesPerGroup}};
   j["envelope_widening_per_range"] = m.wideningPerRange;
+  if (m.fine) detail::writeLevels(m, j);
   return j;
 }
 
-// Typed reads that collect problems with their JSON path instead of throwing at the first one.
-class Reader {
- public:
-  explicit Reader(ProblemList& problems) : p_(problems) {}
-
-  const json* member(const json& j, const std::string& path, const char* key) {
-    if (!j.is_object() || !j.contains(key)) {
-      p_.add(join(path, key), "missing");
-      return nullptr;
-    }
-    return &j.at(key);
-  }
-  double number(const json& j, const std::string& path, const char* key) {
-    const json* v = member(j, path, key);
-    return v ? number(*v, join(path, key)) : NAN;
-  }
-  double number(const json& v, const std::string& path) {
-    if (!v.is_number()) {
-      p_.add(path, "must be a number");
-      return NAN;
-    }
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) p_.add(path, "must be finite");
-    return x;
-  }
-  std::string string(const json& j, const std::string& path, const char* key) {
-    const json* v = member(j, path, key);
-    if (!v) return {};
-    if (!v->is_string()) {
-      p_.add(join(path, key), "must be a string");
-      return {};
-    }
-    return v->get<std::string>();
-  }
-  std::vector<double> numbers(const json& j, const std::string& path, const char* key,
-                              std::size_t expected) {
-    const json* v = member(j, path, key);
-    if (!v) return {};
-    return numbers(*v, join(path, key), expected);
-  }
-  std::vector<double> numbers(const json& v, const std::string& path, std::size_t expected) {
-    std::vector<double> out;
-    if (!v.is_array()) {
-      p_.add(path, "must be an array of numbers");
-      return out;
-    }
-    if (expected && v.size() != expected)
-      p_.add(path, "has " + std::to_string(v.size()) + " entries, expected " + std::to_string(expected));
-    for (std::size_t i = 0; i < v.size(); ++i)
-      out.push_back(number(v[i], path + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-  static std::string join(const std::string& path, const char* key) {
-    return path.empty() ? std::string(key) : path + "." + key;
-  }
-
- private:
-  ProblemList& p_;
-};
+using detail::Reader;
 
 CvMetrics readMetrics(Reader& r, const json& j, const std::string& path) {
   CvMetrics m;
@@ -164,9 +109,13 @@ ModelData fromJson(const json& j, ProblemList& problems) {
   Reader r(problems);
   ModelData m;
   m.schemaVersion = r.string(j, "", "schema_version");
-  if (!m.schemaVersion.empty() && m.schemaVersion != kSchemaVersion)
+  const bool multiFidelity = m.schemaVersion == kSchemaVersionMultiFidelity;
+  if (!m.schemaVersion.empty() && m.schemaVersion != kSchemaVersion && !multiFidelity)
     problems.add("schema_version", "'" + m.schemaVersion + "' is not supported; expected '" +
-                                       kSchemaVersion + "'");
+                                       kSchemaVersion + "' or '" + kSchemaVersionMultiFidelity + "'");
+  if (!multiFidelity && j.contains("levels"))
+    problems.add("levels", "a two-level artifact needs schema_version '" +
+                               std::string(kSchemaVersionMultiFidelity) + "'");
   m.name = r.string(j, "", "name");
   m.version = r.string(j, "", "version");
   m.description = r.string(j, "", "description");
@@ -334,6 +283,7 @@ ModelData fromJson(const json& j, ProblemList& problems) {
   if (!(m.wideningPerRange >= 0)) problems.add("envelope_widening_per_range", "must be >= 0");
   m.resonance.holeDiameter_m = m.baseScenario.well.holeDiameter_m;
   m.resonance.pipeDiameter_m = m.baseScenario.string.outerDiameter_m;
+  if (multiFidelity) detail::readLevels(j, m, problems);
   return m;
 }
 
@@ -393,6 +343,48 @@ Model::Model(ModelData data, std::string sourcePath)
       gps_[k] = GaussianProcess(X, t, o.hyper);
     } catch (const std::runtime_error& e) {
       throw InputError("outputs[" + std::to_string(k) + "]", e.what());
+    }
+  }
+  if (data_.fine) {
+    data_.schemaVersion = kSchemaVersionMultiFidelity;
+    buildFineLevel();
+  }
+}
+
+void Model::buildFineLevel() {
+  const FineLevel& f = *data_.fine;
+  ProblemList problems;
+  const std::size_t n = f.inputs.size();
+  if (n == 0) problems.add("levels[1].inputs", "no fine runs");
+  if (f.outputs.size() != kOutputCount)
+    problems.add("levels[1].outputs", "expected " + std::to_string(kOutputCount) + " outputs");
+  for (std::size_t k = 0; k < f.outputs.size(); ++k)
+    if (f.outputs[k].observed.size() != n)
+      problems.add("levels[1].outputs[" + std::to_string(k) + "].observed", "size differs from the fine runs");
+  problems.throwIfAny();
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(n), kFeatureCount);
+  std::vector<OutputVector> baselines(n), workScales(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Scenario s = applyOperatingPoint(baseForPredict_, f.inputs[i]);
+    const DerivedQuantities d = derive(s);
+    const FeatureVector z = dimensionlessGroups(s, d);
+    for (int k = 0; k < kFeatureCount; ++k)
+      X(static_cast<Eigen::Index>(i), k) = (z[k] - data_.featureMean[k]) / data_.featureScale[k];
+    baselines[i] = softStringBaseline(s, d);
+    workScales[i] = outputWorkScale(s, d);
+  }
+  for (int k = 0; k < kOutputCount; ++k) {
+    const OutputModel& o = data_.outputs[k];
+    Eigen::VectorXd t(static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i) {
+      const double w = o.workScale(workScales[i], k);
+      t(static_cast<Eigen::Index>(i)) =
+          ((f.outputs[k].observed[i] - baselines[i][k]) / w - o.targetMean) / o.targetScale;
+    }
+    try {
+      fine_.emplace_back(gps_[k], X, t, f.outputs[k].cokriging);
+    } catch (const std::runtime_error& e) {
+      throw InputError("levels[1].outputs[" + std::to_string(k) + "]", e.what());
     }
   }
 }
@@ -467,7 +459,11 @@ FeatureVector Model::normalisedFeatures(const OperatingPoint& p) const {
   return f;
 }
 
-Prediction Model::predict(const OperatingPoint& p) const {
+Prediction Model::predict(const OperatingPoint& p) const { return predictWith(p, multiFidelity()); }
+
+Prediction Model::predictCoarse(const OperatingPoint& p) const { return predictWith(p, false); }
+
+Prediction Model::predictWith(const OperatingPoint& p, bool fine) const {
   const Scenario s = applyOperatingPoint(baseForPredict_, p);
   const DerivedQuantities d = derive(s);
   FeatureVector z = dimensionlessGroups(s, d);
@@ -499,7 +495,8 @@ Prediction Model::predict(const OperatingPoint& p) const {
                                        &out.sfed_J_per_m, &out.tree_J, &out.contactForce_N};
   for (int k = 0; k < kOutputCount; ++k) {
     double mean = 0, var = 0;
-    gps_[k].predict(z.data(), mean, var, workspace);
+    if (fine) fine_[static_cast<std::size_t>(k)].predict(z.data(), mean, var, workspace);
+    else gps_[k].predict(z.data(), mean, var, workspace);
     const OutputModel& o = data_.outputs[k];
     const double w = o.workScale(work, k);
     estimates[k]->mean = base[k] + w * (o.targetMean + o.targetScale * mean);

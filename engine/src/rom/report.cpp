@@ -115,6 +115,7 @@ std::string writeAccuracyReport(const Model& m, const std::string& dir) {
   std::string text = md.str();
   const std::string marker = "the line is y = x.\n\n";
   text.insert(text.find(marker) + marker.size(), plots.str() + "\n");
+  text += fineLevelReport(m, dir);
   std::ofstream(fs::path(dir) / "report.md") << text;
   return text;
 }

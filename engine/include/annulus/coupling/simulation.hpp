@@ -18,7 +18,9 @@ enum class FluidCoupling {
 };
 
 // Fidelity presets for recomputation and calibration: what a run may cost.
-enum class Fidelity { AsGiven, Calibration, Standard, Fine };
+// CalibrationFine: the calibration preset at half its particle spacing (the fine level of a
+// multi-fidelity calibration, docs/multi-fidelity.md).
+enum class Fidelity { AsGiven, Calibration, Standard, Fine, CalibrationFine };
 const char* toString(Fidelity f);
 // Overrides the resolution keys of the scenario (elements, particle spacing, strips, simulated
 // time) by preset; AsGiven leaves it unchanged.

@@ -54,14 +54,22 @@ RunResult runResultFromSummary(const std::string& summaryJson, const std::string
 //  - deviation: atan(mu) (1 - phi) - 60 deg phi (the film's attitude angle pushes the string left);
 //  - drive torque adds the Taylor-Couette viscous torque 4 pi rho nu omega R2^2 R1^2 / (R1^2 - R2^2) L
 //    (PHYSICS.md sec. 7) and the seal torque.
+// "analytic:fine" (fine = true) stands in for a finer resolution of the same physics, to test a
+// multi-fidelity calibration in seconds: the lifted share of the normal force 3 % larger per unit
+// lift fraction (friction, contact and the energies follow) and the deviation 0.75 of the coarse
+// one plus 3 deg per unit lift fraction, a smooth map of the coarse figures.
 class AnalyticBackend final : public RunBackend {
  public:
-  std::string name() const override { return "analytic-soft-string"; }
+  explicit AnalyticBackend(bool fine = false) : fine_(fine) {}
+  std::string name() const override { return fine_ ? "analytic-soft-string-fine" : "analytic-soft-string"; }
   std::string version() const override { return "1"; }
   RunResult run(const Scenario& s) const override;
+
+ private:
+  bool fine_ = false;
 };
 
-// "analytic" -> AnalyticBackend. Unknown name: InputError naming the known ones.
+// "analytic" -> AnalyticBackend, "analytic:fine" -> AnalyticBackend(true). Unknown name: InputError naming the known ones.
 std::unique_ptr<RunBackend> makeRunBackend(const std::string& name);
 
 }  // namespace annulus::rom

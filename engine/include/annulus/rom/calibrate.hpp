@@ -22,6 +22,20 @@ struct InputRange {
   bool logSpacing = false;  // sample log-uniformly (for inputs spanning decades, e.g. viscosity)
 };
 
+// A level above the first of a multi-fidelity calibration (config `levels:`, the first entry is
+// the coarse level that the rest of the config describes). Its runs are the coarse design's
+// operating points through another backend or preset, so they are cached apart (cacheDir).
+struct FidelityLevelConfig {
+  std::string name;
+  std::string backend;
+  std::string preset;       // provenance; default: the backend's fidelity preset
+  std::string solverLabel;  // provenance; default: the backend's name
+  std::string design = "nested";  // nested: a maximin subset of the finished coarse runs
+  int runs = 0;
+  std::uint64_t seed = 1;  // of the subset's first point; default: the design seed
+  std::string cacheDir;    // default: the coarse cache directory + "-" + name
+};
+
 struct CalibrationConfig {
   std::string name;
   std::string version = "0.1.0";
@@ -44,6 +58,10 @@ struct CalibrationConfig {
   int modes = 10;
   ModalRomOptions modal;
   std::string cacheDir;  // empty: "<out>.cache"
+  // Multi-fidelity (`levels:`): the coarse level's name (its backend and preset are backend and
+  // resolutionPreset above) and the finer levels, coarsest first. Empty: a single-level model.
+  std::string coarseLevelName;
+  std::vector<FidelityLevelConfig> levels;
 };
 
 // Reads the YAML config (see tests/fixtures/analytic-calibration.yaml); `scenario:` is relative to

@@ -6,10 +6,12 @@
 // A loaded Model is immutable and safe to use from many threads.
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "annulus/advisory/types.hpp"
+#include "annulus/rom/cokriging.hpp"
 #include "annulus/rom/features.hpp"
 #include "annulus/rom/gp.hpp"
 #include "annulus/rom/modal_rom.hpp"
@@ -19,6 +21,10 @@
 namespace annulus::rom {
 
 inline constexpr const char* kSchemaVersion = "annulus-rom/1";
+// A two-level (multi-fidelity) artifact: today's keys hold the coarse level, `levels` adds the fine
+// one (CONTRACTS.md "Model artifact, multi-fidelity"). A new schema, so that a loader that knows
+// only one level refuses it instead of serving the coarse level.
+inline constexpr const char* kSchemaVersionMultiFidelity = "annulus-rom/2";
 
 struct EnvelopeRange {
   std::string input;  // operating-point key, e.g. "rotary_speed_rpm"
@@ -67,6 +73,28 @@ struct Provenance {
   std::vector<FailedRun> failedRuns;        // design points whose run failed: not in the fit
 };
 
+// The fine level of a two-level model, per output: y_f = rho m_c + beta + delta in the coarse
+// level's normalised target (OutputModel: the same baseline, work scale, mean and scale).
+struct FineOutputModel {
+  CoKrigingParameters cokriging;
+  std::vector<double> observed;  // raw y of every fine run, in fine-run order
+  CvMetrics leaveOneOut;         // co-kriging, LOO over the fine runs
+  CvMetrics coarseOnFine;        // the coarse level alone predicting the fine runs
+};
+
+struct FineLevel {
+  std::string coarseName = "coarse";  // the level names of the config
+  std::string name = "fine";
+  std::string preset;                 // the fine runs' fidelity preset (or resolution)
+  std::string solver;
+  std::string solverVersion;
+  std::string design;  // e.g. "nested maximin 12 of 80 coarse runs, seed 20250612"
+  std::vector<std::string> scenarioHashes;  // one per fine run
+  std::vector<Provenance::FailedRun> failedRuns;
+  std::vector<OperatingPoint> inputs;     // the fine runs' operating points
+  std::vector<FineOutputModel> outputs;   // kOutputCount, in outputNames() order
+};
+
 struct ModelData {
   std::string schemaVersion = kSchemaVersion;
   std::string name;
@@ -86,6 +114,8 @@ struct ModelData {
   // Outside the envelope the std is multiplied by 1 + wideningPerRange * (distance outside the
   // box, in units of each input's calibrated range width; the largest over the inputs).
   double wideningPerRange = 4.0;
+  // Present: a two-level model that serves the fine level (schema kSchemaVersionMultiFidelity).
+  std::optional<FineLevel> fine;
 };
 
 class Model {
@@ -102,18 +132,29 @@ class Model {
 
   const ModelData& data() const { return data_; }
   const std::string& sourcePath() const { return sourcePath_; }
+  // The coarse level's GP of an output (the only level of a single-level model).
   const GaussianProcess& gp(int output) const { return gps_[static_cast<std::size_t>(output)]; }
+  bool multiFidelity() const { return !fine_.empty(); }
+  // The fine level's co-kriging of an output (multiFidelity() only).
+  const CoKriging& fineModel(int output) const { return fine_.at(static_cast<std::size_t>(output)); }
   const ModalRom& modalRom() const { return modalRom_; }
 
   // Normalised GP input of an operating point (features standardised by the stored mean/scale).
   FeatureVector normalisedFeatures(const OperatingPoint& p) const;
-  // Prediction without input validation (Advisor::predict validates first).
+  // Prediction without input validation (Advisor::predict validates first); the fine level of a
+  // two-level model, else the only level.
   Prediction predict(const OperatingPoint& p) const;
+  // The coarse level alone (equal to predict() for a single-level model).
+  Prediction predictCoarse(const OperatingPoint& p) const;
 
  private:
   ModelData data_;
   std::string sourcePath_;
+  Prediction predictWith(const OperatingPoint& p, bool fine) const;
+  void buildFineLevel();  // fine_ from data_.fine (InputError when inconsistent)
+
   std::array<GaussianProcess, kOutputCount> gps_;
+  std::vector<CoKriging> fine_;  // empty for a single-level model
   Scenario baseForPredict_;  // the base scenario without its bookkeeping strings
   ModalRom modalRom_;
 };
