@@ -38,10 +38,14 @@ nlohmann::json fineStatusJson(const rom::FineLevelPlan& f) {
   int done = 0, failed = 0;
   for (const auto& r : f.planned) {
     nlohmann::json inputs;
-    for (const auto& field : rom::operatingPointFields()) inputs[field.key] = r.point.*(field.member);
-    nlohmann::json j = {{"scenario_hash", r.scenarioHash}, {"status", runStatus(r)}, {"inputs", inputs}};
-    if (r.result && r.result->failure.empty()) j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
-    else if (r.result) j["failure"] = r.result->failure;
+    for (const auto& field : rom::operatingPointFields())
+      inputs[field.key] = r.point.*(field.member);
+    nlohmann::json j = {
+        {"scenario_hash", r.scenarioHash}, {"status", runStatus(r)}, {"inputs", inputs}};
+    if (r.result && r.result->failure.empty())
+      j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
+    else if (r.result)
+      j["failure"] = r.result->failure;
     if (r.result) ++(r.result->failure.empty() ? done : failed);
     runs.push_back(j);
   }
@@ -49,7 +53,9 @@ nlohmann::json fineStatusJson(const rom::FineLevelPlan& f) {
           {"backend", f.backend},
           {"cache_dir", f.cacheDir},
           {"runs", f.runs},
-          {"design", f.designRecorded ? "recorded" : f.planned.empty() ? "to_choose" : "planned"},
+          {"design", f.designRecorded    ? "recorded"
+                     : f.planned.empty() ? "to_choose"
+                                         : "planned"},
           {"done", done},
           {"failed", failed},
           {"to_run", f.runs - done - failed},
@@ -58,11 +64,12 @@ nlohmann::json fineStatusJson(const rom::FineLevelPlan& f) {
 
 void printFineStatus(const rom::FineLevelPlan& f) {
   const nlohmann::json j = fineStatusJson(f);
-  std::printf("level '%s': backend %s, cache %s: %d runs nested in the coarse design (%s), %d done, %d "
-              "failed, %d to run\n",
-              f.name.c_str(), f.backend.c_str(), f.cacheDir.c_str(), f.runs,
-              j["design"].get<std::string>().c_str(), j["done"].get<int>(), j["failed"].get<int>(),
-              j["to_run"].get<int>());
+  std::printf(
+      "level '%s': backend %s, cache %s: %d runs nested in the coarse design (%s), %d done, %d "
+      "failed, %d to run\n",
+      f.name.c_str(), f.backend.c_str(), f.cacheDir.c_str(), f.runs,
+      j["design"].get<std::string>().c_str(), j["done"].get<int>(), j["failed"].get<int>(),
+      j["to_run"].get<int>());
   if (!f.planned.empty()) {
     std::printf("level,scenario_hash,status");
     for (const auto& field : rom::operatingPointFields()) std::printf(",%s", field.key);
@@ -70,7 +77,8 @@ void printFineStatus(const rom::FineLevelPlan& f) {
   }
   for (const auto& r : f.planned) {
     std::printf("%s,%s,%s", f.name.c_str(), r.scenarioHash.substr(0, 12).c_str(), runStatus(r));
-    for (const auto& field : rom::operatingPointFields()) std::printf(",%.6g", r.point.*(field.member));
+    for (const auto& field : rom::operatingPointFields())
+      std::printf(",%.6g", r.point.*(field.member));
     if (r.result && r.result->failure.empty())
       std::printf(",%.4f,%.3f,%.2f,%.1f", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
                   r.result->contactForce_N, r.result->wallTime_s);
@@ -132,23 +140,23 @@ int status(const Args& args, const std::string& configPath) {
       runs.push_back(j);
     }
     nlohmann::json out = nlohmann::json{{"name", config.name},
-                                {"backend", config.backend},
-                                {"cache_dir", plan.cacheDir},
-                                {"initial_runs", plan.initial.size()},
-                                {"done", done},
-                                {"failed", failed},
-                                {"to_run", missing},
-                                {"adaptive_runs", config.adaptiveRuns},
-                                {"adaptive_chosen", plan.adaptive.size()},
-                                {"adaptive_done", adaptiveDone},
-                                {"adaptive_failed", adaptiveFailed},
-                                {"adaptive_to_run", adaptiveToRun},
-                                {"adaptive_to_choose", toChoose},
-                                {"other_cached_runs", plan.otherCachedRuns},
-                                {"mean_run_wall_time_s", mean},
-                                {"remaining_wall_time_estimate_s", etaCore_s / jobs},
-                                {"jobs", jobs},
-                                {"runs", runs}};
+                                        {"backend", config.backend},
+                                        {"cache_dir", plan.cacheDir},
+                                        {"initial_runs", plan.initial.size()},
+                                        {"done", done},
+                                        {"failed", failed},
+                                        {"to_run", missing},
+                                        {"adaptive_runs", config.adaptiveRuns},
+                                        {"adaptive_chosen", plan.adaptive.size()},
+                                        {"adaptive_done", adaptiveDone},
+                                        {"adaptive_failed", adaptiveFailed},
+                                        {"adaptive_to_run", adaptiveToRun},
+                                        {"adaptive_to_choose", toChoose},
+                                        {"other_cached_runs", plan.otherCachedRuns},
+                                        {"mean_run_wall_time_s", mean},
+                                        {"remaining_wall_time_estimate_s", etaCore_s / jobs},
+                                        {"jobs", jobs},
+                                        {"runs", runs}};
     if (fine)
       out["levels"] = nlohmann::json::array(
           {{{"name", config.coarseLevelName}, {"backend", config.backend}}, fineStatusJson(*fine)});
@@ -246,8 +254,8 @@ int run(const Args& args) {
   }
   rom::ModelData data = config.levels.empty()
                             ? rom::calibrate(config, *backend, opt, &stats)
-                            : rom::calibrateLevels(config, *backend, *fineBackend, opt, fineSlurmExec.get(),
-                                                   &stats, &fineStats);
+                            : rom::calibrateLevels(config, *backend, *fineBackend, opt,
+                                                   fineSlurmExec.get(), &stats, &fineStats);
   const rom::Model model(std::move(data));
   model.saveFile(out);
   std::cerr << "[calibrate] " << stats.runs << " runs (" << stats.cachedRuns << " from cache, "
@@ -255,9 +263,9 @@ int run(const Args& args) {
             << stats.failedRuns << " failed and left out) in "
             << stats.wallTime_s << " s\n";
   if (fineBackend)
-    std::cerr << "[calibrate] level '" << config.levels.front().name << "': " << fineStats.runs << " runs ("
-              << fineStats.cachedRuns << " from cache, " << fineStats.executedRuns << " executed, "
-              << fineStats.failedRuns << " failed and left out)\n";
+    std::cerr << "[calibrate] level '" << config.levels.front().name << "': " << fineStats.runs
+              << " runs (" << fineStats.cachedRuns << " from cache, " << fineStats.executedRuns
+              << " executed, " << fineStats.failedRuns << " failed and left out)\n";
   std::cout << "model '" << model.data().name << "' written to " << out << "\n";
   std::cout << "cross-validated accuracy (LOO | " << model.data().outputs.front().folds << "-fold):\n";
   for (const auto& o : model.data().outputs) {
@@ -274,9 +282,12 @@ int run(const Args& args) {
     for (std::size_t k = 0; k < f->outputs.size(); ++k) {
       const auto& o = f->outputs[k];
       char buf[256];
-      std::snprintf(buf, sizeof buf, "  %-22s Q2 %.4f | %.4f  RMSE %.4g | %.4g  95%%-coverage %.2f | %.2f  rho %.3f\n",
-                    rom::outputNames()[k], o.leaveOneOut.q2, o.coarseOnFine.q2, o.leaveOneOut.rmse,
-                    o.coarseOnFine.rmse, o.leaveOneOut.coverage95, o.coarseOnFine.coverage95, o.cokriging.rho);
+      std::snprintf(
+          buf, sizeof buf,
+          "  %-22s Q2 %.4f | %.4f  RMSE %.4g | %.4g  95%%-coverage %.2f | %.2f  rho %.3f\n",
+          rom::outputNames()[k], o.leaveOneOut.q2, o.coarseOnFine.q2, o.leaveOneOut.rmse,
+          o.coarseOnFine.rmse, o.leaveOneOut.coverage95, o.coarseOnFine.coverage95,
+          o.cokriging.rho);
       std::cout << buf;
     }
   }
@@ -294,9 +305,10 @@ const Registrar reg({"calibrate",
                      "--add-runs joins summary.json files of recomputations or simulate runs made with the "
                      "same backend physics and preset. --status prints where the calibration stands "
                      "(each initial run: done, failed or to run, with its inputs and figures; the time left) "
-                     "from the cache, running nothing. A config with `levels:` (coarse, then fine: design nested, runs N) "
-                     "also runs a maximin subset of the coarse runs through the fine level's backend (its own cache) "
-                     "and writes a two-level model that serves the fine level (co-kriging); --status shows both.",
+                     "from the cache, running nothing. A config with `levels:` (coarse, then fine: "
+                     "design nested, runs N) also runs a maximin subset of the coarse runs through the "
+                     "fine level's backend (its own cache) and writes a two-level model that serves "
+                     "the fine level (co-kriging); --status shows both.",
                      {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition", "slurm-time",
                       "slurm-annulus"},
                      {"status", "json"},

@@ -81,8 +81,9 @@ Fidelity parseFidelity(const std::string& v) {
   if (v == "standard") return Fidelity::Standard;
   if (v == "fine") return Fidelity::Fine;
   if (v == "calibration_fine") return Fidelity::CalibrationFine;
-  throw InputError("--fidelity",
-                   "'" + v + "' is not one of as_given | calibration | calibration_fine | standard | fine");
+  throw InputError(
+      "--fidelity",
+      "'" + v + "' is not one of as_given | calibration | calibration_fine | standard | fine");
 }
 
 FluidCoupling parseFluidModel(const std::string& v) {

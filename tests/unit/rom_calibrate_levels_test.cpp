@@ -16,6 +16,7 @@
 #include "annulus/rom/calibrate_levels.hpp"
 #include "annulus/rom/doe.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/sha256.hpp"
 #include "support/test_helpers.hpp"
 
 namespace annulus::rom {
@@ -172,6 +173,23 @@ TEST(RomCalibrateLevels, TwoLevelCalibrationEndToEndOnTheAnalyticBackends) {
   const auto loaded = Model::loadFile(path.string());
   ASSERT_TRUE(loaded->multiFidelity());
   EXPECT_EQ(loaded->toJsonText(), model.toJsonText());
+  {  // a bad fine-level field is named by its path, even in a resealed file
+    nlohmann::json bad = j;
+    bad["levels"][1]["outputs"][1]["rho"] = "x";
+    bad["levels"][1]["outputs"][2]["delta_hyperparameters"]["signal_variance"] = -1.0;
+    bad.erase("checksum");
+    bad["checksum"] = {{"algorithm", "sha256"}, {"value", sha256Hex(bad.dump())}};
+    try {
+      Model::loadText(bad.dump(), "bad.json");
+      ADD_FAILURE() << "loaded";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("levels[1].outputs[1].rho"), std::string::npos) << what;
+      EXPECT_NE(what.find("levels[1].outputs[2].delta_hyperparameters.signal_variance"),
+                std::string::npos)
+          << what;
+    }
+  }
 
   // Served: the fine level. Against the fine backend at 40 seeded points inside the envelope,
   // the fine level's deviation error is well below the coarse level's (the coarse runs carry the

@@ -117,7 +117,8 @@ RunResult AnalyticBackend::run(const Scenario& s) const {
   const double liftFraction = S / (S + 0.05);
   const double V = d.fluid ? d.fluid->annularMeanVelocity_m_s : 0.0;
   const double flowFactor = 1.0 - 0.3 * V / (V + 1.0);
-  const double normalScale = (1.0 - liftFraction) * flowFactor * (fine_ ? 1.0 - 0.03 * liftFraction : 1.0);
+  const double normalScale =
+      (1.0 - liftFraction) * flowFactor * (fine_ ? 1.0 - 0.03 * liftFraction : 1.0);
   const double omega = std::abs(d.omega_rad_s);
   const double window_s = averagingWindow_s(s);
   double viscousTorque_Nm = 0.0;
@@ -203,7 +204,8 @@ std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
   if (kind == "coupled") return std::make_unique<SimulationBackend>(FluidCoupling::TwoWay, f);
   if (kind == "structure") return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f);
   throw InputError("backend", "unknown run backend '" + name +
-                                  "'; known: coupled[:preset], structure[:preset], analytic, analytic:fine (test backends)");
+                                  "'; known: coupled[:preset], structure[:preset], analytic, "
+                                  "analytic:fine (test backends)");
 }
 
 }  // namespace annulus::rom

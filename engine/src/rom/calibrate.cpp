@@ -186,7 +186,8 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
     }
     c.modes = readInt(r, "resonance", "modes", 1, 64, c.modes, p);
   }
-  if (const YAML::Node lv = root["levels"]) detail::readLevelsConfig(lv, path, root["backend"].IsDefined(), c, p);
+  if (const YAML::Node lv = root["levels"])
+    detail::readLevelsConfig(lv, path, root["backend"].IsDefined(), c, p);
   p.throwIfAny();
   c.resonance.holeDiameter_m = c.baseScenario.well.holeDiameter_m;
   c.resonance.pipeDiameter_m = c.baseScenario.string.outerDiameter_m;

@@ -112,7 +112,8 @@ ModelData fromJson(const json& j, ProblemList& problems) {
   const bool multiFidelity = m.schemaVersion == kSchemaVersionMultiFidelity;
   if (!m.schemaVersion.empty() && m.schemaVersion != kSchemaVersion && !multiFidelity)
     problems.add("schema_version", "'" + m.schemaVersion + "' is not supported; expected '" +
-                                       kSchemaVersion + "' or '" + kSchemaVersionMultiFidelity + "'");
+                                       kSchemaVersion + "' or '" + kSchemaVersionMultiFidelity +
+                                       "'");
   if (!multiFidelity && j.contains("levels"))
     problems.add("levels", "a two-level artifact needs schema_version '" +
                                std::string(kSchemaVersionMultiFidelity) + "'");
@@ -360,7 +361,8 @@ void Model::buildFineLevel() {
     problems.add("levels[1].outputs", "expected " + std::to_string(kOutputCount) + " outputs");
   for (std::size_t k = 0; k < f.outputs.size(); ++k)
     if (f.outputs[k].observed.size() != n)
-      problems.add("levels[1].outputs[" + std::to_string(k) + "].observed", "size differs from the fine runs");
+      problems.add("levels[1].outputs[" + std::to_string(k) + "].observed",
+                   "size differs from the fine runs");
   problems.throwIfAny();
   Eigen::MatrixXd X(static_cast<Eigen::Index>(n), kFeatureCount);
   std::vector<OutputVector> baselines(n), workScales(n);
@@ -495,8 +497,10 @@ Prediction Model::predictWith(const OperatingPoint& p, bool fine) const {
                                        &out.sfed_J_per_m, &out.tree_J, &out.contactForce_N};
   for (int k = 0; k < kOutputCount; ++k) {
     double mean = 0, var = 0;
-    if (fine) fine_[static_cast<std::size_t>(k)].predict(z.data(), mean, var, workspace);
-    else gps_[k].predict(z.data(), mean, var, workspace);
+    if (fine)
+      fine_[static_cast<std::size_t>(k)].predict(z.data(), mean, var, workspace);
+    else
+      gps_[k].predict(z.data(), mean, var, workspace);
     const OutputModel& o = data_.outputs[k];
     const double w = o.workScale(work, k);
     estimates[k]->mean = base[k] + w * (o.targetMean + o.targetScale * mean);

@@ -69,7 +69,7 @@ class AnalyticBackend final : public RunBackend {
   bool fine_ = false;
 };
 
-// "analytic" -> AnalyticBackend, "analytic:fine" -> AnalyticBackend(true). Unknown name: InputError naming the known ones.
+// "analytic" -> AnalyticBackend, "analytic:fine" -> AnalyticBackend(true); else InputError.
 std::unique_ptr<RunBackend> makeRunBackend(const std::string& name);
 
 }  // namespace annulus::rom
