@@ -61,7 +61,9 @@ RunResult runResultFromSummary(const std::string& summaryJson, const std::string
 class AnalyticBackend final : public RunBackend {
  public:
   explicit AnalyticBackend(bool fine = false) : fine_(fine) {}
-  std::string name() const override { return fine_ ? "analytic-soft-string-fine" : "analytic-soft-string"; }
+  std::string name() const override {
+    return fine_ ? "analytic-soft-string-fine" : "analytic-soft-string";
+  }
   std::string version() const override { return "1"; }
   RunResult run(const Scenario& s) const override;
 

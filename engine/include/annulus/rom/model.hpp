@@ -136,7 +136,9 @@ class Model {
   const GaussianProcess& gp(int output) const { return gps_[static_cast<std::size_t>(output)]; }
   bool multiFidelity() const { return !fine_.empty(); }
   // The fine level's co-kriging of an output (multiFidelity() only).
-  const CoKriging& fineModel(int output) const { return fine_.at(static_cast<std::size_t>(output)); }
+  const CoKriging& fineModel(int output) const {
+    return fine_.at(static_cast<std::size_t>(output));
+  }
   const ModalRom& modalRom() const { return modalRom_; }
 
   // Normalised GP input of an operating point (features standardised by the stored mean/scale).
