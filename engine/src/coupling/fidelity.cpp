@@ -8,9 +8,10 @@
 namespace annulus {
 namespace {
 
-constexpr std::array<std::pair<Fidelity, const char*>, 4> kFidelityNames = {{
+constexpr std::array<std::pair<Fidelity, const char*>, 5> kFidelityNames = {{
     {Fidelity::AsGiven, "as_given"},
     {Fidelity::Calibration, "calibration"},
+    {Fidelity::CalibrationFine, "calibration_fine"},
     {Fidelity::Standard, "standard"},
     {Fidelity::Fine, "fine"},
 }};

@@ -27,6 +27,8 @@
 #include "annulus/rom/doe.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/version.hpp"
+#include "calibrate_levels_config.hpp"
+#include "yaml_keys.hpp"
 
 namespace annulus::rom {
 
@@ -36,16 +38,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void checkKeys(const YAML::Node& n, const std::string& path, const std::vector<std::string>& known,
-               ProblemList& p) {
-  if (!n.IsMap()) return;
-  for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
-    if (std::find(known.begin(), known.end(), k) == known.end())
-      p.add(path.empty() ? k : path + "." + k,
-            "unknown key; did you mean '" + closestMatch(k, known) + "'?");
-  }
-}
+using detail::checkKeys;
 
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
@@ -91,7 +84,7 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   CalibrationConfig c;
   checkKeys(root, "", {"name", "version", "description", "scenario", "backend", "solver_label",
                        "resolution_preset", "design", "inputs", "surrogate", "resonance", "modal_rom",
-                       "cache_dir"}, p);
+                       "cache_dir", "levels"}, p);
   c.name = readString(root, "name", "");
   if (c.name.empty()) p.add("name", "missing");
   c.version = readString(root, "version", c.version);
@@ -195,6 +188,8 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
     }
     c.modes = readInt(r, "resonance", "modes", 1, 64, c.modes, p);
   }
+  if (const YAML::Node lv = root["levels"])
+    detail::readLevelsConfig(lv, path, root["backend"].IsDefined(), c, p);
   p.throwIfAny();
   c.resonance.holeDiameter_m = c.baseScenario.well.holeDiameter_m;
   c.resonance.pipeDiameter_m = c.baseScenario.string.outerDiameter_m;

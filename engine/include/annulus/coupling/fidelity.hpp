@@ -13,10 +13,12 @@ enum class FluidCoupling {
   AddedMassOnly,  // "added-mass": buoyancy + potential-flow added mass; no film forces
 };
 
-// Fidelity presets for recomputation and calibration: what a run may cost.
-enum class Fidelity { AsGiven, Calibration, Standard, Fine };
+// Fidelity presets for recomputation and calibration: what a run may cost. CalibrationFine is the
+// calibration preset at half its particle spacing: the fine level of a multi-fidelity
+// calibration (docs/multi-fidelity.md).
+enum class Fidelity { AsGiven, Calibration, Standard, Fine, CalibrationFine };
 
-const char* toString(Fidelity f);       // as_given | calibration | standard | fine
+const char* toString(Fidelity f);  // as_given | calibration | standard | fine | calibration_fine
 const char* toString(FluidCoupling c);  // two-way | added-mass
 
 // The value by its name; nothing when the name is none of them.
