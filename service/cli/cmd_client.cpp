@@ -15,6 +15,7 @@
 #include "cli/command.hpp"
 #include "google/protobuf/util/json_util.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "server/auth.hpp"
 #include "server/loadgen.hpp"
 #include "server/validation.hpp"
 
@@ -63,12 +64,27 @@ int report(const grpc::Status& s) {
   return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput : kExitFailure;
 }
 
+// The bearer token: $ANNULUS_TOKEN, else --token-file, else the server's DATA_DIR/token
+// (--data-dir, default ./var) when it exists; empty when none is found.
+std::string clientToken(const Args& args) {
+  if (const char* env = std::getenv("ANNULUS_TOKEN"); env != nullptr && *env != '\0') return env;
+  if (auto f = args.value("token-file")) return server::readTokenFile(*f, "--token-file");
+  const std::string path = server::tokenFilePath(args.value("data-dir").value_or("./var"));
+  if (std::filesystem::exists(path)) return server::readTokenFile(path, "--data-dir");
+  return {};
+}
+
 int run(const Args& args) {
   const std::string action =
       args.positional(0, "ACTION (predict|health|models|reload|loadgen|recompute|recomputation|export-runs)");
   const std::string target = args.value("target").value_or("127.0.0.1:50051");
   auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
-  auto deadline = [] { return std::chrono::system_clock::now() + std::chrono::seconds(5); };
+  const std::string token = clientToken(args);
+  // Every call carries the token when there is one: a server with --auth all needs it for reads.
+  auto prepare = [&token](grpc::ClientContext& ctx) {
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+    if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+  };
 
   if (action == "predict") {
     auto stub = v1::AdvisoryService::NewStub(channel);
@@ -77,7 +93,7 @@ int run(const Args& args) {
     req.set_strict_envelope(args.has("strict"));
     v1::PredictResponse resp;
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
+    prepare(ctx);
     const grpc::Status s = stub->Predict(&ctx, req, &resp);
     if (s.ok()) std::cout << toJson(resp) << "\n";
     return report(s);
@@ -88,7 +104,7 @@ int run(const Args& args) {
     req.set_service(args.value("service").value_or(""));
     grpc::health::v1::HealthCheckResponse resp;
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
+    prepare(ctx);
     const grpc::Status s = stub->Check(&ctx, req, &resp);
     if (s.ok()) std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()) << "\n";
     return report(s);
@@ -97,7 +113,7 @@ int run(const Args& args) {
     auto stub = v1::AdvisoryService::NewStub(channel);
     v1::ListModelsResponse resp;
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
+    prepare(ctx);
     const grpc::Status s = stub->ListModels(&ctx, v1::ListModelsRequest{}, &resp);
     if (s.ok()) std::cout << toJson(resp) << "\n";
     return report(s);
@@ -108,9 +124,7 @@ int run(const Args& args) {
     req.set_path(args.value("path").value_or(""));
     v1::ReloadModelResponse resp;
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
-    if (const char* token = std::getenv("ANNULUS_TOKEN"); token != nullptr && *token != '\0')
-      ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+    prepare(ctx);
     const grpc::Status s = stub->ReloadModel(&ctx, req, &resp);
     if (s.ok()) std::cout << toJson(resp) << "\n";
     return report(s);
@@ -118,6 +132,7 @@ int run(const Args& args) {
   if (action == "loadgen") {
     server::LoadSpec spec;
     spec.target = target;
+    spec.token = token;
     if (auto v = args.value("rate")) spec.rate_per_s = parseNumber("--rate", *v);
     if (auto v = args.value("duration")) spec.duration_s = parseNumber("--duration", *v);
     if (auto v = args.value("channels")) spec.channels = static_cast<int>(parseNumber("--channels", *v));
@@ -152,9 +167,7 @@ int run(const Args& args) {
     req.set_request_id(args.value("request-id").value_or(""));
     v1::Recomputation resp;
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
-    if (const char* token = std::getenv("ANNULUS_TOKEN"); token != nullptr && *token != '\0')
-      ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+    prepare(ctx);
     const grpc::Status s = stub->SubmitRecomputation(&ctx, req, &resp);
     if (s.ok()) std::cout << toJson(resp) << "\n";
     return report(s);
@@ -165,7 +178,7 @@ int run(const Args& args) {
     req.set_name(args.positional(1, "NAME (recomputations/{id})"));
     v1::Recomputation resp;
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
+    prepare(ctx);
     const grpc::Status s = stub->GetRecomputation(&ctx, req, &resp);
     if (s.ok()) std::cout << toJson(resp) << "\n";
     return report(s);
@@ -185,9 +198,7 @@ int run(const Args& args) {
       req.set_page_token(page);
       v1::ListRecomputationsResponse resp;
       grpc::ClientContext ctx;
-      ctx.set_deadline(deadline());
-      if (const char* token = std::getenv("ANNULUS_TOKEN"); token != nullptr && *token != '\0')
-        ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+      prepare(ctx);
       const grpc::Status s = stub->ListRecomputations(&ctx, req, &resp);
       if (!s.ok()) return report(s);
       for (const auto& r : resp.recomputations()) {
@@ -210,11 +221,12 @@ const Registrar reg{Command{
     "annulus client predict|health|models|reload|loadgen|recompute|recomputation NAME|export-runs "
     "[--target ADDR] [--set KEY=VALUE ...] [--strict] [--path MODEL.json] [--rate N] [--duration S] "
     "[--channels N] [--json] [--out DIR] [--scenario FILE] [--fidelity F] [--fluid-model M] [--request-id ID]",
-    "calls a running annulus server (reload and export-runs send $ANNULUS_TOKEN); loadgen: open-loop "
+    "calls a running annulus server; every call sends the bearer token: $ANNULUS_TOKEN, "
+    "--token-file FILE, or the server's DATA_DIR/token (--data-dir, default ./var); loadgen: open-loop "
     "Predict load at --rate per second, latency p50/p99/p99.9; export-runs: every SUCCEEDED "
     "recomputation's summary.json into --out, for `annulus calibrate --add-runs`",
     {"target", "set", "path", "rate", "duration", "channels", "service", "out", "scenario", "fidelity",
-     "fluid-model", "request-id"},
+     "fluid-model", "request-id", "token-file", "data-dir"},
     {"strict", "json"},
     run}};
 

@@ -76,17 +76,13 @@ Scenario applyScenarioOverrides(Scenario s, const Args& args, const std::string&
 }
 
 Fidelity parseFidelity(const std::string& v) {
-  if (v == "as_given") return Fidelity::AsGiven;
-  if (v == "calibration") return Fidelity::Calibration;
-  if (v == "standard") return Fidelity::Standard;
-  if (v == "fine") return Fidelity::Fine;
-  throw InputError("--fidelity", "'" + v + "' is not one of as_given | calibration | standard | fine");
+  if (const auto f = fidelityFromString(v)) return *f;
+  throw InputError("--fidelity", "'" + v + "' is not one of " + kFidelityNames);
 }
 
 FluidCoupling parseFluidModel(const std::string& v) {
-  if (v == "two-way") return FluidCoupling::TwoWay;
-  if (v == "added-mass") return FluidCoupling::AddedMassOnly;
-  throw InputError("--fluid-model", "'" + v + "' is not one of two-way | added-mass");
+  if (const auto c = fluidCouplingFromString(v)) return *c;
+  throw InputError("--fluid-model", "'" + v + "' is not one of " + kFluidCouplingNames);
 }
 
 }  // namespace annulus::cli

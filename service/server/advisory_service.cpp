@@ -7,9 +7,11 @@
 
 #include "annulus/advisory/friction.hpp"
 #include "annulus/advisory/recommend.hpp"
-#include "annulus/geometry/derived.hpp"
 #include "annulus/rom/model.hpp"
+#include "server/client_limits.hpp"
+#include "server/model_file.hpp"
 #include "server/recomputation_service.hpp"
+#include "server/reload_worker.hpp"
 #include "server/validation.hpp"
 
 namespace annulus::server {
@@ -34,41 +36,43 @@ grpc::Status noModel() {
 
 }  // namespace
 
+namespace {
+class StreamRefusal final
+    : public grpc::ServerBidiReactor<v1::StreamAdvisoriesRequest, v1::Advisory> {
+ public:
+  explicit StreamRefusal(const grpc::Status& s) { Finish(s); }
+  void OnDone() override { delete this; }
+};
+}  // namespace
+
 AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
-                                         const ServerConfig& config)
-    : store_(store), metrics_(metrics), config_(config) {
+                                         const ServerConfig& config, ClientLimiter& limiter,
+                                         ReloadWorker& reloads)
+    : store_(store), metrics_(metrics), config_(config), limiter_(limiter), reloads_(reloads) {
   // The rules file is validated at start-up: a broken one is an InputError naming the field.
   if (!config_.rulesPath.empty() && std::filesystem::exists(config_.rulesPath))
     rules_ = std::make_shared<const advisory::RuleSet>(advisory::RuleSet::fromFile(config_.rulesPath));
+  // StreamAdvisories (method 2 of the service) is admitted here first: the token when every call
+  // needs one, and the per-client limit of concurrent streams; then the telemetry reactor runs.
+  MarkMethodCallback(
+      2, new grpc::internal::CallbackBidiHandler<v1::StreamAdvisoriesRequest, v1::Advisory>(
+             [this](grpc::CallbackServerContext* ctx)
+                 -> grpc::ServerBidiReactor<v1::StreamAdvisoriesRequest, v1::Advisory>* {
+               if (grpc::Status auth = authorize(*ctx, false); !auth.ok())
+                 return new StreamRefusal(auth);
+               if (!limiter_.acquire(static_cast<grpc::ServerContextBase*>(ctx),
+                                     ClientLimiter::Kind::Stream, ctx->peer()))
+                 return new StreamRefusal(
+                     {grpc::StatusCode::RESOURCE_EXHAUSTED,
+                      "too many concurrent StreamAdvisories calls from this client (at most " +
+                          std::to_string(config_.maxStreamsPerClient) + ")"});
+               return StreamAdvisories(ctx);
+             }));
 }
 
-grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& ctx) const {
-  return checkBearerToken(ctx, config_.bearerToken);
-}
-
-// Compares without an early exit so response time does not leak how much of a token matched.
-namespace {
-bool constantTimeEquals(std::string_view a, std::string_view b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
-  return diff == 0;
-}
-}  // namespace
-
-grpc::Status checkBearerToken(const grpc::CallbackServerContext& ctx, const std::string& token) {
-  if (token.empty()) return grpc::Status::OK;
-  const auto& md = ctx.client_metadata();
-  const auto it = md.find("authorization");
-  if (it == md.end())
-    return {grpc::StatusCode::UNAUTHENTICATED,
-            "this call changes the server: send metadata 'authorization: Bearer <token>'"};
-  const std::string_view value(it->second.data(), it->second.size());
-  constexpr std::string_view kPrefix = "Bearer ";
-  if (value.substr(0, kPrefix.size()) != kPrefix ||
-      !constantTimeEquals(value.substr(kPrefix.size()), token))
-    return {grpc::StatusCode::PERMISSION_DENIED, "the bearer token is not the configured one"};
-  return grpc::Status::OK;
+grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& ctx,
+                                            bool mutating) const {
+  return authorizeCall(ctx, config_.auth, config_.bearerToken, mutating);
 }
 
 grpc::Status AdvisoryServiceImpl::predictOn(const LoadedModel& model, const OperatingPoint& point,
@@ -104,6 +108,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Predict(grpc::CallbackServerConte
                                                        const v1::PredictRequest* req,
                                                        v1::PredictResponse* resp) {
   RpcTimer timer(metrics_.predict);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
   if (!req->has_point()) problems.add("point", "is required");
@@ -125,6 +130,19 @@ v1::RiskLevel riskToProto(RiskLevel level) {
   return tmp.resonance().level();
 }
 
+// The engine names the recommendation's inputs `current.*` and `limits.*`; the request calls
+// them `point.*` and `controllable`.
+std::vector<InputProblem> inRequestTerms(const std::vector<InputProblem>& problems) {
+  std::vector<InputProblem> out;
+  for (const InputProblem& p : problems) {
+    std::string path = p.path;
+    if (path.rfind("current.", 0) == 0) path = "point." + path.substr(8);
+    else if (path.rfind("limits.", 0) == 0) path = "controllable(" + path.substr(7) + ")";
+    out.push_back({path, p.message});
+  }
+  return out;
+}
+
 }  // namespace
 
 std::pair<double, double> envelopeOf(const ModelInfo& info, const std::string& input,
@@ -138,6 +156,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
                                                          const v1::RecommendRequest* req,
                                                          v1::RecommendResponse* resp) {
   RpcTimer timer(metrics_.recommend);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
@@ -176,15 +195,11 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
   const auto model = store_.current();
   if (!model) return finish(ctx, timer, noModel());
   r.limits.maxAbsDeviationAngle_deg = req->max_deviation_angle_deg();
-  const DerivedQuantities derived = derive(model->advisor->model().data().baseScenario);
-  if (derived.fluid) r.geometry.annularArea_m2 = derived.fluid->annularArea_m2;
-  const Advisor& advisor = *model->advisor;
   advisory::Recommendation rec;
   try {
-    rec = advisory::recommend(r, [&advisor](const OperatingPoint& p) { return advisor.predict(p); },
-                              rules_.get());
+    rec = model->advisor->recommend(r, rules_.get());
   } catch (const InputError& e) {
-    return finish(ctx, timer, invalidArgument(e));
+    return finish(ctx, timer, invalidArgument(InputError(inRequestTerms(e.problems()))));
   } catch (const std::exception& e) {
     return finish(ctx, timer, {grpc::StatusCode::INTERNAL, std::string("recommendation failed: ") + e.what()});
   }
@@ -226,6 +241,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
     grpc::CallbackServerContext* ctx, const v1::EstimateFrictionRequest* req,
     v1::EstimateFrictionResponse* resp) {
   RpcTimer timer(metrics_.estimateFriction);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
@@ -237,12 +253,9 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
   m.point = point;
   // The proto's measured torque is already net of the bit torque (no bit term here).
   m.surfaceTorque_Nm = req->measured_torque_nm();
-  const auto [muLo, muHi] = envelopeOf(model->info, "friction_coefficient", {0.05, 0.6});
-  const Advisor& advisor = *model->advisor;
   advisory::FrictionEstimate e;
   try {
-    e = advisory::estimateFriction(m, [&advisor](const OperatingPoint& p) { return advisor.predict(p); },
-                                   muLo, muHi);
+    e = model->advisor->estimateFriction(m);
   } catch (const InputError& err) {
     return finish(ctx, timer, invalidArgument(err));
   } catch (const std::exception& err) {
@@ -264,6 +277,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::ListModels(grpc::CallbackServerCo
                                                           const v1::ListModelsRequest*,
                                                           v1::ListModelsResponse* resp) {
   RpcTimer timer(metrics_.listModels);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   if (const auto model = store_.current()) {
     v1::ModelInfo* info = resp->add_models();
     toProto(model->info, info);
@@ -277,6 +291,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::GetModel(grpc::CallbackServerCont
                                                         const v1::GetModelRequest* req,
                                                         v1::ModelInfo* resp) {
   RpcTimer timer(metrics_.getModel);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   const auto model = store_.current();
   if (!model) return finish(ctx, timer, noModel());
   if (!req->name().empty() && req->name() != model->info.name)
@@ -290,9 +305,21 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::GetModel(grpc::CallbackServerCont
 }
 
 std::shared_ptr<const LoadedModel> AdvisoryServiceImpl::activate(const std::string& path) {
+  std::string text;
+  try {
+    text = readRegularFile(path, config_.maxModelBytes);
+  } catch (const ModelFileError& e) {
+    metrics_.recordReload(false);
+    throw InputError("model", "'" + path + "' " + e.reason());
+  }
+  return activateText(path, text);
+}
+
+std::shared_ptr<const LoadedModel> AdvisoryServiceImpl::activateText(const std::string& path,
+                                                                     const std::string& text) {
   std::shared_ptr<const LoadedModel> loaded;
   try {
-    loaded = store_.load(path);
+    loaded = store_.install(std::make_shared<const Advisor>(rom::Model::loadText(text, path)), path);
   } catch (...) {
     metrics_.recordReload(false);
     throw;
@@ -309,40 +336,74 @@ std::shared_ptr<const LoadedModel> AdvisoryServiceImpl::activate(const std::stri
   return loaded;
 }
 
-grpc::ServerUnaryReactor* AdvisoryServiceImpl::ReloadModel(grpc::CallbackServerContext* ctx,
-                                                           const v1::ReloadModelRequest* req,
-                                                           v1::ReloadModelResponse* resp) {
-  RpcTimer timer(metrics_.reloadModel);
-  if (grpc::Status auth = authorize(*ctx); !auth.ok()) return finish(ctx, timer, auth);
-  const auto before = store_.current();
-  std::string path = req->path();
-  if (path.empty()) {
-    if (!before)
-      return finish(ctx, timer,
-                    invalidArgument(InputError("path", "is required: no model is loaded to reload")));
-    path = before->info.path;
+grpc::Status AdvisoryServiceImpl::reloadNow(const std::string& requested,
+                                            const std::shared_ptr<const LoadedModel>& before,
+                                            v1::ReloadModelResponse* resp) {
+  // The client learns the path it sent and the class of the problem, never the file's contents
+  // (the JSON parser quotes what it last read; a validation message quotes values).
+  auto rejected = [&](const std::string& reason) {
+    return statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
+                                "model file '" + shorten(requested, 200) + "' rejected (" + reason +
+                                    "), the active model is unchanged",
+                                {{"path", reason}});
+  };
+  std::string resolved, text;
+  try {
+    resolved = confineToDirectory(requested, config_.modelsDir);
+    text = readRegularFile(resolved, config_.maxModelBytes);
+  } catch (const ModelFileError& e) {
+    metrics_.recordReload(false);
+    return rejected(e.reason());
   }
   try {
-    const auto loaded = activate(path);
+    const auto loaded = activateText(resolved, text);
     toProto(loaded->info, resp->mutable_model());
     resp->mutable_model()->set_active(true);
     resp->mutable_model()->set_loaded_at(loaded->loadedAt);
     resp->set_previous_version(before ? before->info.version : "");
+    return grpc::Status::OK;
   } catch (const InputError& e) {
-    // The old model keeps serving; the caller learns why the file was refused.
-    std::vector<InputProblem> problems;
-    for (const InputProblem& p : e.problems()) problems.push_back({"model." + p.path, p.message});
-    return finish(ctx, timer,
-                  statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
-                                       "model file '" + path + "' rejected, the active model is unchanged",
-                                       problems));
-  } catch (const std::exception& e) {
-    return finish(ctx, timer,
-                  statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
-                                       "model file '" + path + "' rejected, the active model is unchanged",
-                                       {{"path", e.what()}}));
+    const bool json = e.problems().size() == 1 &&
+                      e.problems().front().message.rfind("not valid JSON", 0) == 0;
+    return rejected(json ? "not valid JSON"
+                         : "not a valid annulus model artifact: " +
+                               std::to_string(e.problems().size()) + " problem(s)");
+  } catch (const std::exception&) {
+    return rejected("not a valid annulus model artifact");
   }
-  return finish(ctx, timer, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::ReloadModel(grpc::CallbackServerContext* ctx,
+                                                           const v1::ReloadModelRequest* req,
+                                                           v1::ReloadModelResponse* resp) {
+  // Answered from the reload thread (server/reload_worker.hpp); the gRPC thread returns at once.
+  auto timer = std::make_shared<RpcTimer>(metrics_.reloadModel);
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  auto done = [timer, reactor](const grpc::Status& s) {
+    timer->finish(s);
+    reactor->Finish(s);
+  };
+  if (grpc::Status auth = authorize(*ctx, true); !auth.ok()) {
+    done(auth);
+    return reactor;
+  }
+  const auto before = store_.current();
+  std::string path = req->path();
+  if (path.empty()) {
+    if (!before) {
+      done(invalidArgument(InputError("path", "is required: no model is loaded to reload")));
+      return reactor;
+    }
+    path = before->info.path;
+  }
+  const bool posted = reloads_.post(
+      {[this, path, before, resp, done] { done(reloadNow(path, before, resp)); },
+       [done] {
+         done({grpc::StatusCode::UNAVAILABLE, "the server is stopping; the model was not reloaded"});
+       }});
+  if (!posted)
+    done({grpc::StatusCode::RESOURCE_EXHAUSTED, "other reloads are waiting; try again later"});
+  return reactor;
 }
 
 }  // namespace annulus::server

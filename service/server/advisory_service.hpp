@@ -13,13 +13,17 @@
 
 namespace annulus::server {
 
+class ClientLimiter;
+class ReloadWorker;
+
 // The model's calibrated range of one input (ModelInfo.envelope), or the fallback.
 std::pair<double, double> envelopeOf(const ModelInfo& info, const std::string& input,
                                      std::pair<double, double> fallback);
 
 class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
  public:
-  AdvisoryServiceImpl(ModelStore& store, Metrics& metrics, const ServerConfig& config);
+  AdvisoryServiceImpl(ModelStore& store, Metrics& metrics, const ServerConfig& config,
+                      ClientLimiter& limiter, ReloadWorker& reloads);
 
   grpc::ServerUnaryReactor* Predict(grpc::CallbackServerContext* ctx, const v1::PredictRequest* req,
                                     v1::PredictResponse* resp) override;
@@ -43,18 +47,26 @@ class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
   // One prediction on `model`, with metrics; used by Predict and the stream.
   grpc::Status predictOn(const LoadedModel& model, const OperatingPoint& point, bool strict,
                          v1::Prediction* out);
-  // Loads `path` as the active model (server start and ReloadModel); InputError on a bad file.
+  // Loads `path` (a regular file of at most maxModelBytes) as the active model at server start;
+  // InputError on a bad file.
   std::shared_ptr<const LoadedModel> activate(const std::string& path);
 
   ModelStore& store() { return store_; }
   Metrics& metrics() { return metrics_; }
 
  private:
-  grpc::Status authorize(const grpc::CallbackServerContext& ctx) const;
+  grpc::Status authorize(const grpc::CallbackServerContext& ctx, bool mutating) const;
+  std::shared_ptr<const LoadedModel> activateText(const std::string& path, const std::string& text);
+  // One ReloadModel, on the reload thread: confined to the models directory, bounded in size.
+  grpc::Status reloadNow(const std::string& requested,
+                         const std::shared_ptr<const LoadedModel>& before,
+                         v1::ReloadModelResponse* resp);
 
   ModelStore& store_;
   Metrics& metrics_;
   const ServerConfig& config_;
+  ClientLimiter& limiter_;
+  ReloadWorker& reloads_;
   std::shared_ptr<const advisory::RuleSet> rules_;  // null: no rules file
 };
 

@@ -32,6 +32,9 @@ class MetricsHttpServer {
   int port() const { return port_; }
   DashboardHistory& history() { return history_; }
 
+  static constexpr int kWorkers = 16;              // connections served at once
+  static constexpr int kRequestTimeout_ms = 2000;  // a request must arrive within this
+
  private:
   class Handler;
   std::string address_;

@@ -121,6 +121,7 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
                            std::chrono::duration_cast<std::chrono::system_clock::duration>(
                                std::chrono::duration<double>(spec.deadline_s)));
     auto& stub = *stubs[i % stubs.size()];
+    if (!spec.token.empty()) call->ctx.AddMetadata("authorization", "Bearer " + spec.token);
     call->reader = stub.PrepareAsyncPredict(&call->ctx, call->req, &cq);
     if (call->counted) ++result.sent;
     ++outstanding;

@@ -20,6 +20,7 @@ struct LoadSpec {
   std::uint64_t seed = 1;     // operating points vary deterministically around `point`
   OperatingPoint point;       // centre of the sampled points
   double rpmSpread = 0.2;     // +- fraction of rotary speed
+  std::string token;          // bearer token sent with each call (a server with --auth all)
 };
 
 struct LoadResult {

@@ -53,7 +53,7 @@ MethodMetrics::MethodMetrics(Metrics& metrics, std::string service, std::string 
 }
 
 void MethodMetrics::started() {
-  ++metrics_.inFlight_;
+  if (type_ == "unary") ++metrics_.inFlight_;
   started_->Increment();
 }
 
@@ -68,7 +68,7 @@ void MethodMetrics::handled(grpc::StatusCode code, double seconds) {
         .Increment();
   }
   handling_->Observe(seconds);
-  --metrics_.inFlight_;
+  if (type_ == "unary") --metrics_.inFlight_;
 }
 
 Metrics::Metrics()
@@ -103,7 +103,8 @@ Metrics::Metrics()
                         .Register(*registry_)),
       recomputations(prometheus::BuildGauge()
                          .Name("annulus_recomputations")
-                         .Help("Recomputation jobs by state (this build has no job system: always 0).")
+                         .Help("Recomputation jobs in the durable job store by state (queued, "
+                               "running, succeeded, failed, cancelled).")
                          .Register(*registry_)),
       recomputationDuration(prometheus::BuildHistogram()
                                 .Name("annulus_recomputation_duration_seconds")
@@ -127,17 +128,24 @@ Metrics::Metrics()
       estimateFriction(*this, "annulus.v1.AdvisoryService", "EstimateFriction", "unary"),
       listModels(*this, "annulus.v1.AdvisoryService", "ListModels", "unary"),
       getModel(*this, "annulus.v1.AdvisoryService", "GetModel", "unary"),
-      reloadModel(*this, "annulus.v1.AdvisoryService", "ReloadModel", "unary") {
+      reloadModel(*this, "annulus.v1.AdvisoryService", "ReloadModel", "unary"),
+      submitRecomputation(*this, "annulus.v1.RecomputationService", "SubmitRecomputation", "unary"),
+      getRecomputation(*this, "annulus.v1.RecomputationService", "GetRecomputation", "unary"),
+      listRecomputations(*this, "annulus.v1.RecomputationService", "ListRecomputations", "unary"),
+      cancelRecomputation(*this, "annulus.v1.RecomputationService", "CancelRecomputation", "unary"),
+      watchRecomputation(*this, "annulus.v1.RecomputationService", "WatchRecomputation",
+                         "server_stream") {
+  for (MethodMetrics* m : {&predict, &recommend, &streamAdvisories, &estimateFriction, &listModels,
+                           &getModel, &reloadModel, &submitRecomputation, &getRecomputation,
+                           &listRecomputations, &cancelRecomputation, &watchRecomputation})
+    byPath_[m->path()] = m;
   predictDuration_ = &predictDuration.Add({}, latencyBuckets_s());
   predictions_ = &predictions.Add({});
   outOfEnvelope_ = &outOfEnvelope.Add({});
   riskLow_ = &resonanceRisk.Add({{"level", "low"}});
   riskModerate_ = &resonanceRisk.Add({{"level", "moderate"}});
   riskHigh_ = &resonanceRisk.Add({{"level", "high"}});
-  for (const char* state : {"queued", "running", "succeeded", "failed", "cancelled"})
-    recomputations.Add({{"state", state}}).Set(0);
-  recomputationDuration.Add({}, prometheus::Histogram::BucketBoundaries{
-                                    1, 5, 15, 60, 300, 900, 3600, 14400});
+  // The recomputation service sets annulus_recomputations{state} (lowercase job states) at once.
   reloadOk_ = &modelReloads.Add({{"result", "ok"}});
   reloadFailed_ = &modelReloads.Add({{"result", "rejected"}});
   telemetryFrames.Add({});
@@ -160,6 +168,11 @@ void Metrics::setActiveModel(const std::string& name, const std::string& version
   if (modelInfo_ != nullptr) modelInfo.Remove(modelInfo_);
   modelInfo_ = &modelInfo.Add({{"model", name}, {"version", version}});
   modelInfo_->Set(1);
+}
+
+MethodMetrics* Metrics::method(const std::string& path) {
+  const auto it = byPath_.find(path);
+  return it == byPath_.end() ? nullptr : it->second;
 }
 
 void Metrics::recordReload(bool ok) { (ok ? reloadOk_ : reloadFailed_)->Increment(); }

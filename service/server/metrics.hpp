@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -28,6 +29,7 @@ class MethodMetrics {
   MethodMetrics(Metrics& metrics, std::string service, std::string method, std::string type);
   void started();
   void handled(grpc::StatusCode code, double seconds);
+  std::string path() const { return "/" + service_ + "/" + method_; }
 
  private:
   Metrics& metrics_;
@@ -66,8 +68,12 @@ class Metrics {
   void recordPrediction(const Prediction& p, double seconds);
   void setActiveModel(const std::string& name, const std::string& version);
   void recordReload(bool ok);
-  // Calls started and not yet finished, over every method (the drain on shutdown waits for 0).
+  // Unary calls started and not yet finished (the drain on shutdown waits for 0; streams are
+  // cancelled instead of waited for).
   int inFlight() const { return inFlight_.load(); }
+  // A method's series by its full gRPC path ("/annulus.v1.AdvisoryService/Predict"); null when
+  // the method is not one of the annulus services'.
+  MethodMetrics* method(const std::string& path);
 
   prometheus::Family<prometheus::Counter>& grpcStarted;
   prometheus::Family<prometheus::Counter>& grpcHandled;
@@ -85,6 +91,8 @@ class Metrics {
   // Methods of the services (fixed set).
   MethodMetrics predict, recommend, streamAdvisories, estimateFriction, listModels, getModel,
       reloadModel;
+  MethodMetrics submitRecomputation, getRecomputation, listRecomputations, cancelRecomputation,
+      watchRecomputation;
 
   static const prometheus::Histogram::BucketBoundaries& latencyBuckets_s();
 
@@ -100,6 +108,7 @@ class Metrics {
   std::mutex modelMutex_;
   prometheus::Gauge* modelInfo_ = nullptr;
   std::atomic<int> inFlight_{0};
+  std::map<std::string, MethodMetrics*> byPath_;
   friend class MethodMetrics;
 };
 

@@ -22,10 +22,15 @@ void ModelStore::setServingListener(ServingListener listener) {
 }
 
 std::shared_ptr<const LoadedModel> ModelStore::load(const std::string& path) {
+  return install(loader_(path), path);
+}
+
+std::shared_ptr<const LoadedModel> ModelStore::install(std::shared_ptr<const Advisor> advisor,
+                                                       const std::string& path) {
   std::lock_guard lock(loadMutex_);
   // Everything that can fail happens here, before the swap.
   auto loaded = std::make_shared<LoadedModel>();
-  loaded->advisor = loader_(path);
+  loaded->advisor = std::move(advisor);
   loaded->info = loaded->advisor->info();
   if (loaded->info.path.empty()) loaded->info.path = path;
   loaded->loadedAt = utcNowIso8601();

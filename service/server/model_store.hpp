@@ -32,6 +32,9 @@ class ModelStore {
   // Loads `path` completely (validation included) before touching the active model, then swaps.
   // A bad file throws InputError and the active model keeps serving. Reloads are serialised.
   std::shared_ptr<const LoadedModel> load(const std::string& path);
+  // Makes an already loaded model the active one (`path`: where it came from).
+  std::shared_ptr<const LoadedModel> install(std::shared_ptr<const Advisor> advisor,
+                                             const std::string& path);
 
   void setServingListener(ServingListener listener);
 

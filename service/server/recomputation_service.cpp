@@ -12,18 +12,23 @@
 #include <thread>
 
 #include "annulus/advisory/prediction_json.hpp"
+#include "annulus/coupling/run_cost.hpp"
 #include "annulus/coupling/simulation.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/scenario/scenario_json.hpp"
+#include "server/client_limits.hpp"
 #include "server/validation.hpp"
+#include "server/watch_hub.hpp"
 
 namespace annulus::server {
 namespace {
 
 constexpr const char* kPrefix = "recomputations/";
 
-grpc::ServerUnaryReactor* finish(grpc::CallbackServerContext* ctx, const grpc::Status& s) {
+grpc::ServerUnaryReactor* finish(grpc::CallbackServerContext* ctx, RpcTimer& timer,
+                                 const grpc::Status& s) {
+  timer.finish(s);
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
   reactor->Finish(s);
   return reactor;
@@ -50,6 +55,40 @@ v1::RecomputationState toProtoState(jobs::JobState s) {
   return v1::RECOMPUTATION_STATE_UNSPECIFIED;
 }
 
+// The operating point of a job: stored with it at submission; a job from before that is read
+// back from its scenario (a scenario without a fluid block has no operating point).
+void pointToProto(const nlohmann::json& spec, v1::Recomputation* out) {
+  OperatingPoint p;
+  if (spec.contains("point") && spec["point"].is_object()) {
+    for (const auto& f : rom::operatingPointFields())
+      if (spec["point"].contains(f.key)) p.*(f.member) = spec["point"][f.key].get<double>();
+  } else {
+    const Scenario s = loadScenarioText(spec.value("scenario_yaml", ""), "scenario_yaml");
+    if (!s.fluid) return;
+    p = rom::operatingPointOf(s);
+  }
+  toProto(p, out->mutable_point());
+}
+
+nlohmann::json pointToJson(const OperatingPoint& p) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& f : rom::operatingPointFields()) j[f.key] = p.*(f.member);
+  return j;
+}
+
+// annulus_recomputations{state}: the job states in lowercase, as the alerts and dashboards query.
+std::string stateLabel(jobs::JobState s) {
+  std::string l = jobs::toString(s);
+  for (char& c : l) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return l;
+}
+
+const prometheus::Histogram::BucketBoundaries& durationBuckets_s() {
+  static const prometheus::Histogram::BucketBoundaries b = {1,   5,   15,   30,   60,  120,
+                                                            300, 900, 1800, 3600, 7200};
+  return b;
+}
+
 void toProto(const jobs::JobRecord& r, v1::Recomputation* out) {
   out->set_name(kPrefix + r.id);
   out->set_state(toProtoState(r.state));
@@ -66,6 +105,7 @@ void toProto(const jobs::JobRecord& r, v1::Recomputation* out) {
     out->set_fidelity(spec.value("fidelity", "calibration"));
     out->set_fluid_model(spec.value("fluid_model", "two-way"));
     out->set_scenario_yaml(spec.value("scenario_yaml", ""));
+    pointToProto(spec, out);
   } catch (...) {
   }
   out->set_executor("local");
@@ -83,36 +123,19 @@ void toProto(const jobs::JobRecord& r, v1::Recomputation* out) {
 }
 
 Fidelity parseFidelity(const std::string& v, ProblemList& pl) {
-  if (v.empty() || v == "calibration") return Fidelity::Calibration;
-  if (v == "standard") return Fidelity::Standard;
-  if (v == "fine") return Fidelity::Fine;
-  if (v == "as_given") return Fidelity::AsGiven;
-  pl.add("recomputation.fidelity", "'" + v + "' is not one of calibration | standard | fine | as_given");
+  if (v.empty()) return Fidelity::Calibration;
+  if (const auto f = fidelityFromString(v)) return *f;
+  std::string msg = "'";  // appended: GCC 12 reports a false -Wrestrict on chained operator+
+  msg.append(shorten(v, 64)).append("' is not one of ").append(kFidelityNames);
+  pl.add("recomputation.fidelity", std::move(msg));
   return Fidelity::Calibration;
-}
-
-// What a request may cost (limits named in the error).
-void checkCost(const Scenario& s, ProblemList& pl) {
-  if (s.string.elements > 400)
-    pl.add("scenario.string.elements", "value " + std::to_string(s.string.elements) +
-                                           " exceeds the recomputation limit of 400 elements");
-  if (s.simulation.endTime_s > 5.0)
-    pl.add("scenario.simulation.end_time_s", "value " + formatNumber(s.simulation.endTime_s) +
-                                                 " s exceeds the recomputation limit of 5 s simulated");
-  if (s.fluid) {
-    const double area = kPi * (std::pow(0.5 * s.well.holeDiameter_m, 2) - std::pow(0.5 * s.string.outerDiameter_m, 2));
-    const double particles = s.fluid->strips * area / (s.fluid->particleSpacing_m * s.fluid->particleSpacing_m);
-    if (particles > 200000)
-      pl.add("scenario.fluid.particle_spacing_m",
-             "about " + formatNumber(std::round(particles)) +
-                 " fluid particles over all strips exceed the recomputation limit of 200,000");
-  }
 }
 
 }  // namespace
 
-RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, ModelStore& models, Metrics& metrics)
-    : config_(config), models_(models), metrics_(metrics) {
+RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, ModelStore& models,
+                                                   Metrics& metrics, ClientLimiter& limiter)
+    : config_(config), models_(models), metrics_(metrics), limiter_(limiter) {
   store_ = std::make_unique<jobs::JobStore>((config_.dataDir.empty() ? std::string("./var") : config_.dataDir) +
                                             "/recomputations.db");
   jobs::QueueOptions qo;
@@ -121,10 +144,9 @@ RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, M
   qo.niceness = config_.recomputationNiceness;
   qo.onStateChange = [this](const jobs::JobRecord& r) {
     refreshGauges();
+    if (watches_) watches_->notify();
     if (jobs::isTerminal(r.state) && r.startedAt_ms > 0 && r.finishedAt_ms >= r.startedAt_ms)
-      metrics_.recomputationDuration
-          .Add({{"state", jobs::toString(r.state)}},
-               prometheus::Histogram::BucketBoundaries{1, 5, 15, 30, 60, 120, 300, 900, 1800, 3600, 7200})
+      metrics_.recomputationDuration.Add({{"state", stateLabel(r.state)}}, durationBuckets_s())
           .Observe((r.finishedAt_ms - r.startedAt_ms) / 1000.0);
   };
   if (config_.recomputationExecutor == "slurm") {
@@ -135,16 +157,29 @@ RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, M
   queue_ = std::make_unique<jobs::JobQueue>(*store_, [this](const jobs::JobRecord& j, jobs::JobContext& ctx) {
     return run(j, ctx);
   }, qo);
+  // The duration series exist from the start (zero counts), one per terminal state.
+  for (jobs::JobState st : {jobs::JobState::Succeeded, jobs::JobState::Failed, jobs::JobState::Cancelled})
+    metrics_.recomputationDuration.Add({{"state", stateLabel(st)}}, durationBuckets_s());
+  watches_ = std::make_unique<WatchHub>(*store_, [](const jobs::JobRecord& r, v1::Recomputation* out) {
+    toProto(r, out);
+  });
   queue_->start();
   refreshGauges();
 }
 
-RecomputationServiceImpl::~RecomputationServiceImpl() { queue_->shutdown(); }
+RecomputationServiceImpl::~RecomputationServiceImpl() { shutdown(); }
+
+void RecomputationServiceImpl::shutdown() {
+  // Watches first: they end with UNAVAILABLE at once, so that the server's shutdown does not
+  // wait on them; then the workers (a running job stays RUNNING and is re-queued at restart).
+  watches_->shutdown();
+  queue_->shutdown();
+}
 
 void RecomputationServiceImpl::refreshGauges() {
   for (jobs::JobState s : {jobs::JobState::Queued, jobs::JobState::Running, jobs::JobState::Succeeded,
                            jobs::JobState::Failed, jobs::JobState::Cancelled})
-    metrics_.recomputations.Add({{"state", jobs::toString(s)}}).Set(store_->count(s));
+    metrics_.recomputations.Add({{"state", stateLabel(s)}}).Set(store_->count(s));
 }
 
 jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs::JobContext& ctx) {
@@ -153,13 +188,14 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
   ProblemList pl;
   const Fidelity fidelity = parseFidelity(spec.value("fidelity", ""), pl);
   const std::string fluidModel = spec.value("fluid_model", "two-way");
+  const FluidCoupling coupling = fluidCouplingFromString(fluidModel).value_or(FluidCoupling::TwoWay);
   try {
     nlohmann::json summary;
     if (slurm_) {
       summary = nlohmann::json::parse(runOnSlurm(job, ctx, toString(fidelity), fluidModel));
     } else {
       SimulationOptions o;
-      o.coupling = fluidModel == "added-mass" ? FluidCoupling::AddedMassOnly : FluidCoupling::TwoWay;
+      o.coupling = coupling;
       o.cancelled = ctx.cancelled;
       o.threads = config_.recomputationThreads > 0
                       ? config_.recomputationThreads
@@ -288,13 +324,15 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
   }
 }
 
-grpc::Status RecomputationServiceImpl::authorize(const grpc::CallbackServerContext& ctx) const {
-  return checkBearerToken(ctx, config_.bearerToken);
+grpc::Status RecomputationServiceImpl::authorize(const grpc::CallbackServerContext& ctx,
+                                                bool mutating) const {
+  return authorizeCall(ctx, config_.auth, config_.bearerToken, mutating);
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
     grpc::CallbackServerContext* ctx, const v1::SubmitRecomputationRequest* req, v1::Recomputation* resp) {
-  if (grpc::Status auth = authorize(*ctx); !auth.ok()) return finish(ctx, auth);
+  RpcTimer timer(metrics_.submitRecomputation);
+  if (grpc::Status auth = authorize(*ctx, true); !auth.ok()) return finish(ctx, timer, auth);
   try {
     ProblemList pl;
     const v1::Recomputation& r = req->recomputation();
@@ -303,7 +341,9 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
       s = loadScenarioText(r.scenario_yaml(), "recomputation.scenario_yaml");
     } else {
       const auto m = models_.current();
-      if (!m) return finish(ctx, {grpc::StatusCode::FAILED_PRECONDITION, "no model loaded: give scenario_yaml"});
+      if (!m)
+        return finish(ctx, timer,
+                      {grpc::StatusCode::FAILED_PRECONDITION, "no model loaded: give scenario_yaml"});
       if (!r.has_point()) pl.add("recomputation.point", "give an operating point or scenario_yaml");
       const OperatingPoint p = toOperatingPoint(r.point(), "recomputation.point.", pl);
       pl.throwIfAny();
@@ -311,50 +351,60 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
     }
     const Fidelity f = parseFidelity(r.fidelity(), pl);
     const std::string fluidModel = r.fluid_model().empty() ? "two-way" : r.fluid_model();
-    if (fluidModel != "two-way" && fluidModel != "added-mass")
-      pl.add("recomputation.fluid_model", "'" + fluidModel + "' is not one of two-way | added-mass");
-    checkCost(applyFidelity(s, f), pl);
+    if (!fluidCouplingFromString(fluidModel))
+    {
+      std::string msg = "'";
+      msg.append(shorten(fluidModel, 64)).append("' is not one of ").append(kFluidCouplingNames);
+      pl.add("recomputation.fluid_model", std::move(msg));
+    }
+    checkRunCost(applyFidelity(s, f), pl);
     if (req->request_id().size() > 200) pl.add("request_id", "longer than 200 characters");
     pl.throwIfAny();
     // The resolved scenario as JSON text (JSON is YAML, and the loader reads it back unchanged).
     const std::string yaml = !r.scenario_yaml().empty() ? r.scenario_yaml() : scenarioToJsonText(s, false);
     nlohmann::json spec = {{"scenario_yaml", yaml}, {"fidelity", toString(f)}, {"fluid_model", fluidModel}};
+    if (s.fluid) spec["point"] = pointToJson(rom::operatingPointOf(s));
     bool created = false;
     const jobs::JobRecord rec = queue_->submit(spec.dump(), req->request_id(), &created);
     toProto(rec, resp);
-    return finish(ctx, grpc::Status::OK);
+    return finish(ctx, timer, grpc::Status::OK);
   } catch (const InputError& e) {
-    return finish(ctx, invalidArgument(e));
+    return finish(ctx, timer, invalidArgument(e));
   } catch (const jobs::QueueFull& e) {
-    return finish(ctx, {grpc::StatusCode::RESOURCE_EXHAUSTED, e.what()});
+    return finish(ctx, timer, {grpc::StatusCode::RESOURCE_EXHAUSTED, e.what()});
   } catch (const std::exception& e) {
-    return finish(ctx, {grpc::StatusCode::INTERNAL, e.what()});
+    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, e.what()});
   }
 }
 
 std::optional<jobs::JobRecord> RecomputationServiceImpl::find(const std::string& name, grpc::Status& status) const {
   if (name.rfind(kPrefix, 0) != 0) {
-    status = {grpc::StatusCode::INVALID_ARGUMENT, "name '" + name + "' is not of the form recomputations/{id}"};
+    status = {grpc::StatusCode::INVALID_ARGUMENT,
+              "name '" + shorten(name, 120) + "' is not of the form recomputations/{id}"};
     return std::nullopt;
   }
   auto r = store_->get(name.substr(std::char_traits<char>::length(kPrefix)));
-  if (!r) status = {grpc::StatusCode::NOT_FOUND, "no recomputation named '" + name + "'"};
+  if (!r) status = {grpc::StatusCode::NOT_FOUND, "no recomputation named '" + shorten(name, 120) + "'"};
   return r;
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::GetRecomputation(
     grpc::CallbackServerContext* ctx, const v1::GetRecomputationRequest* req, v1::Recomputation* resp) {
+  RpcTimer timer(metrics_.getRecomputation);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   grpc::Status st;
   const auto r = find(req->name(), st);
-  if (!r) return finish(ctx, st);
+  if (!r) return finish(ctx, timer, st);
   toProto(*r, resp);
-  return finish(ctx, grpc::Status::OK);
+  return finish(ctx, timer, grpc::Status::OK);
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::ListRecomputations(
     grpc::CallbackServerContext* ctx, const v1::ListRecomputationsRequest* req, v1::ListRecomputationsResponse* resp) {
+  RpcTimer timer(metrics_.listRecomputations);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   if (req->page_size() < 0 || req->page_size() > 1000)
-    return finish(ctx, {grpc::StatusCode::INVALID_ARGUMENT, "page_size: allowed 0..1000"});
+    return finish(ctx, timer, {grpc::StatusCode::INVALID_ARGUMENT, "page_size: allowed 0..1000"});
   std::optional<jobs::JobState> filter;
   switch (req->state()) {
     case v1::RECOMPUTATION_STATE_UNSPECIFIED: break;
@@ -363,105 +413,59 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::ListRecomputations(
     case v1::RECOMPUTATION_STATE_SUCCEEDED: filter = jobs::JobState::Succeeded; break;
     case v1::RECOMPUTATION_STATE_FAILED: filter = jobs::JobState::Failed; break;
     case v1::RECOMPUTATION_STATE_CANCELLED: filter = jobs::JobState::Cancelled; break;
-    default: return finish(ctx, {grpc::StatusCode::INVALID_ARGUMENT, "state: unknown value"});
+    default: return finish(ctx, timer, {grpc::StatusCode::INVALID_ARGUMENT, "state: unknown value"});
   }
   try {
     std::string next;
     for (const auto& r : store_->list(filter, req->page_size() == 0 ? 100 : req->page_size(), req->page_token(), &next))
       toProto(r, resp->add_recomputations());
     resp->set_next_page_token(next);
-    return finish(ctx, grpc::Status::OK);
+    return finish(ctx, timer, grpc::Status::OK);
   } catch (const std::invalid_argument& e) {
-    return finish(ctx, {grpc::StatusCode::INVALID_ARGUMENT, e.what()});
+    return finish(ctx, timer, {grpc::StatusCode::INVALID_ARGUMENT, shorten(e.what(), 240)});
   }
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::CancelRecomputation(
     grpc::CallbackServerContext* ctx, const v1::CancelRecomputationRequest* req, v1::Recomputation* resp) {
-  if (grpc::Status auth = authorize(*ctx); !auth.ok()) return finish(ctx, auth);
+  RpcTimer timer(metrics_.cancelRecomputation);
+  if (grpc::Status auth = authorize(*ctx, true); !auth.ok()) return finish(ctx, timer, auth);
   grpc::Status st;
   const auto r = find(req->name(), st);
-  if (!r) return finish(ctx, st);
+  if (!r) return finish(ctx, timer, st);
   if (!jobs::isTerminal(r->state)) queue_->cancel(r->id);
   toProto(*store_->get(r->id), resp);
-  return finish(ctx, grpc::Status::OK);
+  return finish(ctx, timer, grpc::Status::OK);
 }
+
+namespace {
+class WatchRefusal final : public grpc::ServerWriteReactor<v1::Recomputation> {
+ public:
+  explicit WatchRefusal(const grpc::Status& s) { Finish(s); }
+  void OnDone() override { delete this; }
+};
+}  // namespace
 
 grpc::ServerWriteReactor<v1::Recomputation>* RecomputationServiceImpl::WatchRecomputation(
     grpc::CallbackServerContext* ctx, const v1::WatchRecomputationRequest* req) {
-  // Polls the store every 200 ms and writes each change (state, progress, partial figures) until
-  // the job ends or the client goes away.
-  class Watcher final : public grpc::ServerWriteReactor<v1::Recomputation> {
-   public:
-    Watcher(jobs::JobStore& store, std::string id) : store_(store), id_(std::move(id)) {
-      thread_ = std::thread([this] { loop(); });
-    }
-    void OnWriteDone(bool ok) override {
-      std::lock_guard lock(mu_);
-      writing_ = false;
-      if (!ok) gone_ = true;
-      cv_.notify_all();
-    }
-    void OnCancel() override {
-      std::lock_guard lock(mu_);
-      gone_ = true;
-      cv_.notify_all();
-    }
-    void OnDone() override {
-      if (thread_.joinable()) thread_.join();
-      delete this;
-    }
-
-   private:
-    void loop() {
-      std::string last;
-      for (;;) {
-        std::optional<jobs::JobRecord> r = store_.get(id_);
-        if (!r) {
-          Finish({grpc::StatusCode::NOT_FOUND, "recomputation vanished"});
-          return;
-        }
-        toProto(*r, &msg_);
-        const std::string now = msg_.SerializeAsString();
-        {
-          std::unique_lock lock(mu_);
-          if (gone_) break;
-          if (now != last) {
-            writing_ = true;
-            StartWrite(&msg_);
-            cv_.wait(lock, [&] { return !writing_ || gone_; });
-            if (gone_) break;
-            last = now;
-          }
-        }
-        if (jobs::isTerminal(r->state)) {
-          Finish(grpc::Status::OK);
-          return;
-        }
-        std::unique_lock lock(mu_);
-        cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return gone_; });
-        if (gone_) break;
-      }
-      Finish(grpc::Status::CANCELLED);
-    }
-    jobs::JobStore& store_;
-    std::string id_;
-    v1::Recomputation msg_;
-    std::mutex mu_;
-    std::condition_variable cv_;
-    bool writing_ = false, gone_ = false;
-    std::thread thread_;
+  // The timer lives as long as the watch: the hub's onDone records how it ended.
+  auto timer = std::make_shared<RpcTimer>(metrics_.watchRecomputation);
+  auto refuse = [&](const grpc::Status& s) {
+    timer->finish(s);
+    return new WatchRefusal(s);
   };
-  class Refusal final : public grpc::ServerWriteReactor<v1::Recomputation> {
-   public:
-    explicit Refusal(grpc::Status s) { Finish(s); }
-    void OnDone() override { delete this; }
-  };
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return refuse(auth);
   grpc::Status st;
   const auto r = find(req->name(), st);
-  (void)ctx;
-  if (!r) return new Refusal(st);
-  return new Watcher(*store_, r->id);
+  if (!r) return refuse(st);
+  // The slot is given back when the call ends (server/interceptors.hpp).
+  if (!limiter_.acquire(static_cast<grpc::ServerContextBase*>(ctx), ClientLimiter::Kind::Watch,
+                        ctx->peer()))
+    return refuse({grpc::StatusCode::RESOURCE_EXHAUSTED,
+                   "too many concurrent WatchRecomputation calls from this client (at most " +
+                       std::to_string(config_.maxWatchesPerClient) + ", and " +
+                       std::to_string(config_.maxWatches) + " in all)"});
+  return watches_->open(r->id, [timer] { timer->finish(grpc::Status::OK); });
 }
 
 }  // namespace annulus::server

@@ -12,17 +12,18 @@
 
 namespace annulus::server {
 
-// OK when no token is configured or the call carries `authorization: Bearer <token>`;
-// UNAUTHENTICATED without the header, PERMISSION_DENIED with another token.
-grpc::Status checkBearerToken(const grpc::CallbackServerContext& ctx, const std::string& token);
+class ClientLimiter;
+class WatchHub;
 
 class RecomputationServiceImpl final : public v1::RecomputationService::CallbackService {
  public:
   // Opens (or creates) the job store under the data directory and starts the workers; queued
   // and interrupted jobs from a previous run are picked up again. Throws jobs::StoreError.
-  RecomputationServiceImpl(const ServerConfig& config, ModelStore& models, Metrics& metrics);
+  RecomputationServiceImpl(const ServerConfig& config, ModelStore& models, Metrics& metrics,
+                           ClientLimiter& limiter);
   ~RecomputationServiceImpl() override;
-  void shutdown() { queue_->shutdown(); }
+  // Ends the watches (UNAVAILABLE) and stops the workers. Idempotent.
+  void shutdown();
 
   grpc::ServerUnaryReactor* SubmitRecomputation(grpc::CallbackServerContext* ctx,
                                                 const v1::SubmitRecomputationRequest* req,
@@ -40,7 +41,7 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
       grpc::CallbackServerContext* ctx, const v1::WatchRecomputationRequest* req) override;
 
  private:
-  grpc::Status authorize(const grpc::CallbackServerContext& ctx) const;
+  grpc::Status authorize(const grpc::CallbackServerContext& ctx, bool mutating) const;
   jobs::JobOutcome run(const jobs::JobRecord& job, jobs::JobContext& ctx);
   // The run as a Slurm job (sbatch of `annulus simulate`); re-attaches to a job still alive
   // after a server restart. Returns the summary.json text; throws with the job's error output.
@@ -51,7 +52,9 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
   const ServerConfig& config_;
   ModelStore& models_;
   Metrics& metrics_;
+  ClientLimiter& limiter_;
   std::unique_ptr<jobs::JobStore> store_;
+  std::unique_ptr<WatchHub> watches_;
   std::unique_ptr<jobs::JobQueue> queue_;
   std::unique_ptr<jobs::SlurmClient> slurm_;  // executor slurm
 };

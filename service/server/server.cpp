@@ -12,7 +12,10 @@
 
 #include "annulus/core/error.hpp"
 #include "server/advisory_service.hpp"
+#include "server/client_limits.hpp"
 #include "server/http_server.hpp"
+#include "server/interceptors.hpp"
+#include "server/reload_worker.hpp"
 #include "server/recomputation_service.hpp"
 #include "server/metrics.hpp"
 
@@ -58,10 +61,35 @@ ServerConfig loadServerConfig(const std::string& path) {
       std::string tokenFile;
       str(key, tokenFile);
       if (!tokenFile.empty()) {
-        std::string t = readFile(tokenFile, key);
-        while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
-        if (t.empty()) problems.add(key, "'" + tokenFile + "' is empty");
-        c.bearerToken = t;
+        try {
+          c.bearerToken = readTokenFile(tokenFile, key);
+        } catch (const InputError& e) {
+          problems.add(key, e.problems().front().message);
+        }
+      }
+    } else if (key == "auth") {
+      std::string mode;
+      str(key, mode);
+      if (const auto m = authModeFromString(mode)) c.auth = *m;
+      else problems.add(key, "'" + mode + "' is not one of none | mutating | all");
+    } else if (key == "models_dir") str(key, c.modelsDir);
+    else if (key == "max_model_bytes" || key == "max_streams_per_client" ||
+             key == "max_watches_per_client" || key == "max_watches") {
+      try {
+        const long long v = kv.second.as<long long>();
+        const long long hi = key == "max_model_bytes" ? (1ll << 30) : 100000;
+        if (v < 1 || v > hi) {
+          problems.add(key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
+        } else if (key == "max_model_bytes") {
+          c.maxModelBytes = static_cast<std::size_t>(v);
+        } else {
+          int& out = key == "max_streams_per_client"   ? c.maxStreamsPerClient
+                     : key == "max_watches_per_client" ? c.maxWatchesPerClient
+                                                       : c.maxWatches;
+          out = static_cast<int>(v);
+        }
+      } catch (const YAML::Exception&) {
+        problems.add(key, "must be an integer");
       }
     } else if (key == "max_message_bytes") {
       try {
@@ -109,7 +137,9 @@ ServerConfig loadServerConfig(const std::string& path) {
         problems.add(key, "must be a number of seconds");
       }
     } else {
-      problems.add(key, "unknown key; known: listen, metrics, model, data_dir, token_file, "
+      problems.add(key, "unknown key; known: listen, metrics, model, data_dir, token_file, auth, "
+                        "models_dir, max_model_bytes, max_streams_per_client, "
+                        "max_watches_per_client, max_watches, "
                         "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
                         "recomputation_queue_capacity, recomputation_threads, recomputation_niceness, "
                         "recomputation_executor, slurm_shared_dir, "
@@ -124,13 +154,28 @@ ServerConfig loadServerConfig(const std::string& path) {
 Server::Server(ServerConfig config) : config_(std::move(config)) {
   if (config_.tlsCertPath.empty() != config_.tlsKeyPath.empty())
     throw InputError("tls", "give both a certificate and a key, or neither");
+  quietProtobufParseErrors();
+  // Secure by default: without a configured token, the data directory's (created on first start).
+  if (config_.auth != AuthMode::None && config_.bearerToken.empty()) {
+    config_.bearerToken = loadOrCreateToken(config_.dataDir, &tokenCreated_);
+    tokenFile_ = tokenFilePath(config_.dataDir);
+  }
+  if (config_.auth == AuthMode::None) config_.bearerToken.clear();
+  if (config_.modelsDir.empty())
+    config_.modelsDir = !config_.modelPath.empty()
+                            ? std::filesystem::absolute(config_.modelPath).parent_path().string()
+                            : (std::filesystem::path(config_.dataDir) / "models").string();
   store_ = std::make_unique<ModelStore>();
   metrics_ = std::make_unique<Metrics>();
+  limiter_ = std::make_unique<ClientLimiter>(ClientLimiter::Limits{
+      config_.maxStreamsPerClient, config_.maxWatchesPerClient, config_.maxWatches});
+  reloads_ = std::make_unique<ReloadWorker>();
   if (!config_.metricsAddress.empty())
     http_ = std::make_unique<MetricsHttpServer>(config_.metricsAddress, metrics_->registry(),
                                                 config_.dashboardSamplePeriod_s);
-  advisory_ = std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_);
-  recomputation_ = std::make_unique<RecomputationServiceImpl>(config_, *store_, *metrics_);
+  advisory_ = std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_, *limiter_, *reloads_);
+  recomputation_ =
+      std::make_unique<RecomputationServiceImpl>(config_, *store_, *metrics_, *limiter_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -149,6 +194,9 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
   builder.RegisterService(recomputation_.get());
   builder.SetMaxReceiveMessageSize(config_.maxMessageBytes);
   builder.SetMaxSendMessageSize(config_.maxMessageBytes);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<CallGuardFactory>(*metrics_, *limiter_));
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   server_ = builder.BuildAndStart();
   if (!server_ || grpcPort_ == 0)
     throw std::runtime_error("cannot listen for gRPC on " + config_.listenAddress);
@@ -185,14 +233,18 @@ void Server::setServing(bool serving) {
 }
 
 void Server::shutdown(std::chrono::milliseconds drain) {
-  // Running recomputations stop here and stay RUNNING in the store: the next start re-queues them.
+  // Waiting reloads are answered UNAVAILABLE; one being read finishes (its size is capped).
+  if (reloads_) reloads_->shutdown();
+  // Watches end with UNAVAILABLE; running recomputations stop here and stay RUNNING in the store:
+  // the next start re-queues them.
   if (recomputation_) recomputation_->shutdown();
   if (shutDown_) return;
   shutDown_ = true;
   if (server_) {
-    // Health first, so load balancers stop sending; then let the calls in flight finish (up to
-    // `drain`) before gRPC stops the server. gRPC's own Shutdown(deadline) also waits on its
-    // internal callback bookkeeping, which would hold every drain for the whole deadline.
+    // Health first, so load balancers stop sending; then let the unary calls in flight finish (up
+    // to `drain`) before gRPC stops the server and cancels the streams. gRPC's own
+    // Shutdown(deadline) also waits on its internal callback bookkeeping, which would hold every
+    // drain for the whole deadline.
     if (auto* health = server_->GetHealthCheckService()) health->Shutdown();
     const auto until = std::chrono::steady_clock::now() + drain;
     while (metrics_->inFlight() > 0 && std::chrono::steady_clock::now() < until)

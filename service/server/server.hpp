@@ -6,6 +6,7 @@
 #include <string>
 
 #include "jobs/slurm.hpp"
+#include "server/auth.hpp"
 #include "server/model_store.hpp"
 
 namespace grpc {
@@ -18,13 +19,24 @@ class Metrics;
 class MetricsHttpServer;
 class AdvisoryServiceImpl;
 class RecomputationServiceImpl;
+class ReloadWorker;
+class ClientLimiter;
 
 struct ServerConfig {
   std::string listenAddress = "127.0.0.1:50051";  // host:port; port 0 picks a free one
   std::string metricsAddress = "127.0.0.1:9464";  // host:port; empty = no metrics port
   std::string modelPath;                          // empty: dataDir/active-model, if any
   std::string dataDir = "./var";                  // remembers the active model across restarts
-  std::string bearerToken;                        // empty: mutating calls are open
+  // Empty with auth != none: read from dataDir/token, or created there (mode 0600) on first start.
+  std::string bearerToken;
+  AuthMode auth = AuthMode::Mutating;             // none | mutating | all (see server/auth.hpp)
+  // ReloadModel reads only regular files under this directory, of at most maxModelBytes.
+  // Empty: the directory of the start-up model, or dataDir/models without one.
+  std::string modelsDir;
+  std::size_t maxModelBytes = 16u << 20;
+  int maxStreamsPerClient = 8;                    // concurrent StreamAdvisories per client address
+  int maxWatchesPerClient = 16;                   // concurrent WatchRecomputation per client address
+  int maxWatches = 256;                           // concurrent WatchRecomputation in all
   std::string tlsCertPath;                        // PEM; with tlsKeyPath enables TLS
   std::string tlsKeyPath;
   int maxMessageBytes = 1 << 20;                  // per message, both directions
@@ -52,6 +64,11 @@ class Server {
   Server& operator=(const Server&) = delete;
 
   int grpcPort() const { return grpcPort_; }
+  // The token the calls need (empty with auth none) and the file it came from, if any.
+  const std::string& token() const { return config_.bearerToken; }
+  const std::string& tokenFile() const { return tokenFile_; }
+  bool tokenCreated() const { return tokenCreated_; }
+  const std::string& modelsDir() const { return config_.modelsDir; }
   int metricsPort() const;  // 0 when metrics are off
   std::string grpcTarget() const { return "127.0.0.1:" + std::to_string(grpcPort_); }
   ModelStore& models() { return *store_; }
@@ -66,12 +83,16 @@ class Server {
   ServerConfig config_;
   std::unique_ptr<ModelStore> store_;
   std::unique_ptr<Metrics> metrics_;
+  std::unique_ptr<ClientLimiter> limiter_;
+  std::unique_ptr<ReloadWorker> reloads_;
   std::unique_ptr<MetricsHttpServer> http_;
   std::unique_ptr<AdvisoryServiceImpl> advisory_;
   std::unique_ptr<RecomputationServiceImpl> recomputation_;
   std::unique_ptr<grpc::Server> server_;
   int grpcPort_ = 0;
   bool shutDown_ = false;
+  std::string tokenFile_;
+  bool tokenCreated_ = false;
 };
 
 }  // namespace annulus::server

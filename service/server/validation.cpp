@@ -2,38 +2,14 @@
 
 #include <cmath>
 
-#include "google/rpc/error_details.pb.h"
-#include "google/rpc/status.pb.h"
+#include "annulus/rom/operating_point.hpp"
 
 namespace annulus::server {
-namespace {
-
-// Keep in step with proto/annulus/v1/advisory.proto (OperatingPoint field comments).
-constexpr PhysicalRange kRotarySpeed{"rotary_speed_rpm", 0.0, 3000.0, false, "rpm"};
-constexpr PhysicalRange kFeedForce{"feed_force_N", 0.0, 1e6, false, "N"};
-constexpr PhysicalRange kFlowRate{"flow_rate_L_min", 0.0, 20000.0, false, "L/min"};
-constexpr PhysicalRange kViscosity{"kinematic_viscosity_m2_s", 0.0, 0.1, true, "m2/s"};
-constexpr PhysicalRange kDensity{"density_kg_m3", 100.0, 3000.0, false, "kg/m3"};
-constexpr PhysicalRange kFriction{"friction_coefficient", 0.0, 2.0, false, ""};
-constexpr PhysicalRange kFormation{"formation_modulus_Pa", 0.0, 1e12, true, "Pa"};
-constexpr PhysicalRange kPumpPressure{"pump_pressure_Pa", 0.0, 2e8, false, "Pa"};
-
-void check(const PhysicalRange& r, double value, const std::string& prefix, ProblemList& problems) {
-  problems.requireRange(prefix + r.field, value, r.lo, r.hi, r.unit, r.loExclusive, false);
-}
-
-}  // namespace
 
 void checkOperatingPoint(const OperatingPoint& p, const std::string& prefix,
                          ProblemList& problems) {
-  check(kRotarySpeed, p.rotarySpeed_rpm, prefix, problems);
-  check(kFeedForce, p.feedForce_N, prefix, problems);
-  check(kFlowRate, p.flowRate_L_min, prefix, problems);
-  check(kViscosity, p.kinematicViscosity_m2_s, prefix, problems);
-  check(kDensity, p.density_kg_m3, prefix, problems);
-  check(kFriction, p.frictionCoefficient, prefix, problems);
-  check(kFormation, p.formationModulus_Pa, prefix, problems);
-  check(kPumpPressure, p.pumpPressure_Pa, prefix, problems);
+  // The engine's one table of admissible ranges (annulus/rom/operating_point.hpp).
+  rom::checkOperatingPoint(p, prefix, problems);
 }
 
 OperatingPoint toOperatingPoint(const v1::OperatingPoint& in, const std::string& prefix,
@@ -42,7 +18,8 @@ OperatingPoint toOperatingPoint(const v1::OperatingPoint& in, const std::string&
   if (in.has_rotary_speed_rpm()) {
     p.rotarySpeed_rpm = in.rotary_speed_rpm();
   } else if (requireRpm) {
-    problems.add(prefix + "rotary_speed_rpm", "is required (rpm, 0 to 3000)");
+    problems.add(prefix + "rotary_speed_rpm",
+                 "is required (" + rom::describeRange(rom::operatingPointFields().front()) + ")");
   }
   if (in.has_feed_force_n()) p.feedForce_N = in.feed_force_n();
   if (in.has_flow_rate_l_min()) p.flowRate_L_min = in.flow_rate_l_min();
@@ -149,23 +126,6 @@ std::string firstNonFinite(const Prediction& p) {
     if (!std::isfinite(w.from_rpm) || !std::isfinite(w.to_rpm)) return "resonance.safe_rpm_windows";
   }
   return {};
-}
-
-grpc::Status statusWithViolations(grpc::StatusCode code, const std::string& summary,
-                                  const std::vector<InputProblem>& problems) {
-  std::string message = summary;
-  google::rpc::BadRequest badRequest;
-  for (const InputProblem& p : problems) {
-    message += (message.empty() ? "" : "; ") + p.path + ": " + p.message;
-    google::rpc::BadRequest::FieldViolation* v = badRequest.add_field_violations();
-    v->set_field(p.path);
-    v->set_description(p.message);
-  }
-  google::rpc::Status details;
-  details.set_code(static_cast<int>(code));
-  details.set_message(message);
-  details.add_details()->PackFrom(badRequest);
-  return grpc::Status(code, message, details.SerializeAsString());
 }
 
 grpc::Status invalidArgument(const InputError& error) {

@@ -8,18 +8,9 @@
 #include "annulus/advisory/types.hpp"
 #include "annulus/core/error.hpp"
 #include "annulus/v1/advisory.pb.h"
+#include "server/bad_request.hpp"
 
 namespace annulus::server {
-
-// Physical ranges accepted at the edge (the proto documents the same numbers). They reject
-// nonsense; whether a point is inside the calibrated envelope is the model's business.
-struct PhysicalRange {
-  const char* field;
-  double lo;
-  double hi;
-  bool loExclusive;
-  const char* unit;
-};
 
 // Converts `point` (unset fields take their documented defaults) and records every problem
 // under `prefix` (e.g. "point.") in `problems`. rotary_speed_rpm is required.
@@ -37,10 +28,8 @@ void toProto(const ModelInfo& info, v1::ModelInfo* out);
 // A model must never send NaN out: such an answer becomes INTERNAL instead.
 std::string firstNonFinite(const Prediction& prediction);
 
-// INVALID_ARGUMENT whose message lists every problem and whose details carry a
-// google.rpc.BadRequest with one field violation per problem.
+// INVALID_ARGUMENT whose message lists the problems and whose details carry a
+// google.rpc.BadRequest, both bounded (server/bad_request.hpp).
 grpc::Status invalidArgument(const InputError& error);
-grpc::Status statusWithViolations(grpc::StatusCode code, const std::string& summary,
-                                  const std::vector<InputProblem>& problems);
 
 }  // namespace annulus::server

@@ -108,6 +108,7 @@ TEST(RecomputationFeedback, ExportedRunsJoinANewModelVersionThatReloadServes) {
   sc.metricsAddress = "";
   sc.modelPath = (dir / "v1.json").string();
   sc.dataDir = (dir / "var").string();
+  sc.auth = annulus::server::AuthMode::None;  // the calls of this test are about the data flow
   Server server(sc);
   auto st = v1::RecomputationService::NewStub(grpc::CreateChannel(server.grpcTarget(), grpc::InsecureChannelCredentials()));
   const std::string a = recompute(*st, point(420, 0.31), "calibration");

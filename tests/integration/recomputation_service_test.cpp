@@ -32,6 +32,7 @@ ServerConfig config(const std::string& dir) {
   c.modelPath = std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
   c.dataDir = dir;
   c.recomputationQueueCapacity = 2;
+  c.auth = annulus::server::AuthMode::None;  // the token is ServiceTest's and ServiceHardening's
   return c;
 }
 

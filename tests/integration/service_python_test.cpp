@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <iostream>
 #include <string>
 
 namespace {
@@ -34,4 +35,13 @@ TEST(ServicePythonTest, PythonClientCallsPredictBadRequestHealthAndReflection) {
 TEST(ServicePythonTest, PrometheusGrafanaQueriesAndDashboardScreenshotShowData) {
   std::string out;
   EXPECT_EQ(runScript("service_observability_test.py", out), 0) << out;
+}
+
+// The hostile-client suite (tests/integration/service_hostile_test.py): raw-bytes fuzz of every
+// method, an amplification request, reloads of a FIFO, half-open HTTP requests, a soak with its
+// RSS growth, and SIGTERM with streams, watches and reloads open (exit within 5 s).
+TEST(ServicePythonTest, HostileClientsGetProperStatusesAndTheServerStopsInTime) {
+  std::string out;
+  EXPECT_EQ(runScript("service_hostile_test.py", out), 0) << out;
+  std::cout << out;
 }

@@ -53,6 +53,8 @@ ServerConfig testConfig(const std::string& name, const std::string& model = kFix
   c.dataDir = freshDir(name).string();
   c.dashboardSamplePeriod_s = 0.2;
   c.rulesPath = std::string(ANNULUS_SOURCE_DIR) + "/models/advisory/field-strategies.yaml";
+  // Open calls: the token checks have tests of their own (and the default is secure).
+  c.auth = annulus::server::AuthMode::None;
   return c;
 }
 
@@ -239,6 +241,7 @@ TEST(ServiceTest, StrictEnvelopeIsOutOfRangeOutsideTheCalibratedBox) {
 
 TEST(ServiceTest, WithoutAModelHealthIsNotServingAndPredictIsFailedPrecondition) {
   ServerConfig c = testConfig("nomodel", "");
+  c.modelsDir = fs::path(kFixtureModel).parent_path().string();  // ReloadModel reads only there
   Server server(c);
   EXPECT_EQ(health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
   EXPECT_EQ(health(server, "annulus.v1.AdvisoryService"), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
@@ -290,6 +293,7 @@ TEST(ServiceTest, ModelsAreListedAndUnknownNamesAreNotFound) {
 TEST(ServiceTest, ReloadNeedsTheBearerTokenWhenOneIsConfigured) {
   ServerConfig c = testConfig("token");
   c.bearerToken = "s3cret-token";
+  c.auth = annulus::server::AuthMode::Mutating;
   Server server(c);
   auto stub = advisoryStub(server);
   v1::ReloadModelRequest req;
@@ -329,7 +333,9 @@ TEST(ServiceTest, ReloadNeedsTheBearerTokenWhenOneIsConfigured) {
 
 TEST(ServiceTest, ABadModelFileIsRejectedWithTheReasonAndTheOldModelKeepsServing) {
   const fs::path dir = freshDir("badmodel");
-  Server server(testConfig("badmodel-srv"));
+  ServerConfig bc = testConfig("badmodel-srv");
+  bc.modelsDir = dir.string();
+  Server server(bc);
   auto stub = advisoryStub(server);
   const std::string versionBefore = server.models().current()->info.version;
   const std::vector<std::pair<std::string, std::string>> bad = {

@@ -106,6 +106,7 @@ ServerConfig slurmServer(const fs::path& dir, const SlurmCluster& cluster) {
   c.slurm.sharedDir = (dir / "shared").string();
   c.slurm.annulusBinary = ANNULUS_CLI;
   c.slurm.pollInterval_s = 0.1;
+  c.auth = annulus::server::AuthMode::None;  // these tests are about the executor, not the token
   return c;
 }
 

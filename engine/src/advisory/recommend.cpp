@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "annulus/core/error.hpp"
+#include "annulus/rom/operating_point.hpp"
 
 namespace annulus::advisory {
 
@@ -157,26 +158,22 @@ class Search {
 
 void validate(const RecommendRequest& r) {
   ProblemList pl;
-  const OperatingPoint& c = r.current;
-  pl.requireRange("current.rotary_speed_rpm", c.rotarySpeed_rpm, 0, 3000, "rpm");
-  pl.requireRange("current.feed_force_N", c.feedForce_N, 0, 2e6, "N");
-  pl.requireRange("current.flow_rate_L_min", c.flowRate_L_min, 0, 20000, "L/min", true);
-  pl.requireRange("current.kinematic_viscosity_m2_s", c.kinematicViscosity_m2_s, 0, 1, "m2/s", true);
-  pl.requireRange("current.density_kg_m3", c.density_kg_m3, 0, 5000, "kg/m3", true);
-  pl.requireRange("current.friction_coefficient", c.frictionCoefficient, 0, 2, "");
-  pl.requireRange("current.formation_modulus_Pa", c.formationModulus_Pa, 0, 1e13, "Pa", true);
-  pl.requireRange("current.pump_pressure_Pa", c.pumpPressure_Pa, 0, 2e8, "Pa");
-  auto range = [&](const std::string& name, const Range& rg, double lo, double hi,
-                   const std::string& unit, bool loEx) {
-    const bool a = pl.requireRange("limits." + name + ".min", rg.min, lo, hi, unit, loEx);
-    const bool b = pl.requireRange("limits." + name + ".max", rg.max, lo, hi, unit, loEx);
+  // The point and the setpoint bands are checked against the one table of admissible ranges
+  // (annulus/rom/operating_point.hpp), so that a point Predict accepts is one Recommend accepts.
+  rom::checkOperatingPoint(r.current, "current.", pl);
+  const auto& fields = rom::operatingPointFields();
+  auto range = [&](const char* key, const Range& rg) {
+    const rom::OperatingPointField& f = fields[static_cast<std::size_t>(rom::operatingPointFieldIndex(key))];
+    const std::string name = std::string("limits.") + key;
+    const bool a = pl.requireRange(name + ".min", rg.min, f.lo, f.hi, f.unit, f.loExclusive);
+    const bool b = pl.requireRange(name + ".max", rg.max, f.lo, f.hi, f.unit, f.loExclusive);
     if (a && b && rg.min > rg.max)
-      pl.add("limits." + name, "min " + formatNumber(rg.min) + " exceeds max " + formatNumber(rg.max));
+      pl.add(name, "min " + formatNumber(rg.min) + " exceeds max " + formatNumber(rg.max));
   };
-  range("rotary_speed_rpm", r.limits.rotarySpeed_rpm, 0, 3000, "rpm", false);
-  range("flow_rate_L_min", r.limits.flowRate_L_min, 0, 20000, "L/min", true);
-  range("kinematic_viscosity_m2_s", r.limits.kinematicViscosity_m2_s, 0, 1, "m2/s", true);
-  range("density_kg_m3", r.limits.density_kg_m3, 0, 5000, "kg/m3", true);
+  range("rotary_speed_rpm", r.limits.rotarySpeed_rpm);
+  range("flow_rate_L_min", r.limits.flowRate_L_min);
+  range("kinematic_viscosity_m2_s", r.limits.kinematicViscosity_m2_s);
+  range("density_kg_m3", r.limits.density_kg_m3);
   pl.requireRange("limits.max_pump_pressure_Pa", r.limits.maxPumpPressure_Pa, 0, 2e8, "Pa");
   pl.requireRange("limits.min_annular_velocity_m_s", r.limits.minAnnularVelocity_m_s, 0, 100, "m/s");
   pl.requireRange("limits.max_abs_deviation_angle_deg", r.limits.maxAbsDeviationAngle_deg, 0, 180, "deg");

@@ -37,6 +37,22 @@ const char* toString(Fidelity f) {
   return "?";
 }
 
+std::optional<Fidelity> fidelityFromString(std::string_view name) {
+  for (Fidelity f : {Fidelity::AsGiven, Fidelity::Calibration, Fidelity::Standard, Fidelity::Fine})
+    if (name == toString(f)) return f;
+  return std::nullopt;
+}
+
+const char* toString(FluidCoupling c) {
+  return c == FluidCoupling::AddedMassOnly ? "added-mass" : "two-way";
+}
+
+std::optional<FluidCoupling> fluidCouplingFromString(std::string_view name) {
+  for (FluidCoupling c : {FluidCoupling::TwoWay, FluidCoupling::AddedMassOnly})
+    if (name == toString(c)) return c;
+  return std::nullopt;
+}
+
 Scenario applyFidelity(Scenario s, Fidelity f) {
   // Resolution only: physics inputs are never touched. Spacing keeps >= 4 particles across the
   // concentric gap (the fluid module's floor); simulated time is capped so that the cost is bounded.

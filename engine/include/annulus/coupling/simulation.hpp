@@ -4,6 +4,8 @@
 // block, with the CONTRACTS.md summary (returned as JSON text) and, when asked, the files
 // (timeseries.csv, contact_profile.csv, SVG plots, VTU snapshots of the strips).
 #include <functional>
+#include <optional>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -16,10 +18,16 @@ enum class FluidCoupling {
   TwoWay,          // MPS strips, iterated interface (the default with a fluid block)
   AddedMassOnly,   // buoyancy + potential-flow added mass; no film forces, no viscous torque
 };
+const char* toString(FluidCoupling c);  // "two-way", "added-mass" (the --fluid-model names)
+std::optional<FluidCoupling> fluidCouplingFromString(std::string_view name);
+inline constexpr const char* kFluidCouplingNames = "two-way | added-mass";
 
 // Fidelity presets for recomputation and calibration: what a run may cost.
 enum class Fidelity { AsGiven, Calibration, Standard, Fine };
 const char* toString(Fidelity f);
+// The inverse of toString ("as_given", "calibration", "standard", "fine"); nullopt when unknown.
+std::optional<Fidelity> fidelityFromString(std::string_view name);
+inline constexpr const char* kFidelityNames = "as_given | calibration | standard | fine";
 // Overrides the resolution keys of the scenario (elements, particle spacing, strips, simulated
 // time) by preset; AsGiven leaves it unchanged.
 Scenario applyFidelity(Scenario s, Fidelity f);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "annulus/advisory/types.hpp"
+#include "annulus/core/error.hpp"
 #include "annulus/scenario/scenario.hpp"
 
 namespace annulus::rom {
@@ -24,6 +25,10 @@ const std::vector<OperatingPointField>& operatingPointFields();
 
 // Throws InputError naming each bad field (non-finite, negative, unphysical).
 void validateOperatingPoint(const OperatingPoint& p);
+// Records each bad field as `prefix` + key (e.g. "point.rotary_speed_rpm") in `problems`.
+void checkOperatingPoint(const OperatingPoint& p, const std::string& prefix, ProblemList& problems);
+// "[0, 10000] rpm": the admissible range of one field, as error messages quote it.
+std::string describeRange(const OperatingPointField& f);
 
 // Sets one field by key; an unknown key is an InputError with a did-you-mean suggestion.
 void setOperatingPointField(OperatingPoint& p, std::string_view key, double value);
