@@ -169,6 +169,16 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
     r.limits.kinematicViscosity_m2_s = {point.kinematicViscosity_m2_s, point.kinematicViscosity_m2_s};
     r.limits.density_kg_m3 = {point.density_kg_m3, point.density_kg_m3};
   }
+  // Four setpoints exist: a longer list is refused as a whole, before any per-entry work (a
+  // list of 100,000 would otherwise build as many problems only to throw most away).
+  constexpr int kMaxControllable = 16;
+  if (req->controllable_size() > kMaxControllable) {
+    problems.add("controllable", "has " + std::to_string(req->controllable_size()) +
+                                     " entries; at most " + std::to_string(kMaxControllable) +
+                                     " (one per setpoint: rotary_speed_rpm, flow_rate_L_min, "
+                                     "kinematic_viscosity_m2_s, density_kg_m3)");
+    return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  }
   for (int i = 0; i < req->controllable_size(); ++i) {
     const v1::SetpointBound& b = req->controllable(i);
     const std::string path = "controllable[" + std::to_string(i) + "]";

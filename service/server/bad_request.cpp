@@ -24,13 +24,17 @@ std::string shorten(const std::string& text, std::size_t maxChars) {
 std::vector<InputProblem> capViolations(const std::vector<InputProblem>& problems,
                                         const ViolationLimits& limits) {
   std::vector<InputProblem> out;
-  const std::size_t keep = std::min(problems.size(), limits.maxViolations);
-  out.reserve(keep + 1);
-  for (std::size_t i = 0; i < keep; ++i)
-    out.push_back({shorten(problems[i].path, limits.maxFieldChars),
-                   shorten(problems[i].message, limits.maxDescriptionChars)});
-  if (problems.size() > keep)
-    out.push_back({"", "(and " + std::to_string(problems.size() - keep) + " more)"});
+  std::size_t bytes = 0;
+  for (const InputProblem& p : problems) {
+    if (out.size() == limits.maxViolations) break;
+    InputProblem kept{shorten(p.path, limits.maxFieldChars),
+                      shorten(p.message, limits.maxDescriptionChars)};
+    bytes += kept.path.size() + kept.message.size();
+    if (bytes > limits.maxViolationBytes && !out.empty()) break;
+    out.push_back(std::move(kept));
+  }
+  if (problems.size() > out.size())
+    out.push_back({"", "(and " + std::to_string(problems.size() - out.size()) + " more)"});
   return out;
 }
 

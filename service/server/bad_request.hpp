@@ -13,19 +13,22 @@
 
 namespace annulus::server {
 
+// The trailers carry the message twice (grpc-message, and inside grpc-status-details-bin, which
+// is base64: 4/3 larger); these bounds keep them under 8 KiB together.
 struct ViolationLimits {
   std::size_t maxViolations = 20;       // then one more entry: "and K more"
-  std::size_t maxFieldChars = 120;      // a field path echoes request keys: shortened
-  std::size_t maxDescriptionChars = 240;
-  std::size_t maxMessageChars = 2048;   // the status message (the details repeat it)
+  std::size_t maxFieldChars = 100;      // a field path echoes request keys: shortened
+  std::size_t maxDescriptionChars = 160;
+  std::size_t maxViolationBytes = 3000; // fields and descriptions together
+  std::size_t maxMessageChars = 1024;   // the status message
 };
 
 // `text` cut to `maxChars` bytes (on a UTF-8 boundary) with "..." appended when it was longer;
 // control characters become '?', so that a client's bytes never reach a log line raw.
 std::string shorten(const std::string& text, std::size_t maxChars);
 
-// At most limits.maxViolations problems, each shortened; when more were given, a last entry
-// "(and K more)" says how many were left out.
+// At most limits.maxViolations problems (and maxViolationBytes), each shortened; when more were
+// given, a last entry "(and K more)" says how many were left out.
 std::vector<InputProblem> capViolations(const std::vector<InputProblem>& problems,
                                         const ViolationLimits& limits = {});
 

@@ -29,6 +29,7 @@
 #include "google/rpc/status.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server/auth.hpp"
+#include "server/bad_request.hpp"
 #include "server/server.hpp"
 #include "support/test_helpers.hpp"
 
@@ -196,11 +197,37 @@ TEST(ServiceHardening, ErrorDetailsAreBoundedWhateverTheRequestHolds) {
   const grpc::Status st = stub->Recommend(&ctx, req, &resp);
   ASSERT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << st.error_message().substr(0, 200);
   const auto v = violations(st);
-  ASSERT_EQ(v.size(), 21u);
-  EXPECT_EQ(v[0].field(), "controllable[0].setpoint");
-  EXPECT_NE(v.back().description().find("and 29980 more"), std::string::npos) << v.back().description();
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].field(), "controllable");
+  EXPECT_NE(v[0].description().find("30000 entries; at most 16"), std::string::npos);
   EXPECT_LT(st.error_details().size(), 8000u);
-  EXPECT_LT(st.error_message().size(), 2100u);
+}
+
+// The cap itself: however many problems an edge collects, the status carries 20 of them,
+// shortened, and says how many more there were.
+TEST(ServiceHardening, AStatusCarriesAtMostTwentyShortenedViolations) {
+  std::vector<annulus::InputProblem> problems;
+  for (int i = 0; i < 5000; ++i)
+    problems.push_back({"frame.channels[" + std::to_string(i) + "]." + std::string(500, 'k'),
+                        "unknown mnemonic '" + std::string(5000, 'v') + "'\n"});
+  const grpc::Status st = annulus::server::statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
+                                                                "", problems);
+  const auto v = violations(st);
+  ASSERT_GE(v.size(), 10u);
+  ASSERT_LE(v.size(), 21u);
+  EXPECT_LE(v[0].field().size(), 103u);
+  EXPECT_LE(v[0].description().size(), 163u);
+  EXPECT_EQ(v[0].description().find('\n'), std::string::npos);
+  EXPECT_NE(v.back().description().find("and " + std::to_string(5000 - (v.size() - 1)) + " more"),
+            std::string::npos);
+  // Both copies of the message, the details base64-encoded as they travel: under 8 KiB.
+  EXPECT_LT(st.error_details().size() * 4 / 3 + st.error_message().size(), 8000u);
+  EXPECT_LE(st.error_message().size(), 1027u);
+  // A short list is carried whole.
+  const grpc::Status few = annulus::server::statusWithViolations(
+      grpc::StatusCode::INVALID_ARGUMENT, "", {{"a.b", "bad"}, {"c", "worse"}});
+  EXPECT_EQ(violations(few).size(), 2u);
+  EXPECT_EQ(few.error_message(), "a.b: bad; c: worse");
 }
 
 // 2. ReloadModel used to send back what the JSON parser last read and the validator's values,

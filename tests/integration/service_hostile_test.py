@@ -194,7 +194,7 @@ def main():
               % (len(body), code.name, trailer, before, after), flush=True)
         check(code == grpc.StatusCode.INVALID_ARGUMENT, "amplification answered INVALID_ARGUMENT")
         check(trailer < 8192, "amplification trailers under 8 KiB")
-        check(after - before < 50 * 1024, "amplification RSS growth under 50 MB")
+        check(after - before < 30 * 1024, "amplification RSS growth under 30 MB")
 
         # FIFO in the models directory: two reloads, answered at once; Predict unharmed.
         fifo = os.path.join(models, "pipe.json")
