@@ -3,7 +3,14 @@ listen: 127.0.0.1:50051          # gRPC (AdvisoryService, grpc.health.v1, reflec
 metrics: 127.0.0.1:9464          # Prometheus /metrics and the dashboard at /
 data_dir: ./var                  # remembers the active model across restarts
 # model: models/annulus-model.json
-# token_file: /etc/annulus/token  # bearer token for ReloadModel and recomputation calls
+# token_file: /etc/annulus/token  # bearer token; default data_dir/token, created on first start
+# auth: mutating                  # none | mutating (ReloadModel, Submit/Cancel) | all (every call)
+# models_dir: /srv/annulus/models # ReloadModel reads only regular files here (default: the
+#                                 # start-up model's directory, or data_dir/models)
+# max_model_bytes: 16777216
+# max_streams_per_client: 8       # concurrent StreamAdvisories per client address
+# max_watches_per_client: 16      # concurrent WatchRecomputation per client address
+# max_watches: 256                # concurrent WatchRecomputation in all
 # tls_cert: /etc/annulus/server.crt
 # tls_key: /etc/annulus/server.key
 max_message_bytes: 1048576

@@ -222,7 +222,8 @@ const Registrar reg{Command{
     "[--target ADDR] [--set KEY=VALUE ...] [--strict] [--path MODEL.json] [--rate N] [--duration S] "
     "[--channels N] [--json] [--out DIR] [--scenario FILE] [--fidelity F] [--fluid-model M] [--request-id ID]",
     "calls a running annulus server; every call sends the bearer token: $ANNULUS_TOKEN, "
-    "--token-file FILE, or the server's DATA_DIR/token (--data-dir, default ./var); loadgen: open-loop "
+    "--token-file FILE, or the server's DATA_DIR/token (--data-dir, default ./var); "
+    "loadgen: open-loop "
     "Predict load at --rate per second, latency p50/p99/p99.9; export-runs: every SUCCEEDED "
     "recomputation's summary.json into --out, for `annulus calibrate --add-runs`",
     {"target", "set", "path", "rate", "duration", "channels", "service", "out", "scenario", "fidelity",

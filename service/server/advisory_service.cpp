@@ -329,7 +329,8 @@ std::shared_ptr<const LoadedModel> AdvisoryServiceImpl::activateText(const std::
                                                                      const std::string& text) {
   std::shared_ptr<const LoadedModel> loaded;
   try {
-    loaded = store_.install(std::make_shared<const Advisor>(rom::Model::loadText(text, path)), path);
+    auto advisor = std::make_shared<const Advisor>(rom::Model::loadText(text, path));
+    loaded = store_.install(std::move(advisor), path);
   } catch (...) {
     metrics_.recordReload(false);
     throw;
@@ -409,7 +410,8 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::ReloadModel(grpc::CallbackServerC
   const bool posted = reloads_.post(
       {[this, path, before, resp, done] { done(reloadNow(path, before, resp)); },
        [done] {
-         done({grpc::StatusCode::UNAVAILABLE, "the server is stopping; the model was not reloaded"});
+         done({grpc::StatusCode::UNAVAILABLE,
+               "the server is stopping; the model was not reloaded"});
        }});
   if (!posted)
     done({grpc::StatusCode::RESOURCE_EXHAUSTED, "other reloads are waiting; try again later"});

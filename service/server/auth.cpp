@@ -1,13 +1,13 @@
 #include "server/auth.hpp"
 
 #include <fcntl.h>
-#include <cerrno>
+#include <grpcpp/server_context.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
-#include <grpcpp/server_context.h>
 #include <random>
 #include <string_view>
 
@@ -35,9 +35,12 @@ std::string stripLineEnd(std::string t) {
 
 const char* toString(AuthMode mode) {
   switch (mode) {
-    case AuthMode::None: return "none";
-    case AuthMode::Mutating: return "mutating";
-    case AuthMode::All: return "all";
+    case AuthMode::None:
+      return "none";
+    case AuthMode::Mutating:
+      return "mutating";
+    case AuthMode::All:
+      return "all";
   }
   return "?";
 }

@@ -15,7 +15,7 @@ class CallbackServerContext;
 namespace annulus::server {
 
 enum class AuthMode { None, Mutating, All };
-const char* toString(AuthMode mode);                            // "none", "mutating", "all"
+const char* toString(AuthMode mode);  // "none", "mutating", "all"
 std::optional<AuthMode> authModeFromString(const std::string& name);
 
 // OK when `token` is empty or the call carries `authorization: Bearer <token>`; UNAUTHENTICATED

@@ -16,11 +16,11 @@ namespace annulus::server {
 // The trailers carry the message twice (grpc-message, and inside grpc-status-details-bin, which
 // is base64: 4/3 larger); these bounds keep them under 8 KiB together.
 struct ViolationLimits {
-  std::size_t maxViolations = 20;       // then one more entry: "and K more"
-  std::size_t maxFieldChars = 100;      // a field path echoes request keys: shortened
+  std::size_t maxViolations = 20;   // then one more entry: "and K more"
+  std::size_t maxFieldChars = 100;  // a field path echoes request keys: shortened
   std::size_t maxDescriptionChars = 160;
-  std::size_t maxViolationBytes = 3000; // fields and descriptions together
-  std::size_t maxMessageChars = 1024;   // the status message
+  std::size_t maxViolationBytes = 3000;  // fields and descriptions together
+  std::size_t maxMessageChars = 1024;    // the status message
 };
 
 // `text` cut to `maxChars` bytes (on a UTF-8 boundary) with "..." appended when it was longer;

@@ -46,10 +46,11 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   // Each worker serves one connection at a time, and a client that sends half a request holds
   // its worker until the read times out: enough workers that a few such clients leave the port
   // answering, and a short timeout so that they let go (CivetWeb's default is 30 s).
-  const std::vector<std::string> options = {"listening_ports", address,
-                                            "num_threads", std::to_string(kWorkers),
-                                            "request_timeout_ms", std::to_string(kRequestTimeout_ms),
-                                            "enable_keep_alive", "no"};
+  const std::vector<std::string> options = {
+      "listening_ports",    address,
+      "num_threads",        std::to_string(kWorkers),
+      "request_timeout_ms", std::to_string(kRequestTimeout_ms),
+      "enable_keep_alive",  "no"};
   try {
     civet_ = std::make_unique<CivetServer>(options);
   } catch (const CivetException& e) {

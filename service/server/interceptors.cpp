@@ -15,7 +15,9 @@ using grpc::experimental::ServerRpcInfo;
 class CallGuard final : public grpc::experimental::Interceptor {
  public:
   CallGuard(ServerRpcInfo* info, Metrics& metrics, ClientLimiter& limiter)
-      : info_(info), metrics_(metrics), limiter_(limiter),
+      : info_(info),
+        metrics_(metrics),
+        limiter_(limiter),
         call_(info->server_context()),
         singleRequest_(info->type() == ServerRpcInfo::Type::UNARY ||
                        info->type() == ServerRpcInfo::Type::SERVER_STREAMING) {}
@@ -24,7 +26,8 @@ class CallGuard final : public grpc::experimental::Interceptor {
   void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
     // A unary or server-streaming call carries exactly one request: no message after the
     // receive means it did not deserialize.
-    if (singleRequest_ && methods->QueryInterceptionHookPoint(InterceptionHookPoints::POST_RECV_MESSAGE) &&
+    if (singleRequest_ &&
+        methods->QueryInterceptionHookPoint(InterceptionHookPoints::POST_RECV_MESSAGE) &&
         methods->GetRecvMessage() == nullptr)
       badBody_ = true;
     if (badBody_ && methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
@@ -53,16 +56,15 @@ class CallGuard final : public grpc::experimental::Interceptor {
 void logHandler(google::protobuf::LogLevel level, const char* file, int line,
                 const std::string& message) {
   // Parse errors of client data: the client gets INVALID_ARGUMENT, the log nothing.
-  const bool clientData = message.find("UTF-8") != std::string::npos ||
-                          message.find("parsing") != std::string::npos;
+  const bool clientData =
+      message.find("UTF-8") != std::string::npos || message.find("parsing") != std::string::npos;
   if (level == google::protobuf::LOGLEVEL_INFO ||
       (level == google::protobuf::LOGLEVEL_ERROR && clientData))
     return;
   const char* name = level == google::protobuf::LOGLEVEL_WARNING ? "WARNING"
                      : level == google::protobuf::LOGLEVEL_ERROR ? "ERROR"
                                                                  : "FATAL";
-  std::cerr << "libprotobuf " << name
-            << " " << file << ":" << line << "] " << message << std::endl;
+  std::cerr << "libprotobuf " << name << " " << file << ":" << line << "] " << message << std::endl;
 }
 
 }  // namespace

@@ -13,7 +13,8 @@ namespace annulus::server {
 
 class CallGuardFactory final : public grpc::experimental::ServerInterceptorFactoryInterface {
  public:
-  CallGuardFactory(Metrics& metrics, ClientLimiter& limiter) : metrics_(metrics), limiter_(limiter) {}
+  CallGuardFactory(Metrics& metrics, ClientLimiter& limiter)
+      : metrics_(metrics), limiter_(limiter) {}
   grpc::experimental::Interceptor* CreateServerInterceptor(
       grpc::experimental::ServerRpcInfo* info) override;
 

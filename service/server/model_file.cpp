@@ -21,7 +21,8 @@ std::string confineToDirectory(const std::string& requested, const std::string& 
   auto d = dir.begin();
   auto r = resolved.begin();
   for (; d != dir.end(); ++d, ++r)
-    if (r == resolved.end() || *d != *r) throw ModelFileError(requested, "outside the models directory");
+    if (r == resolved.end() || *d != *r)
+      throw ModelFileError(requested, "outside the models directory");
   if (r == resolved.end()) throw ModelFileError(requested, "not a regular file");
   return resolved.string();
 }

@@ -12,7 +12,9 @@ namespace annulus::server {
 class ModelFileError : public std::runtime_error {
  public:
   ModelFileError(std::string path, std::string reason)
-      : std::runtime_error(path + ": " + reason), path_(std::move(path)), reason_(std::move(reason)) {}
+      : std::runtime_error(path + ": " + reason),
+        path_(std::move(path)),
+        reason_(std::move(reason)) {}
   const std::string& path() const { return path_; }
   const std::string& reason() const { return reason_; }  // e.g. "not a regular file"
 

@@ -158,11 +158,11 @@ RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, M
     return run(j, ctx);
   }, qo);
   // The duration series exist from the start (zero counts), one per terminal state.
-  for (jobs::JobState st : {jobs::JobState::Succeeded, jobs::JobState::Failed, jobs::JobState::Cancelled})
+  for (jobs::JobState st :
+       {jobs::JobState::Succeeded, jobs::JobState::Failed, jobs::JobState::Cancelled})
     metrics_.recomputationDuration.Add({{"state", stateLabel(st)}}, durationBuckets_s());
-  watches_ = std::make_unique<WatchHub>(*store_, [](const jobs::JobRecord& r, v1::Recomputation* out) {
-    toProto(r, out);
-  });
+  watches_ = std::make_unique<WatchHub>(
+      *store_, [](const jobs::JobRecord& r, v1::Recomputation* out) { toProto(r, out); });
   queue_->start();
   refreshGauges();
 }
@@ -188,7 +188,8 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
   ProblemList pl;
   const Fidelity fidelity = parseFidelity(spec.value("fidelity", ""), pl);
   const std::string fluidModel = spec.value("fluid_model", "two-way");
-  const FluidCoupling coupling = fluidCouplingFromString(fluidModel).value_or(FluidCoupling::TwoWay);
+  const FluidCoupling coupling =
+      fluidCouplingFromString(fluidModel).value_or(FluidCoupling::TwoWay);
   try {
     nlohmann::json summary;
     if (slurm_) {
@@ -343,7 +344,8 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
       const auto m = models_.current();
       if (!m)
         return finish(ctx, timer,
-                      {grpc::StatusCode::FAILED_PRECONDITION, "no model loaded: give scenario_yaml"});
+                      {grpc::StatusCode::FAILED_PRECONDITION,
+                       "no model loaded: give scenario_yaml"});
       if (!r.has_point()) pl.add("recomputation.point", "give an operating point or scenario_yaml");
       const OperatingPoint p = toOperatingPoint(r.point(), "recomputation.point.", pl);
       pl.throwIfAny();
@@ -384,7 +386,8 @@ std::optional<jobs::JobRecord> RecomputationServiceImpl::find(const std::string&
     return std::nullopt;
   }
   auto r = store_->get(name.substr(std::char_traits<char>::length(kPrefix)));
-  if (!r) status = {grpc::StatusCode::NOT_FOUND, "no recomputation named '" + shorten(name, 120) + "'"};
+  if (!r)
+    status = {grpc::StatusCode::NOT_FOUND, "no recomputation named '" + shorten(name, 120) + "'"};
   return r;
 }
 
@@ -413,7 +416,8 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::ListRecomputations(
     case v1::RECOMPUTATION_STATE_SUCCEEDED: filter = jobs::JobState::Succeeded; break;
     case v1::RECOMPUTATION_STATE_FAILED: filter = jobs::JobState::Failed; break;
     case v1::RECOMPUTATION_STATE_CANCELLED: filter = jobs::JobState::Cancelled; break;
-    default: return finish(ctx, timer, {grpc::StatusCode::INVALID_ARGUMENT, "state: unknown value"});
+    default:
+      return finish(ctx, timer, {grpc::StatusCode::INVALID_ARGUMENT, "state: unknown value"});
   }
   try {
     std::string next;

@@ -79,7 +79,8 @@ ServerConfig loadServerConfig(const std::string& path) {
         const long long v = kv.second.as<long long>();
         const long long hi = key == "max_model_bytes" ? (1ll << 30) : 100000;
         if (v < 1 || v > hi) {
-          problems.add(key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
+          problems.add(key, "value " + std::to_string(v) + " must be in [1, " +
+                                std::to_string(hi) + "]");
         } else if (key == "max_model_bytes") {
           c.maxModelBytes = static_cast<std::size_t>(v);
         } else {
@@ -173,7 +174,8 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
   if (!config_.metricsAddress.empty())
     http_ = std::make_unique<MetricsHttpServer>(config_.metricsAddress, metrics_->registry(),
                                                 config_.dashboardSamplePeriod_s);
-  advisory_ = std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_, *limiter_, *reloads_);
+  advisory_ =
+      std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_, *limiter_, *reloads_);
   recomputation_ =
       std::make_unique<RecomputationServiceImpl>(config_, *store_, *metrics_, *limiter_);
 

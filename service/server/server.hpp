@@ -35,7 +35,7 @@ struct ServerConfig {
   std::string modelsDir;
   std::size_t maxModelBytes = 16u << 20;
   int maxStreamsPerClient = 8;                    // concurrent StreamAdvisories per client address
-  int maxWatchesPerClient = 16;                   // concurrent WatchRecomputation per client address
+  int maxWatchesPerClient = 16;                   // concurrent WatchRecomputation per client
   int maxWatches = 256;                           // concurrent WatchRecomputation in all
   std::string tlsCertPath;                        // PEM; with tlsKeyPath enables TLS
   std::string tlsKeyPath;

@@ -113,7 +113,8 @@ void WatchHub::shutdown() {
     std::lock_guard lock(mutex_);
     if (!stopping_) {
       stopping_ = true;
-      for (Watch* w : watches_) w->finishLocked({grpc::StatusCode::UNAVAILABLE, "the server is stopping"});
+      for (Watch* w : watches_)
+        w->finishLocked({grpc::StatusCode::UNAVAILABLE, "the server is stopping"});
     }
   }
   cv_.notify_all();

@@ -29,7 +29,8 @@ class WatchHub {
 
   // A reactor that writes job `id` on each change until it ends (then OK), the client goes away,
   // or the hub shuts down (then UNAVAILABLE). `onDone` runs once the call is over.
-  grpc::ServerWriteReactor<v1::Recomputation>* open(const std::string& id, std::function<void()> onDone);
+  grpc::ServerWriteReactor<v1::Recomputation>* open(const std::string& id,
+                                                    std::function<void()> onDone);
   // Wakes the notifier now (a job changed).
   void notify();
   // Ends every watch with UNAVAILABLE and stops the thread; later opens are refused. Idempotent.

@@ -149,11 +149,13 @@ int connectLoopback(int port) {
 std::string httpGet(int port, const std::string& path) {
   const int fd = connectLoopback(port);
   if (fd < 0) return {};
-  const std::string req = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  const std::string req =
+      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
   (void)!write(fd, req.data(), req.size());
   std::string resp;
   char buf[65536];
-  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;) resp.append(buf, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;)
+    resp.append(buf, static_cast<std::size_t>(n));
   close(fd);
   const auto split = resp.find("\r\n\r\n");
   return split == std::string::npos ? std::string{} : resp.substr(split + 4);
@@ -195,7 +197,8 @@ TEST(ServiceHardening, ErrorDetailsAreBoundedWhateverTheRequestHolds) {
   grpc::ClientContext ctx;
   withDeadline(ctx);
   const grpc::Status st = stub->Recommend(&ctx, req, &resp);
-  ASSERT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << st.error_message().substr(0, 200);
+  ASSERT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+      << st.error_message().substr(0, 200);
   const auto v = violations(st);
   ASSERT_EQ(v.size(), 1u);
   EXPECT_EQ(v[0].field(), "controllable");
@@ -210,8 +213,8 @@ TEST(ServiceHardening, AStatusCarriesAtMostTwentyShortenedViolations) {
   for (int i = 0; i < 5000; ++i)
     problems.push_back({"frame.channels[" + std::to_string(i) + "]." + std::string(500, 'k'),
                         "unknown mnemonic '" + std::string(5000, 'v') + "'\n"});
-  const grpc::Status st = annulus::server::statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT,
-                                                                "", problems);
+  const grpc::Status st =
+      annulus::server::statusWithViolations(grpc::StatusCode::INVALID_ARGUMENT, "", problems);
   const auto v = violations(st);
   ASSERT_GE(v.size(), 10u);
   ASSERT_LE(v.size(), 21u);
@@ -262,13 +265,15 @@ TEST(ServiceHardening, ReloadErrorsNameThePathAndTheReasonNeverTheContents) {
   for (const std::string& p : outsidePaths) {
     const grpc::Status s = reload(server, p);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << p;
-    EXPECT_NE(text(s).find("outside the models directory"), std::string::npos) << p << ": " << text(s);
+    EXPECT_NE(text(s).find("outside the models directory"), std::string::npos)
+        << p << ": " << text(s);
     EXPECT_EQ(text(s).find("root:"), std::string::npos);
   }
   // A symbolic link inside that points out is outside too.
   fs::create_symlink("/etc/passwd", models / "link.json");
-  EXPECT_NE(text(reload(server, (models / "link.json").string())).find("outside the models directory"),
-            std::string::npos);
+  EXPECT_NE(
+      text(reload(server, (models / "link.json").string())).find("outside the models directory"),
+      std::string::npos);
   EXPECT_EQ(server.models().current()->info.path, kFixtureModel);
 }
 
@@ -304,8 +309,9 @@ TEST(ServiceHardening, ReloadRefusesFifosDevicesAndOversizedFilesAtOnce) {
   const grpc::Status big = reload(small, (models / "big.json").string());
   EXPECT_NE(big.error_message().find("larger than the 4096-byte limit"), std::string::npos)
       << big.error_message();
-  EXPECT_NE(reload(small, (models / "missing.json").string()).error_message().find("does not exist"),
-            std::string::npos);
+  EXPECT_NE(
+      reload(small, (models / "missing.json").string()).error_message().find("does not exist"),
+      std::string::npos);
 }
 
 // 4 + 5. Watches used to hold an OS thread each (2,000 watches, 2,020 threads) and leaked them
@@ -332,7 +338,8 @@ TEST(ServiceHardening, WatchesShareOneThreadAreLimitedPerClientAndEndOnShutdown)
     ASSERT_TRUE(readers.back()->Read(&first)) << i;
   }
   // The server's threads did not grow with the watches (the client's own are few and fixed).
-  EXPECT_LT(threadCount() - threadsBefore, 8) << "threads " << threadsBefore << " -> " << threadCount();
+  EXPECT_LT(threadCount() - threadsBefore, 8)
+      << "threads " << threadsBefore << " -> " << threadCount();
   {
     grpc::ClientContext ctx;
     withDeadline(ctx);
@@ -346,7 +353,8 @@ TEST(ServiceHardening, WatchesShareOneThreadAreLimitedPerClientAndEndOnShutdown)
   // Telemetry streams: two are admitted, the third is refused.
   auto adv = v1::AdvisoryService::NewStub(channel(*server));
   std::vector<std::unique_ptr<grpc::ClientContext>> sctx;
-  std::vector<std::unique_ptr<grpc::ClientReaderWriter<v1::StreamAdvisoriesRequest, v1::Advisory>>> streams;
+  std::vector<std::unique_ptr<grpc::ClientReaderWriter<v1::StreamAdvisoriesRequest, v1::Advisory>>>
+      streams;
   for (int i = 0; i < 3; ++i) {
     sctx.push_back(std::make_unique<grpc::ClientContext>());
     withDeadline(*sctx.back(), 60);
@@ -456,14 +464,16 @@ TEST(ServiceHardening, MalformedBodiesAreInvalidArgumentCountedAndNotLogged) {
   close(fd);
   for (const auto& st : results) {
     EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << st.error_message();
-    EXPECT_NE(st.error_message().find("not a valid protobuf"), std::string::npos) << st.error_message();
+    EXPECT_NE(st.error_message().find("not a valid protobuf"), std::string::npos)
+        << st.error_message();
   }
   EXPECT_EQ(annulus::test::readFile(log).find("libprotobuf ERROR"), std::string::npos)
       << annulus::test::readFile(log);
   const std::string metrics = httpGet(server.metricsPort(), "/metrics");
   for (const std::string method : {"Predict", "GetModel", "GetRecomputation"}) {
-    const std::regex line("grpc_server_handled_total\\{[^}]*grpc_code=\"InvalidArgument\"[^}]*grpc_method=\"" +
-                          method + "\"[^}]*\\} 3");
+    const std::regex line(
+        "grpc_server_handled_total\\{[^}]*grpc_code=\"InvalidArgument\"[^}]*grpc_method=\"" +
+        method + "\"[^}]*\\} 3");
     EXPECT_TRUE(std::regex_search(metrics, line)) << method;
   }
 }
@@ -562,8 +572,9 @@ TEST(ServiceHardening, ServeTokenFileWithCrlfAcceptsTheToken) {
   const std::string text = annulus::test::readFile(ready);
   const auto at = text.find("\"grpc_port\":");
   ASSERT_NE(at, std::string::npos) << text;
-  auto stub = v1::AdvisoryService::NewStub(grpc::CreateChannel(
-      "127.0.0.1:" + std::to_string(std::stoi(text.substr(at + 12))), grpc::InsecureChannelCredentials()));
+  auto stub = v1::AdvisoryService::NewStub(
+      grpc::CreateChannel("127.0.0.1:" + std::to_string(std::stoi(text.substr(at + 12))),
+                          grpc::InsecureChannelCredentials()));
   v1::ReloadModelRequest req;
   v1::ReloadModelResponse resp;
   grpc::ClientContext ctx;
@@ -601,7 +612,8 @@ TEST(ServiceHardening, RecomputationMetricsHaveOneSpellingAndTheDashboardReadsTh
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
   const std::string metrics = httpGet(server.metricsPort(), "/metrics");
-  EXPECT_NE(metrics.find("annulus_recomputations{state=\"running\"} 1"), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("annulus_recomputations{state=\"running\"} 1"), std::string::npos)
+      << metrics;
   EXPECT_NE(metrics.find("annulus_recomputations{state=\"queued\"} 1"), std::string::npos);
   EXPECT_EQ(metrics.find("state=\"RUNNING\""), std::string::npos);
   EXPECT_EQ(metrics.find("state=\"QUEUED\""), std::string::npos);

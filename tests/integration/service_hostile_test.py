@@ -158,17 +158,16 @@ def main():
     model = os.path.join(models, "model.json")
     shutil.copy(os.path.join(args.source, "tests", "fixtures", "analytic-model.json"), model)
     proc, ports = start_server(args.cli, work, model)
-    token_path = os.path.join(work, "var", "token")
-    check(os.path.exists(token_path) and (os.stat(token_path).st_mode & 0o777) == 0o600,
-          "first start wrote the token file with mode 0600")
-    with open(token_path) as f:
-        token = f.read().strip()
-    md = (("authorization", "Bearer " + token),)
     target = "127.0.0.1:%d" % ports["grpc_port"]
     channel = grpc.insecure_channel(target)
     predict = raw_unary(channel, ADV + "Predict")
     good = field_bytes(1, point(600))
     try:
+        token_path = os.path.join(work, "var", "token")
+        check(os.path.exists(token_path) and (os.stat(token_path).st_mode & 0o777) == 0o600,
+              "first start wrote the token file with mode 0600")
+        token = open(token_path).read().strip() if os.path.exists(token_path) else "none"
+        md = (("authorization", "Bearer " + token),)
         check(code_of(predict, good, timeout=5)[0] == grpc.StatusCode.OK, "Predict answers")
         code, _ = code_of(raw_unary(channel, ADV + "ReloadModel"), b"", timeout=5)
         check(code == grpc.StatusCode.UNAUTHENTICATED, "ReloadModel without the token: %s" % code.name)
@@ -223,9 +222,12 @@ def main():
             s.sendall(b"GET / HTTP/1.1\r\n")
             held.append(s)
         t0 = time.time()
-        with urllib.request.urlopen("http://127.0.0.1:%d/metrics" % ports["metrics_port"],
-                                    timeout=5) as r:
-            text = r.read().decode()
+        try:
+            with urllib.request.urlopen("http://127.0.0.1:%d/metrics" % ports["metrics_port"],
+                                        timeout=5) as r:
+                text = r.read().decode()
+        except OSError:
+            text = ""
         http_s = time.time() - t0
         check("grpc_server_handled_total" in text and http_s < 1.0,
               "/metrics answers with six half-open requests held (%.3f s)" % http_s)

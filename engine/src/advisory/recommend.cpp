@@ -163,7 +163,7 @@ void validate(const RecommendRequest& r) {
   rom::checkOperatingPoint(r.current, "current.", pl);
   const auto& fields = rom::operatingPointFields();
   auto range = [&](const char* key, const Range& rg) {
-    const rom::OperatingPointField& f = fields[static_cast<std::size_t>(rom::operatingPointFieldIndex(key))];
+    const auto& f = fields[static_cast<std::size_t>(rom::operatingPointFieldIndex(key))];
     const std::string name = std::string("limits.") + key;
     const bool a = pl.requireRange(name + ".min", rg.min, f.lo, f.hi, f.unit, f.loExclusive);
     const bool b = pl.requireRange(name + ".max", rg.max, f.lo, f.hi, f.unit, f.loExclusive);

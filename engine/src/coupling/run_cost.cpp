@@ -14,17 +14,17 @@ void checkRunCost(const Scenario& s, ProblemList& pl, const RunCostLimits& lim) 
                                            std::to_string(lim.maxElements) + " elements");
   const double end_s = s.simulation.endTime_s;
   if (end_s > lim.maxEndTime_s)
-    pl.add("scenario.simulation.end_time_s",
-           "value " + formatNumber(end_s) + " s exceeds the recomputation limit of " +
-               formatNumber(lim.maxEndTime_s) + " s simulated");
+    pl.add("scenario.simulation.end_time_s", "value " + formatNumber(end_s) +
+                                                 " s exceeds the recomputation limit of " +
+                                                 formatNumber(lim.maxEndTime_s) + " s simulated");
   // A tiny step or output interval costs as much as a long run: steps and rows are bounded too.
   const double dt_s = s.simulation.timeStep_s;
   if (dt_s > 0 && end_s / dt_s > lim.maxSteps)
     pl.add("scenario.simulation.time_step_s",
            "value " + formatNumber(dt_s) + " s gives " + formatNumber(std::round(end_s / dt_s)) +
                " steps over " + formatNumber(end_s) + " s; the recomputation limit is " +
-               formatNumber(lim.maxSteps) + " steps (time_step_s >= " +
-               formatNumber(end_s / lim.maxSteps) + " s)");
+               formatNumber(lim.maxSteps) +
+               " steps (time_step_s >= " + formatNumber(end_s / lim.maxSteps) + " s)");
   const double out_s = s.simulation.outputInterval_s;
   if (out_s > 0 && end_s / out_s > lim.maxOutputs)
     pl.add("scenario.simulation.output_interval_s",

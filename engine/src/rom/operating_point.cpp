@@ -30,7 +30,8 @@ const std::vector<OperatingPointField>& operatingPointFields() {
   return fields;
 }
 
-void checkOperatingPoint(const OperatingPoint& p, const std::string& prefix, ProblemList& problems) {
+void checkOperatingPoint(const OperatingPoint& p, const std::string& prefix,
+                         ProblemList& problems) {
   for (const auto& f : operatingPointFields())
     problems.requireRange(prefix + f.key, p.*(f.member), f.lo, f.hi, f.unit, f.loExclusive, false);
 }
