@@ -30,6 +30,45 @@ std::string readFile(const std::string& path, const std::string& what) {
   return ss.str();
 }
 
+// The keys of access and limits (auth, models_dir, max_model_bytes, max_*): true when `key` is
+// one of them, with the value stored in `c` or a problem recorded.
+bool readAccessKey(const std::string& key, const YAML::Node& value, ServerConfig& c,
+                   ProblemList& problems) {
+  if (key == "auth" || key == "models_dir") {
+    std::string text;
+    try {
+      text = value.as<std::string>();
+    } catch (const YAML::Exception&) {
+      problems.add(key, "must be a string");
+      return true;
+    }
+    if (key == "models_dir") c.modelsDir = text;
+    else if (const auto m = authModeFromString(text)) c.auth = *m;
+    else problems.add(key, "'" + text + "' is not one of none | mutating | all");
+    return true;
+  }
+  if (key != "max_model_bytes" && key != "max_streams_per_client" &&
+      key != "max_watches_per_client" && key != "max_watches")
+    return false;
+  try {
+    const long long v = value.as<long long>();
+    const long long hi = key == "max_model_bytes" ? (1ll << 30) : 100000;
+    if (v < 1 || v > hi) {
+      problems.add(key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
+    } else if (key == "max_model_bytes") {
+      c.maxModelBytes = static_cast<std::size_t>(v);
+    } else {
+      int& out = key == "max_streams_per_client"   ? c.maxStreamsPerClient
+                 : key == "max_watches_per_client" ? c.maxWatchesPerClient
+                                                   : c.maxWatches;
+      out = static_cast<int>(v);
+    }
+  } catch (const YAML::Exception&) {
+    problems.add(key, "must be an integer");
+  }
+  return true;
+}
+
 }  // namespace
 
 ServerConfig loadServerConfig(const std::string& path) {
@@ -67,31 +106,8 @@ ServerConfig loadServerConfig(const std::string& path) {
           problems.add(key, e.problems().front().message);
         }
       }
-    } else if (key == "auth") {
-      std::string mode;
-      str(key, mode);
-      if (const auto m = authModeFromString(mode)) c.auth = *m;
-      else problems.add(key, "'" + mode + "' is not one of none | mutating | all");
-    } else if (key == "models_dir") str(key, c.modelsDir);
-    else if (key == "max_model_bytes" || key == "max_streams_per_client" ||
-             key == "max_watches_per_client" || key == "max_watches") {
-      try {
-        const long long v = kv.second.as<long long>();
-        const long long hi = key == "max_model_bytes" ? (1ll << 30) : 100000;
-        if (v < 1 || v > hi) {
-          problems.add(key, "value " + std::to_string(v) + " must be in [1, " +
-                                std::to_string(hi) + "]");
-        } else if (key == "max_model_bytes") {
-          c.maxModelBytes = static_cast<std::size_t>(v);
-        } else {
-          int& out = key == "max_streams_per_client"   ? c.maxStreamsPerClient
-                     : key == "max_watches_per_client" ? c.maxWatchesPerClient
-                                                       : c.maxWatches;
-          out = static_cast<int>(v);
-        }
-      } catch (const YAML::Exception&) {
-        problems.add(key, "must be an integer");
-      }
+    } else if (readAccessKey(key, kv.second, c, problems)) {
+      // auth, models_dir, max_model_bytes, max_streams_per_client, max_watches*
     } else if (key == "max_message_bytes") {
       try {
         const long long v = kv.second.as<long long>();

@@ -720,3 +720,30 @@ TEST(ServiceHardening, MutatingCallsNeedTheGeneratedTokenByDefault) {
   EXPECT_FALSE(stream->Read(&a));
   EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED);
 }
+
+// The config file's keys of access and limits, and its token_file read as --token-file is.
+TEST(ServiceHardening, ConfigFileSetsAuthModelsDirAndLimits) {
+  const fs::path dir = freshDir("config");
+  std::ofstream(dir / "token", std::ios::binary) << "cfg-token\r\n";
+  std::ofstream(dir / "ok.yaml") << "auth: all\nmodels_dir: /srv/models\nmax_model_bytes: 1000\n"
+                                    "max_streams_per_client: 3\nmax_watches_per_client: 4\n"
+                                    "max_watches: 5\ntoken_file: "
+                                 << (dir / "token").string() << "\n";
+  const ServerConfig c = annulus::server::loadServerConfig((dir / "ok.yaml").string());
+  EXPECT_EQ(c.auth, AuthMode::All);
+  EXPECT_EQ(c.modelsDir, "/srv/models");
+  EXPECT_EQ(c.maxModelBytes, 1000u);
+  EXPECT_EQ(c.maxStreamsPerClient, 3);
+  EXPECT_EQ(c.maxWatchesPerClient, 4);
+  EXPECT_EQ(c.maxWatches, 5);
+  EXPECT_EQ(c.bearerToken, "cfg-token");
+  std::ofstream(dir / "bad.yaml") << "auth: sometimes\nmax_watches: 0\n";
+  try {
+    (void)annulus::server::loadServerConfig((dir / "bad.yaml").string());
+    FAIL() << "a bad config was accepted";
+  } catch (const annulus::InputError& e) {
+    std::vector<std::string> paths;
+    for (const auto& p : e.problems()) paths.push_back(p.path);
+    EXPECT_EQ(paths, (std::vector<std::string>{"auth", "max_watches"}));
+  }
+}
