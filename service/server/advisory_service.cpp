@@ -130,6 +130,53 @@ v1::RiskLevel riskToProto(RiskLevel level) {
   return tmp.resonance().level();
 }
 
+// The rig limits of a Recommend: with a `controllable` list only the listed setpoints move, each
+// within its band; the others are held at the point's value. Without one, the defaults.
+advisory::RigLimits limitsOf(const v1::RecommendRequest& req, const OperatingPoint& point,
+                             ProblemList& problems) {
+  advisory::RigLimits limits;
+  if (req.controllable_size() == 0) return limits;
+  // Four setpoints exist: a longer list is refused as a whole, before any per-entry work (a
+  // list of 100,000 would otherwise build as many problems only to throw most away).
+  constexpr int kMaxControllable = 16;
+  if (req.controllable_size() > kMaxControllable) {
+    problems.add("controllable", "has " + std::to_string(req.controllable_size()) +
+                                     " entries; at most " + std::to_string(kMaxControllable) +
+                                     " (one per setpoint: rotary_speed_rpm, flow_rate_L_min, "
+                                     "kinematic_viscosity_m2_s, density_kg_m3)");
+    return limits;
+  }
+  limits.rotarySpeed_rpm = {point.rotarySpeed_rpm, point.rotarySpeed_rpm};
+  limits.flowRate_L_min = {point.flowRate_L_min, point.flowRate_L_min};
+  limits.kinematicViscosity_m2_s = {point.kinematicViscosity_m2_s, point.kinematicViscosity_m2_s};
+  limits.density_kg_m3 = {point.density_kg_m3, point.density_kg_m3};
+  for (int i = 0; i < req.controllable_size(); ++i) {
+    const v1::SetpointBound& b = req.controllable(i);
+    const std::string path = "controllable[" + std::to_string(i) + "]";
+    const std::string& name = b.setpoint();
+    advisory::Range* range = name == "rotary_speed_rpm"           ? &limits.rotarySpeed_rpm
+                             : name == "flow_rate_L_min"          ? &limits.flowRate_L_min
+                             : name == "kinematic_viscosity_m2_s" ? &limits.kinematicViscosity_m2_s
+                             : name == "density_kg_m3"            ? &limits.density_kg_m3
+                                                                  : nullptr;
+    if (range == nullptr) {
+      std::string message = "'";
+      message.append(shorten(name, 64));
+      message.append("' is not controllable; one of rotary_speed_rpm, flow_rate_L_min, "
+                     "kinematic_viscosity_m2_s, density_kg_m3");
+      problems.add(path + ".setpoint", message);
+      continue;
+    }
+    const bool finite = problems.requireFinite(path + ".min", b.min()) &
+                        problems.requireFinite(path + ".max", b.max());
+    if (finite && (b.min() < 0 || b.max() < b.min()))
+      problems.add(path, "needs 0 <= min <= max, got [" + formatNumber(b.min()) + ", " +
+                             formatNumber(b.max()) + "]");
+    *range = {b.min(), b.max()};
+  }
+  return limits;
+}
+
 // The engine names the recommendation's inputs `current.*` and `limits.*`; the request calls
 // them `point.*` and `controllable`.
 std::vector<InputProblem> inRequestTerms(const std::vector<InputProblem>& problems) {
@@ -162,44 +209,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
   advisory::RecommendRequest r;
   r.current = point;
-  if (req->controllable_size() > 0) {
-    // Only the listed setpoints move; the others are held at their current value.
-    r.limits.rotarySpeed_rpm = {point.rotarySpeed_rpm, point.rotarySpeed_rpm};
-    r.limits.flowRate_L_min = {point.flowRate_L_min, point.flowRate_L_min};
-    r.limits.kinematicViscosity_m2_s = {point.kinematicViscosity_m2_s, point.kinematicViscosity_m2_s};
-    r.limits.density_kg_m3 = {point.density_kg_m3, point.density_kg_m3};
-  }
-  // Four setpoints exist: a longer list is refused as a whole, before any per-entry work (a
-  // list of 100,000 would otherwise build as many problems only to throw most away).
-  constexpr int kMaxControllable = 16;
-  if (req->controllable_size() > kMaxControllable) {
-    problems.add("controllable", "has " + std::to_string(req->controllable_size()) +
-                                     " entries; at most " + std::to_string(kMaxControllable) +
-                                     " (one per setpoint: rotary_speed_rpm, flow_rate_L_min, "
-                                     "kinematic_viscosity_m2_s, density_kg_m3)");
-    return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
-  }
-  for (int i = 0; i < req->controllable_size(); ++i) {
-    const v1::SetpointBound& b = req->controllable(i);
-    const std::string path = "controllable[" + std::to_string(i) + "]";
-    advisory::Range* range = b.setpoint() == "rotary_speed_rpm"           ? &r.limits.rotarySpeed_rpm
-                             : b.setpoint() == "flow_rate_L_min"          ? &r.limits.flowRate_L_min
-                             : b.setpoint() == "kinematic_viscosity_m2_s" ? &r.limits.kinematicViscosity_m2_s
-                             : b.setpoint() == "density_kg_m3"            ? &r.limits.density_kg_m3
-                                                                          : nullptr;
-    if (range == nullptr) {
-      std::string message = "'";
-      message.append(b.setpoint(), 0, 64);
-      message.append("' is not controllable; one of rotary_speed_rpm, flow_rate_L_min, "
-                     "kinematic_viscosity_m2_s, density_kg_m3");
-      problems.add(path + ".setpoint", message);
-      continue;
-    }
-    const bool finite = problems.requireFinite(path + ".min", b.min()) & problems.requireFinite(path + ".max", b.max());
-    if (finite && (b.min() < 0 || b.max() < b.min()))
-      problems.add(path, "needs 0 <= min <= max, got [" + formatNumber(b.min()) + ", " + formatNumber(b.max()) + "]");
-    *range = {b.min(), b.max()};
-  }
+  r.limits = limitsOf(*req, point, problems);
   problems.requireRange("max_deviation_angle_deg", req->max_deviation_angle_deg(), 0.0, 180.0, "deg");
   if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
   const auto model = store_.current();
