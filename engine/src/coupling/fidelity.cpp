@@ -30,6 +30,9 @@ std::string choices(const Table& table) {
 
 }  // namespace
 
+std::string fidelityNames() { return choices(kFidelityNames); }
+std::string fluidCouplingNames() { return choices(kFluidCouplingNames); }
+
 const char* toString(Fidelity f) {
   for (const auto& [value, name] : kFidelityNames)
     if (value == f) return name;

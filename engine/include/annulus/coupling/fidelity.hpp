@@ -21,6 +21,10 @@ enum class Fidelity { AsGiven, Calibration, Standard, Fine, CalibrationFine };
 const char* toString(Fidelity f);  // as_given | calibration | standard | fine | calibration_fine
 const char* toString(FluidCoupling c);  // two-way | added-mass
 
+// Every name, "a | b | c", for messages.
+std::string fidelityNames();
+std::string fluidCouplingNames();
+
 // The value by its name; nothing when the name is none of them.
 std::optional<Fidelity> fidelityFromString(std::string_view name);
 std::optional<FluidCoupling> fluidCouplingFromString(std::string_view name);

@@ -4,6 +4,8 @@
 // block, with the CONTRACTS.md summary (returned as JSON text) and, when asked, the files
 // (timeseries.csv, contact_profile.csv, SVG plots, VTU snapshots of the strips).
 #include <functional>
+#include <optional>
+#include <string_view>
 #include <string>
 #include <vector>
 
