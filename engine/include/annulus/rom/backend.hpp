@@ -1,7 +1,8 @@
 #pragma once
 // Run backends: what produces one training run of the calibration. A backend maps a scenario to
-// the summary quantities of CONTRACTS.md `summary.json`. The coupled solver plugs in here later
-// (integrator: implement RunBackend and register it in makeRunBackend).
+// the summary quantities of CONTRACTS.md `summary.json`: the two-way coupled solver ("coupled"),
+// the drill-string dynamics with the fluid as added mass ("structure"), or closed-form functions
+// for tests ("analytic"); makeRunBackend makes each by name.
 #include <memory>
 #include <string>
 
