@@ -112,6 +112,11 @@ const std::vector<UnitDef>& table() {
       {"m/h", Q::Velocity, 1.0 / 3600.0, true},
       {"ft/min", Q::Velocity, kFoot_m / 60.0, true},
       {"ft/h", Q::Velocity, kFoot_m / 3600.0, true},
+      // mass (on force channels read as weight, channelToSI)
+      {"kg", Q::Mass, 1.0, true},
+      {"t", Q::Mass, 1e3, true},
+      {"lbm", Q::Mass, kLbm_kg, true},
+      {"klbm", Q::Mass, 1e3 * kLbm_kg, true},
   };
   return t;
 }
@@ -137,6 +142,7 @@ const char* quantityName(Quantity q) {
     case Quantity::Length: return "length";
     case Quantity::YieldStress: return "yield stress";
     case Quantity::Velocity: return "velocity";
+    case Quantity::Mass: return "mass";
   }
   return "?";
 }
@@ -154,6 +160,7 @@ const char* siUnit(Quantity q) {
     case Quantity::Length: return "m";
     case Quantity::YieldStress: return "Pa";
     case Quantity::Velocity: return "m/s";
+    case Quantity::Mass: return "kg";
   }
   return "?";
 }
@@ -204,6 +211,7 @@ const std::vector<Channel>& channels() {
       {"PV", "plastic viscosity", Q::DynamicViscosity, "mPa.s", "cP"},
       {"YP", "yield point", Q::YieldStress, "Pa", "lbf/100ft2"},
       {"DBTM", "bit depth (measured)", Q::Length, "m", "ft"},
+      {"BPOS", "block position", Q::Length, "m", "ft"},
       {"DMEA", "hole depth (measured)", Q::Length, "m", "ft"},
       {"ROPA", "rate of penetration (average)", Q::Velocity, "m/h", "ft/h"},
   };
@@ -228,6 +236,11 @@ double channelToSI(std::string_view mnemonic, double value, std::string_view uni
   if (!std::isfinite(value))
     throw InputError(path + ".value", "value " + formatNumber(value) + " for " +
                                           std::string(mnemonic) + " is not a finite number");
+  if (ch->quantity == Quantity::Force) {
+    for (const auto& u : table())
+      if (u.quantity == Quantity::Mass && u.symbol == unit)
+        return value * u.factorToSI * kStandardGravity_m_s2;
+  }
   return toSI(value, unit, ch->quantity, path + ".unit");
 }
 

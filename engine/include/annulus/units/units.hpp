@@ -19,7 +19,12 @@ enum class Quantity {
   Length,              // m
   YieldStress,         // Pa
   Velocity,            // m/s
+  Mass,                // kg (read as weight on force channels, see channelToSI)
 };
+
+// Standard acceleration of gravity (CGPM 1901, exact): a mass unit on a force channel (hookload
+// or WOB in t, kg, klbm, as rigs report them) means the weight of that mass, m g0.
+inline constexpr double kStandardGravity_m_s2 = 9.80665;
 
 const char* quantityName(Quantity q);  // "rotary speed", "force", ...
 const char* siUnit(Quantity q);        // "rad/s", "N", ...
@@ -46,7 +51,8 @@ const std::vector<Channel>& channels();
 // nullptr when unknown.
 const Channel* findChannel(std::string_view mnemonic);
 // Converts a telemetry value of `mnemonic` given in `unit` to SI; InputError names
-// "<path>.mnemonic" or "<path>.unit" when either is wrong.
+// "<path>.mnemonic" or "<path>.unit" when either is wrong. On a force channel a mass unit
+// (t, kg, klbm, lbm) is read as the weight of that mass: value x factor x kStandardGravity_m_s2.
 double channelToSI(std::string_view mnemonic, double value, std::string_view unit,
                    const std::string& path = "telemetry");
 

@@ -1,0 +1,193 @@
+#include "annulus/telemetry/pipeline.hpp"
+
+#include <cmath>
+
+#include "annulus/core/error.hpp"
+#include "annulus/rom/operating_point.hpp"
+#include "annulus/units/units.hpp"
+
+namespace annulus::telemetry {
+
+namespace {
+
+using units::Quantity;
+
+struct Idx {
+  std::size_t rpma, woba, mfia, sppa, mdia, pv, tqa, dbtm, dmea, hkla;
+};
+
+const Idx& idx() {
+  static const Idx i{*channelIndex("RPMA"), *channelIndex("WOBA"), *channelIndex("MFIA"),
+                     *channelIndex("SPPA"), *channelIndex("MDIA"), *channelIndex("PV"),
+                     *channelIndex("TQA"),  *channelIndex("DBTM"), *channelIndex("DMEA"),
+                     *channelIndex("HKLA")};
+  return i;
+}
+
+std::string shortNumber(double x) { return formatNumber(std::round(x * 10.0) / 10.0); }
+
+}  // namespace
+
+std::string firstNonFiniteField(const Prediction& p) {
+  const std::pair<const char*, const Estimate*> estimates[] = {
+      {"friction_torque_Nm", &p.frictionTorque_Nm},
+      {"deviation_angle_deg", &p.deviationAngle_deg},
+      {"sfed_J_per_m", &p.sfed_J_per_m},
+      {"tree_J", &p.tree_J},
+      {"contact_force_N", &p.contactForce_N}};
+  for (const auto& [name, e] : estimates)
+    if (!std::isfinite(e->mean) || !std::isfinite(e->std)) return name;
+  if (!std::isfinite(p.uncertaintyWidening)) return "uncertainty_widening";
+  for (std::size_t i = 0; i < p.modes.size(); ++i)
+    if (!std::isfinite(p.modes[i].frequency_Hz)) return "modes[" + std::to_string(i) + "]";
+  const ResonanceRisk& r = p.risk;
+  if (!std::isfinite(r.score) || !std::isfinite(r.margin) ||
+      !std::isfinite(r.nearestModeFrequency_Hz) || !std::isfinite(r.nearestExcitationFrequency_Hz))
+    return "resonance";
+  for (const RpmWindow& w : r.safeRpmWindows)
+    if (!std::isfinite(w.from_rpm) || !std::isfinite(w.to_rpm)) return "resonance.safe_rpm_windows";
+  return {};
+}
+
+void validate(const StreamSettings& s) {
+  ProblemList p;
+  p.requireRange("interval_s", s.interval_s, 0.0, 3600.0, "s");
+  p.requireRange("seal_torque_Nm", s.sealTorque_Nm, 0.0, 1e5, "N m");
+  p.requireRange("bit_friction_coefficient", s.bitFrictionCoefficient, 0.0, 2.0, "");
+  p.requireRange("bit_radius_m", s.bitRadius_m, 0.0, 1.0, "m");
+  p.requireRange("friction_drift_threshold", s.trend.driftThreshold, 0.0, 1.0, "");
+  p.requireRange("friction_baseline_frames", s.trend.baselineSamples, 1.0, 1e4, "");
+  p.requireRange("friction_smoothing", s.trend.smoothing, 0.0, 1.0, "", true);
+  p.throwIfAny();
+  rom::validateOperatingPoint(s.base);
+}
+
+Pipeline::Pipeline(TelemetryConfig config, StreamSettings settings)
+    : config_(std::move(config)),
+      settings_(settings),
+      conditioner_(config_.conditioning, config_.maxIssuesPerAdvisory),
+      rigState_(config_.rigState),
+      window_(config_.friction),
+      trend_(settings.trend) {
+  validate(settings_);
+}
+
+// Channels override the base point; PV becomes the Newtonian kinematic viscosity PV / rho (the
+// model takes a Newtonian fluid, PHYSICS.md sec. 1; PV is the Bingham high-shear limit).
+OperatingPoint Pipeline::operatingPoint(const ConditionedFrame& f) const {
+  const Idx& i = idx();
+  const auto& v = f.value_SI;
+  OperatingPoint p = settings_.base;
+  if (v[i.rpma]) p.rotarySpeed_rpm = units::fromSI(*v[i.rpma], "rpm", Quantity::RotarySpeed);
+  if (v[i.woba]) p.feedForce_N = *v[i.woba];
+  if (v[i.mfia]) p.flowRate_L_min = units::fromSI(*v[i.mfia], "L/min", Quantity::FlowRate);
+  if (v[i.sppa]) p.pumpPressure_Pa = *v[i.sppa];
+  if (v[i.mdia]) p.density_kg_m3 = *v[i.mdia];
+  if (v[i.pv] && p.density_kg_m3 > 0) p.kinematicViscosity_m2_s = *v[i.pv] / p.density_kg_m3;
+  return p;
+}
+
+void Pipeline::predict(Advisory& a, const Advisor& advisor) const {
+  try {
+    Prediction p = advisor.predict(a.point);
+    if (const std::string bad = firstNonFiniteField(p); !bad.empty()) {
+      a.predictionError = "the model gives a non-finite " + bad + " at this point";
+      return;
+    }
+    a.prediction = std::move(p);
+  } catch (const InputError& e) {
+    a.predictionError = std::string("the model cannot answer at this point: ") + e.what();
+  } catch (const std::exception& e) {
+    a.predictionError = std::string("prediction failed: ") + e.what();
+  }
+}
+
+void Pipeline::updateFriction(Advisory& a, const ConditionedFrame& f, const Advisor& advisor) {
+  const Idx& i = idx();
+  WindowSample s;
+  s.state = a.rigState;
+  if (f.fresh[i.rpma]) s.rotarySpeed_rpm = a.point.rotarySpeed_rpm;
+  if (f.fresh[i.tqa]) s.torque_Nm = *f.value_SI[i.tqa];
+  s.feedForce_N = a.point.feedForce_N;
+  const WindowVerdict v = window_.add(s);
+  friction_.latest.reset();
+  friction_.skippedReason = v.skippedReason;
+  if (!v.estimate) return;
+  advisory::FrictionMeasurement m;
+  m.point = a.point;
+  m.point.rotarySpeed_rpm = v.meanRotarySpeed_rpm;
+  m.point.feedForce_N = v.onBottom ? v.meanFeedForce_N : 0.0;
+  m.surfaceTorque_Nm = v.meanTorque_Nm;
+  m.sealTorque_Nm = settings_.sealTorque_Nm;
+  m.bitFrictionCoefficient = v.onBottom ? settings_.bitFrictionCoefficient : 0.0;
+  m.bitRadius_m = settings_.bitRadius_m;
+  advisory::FrictionEstimate e;
+  try {
+    e = advisor.estimateFriction(m);
+  } catch (const std::exception& err) {
+    friction_.skippedReason = std::string("friction estimate not possible: ") + err.what();
+    return;
+  }
+  if (!std::isfinite(e.frictionCoefficient) || !std::isfinite(e.lower95) ||
+      !std::isfinite(e.upper95)) {
+    friction_.skippedReason = "the friction estimate is not finite at this point";
+    return;
+  }
+  ++friction_.estimates;
+  friction_.latest = e;
+  friction_.newest = e;
+  if (!e.atBound) friction_.trend = trend_.add(e.frictionCoefficient);
+}
+
+bool Pipeline::due(const std::optional<std::int64_t>& t) const {
+  if (settings_.interval_s <= 0.0 || !emittedOnce_ || !t || !lastEmitted_ms_) return true;
+  return std::abs(static_cast<double>(*t - *lastEmitted_ms_)) >= 1e3 * settings_.interval_s;
+}
+
+void Pipeline::carryIssues(const ConditionedFrame& f) {
+  pendingOmitted_ += f.issuesOmitted;
+  for (const ChannelIssue& i : f.issues) {
+    if (pendingIssues_.size() < config_.maxIssuesPerAdvisory)
+      pendingIssues_.push_back(i);
+    else
+      ++pendingOmitted_;
+  }
+}
+
+Advisory Pipeline::process(const Frame& frame, const Advisor& advisor) {
+  const Idx& i = idx();
+  ++frames_;
+  const ConditionedFrame f = conditioner_.condition(frame);
+  Advisory a;
+  a.time_unix_ms = frame.time_unix_ms;
+  a.framesReceived = frames_;
+  a.point = operatingPoint(f);
+  a.rigState = rigState_.update(f);
+  if (f.fresh[i.tqa]) a.measuredTorque_Nm = f.value_SI[i.tqa];
+  a.bitDepth_m = f.value_SI[i.dbtm];
+  a.holeDepth_m = f.value_SI[i.dmea];
+  a.hookload_N = f.value_SI[i.hkla];
+  updateFriction(a, f, advisor);
+  a.friction = friction_;
+  carryIssues(f);
+  if (!due(frame.time_unix_ms)) return a;
+  a.emitted = true;
+  emittedOnce_ = true;
+  lastEmitted_ms_ = frame.time_unix_ms;
+  a.issues = std::move(pendingIssues_);
+  a.issuesOmitted = pendingOmitted_;
+  pendingIssues_.clear();
+  pendingOmitted_ = 0;
+  predict(a, advisor);
+  if (!a.prediction) a.notes.push_back("no prediction: " + a.predictionError);
+  if (a.prediction && a.measuredTorque_Nm) {
+    const Estimate& t = a.prediction->frictionTorque_Nm;
+    a.notes.push_back("measured torque (TQA) " + shortNumber(*a.measuredTorque_Nm) +
+                      " N m vs predicted friction torque " + shortNumber(t.mean) + " +- " +
+                      shortNumber(t.std) + " N m");
+  }
+  if (friction_.trend && friction_.trend->alert) a.notes.push_back(friction_.trend->message);
+  return a;
+}
+
+}  // namespace annulus::telemetry
