@@ -1,25 +1,24 @@
 #pragma once
-// Telemetry frames (WITS/WITSML mnemonic + value + Energistics unit) -> an SI operating point,
-// converted through the one units module (annulus/units/units.hpp).
-#include <optional>
+// The proto edge of the telemetry path: v1 messages <-> the engine pipeline's types
+// (annulus/telemetry/pipeline.hpp). No conditioning here; the engine does it for every source.
 #include <string>
-#include <vector>
 
-#include "annulus/advisory/types.hpp"
 #include "annulus/core/error.hpp"
+#include "annulus/telemetry/pipeline.hpp"
 #include "annulus/v1/advisory.pb.h"
 
 namespace annulus::server {
 
-struct FrameReading {
-  OperatingPoint point;                   // base point with the frame's channels applied
-  std::optional<double> measuredTorque_Nm;  // TQA, when sent
-  std::vector<std::string> notes;          // channels carried but not model inputs
-};
+telemetry::Frame fromProto(const v1::TelemetryFrame& frame);
 
-// Every bad channel is recorded in `problems` under "frame.channels[i]...": unknown mnemonic or
-// unit, non-finite value, a channel sent twice; the resulting point is range-checked too.
-FrameReading readFrame(const v1::TelemetryFrame& frame, const OperatingPoint& base,
-                       ProblemList& problems);
+// The stream's settings and telemetry map from its StreamConfig; every bad field is recorded in
+// `problems` under "config." (a malformed StreamConfig is the one thing that ends a stream).
+struct StreamSetup {
+  telemetry::TelemetryConfig telemetry;
+  telemetry::StreamSettings settings;
+};
+StreamSetup streamSetupFromProto(const v1::StreamConfig& config, ProblemList& problems);
+
+void toProto(const telemetry::Advisory& advisory, v1::Advisory* out);
 
 }  // namespace annulus::server

@@ -687,6 +687,7 @@ TEST(ServiceTest, StreamAdvisoriesTracksTheFrictionTrendAndAlertsOnDrift) {
   cfg.mutable_config()->set_seal_torque_nm(seal_Nm);
   cfg.mutable_config()->set_friction_baseline_frames(10);
   cfg.mutable_config()->set_friction_drift_threshold(0.05);
+  cfg.mutable_config()->set_friction_window_frames(1);  // one estimate per frame
   ASSERT_TRUE(stream->Write(cfg));
   for (int i = 0; i < 20; ++i) {
     v1::StreamAdvisoriesRequest f;
@@ -739,20 +740,33 @@ TEST(ServiceTest, StreamAdvisoriesTracksTheFrictionTrendAndAlertsOnDrift) {
   EXPECT_TRUE(contains(violatedFields(bst), "config.friction_smoothing")) << bst.error_message();
 }
 
-TEST(ServiceTest, StreamAdvisoriesRejectsUnknownMnemonicsAndUnitsByField) {
+// A rejected value never ends a stream: each bad channel is listed with its reason, the frame
+// is answered with the last good (or base) value, and the stream goes on.
+TEST(ServiceTest, StreamAdvisoriesListsRejectedChannelsAndKeepsStreaming) {
   Server server(testConfig("stream-bad"));
   auto stub = advisoryStub(server);
   const std::vector<std::tuple<std::string, double, std::string, std::string>> cases = {
-      {"XYZQ", 1.0, "rpm", "frame.channels[1].mnemonic"},
-      {"WOBA", 1.0, "furlong", "frame.channels[1].unit"},
-      {"WOBA", 1.0, "rpm", "frame.channels[1].unit"},
-      {"WOBA", std::numeric_limits<double>::quiet_NaN(), "kN", "frame.channels[1].value"},
-      {"RPMA", 1e6, "rpm", "frame.point.rotary_speed_rpm"}};
-  for (const auto& [m, v, u, field] : cases) {
-    grpc::ClientContext ctx;
-    withDeadline(ctx);
-    auto stream = stub->StreamAdvisories(&ctx);
+      {"XYZQ", 1.0, "rpm", "unknown_mnemonic"},
+      {"WOBA", 1.0, "furlong", "unknown_unit"},
+      {"WOBA", 1.0, "rpm", "unknown_unit"},
+      {"WOBA", std::numeric_limits<double>::quiet_NaN(), "kN", "null"},
+      {"WOBA", -999.25, "kN", "null"},
+      {"HKLA", 50.0, "t", ""},  // a mass unit on a force channel: weight, no issue
+      {"RPMA", -60.0, "rpm", "implausible"},
+      {"RPMA", 1e6, "rpm", "implausible"},
+      {"MDIA", 5.56, "g/cm3", "implausible"},
+      {"PV", 1e-300, "cP", "implausible"},
+      {"MFIA", 60.0, "L/min", "duplicate"}};
+  grpc::ClientContext ctx;
+  withDeadline(ctx, 10);
+  auto stream = stub->StreamAdvisories(&ctx);
+  v1::StreamAdvisoriesRequest cfg;
+  cfg.mutable_config()->mutable_base_point()->set_rotary_speed_rpm(300);
+  ASSERT_TRUE(stream->Write(cfg));
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const auto& [m, v, u, reason] = cases[k];
     v1::StreamAdvisoriesRequest f;
+    f.mutable_frame()->set_time_unix_ms(1'700'000'000'000 + 1000 * static_cast<std::int64_t>(k));
     auto* c0 = f.mutable_frame()->add_channels();
     c0->set_mnemonic("MFIA");
     c0->set_value(50);
@@ -761,15 +775,58 @@ TEST(ServiceTest, StreamAdvisoriesRejectsUnknownMnemonicsAndUnitsByField) {
     c1->set_mnemonic(m);
     c1->set_value(v);
     c1->set_unit(u);
-    stream->Write(f);
-    stream->WritesDone();
+    ASSERT_TRUE(stream->Write(f));
     v1::Advisory a;
-    while (stream->Read(&a)) {
+    ASSERT_TRUE(stream->Read(&a)) << m << " " << u;
+    EXPECT_TRUE(a.has_prediction()) << a.prediction_error();
+    EXPECT_NEAR(a.point().rotary_speed_rpm(), 300.0, 1e-9) << m;  // base point, never the glitch
+    EXPECT_NEAR(a.point().flow_rate_l_min(), 50.0, 1e-9) << m;
+    EXPECT_FALSE(a.rig_state().empty());
+    if (reason.empty()) {
+      EXPECT_EQ(a.channel_issues_size(), 0) << m;
+      continue;
     }
-    const grpc::Status st = stream->Finish();
-    EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << m << " " << u;
-    EXPECT_TRUE(contains(violatedFields(st), field)) << field << ": " << st.error_message();
+    ASSERT_EQ(a.channel_issues_size(), 1) << m << " " << u;
+    EXPECT_EQ(a.channel_issues(0).mnemonic(), m);
+    EXPECT_EQ(a.channel_issues(0).reason(), reason) << a.channel_issues(0).detail();
+    EXPECT_EQ(a.channel_issues(0).has_value(), std::isfinite(v));
   }
+  // 50,000 unknown mnemonics in one frame: a bounded list and a count of the rest.
+  v1::StreamAdvisoriesRequest big;
+  big.mutable_frame()->set_time_unix_ms(1'700'000'100'000);
+  for (int i = 0; i < 50'000; ++i) {
+    auto* c = big.mutable_frame()->add_channels();
+    std::string name = "Q";
+    name += std::to_string(i);
+    c->set_mnemonic(name);  // no value or unit: the frame stays under the 1 MiB message limit
+  }
+  ASSERT_TRUE(stream->Write(big));
+  v1::Advisory a;
+  ASSERT_TRUE(stream->Read(&a));
+  EXPECT_EQ(a.channel_issues_size(), 20);
+  // 50,000 unknown mnemonics, and MFIA and HKLA now stale (90 s past their last good value).
+  EXPECT_EQ(a.channel_issues_omitted(), 49'982u);
+  EXPECT_LT(a.ByteSizeLong(), 16'384u);
+  stream->WritesDone();
+  while (stream->Read(&a)) {
+  }
+  const grpc::Status st = stream->Finish();
+  EXPECT_TRUE(st.ok()) << st.error_message();
+
+  // Only a malformed StreamConfig ends a stream, naming the field.
+  grpc::ClientContext ctx2;
+  withDeadline(ctx2);
+  auto bad = stub->StreamAdvisories(&ctx2);
+  v1::StreamAdvisoriesRequest badCfg;
+  badCfg.mutable_config()->set_telemetry_yaml("ranges: {MDIA: {min: 3, max: 1, unit: g/cm3}}");
+  bad->Write(badCfg);
+  bad->WritesDone();
+  while (bad->Read(&a)) {
+  }
+  const grpc::Status bst = bad->Finish();
+  EXPECT_EQ(bst.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(bst.error_message().find("config.telemetry_yaml: ranges.MDIA"), std::string::npos)
+      << bst.error_message();
 }
 
 TEST(ServiceTest, MetricsEndpointExposesTheContractNamesAndPassesPromtool) {

@@ -75,8 +75,8 @@ TEST(TelemetryPipeline, AGlitchIsAnIssueTheHeldValueIsUsedAndTheFrameIsAnswered)
   EXPECT_DOUBLE_EQ(a.point.kinematicViscosity_m2_s, 1e-5);  // base point
   ASSERT_EQ(a.issues.size(), 3u);
   for (const auto& i : a.issues) EXPECT_EQ(i.reason, IssueReason::Implausible) << i.mnemonic;
-  EXPECT_NE(a.friction.skippedReason.find("rotary speed (RPMA)"), std::string::npos)
-      << a.friction.skippedReason;
+  // The held speed keeps the window going: frame 2 of 10.
+  EXPECT_NE(a.friction.skippedReason.find("2 of 10"), std::string::npos) << a.friction.skippedReason;
 }
 
 TEST(TelemetryPipeline, FramesBetweenAdvisoriesPassTheirIssuesOn) {

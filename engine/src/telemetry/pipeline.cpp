@@ -26,6 +26,22 @@ const Idx& idx() {
 
 std::string shortNumber(double x) { return formatNumber(std::round(x * 10.0) / 10.0); }
 
+// What the rig-state detector sees: the channels, and for rotary speed, WOB and flow without a
+// value the operating point used (the stream's base point describes the operation then).
+ConditionedFrame stateView(const ConditionedFrame& f, const OperatingPoint& p) {
+  const Idx& i = idx();
+  ConditionedFrame v;
+  v.time_unix_ms = f.time_unix_ms;
+  v.value_SI = f.value_SI;
+  v.fresh = f.fresh;
+  if (!v.value_SI[i.rpma])
+    v.value_SI[i.rpma] = units::toSI(p.rotarySpeed_rpm, "rpm", Quantity::RotarySpeed);
+  if (!v.value_SI[i.woba]) v.value_SI[i.woba] = p.feedForce_N;
+  if (!v.value_SI[i.mfia])
+    v.value_SI[i.mfia] = units::toSI(p.flowRate_L_min, "L/min", Quantity::FlowRate);
+  return v;
+}
+
 }  // namespace
 
 std::string firstNonFiniteField(const Prediction& p) {
@@ -106,7 +122,7 @@ void Pipeline::updateFriction(Advisory& a, const ConditionedFrame& f, const Advi
   const Idx& i = idx();
   WindowSample s;
   s.state = a.rigState;
-  if (f.fresh[i.rpma]) s.rotarySpeed_rpm = a.point.rotarySpeed_rpm;
+  s.rotarySpeed_rpm = a.point.rotarySpeed_rpm;
   if (f.fresh[i.tqa]) s.torque_Nm = *f.value_SI[i.tqa];
   s.feedForce_N = a.point.feedForce_N;
   const WindowVerdict v = window_.add(s);
@@ -162,7 +178,7 @@ Advisory Pipeline::process(const Frame& frame, const Advisor& advisor) {
   a.time_unix_ms = frame.time_unix_ms;
   a.framesReceived = frames_;
   a.point = operatingPoint(f);
-  a.rigState = rigState_.update(f);
+  a.rigState = rigState_.update(stateView(f, a.point));
   if (f.fresh[i.tqa]) a.measuredTorque_Nm = f.value_SI[i.tqa];
   a.bitDepth_m = f.value_SI[i.dbtm];
   a.holeDepth_m = f.value_SI[i.dmea];

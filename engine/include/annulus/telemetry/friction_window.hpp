@@ -14,7 +14,7 @@ namespace annulus::telemetry {
 
 struct WindowSample {
   RigState state = RigState::Unknown;
-  std::optional<double> rotarySpeed_rpm;  // fresh RPMA this frame
+  std::optional<double> rotarySpeed_rpm;  // the rotary speed used for this frame
   std::optional<double> torque_Nm;        // fresh TQA this frame
   double feedForce_N = 0.0;
 };
