@@ -33,6 +33,15 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+# pugixml (Debian libpugixml-dev) reads WITSML logs: its CMake package, else the library itself.
+find_package(pugixml CONFIG QUIET)
+if(NOT TARGET pugixml::pugixml)
+  find_library(ANNULUS_PUGIXML_LIBRARY pugixml REQUIRED)
+  find_path(ANNULUS_PUGIXML_INCLUDE pugixml.hpp REQUIRED)
+  add_library(pugixml::pugixml UNKNOWN IMPORTED)
+  set_target_properties(pugixml::pugixml PROPERTIES IMPORTED_LOCATION ${ANNULUS_PUGIXML_LIBRARY}
+    INTERFACE_INCLUDE_DIRECTORIES ${ANNULUS_PUGIXML_INCLUDE})
+endif()
 find_package(OpenMP)
 # MPI (OpenMPI on Debian: libopenmpi-dev openmpi-bin) is optional: without it the build is serial.
 set(ANNULUS_ENGINE_MPI OFF)

@@ -19,7 +19,7 @@ PACKAGES=(
   libgrpc++-dev libgrpc-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libcivetweb-dev
+  libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libcivetweb-dev libpugixml-dev
   python3-grpcio python3-protobuf python3-grpc-tools prometheus chromium fonts-dejavu-core
   slurmctld slurmd slurm-client munge
   libopenmpi-dev openmpi-bin

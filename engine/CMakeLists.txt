@@ -35,7 +35,8 @@ target_include_directories(annulus_engine PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(annulus_engine
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:annulus_warnings> yaml-cpp nlohmann_json::nlohmann_json SuiteSparse::cholmod)
+  PRIVATE $<BUILD_INTERFACE:annulus_warnings> yaml-cpp nlohmann_json::nlohmann_json SuiteSparse::cholmod
+          pugixml::pugixml)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(annulus_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()

@@ -97,8 +97,9 @@ void Conditioner::accept(const RawChannel& c, std::size_t idx, ConditionedFrame&
   };
   if (out.fresh[idx])
     return issue(IssueReason::Duplicate, "a second value in one frame; the first is used");
+  if (c.sourceNull)
+    return issue(IssueReason::Null, "the source's null value (or text that is not a number)");
   if (!c.value) return issue(IssueReason::Null, "empty sample");
-  if (c.sourceNull) return issue(IssueReason::Null, "the source's null value");
   if (!std::isfinite(*c.value)) return issue(IssueReason::Null, "not a finite number");
   if (isNullSentinel(*c.value)) return issue(IssueReason::Null, "null sentinel");
   double si = 0.0;

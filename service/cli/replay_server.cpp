@@ -1,0 +1,130 @@
+#include "cli/replay_server.hpp"
+
+#include "annulus/core/error.hpp"
+
+#ifdef ANNULUS_HAVE_SERVER
+#include <grpcpp/grpcpp.h>
+
+#include "annulus/v1/advisory.grpc.pb.h"
+#include "cli/replay_record.hpp"
+#endif
+
+namespace annulus::cli {
+
+#ifdef ANNULUS_HAVE_SERVER
+namespace {
+
+void toProto(const OperatingPoint& p, v1::OperatingPoint* out) {
+  out->set_rotary_speed_rpm(p.rotarySpeed_rpm);
+  out->set_feed_force_n(p.feedForce_N);
+  out->set_flow_rate_l_min(p.flowRate_L_min);
+  out->set_kinematic_viscosity_m2_s(p.kinematicViscosity_m2_s);
+  out->set_density_kg_m3(p.density_kg_m3);
+  out->set_friction_coefficient(p.frictionCoefficient);
+  out->set_formation_modulus_pa(p.formationModulus_Pa);
+  out->set_pump_pressure_pa(p.pumpPressure_Pa);
+}
+
+OperatingPoint fromProto(const v1::OperatingPoint& p) {
+  OperatingPoint o;
+  o.rotarySpeed_rpm = p.rotary_speed_rpm();
+  o.feedForce_N = p.feed_force_n();
+  o.flowRate_L_min = p.flow_rate_l_min();
+  o.kinematicViscosity_m2_s = p.kinematic_viscosity_m2_s();
+  o.density_kg_m3 = p.density_kg_m3();
+  o.frictionCoefficient = p.friction_coefficient();
+  o.formationModulus_Pa = p.formation_modulus_pa();
+  o.pumpPressure_Pa = p.pump_pressure_pa();
+  return o;
+}
+
+void fillFromProto(const v1::Advisory& a, ReplayRecord& r) {
+  r.rigState = a.rig_state();
+  r.point = fromProto(a.point());
+  if (a.has_prediction()) {
+    const auto& t = a.prediction().friction_torque_nm();
+    r.predictedTorque_Nm = Estimate{t.mean(), t.std()};
+    if (a.prediction().resonance().level() == v1::RISK_LEVEL_HIGH)
+      r.alerts.push_back("lateral resonance risk HIGH");
+    if (!a.prediction().in_envelope()) r.alerts.push_back("outside the calibrated envelope");
+  } else {
+    r.alerts.push_back("no prediction: " + a.prediction_error());
+  }
+  if (a.has_measured_torque_nm()) r.measuredTorque_Nm = a.measured_torque_nm();
+  if (a.friction_skipped_reason().empty() && a.has_friction_trend())
+    r.frictionEstimate = a.friction_trend().latest().mean();
+  r.frictionNote = a.friction_skipped_reason();
+  if (a.friction_trend().alert()) r.alerts.push_back(a.friction_trend().message());
+  for (const v1::ChannelIssue& i : a.channel_issues()) {
+    r.issues.push_back(describeIssue(
+        i.mnemonic(), i.reason(), i.has_value() ? std::optional<double>(i.value()) : std::nullopt,
+        i.unit(), i.detail()));
+    r.issueReasons.push_back(i.reason());
+  }
+  r.issuesOmitted = a.channel_issues_omitted();
+}
+
+class GrpcStream final : public RemoteStream {
+ public:
+  GrpcStream(const std::string& address, const OperatingPoint& base, const std::string& mapYaml)
+      : stub_(v1::AdvisoryService::NewStub(
+            grpc::CreateChannel(address, grpc::InsecureChannelCredentials()))),
+        stream_(stub_->StreamAdvisories(&ctx_)) {
+    v1::StreamAdvisoriesRequest cfg;
+    toProto(base, cfg.mutable_config()->mutable_base_point());
+    cfg.mutable_config()->set_telemetry_yaml(mapYaml);
+    if (!stream_->Write(cfg)) fail();
+  }
+  void answer(const telemetry::Frame& f, ReplayRecord& r) override {
+    v1::StreamAdvisoriesRequest req;
+    v1::TelemetryFrame* tf = req.mutable_frame();
+    tf->set_time_unix_ms(f.time_unix_ms.value_or(-1));
+    for (const telemetry::RawChannel& c : f.channels) {
+      v1::TelemetryChannel* pc = tf->add_channels();
+      pc->set_mnemonic(c.mnemonic);
+      pc->set_unit(c.unit);
+      if (c.value && !c.sourceNull)
+        pc->set_value(*c.value);
+      else
+        pc->set_empty(true);
+    }
+    v1::Advisory a;
+    if (!stream_->Write(req) || !stream_->Read(&a)) fail();
+    fillFromProto(a, r);
+  }
+  void finish() override {
+    stream_->WritesDone();
+    v1::Advisory a;
+    while (stream_->Read(&a)) {
+    }
+    const grpc::Status s = stream_->Finish();
+    if (!s.ok()) throw std::runtime_error("StreamAdvisories ended: " + s.error_message());
+  }
+
+ private:
+  [[noreturn]] void fail() {
+    const grpc::Status s = stream_->Finish();
+    if (s.error_code() == grpc::StatusCode::INVALID_ARGUMENT)
+      throw InputError("--server", "the server refused the stream: " + s.error_message());
+    throw std::runtime_error("StreamAdvisories failed: " + s.error_message());
+  }
+  grpc::ClientContext ctx_;
+  std::unique_ptr<v1::AdvisoryService::Stub> stub_;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::StreamAdvisoriesRequest, v1::Advisory>> stream_;
+};
+
+}  // namespace
+
+std::unique_ptr<RemoteStream> openRemoteStream(const std::string& address,
+                                               const OperatingPoint& base,
+                                               const std::string& mapYaml) {
+  return std::make_unique<GrpcStream>(address, base, mapYaml);
+}
+#else
+std::unique_ptr<RemoteStream> openRemoteStream(const std::string&, const OperatingPoint&,
+                                               const std::string&) {
+  throw InputError("--server", "this build of annulus has no gRPC client (ANNULUS_BUILD_SERVICE)");
+}
+#endif
+
+}  // namespace annulus::cli
