@@ -119,7 +119,7 @@ Metrics::Metrics()
                        .Register(*registry_)),
       telemetryFrames(prometheus::BuildCounter()
                           .Name("annulus_telemetry_frames_total")
-                          .Help("Telemetry frames received on StreamAdvisories.")
+                          .Help("Telemetry frames received, by source (grpc: StreamAdvisories).")
                           .Register(*registry_)),
       predict(*this, "annulus.v1.AdvisoryService", "Predict", "unary"),
       recommend(*this, "annulus.v1.AdvisoryService", "Recommend", "unary"),
@@ -140,7 +140,7 @@ Metrics::Metrics()
                                     1, 5, 15, 60, 300, 900, 3600, 14400});
   reloadOk_ = &modelReloads.Add({{"result", "ok"}});
   reloadFailed_ = &modelReloads.Add({{"result", "rejected"}});
-  telemetryFrames.Add({});
+  telemetryFrames.Add({{"source", "grpc"}});
 }
 
 void Metrics::recordPrediction(const Prediction& p, double seconds) {

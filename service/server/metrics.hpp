@@ -17,6 +17,7 @@
 #include <string>
 
 #include "annulus/advisory/types.hpp"
+#include "server/telemetry_metrics.hpp"
 
 namespace annulus::server {
 
@@ -80,7 +81,8 @@ class Metrics {
   prometheus::Family<prometheus::Histogram>& recomputationDuration;
   prometheus::Family<prometheus::Gauge>& modelInfo;
   prometheus::Family<prometheus::Counter>& modelReloads;
-  prometheus::Family<prometheus::Counter>& telemetryFrames;
+  prometheus::Family<prometheus::Counter>& telemetryFrames;  // {source}: grpc, wits0
+  TelemetryMetrics telemetry{*registry_};
 
   // Methods of the services (fixed set).
   MethodMetrics predict, recommend, streamAdvisories, estimateFriction, listModels, getModel,

@@ -9,6 +9,7 @@
 
 #include "server/advisory_service.hpp"
 #include "server/telemetry.hpp"
+#include "server/telemetry_metrics.hpp"
 #include "server/validation.hpp"
 
 namespace annulus::server {
@@ -20,7 +21,8 @@ class AdvisoryStream final
   AdvisoryStream(AdvisoryServiceImpl& service, grpc::CallbackServerContext* ctx)
       : service_(service),
         timer_(service.metrics().streamAdvisories),
-        frames_(&service.metrics().telemetryFrames.Add({})) {
+        frames_(&service.metrics().telemetryFrames.Add({{"source", "grpc"}})),
+        rigState_(service.metrics().telemetry) {
     (void)ctx;
     StartRead(&request_);
   }
@@ -40,6 +42,8 @@ class AdvisoryStream final
       pipeline_.emplace(telemetry::defaultTelemetryConfig(), telemetry::StreamSettings{});
     const auto start = std::chrono::steady_clock::now();
     const telemetry::Advisory a = pipeline_->process(fromProto(request_.frame()), *model->advisor);
+    rigState_.update(a.rigState);
+    service_.metrics().telemetry.record(a);
     if (!a.emitted) return StartRead(&request_);
     if (a.prediction) {
       const double seconds =
@@ -91,6 +95,7 @@ class AdvisoryStream final
   v1::StreamAdvisoriesRequest request_;
   v1::Advisory response_;
   std::optional<telemetry::Pipeline> pipeline_;
+  RigStateTracker rigState_;
   grpc::Status finalStatus_;
   std::atomic<bool> cancelled_{false};
 };

@@ -812,6 +812,14 @@ TEST(ServiceTest, StreamAdvisoriesListsRejectedChannelsAndKeepsStreaming) {
   }
   const grpc::Status st = stream->Finish();
   EXPECT_TRUE(st.ok()) << st.error_message();
+  // The issues by bounded labels (unknown names under "other"), and frames by source.
+  const std::string metrics = httpGet(server.metricsPort(), "/metrics");
+  for (const char* series :
+       {"annulus_channel_issues_total{mnemonic=\"RPMA\",reason=\"implausible\"} 2",
+        "annulus_channel_issues_total{mnemonic=\"other\",reason=\"unknown_mnemonic\"} 21",
+        "annulus_telemetry_frames_total{source=\"grpc\"} 12", "annulus_rig_state{state=\"IDLE\"} 0"})
+    EXPECT_NE(metrics.find(series), std::string::npos) << series;
+  EXPECT_EQ(metrics.find("mnemonic=\"Q1"), std::string::npos);
 
   // Only a malformed StreamConfig ends a stream, naming the field.
   grpc::ClientContext ctx2;

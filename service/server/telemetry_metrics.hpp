@@ -1,0 +1,52 @@
+#pragma once
+// Telemetry series (CONTRACTS.md "Metrics"): annulus_channel_issues_total{mnemonic,reason}, the
+// mnemonic label bounded to the known channels plus "other", and annulus_rig_state{state}, the
+// number of open telemetry streams in each rig state.
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/registry.h>
+
+#include <array>
+
+#include "annulus/telemetry/pipeline.hpp"
+
+namespace annulus::server {
+
+class TelemetryMetrics {
+ public:
+  explicit TelemetryMetrics(prometheus::Registry& registry);
+  // The issues of one advisory, and the stream's move from `previous` to its state (nothing:
+  // the stream's first frame).
+  void record(const telemetry::Advisory& a);
+  void enter(telemetry::RigState s);
+  void leave(telemetry::RigState s);
+
+ private:
+  prometheus::Family<prometheus::Counter>& issues_;
+  prometheus::Family<prometheus::Gauge>& rigState_;
+  std::array<prometheus::Gauge*, telemetry::kRigStateCount> states_{};
+};
+
+// Follows one stream's rig state in the gauge; leaves it when the stream ends.
+class RigStateTracker {
+ public:
+  explicit RigStateTracker(TelemetryMetrics& m) : m_(m) {}
+  ~RigStateTracker() {
+    if (current_) m_.leave(*current_);
+  }
+  RigStateTracker(const RigStateTracker&) = delete;
+  RigStateTracker& operator=(const RigStateTracker&) = delete;
+  void update(telemetry::RigState s) {
+    if (current_ == s) return;
+    if (current_) m_.leave(*current_);
+    m_.enter(s);
+    current_ = s;
+  }
+
+ private:
+  TelemetryMetrics& m_;
+  std::optional<telemetry::RigState> current_;
+};
+
+}  // namespace annulus::server
