@@ -33,20 +33,20 @@ class RigStateTracker {
  public:
   explicit RigStateTracker(TelemetryMetrics& m) : m_(m) {}
   ~RigStateTracker() {
-    if (current_) m_.leave(*current_);
+    if (current_ >= 0) m_.leave(static_cast<telemetry::RigState>(current_));
   }
   RigStateTracker(const RigStateTracker&) = delete;
   RigStateTracker& operator=(const RigStateTracker&) = delete;
   void update(telemetry::RigState s) {
-    if (current_ == s) return;
-    if (current_) m_.leave(*current_);
+    if (current_ == static_cast<int>(s)) return;
+    if (current_ >= 0) m_.leave(static_cast<telemetry::RigState>(current_));
     m_.enter(s);
-    current_ = s;
+    current_ = static_cast<int>(s);
   }
 
  private:
   TelemetryMetrics& m_;
-  std::optional<telemetry::RigState> current_;
+  int current_ = -1;  // the RigState entered, -1 before the first frame
 };
 
 }  // namespace annulus::server
