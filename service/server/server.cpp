@@ -15,6 +15,7 @@
 #include "server/http_server.hpp"
 #include "server/recomputation_service.hpp"
 #include "server/metrics.hpp"
+#include "server/wits0_adapter.hpp"
 
 namespace annulus::server {
 namespace {
@@ -108,13 +109,15 @@ ServerConfig loadServerConfig(const std::string& path) {
       } catch (const YAML::Exception&) {
         problems.add(key, "must be a number of seconds");
       }
+    } else if (key == "wits0") {
+      c.wits0 = parseWits0Config(kv.second, problems);
     } else {
       problems.add(key, "unknown key; known: listen, metrics, model, data_dir, token_file, "
                         "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
                         "recomputation_queue_capacity, recomputation_threads, recomputation_niceness, "
                         "recomputation_executor, slurm_shared_dir, "
                         "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
-                        "slurm_cpus_per_task, slurm_poll_interval_s");
+                        "slurm_cpus_per_task, slurm_poll_interval_s, wits0");
     }
   }
   problems.throwIfAny();
@@ -169,6 +172,14 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
       throw;
     }
   }
+  if (config_.wits0.enabled) {
+    try {
+      wits0_ = std::make_unique<Wits0Adapter>(config_.wits0, *store_, *metrics_);
+    } catch (...) {
+      shutdown(std::chrono::milliseconds(0));
+      throw;
+    }
+  }
 }
 
 Server::~Server() { shutdown(std::chrono::milliseconds(0)); }
@@ -189,6 +200,7 @@ void Server::shutdown(std::chrono::milliseconds drain) {
   if (recomputation_) recomputation_->shutdown();
   if (shutDown_) return;
   shutDown_ = true;
+  wits0_.reset();  // stops the EDR link before the model and metrics go
   if (server_) {
     // Health first, so load balancers stop sending; then let the calls in flight finish (up to
     // `drain`) before gRPC stops the server. gRPC's own Shutdown(deadline) also waits on its

@@ -7,6 +7,7 @@
 
 #include "jobs/slurm.hpp"
 #include "server/model_store.hpp"
+#include "server/wits0_config.hpp"
 
 namespace grpc {
 class Server;
@@ -18,6 +19,7 @@ class Metrics;
 class MetricsHttpServer;
 class AdvisoryServiceImpl;
 class RecomputationServiceImpl;
+class Wits0Adapter;
 
 struct ServerConfig {
   std::string listenAddress = "127.0.0.1:50051";  // host:port; port 0 picks a free one
@@ -37,6 +39,7 @@ struct ServerConfig {
   int recomputationNiceness = 10;                 // nice of the recomputation threads (0..19)
   std::string recomputationExecutor = "local";    // local | slurm (sbatch of `annulus simulate`)
   jobs::SlurmConfig slurm;                        // with executor slurm; sharedDir empty: dataDir/slurm
+  Wits0Config wits0;                              // off unless the config file has `wits0:`
 };
 
 // Reads the config file (YAML, keys as in deploy/annulus.yaml); unknown keys are an InputError.
@@ -56,6 +59,7 @@ class Server {
   std::string grpcTarget() const { return "127.0.0.1:" + std::to_string(grpcPort_); }
   ModelStore& models() { return *store_; }
   Metrics& metrics() { return *metrics_; }
+  Wits0Adapter* wits0() { return wits0_.get(); }  // null unless configured
 
   // Stops accepting calls, lets in-flight ones finish for up to `drain`, then cancels the rest.
   void shutdown(std::chrono::milliseconds drain = std::chrono::seconds(5));
@@ -70,6 +74,7 @@ class Server {
   std::unique_ptr<AdvisoryServiceImpl> advisory_;
   std::unique_ptr<RecomputationServiceImpl> recomputation_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<Wits0Adapter> wits0_;  // the rig EDR link, when configured
   int grpcPort_ = 0;
   bool shutDown_ = false;
 };

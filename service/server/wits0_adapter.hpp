@@ -3,8 +3,6 @@
 // (reconnecting with backoff) or a listener accepting one EDR at a time. Bytes in are decoded
 // by the engine codec, each packet goes through the engine telemetry pipeline (the same one as
 // StreamAdvisories), and one advice packet per advisory goes back. This file only moves bytes.
-#include <yaml-cpp/yaml.h>
-
 #include <atomic>
 #include <cstdint>
 #include <map>
@@ -12,33 +10,13 @@
 #include <string>
 #include <thread>
 
-#include "annulus/core/error.hpp"
 #include "annulus/telemetry/wits0.hpp"
 #include "server/model_store.hpp"
+#include "server/wits0_config.hpp"
 
 namespace annulus::server {
 
 class Metrics;
-
-struct Wits0Config {
-  bool enabled = false;
-  std::string mode = "client";  // client | listen
-  std::string address = "127.0.0.1:5000";
-  std::string map = "default";  // default | a YAML file {"0118": TQA, ...}
-  telemetry::Wits0Units units = telemetry::Wits0Units::Metric;
-  bool sendAfterReceive = false;  // send an (empty) packet on connect: some EDRs wait for one
-  std::map<int, telemetry::AdviceField> advice = {
-      {141, telemetry::AdviceField::PredictedTorque},
-      {142, telemetry::AdviceField::PredictedTorqueSigma},
-      {143, telemetry::AdviceField::FrictionEstimate},
-      {144, telemetry::AdviceField::ResonanceRiskLevel},
-      {145, telemetry::AdviceField::RecommendedRpm}};
-  double reconnectMin_s = 0.2;   // backoff doubles from here ...
-  double reconnectMax_s = 10.0;  // ... up to here
-};
-
-// The `wits0:` section of the server config; every bad key is recorded under "wits0.<key>".
-Wits0Config parseWits0Config(const YAML::Node& node, ProblemList& problems);
 
 class Wits0Adapter {
  public:

@@ -7,17 +7,22 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <prometheus/text_serializer.h>
 #include <sys/socket.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "annulus/telemetry/wits0.hpp"
 #include "server/metrics.hpp"
 #include "server/model_store.hpp"
+#include "server/server.hpp"
 
 namespace annulus::server {
 namespace {
@@ -148,6 +153,33 @@ TEST(Wits0Adapter, ListensForAnEdrAndSendsFirstWhenAsked) {
   for (int i = 0; i < 5; ++i) sendAll(fd, record01(i));
   EXPECT_EQ(readAdvice(fd, d, 6, got), 6);
   ::close(fd);
+}
+
+TEST(Wits0Adapter, TheServerStartsItFromTheWits0ConfigSection) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("wits0-serve-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "annulus.yaml") << "listen: 127.0.0.1:0\nmetrics: ''\nmodel: " << kModel
+                                      << "\ndata_dir: " << (dir / "data").string()
+                                      << "\nwits0: {mode: listen, address: '127.0.0.1:0'}\n";
+  Server server(loadServerConfig((dir / "annulus.yaml").string()));
+  ASSERT_NE(server.wits0(), nullptr);
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(server.wits0()->listenPort()));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  for (int i = 0; i < 3; ++i) sendAll(fd, record01(i));
+  telemetry::Wits0Decoder d;
+  std::vector<telemetry::Wits0Packet> got;
+  EXPECT_EQ(readAdvice(fd, d, 3, got), 3);
+  ::close(fd);
+  const std::string text =
+      prometheus::TextSerializer().Serialize(server.metrics().registry()->Collect());
+  EXPECT_NE(text.find("annulus_telemetry_frames_total{source=\"wits0\"} 3"), std::string::npos);
+  EXPECT_NE(text.find("annulus_rig_state{state=\"ROTARY_DRILLING\"}"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Wits0Adapter, ConfigSectionIsCheckedByKey) {
