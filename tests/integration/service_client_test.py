@@ -119,6 +119,50 @@ def start_server(cli, source, work):
         return proc, json.load(f)
 
 
+def stream_rig_frames(stub, pb):
+    """StreamAdvisories with what rig feeds carry (seeded): 10 % empty samples, -999.25 nulls,
+    negative rpm, a density channel reading 5.56 g/cm3, WOB in t. Every frame is answered and
+    every rejected value listed with its reason; the stream ends OK."""
+    import random
+    rng = random.Random(7)
+    injected = {"null": 0, "implausible": 0}
+    frames = []
+    for k in range(500):
+        chans = []
+        for mnemonic, value, unit in (("RPMA", 300.0, "rpm"), ("WOBA", 4.0, "t"),
+                                      ("MFIA", 50.0, "L/min"), ("TQA", 0.012, "kN.m"),
+                                      ("MDIA", 5.56 if 200 <= k < 220 else 1.2, "g/cm3")):
+            r = rng.random()
+            if r < 0.10:
+                chans.append(pb.TelemetryChannel(mnemonic=mnemonic, unit=unit, empty=True))
+                injected["null"] += 1
+            elif r < 0.12:
+                chans.append(pb.TelemetryChannel(mnemonic=mnemonic, value=-999.25, unit=unit))
+                injected["null"] += 1
+            else:
+                if mnemonic == "RPMA" and r > 0.99:
+                    value = -value
+                if value < 0 or value == 5.56:
+                    injected["implausible"] += 1
+                chans.append(pb.TelemetryChannel(mnemonic=mnemonic, value=value, unit=unit))
+        frames.append(pb.StreamAdvisoriesRequest(frame=pb.TelemetryFrame(
+            time_unix_ms=1_700_000_000_000 + 1000 * k, channels=chans)))
+    requests = [pb.StreamAdvisoriesRequest(config=pb.StreamConfig(
+        base_point=pb.OperatingPoint(rotary_speed_rpm=300)))] + frames
+    got = list(stub.StreamAdvisories(iter(requests), timeout=30))
+    check(len(got) == 500, "StreamAdvisories answers every frame (%d of 500)" % len(got))
+    reasons = {}
+    for a in got:
+        for i in a.channel_issues:
+            reasons[i.reason] = reasons.get(i.reason, 0) + 1
+    check(reasons == injected, "every rejected value listed with its reason: %s (injected %s)"
+          % (reasons, injected))
+    check(all(a.rig_state for a in got) and all(a.HasField("prediction") for a in got),
+          "every advisory has a rig state and a prediction")
+    wob = [a.point.feed_force_N for a in got if abs(a.point.feed_force_N - 4000 * 9.80665) < 1e-6]
+    check(len(wob) > 400, "WOB in t read as weight (%d frames at 39.2 kN)" % len(wob))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cli", required=True)
@@ -192,6 +236,7 @@ def main():
         check(any(f.name == "annulus/v1/advisory.proto" and
                   any(s.name == "AdvisoryService" for s in f.service) for f in files),
               "reflection serves annulus/v1/advisory.proto (%d files)" % len(files))
+        stream_rig_frames(stub, advisory_pb2)
         channel.close()
     finally:
         proc.send_signal(signal.SIGTERM)
