@@ -101,7 +101,7 @@ TEST(ReplayCli, VendorPrefixesMapToTheirChannels) {
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_EQ(r.summary["channel_issues"].size(), 0u) << r.summary.dump();
   EXPECT_EQ(r.summary["rig_states"]["ROTARY_DRILLING"], 15);        // the first seventh of the log
-  EXPECT_NE(r.csv[1].find(",20,"), std::string::npos) << r.csv[1];  // GS_TQA 0.02 kN.m
+  EXPECT_NE(r.csv[1].find(",12,"), std::string::npos) << r.csv[1];  // GS_TQA 0.012 kN.m
 }
 
 const char* kDepthLog = R"(<?xml version="1.0"?>

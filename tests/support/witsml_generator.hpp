@@ -65,12 +65,12 @@ inline GeneratedLog generateWitsmlLog(const LogSpec& spec) {
       wob_kN = 40;
       flow = 50;
       rpm = phase == 0 ? 300 : 0;
-      torque = phase == 0 ? 0.020 : 0.002;  // the slim-hole model's scale
+      torque = phase == 0 ? 0.012 : 0.002;  // the slim-hole model's scale
     } else if (phase == 1) {
       bit = hole - 2.0;
       rpm = 300;
       flow = 50;
-      torque = 0.015;
+      torque = 0.010;
     } else if (phase == 2) {
       flow = 50;
     } else if (phase == 3) {

@@ -45,7 +45,7 @@ TEST(Units, RoundTripEveryUnit) {
   for (Quantity q : {Quantity::RotarySpeed, Quantity::Force, Quantity::Torque, Quantity::FlowRate,
                      Quantity::Density, Quantity::Pressure, Quantity::DynamicViscosity,
                      Quantity::KinematicViscosity, Quantity::Length, Quantity::YieldStress,
-                     Quantity::Velocity}) {
+                     Quantity::Velocity, Quantity::Mass}) {
     const auto list = unitsOf(q);
     ASSERT_FALSE(list.empty()) << quantityName(q);
     for (const auto& u : list) expectRel(fromSI(toSI(3.7, u, q), u, q), 3.7, 1e-14);
