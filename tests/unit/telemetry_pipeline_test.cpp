@@ -99,6 +99,20 @@ TEST(TelemetryPipeline, FramesBetweenAdvisoriesPassTheirIssuesOn) {
   EXPECT_FALSE(out[5].emitted);
 }
 
+// The plausibility floor of PV (0.5 cP) with the densest plausible mud keeps the viscosity the
+// model gets (PV / rho = 1.9e-7 m2/s) where it still answers with finite numbers.
+TEST(TelemetryPipeline, TheLowestPlausibleViscosityStillGetsAFiniteAnswer) {
+  Pipeline pipe(defaultTelemetryConfig(), settings());
+  Frame f = rotating(0, 400, 500);
+  f.channels.push_back({"PV", 0.5, "cP"});
+  f.channels.push_back({"MDIA", 2700, "kg/m3"});
+  const Advisory a = pipe.process(f, advisor());
+  ASSERT_TRUE(a.prediction.has_value()) << a.predictionError;
+  EXPECT_NEAR(a.point.kinematicViscosity_m2_s, 0.5e-3 / 2700, 1e-15);
+  EXPECT_TRUE(firstNonFiniteField(*a.prediction).empty());
+  EXPECT_TRUE(a.issues.empty());
+}
+
 TEST(TelemetryPipeline, MalformedSettingsAreTheOnlyError) {
   StreamSettings s = settings();
   s.interval_s = -1;
