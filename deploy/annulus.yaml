@@ -19,3 +19,11 @@ max_message_bytes: 1048576
 # slurm_annulus_binary: /opt/annulus/bin/annulus   # as the nodes see it (default: this binary)
 # slurm_cpus_per_task: 2
 # slurm_poll_interval_s: 1.0
+# wits0:                            # the rig EDR's WITS Level 0 feed (docs/rig-data.md)
+#   mode: client                    # client: connect to the EDR; listen: accept one EDR
+#   address: 10.0.0.20:5000
+#   map: default                    # record 01, or a YAML file {"0118": TQA, ...}
+#   units: metric                   # metric | us
+#   send_after_receive: false
+#   advice: {record: 1, items: {"0141": predicted_torque, "0142": predicted_torque_sigma,
+#            "0143": friction_estimate, "0144": resonance_risk_level, "0145": recommended_rpm}}
