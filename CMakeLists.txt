@@ -43,6 +43,10 @@ if(NOT TARGET pugixml::pugixml)
     INTERFACE_INCLUDE_DIRECTORIES ${ANNULUS_PUGIXML_INCLUDE})
 endif()
 find_package(OpenMP)
+# SHA-256 of the model artifact's checksum (libssl-dev) and the GP's L-BFGS (liblbfgspp-dev, header
+# only, no CMake package of its own).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_path(LBFGSPP_INCLUDE_DIR NAMES LBFGS.h REQUIRED)
 # MPI (OpenMPI on Debian: libopenmpi-dev openmpi-bin) is optional: without it the build is serial.
 set(ANNULUS_ENGINE_MPI OFF)
 if(ANNULUS_WITH_MPI)

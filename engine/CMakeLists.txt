@@ -36,7 +36,8 @@ target_include_directories(annulus_engine PUBLIC
 target_link_libraries(annulus_engine
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE $<BUILD_INTERFACE:annulus_warnings> yaml-cpp nlohmann_json::nlohmann_json SuiteSparse::cholmod
-          pugixml::pugixml)
+          OpenSSL::Crypto pugixml::pugixml)
+target_include_directories(annulus_engine SYSTEM PRIVATE ${LBFGSPP_INCLUDE_DIR})
 if(OpenMP_CXX_FOUND)
   target_link_libraries(annulus_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()
