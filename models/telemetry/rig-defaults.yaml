@@ -18,7 +18,7 @@ aliases:                          # vendor mnemonic -> canonical (WITS record 01
   GS_DBTM: DBTM
   GS_DMEA: DMEA
   GS_ROP: ROPA
-ranges:                           # plausible values per channel; below min by <= deadband reads as min
+ranges:                           # plausible values; below min by <= deadband reads as min
   RPMA: {min: 0, max: 1000, unit: rpm, deadband: 1}
   TQA: {min: 0, max: 150, unit: kN.m, deadband: 0.5}
   WOBA: {min: 0, max: 1000, unit: kN, deadband: 5}

@@ -1,6 +1,6 @@
 #pragma once
-// Telemetry series (CONTRACTS.md "Metrics"): annulus_channel_issues_total{mnemonic,reason}, the
-// mnemonic label bounded to the known channels plus "other", and annulus_rig_state{state}, the
+// Telemetry series (docs/interfaces.md "Metrics"): annulus_channel_issues_total{mnemonic,reason},
+// the mnemonic label bounded to the known channels plus "other", and annulus_rig_state{state}, the
 // number of open telemetry streams in each rig state.
 #include <prometheus/counter.h>
 #include <prometheus/family.h>

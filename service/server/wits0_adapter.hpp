@@ -1,5 +1,5 @@
 #pragma once
-// The WITS0 adapter (CONTRACTS.md "WITS0 adapter"): a TCP client to the rig EDR's WITS port
+// The WITS0 adapter (docs/interfaces.md "WITS0 adapter"): a TCP client to the rig EDR's WITS port
 // (reconnecting with backoff) or a listener accepting one EDR at a time. Bytes in are decoded
 // by the engine codec, each packet goes through the engine telemetry pipeline (the same one as
 // StreamAdvisories), and one advice packet per advisory goes back. This file only moves bytes.

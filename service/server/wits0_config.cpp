@@ -8,7 +8,7 @@ Wits0Config parseWits0Config(const YAML::Node& n, ProblemList& problems) {
   Wits0Config c;
   c.enabled = true;
   if (!n.IsMap()) {
-    problems.add("wits0", "must be a mapping (CONTRACTS.md \"WITS0 adapter\")");
+    problems.add("wits0", "must be a mapping (docs/interfaces.md \"WITS0 adapter\")");
     return c;
   }
   for (const auto& kv : n) {

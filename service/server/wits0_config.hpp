@@ -1,5 +1,5 @@
 #pragma once
-// The `wits0:` section of the server config (CONTRACTS.md "WITS0 adapter").
+// The `wits0:` section of the server config (docs/interfaces.md "WITS0 adapter").
 #include <map>
 #include <string>
 

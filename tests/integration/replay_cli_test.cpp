@@ -109,7 +109,8 @@ const char* kDepthLog = R"(<?xml version="1.0"?>
  <log uid="d1"><name>Depth log</name><indexType>measured depth</indexType>
   <direction>decreasing</direction><indexCurve>DEPT</indexCurve>
   <logCurveInfo uid="DEPT"><mnemonic>DEPT</mnemonic><unit>ft</unit></logCurveInfo>
-  <logCurveInfo uid="RPMA"><mnemonic>RPMA</mnemonic><unit>rpm</unit><nullValue>-1</nullValue></logCurveInfo>
+  <logCurveInfo uid="RPMA"><mnemonic>RPMA</mnemonic><unit>rpm</unit>
+   <nullValue>-1</nullValue></logCurveInfo>
   <logCurveInfo uid="WOBA"><mnemonic>WOBA</mnemonic><unit>klbm</unit></logCurveInfo>
   <logCurveInfo uid="XTEMP"><mnemonic>XTEMP</mnemonic><unit>degC</unit></logCurveInfo>
   <logData><mnemonicList>DEPT,RPMA,WOBA,XTEMP</mnemonicList><unitList>ft,rpm,klbm,degC</unitList>

@@ -76,7 +76,8 @@ TEST(TelemetryPipeline, AGlitchIsAnIssueTheHeldValueIsUsedAndTheFrameIsAnswered)
   ASSERT_EQ(a.issues.size(), 3u);
   for (const auto& i : a.issues) EXPECT_EQ(i.reason, IssueReason::Implausible) << i.mnemonic;
   // The held speed keeps the window going: frame 2 of 10.
-  EXPECT_NE(a.friction.skippedReason.find("2 of 10"), std::string::npos) << a.friction.skippedReason;
+  EXPECT_NE(a.friction.skippedReason.find("2 of 10"), std::string::npos)
+      << a.friction.skippedReason;
 }
 
 TEST(TelemetryPipeline, FramesBetweenAdvisoriesPassTheirIssuesOn) {

@@ -1,4 +1,4 @@
-// Rig state from the channels (PHYSICS.md sec. 11) and the steady-window gate of the friction
+// Rig state from the channels (docs/physics.md sec. 11) and the steady-window gate of the friction
 // back-calculation, one case per state and per skip reason.
 #include <gtest/gtest.h>
 

@@ -41,8 +41,8 @@ WindowVerdict FrictionWindow::add(const WindowSample& s) {
   }
   if (!s.torque_Nm || !s.rotarySpeed_rpm) {
     window_.clear();
-    v.skippedReason = !s.torque_Nm ? "no good torque (TQA) in this frame"
-                                   : "no rotary speed for this frame";
+    v.skippedReason =
+        !s.torque_Nm ? "no good torque (TQA) in this frame" : "no rotary speed for this frame";
     return v;
   }
   if (!window_.empty() && window_.back().state != s.state) window_.clear();

@@ -89,7 +89,7 @@ Pipeline::Pipeline(TelemetryConfig config, StreamSettings settings)
 }
 
 // Channels override the base point; PV becomes the Newtonian kinematic viscosity PV / rho (the
-// model takes a Newtonian fluid, PHYSICS.md sec. 1; PV is the Bingham high-shear limit).
+// model takes a Newtonian fluid, docs/physics.md sec. 1; PV is the Bingham high-shear limit).
 OperatingPoint Pipeline::operatingPoint(const ConditionedFrame& f) const {
   const Idx& i = idx();
   const auto& v = f.value_SI;

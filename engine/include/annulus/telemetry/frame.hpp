@@ -1,6 +1,6 @@
 #pragma once
 // A telemetry frame as every source delivers it (gRPC stream, replayed WITSML log, WITS0), before
-// conditioning, and the structured issues conditioning reports (CONTRACTS.md "Telemetry").
+// conditioning, and the structured issues conditioning reports (docs/interfaces.md "Telemetry").
 #include <cstdint>
 #include <optional>
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 // Friction back-calculation gate: an estimate from measured torque is meaningful only while the
-// string rotates steadily (PHYSICS.md sec. 11), on or off bottom with the matching torque model
-// (bit torque on bottom, none off bottom). Collects frames into a window and says, for every
+// string rotates steadily (docs/physics.md sec. 11), on or off bottom with the matching torque
+// model (bit torque on bottom, none off bottom). Collects frames into a window and says, for every
 // frame, either "estimate now from these means" or why not.
 #include <optional>
 #include <string>

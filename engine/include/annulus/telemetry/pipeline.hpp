@@ -1,5 +1,5 @@
 #pragma once
-// The one per-frame path every telemetry source uses (DESIGN.md "The rig side"): raw frame ->
+// The one per-frame path every telemetry source uses (docs/design.md "The rig side"): raw frame ->
 // conditioned channels + issues -> rig state -> operating point -> prediction -> friction
 // estimate on steady windows -> Advisory. gRPC StreamAdvisories, `annulus replay` and the WITS0
 // adapter all drive this class, so a replay reproduces what the live server would have said.

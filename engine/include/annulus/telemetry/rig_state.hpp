@@ -1,6 +1,6 @@
 #pragma once
-// Rig state from the conditioned channels (PHYSICS.md sec. 11 "Rig data"; thresholds as data in
-// RigStateThresholds): on bottom when hole depth - bit depth is within a tolerance and WOB is
+// Rig state from the conditioned channels (docs/physics.md sec. 11 "Rig data"; thresholds as data
+// in RigStateThresholds): on bottom when hole depth - bit depth is within a tolerance and WOB is
 // above a threshold; tripping from bit (or block) motion off bottom; in slips when the hookload
 // falls to the block weight.
 #include <cstdint>
@@ -23,7 +23,7 @@ enum class RigState {
   Idle,
 };
 inline constexpr int kRigStateCount = 9;
-// "ROTARY_DRILLING", "SLIDING", ... as in CONTRACTS.md "Telemetry".
+// "ROTARY_DRILLING", "SLIDING", ... as in docs/interfaces.md "Telemetry".
 const char* toString(RigState s);
 
 class RigStateDetector {

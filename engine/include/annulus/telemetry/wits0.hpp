@@ -1,6 +1,6 @@
 #pragma once
-// WITS Level 0 (PHYSICS.md sec. 11): packets "&&" CRLF, lines "RRII<value>" (record and item, two
-// digits each), "!!" CRLF. The decoder takes bytes as they arrive (any split, partial packets
+// WITS Level 0 (docs/physics.md sec. 11): packets "&&" CRLF, lines "RRII<value>" (record and item,
+// two digits each), "!!" CRLF. The decoder takes bytes as they arrive (any split, partial packets
 // kept across reads), skips header lines outside packets and garbage between them; the encoder
 // writes advice packets back. The record/item -> mnemonic map is data (record 01 defaults).
 #include <cstdint>
@@ -59,7 +59,7 @@ Wits0Map wits0MapFromText(const std::string& yaml, Wits0Units units, const std::
 // that is no number becomes a null sample, reported by conditioning).
 Frame toFrame(const Wits0Packet& p, const Wits0Map& map, std::optional<std::int64_t> time_unix_ms);
 
-// Advice items written back (CONTRACTS.md "WITS0 adapter", `advice.items`).
+// Advice items written back (docs/interfaces.md "WITS0 adapter", `advice.items`).
 enum class AdviceField {
   PredictedTorque,
   PredictedTorqueSigma,

@@ -1,5 +1,5 @@
 #pragma once
-// WITSML 1.4.1.1 `<logs>/<log>` reader (PHYSICS.md sec. 11): logCurveInfo (mnemonic, unit,
+// WITSML 1.4.1.1 `<logs>/<log>` reader (docs/physics.md sec. 11): logCurveInfo (mnemonic, unit,
 // nullValue), logData with mnemonicList, unitList and comma-separated data rows, index by time or
 // depth, increasing or decreasing. Each data row becomes a telemetry Frame for the pipeline.
 #include <cstdint>
