@@ -126,6 +126,11 @@ const std::vector<UnitDef>& table() {
       {"deg/30m", Q::DoglegSeverity, kPi / 180.0 / 30.0, false},
       {"dega/100ft", Q::DoglegSeverity, kPi / 180.0 / (100.0 * kFoot_m), true},
       {"deg/100ft", Q::DoglegSeverity, kPi / 180.0 / (100.0 * kFoot_m), false},
+      // mass (on force channels read as weight, channelToSI)
+      {"kg", Q::Mass, 1.0, true},
+      {"t", Q::Mass, 1e3, true},
+      {"lbm", Q::Mass, kLbm_kg, true},
+      {"klbm", Q::Mass, 1e3 * kLbm_kg, true},
   };
   return t;
 }
@@ -154,6 +159,7 @@ const char* quantityName(Quantity q) {
     case Quantity::LinearMass: return "linear mass";
     case Quantity::PlaneAngle: return "plane angle";
     case Quantity::DoglegSeverity: return "dogleg severity";
+    case Quantity::Mass: return "mass";
   }
   return "?";
 }
@@ -174,6 +180,7 @@ const char* siUnit(Quantity q) {
     case Quantity::LinearMass: return "kg/m";
     case Quantity::PlaneAngle: return "rad";
     case Quantity::DoglegSeverity: return "rad/m";
+    case Quantity::Mass: return "kg";
   }
   return "?";
 }
@@ -224,6 +231,7 @@ const std::vector<Channel>& channels() {
       {"PV", "plastic viscosity", Q::DynamicViscosity, "mPa.s", "cP"},
       {"YP", "yield point", Q::YieldStress, "Pa", "lbf/100ft2"},
       {"DBTM", "bit depth (measured)", Q::Length, "m", "ft"},
+      {"BPOS", "block position", Q::Length, "m", "ft"},
       {"DMEA", "hole depth (measured)", Q::Length, "m", "ft"},
       {"ROPA", "rate of penetration (average)", Q::Velocity, "m/h", "ft/h"},
   };
@@ -248,6 +256,11 @@ double channelToSI(std::string_view mnemonic, double value, std::string_view uni
   if (!std::isfinite(value))
     throw InputError(path + ".value", "value " + formatNumber(value) + " for " +
                                           std::string(mnemonic) + " is not a finite number");
+  if (ch->quantity == Quantity::Force) {
+    for (const auto& u : table())
+      if (u.quantity == Quantity::Mass && u.symbol == unit)
+        return value * u.factorToSI * kStandardGravity_m_s2;
+  }
   return toSI(value, unit, ch->quantity, path + ".unit");
 }
 
