@@ -114,7 +114,7 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
 void CoupledSolver::buildStrips() {
   // Concentric: relocateStrips() moves each wall to the settled pipe afterwards.
   fluid_.clear();
-  trial_.clear();
+  accepted_.clear();
   for (int k = 0; k < map_->strips(); ++k) {
     fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(annulusSpec_), fluidProps_, mpsOptions_));
     reports_[static_cast<std::size_t>(k)].z_m = map_->stations()[static_cast<std::size_t>(k)].z_m;
@@ -198,7 +198,7 @@ void CoupledSolver::relocateStrips() {
     }
   });
   agreeOnFailure(failure, "moving the strips to the settled pipe");
-  trial_.clear();
+  accepted_.clear();
 }
 
 void CoupledSolver::agreeOnFailure(std::exception_ptr failure, const char* what) {
@@ -268,7 +268,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   forEachStrip(owned, [&](int i) {
    try {
     const int k = owned_[static_cast<std::size_t>(i)];
-    fluid::MpsSolver& strip = *trial_[static_cast<std::size_t>(k)];
+    fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
     // Held off the wall by two spacings (contact is the structure's): both ends of the step go
     // through the strip-offset map (stripOffset), whose Jacobian maps the load back.
     bool limited0 = false, limited1 = false;
@@ -572,11 +572,14 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   // that fails (particles gone non-finite) is left to the strips' own step, whose failures the
   // ranks agree on (agreeOnFailure) before any of them cuts the step.
   for (const int k : owned_) {
+    const std::size_t j = static_cast<std::size_t>(k);
+    if (!stripsAtAccepted_) fluid_[j]->setState(accepted_[j]);
     try {
-      fluid_[static_cast<std::size_t>(k)]->refreshNeighbours();
+      if (fluid_[j]->refreshNeighbours()) accepted_[j] = fluid_[j]->state();
     } catch (const std::exception&) {
     }
   }
+  stripsAtAccepted_ = true;
   try {
     for (; it < options_.maxIterations; ++it) {
       structure_->restore(start);
@@ -586,7 +589,9 @@ void CoupledSolver::couplingStep(double h, int cuts) {
       stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
       // Every iteration starts the fluid from the state at the beginning of the step.
       // (only this rank's strips: the others' come back through the sum in fluidLoads)
-      for (const int k : owned_) *trial_[static_cast<std::size_t>(k)] = *fluid_[static_cast<std::size_t>(k)];
+      if (!stripsAtAccepted_)
+        for (const int k : owned_) fluid_[static_cast<std::size_t>(k)]->setState(accepted_[static_cast<std::size_t>(k)]);
+      stripsAtAccepted_ = false;
       const Eigen::VectorXd aMid = (1 - am) * structure_->accelerations() + am * start.a;
       const Eigen::VectorXd H =
           fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), aMid, h);
@@ -619,7 +624,8 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   }
   if (residual > options_.tolerance) ++stats_.unconvergedSteps;
   // Accept: the fluid states of the last trial become the saved states.
-  for (const int k : owned_) *fluid_[static_cast<std::size_t>(k)] = *trial_[static_cast<std::size_t>(k)];
+  for (const int k : owned_) accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
+  stripsAtAccepted_ = true;
   load_ = L;
   if (options_.fluidEnergyAudit) {
     auditStrips();
@@ -643,10 +649,10 @@ void CoupledSolver::couplingStep(double h, int cuts) {
 }
 
 void CoupledSolver::advance(double dt_s) {
-  if (trial_.empty()) {
-    trial_.resize(fluid_.size());  // a strip of another rank has no trial state here
-    for (const int k : owned_)
-      trial_[static_cast<std::size_t>(k)] = std::make_unique<fluid::MpsSolver>(*fluid_[static_cast<std::size_t>(k)]);
+  if (accepted_.empty()) {
+    accepted_.resize(fluid_.size());  // a strip of another rank keeps an empty state here
+    for (const int k : owned_) accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
+    stripsAtAccepted_ = true;
   }
   if (!(dt_s > 0.0)) return;
   const double tEnd = structure_->time_s() + dt_s;

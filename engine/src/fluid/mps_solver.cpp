@@ -7,6 +7,7 @@
 #include <cmath>
 #include <type_traits>
 #include <limits>
+#include <stdexcept>
 
 #include "annulus/core/error.hpp"
 #include "annulus/io/vtu.hpp"
@@ -62,9 +63,6 @@ void MpsSolver::LoadTerms::sumInto(std::vector<WallLoad>& loads) const {
     }
 }
 
-struct MpsSolver::PpeState {
-  PressureSolver solver;
-};
 
 LatticeConstants latticeConstants(int dimension, double spacing_m, double re_m) {
   const int reach = static_cast<int>(std::ceil(re_m / spacing_m)) + 1;
@@ -94,25 +92,26 @@ int latticeNeighbourCount(int dimension, double reOverSpacing) {
 }
 
 MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
-    : domain_(std::move(domain)), fluid_(std::move(fluid)), options_(options) {
+    : fluid_(std::move(fluid)), options_(options) {
+  s_.domain = std::move(domain);
   ProblemList p;
   p.requireRange("fluid.density_kg_m3", fluid_.density_kg_m3, 0.0, kInf, "kg/m3", true);
-  p.requireRange("fluid.spacing_m", domain_.spacing_m, 0.0, kInf, "m", true);
+  p.requireRange("fluid.spacing_m", s_.domain.spacing_m, 0.0, kInf, "m", true);
   p.requireRange("fluid.smallRadiusFactor", options_.smallRadiusFactor, 1.5, 4.5, "");
   p.requireRange("fluid.largeRadiusFactor", options_.largeRadiusFactor, options_.smallRadiusFactor, 4.5, "");
   p.requireRange("fluid.courantNumber", options_.courantNumber, 0.0, 1.0, "", true);
   p.requireRange("fluid.viscousSafety", options_.viscousSafety, 0.0, 1.0, "", true);
   p.requireRange("fluid.mixedSourceGamma", options_.mixedSourceGamma, 0.0, 1.0, "");
   p.requireRange("fluid.ppeOrderingReuse", options_.ppeOrderingReuse, 0, 1000000, "");
-  if (domain_.dimension != 2 && domain_.dimension != 3) p.add("fluid.dimension", "must be 2 or 3");
-  if (domain_.particles.count(ParticleKind::Fluid) == 0) p.add("fluid.particles", "no fluid particles");
-  if (fluid_.axialFlowRate_m3_s && domain_.flowArea_m2 <= 0.0)
+  if (s_.domain.dimension != 2 && s_.domain.dimension != 3) p.add("fluid.dimension", "must be 2 or 3");
+  if (s_.domain.particles.count(ParticleKind::Fluid) == 0) p.add("fluid.particles", "no fluid particles");
+  if (fluid_.axialFlowRate_m3_s && s_.domain.flowArea_m2 <= 0.0)
     p.add("fluid.axialFlowRate_m3_s", "the domain has no axial flow area");
   p.throwIfAny();
   fluid_.rheology.validate("fluid.rheology");
 
-  const double l = domain_.spacing_m;
-  const int d = domain_.dimension;
+  const double l = s_.domain.spacing_m;
+  const int d = s_.domain.dimension;
   reSmall_m_ = options_.smallRadiusFactor * l;
   reLarge_m_ = options_.largeRadiusFactor * l;
   const LatticeConstants small = latticeConstants(d, l, reSmall_m_);
@@ -123,59 +122,70 @@ MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
   n0Large_ = large.numberDensity;
   lambdaLarge_m2_ = large.lambda_m2;
   particleMass_kg_ = fluid_.density_kg_m3 * std::pow(l, d);
-  box_.periodic = domain_.periodic;
-  box_.origin_m = domain_.periodicOrigin_m;
-  box_.length_m = domain_.periodicLength_m;
-  const std::size_t n = domain_.particles.size();
-  predicted_m_s_.assign(n, Vec3::Zero());
-  surface_.assign(n, 0);
-  loads_.assign(domain_.walls.size(), WallLoad{});
-  ppe_ = std::make_shared<PpeState>();
-  ppe_->solver.setOrderingReuse(options_.ppeOrderingReuse);
-  ppe_->solver.setFactorReuse(options_.ppeFactorReuseIterations, options_.ppeFactorRefreshIterations,
+  box_.periodic = s_.domain.periodic;
+  box_.origin_m = s_.domain.periodicOrigin_m;
+  box_.length_m = s_.domain.periodicLength_m;
+  const std::size_t n = s_.domain.particles.size();
+  s_.predicted_m_s.assign(n, Vec3::Zero());
+  s_.surface.assign(n, 0);
+  s_.loads.assign(s_.domain.walls.size(), WallLoad{});
+  ppe_ = std::make_unique<PressureSolver>();
+  ppe_->setOrderingReuse(options_.ppeOrderingReuse);
+  ppe_->setFactorReuse(options_.ppeFactorReuseIterations, options_.ppeFactorRefreshIterations,
                               options_.ppeFactorReuseTolerance);
-  ppe_->solver.setFactorisation(options_.ppeFactorisation == PpeFactorisation::Simplicial   ? PressureSolver::Factorisation::Simplicial
+  ppe_->setFactorisation(options_.ppeFactorisation == PpeFactorisation::Simplicial   ? PressureSolver::Factorisation::Simplicial
                                 : options_.ppeFactorisation == PpeFactorisation::Supernodal ? PressureSolver::Factorisation::Supernodal
                                                                                             : PressureSolver::Factorisation::Auto);
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   for (std::size_t i = 0; i < n; ++i) ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(0.0);
   updateWallParticles();
 }
 
+MpsSolver::~MpsSolver() = default;
+MpsSolver::MpsSolver(MpsSolver&&) noexcept = default;
+MpsSolver& MpsSolver::operator=(MpsSolver&&) noexcept = default;
+
+void MpsSolver::setState(const State& state) {
+  if (state.domain.particles.size() != s_.domain.particles.size() ||
+      state.domain.walls.size() != s_.domain.walls.size())
+    throw std::invalid_argument("MpsSolver::setState: a state of another domain");
+  s_ = state;
+}
+
 void MpsSolver::setWallMotion(int wall, const Vec3& centre_m, const Vec3& velocity_m_s, double omega_rad_s,
                               double axialVelocity_m_s) {
-  Wall& w = domain_.walls.at(static_cast<std::size_t>(wall));
+  Wall& w = s_.domain.walls.at(static_cast<std::size_t>(wall));
   w.centre_m = centre_m;
   w.velocity_m_s = velocity_m_s;
   w.omega_rad_s = omega_rad_s;
   w.axialVelocity_m_s = axialVelocity_m_s;
   // A 3-D segment carries the axial motion in the z velocity itself.
-  if (domain_.dimension == 3) w.velocity_m_s.z() = axialVelocity_m_s;
+  if (s_.domain.dimension == 3) w.velocity_m_s.z() = axialVelocity_m_s;
   updateWallParticles();
-  stableStepCache_s_ = -1.0;
+  s_.stableStepCache_s = -1.0;
 }
 
 void MpsSolver::updateWallParticles() {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Fluid) continue;
-    const Wall& w = domain_.walls[ps.wall[i]];
+    const Wall& w = s_.domain.walls[ps.wall[i]];
     Vec3 x = w.centre_m + ps.wallOffset_m[i];
     box_.wrap(x);
     ps.position_m[i] = x;
     ps.velocity_m_s[i] = w.rigidVelocity_m_s(x);
     ps.axialVelocity_m_s[i] = w.axialVelocity_m_s;
-    predicted_m_s_[i] = ps.velocity_m_s[i];
+    s_.predicted_m_s[i] = ps.velocity_m_s[i];
   }
 }
 
 double MpsSolver::stableTimeStep_s() const {
   // Cached: the callers' step loops and step() itself (for the density term) ask for it with the
   // state unchanged; step(), setWallMotion() and relaxParticles() invalidate it.
-  if (stableStepCache_s_ > 0.0) return stableStepCache_s_;
-  const ParticleSet& ps = domain_.particles;
+  if (s_.stableStepCache_s > 0.0) return s_.stableStepCache_s;
+  const ParticleSet& ps = s_.domain.particles;
   double speed = 0.0, nuMax = 0.0;
   const int n = static_cast<int>(ps.size());
 #pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : speed, nuMax)
@@ -183,20 +193,20 @@ double MpsSolver::stableTimeStep_s() const {
     speed = std::max(speed, ps.velocity_m_s[i].norm());
     if (ps.kind[i] == ParticleKind::Fluid) nuMax = std::max(nuMax, ps.viscosity_Pa_s[i] / fluid_.density_kg_m3);
   }
-  const double l = domain_.spacing_m;
+  const double l = s_.domain.spacing_m;
   double dt = options_.maxTimeStep_s;
   if (speed > 0.0) dt = std::min(dt, options_.courantNumber * l / speed);
   // Explicit diffusion: the Laplacian update is a positive average for dt < lambda / (2 d nu).
-  if (nuMax > 0.0) dt = std::min(dt, options_.viscousSafety * lambdaLarge_m2_ / (2.0 * domain_.dimension * nuMax));
+  if (nuMax > 0.0) dt = std::min(dt, options_.viscousSafety * lambdaLarge_m2_ / (2.0 * s_.domain.dimension * nuMax));
   const double g = (fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2).norm();
   if (g > 0.0) dt = std::min(dt, options_.courantNumber * std::sqrt(l / g));
-  stableStepCache_s_ = dt;
+  s_.stableStepCache_s = dt;
   return dt;
 }
 
 Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool cachedGeometry) const {
-  const ParticleSet& ps = domain_.particles;
-  const Wall& w = domain_.walls[ps.wall[j]];
+  const ParticleSet& ps = s_.domain.particles;
+  const Wall& w = s_.domain.walls[ps.wall[j]];
   if (!options_.noSlipMirror) {
     ratio = -1.0;
     return ps.velocity_m_s[j];
@@ -206,7 +216,7 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool 
   double distanceI = 0.0, depthJ = 0.0;
   Vec3 normalI;
   if (cachedGeometry) {
-    const std::size_t at = i * domain_.walls.size() + static_cast<std::size_t>(ps.wall[j]);
+    const std::size_t at = i * s_.domain.walls.size() + static_cast<std::size_t>(ps.wall[j]);
     distanceI = fluidWallDistance_m_[at];
     depthJ = wallDepth_m_[j];
     normalI = fluidWallNormal_[at];
@@ -215,7 +225,7 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool 
     depthJ = -w.surface.signedDistance_m(ps.position_m[j], w.centre_m);
     normalI = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
   }
-  const double l = domain_.spacing_m;
+  const double l = s_.domain.spacing_m;
   const double di = std::max(distanceI, 0.1 * l);
   const double dj = std::max(depthJ, 0.0);
   ratio = std::min(dj / di, options_.mirrorRatioMax);
@@ -231,9 +241,9 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool 
 // only when within the cut, without a branch; the callers take the roots of the kept ones in a
 // second pass. The same pairs in the same order as one branching loop: the same sums, bit for bit.
 std::size_t MpsSolver::gatherWithin(int i, double cut2, Pair* out) const {
-  const ParticleSet& ps = domain_.particles;
-  const auto& off = neighbours_.offsets();
-  const auto& nb = neighbours_.indices();
+  const ParticleSet& ps = s_.domain.particles;
+  const auto& off = s_.neighbours.offsets();
+  const auto& nb = s_.neighbours.indices();
   const Vec3 xi = ps.position_m[i];
   std::size_t kept = 0;
   for (int s = off[i]; s < off[i + 1]; ++s) {
@@ -257,9 +267,9 @@ T* rowScratch(std::size_t size) {
 }  // namespace
 
 double MpsSolver::shearRate_1_s(int i) const {
-  const ParticleSet& ps = domain_.particles;
-  const int d = domain_.dimension;
-  const auto& off = neighbours_.offsets();
+  const ParticleSet& ps = s_.domain.particles;
+  const int d = s_.domain.dimension;
+  const auto& off = s_.neighbours.offsets();
   Eigen::Matrix3d grad = Eigen::Matrix3d::Zero();
   Vec3 gradW = Vec3::Zero();
   Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
@@ -288,7 +298,7 @@ double MpsSolver::shearRate_1_s(int i) const {
 }
 
 void MpsSolver::computeViscosity() {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
   if (fluid_.rheology.kind == RheologyKind::Newtonian) {
     std::fill(ps.viscosity_Pa_s.begin(), ps.viscosity_Pa_s.end(), fluid_.rheology.viscosity_Pa_s);
@@ -302,7 +312,7 @@ void MpsSolver::computeViscosity() {
 }
 
 double MpsSolver::kineticEnergy_J() const {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   double e = 0.0;
   for (std::size_t i = 0; i < ps.size(); ++i)
     if (ps.kind[i] == ParticleKind::Fluid)
@@ -311,9 +321,9 @@ double MpsSolver::kineticEnergy_J() const {
 }
 
 double MpsSolver::viscousDissipationRate_W() const {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  if (neighbours_.offsets().size() != ps.size() + 1) return 0.0;  // before the first step
+  if (s_.neighbours.offsets().size() != ps.size() + 1) return 0.0;  // before the first step
   const double volume = particleMass_kg_ / fluid_.density_kg_m3;
   std::vector<double> rate(static_cast<std::size_t>(n), 0.0);
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
@@ -328,9 +338,9 @@ double MpsSolver::viscousDissipationRate_W() const {
 }
 
 void MpsSolver::cacheWallGeometry() {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const std::size_t walls = domain_.walls.size();
+  const std::size_t walls = s_.domain.walls.size();
   wallDepth_m_.assign(static_cast<std::size_t>(n), 0.0);
   wallNormal_.assign(static_cast<std::size_t>(n), Vec3::Zero());
   fluidWallDistance_m_.assign(static_cast<std::size_t>(n) * walls, 0.0);
@@ -340,13 +350,13 @@ void MpsSolver::cacheWallGeometry() {
     const std::size_t k = static_cast<std::size_t>(i);
     if (ps.kind[i] != ParticleKind::Fluid) {
       if (ps.wall[k] < 0) continue;
-      const Wall& w = domain_.walls[ps.wall[k]];
+      const Wall& w = s_.domain.walls[ps.wall[k]];
       wallDepth_m_[k] = -w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
       wallNormal_[k] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
       continue;
     }
     for (std::size_t m = 0; m < walls; ++m) {
-      const Wall& w = domain_.walls[m];
+      const Wall& w = s_.domain.walls[m];
       fluidWallDistance_m_[k * walls + m] = w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
       fluidWallNormal_[k * walls + m] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
     }
@@ -354,13 +364,13 @@ void MpsSolver::cacheWallGeometry() {
 }
 
 void MpsSolver::predictVelocity(double dt) {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const int d = domain_.dimension;
+  const int d = s_.domain.dimension;
   const double rho = fluid_.density_kg_m3;
   const double kLap = 2.0 * d / (lambdaLarge_m2_ * n0Large_);  // PHYSICS.md sec. 4 Laplacian
   const Vec3 accel = fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2;
-  const auto& off = neighbours_.offsets();
+  const auto& off = s_.neighbours.offsets();
   const bool axial = options_.axialField;
   const double mass = particleMass_kg_;
   const double cut2 = surelyBeyond2(reLarge_m_);
@@ -408,54 +418,54 @@ void MpsSolver::predictVelocity(double dt) {
       if (!axial) lap += term;
       else lap += Vec3(term.x(), term.y(), 0.0);
       // The wall takes the opposite of the momentum it gives fluid particle i.
-      const Wall& wall = domain_.walls[ps.wall[j]];
+      const Wall& wall = s_.domain.walls[ps.wall[j]];
       const Vec3 force = -mass * kLap * term;
       const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] * wallNormal_[static_cast<std::size_t>(j)];
       terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
     }
-    predicted_m_s_[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
+    s_.predicted_m_s[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
     if (axial) axialIncrement_m_s_[static_cast<std::size_t>(i)] = dt * kLap * lapW;
   });
   if (axial)
     for (int i = 0; i < n; ++i) ps.axialVelocity_m_s[i] += axialIncrement_m_s_[static_cast<std::size_t>(i)];
-  std::vector<WallLoad> local(loads_.size());
+  std::vector<WallLoad> local(s_.loads.size());
   loadTerms_.sumInto(local);
-  mergeLoads(loads_, local);
+  mergeLoads(s_.loads, local);
 }
 
 void MpsSolver::imposeAxialFlowRate(double dt) {
   if (!fluid_.axialFlowRate_m3_s) return;
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const bool axial = options_.axialField;
-  if (!axial && domain_.dimension != 3) return;
+  if (!axial && s_.domain.dimension != 3) return;
   double sum = 0.0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
-    sum += axial ? ps.axialVelocity_m_s[i] : predicted_m_s_[i].z();
+    sum += axial ? ps.axialVelocity_m_s[i] : s_.predicted_m_s[i].z();
     ++count;
   }
-  const double area = domain_.flowArea_m2;
+  const double area = s_.domain.flowArea_m2;
   const double q = area * sum / static_cast<double>(count);
   // The uniform acceleration that makes the flow rate after this step equal the target: the
   // axial pressure gradient is the Lagrange multiplier of the flow-rate constraint.
   const double a = (*fluid_.axialFlowRate_m3_s - q) / (area * dt);
-  axialPressureGradient_Pa_m_ = fluid_.density_kg_m3 * a;
+  s_.axialPressureGradient_Pa_m = fluid_.density_kg_m3 * a;
   // The pump's work on the fluid: the kinetic energy this uniform increment adds (the axial
   // flow's viscous dissipation is paid from it, not by the walls).
   const double dw = a * dt;
   double work = 0.0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
-    double& w = axial ? ps.axialVelocity_m_s[i] : predicted_m_s_[i].z();
+    double& w = axial ? ps.axialVelocity_m_s[i] : s_.predicted_m_s[i].z();
     work += particleMass_kg_ * (w * dw + 0.5 * dw * dw);
     w += dw;
   }
-  pumpWork_J_ += work;
+  s_.pumpWork_J += work;
 }
 
 double MpsSolver::axialFlowRate_m3_s() const {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   double sum = 0.0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -463,11 +473,11 @@ double MpsSolver::axialFlowRate_m3_s() const {
     sum += options_.axialField ? ps.axialVelocity_m_s[i] : ps.velocity_m_s[i].z();
     ++count;
   }
-  return count ? domain_.flowArea_m2 * sum / static_cast<double>(count) : 0.0;
+  return count ? s_.domain.flowArea_m2 * sum / static_cast<double>(count) : 0.0;
 }
 
 double MpsSolver::meanFluidViscosity_Pa_s() const {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   double sum = 0.0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < ps.size(); ++i)
@@ -479,16 +489,16 @@ double MpsSolver::meanFluidViscosity_Pa_s() const {
 }
 
 void MpsSolver::applyGuards(double dt) {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const double l = domain_.spacing_m;
+  const double l = s_.domain.spacing_m;
   const double mass = particleMass_kg_;
   // The wall takes the opposite of every impulse a guard gives a fluid particle, applied where
   // the particle meets the wall; recorded per chunk of particles and summed in particle order
   // (the same sums on any number of threads).
-  std::vector<WallLoad> local(loads_.size());
+  std::vector<WallLoad> local(s_.loads.size());
   auto react = [&](std::vector<LoadTerm>& terms, int wall, const Vec3& at, const Vec3& dv) {
-    const Wall& w = domain_.walls[static_cast<std::size_t>(wall)];
+    const Wall& w = s_.domain.walls[static_cast<std::size_t>(wall)];
     const Vec3 force = -mass * dv / dt;
     const double depth = -w.surface.signedDistance_m(at, w.centre_m);
     const Vec3 xs = at + depth * w.surface.fluidNormal(at, w.centre_m);
@@ -497,8 +507,8 @@ void MpsSolver::applyGuards(double dt) {
   if (options_.collisionGuard) {
     const double limit = options_.collisionDistanceFactor * l;
     const double e = options_.collisionRestitution;
-    const auto& off = neighbours_.offsets();
-    const auto& nb = neighbours_.indices();
+    const auto& off = s_.neighbours.offsets();
+    const auto& nb = s_.neighbours.indices();
     std::vector<Vec3> kick(static_cast<std::size_t>(n), Vec3::Zero());
     const double cut2 = surelyBeyond2(limit);
     loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
@@ -511,7 +521,7 @@ void MpsSolver::applyGuards(double dt) {
         const double dist = std::sqrt(d2);
         if (dist >= limit || dist <= 0.0) continue;
         const Vec3 unit = r / dist;
-        const double approach = (predicted_m_s_[i] - predicted_m_s_[j]).dot(unit);
+        const double approach = (s_.predicted_m_s[i] - s_.predicted_m_s[j]).dot(unit);
         if (approach <= 0.0) continue;
         // Equal masses share the impulse; a wall is infinitely heavy and takes none of the
         // velocity, but all of the momentum.
@@ -528,7 +538,7 @@ void MpsSolver::applyGuards(double dt) {
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
     for (int i = 0; i < n; ++i) {
       if (ps.kind[i] != ParticleKind::Fluid) continue;
-      predicted_m_s_[i] += kick[i];
+      s_.predicted_m_s[i] += kick[i];
       ps.position_m[i] += dt * kick[i];
       box_.wrap(ps.position_m[i]);
     }
@@ -537,27 +547,27 @@ void MpsSolver::applyGuards(double dt) {
     const double clearance = options_.wallClearanceFactor * l;
     loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
       if (ps.kind[i] != ParticleKind::Fluid) return;
-      for (std::size_t k = 0; k < domain_.walls.size(); ++k) {
-        const Wall& w = domain_.walls[k];
+      for (std::size_t k = 0; k < s_.domain.walls.size(); ++k) {
+        const Wall& w = s_.domain.walls[k];
         const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
         if (dist >= clearance) continue;
         const Vec3 normal = w.surface.fluidNormal(ps.position_m[i], w.centre_m);
         ps.position_m[i] += (clearance - dist) * normal;
-        const double vn = (predicted_m_s_[i] - w.rigidVelocity_m_s(ps.position_m[i])).dot(normal);
+        const double vn = (s_.predicted_m_s[i] - w.rigidVelocity_m_s(ps.position_m[i])).dot(normal);
         if (vn >= 0.0) continue;
         const Vec3 dv = -vn * normal;
-        predicted_m_s_[i] += dv;
+        s_.predicted_m_s[i] += dv;
         react(terms, static_cast<int>(k), ps.position_m[i], dv);
       }
     });
     loadTerms_.sumInto(local);
   }
-  mergeLoads(loads_, local);
+  mergeLoads(s_.loads, local);
 }
 
 void MpsSolver::buildSmallPairs() {
-  const ParticleSet& ps = domain_.particles;
-  const auto& off = neighbours_.offsets();
+  const ParticleSet& ps = s_.domain.particles;
+  const auto& off = s_.neighbours.offsets();
   const double cut2 = surelyBeyond2(reSmall_m_);
   const double re = reSmall_m_;
   // The candidates within the cut go straight to the row's end (gatherWithin), then the ones
@@ -579,17 +589,17 @@ void MpsSolver::buildSmallPairs() {
 }
 
 void MpsSolver::computeNumberDensity() {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
   const double beta = options_.surfaceThreshold;
-  const bool free = !domain_.closed;
-  const bool initialiseReference = wallReferenceDensity_.size() != ps.size();
-  if (initialiseReference) wallReferenceDensity_.assign(ps.size(), n0Small_);
+  const bool free = !s_.domain.closed;
+  const bool initialiseReference = s_.wallReferenceDensity.size() != ps.size();
+  if (initialiseReference) s_.wallReferenceDensity.assign(ps.size(), n0Small_);
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy) {
       ps.numberDensity[i] = n0Small_;
-      surface_[i] = 0;
+      s_.surface[i] = 0;
       continue;
     }
     double sum = 0.0;
@@ -600,27 +610,27 @@ void MpsSolver::computeNumberDensity() {
       neighbours += w > 0.0 ? 1 : 0;
     }
     ps.numberDensity[i] = sum;
-    if (initialiseReference) wallReferenceDensity_[i] = sum;
+    if (initialiseReference) s_.wallReferenceDensity[i] = sum;
     // Number density alone flags disordered interior particles (a P = 0 hole inside the fluid is
     // the main source of pressure noise); the neighbour count (Tanaka & Masunaga 2010) does not.
     const bool sparse = options_.surfaceCountRatio <= 0.0 || neighbours < options_.surfaceCountRatio * neighbourCount0_;
-    surface_[i] = free && sum < beta * n0Small_ && sparse ? 1 : 0;
+    s_.surface[i] = free && sum < beta * n0Small_ && sparse ? 1 : 0;
   }
 }
 
 void MpsSolver::solvePressure(double dt, StepReport& report) {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const int d = domain_.dimension;
+  const int d = s_.domain.dimension;
   const double rho = fluid_.density_kg_m3;
   PressureSystem sys;
   sys.unknownOf.assign(static_cast<std::size_t>(n), -1);
   int pinned = -1;
   int count = 0;
   for (int i = 0; i < n; ++i) {
-    if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
+    if (ps.kind[i] == ParticleKind::Dummy || s_.surface[i]) continue;
     // Closed domain: one reference particle fixes the level (PHYSICS.md sec. 9), never clipping.
-    if (domain_.closed && pinned < 0 && ps.kind[i] == ParticleKind::Fluid) {
+    if (s_.domain.closed && pinned < 0 && ps.kind[i] == ParticleKind::Fluid) {
       pinned = i;
       continue;
     }
@@ -639,10 +649,10 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   // would hand the walls a pressure spike (seen: -1324 N/m on an eccentric pipe at rest for one
   // 6e-5 s step among 2.8e-4 s ones). With the stable step in its coefficient the pressure it
   // makes no longer depends on how the step was cut; the pure density source keeps dt.
-  const double densityStep2 = mixed ? densityReferenceStep_s_ * densityReferenceStep_s_ : dt * dt;
+  const double densityStep2 = mixed ? s_.densityReferenceStep_s * s_.densityReferenceStep_s : dt * dt;
   // Closed domains only: next to a free surface the moment matrix is near singular and the
   // corrected form raised the tank's pressure noise (0.013 -> 0.023 of rho g H).
-  const bool correctedDivergence = options_.correctedDivergence && domain_.closed;
+  const bool correctedDivergence = options_.correctedDivergence && s_.domain.closed;
   // The velocity divergence of particle i from its pairs, in D dimensions (the strips are 2-D:
   // their 3-vectors' z components are zero, and 2 x 2 sums are the same sums).
   auto divergence = [&](int i, auto dimensionTag) {
@@ -657,7 +667,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
       if (w <= 0.0) continue;
       const VecD r = pair.r_m.head<D>();
       const double dist = r.norm();
-      VecD du = (predicted_m_s_[j] - predicted_m_s_[i]).head<D>();
+      VecD du = (s_.predicted_m_s[j] - s_.predicted_m_s[i]).head<D>();
       // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
       // wall particle's velocity slides along the surface and carries no flux, but a discrete
       // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
@@ -686,18 +696,18 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   const bool planar = d == 2;
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
-    if (ps.kind[i] == ParticleKind::Dummy || surface_[i]) continue;
+    if (ps.kind[i] == ParticleKind::Dummy || s_.surface[i]) continue;
     // Wall particles never move, so a density error built into the wall lattice (curvature,
     // corners) could never be corrected and would act as a permanent source: they are measured
     // against their own number density at the start of the run.
     const double reference =
-        ps.kind[i] == ParticleKind::Wall && options_.wallOwnReferenceDensity ? wallReferenceDensity_[i] : n0Small_;
+        ps.kind[i] == ParticleKind::Wall && options_.wallOwnReferenceDensity ? s_.wallReferenceDensity[i] : n0Small_;
     double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - reference) / n0Small_;
     if (mixed)
       b -= rho / dt * (planar ? divergence(i, std::integral_constant<int, 2>{}) : divergence(i, std::integral_constant<int, 3>{}));
     source[i] = b;
   }
-  if (domain_.closed) {
+  if (s_.domain.closed) {
     // Compatibility of the pure-Neumann problem: the source must sum to zero.
     double mean = 0.0;
     int m = 0;
@@ -778,7 +788,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
       (options_.ppeSolver == PpeSolverKind::Auto && d == 3))
     kind = PressureSolver::Kind::ConjugateGradient;
   const auto t0 = Clock::now();
-  const PressureSolveInfo info = ppe_->solver.solve(sys, kind, options_.cgTolerance, options_.cgMaxIterations);
+  const PressureSolveInfo info = ppe_->solve(sys, kind, options_.cgTolerance, options_.cgMaxIterations);
   report.ppeTime_s = secondsSince(t0);
   report.ppeUnknowns = count;
   report.ppeIterations = info.iterations;
@@ -791,7 +801,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     const int k = sys.unknownOf[i];
     ps.pressure_Pa[i] = k >= 0 ? sys.solution[k] : 0.0;
   }
-  if (domain_.closed) {
+  if (s_.domain.closed) {
     double mean = 0.0;
     int m = 0;
     for (int i = 0; i < n; ++i)
@@ -808,9 +818,9 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
 }
 
 void MpsSolver::correctVelocity(double dt) {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const int d = domain_.dimension;
+  const int d = s_.domain.dimension;
   const double rho = fluid_.density_kg_m3;
   const bool corrected = options_.correctedGradient;
   const bool useMin = options_.minPressureGradient;
@@ -839,7 +849,7 @@ void MpsSolver::correctVelocity(double dt) {
       if (corrected) moment += f * r * r.transpose();
     }
     Vec3 grad = (d / n0Small_) * g;
-    if (corrected && !surface_[i]) {
+    if (corrected && !s_.surface[i]) {
       // Khayyer & Gotoh corrected gradient: grad = M^-1 g with M = sum w r r^T / r^2; kept only
       // where M is well conditioned (near a free surface it is not, and the plain form is used).
       const double scale = n0Small_ / d;
@@ -859,21 +869,21 @@ void MpsSolver::correctVelocity(double dt) {
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
     const Vec3 correction = -dt / rho * gradient[i];
-    ps.velocity_m_s[i] = predicted_m_s_[i] + correction;
+    ps.velocity_m_s[i] = s_.predicted_m_s[i] + correction;
     ps.position_m[i] += dt * correction;
     box_.wrap(ps.position_m[i]);
   }
 }
 
 void MpsSolver::enforceKinematicMomentum(double dt) {
-  if (!options_.kinematicMomentum || !domain_.closed || domain_.periodic[0] || domain_.periodic[1]) return;
+  if (!options_.kinematicMomentum || !s_.domain.closed || s_.domain.periodic[0] || s_.domain.periodic[1]) return;
   // Fluid enclosed by circular walls only (annulus, pipe bore): incompressibility fixes the
   // in-plane momentum of the fluid by the walls' motion alone,
   //   integral of u dA = sum over walls of (+-) V_wall * (area the wall encloses),
   // + for a wall that holds the fluid inside (the hole), - for one the fluid surrounds (the pipe).
   double enclosed = 0.0;
   Vec3 required = Vec3::Zero();
-  for (const Wall& w : domain_.walls) {
+  for (const Wall& w : s_.domain.walls) {
     if (w.surface.type != WallSurface::Type::Cylinder) return;
     const double area = std::numbers::pi * w.surface.radius_m * w.surface.radius_m;
     const double sign = w.surface.fluidOutside ? -1.0 : 1.0;
@@ -881,7 +891,7 @@ void MpsSolver::enforceKinematicMomentum(double dt) {
     required += sign * area * Vec3(w.velocity_m_s.x(), w.velocity_m_s.y(), 0.0);
   }
   if (!(enclosed > 0.0)) return;
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
   Vec3 mean = Vec3::Zero(), centroid = Vec3::Zero();
   int count = 0;
@@ -914,12 +924,12 @@ void MpsSolver::enforceKinematicMomentum(double dt) {
 }
 
 void MpsSolver::accumulatePressureLoads() {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   // Recorded per chunk and added to the loads in particle order (LoadTerms): the sums of a
   // serial loop, on any number of threads.
   loadTerms_.gather(static_cast<int>(ps.size()), [&](int j, std::vector<LoadTerm>& terms) {
     if (ps.surfaceElement_m[j] <= 0.0) return;
-    const Wall& w = domain_.walls[ps.wall[j]];
+    const Wall& w = s_.domain.walls[ps.wall[j]];
     // Surface integral of the first wall layer's pressure: F = -sum P n_fluid dA. (The wall
     // particles have not moved since cacheWallGeometry: walls move at the step's end.)
     const Vec3& normal = wallNormal_[static_cast<std::size_t>(j)];
@@ -946,26 +956,26 @@ void MpsSolver::accumulatePressureLoads() {
     force = -mu * w.omega_rad_s * area * tangent;
     terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - w.centre_m).cross(force)});
   });
-  loadTerms_.sumInto(loads_);
+  loadTerms_.sumInto(s_.loads);
 }
 
 void MpsSolver::shiftParticles(double dt) {
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const int d = domain_.dimension;
-  const double l = domain_.spacing_m;
+  const int d = s_.domain.dimension;
+  const double l = s_.domain.spacing_m;
   double speed = 0.0;
 #pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : speed)
   for (int i = 0; i < n; ++i) speed = std::max(speed, ps.velocity_m_s[i].norm());
   if (speed <= 0.0) return;
   const double diffusion = options_.shiftingCoefficient * l * speed * dt;
   const double cap = options_.maxShiftFactor * l;
-  const auto& off = neighbours_.offsets();
+  const auto& off = s_.neighbours.offsets();
   std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
   const double cut2 = surelyBeyond2(reSmall_m_);
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
-    if (ps.kind[i] != ParticleKind::Fluid || surface_[i]) continue;
+    if (ps.kind[i] != ParticleKind::Fluid || s_.surface[i]) continue;
     bool nearSurface = false;
     Vec3 gradC = Vec3::Zero();
     Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
@@ -976,7 +986,7 @@ void MpsSolver::shiftParticles(double dt) {
       const double dist = std::sqrt(near[q].w);
       const double w = mpsWeight(dist, reSmall_m_);
       if (w <= 0.0) continue;
-      if (surface_[j]) nearSurface = true;
+      if (s_.surface[j]) nearSurface = true;
       gradC += w / (dist * dist) * r;
     }
     // Shifting towards a free surface would spray particles off it: skip its neighbourhood.
@@ -999,16 +1009,16 @@ void MpsSolver::relaxParticles(int iterations) {
   // Particle packing before the run: the shifting operator alone (no physics) moves fluid
   // particles down the concentration gradient, filling the voids that cutting a lattice by a
   // curved, offset wall leaves; without it the first PPE sees those voids as huge density errors.
-  ParticleSet& ps = domain_.particles;
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const int d = domain_.dimension;
-  const double l = domain_.spacing_m;
+  const int d = s_.domain.dimension;
+  const double l = s_.domain.spacing_m;
   const double clearance = options_.wallClearanceFactor * l;
   std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
   for (int it = 0; it < iterations; ++it) {
-    if (it % 4 == 0) neighbours_.build(ps.position_m, reSmall_m_ + l, d, box_);
-    const auto& off = neighbours_.offsets();
-    const auto& nb = neighbours_.indices();
+    if (it % 4 == 0) s_.neighbours.build(ps.position_m, reSmall_m_ + l, d, box_);
+    const auto& off = s_.neighbours.offsets();
+    const auto& nb = s_.neighbours.indices();
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
     for (int i = 0; i < n; ++i) {
       shift[i] = Vec3::Zero();
@@ -1029,51 +1039,51 @@ void MpsSolver::relaxParticles(int iterations) {
     for (int i = 0; i < n; ++i) {
       if (ps.kind[i] != ParticleKind::Fluid) continue;
       ps.position_m[i] += shift[i];
-      for (const Wall& w : domain_.walls) {
+      for (const Wall& w : s_.domain.walls) {
         const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
         if (dist < clearance) ps.position_m[i] += (clearance - dist) * w.surface.fluidNormal(ps.position_m[i], w.centre_m);
       }
       box_.wrap(ps.position_m[i]);
     }
   }
-  builtAt_.clear();
-  stableStepCache_s_ = -1.0;
+  s_.builtAt.clear();
+  s_.stableStepCache_s = -1.0;
 }
 
 bool MpsSolver::refreshNeighbours() {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
   // Verlet list: the search radius carries a skin, and the list is rebuilt only once some
   // particle (fluid or moving wall) has moved half the skin since the last build.
-  const double skin = options_.neighbourSkinFactor * domain_.spacing_m;
+  const double skin = options_.neighbourSkinFactor * s_.domain.spacing_m;
   double maxMove2 = 0.0;
-  if (builtAt_.size() == ps.size()) {
+  if (s_.builtAt.size() == ps.size()) {
 #pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : maxMove2)
-    for (int i = 0; i < n; ++i) maxMove2 = std::max(maxMove2, box_.displacement(builtAt_[i], ps.position_m[i]).squaredNorm());
+    for (int i = 0; i < n; ++i) maxMove2 = std::max(maxMove2, box_.displacement(s_.builtAt[i], ps.position_m[i]).squaredNorm());
   }
   // The list is read at re (large) before this step moves the particles (the viscous terms) and
   // at re (small) or less after it (pairs, shifting, guards, shear rate). Two particles close in
   // by at most twice the largest move since the build, and a step moves them by at most ~0.25 l
   // more (Courant 0.2 plus the pressure correction); the large radius's margin over the small
   // one covers that too.
-  const double l = domain_.spacing_m;
+  const double l = s_.domain.spacing_m;
   const double moved = std::sqrt(maxMove2);
-  if (builtAt_.size() == ps.size() && 2.0 * moved <= skin &&
+  if (s_.builtAt.size() == ps.size() && 2.0 * moved <= skin &&
       2.0 * (moved + 0.25 * l) <= skin + (reLarge_m_ - reSmall_m_))
     return false;
-  neighbours_.build(ps.position_m, reLarge_m_ + skin, domain_.dimension, box_, &ps.kind);
-  builtAt_ = ps.position_m;
+  s_.neighbours.build(ps.position_m, reLarge_m_ + skin, s_.domain.dimension, box_, &ps.kind);
+  s_.builtAt = ps.position_m;
   return true;
 }
 
 StepReport MpsSolver::step(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("fluid.timeStep_s", "must be positive and finite");
-  densityReferenceStep_s_ = std::max(dt, stableTimeStep_s());
+  s_.densityReferenceStep_s = std::max(dt, stableTimeStep_s());
   const auto t0 = Clock::now();
   StepReport report;
   report.timeStep_s = dt;
-  for (WallLoad& l : loads_) l = WallLoad{};
-  ParticleSet& ps = domain_.particles;
+  for (WallLoad& l : s_.loads) l = WallLoad{};
+  ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
   if (refreshNeighbours()) ++report.neighbourBuilds;
   computeViscosity();
@@ -1082,7 +1092,7 @@ StepReport MpsSolver::step(double dt) {
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] != ParticleKind::Fluid) continue;
-    ps.position_m[i] += dt * predicted_m_s_[i];
+    ps.position_m[i] += dt * s_.predicted_m_s[i];
     box_.wrap(ps.position_m[i]);
   }
   applyGuards(dt);
@@ -1093,12 +1103,12 @@ StepReport MpsSolver::step(double dt) {
   enforceKinematicMomentum(dt);
   accumulatePressureLoads();
   if (options_.particleShifting) shiftParticles(dt);
-  for (int i = 0; i < n; ++i) report.surfaceParticles += surface_[i];
+  for (int i = 0; i < n; ++i) report.surfaceParticles += s_.surface[i];
   // Walls advance with their own velocity; the coupling may overwrite the centre next step.
-  for (Wall& w : domain_.walls) w.centre_m += dt * w.velocity_m_s;
+  for (Wall& w : s_.domain.walls) w.centre_m += dt * w.velocity_m_s;
   updateWallParticles();
-  stableStepCache_s_ = -1.0;
-  time_s_ += dt;
+  s_.stableStepCache_s = -1.0;
+  s_.time_s += dt;
   double maxSpeed = 0.0;
 #pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : maxSpeed)
   for (int i = 0; i < n; ++i) {
@@ -1108,13 +1118,13 @@ StepReport MpsSolver::step(double dt) {
   }
   report.maxSpeed_m_s = maxSpeed;
   if (!std::isfinite(report.maxSpeed_m_s))
-    throw std::runtime_error("MPS step diverged at t = " + formatNumber(time_s_) + " s");
+    throw std::runtime_error("MPS step diverged at t = " + formatNumber(s_.time_s) + " s");
   report.stepTime_s = secondsSince(t0);
   return report;
 }
 
 void MpsSolver::writeVtu(const std::string& path) const {
-  const ParticleSet& ps = domain_.particles;
+  const ParticleSet& ps = s_.domain.particles;
   const std::size_t n = ps.size();
   std::vector<std::array<double, 3>> points(n);
   io::VtuField pressure{"pressure_Pa", 1, {}}, velocity{"velocity_m_s", 3, {}}, density{"numberDensity", 1, {}},

@@ -1,5 +1,7 @@
 #include "annulus/fluid/neighbours.hpp"
 
+#include "annulus/core/binary_io.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -125,6 +127,18 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
     detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { visit(i, row, std::true_type{}); });
   else
     detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { visit(i, row, std::false_type{}); });
+}
+
+void NeighbourList::save(core::BinaryWriter& out) const {
+  out.pod(radius_m_);
+  out.vec(offsets_);
+  out.vec(indices_);
+}
+
+void NeighbourList::load(core::BinaryReader& in) {
+  in.pod(radius_m_);
+  in.vec(offsets_);
+  in.vec(indices_);
 }
 
 }  // namespace annulus::fluid

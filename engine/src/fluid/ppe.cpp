@@ -2,6 +2,8 @@
 
 #include "core/blas_section.hpp"
 
+#include "annulus/core/binary_io.hpp"
+
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
@@ -23,8 +25,9 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
  public:
   // perm empty: CHOLMOD's own ordering (AMD); else that order. Either way perm comes back as the
   // order used (postordered) and the factor's nonzero count as lnz.
+  // postorder false (a saved order that is already CHOLMOD's postordered result): taken as it is.
   void analyze(const SparseMatrix& a, std::vector<int>& perm, double& lnz, PressureSolver::Factorisation f,
-               bool serialisedBlas) {
+               bool serialisedBlas, bool postorder = true) {
     switch (f) {
       case PressureSolver::Factorisation::Simplicial:
         setMode(Eigen::CholmodSimplicialLLt);
@@ -51,7 +54,10 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
     if (!perm.empty()) {
       cholmod().nmethods = 1;
       cholmod().method[0].ordering = CHOLMOD_GIVEN;
+      const int savedPostorder = cholmod().postorder;
+      cholmod().postorder = postorder ? savedPostorder : 0;
       m_cholmodFactor = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &cholmod());
+      cholmod().postorder = savedPostorder;
       cholmod().nmethods = savedMethods;
       cholmod().method[0].ordering = savedOrdering;
     } else {
@@ -91,6 +97,7 @@ struct PressureSolver::Impl {
   bool factorValid = false;
   bool factorStale = false;  // the last reuse needed many iterations: factorise the next system
   std::vector<int> factorParticles;
+  SparseMatrix factored;  // the matrix of the kept factor (for a checkpoint)
   int reuseIterations = 0;
   int refreshIterations = 0;
   double reuseTolerance = 1e-10;
@@ -330,6 +337,7 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   if (info.relativeResidual <= kDirectResidualLimit) {
     m.factorValid = true;
     m.factorParticles = s.particleOf;
+    m.factored = s.matrix;
   } else {
     // A direct solve is exact to round-off (1e-14 to 1e-12 here); far more is a factor gone wrong.
     // The iteration, warm-started, is the safe answer; the next call analyses afresh.
@@ -338,6 +346,77 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     info.directRejected = true;
   }
   return info;
+}
+
+void PressureSolver::save(core::BinaryWriter& out) const {
+  const Impl& m = *impl_;
+  out.pod(m.analysed);
+  out.vec(m.lastOuter);
+  out.vec(m.lastInner);
+  out.vec(m.perm);
+  out.vec(m.permParticles);
+  out.pod(m.freshLnz);
+  out.pod(m.reusedInARow);
+  out.pod(m.factorValid);
+  out.pod(m.factorStale);
+  out.vec(m.factorParticles);
+  if (!m.analysed) return;
+  // The kept factor's values (its pattern is lastOuter/lastInner, the last analysed one).
+  const bool values = m.factorValid && m.factored.nonZeros() == static_cast<Eigen::Index>(m.lastInner.size());
+  out.pod(values);
+  if (values) {
+    out.pod<std::int64_t>(m.factored.cols());
+    out.bytes(m.factored.valuePtr(), static_cast<std::size_t>(m.factored.nonZeros()) * sizeof(double));
+  }
+}
+
+void PressureSolver::load(core::BinaryReader& in) {
+  Impl& m = *impl_;
+  in.pod(m.analysed);
+  in.vec(m.lastOuter);
+  in.vec(m.lastInner);
+  in.vec(m.perm);
+  in.vec(m.permParticles);
+  in.pod(m.freshLnz);
+  in.pod(m.reusedInARow);
+  in.pod(m.factorValid);
+  in.pod(m.factorStale);
+  in.vec(m.factorParticles);
+  m.factored = SparseMatrix();
+  if (!m.analysed) {
+    m.factorValid = false;
+    return;
+  }
+  const bool values = in.get<bool>();
+  const int n = static_cast<int>(m.lastOuter.size()) - 1;
+  if (n < 1 || static_cast<int>(m.perm.size()) != n || m.lastOuter.back() != static_cast<int>(m.lastInner.size()))
+    throw std::runtime_error("checkpoint data: inconsistent pressure-solver pattern");
+  // The pattern with its values (or ones: the analysis reads the pattern only).
+  SparseMatrix a(n, n);
+  a.resizeNonZeros(static_cast<Eigen::Index>(m.lastInner.size()));
+  std::copy(m.lastOuter.begin(), m.lastOuter.end(), a.outerIndexPtr());
+  std::copy(m.lastInner.begin(), m.lastInner.end(), a.innerIndexPtr());
+  std::fill(a.valuePtr(), a.valuePtr() + a.nonZeros(), 1.0);
+  if (values) {
+    if (in.get<std::int64_t>() != n) throw std::runtime_error("checkpoint data: bad pressure-solver factor");
+    in.bytes(a.valuePtr(), static_cast<std::size_t>(a.nonZeros()) * sizeof(double));
+  }
+  std::vector<int> perm = m.perm;
+  double lnz = 0.0;
+  std::optional<SerialOpenMpSection> serial(std::in_place);
+  m.cholmod.analyze(a, perm, lnz, m.factorisation, core::BlasSection::serialised(), false);
+  if (m.cholmod.info() != Eigen::Success || perm != m.perm)
+    throw std::runtime_error("checkpoint: the pressure solver's saved order could not be analysed again");
+  m.factorValid = false;
+  if (!values) return;
+  {
+    const core::BlasSection blas(m.cholmod.supernodal());
+    m.cholmod.factorize(a);
+  }
+  if (m.cholmod.info() != Eigen::Success)
+    throw std::runtime_error("checkpoint: the pressure solver's saved factor could not be computed again");
+  m.factored = std::move(a);
+  m.factorValid = true;
 }
 
 }  // namespace annulus::fluid

@@ -6,6 +6,11 @@
 #include <memory>
 #include <vector>
 
+namespace annulus::core {
+class BinaryWriter;
+class BinaryReader;
+}  // namespace annulus::core
+
 namespace annulus::fluid {
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
@@ -51,6 +56,12 @@ class PressureSolver {
   // refreshIterations the next is. maxIterations 0: factorise every system.
   void setFactorReuse(int maxIterations, int refreshIterations, double tolerance);
   void setFactorisation(Factorisation f);
+  // The reuse caches (the last pattern and order, the factor-reuse counters and the matrix of the
+  // kept factor), for a checkpoint. load() analyses the saved pattern with the saved order and
+  // factorises the saved matrix again, so that the next solves decide and compute as the saved
+  // solver's would have (CHOLMOD is deterministic for a given matrix and order).
+  void save(core::BinaryWriter& out) const;
+  void load(core::BinaryReader& in);
 
  private:
   struct Impl;

@@ -48,11 +48,11 @@ StructureSolver::StructureSolver(StructureModel model, SolverOptions options)
   }
   gravity_(6 * model_.driveNode + kZ) += model_.topAxialForce_N;
   userLoads_ = Eigen::VectorXd::Zero(model_.dofs());
-  q_ = Eigen::VectorXd::Zero(model_.dofs());
-  v_ = Eigen::VectorXd::Zero(model_.dofs());
-  a_ = Eigen::VectorXd::Zero(model_.dofs());
+  s_.q = Eigen::VectorXd::Zero(model_.dofs());
+  s_.v = Eigen::VectorXd::Zero(model_.dofs());
+  s_.a = Eigen::VectorXd::Zero(model_.dofs());
   contacts_.assign(n, NodeContact{});
-  prescribe(0.0, q_);
+  prescribe(0.0, s_.q);
   computeInitialAcceleration();
   updateOutputs();
 }
@@ -72,7 +72,7 @@ void StructureSolver::setNodalLateralDamping(std::vector<Eigen::Matrix2d> dampin
 Eigen::Vector3d StructureSolver::nodePosition_m(int node) const {
   double z = 0;
   for (int e = 0; e < node; ++e) z += model_.elements[e].length_m;
-  return {q_(6 * node + kX), q_(6 * node + kY), z + q_(6 * node + kZ)};
+  return {s_.q(6 * node + kX), s_.q(6 * node + kY), z + s_.q(6 * node + kZ)};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -200,12 +200,12 @@ Eigen::VectorXd StructureSolver::solveLinear(const BlockTridiagonal& a, const Ei
 
 void StructureSolver::computeInitialAcceleration() {
   Eigen::VectorXd aPres = Eigen::VectorXd::Zero(model_.dofs());
-  for (int j : fixed_) aPres(j) = prescribedAcceleration(j, t_);
+  for (int j : fixed_) aPres(j) = prescribedAcceleration(j, s_.t_s);
   const bool explicitPath = options_.integrator == Integrator::ExplicitCentralDifference;
-  Eigen::VectorXd rhs = externalForce(t_) - internalForce(q_, v_, nullptr);
+  Eigen::VectorXd rhs = externalForce(s_.t_s) - internalForce(s_.q, s_.v, nullptr);
   if (explicitPath) {
     for (int j = 0; j < model_.dofs(); ++j)
-      a_(j) = isFixed_[j] ? aPres(j) : (lumpedMass_(j) > 0 ? rhs(j) / lumpedMass_(j) : 0.0);
+      s_.a(j) = isFixed_[j] ? aPres(j) : (lumpedMass_(j) > 0 ? rhs(j) / lumpedMass_(j) : 0.0);
     return;
   }
   rhs -= massBlocks_.multiply(aPres);
@@ -214,12 +214,12 @@ void StructureSolver::computeInitialAcceleration() {
     m.eliminateDof(j);
     rhs(j) = 0.0;
   }
-  a_ = solveLinear(m, rhs) + aPres;
+  s_.a = solveLinear(m, rhs) + aPres;
 }
 
 BlockTridiagonal StructureSolver::effectiveTangent(double h) const {
   std::vector<NodalTangent> tan;
-  internalForce(q_, v_, &tan);
+  internalForce(s_.q, s_.v, &tan);
   BlockTridiagonal s(model_.nodes);
   buildTangent(tan, h, s);
   return s;
@@ -250,15 +250,15 @@ bool StructureSolver::tryGeneralizedAlpha(double h) {
   const double r = options_.rhoInfinity;
   const double am = (2 * r - 1) / (r + 1), af = r / (r + 1);
   const double gamma = 0.5 - am + af, beta = 0.25 * (1 - am + af) * (1 - am + af);
-  const double t1 = t_ + h;
+  const double t1 = s_.t_s + h;
 
-  const Eigen::VectorXd f0 = internalForce(q_, v_, nullptr);
-  const Eigen::VectorXd fext = (1 - af) * externalForce(t1) + af * externalForce(t_);
-  const Eigen::VectorXd ma0 = massBlocks_.multiply(a_);
-  const Eigen::VectorXd qBase = q_ + h * v_ + h * h * (0.5 - beta) * a_;
-  const Eigen::VectorXd vBase = v_ + h * (1 - gamma) * a_;
+  const Eigen::VectorXd f0 = internalForce(s_.q, s_.v, nullptr);
+  const Eigen::VectorXd fext = (1 - af) * externalForce(t1) + af * externalForce(s_.t_s);
+  const Eigen::VectorXd ma0 = massBlocks_.multiply(s_.a);
+  const Eigen::VectorXd qBase = s_.q + h * s_.v + h * h * (0.5 - beta) * s_.a;
+  const Eigen::VectorXd vBase = s_.v + h * (1 - gamma) * s_.a;
 
-  Eigen::VectorXd q1 = q_ + h * v_ + 0.5 * h * h * a_;
+  Eigen::VectorXd q1 = s_.q + h * s_.v + 0.5 * h * h * s_.a;
   prescribe(t1, q1);
   Eigen::VectorXd a1, v1;
   std::vector<NodalTangent>& tan = tangentBuffer_;
@@ -295,10 +295,10 @@ bool StructureSolver::tryGeneralizedAlpha(double h) {
       err = std::max(err, std::abs(dq(j)) / (1e-3 + std::abs(q1(j))));
     if (err < options_.newtonTolerance) {
       stats_.maxNewtonIterations = std::max(stats_.maxNewtonIterations, it);
-      a_ = (q1 - qBase) / (beta * h * h);
-      v_ = vBase + h * gamma * a_;
-      q_ = q1;
-      t_ = t1;
+      s_.a = (q1 - qBase) / (beta * h * h);
+      s_.v = vBase + h * gamma * s_.a;
+      s_.q = q1;
+      s_.t_s = t1;
       return true;
     }
     refactor = it > 1 && err > 0.1 * errPrev;
@@ -311,22 +311,22 @@ bool StructureSolver::tryGeneralizedAlpha(double h) {
 // Explicit central difference (leapfrog), lumped mass: the benchmark's baseline.
 
 void StructureSolver::stepExplicit(double h) {
-  // State: q_ = q_n, vHalf = v_{n-1/2} kept in v_ between steps, a_ = a_{n-1}.
-  if (!haveExplicitHalfVelocity_) {
-    v_ -= 0.5 * h * a_;
-    haveExplicitHalfVelocity_ = true;
+  // State: s_.q = q_n, vHalf = s_.v{n-1/2} kept in s_.v between steps, s_.a = s_.a{n-1}.
+  if (!s_.haveExplicitHalfVelocity) {
+    s_.v -= 0.5 * h * s_.a;
+    s_.haveExplicitHalfVelocity = true;
   }
-  const Eigen::VectorXd vEstimate = v_ + 0.5 * h * a_;
-  const Eigen::VectorXd rhs = externalForce(t_) - internalForce(q_, vEstimate, nullptr);
+  const Eigen::VectorXd vEstimate = s_.v + 0.5 * h * s_.a;
+  const Eigen::VectorXd rhs = externalForce(s_.t_s) - internalForce(s_.q, vEstimate, nullptr);
   for (int j = 0; j < model_.dofs(); ++j)
-    a_(j) = isFixed_[j] ? prescribedAcceleration(j, t_)
+    s_.a(j) = isFixed_[j] ? prescribedAcceleration(j, s_.t_s)
                         : (lumpedMass_(j) > 0 ? rhs(j) / lumpedMass_(j) : 0.0);
-  const Eigen::VectorXd qOld = q_;
-  v_ += h * a_;
-  q_ += h * v_;
-  prescribe(t_ + h, q_);
-  for (int j : fixed_) v_(j) = (q_(j) - qOld(j)) / h;
-  t_ += h;
+  const Eigen::VectorXd qOld = s_.q;
+  s_.v += h * s_.a;
+  s_.q += h * s_.v;
+  prescribe(s_.t_s + h, s_.q);
+  for (int j : fixed_) s_.v(j) = (s_.q(j) - qOld(j)) / h;
+  s_.t_s += h;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -406,8 +406,8 @@ double StructureSolver::stableExplicitTimeStep_s() const {
 void StructureSolver::advance(double dt_s) {
   if (!(dt_s > 0)) throw std::invalid_argument("advance: dt must be positive");
   if (options_.integrator == Integrator::ExplicitCentralDifference) {
-    if (substep_s_ <= 0) substep_s_ = stableExplicitTimeStep_s();
-    const long long n = static_cast<long long>(std::ceil(dt_s / substep_s_ - 1e-9));
+    if (s_.substep_s <= 0) s_.substep_s = stableExplicitTimeStep_s();
+    const long long n = static_cast<long long>(std::ceil(dt_s / s_.substep_s - 1e-9));
     const double h = dt_s / static_cast<double>(n);
     for (long long k = 0; k < n; ++k) {
       stepExplicit(h);
@@ -418,52 +418,52 @@ void StructureSolver::advance(double dt_s) {
     if (!auditOn_) updateOutputs();  // the audit already did, after the last step
     return;
   }
-  if (substep_s_ <= 0 || substep_s_ > dt_s) substep_s_ = dt_s;
+  if (s_.substep_s <= 0 || s_.substep_s > dt_s) s_.substep_s = dt_s;
   const double hMin = dt_s / std::pow(2.0, options_.maxStepHalvings);
   double remaining = dt_s;
   while (remaining > 1e-12 * dt_s) {
     // Equal substeps over what is left of dt: no sliver step at the end of the interval.
-    const double pieces = std::ceil(remaining / substep_s_ - 1e-9);
+    const double pieces = std::ceil(remaining / s_.substep_s - 1e-9);
     const double h = remaining / std::max(pieces, 1.0);
-    const Eigen::VectorXd q0 = q_, v0 = v_, a0 = a_;
-    const double t0 = t_;
+    const Eigen::VectorXd q0 = s_.q, v0 = s_.v, a0 = s_.a;
+    const double t0 = s_.t_s;
     if (tryGeneralizedAlpha(h)) {
       // Step control around contact events: a node that hits the wall during this step must see
       // its Hertz impact resolved by impactStepsPerContact steps (contact duration
       // 2.94 delta_max / v, delta_max = (5 m v^2 / (4 K))^(2/5), PHYSICS.md sec. 3).
       const double hImpact = impactStepLimit_s(q0, v0);
       if (hImpact < h && h > hMin) {
-        q_ = q0;
-        v_ = v0;
-        a_ = a0;
-        t_ = t0;
+        s_.q = q0;
+        s_.v = v0;
+        s_.a = a0;
+        s_.t_s = t0;
         ++stats_.impactRejections;
-        successfulSinceHalving_ = 0;
-        substep_s_ = std::max(hImpact, hMin);
+        s_.successfulSinceHalving = 0;
+        s_.substep_s = std::max(hImpact, hMin);
         // Hold the short step over the whole contact (with margin): growing it back mid-contact
         // would integrate the stiff end of the Hertz law coarsely again.
-        impactHoldUntil_s_ = t0 + 1.5 * hImpact * options_.impactStepsPerContact;
+        s_.impactHoldUntil_s = t0 + 1.5 * hImpact * options_.impactStepsPerContact;
         continue;
       }
       remaining -= h;
       accumulateEnergy(h);
       ++stats_.steps;
       stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
-      if (t_ >= impactHoldUntil_s_ && ++successfulSinceHalving_ >= 4 && substep_s_ < dt_s) {
-        substep_s_ = std::min(2 * substep_s_, dt_s);
-        successfulSinceHalving_ = 0;
+      if (s_.t_s >= s_.impactHoldUntil_s && ++s_.successfulSinceHalving >= 4 && s_.substep_s < dt_s) {
+        s_.substep_s = std::min(2 * s_.substep_s, dt_s);
+        s_.successfulSinceHalving = 0;
       }
     } else {
-      q_ = q0;
-      v_ = v0;
-      a_ = a0;
-      t_ = t0;
+      s_.q = q0;
+      s_.v = v0;
+      s_.a = a0;
+      s_.t_s = t0;
       ++stats_.rejectedSteps;
-      successfulSinceHalving_ = 0;
-      substep_s_ = 0.5 * h;
-      if (substep_s_ < hMin)
-        throw std::runtime_error("structure: Newton did not converge at t = " + std::to_string(t_) +
-                                 " s even with substep " + std::to_string(substep_s_) + " s");
+      s_.successfulSinceHalving = 0;
+      s_.substep_s = 0.5 * h;
+      if (s_.substep_s < hMin)
+        throw std::runtime_error("structure: Newton did not converge at t = " + std::to_string(s_.t_s) +
+                                 " s even with substep " + std::to_string(s_.substep_s) + " s");
     }
   }
   if (!auditOn_) updateOutputs();  // the audit already did, after the last accepted step
@@ -475,7 +475,7 @@ double StructureSolver::impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen
   double limit = 1e300;
   for (int i = 0; i < model_.nodes; ++i) {
     const double r0 = std::hypot(q0(6 * i + kX), q0(6 * i + kY));
-    const double r1 = std::hypot(q_(6 * i + kX), q_(6 * i + kY));
+    const double r1 = std::hypot(s_.q(6 * i + kX), s_.q(6 * i + kY));
     if (r0 > c.clearance_m || r1 <= c.clearance_m || r0 == 0.0) continue;  // no new contact
     const double approach = (v0(6 * i + kX) * q0(6 * i + kX) + v0(6 * i + kY) * q0(6 * i + kY)) / r0;
     const double m = lumpedMass_(6 * i + kX);
@@ -490,35 +490,40 @@ double StructureSolver::impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen
 void StructureSolver::setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   if (q.size() != model_.dofs() || v.size() != model_.dofs())
     throw std::invalid_argument("setState: expected 6 entries per node");
-  t_ = t_s;
-  q_ = q;
-  v_ = v;
-  prescribe(t_, q_);
-  haveExplicitHalfVelocity_ = false;
+  s_.t_s = t_s;
+  s_.q = q;
+  s_.v = v;
+  prescribe(s_.t_s, s_.q);
+  s_.haveExplicitHalfVelocity = false;
   computeInitialAcceleration();
   updateOutputs();
 }
 
-StructureSolver::Snapshot StructureSolver::snapshot() const {
-  return {t_, substep_s_, successfulSinceHalving_, q_, v_, a_, audit_, power_};
+void StructureSolver::restore(const State& s) {
+  s_ = s;
+  updateOutputs();
 }
 
-void StructureSolver::restore(const Snapshot& s) {
-  t_ = s.t_s;
-  substep_s_ = s.substep_s;
-  successfulSinceHalving_ = s.successfulSinceHalving;
-  q_ = s.q;
-  v_ = s.v;
-  a_ = s.a;
-  audit_ = s.audit;
-  power_ = s.power;
-  haveExplicitHalfVelocity_ = false;
-  updateOutputs();
+StructureSolver::Extras StructureSolver::extras() const {
+  return {userLoads_, reactions_, nodalDamping_, contacts_, auditOn_, stats_};
+}
+
+void StructureSolver::setExtras(const Extras& e) {
+  if (e.userLoads.size() != model_.dofs() || e.reactions.size() != reactions_.size() ||
+      e.contacts.size() != contacts_.size() ||
+      (!e.nodalDamping.empty() && static_cast<int>(e.nodalDamping.size()) != model_.nodes))
+    throw std::invalid_argument("StructureSolver::setExtras: sizes do not match the model");
+  userLoads_ = e.userLoads;
+  reactions_ = e.reactions;
+  nodalDamping_ = e.nodalDamping;
+  contacts_ = e.contacts;
+  auditOn_ = e.auditOn;
+  stats_ = e.stats;
 }
 
 bool StructureSolver::settleStatic() {
   const ContactLaw& c = model_.contact;
-  Eigen::VectorXd q = q_;
+  Eigen::VectorXd q = s_.q;
   const Eigen::VectorXd zeroV = Eigen::VectorXd::Zero(model_.dofs());
   for (int i = 0; i < model_.nodes; ++i) {
     const double w = model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i);
@@ -528,9 +533,9 @@ bool StructureSolver::settleStatic() {
       q(6 * i + kY) = -(c.clearance_m + d);
     }
   }
-  prescribe(t_, q);
+  prescribe(s_.t_s, q);
   std::vector<NodalTangent> tan;
-  const Eigen::VectorXd fext = externalForce(t_);
+  const Eigen::VectorXd fext = externalForce(s_.t_s);
   for (int it = 0; it < 200; ++it) {
     Eigen::VectorXd res = internalForce(q, zeroV, &tan) - fext;
     for (int j : fixed_) res(j) = 0.0;
@@ -555,10 +560,10 @@ bool StructureSolver::settleStatic() {
     double err = 0;
     for (int j = 0; j < model_.dofs(); ++j) err = std::max(err, std::abs(dq(j)) / (1e-3 + std::abs(q(j))));
     if (err < 1e-11) {
-      q_ = q;
-      v_.setZero();
-      for (int j : fixed_) v_(j) = 0.0;
-      haveExplicitHalfVelocity_ = false;
+      s_.q = q;
+      s_.v.setZero();
+      for (int j : fixed_) s_.v(j) = 0.0;
+      s_.haveExplicitHalfVelocity = false;
       computeInitialAcceleration();
       updateOutputs();
       return true;
@@ -569,12 +574,12 @@ bool StructureSolver::settleStatic() {
 
 void StructureSolver::updateOutputs() {
   for (int i = 0; i < model_.nodes; ++i)
-    contactForce(model_.contact, q_.segment<6>(6 * i), v_.segment<6>(6 * i), &contacts_[i]);
+    contactForce(model_.contact, s_.q.segment<6>(6 * i), s_.v.segment<6>(6 * i), &contacts_[i]);
   // Multipliers: lambda = M a + F(q, v) - f_ext on each constrained row (instantaneous balance).
   const bool explicitPath = options_.integrator == Integrator::ExplicitCentralDifference;
   const Eigen::VectorXd ma =
-      explicitPath ? Eigen::VectorXd(lumpedMass_.cwiseProduct(a_)) : massBlocks_.multiply(a_);
-  const Eigen::VectorXd bal = ma + internalForce(q_, v_, nullptr) - externalForce(t_);
+      explicitPath ? Eigen::VectorXd(lumpedMass_.cwiseProduct(s_.a)) : massBlocks_.multiply(s_.a);
+  const Eigen::VectorXd bal = ma + internalForce(s_.q, s_.v, nullptr) - externalForce(s_.t_s);
   reactions_.resize(static_cast<Eigen::Index>(fixed_.size()));
   for (std::size_t k = 0; k < fixed_.size(); ++k) reactions_(static_cast<Eigen::Index>(k)) = bal(fixed_[k]);
 }
@@ -610,25 +615,25 @@ double StructureSolver::driveTorque_Nm() const {
 
 double StructureSolver::kineticEnergy_J() const {
   if (options_.integrator == Integrator::ExplicitCentralDifference)
-    return 0.5 * v_.dot(lumpedMass_.cwiseProduct(v_));
-  return 0.5 * v_.dot(massBlocks_.multiply(v_));
+    return 0.5 * s_.v.dot(lumpedMass_.cwiseProduct(s_.v));
+  return 0.5 * s_.v.dot(massBlocks_.multiply(s_.v));
 }
 
-double StructureSolver::strainEnergy_J() const { return 0.5 * q_.dot(stiffnessBlocks_.multiply(q_)); }
+double StructureSolver::strainEnergy_J() const { return 0.5 * s_.q.dot(stiffnessBlocks_.multiply(s_.q)); }
 
 StructureSolver::Power StructureSolver::powerAtState() const {
   Power p;
   const ContactLaw& law = model_.contact;
   const int n = model_.nodes;
-  p.damping = -v_.dot(lateralDamping_.cwiseProduct(v_));
+  p.damping = -s_.v.dot(lateralDamping_.cwiseProduct(s_.v));
   for (std::size_t i = 0; i < nodalDamping_.size(); ++i) {
-    const Eigen::Vector2d vi = v_.segment<2>(6 * static_cast<Eigen::Index>(i) + kX);
+    const Eigen::Vector2d vi = s_.v.segment<2>(6 * static_cast<Eigen::Index>(i) + kX);
     p.damping -= vi.dot(nodalDamping_[i] * vi);
   }
-  p.gravity = gravity_.dot(v_);
-  p.external = userLoads_.dot(v_);
+  p.gravity = gravity_.dot(s_.v);
+  p.external = userLoads_.dot(s_.v);
   for (int i = 0; i < n; ++i) {
-    const Vector6 qi = q_.segment<6>(6 * i), vi = v_.segment<6>(6 * i);
+    const Vector6 qi = s_.q.segment<6>(6 * i), vi = s_.v.segment<6>(6 * i);
     NodeContact c;
     const Vector6 fc = contactForce(law, qi, vi, &c);
     const double pc = fc.dot(vi);
@@ -650,7 +655,7 @@ StructureSolver::Power StructureSolver::powerAtState() const {
     }
   }
   // The constraints' power: only the driven spin moves (fixed supports have v = 0).
-  p.drive = driveTorque_Nm() * v_(6 * model_.driveNode + kPhi);
+  p.drive = driveTorque_Nm() * s_.v(6 * model_.driveNode + kPhi);
   return p;
 }
 
@@ -658,30 +663,30 @@ void StructureSolver::accumulateEnergy(double h) {
   if (!auditOn_) return;
   updateOutputs();  // reactions (the drive torque) at the new state
   const Power p1 = powerAtState();
-  const Power& p0 = power_;
-  audit_.drive_J += 0.5 * h * (p0.drive + p1.drive);
-  audit_.gravity_J += 0.5 * h * (p0.gravity + p1.gravity);
-  audit_.externalLoads_J += 0.5 * h * (p0.external + p1.external);
-  audit_.wallFriction_J += 0.5 * h * (p0.friction + p1.friction);
-  audit_.wallNormal_J += 0.5 * h * (p0.normal + p1.normal);
-  audit_.damping_J += 0.5 * h * (p0.damping + p1.damping);
-  audit_.bit_J += 0.5 * h * (p0.bit + p1.bit);
-  audit_.seal_J += 0.5 * h * (p0.seal + p1.seal);
-  audit_.duration_s += h;
-  power_ = p1;
+  const Power& p0 = s_.power;
+  s_.audit.drive_J += 0.5 * h * (p0.drive + p1.drive);
+  s_.audit.gravity_J += 0.5 * h * (p0.gravity + p1.gravity);
+  s_.audit.externalLoads_J += 0.5 * h * (p0.external + p1.external);
+  s_.audit.wallFriction_J += 0.5 * h * (p0.friction + p1.friction);
+  s_.audit.wallNormal_J += 0.5 * h * (p0.normal + p1.normal);
+  s_.audit.damping_J += 0.5 * h * (p0.damping + p1.damping);
+  s_.audit.bit_J += 0.5 * h * (p0.bit + p1.bit);
+  s_.audit.seal_J += 0.5 * h * (p0.seal + p1.seal);
+  s_.audit.duration_s += h;
+  s_.power = p1;
 }
 
 void StructureSolver::resetEnergyAudit() {
   updateOutputs();
   auditOn_ = true;
-  audit_ = EnergyAudit{};
-  audit_.kineticStart_J = kineticEnergy_J();
-  audit_.strainStart_J = strainEnergy_J();
-  power_ = powerAtState();
+  s_.audit = EnergyAudit{};
+  s_.audit.kineticStart_J = kineticEnergy_J();
+  s_.audit.strainStart_J = strainEnergy_J();
+  s_.power = powerAtState();
 }
 
 EnergyAudit StructureSolver::energyAudit() const {
-  EnergyAudit a = audit_;
+  EnergyAudit a = s_.audit;
   a.kinetic_J = kineticEnergy_J();
   a.strain_J = strainEnergy_J();
   return a;

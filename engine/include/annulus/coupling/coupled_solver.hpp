@@ -185,6 +185,12 @@ class CoupledSolver {
   double fluidAxialForce_N() const { return lastFluidAxialForce_N_; }
   // Rate of work of the fluid on the string, W (negative: the fluid dissipates drive work).
   double fluidPower_W() const;
+  // A checkpoint between advances (coupling/coupled_checkpoint.cpp): the structure, this rank's
+  // strips with their pressure-solver caches, the accelerator's history, the reports, the
+  // statistics and the last loads. load() into a solver built from the same scenario, options
+  // and ranks; throws std::runtime_error for data of another run.
+  void save(core::BinaryWriter& out) const;
+  void load(core::BinaryReader& in);
 
  private:
   void relocateStrips();
@@ -203,8 +209,11 @@ class CoupledSolver {
                              const Eigen::VectorXd& aMid, double h);
 
   std::unique_ptr<structure::StructureSolver> structure_;
-  std::vector<std::unique_ptr<fluid::MpsSolver>> fluid_;   // accepted states
-  std::vector<std::unique_ptr<fluid::MpsSolver>> trial_;   // this iteration's
+  // One solver (and workspace) per strip; each interface iteration of a step starts it from the
+  // State saved at the step's start (owned strips only), and an accepted step saves its State.
+  std::vector<std::unique_ptr<fluid::MpsSolver>> fluid_;
+  std::vector<fluid::MpsSolver::State> accepted_;
+  bool stripsAtAccepted_ = true;  // the solvers hold accepted_ (false after a trial)
   std::unique_ptr<StripMap> map_;
   CouplingOptions options_;
   std::shared_ptr<StripComm> comm_;  // never null: the serial default when none was given

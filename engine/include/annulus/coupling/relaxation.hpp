@@ -6,6 +6,11 @@
 #include <Eigen/Dense>
 #include <vector>
 
+namespace annulus::core {
+class BinaryWriter;
+class BinaryReader;
+}  // namespace annulus::core
+
 namespace annulus::coupling {
 
 // Aitken's dynamic under-relaxation (Kuettler & Wall 2008):
@@ -19,6 +24,8 @@ class AitkenRelaxation {
   // Given the input x_k and the map's output H(x_k), returns x_{k+1}.
   Eigen::VectorXd update(const Eigen::VectorXd& x, const Eigen::VectorXd& hx);
   double omega() const { return omega_; }
+  void save(core::BinaryWriter& out) const;  // a checkpoint of the history
+  void load(core::BinaryReader& in);
 
  private:
   double initialOmega_, maxOmega_;
@@ -35,6 +42,8 @@ class InterfaceQuasiNewton {
       : initialOmega_(initialOmega), reuseSteps_(reuseSteps) {}
   void reset();  // start of a time step
   Eigen::VectorXd update(const Eigen::VectorXd& x, const Eigen::VectorXd& hx);
+  void save(core::BinaryWriter& out) const;  // a checkpoint of the kept pairs
+  void load(core::BinaryReader& in);
 
  private:
   static constexpr std::size_t kMaxColumns = 60;

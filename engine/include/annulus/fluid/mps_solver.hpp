@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "annulus/fluid/neighbours.hpp"
-#include "annulus/fluid/scratch.hpp"
 #include "annulus/fluid/particles.hpp"
 #include "annulus/fluid/rheology.hpp"
 
@@ -138,9 +137,44 @@ struct WallLoad {
   Vec3 force_N() const { return pressureForce_N + viscousForce_N + guardForce_N; }
 };
 
+class PressureSolver;
+
 class MpsSolver {
  public:
   MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options);
+  ~MpsSolver();
+  MpsSolver(MpsSolver&&) noexcept;
+  MpsSolver& operator=(MpsSolver&&) noexcept;
+  // One solver, one workspace: a coupled solver that repeats a step copies the State (below).
+  MpsSolver(const MpsSolver&) = delete;
+  MpsSolver& operator=(const MpsSolver&) = delete;
+
+  // Everything a step changes and later reads (the Model/Data split: the fluid, the options and
+  // the lattice constants are fixed at construction; the per-step buffers and the pressure
+  // solver's factor cache are workspace). setState(state()) leaves the next step's result as it
+  // was; the coupled solver restarts each interface iteration of a step from the State it saved.
+  struct State {
+    Domain domain;                      // particles and walls, with the walls' motion
+    double time_s = 0.0;
+    double pumpWork_J = 0.0;
+    double axialPressureGradient_Pa_m = 0.0;
+    double densityReferenceStep_s = 0.0;  // stable step at the start of the step (density term)
+    mutable double stableStepCache_s = -1.0;  // stableTimeStep_s() of this state; < 0: stale
+    std::vector<Vec3> predicted_m_s;    // u*
+    std::vector<Vec3> builtAt;          // positions at the last neighbour build
+    std::vector<double> wallReferenceDensity;  // number density of each wall particle at the start
+    std::vector<char> surface;
+    std::vector<WallLoad> loads;
+    NeighbourList neighbours;           // the Verlet list built at builtAt
+  };
+  const State& state() const { return s_; }
+  // Throws std::invalid_argument for a state of another domain (particle or wall count).
+  void setState(const State& state);
+  // A checkpoint of the State and of the pressure solver's reuse caches (ordering, pattern,
+  // factor): a resumed run must take the same factor-reuse decisions as the uninterrupted one.
+  // load() throws std::runtime_error for data of another domain.
+  void save(core::BinaryWriter& out) const;
+  void load(core::BinaryReader& in);
 
   StepReport step(double dt_s);
   // Rebuilds the Verlet neighbour list if some particle has moved too far since it was built
@@ -156,22 +190,22 @@ class MpsSolver {
 
   void setWallMotion(int wall, const Vec3& centre_m, const Vec3& velocity_m_s, double omega_rad_s,
                      double axialVelocity_m_s = 0.0);
-  const Wall& wall(int index) const { return domain_.walls.at(static_cast<std::size_t>(index)); }
-  int wallIndex(const std::string& name) const { return domain_.wallIndex(name); }
-  const WallLoad& wallLoad(int index) const { return loads_.at(static_cast<std::size_t>(index)); }
+  const Wall& wall(int index) const { return s_.domain.walls.at(static_cast<std::size_t>(index)); }
+  int wallIndex(const std::string& name) const { return s_.domain.wallIndex(name); }
+  const WallLoad& wallLoad(int index) const { return s_.loads.at(static_cast<std::size_t>(index)); }
 
-  const ParticleSet& particles() const { return domain_.particles; }
-  const Domain& domain() const { return domain_; }
+  const ParticleSet& particles() const { return s_.domain.particles; }
+  const Domain& domain() const { return s_.domain; }
   const MpsOptions& options() const { return options_; }
   const FluidProperties& fluid() const { return fluid_; }
-  double time_s() const { return time_s_; }
+  double time_s() const { return s_.time_s; }
   double referenceNumberDensity() const { return n0Small_; }
   double laplacianLambda_m2() const { return lambdaLarge_m2_; }
   // Axial pressure gradient -dp/dz that drives the imposed flow rate (Pa/m), last step.
-  double axialPressureGradient_Pa_m() const { return axialPressureGradient_Pa_m_; }
+  double axialPressureGradient_Pa_m() const { return s_.axialPressureGradient_Pa_m; }
   double axialFlowRate_m3_s() const;
   double meanFluidViscosity_Pa_s() const;
-  bool isSurface(std::size_t i) const { return surface_[i] != 0; }
+  bool isSurface(std::size_t i) const { return s_.surface[i] != 0; }
   // Energy of the fluid particles, per unit length in 2-D (J/m), total in 3-D (J): kinetic
   // 1/2 m (|u|^2 + w^2) (w the axial field of a 2.5-D strip), and the viscous dissipation rate
   // sum mu gamma_dot^2 V (W/m or W), gamma_dot^2 = 2 D:D + |grad w|^2 from the particle velocity
@@ -179,7 +213,7 @@ class MpsSolver {
   double kineticEnergy_J() const;
   // Work done on the fluid by the imposed axial flow rate (the pump's pressure gradient) since the
   // start, in J (per unit length in 2-D): what pays for the axial flow's dissipation.
-  double pumpWork_J() const { return pumpWork_J_; }
+  double pumpWork_J() const { return s_.pumpWork_J; }
   double viscousDissipationRate_W() const;
 
   // ParaView-readable particle snapshot: pressure, velocity, number density, viscosity, kind.
@@ -207,25 +241,15 @@ class MpsSolver {
   // cachedGeometry: from cacheWallGeometry (the viscous step), else computed here.
   Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool cachedGeometry = false) const;
 
-  Domain domain_;
   FluidProperties fluid_;
   MpsOptions options_;
   PeriodicBox box_;
-  NeighbourList neighbours_;
   double reSmall_m_ = 0.0, reLarge_m_ = 0.0;
   double n0Small_ = 0.0, n0Large_ = 0.0, lambdaSmall_m2_ = 0.0, lambdaLarge_m2_ = 0.0;
   double particleMass_kg_ = 0.0;
   int neighbourCount0_ = 0;  // rho l^d (per unit length in 2-D)
-  double time_s_ = 0.0;
-  double pumpWork_J_ = 0.0;
-  double axialPressureGradient_Pa_m_ = 0.0;
-  double densityReferenceStep_s_ = 0.0;  // stable step at the start of the step (density term)
-  mutable double stableStepCache_s_ = -1.0;  // stableTimeStep_s() of the current state; < 0: stale
-  std::vector<Vec3> predicted_m_s_;  // u*
-  std::vector<Vec3> builtAt_;        // positions at the last neighbour build
-  std::vector<double> wallReferenceDensity_;  // number density of each wall particle at the start
-  std::vector<char> surface_;
-  std::vector<WallLoad> loads_;
+  State s_;
+  // Workspace from here on: rebuilt every step before it is read.
   // The pairs within the small radius at the positions of the pressure stage (after the
   // prediction and the guards), with their displacement and weight: number density, PPE source
   // and matrix, and the pressure gradient read these instead of rescanning the Verlet list, of
@@ -235,10 +259,9 @@ class MpsSolver {
     double w = 0;   // mpsWeight(|r|, re_small)
     int j = 0;
   };
-  // Per-step scratch: rebuilt every step before it is read, so copies of the solver skip it.
-  Scratch<std::vector<int>> pairOffsets_;
-  Scratch<std::vector<Pair>> pairs_;
-  Scratch<std::vector<std::vector<Pair>>> pairBlocks_;  // per-thread rows while building
+  std::vector<int> pairOffsets_;
+  std::vector<Pair> pairs_;
+  std::vector<std::vector<Pair>> pairBlocks_;  // per-thread rows while building
   // A term of a wall's load from one fluid particle: gather records them per chunk of particles
   // (detail::kParticleChunk), and sumInto adds them up in particle order, so the loads are the
   // same sums bit for bit on any number of threads.
@@ -260,17 +283,16 @@ class MpsSolver {
     std::vector<std::vector<LoadTerm>> chunks_;
     int count_ = 0;
   };
-  Scratch<LoadTerms> loadTerms_;
-  Scratch<std::vector<double>> axialIncrement_m_s_;  // the viscous step of the axial field
+  LoadTerms loadTerms_;
+  std::vector<double> axialIncrement_m_s_;  // the viscous step of the axial field
   // The wall geometry the viscous step reads for every fluid-wall pair, once per particle at the
   // start of the step (cacheWallGeometry): each wall particle's depth behind its wall and that
   // wall's fluid normal there; each fluid particle's signed distance to, and fluid normal of,
   // every wall (walls.size() entries per particle).
-  Scratch<std::vector<double>> wallDepth_m_, fluidWallDistance_m_;
-  Scratch<std::vector<Vec3>> wallNormal_, fluidWallNormal_;
+  std::vector<double> wallDepth_m_, fluidWallDistance_m_;
+  std::vector<Vec3> wallNormal_, fluidWallNormal_;
   void cacheWallGeometry();
-  struct PpeState;
-  std::shared_ptr<PpeState> ppe_;
+  std::unique_ptr<PressureSolver> ppe_;
 };
 
 // Kernel of Koshizuka & Oka: w(r) = re/r - 1 inside re.

@@ -7,6 +7,11 @@
 #include "annulus/fluid/particles.hpp"
 #include "annulus/fluid/scratch.hpp"
 
+namespace annulus::core {
+class BinaryWriter;
+class BinaryReader;
+}  // namespace annulus::core
+
 namespace annulus::fluid {
 
 struct PeriodicBox {
@@ -43,6 +48,10 @@ class NeighbourList {
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& indices() const { return indices_; }
   double radius_m() const { return radius_m_; }
+  // The list itself (radius and rows; the cell arrays are rebuilt by the next build), for a
+  // checkpoint: a list is the neighbour order the sums run in, so a resumed run needs it whole.
+  void save(core::BinaryWriter& out) const;
+  void load(core::BinaryReader& in);
 
  private:
   double radius_m_ = 0.0;

@@ -24,6 +24,11 @@
 #include "annulus/structure/model.hpp"
 #include "annulus/structure/sparse_solver.hpp"
 
+namespace annulus::core {
+class BinaryWriter;
+class BinaryReader;
+}  // namespace annulus::core
+
 namespace annulus::structure {
 
 struct SolverOptions {
@@ -92,27 +97,48 @@ class StructureSolver {
   bool settleStatic();
   // Sets the state directly (time, positions, velocities); accelerations are recomputed.
   void setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v);
-  // Exact restore of a saved state, accelerations and substep included (no recomputation), so
-  // that a partitioned coupling can repeat a step from the same start (coupling iterations).
   struct Power {  // W, at one state: the rates of the EnergyAudit works
     double drive = 0, gravity = 0, external = 0, friction = 0, normal = 0, damping = 0, bit = 0, seal = 0;
   };
-  struct Snapshot {
+  // Everything advance() changes and reads back (the Model/Data split: the model and the options
+  // are constant, the workspaces are rebuilt before use): restore(snapshot()) rewinds the solver
+  // exactly, step control included, so that a partitioned coupling can repeat a step from the
+  // same start (coupling iterations). The loads set from outside and the step statistics are not
+  // part of it (the caller sets the former again; the latter count all the work done).
+  struct State {
     double t_s = 0, substep_s = 0;
     int successfulSinceHalving = 0;
+    double impactHoldUntil_s = -1e300;  // the impact control holds the short step until then
+    bool haveExplicitHalfVelocity = false;  // explicit path: v holds v_{n-1/2}
     Eigen::VectorXd q, v, a;
     EnergyAudit audit;
-    Power power;
+    Power power;  // at the current state (the audit's trapezoid start)
   };
-  Snapshot snapshot() const;
-  void restore(const Snapshot& s);
+  using Snapshot = State;
+  const State& snapshot() const { return s_; }
+  void restore(const State& s);
+  // What a checkpoint needs besides the State to continue bit for bit: the loads and the
+  // lateral damping last set, the statistics and the outputs of the last step.
+  struct Extras {
+    Eigen::VectorXd userLoads, reactions;
+    std::vector<Eigen::Matrix2d> nodalDamping;
+    std::vector<NodeContact> contacts;
+    bool auditOn = false;
+    StepStatistics stats;
+  };
+  Extras extras() const;
+  void setExtras(const Extras& e);
+  // A checkpoint: State and Extras (structure/solver_checkpoint.cpp). load() throws
+  // std::runtime_error for data of another model (size).
+  void save(core::BinaryWriter& out) const;
+  void load(core::BinaryReader& in);
 
-  double time_s() const { return t_; }
-  const Eigen::VectorXd& positions() const { return q_; }
-  const Eigen::VectorXd& velocities() const { return v_; }
-  const Eigen::VectorXd& accelerations() const { return a_; }
+  double time_s() const { return s_.t_s; }
+  const Eigen::VectorXd& positions() const { return s_.q; }
+  const Eigen::VectorXd& velocities() const { return s_.v; }
+  const Eigen::VectorXd& accelerations() const { return s_.a; }
   Eigen::Vector3d nodePosition_m(int node) const;
-  double spinRate_rad_s(int node) const { return v_(6 * node + kPhi); }
+  double spinRate_rad_s(int node) const { return s_.v(6 * node + kPhi); }
   const std::vector<NodeContact>& contacts() const { return contacts_; }
   double frictionTorque_Nm() const;   // resisting wall-friction torque, sum over nodes (> 0)
   double totalContactForce_N() const;
@@ -154,7 +180,7 @@ class StructureSolver {
   double prescribedAcceleration(int dof, double t_s) const;
   void computeInitialAcceleration();
   void updateOutputs();
-  Power powerAtState() const;      // at (t_, q_, v_, a_)
+  Power powerAtState() const;      // at the current state
   void accumulateEnergy(double h);  // after an accepted step of length h
   bool tryGeneralizedAlpha(double h);
   double impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) const;
@@ -171,15 +197,9 @@ class StructureSolver {
   Eigen::VectorXd lumpedMass_, lateralDamping_, nodalPolarInertia_;
   Eigen::VectorXd gravity_, userLoads_;
   std::vector<Eigen::Matrix2d> nodalDamping_;
-  Eigen::VectorXd q_, v_, a_, reactions_;
+  State s_;
+  Eigen::VectorXd reactions_;
   std::vector<NodeContact> contacts_;
-  double t_ = 0;
-  double substep_s_ = 0;
-  int successfulSinceHalving_ = 0;
-  double impactHoldUntil_s_ = -1e300;
-  bool haveExplicitHalfVelocity_ = false;
-  EnergyAudit audit_;
-  Power power_;  // at the current state
   bool auditOn_ = false;
   StepStatistics stats_;
   std::shared_ptr<SparseLuSolver> sparse_;  // kept for symbolic reuse
