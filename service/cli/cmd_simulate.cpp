@@ -6,6 +6,8 @@
 // Started by mpirun (OpenMPI) with several processes, the ranks share the fluid strips
 // (annulus/coupling/strip_comm.hpp): rank 0 writes the files and prints; a serial run never
 // calls MPI.
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -15,12 +17,42 @@
 #include "annulus/coupling/simulation.hpp"
 #include "annulus/coupling/strip_comm.hpp"
 #include "annulus/core/error.hpp"
+#include "annulus/run/checkpoint.hpp"
 #include "cli/command.hpp"
 
 namespace annulus::cli {
 namespace {
 
-int run(const Args& args) {
+const std::vector<std::string> kValueFlags{"out", "fidelity", "fluid-model", "coupling-tolerance", "coupling-step",
+                                           "set", "checkpoint-interval-s", "checkpoint-wall-s", "resume"};
+const std::vector<std::string> kBoolFlags{"vtk", "json", "dry"};
+
+// A checkpointed run records its command line in DIR/checkpoint/run.json (the scenario path made
+// absolute), so that `--resume DIR` runs the same command again, from the checkpoint.
+void recordCommandLine(const Args& args, const std::vector<std::string>& argv, const std::string& outDir) {
+  nlohmann::json j;
+  std::vector<std::string> stored = argv;
+  const std::string path = args.positional(0, "SCENARIO.yaml");
+  for (std::string& a : stored)
+    if (a == path) a = std::filesystem::absolute(path).string();
+  j["args"] = stored;
+  const std::filesystem::path dir = run::checkpointDirectory(outDir);
+  std::filesystem::create_directories(dir);
+  std::ofstream((dir / "run.json").string()) << j.dump(2) << "\n";
+}
+
+std::vector<std::string> recordedCommandLine(const std::string& dir) {
+  const std::filesystem::path file = run::checkpointDirectory(dir) / "run.json";
+  std::ifstream in(file);
+  if (!in) throw InputError("--resume", "'" + dir + "' holds no checkpointed run (" + file.string() + " is missing)");
+  try {
+    return nlohmann::json::parse(in).at("args").get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("--resume", file.string() + " is unreadable: " + e.what());
+  }
+}
+
+int runWith(const Args& args, const std::vector<std::string>& argv, bool resume) {
   const std::string path = args.positional(0, "SCENARIO.yaml");
   const std::string outDir = args.require("out");
   Scenario s = applyScenarioOverrides(loadScenarioFile(path), args, path);
@@ -33,6 +65,9 @@ int run(const Args& args) {
   if (auto t = args.number("coupling-tolerance", 1e-8, 0.5)) o.couplingOptions.tolerance = *t;
   // The coupling step (s); the default is the structure's nominal step, at most 5e-4 s.
   if (auto h = args.number("coupling-step", 1e-6, 5e-3)) o.couplingOptions.couplingStep_s = *h;
+  if (auto c = args.number("checkpoint-interval-s", 1e-9, 1e9)) o.checkpointInterval_s = *c;
+  if (auto c = args.number("checkpoint-wall-s", 1e-3, 1e9)) o.checkpointWall_s = *c;
+  o.resume = resume;
   if (s.fluid && o.coupling == FluidCoupling::AddedMassOnly)
     std::cerr << "annulus simulate: fluid as buoyancy and added mass only (--fluid-model added-mass): "
                  "no film forces, no viscous torque\n";
@@ -52,6 +87,7 @@ int run(const Args& args) {
       parallel ? " (MPI rank " + std::to_string(comm->rank()) + " of " + std::to_string(comm->size()) + ")" : "";
   o.couplingOptions.comm = comm;
   o.progressToStderr = root;
+  if (root && !resume && (o.checkpointInterval_s > 0 || o.checkpointWall_s > 0)) recordCommandLine(args, argv, outDir);
   if (parallel && root && s.fluid && o.coupling == FluidCoupling::TwoWay) {
     std::cerr << "annulus simulate: " << comm->size() << " MPI ranks share " << s.fluid->strips
               << " fluid strips (strip k on rank k mod " << comm->size() << ")\n";
@@ -87,15 +123,36 @@ int run(const Args& args) {
   return kExitOk;
 }
 
+int run(const Args& args) {
+  const std::optional<std::string> resumeDir = args.value("resume");
+  if (!resumeDir) return runWith(args, args.original(), false);
+  if (!args.positionals().empty() || args.has("out"))
+    throw InputError("--resume", "takes the run's directory alone (its command line is in checkpoint/run.json)");
+  std::vector<std::string> argv = recordedCommandLine(*resumeDir);
+  // The recorded line, its output directory replaced by the one given (the folder may have moved).
+  for (std::size_t i = 0; i + 1 < argv.size(); ++i)
+    if (argv[i] == "--out") argv[i + 1] = *resumeDir;
+  for (std::string& a : argv)
+    if (a.rfind("--out=", 0) == 0) a = "--out=" + *resumeDir;
+  if (args.has("json")) argv.push_back("--json");
+  const Args recorded(argv, kValueFlags, kBoolFlags);
+  return runWith(recorded, argv, true);
+}
+
 const Registrar reg({"simulate",
                      "annulus simulate SCENARIO.yaml --out DIR [--vtk] [--json] [--fidelity as_given|calibration|"
-                     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X] [--coupling-step SECONDS] [--set KEY=VALUE ...] [--dry]",
+                     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X] [--coupling-step SECONDS] "
+                     "[--set KEY=VALUE ...] [--dry] [--checkpoint-interval-s S] [--checkpoint-wall-s W] | "
+                     "annulus simulate --resume DIR [--json]",
                      "Full run: drill-string dynamics with Hertz contact and friction, two-way coupled to MPS "
                      "annulus strips when the scenario has a fluid block. Writes summary.json, timeseries.csv, "
                      "contact_profile.csv, SVG plots (torques, orbit, contact force, deviation angle, strip "
-                     "velocity/pressure) and, with --vtk, VTU snapshots of the strips for ParaView.",
-                     {"out", "fidelity", "fluid-model", "coupling-tolerance", "coupling-step", "set"},
-                     {"vtk", "json", "dry"},
+                     "velocity/pressure) and, with --vtk, VTU snapshots of the strips for ParaView. "
+                     "--checkpoint-interval-s S / --checkpoint-wall-s W: a checkpoint into DIR/checkpoint/ every S "
+                     "of simulated or W of wall time (the last two kept); --resume DIR continues the run from its "
+                     "newest valid checkpoint, bit for bit (docs/checkpoints.md).",
+                     kValueFlags,
+                     kBoolFlags,
                      run});
 
 }  // namespace

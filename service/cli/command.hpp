@@ -26,8 +26,10 @@ class Args {
   // --flag as a number within [lo, hi]; nothing when absent; else InputError naming the flag,
   // its value and the range (or that it is not a number).
   std::optional<double> number(const std::string& flag, double lo, double hi) const;
+  const std::vector<std::string>& original() const { return original_; }  // as given
 
  private:
+  std::vector<std::string> original_;
   std::vector<std::string> positionals_;
   std::multimap<std::string, std::string> flags_;
 };

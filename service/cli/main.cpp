@@ -19,7 +19,8 @@ std::map<std::string, Command>& registry() {
 Registrar::Registrar(Command c) { registry().emplace(c.name, std::move(c)); }
 
 Args::Args(std::vector<std::string> argv, std::vector<std::string> valueFlags,
-           std::vector<std::string> boolFlags) {
+           std::vector<std::string> boolFlags)
+    : original_(argv) {
   auto contains = [](const std::vector<std::string>& v, const std::string& s) {
     for (const auto& x : v)
       if (x == s) return true;

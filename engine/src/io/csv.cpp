@@ -23,6 +23,15 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& he
   out_ << "\n";
 }
 
+CsvWriter::CsvWriter(const std::string& path, std::size_t columns, std::ios::openmode mode)
+    : out_(path, mode), columns_(columns), path_(path) {
+  if (!out_) throw std::runtime_error("cannot append to " + path);
+}
+
+CsvWriter CsvWriter::appendTo(const std::string& path, std::size_t columns) {
+  return CsvWriter(path, columns, std::ios::out | std::ios::app);
+}
+
 void CsvWriter::row(const std::vector<double>& values) {
   if (values.size() != columns_) throw std::logic_error("CsvWriter: row width differs from the header");
   char buf[40];

@@ -10,10 +10,13 @@ class CsvWriter {
  public:
   // Opens (truncates) path and writes the header row; throws std::runtime_error on failure.
   CsvWriter(const std::string& path, const std::vector<std::string>& header);
+  // Appends rows of `columns` values to an existing file (a run resumed from a checkpoint).
+  static CsvWriter appendTo(const std::string& path, std::size_t columns);
   void row(const std::vector<double>& values);  // must have as many values as the header
   void flush();
 
  private:
+  CsvWriter(const std::string& path, std::size_t columns, std::ios::openmode mode);
   std::ofstream out_;
   std::size_t columns_;
   std::string path_;
