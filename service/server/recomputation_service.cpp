@@ -3,6 +3,10 @@
 // directory, bounded queue, worker pool, cancellation, restart recovery).
 #include "server/recomputation_service.hpp"
 
+#include "annulus/core/error.hpp"
+#include "annulus/run/checkpoint.hpp"
+#include <cstdio>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -139,7 +143,7 @@ RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, M
   refreshGauges();
 }
 
-RecomputationServiceImpl::~RecomputationServiceImpl() { queue_->shutdown(); }
+RecomputationServiceImpl::~RecomputationServiceImpl() { shutdown(); }
 
 void RecomputationServiceImpl::refreshGauges() {
   for (jobs::JobState s : {jobs::JobState::Queued, jobs::JobState::Running, jobs::JobState::Succeeded,
@@ -158,14 +162,7 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
     if (slurm_) {
       summary = nlohmann::json::parse(runOnSlurm(job, ctx, toString(fidelity), fluidModel));
     } else {
-      SimulationOptions o;
-      o.coupling = fluidModel == "added-mass" ? FluidCoupling::AddedMassOnly : FluidCoupling::TwoWay;
-      o.cancelled = ctx.cancelled;
-      o.threads = config_.recomputationThreads > 0
-                      ? config_.recomputationThreads
-                      : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
-      o.progress = [&](double frac, double, double eta, const std::string& partial) { ctx.progress(frac, eta, partial); };
-      summary = nlohmann::json::parse(runSimulation(applyFidelity(s, fidelity), o));
+      summary = nlohmann::json::parse(runLocally(job, ctx, applyFidelity(s, fidelity), fluidModel));
       summary["executor"] = {{"kind", "local"}};
     }
     // The model's prediction at the same point, beside the run, so the caller sees how far off it was.
@@ -182,6 +179,54 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
   } catch (const std::exception& e) {
     return {false, "", e.what()};
   }
+}
+
+std::filesystem::path RecomputationServiceImpl::localRunDir(const std::string& id) const {
+  return std::filesystem::path(config_.dataDir.empty() ? std::string("./var") : config_.dataDir) / "recomputations" / id;
+}
+
+std::string RecomputationServiceImpl::runLocally(const jobs::JobRecord& job, jobs::JobContext& ctx, const Scenario& s,
+                                                 const std::string& fluidModel) {
+  SimulationOptions o;
+  o.coupling = fluidModel == "added-mass" ? FluidCoupling::AddedMassOnly : FluidCoupling::TwoWay;
+  o.cancelled = ctx.cancelled;
+  o.threads = config_.recomputationThreads > 0 ? config_.recomputationThreads
+                                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+  // Checkpoints by wall time; a later attempt (a restart, a kill -9) continues from the newest.
+  o.outDir = localRunDir(job.id).string();
+  o.checkpointWall_s = config_.recomputationCheckpointWall_s;
+  o.resume = run::newestCheckpointHeader(o.outDir).has_value();
+  nlohmann::json resumed;  // where this attempt resumed, in every partial figure set after it
+  o.resumed = [&](double frac, double t_s) {
+    resumed = {{"attempt", job.attempts}, {"fraction", frac}, {"time_s", t_s}};
+    ctx.progress(frac, 0.0, nlohmann::json{{"resumed_from", resumed}}.dump());
+  };
+  o.progress = [&](double frac, double, double eta, const std::string& partial) {
+    if (resumed.is_null()) return ctx.progress(frac, eta, partial);
+    nlohmann::json p = nlohmann::json::parse(partial);
+    p["resumed_from"] = resumed;
+    ctx.progress(frac, eta, p.dump());
+  };
+  nlohmann::json summary;
+  try {
+    try {
+      summary = nlohmann::json::parse(runSimulation(s, o));
+    } catch (const InputError& e) {
+      if (!o.resume) throw;
+      // A checkpoint of another engine version or scenario: the run starts again.
+      std::fprintf(stderr, "annulus serve: recomputation %s starts again: %s\n", job.id.c_str(), e.what());
+      run::removeCheckpoints(o.outDir);
+      o.resume = false;
+      summary = nlohmann::json::parse(runSimulation(s, o));
+    }
+  } catch (const std::exception&) {
+    if (ctx.cancelled() && !stopping_) run::removeCheckpoints(o.outDir);  // cancelled by a caller
+    throw;
+  }
+  run::removeCheckpoints(o.outDir);
+  if (!resumed.is_null()) summary["resumed_from"] = resumed;
+  summary["executor"] = {{"kind", "local"}};
+  return summary.dump();
 }
 
 namespace {
@@ -382,7 +427,10 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::CancelRecomputation(
   grpc::Status st;
   const auto r = find(req->name(), st);
   if (!r) return finish(ctx, st);
-  if (!jobs::isTerminal(r->state)) queue_->cancel(r->id);
+  if (!jobs::isTerminal(r->state)) {
+    queue_->cancel(r->id);
+    if (!slurm_ && r->state == jobs::JobState::Queued) run::removeCheckpoints(localRunDir(r->id));
+  }
   toProto(*store_->get(r->id), resp);
   return finish(ctx, grpc::Status::OK);
 }

@@ -1,9 +1,12 @@
 #pragma once
+#include <atomic>
+#include <filesystem>
 // annulus.v1.RecomputationService (proto/annulus/v1/recomputation.proto) on this server.
 #include "annulus/v1/recomputation.grpc.pb.h"
 #include <memory>
 #include <optional>
 
+#include "annulus/scenario/scenario.hpp"
 #include "jobs/job_queue.hpp"
 #include "jobs/job_store.hpp"
 #include "server/metrics.hpp"
@@ -22,7 +25,10 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
   // and interrupted jobs from a previous run are picked up again. Throws jobs::StoreError.
   RecomputationServiceImpl(const ServerConfig& config, ModelStore& models, Metrics& metrics);
   ~RecomputationServiceImpl() override;
-  void shutdown() { queue_->shutdown(); }
+  void shutdown() {
+    stopping_ = true;
+    queue_->shutdown();
+  }
 
   grpc::ServerUnaryReactor* SubmitRecomputation(grpc::CallbackServerContext* ctx,
                                                 const v1::SubmitRecomputationRequest* req,
@@ -44,11 +50,16 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
   jobs::JobOutcome run(const jobs::JobRecord& job, jobs::JobContext& ctx);
   // The run as a Slurm job (sbatch of `annulus simulate`); re-attaches to a job still alive
   // after a server restart. Returns the summary.json text; throws with the job's error output.
+  // The in-process run, checkpointed into localRunDir(job id) and resumed from there.
+  std::string runLocally(const jobs::JobRecord& job, jobs::JobContext& ctx, const Scenario& s,
+                         const std::string& fluidModel);
+  std::filesystem::path localRunDir(const std::string& id) const;
   std::string runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx, const std::string& fidelity,
                          const std::string& fluidModel);
   std::optional<jobs::JobRecord> find(const std::string& name, grpc::Status& status) const;
   void refreshGauges();
   const ServerConfig& config_;
+  std::atomic<bool> stopping_{false};  // shutting down: an interrupted run keeps its checkpoints
   ModelStore& models_;
   Metrics& metrics_;
   std::unique_ptr<jobs::JobStore> store_;

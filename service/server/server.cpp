@@ -71,6 +71,14 @@ ServerConfig loadServerConfig(const std::string& path) {
       } catch (const YAML::Exception&) {
         problems.add(key, "must be an integer number of bytes");
       }
+    } else if (key == "recomputation_checkpoint_wall_s") {
+      try {
+        const double v = kv.second.as<double>();
+        if (!(v >= 0.001 && v <= 1e6)) problems.add(key, "value " + std::to_string(v) + " must be in [0.001, 1e6] s");
+        else c.recomputationCheckpointWall_s = v;
+      } catch (const YAML::Exception&) {
+        problems.add(key, "must be a number of seconds");
+      }
     } else if (key == "recomputation_threads" || key == "recomputation_niceness") {
       try {
         const long long v = kv.second.as<long long>();

@@ -35,6 +35,9 @@ struct ServerConfig {
   int recomputationQueueCapacity = 16;            // queued runs; more -> RESOURCE_EXHAUSTED
   int recomputationThreads = 0;                   // solver threads per run; 0 = all cores but one
   int recomputationNiceness = 10;                 // nice of the recomputation threads (0..19)
+  // Local recomputations checkpoint every this many seconds of wall time into
+  // DATA/recomputations/ID/checkpoint/ and resume from there after a restart (docs/checkpoints.md).
+  double recomputationCheckpointWall_s = 60.0;
   std::string recomputationExecutor = "local";    // local | slurm (sbatch of `annulus simulate`)
   jobs::SlurmConfig slurm;                        // with executor slurm; sharedDir empty: dataDir/slurm
 };

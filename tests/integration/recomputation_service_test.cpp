@@ -5,12 +5,15 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
+#include "annulus/run/checkpoint.hpp"
 #include "annulus/v1/recomputation.grpc.pb.h"
 #include "server/server.hpp"
 #include "support/test_helpers.hpp"
@@ -194,4 +197,97 @@ TEST(RecomputationService, RestartRequeuesAndCompletesAnInterruptedJob) {
   }
   EXPECT_EQ(job.state(), v1::RECOMPUTATION_STATE_SUCCEEDED);
   EXPECT_EQ(job.attempts(), 2);
+}
+
+namespace {
+// The result without what may differ between an interrupted and an uninterrupted job: wall-clock
+// keys, where it resumed, and who ran it.
+nlohmann::json comparableResult(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  j.erase("resumed_from");
+  j.erase("executor");
+  std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& x) {
+    if (x.is_object()) {
+      for (auto it = x.begin(); it != x.end();) {
+        const std::string& k = it.key();
+        if (k.size() >= 11 && k.compare(k.size() - 11, 11, "wall_time_s") == 0) it = x.erase(it);
+        else strip(*it++);
+      }
+    } else if (x.is_array()) {
+      for (auto& v : x) strip(v);
+    }
+  };
+  strip(j);
+  return j;
+}
+
+v1::Recomputation waitForEnd(v1::RecomputationService::Stub& st, const std::string& name, double* firstProgress) {
+  v1::Recomputation job;
+  for (int i = 0; i < 30000; ++i) {
+    grpc::ClientContext c;
+    v1::GetRecomputationRequest r;
+    r.set_name(name);
+    EXPECT_TRUE(st.GetRecomputation(&c, r, &job).ok());
+    if (firstProgress && *firstProgress < 0 && job.progress() > 0) *firstProgress = job.progress();
+    if (job.state() == v1::RECOMPUTATION_STATE_SUCCEEDED || job.state() == v1::RECOMPUTATION_STATE_FAILED) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return job;
+}
+}  // namespace
+
+TEST(RecomputationService, JobInterruptedPastHalfwayResumesFromItsCheckpointWithTheSameFigures) {
+  const std::string yaml = dryScenario(1.0, 40);
+  // The uninterrupted job.
+  std::string reference;
+  {
+    const fs::path dir = freshDir("resume-reference");
+    Server server(config(dir.string()));
+    auto st = stub(server);
+    v1::Recomputation job;
+    ASSERT_TRUE(submit(*st, yaml, "", &job).ok());
+    job = waitForEnd(*st, job.name(), nullptr);
+    ASSERT_EQ(job.state(), v1::RECOMPUTATION_STATE_SUCCEEDED) << job.error();
+    reference = job.summary_json();
+  }
+  const fs::path dir = freshDir("resume");
+  ServerConfig cfg = config(dir.string());
+  cfg.recomputationCheckpointWall_s = 0.001;  // a checkpoint at every output interval
+  std::string name;
+  {
+    Server server(cfg);
+    auto st = stub(server);
+    v1::Recomputation job;
+    ASSERT_TRUE(submit(*st, yaml, "", &job).ok());
+    name = job.name();
+    // Stopped (as a kill would) once a checkpoint past half the run is on disk.
+    bool pastHalf = false;
+    for (int i = 0; i < 60000 && !pastHalf; ++i) {
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(dir / "recomputations", ec))
+        if (auto h = annulus::run::newestCheckpointHeader(e.path()))
+          pastHalf = 2 * h->outputsDone >= h->outputs;
+      if (!pastHalf) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_TRUE(pastHalf) << "no checkpoint past half the run";
+    server.shutdown(std::chrono::milliseconds(0));
+  }
+  Server server(cfg);
+  auto st = stub(server);
+  double firstProgress = -1.0;
+  const v1::Recomputation job = waitForEnd(*st, name, &firstProgress);
+  ASSERT_EQ(job.state(), v1::RECOMPUTATION_STATE_SUCCEEDED) << job.error();
+  EXPECT_EQ(job.attempts(), 2);
+  // Attempt 2 went on from its checkpoint: its first progress and the result say so.
+  EXPECT_GE(firstProgress, 0.5);
+  const nlohmann::json result = nlohmann::json::parse(job.summary_json());
+  ASSERT_TRUE(result.contains("resumed_from")) << job.summary_json().substr(0, 200);
+  EXPECT_GE(result["resumed_from"]["fraction"].get<double>(), 0.5);
+  EXPECT_EQ(result["resumed_from"]["attempt"].get<int>(), 2);
+  std::printf("attempt 2 resumed at %.0f %% (t = %g s)\n", 100 * result["resumed_from"]["fraction"].get<double>(),
+              result["resumed_from"]["time_s"].get<double>());
+  EXPECT_EQ(comparableResult(reference).dump(), comparableResult(job.summary_json()).dump());
+  // The checkpoints are gone once the job has succeeded.
+  for (const auto& e : fs::directory_iterator(dir / "recomputations"))
+    EXPECT_FALSE(fs::exists(e.path() / "checkpoint")) << e.path();
 }
