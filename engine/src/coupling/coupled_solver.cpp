@@ -559,8 +559,7 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   // The structure's mass term acts on the generalised-alpha acceleration a_{n+1-am}
   // (Chung & Hulbert 1993); the preconditioner's load must use the same measure for m_a a to
   // cancel exactly at convergence.
-  const double r = structure_->options().rhoInfinity;
-  const double am = (2 * r - 1) / (r + 1);
+  const double am = structure_->alpha().am;
   aitken_.reset();
   iqn_.reset();
   stats_.lastStepResiduals.clear();

@@ -15,7 +15,7 @@ SolverOptions SolverOptions::fromScenario(const Scenario& s) {
 }
 
 StructureSolver::StructureSolver(StructureModel model, SolverOptions options)
-    : model_(std::move(model)), options_(options) {
+    : model_(std::move(model)), options_(options), alpha_(GeneralizedAlpha::fromRhoInfinity(options.rhoInfinity)) {
   const int n = model_.nodes;
   if (n < 1 || static_cast<int>(model_.elements.size()) != n - 1)
     throw std::invalid_argument("StructureSolver: model needs nodes >= 1 and nodes - 1 elements");
@@ -227,9 +227,7 @@ BlockTridiagonal StructureSolver::effectiveTangent(double h) const {
 
 void StructureSolver::buildTangent(const std::vector<NodalTangent>& tan, double h,
                                    BlockTridiagonal& s) const {
-  const double r = options_.rhoInfinity;
-  const double am = (2 * r - 1) / (r + 1), af = r / (r + 1);
-  const double gamma = 0.5 - am + af, beta = 0.25 * (1 - am + af) * (1 - am + af);
+  const double am = alpha_.am, af = alpha_.af, gamma = alpha_.gamma, beta = alpha_.beta;
   const double cm = (1 - am) / (beta * h * h), ck = 1 - af, cc = (1 - af) * gamma / (beta * h);
   // S = (1-am)/(b h^2) M + (1-af) (K_T + g/(b h) C_T): block-tridiagonal, nodal parts on the diagonal.
   for (int i = 0; i < model_.nodes; ++i) {
@@ -247,9 +245,7 @@ void StructureSolver::buildTangent(const std::vector<NodalTangent>& tan, double 
 // Generalised-alpha (Chung & Hulbert 1993) with Newton on the end-of-step positions.
 
 bool StructureSolver::tryGeneralizedAlpha(double h) {
-  const double r = options_.rhoInfinity;
-  const double am = (2 * r - 1) / (r + 1), af = r / (r + 1);
-  const double gamma = 0.5 - am + af, beta = 0.25 * (1 - am + af) * (1 - am + af);
+  const double am = alpha_.am, af = alpha_.af, gamma = alpha_.gamma, beta = alpha_.beta;
   const double t1 = s_.t_s + h;
 
   const Eigen::VectorXd f0 = internalForce(s_.q, s_.v, nullptr);

@@ -44,6 +44,21 @@ struct SolverOptions {
   static SolverOptions fromScenario(const Scenario& s);
 };
 
+// Generalised-alpha parameters from the spectral radius at infinity (Chung & Hulbert 1993):
+// alpha_m = (2 rho - 1) / (rho + 1), alpha_f = rho / (rho + 1), gamma = 1/2 - alpha_m + alpha_f,
+// beta = (1 - alpha_m + alpha_f)^2 / 4. The solver and the coupler read them from here.
+struct GeneralizedAlpha {
+  double am = 0, af = 0, gamma = 0, beta = 0;
+  static GeneralizedAlpha fromRhoInfinity(double r) {
+    GeneralizedAlpha g;
+    g.am = (2 * r - 1) / (r + 1);
+    g.af = r / (r + 1);
+    g.gamma = 0.5 - g.am + g.af;
+    g.beta = 0.25 * (1 - g.am + g.af) * (1 - g.am + g.af);
+    return g;
+  }
+};
+
 struct StepStatistics {
   long long steps = 0;             // accepted (sub)steps
   long long newtonIterations = 0;  // total
@@ -81,6 +96,7 @@ class StructureSolver {
 
   const StructureModel& model() const { return model_; }
   const SolverOptions& options() const { return options_; }
+  const GeneralizedAlpha& alpha() const { return alpha_; }
 
   // External generalised nodal loads (size 6 nodes: Fx, Fy, Fz N; moments on the slopes N m;
   // torque about z N m), held constant over the next advance() (zero-order hold).
@@ -191,6 +207,7 @@ class StructureSolver {
 
   StructureModel model_;
   SolverOptions options_;
+  GeneralizedAlpha alpha_;
   std::vector<int> fixed_;
   std::vector<char> isFixed_;
   BlockTridiagonal massBlocks_, stiffnessBlocks_;  // consistent M; K + Kg (linear part)
