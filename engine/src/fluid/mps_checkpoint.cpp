@@ -91,7 +91,6 @@ void MpsSolver::save(core::BinaryWriter& out) const {
   out.pod(s.stableStepCache_s);
   out.eigenVec(s.predicted_m_s);
   out.eigenVec(s.builtAt);
-  out.vec(s.wallReferenceDensity);
   out.vec(s.surface);
   saveLoads(out, s.loads);
   s.neighbours.save(out);
@@ -111,7 +110,6 @@ void MpsSolver::load(core::BinaryReader& in) {
   in.pod(s.stableStepCache_s);
   in.eigenVec(s.predicted_m_s);
   in.eigenVec(s.builtAt);
-  in.vec(s.wallReferenceDensity);
   in.vec(s.surface);
   loadLoads(in, s.loads);
   s.neighbours.load(in);

@@ -593,8 +593,6 @@ void MpsSolver::computeNumberDensity() {
   const int n = static_cast<int>(ps.size());
   const double beta = options_.surfaceThreshold;
   const bool free = !s_.domain.closed;
-  const bool initialiseReference = s_.wallReferenceDensity.size() != ps.size();
-  if (initialiseReference) s_.wallReferenceDensity.assign(ps.size(), n0Small_);
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy) {
@@ -610,7 +608,6 @@ void MpsSolver::computeNumberDensity() {
       neighbours += w > 0.0 ? 1 : 0;
     }
     ps.numberDensity[i] = sum;
-    if (initialiseReference) s_.wallReferenceDensity[i] = sum;
     // Number density alone flags disordered interior particles (a P = 0 hole inside the fluid is
     // the main source of pressure noise); the neighbour count (Tanaka & Masunaga 2010) does not.
     const bool sparse = options_.surfaceCountRatio <= 0.0 || neighbours < options_.surfaceCountRatio * neighbourCount0_;
@@ -697,12 +694,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || s_.surface[i]) continue;
-    // Wall particles never move, so a density error built into the wall lattice (curvature,
-    // corners) could never be corrected and would act as a permanent source: they are measured
-    // against their own number density at the start of the run.
-    const double reference =
-        ps.kind[i] == ParticleKind::Wall && options_.wallOwnReferenceDensity ? s_.wallReferenceDensity[i] : n0Small_;
-    double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - reference) / n0Small_;
+    double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - n0Small_) / n0Small_;
     if (mixed)
       b -= rho / dt * (planar ? divergence(i, std::integral_constant<int, 2>{}) : divergence(i, std::integral_constant<int, 3>{}));
     source[i] = b;

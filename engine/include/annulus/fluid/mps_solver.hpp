@@ -93,10 +93,6 @@ struct MpsOptions {
   double maxTimeStep_s = 1.0e-3;
   bool axialField = false;       // 2.5-D: carry the out-of-plane velocity as a field
   double neighbourSkinFactor = 0.6;  // Verlet skin / l of the neighbour list
-  // Wall particles measured against their own initial number density in the PPE source
-  // (a curved wall lattice otherwise acts as a permanent source). Off by default: it raised the
-  // tank pressure noise (2.2% -> 6%) and did not cure the eccentric-bearing error.
-  bool wallOwnReferenceDensity = false;
 };
 
 struct FluidProperties {
@@ -162,7 +158,6 @@ class MpsSolver {
     mutable double stableStepCache_s = -1.0;  // stableTimeStep_s() of this state; < 0: stale
     std::vector<Vec3> predicted_m_s;    // u*
     std::vector<Vec3> builtAt;          // positions at the last neighbour build
-    std::vector<double> wallReferenceDensity;  // number density of each wall particle at the start
     std::vector<char> surface;
     std::vector<WallLoad> loads;
     NeighbourList neighbours;           // the Verlet list built at builtAt
