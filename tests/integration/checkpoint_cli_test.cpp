@@ -56,7 +56,8 @@ nlohmann::json withoutClocks(nlohmann::json j) {
 void expectSameRun(const fs::path& a, const fs::path& b) {
   EXPECT_EQ(withoutClocks(nlohmann::json::parse(slurp(a / "summary.json"))).dump(),
             withoutClocks(nlohmann::json::parse(slurp(b / "summary.json"))).dump());
-  for (const char* f : {"timeseries.csv", "contact_profile.csv", "strip_profile_mid.csv", "torques.svg"}) {
+  for (const char* f :
+       {"timeseries.csv", "contact_profile.csv", "strip_profile_mid.csv", "torques.svg"}) {
     const std::string x = slurp(a / f), y = slurp(b / f);
     EXPECT_GT(x.size(), 100u) << f;
     EXPECT_TRUE(x == y) << f << " differs between " << a << " and " << b;
@@ -66,8 +67,9 @@ void expectSameRun(const fs::path& a, const fs::path& b) {
 class CheckpointCli : public testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(testing::TempDir()) / ("annulus-checkpoint-" + std::string(
-                                               testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = fs::path(testing::TempDir()) /
+           ("annulus-checkpoint-" +
+            std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     // The short vertical two-way run of coupling_cli_test, with four output intervals.
@@ -76,16 +78,21 @@ class CheckpointCli : public testing::Test {
     y.replace(y.find(from), from.size(), "output_interval_s: 0.001");
     std::ofstream(dir_ / "wet.yaml") << y;
   }
-  std::string simulate(const fs::path& out, const std::string& extra, const std::string& launcher = "") const {
-    return "OMP_NUM_THREADS=1 " + launcher + ANNULUS_CLI + " simulate " + (dir_ / "wet.yaml").string() + " --out " +
-           out.string() + " " + extra;
+  std::string simulate(const fs::path& out, const std::string& extra,
+                       const std::string& launcher = "") const {
+    return "OMP_NUM_THREADS=1 " + launcher + ANNULUS_CLI + " simulate " +
+           (dir_ / "wet.yaml").string() + " --out " + out.string() + " " + extra;
   }
-  std::string resume(const fs::path& out, const std::string& log, const std::string& launcher = "") const {
-    return "OMP_NUM_THREADS=1 " + launcher + ANNULUS_CLI + " simulate --resume " + out.string() + " > " +
-           (dir_ / (log + ".stdout")).string() + " 2> " + (dir_ / (log + ".stderr")).string();
+  std::string resume(const fs::path& out, const std::string& log,
+                     const std::string& launcher = "") const {
+    return "OMP_NUM_THREADS=1 " + launcher + ANNULUS_CLI + " simulate --resume " + out.string() +
+           " > " + (dir_ / (log + ".stdout")).string() + " 2> " +
+           (dir_ / (log + ".stderr")).string();
   }
   void reference() {
-    ASSERT_EQ(run(simulate(dir_ / "reference", "> /dev/null 2> " + (dir_ / "reference.stderr").string())), 0)
+    ASSERT_EQ(
+        run(simulate(dir_ / "reference", "> /dev/null 2> " + (dir_ / "reference.stderr").string())),
+        0)
         << slurp(dir_ / "reference.stderr");
   }
   fs::path dir_;
@@ -113,7 +120,8 @@ TEST_F(CheckpointCli, KilledAfterACheckpointResumesToTheUninterruptedRunBitForBi
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(fs::exists(first));
-  std::printf("the run %s\n", WIFSIGNALED(status) ? "was killed after its first checkpoint" : "had finished");
+  std::printf("the run %s\n",
+              WIFSIGNALED(status) ? "was killed after its first checkpoint" : "had finished");
   fs::remove(out / "summary.json");
   ASSERT_EQ(run(resume(out, "resume")), 0) << slurp(dir_ / "resume.stderr");
   EXPECT_NE(slurp(dir_ / "resume.stderr").find("resuming from"), std::string::npos);
@@ -137,13 +145,15 @@ TEST_F(CheckpointCli, CorruptNewestCheckpointIsReportedAndThePreviousOneUsed) {
   ASSERT_EQ(run(resume(out, "corrupt")), 0) << slurp(dir_ / "corrupt.stderr");
   const std::string err = slurp(dir_ / "corrupt.stderr");
   EXPECT_NE(err.find("ckpt-000003.r0.bin is corrupt or truncated"), std::string::npos) << err;
-  EXPECT_NE(err.find("resuming from " + (ck / "ckpt-000002.r0.bin").string()), std::string::npos) << err;
+  EXPECT_NE(err.find("resuming from " + (ck / "ckpt-000002.r0.bin").string()), std::string::npos)
+      << err;
   expectSameRun(dir_ / "reference", out);
   // Truncated as well: nothing valid left is an input error (exit 2) that says so.
   fs::resize_file(ck / "ckpt-000002.r0.bin", 100);
   fs::remove(ck / "ckpt-000003.r0.bin");
   EXPECT_EQ(run(resume(out, "none")), 2);
-  EXPECT_NE(slurp(dir_ / "none.stderr").find("no valid checkpoint"), std::string::npos) << slurp(dir_ / "none.stderr");
+  EXPECT_NE(slurp(dir_ / "none.stderr").find("no valid checkpoint"), std::string::npos)
+      << slurp(dir_ / "none.stderr");
 }
 
 TEST_F(CheckpointCli, ResumeRefusesAChangedScenarioAndAnotherEngineVersion) {
@@ -179,20 +189,25 @@ TEST_F(CheckpointCli, TwoMpiRanksResumeToTheSerialRunBitForBit) {
   GTEST_SKIP() << "built without MPI";
 #else
   const std::string mpiexec = ANNULUS_MPIEXEC;
-  if (mpiexec.empty() || access(mpiexec.c_str(), X_OK) != 0) GTEST_SKIP() << "no MPI launcher at '" << mpiexec << "'";
+  if (mpiexec.empty() || access(mpiexec.c_str(), X_OK) != 0)
+    GTEST_SKIP() << "no MPI launcher at '" << mpiexec << "'";
   reference();
-  const std::string launcher = mpiexec + " --allow-run-as-root --oversubscribe --bind-to none -np 2 ";
+  const std::string launcher =
+      mpiexec + " --allow-run-as-root --oversubscribe --bind-to none -np 2 ";
   const fs::path out = dir_ / "mpi";
-  ASSERT_EQ(run(simulate(out, "--checkpoint-interval-s 0.002 > /dev/null 2> " + (dir_ / "mpi.stderr").string(),
-                         launcher)),
-            0)
+  ASSERT_EQ(
+      run(simulate(out,
+                   "--checkpoint-interval-s 0.002 > /dev/null 2> " + (dir_ / "mpi.stderr").string(),
+                   launcher)),
+      0)
       << slurp(dir_ / "mpi.stderr");
   ASSERT_TRUE(fs::exists(out / "checkpoint" / "ckpt-000001.r0.bin"));
   ASSERT_TRUE(fs::exists(out / "checkpoint" / "ckpt-000001.r1.bin"));
   // Stopped after the checkpoint: what came after it is gone, the resume writes it again.
   fs::remove(out / "summary.json");
   ASSERT_EQ(run(resume(out, "mpi-resume", launcher)), 0) << slurp(dir_ / "mpi-resume.stderr");
-  nlohmann::json a = withoutClocks(nlohmann::json::parse(slurp(dir_ / "reference" / "summary.json")));
+  nlohmann::json a =
+      withoutClocks(nlohmann::json::parse(slurp(dir_ / "reference" / "summary.json")));
   nlohmann::json b = withoutClocks(nlohmann::json::parse(slurp(out / "summary.json")));
   EXPECT_EQ(b["solver"]["mpi_ranks"], 2);
   a["solver"].erase("mpi_ranks");

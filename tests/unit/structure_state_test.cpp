@@ -22,10 +22,12 @@ bool sameBits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 // The dry 20 m benchmark string, thrown from the hole axis at the wall: its impacts go through
 // the impact control, which shortens the substep and holds it over each contact.
 StructureSolver benchmarkString() {
-  Scenario s = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  Scenario s =
+      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   s.fluid.reset();
   s.string.elements = 20;
-  StructureSolver solver(StructureModel::fromScenario(s, derive(s)), SolverOptions::fromScenario(s));
+  StructureSolver solver(StructureModel::fromScenario(s, derive(s)),
+                         SolverOptions::fromScenario(s));
   Eigen::VectorXd q = solver.positions(), v = Eigen::VectorXd::Zero(q.size());
   for (int i = 0; i < solver.model().nodes; ++i) {
     q(6 * i + kX) = q(6 * i + kY) = 0.0;

@@ -41,16 +41,18 @@ struct PlainStatistics {
   int maxIterationsInStep;
   double maxFinalResidual;
   long long unconvergedSteps, stepCuts;
-  double minCouplingStep_s, fluidKinetic_J, fluidDissipated_J, fluidPumpWork_J, fluidTime_s, structureTime_s;
+  double minCouplingStep_s, fluidKinetic_J, fluidDissipated_J, fluidPumpWork_J, fluidTime_s,
+      structureTime_s;
   long long fluidSteps, ppeFactorReuses, ppeFactorReuseIterations, ppeOtherSolves;
   double ppeFactorReuseTime_s, ppeOtherTime_s;
 };
 
 void saveStatistics(core::BinaryWriter& out, const CouplingStatistics& s) {
-  out.pod(PlainStatistics{s.steps, s.iterations, s.maxIterationsInStep, s.maxFinalResidual, s.unconvergedSteps,
-                          s.stepCuts, s.minCouplingStep_s, s.fluidKinetic_J, s.fluidDissipated_J, s.fluidPumpWork_J,
-                          s.fluidTime_s, s.structureTime_s, s.fluidSteps, s.ppeFactorReuses,
-                          s.ppeFactorReuseIterations, s.ppeOtherSolves, s.ppeFactorReuseTime_s, s.ppeOtherTime_s});
+  out.pod(PlainStatistics{s.steps, s.iterations, s.maxIterationsInStep, s.maxFinalResidual,
+                          s.unconvergedSteps, s.stepCuts, s.minCouplingStep_s, s.fluidKinetic_J,
+                          s.fluidDissipated_J, s.fluidPumpWork_J, s.fluidTime_s, s.structureTime_s,
+                          s.fluidSteps, s.ppeFactorReuses, s.ppeFactorReuseIterations,
+                          s.ppeOtherSolves, s.ppeFactorReuseTime_s, s.ppeOtherTime_s});
   out.vec(s.residualHistory);
   out.vec(s.lastStepResiduals);
 }
@@ -82,7 +84,8 @@ void loadStatistics(core::BinaryReader& in, CouplingStatistics& s) {
 }  // namespace
 
 void CoupledSolver::save(core::BinaryWriter& out) const {
-  if (!stripsAtAccepted_) throw std::logic_error("CoupledSolver::save: in the middle of a coupling step");
+  if (!stripsAtAccepted_)
+    throw std::logic_error("CoupledSolver::save: in the middle of a coupling step");
   structure_->save(out);
   out.pod<std::uint64_t>(owned_.size());
   for (const int k : owned_) {
@@ -107,7 +110,8 @@ void CoupledSolver::save(core::BinaryWriter& out) const {
 
 void CoupledSolver::load(core::BinaryReader& in) {
   structure_->load(in);
-  if (in.get<std::uint64_t>() != owned_.size()) throw std::runtime_error("checkpoint data: another strip share");
+  if (in.get<std::uint64_t>() != owned_.size())
+    throw std::runtime_error("checkpoint data: another strip share");
   accepted_.resize(fluid_.size());
   for (const int k : owned_) {
     if (in.get<int>() != k) throw std::runtime_error("checkpoint data: another strip share");
@@ -118,7 +122,8 @@ void CoupledSolver::load(core::BinaryReader& in) {
   stripsAtAccepted_ = true;
   aitken_.load(in);
   iqn_.load(in);
-  if (in.get<std::uint64_t>() != reports_.size()) throw std::runtime_error("checkpoint data: another strip count");
+  if (in.get<std::uint64_t>() != reports_.size())
+    throw std::runtime_error("checkpoint data: another strip count");
   for (StripReport& r : reports_) loadReport(in, r);
   loadStatistics(in, stats_);
   in.eigen(load_);

@@ -49,7 +49,8 @@ void saveWallMotion(core::BinaryWriter& out, const std::vector<Wall>& walls) {
 }
 
 void loadWallMotion(core::BinaryReader& in, std::vector<Wall>& walls) {
-  if (in.get<std::uint64_t>() != walls.size()) throw std::runtime_error("checkpoint data: another wall count");
+  if (in.get<std::uint64_t>() != walls.size())
+    throw std::runtime_error("checkpoint data: another wall count");
   for (Wall& w : walls) {
     loadVec3(in, w.centre_m);
     loadVec3(in, w.velocity_m_s);
@@ -69,7 +70,8 @@ void saveLoads(core::BinaryWriter& out, const std::vector<WallLoad>& loads) {
 }
 
 void loadLoads(core::BinaryReader& in, std::vector<WallLoad>& loads) {
-  if (in.get<std::uint64_t>() != loads.size()) throw std::runtime_error("checkpoint data: another wall count");
+  if (in.get<std::uint64_t>() != loads.size())
+    throw std::runtime_error("checkpoint data: another wall count");
   for (WallLoad& l : loads) {
     loadVec3(in, l.pressureForce_N);
     loadVec3(in, l.viscousForce_N);
@@ -100,7 +102,8 @@ void MpsSolver::save(core::BinaryWriter& out) const {
 void MpsSolver::load(core::BinaryReader& in) {
   State s = s_;
   loadParticles(in, s.domain.particles);
-  if (s.domain.particles.size() != s_.domain.particles.size() || s.domain.particles.kind != s_.domain.particles.kind)
+  if (s.domain.particles.size() != s_.domain.particles.size() ||
+      s.domain.particles.kind != s_.domain.particles.kind)
     throw std::runtime_error("checkpoint data: a strip of another particle set");
   loadWallMotion(in, s.domain.walls);
   in.pod(s.time_s);

@@ -47,16 +47,19 @@ std::vector<std::pair<long long, fs::path>> filesOf(const fs::path& dir, int ran
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (const long long i = indexOf(e.path(), rank); i >= 0) files.emplace_back(i, e.path());
-  std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
   return files;
 }
 
 void fsyncPath(const fs::path& p, int flags) {
   const int fd = ::open(p.c_str(), flags);
-  if (fd < 0) throw std::runtime_error("checkpoint: cannot open " + p.string() + ": " + std::strerror(errno));
+  if (fd < 0)
+    throw std::runtime_error("checkpoint: cannot open " + p.string() + ": " + std::strerror(errno));
   const int rc = ::fsync(fd);
   ::close(fd);
-  if (rc != 0) throw std::runtime_error("checkpoint: fsync " + p.string() + ": " + std::strerror(errno));
+  if (rc != 0)
+    throw std::runtime_error("checkpoint: fsync " + p.string() + ": " + std::strerror(errno));
 }
 
 std::string encode(const CheckpointHeader& h, const std::string& payload) {
@@ -79,13 +82,16 @@ std::string encode(const CheckpointHeader& h, const std::string& payload) {
 
 // Throws std::runtime_error saying what is wrong with the bytes.
 Checkpoint decode(const std::string& bytes) {
-  if (bytes.size() < sizeof kMagic + 2 * sizeof(std::uint32_t) || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+  if (bytes.size() < sizeof kMagic + 2 * sizeof(std::uint32_t) ||
+      std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     throw std::runtime_error("not a checkpoint file (or truncated)");
   std::uint32_t crc = 0;
   std::memcpy(&crc, bytes.data() + bytes.size() - sizeof crc, sizeof crc);
-  if (core::crc32(bytes.data(), bytes.size() - sizeof crc) != crc) throw std::runtime_error("checksum mismatch");
+  if (core::crc32(bytes.data(), bytes.size() - sizeof crc) != crc)
+    throw std::runtime_error("checksum mismatch");
   core::BinaryReader r(bytes.data() + sizeof kMagic, bytes.size() - sizeof kMagic - sizeof crc);
-  if (r.get<std::uint32_t>() != kFormatVersion) throw std::runtime_error("another checkpoint format version");
+  if (r.get<std::uint32_t>() != kFormatVersion)
+    throw std::runtime_error("another checkpoint format version");
   Checkpoint c;
   r.str(c.header.engineVersion);
   r.str(c.header.scenarioHash);
@@ -106,7 +112,8 @@ std::string engineVersionString() { return std::string(kVersion) + " (" + gitCom
 
 fs::path checkpointDirectory(const fs::path& outDir) { return outDir / "checkpoint"; }
 
-void writeCheckpoint(const fs::path& outDir, const CheckpointHeader& h, const std::string& payload) {
+void writeCheckpoint(const fs::path& outDir, const CheckpointHeader& h,
+                     const std::string& payload) {
   const fs::path dir = checkpointDirectory(outDir);
   fs::create_directories(dir);
   const fs::path file = dir / fileName(h.index, h.rank);
@@ -133,19 +140,21 @@ void writeCheckpoint(const fs::path& outDir, const CheckpointHeader& h, const st
   }
 }
 
-std::optional<Checkpoint> readNewestCheckpoint(const fs::path& outDir, int rank, long long maxIndex) {
+std::optional<Checkpoint> readNewestCheckpoint(const fs::path& outDir, int rank,
+                                               long long maxIndex) {
   for (const auto& [index, path] : filesOf(checkpointDirectory(outDir), rank)) {
     if (index > maxIndex) continue;
     std::ifstream in(path, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     try {
       Checkpoint c = decode(bytes);
-      if (c.header.index != index || c.header.rank != rank) throw std::runtime_error("its header names another file");
+      if (c.header.index != index || c.header.rank != rank)
+        throw std::runtime_error("its header names another file");
       c.file = path;
       return c;
     } catch (const std::exception& e) {
-      std::cerr << "annulus: checkpoint " << path.string() << " is corrupt or truncated (" << e.what()
-                << "); trying the one before\n";
+      std::cerr << "annulus: checkpoint " << path.string() << " is corrupt or truncated ("
+                << e.what() << "); trying the one before\n";
     }
   }
   return std::nullopt;

@@ -7,17 +7,22 @@ namespace annulus {
 
 const char* toString(Fidelity f) {
   switch (f) {
-    case Fidelity::AsGiven: return "as_given";
-    case Fidelity::Calibration: return "calibration";
-    case Fidelity::Standard: return "standard";
-    case Fidelity::Fine: return "fine";
+    case Fidelity::AsGiven:
+      return "as_given";
+    case Fidelity::Calibration:
+      return "calibration";
+    case Fidelity::Standard:
+      return "standard";
+    case Fidelity::Fine:
+      return "fine";
   }
   return "?";
 }
 
 Scenario applyFidelity(Scenario s, Fidelity f) {
   // Resolution only: physics inputs are never touched. Spacing keeps >= 4 particles across the
-  // concentric gap (the fluid module's floor); simulated time is capped so that the cost is bounded.
+  // concentric gap (the fluid module's floor); simulated time is capped so that the cost is
+  // bounded.
   const double gap = 0.5 * (s.well.holeDiameter_m - s.string.outerDiameter_m);
   auto set = [&](int maxElements, double spacingFraction, int strips, double maxEnd_s) {
     s.string.elements = std::min(s.string.elements, maxElements);
@@ -33,13 +38,19 @@ Scenario applyFidelity(Scenario s, Fidelity f) {
     }
   };
   switch (f) {
-    case Fidelity::AsGiven: break;
+    case Fidelity::AsGiven:
+      break;
     // One strip: the fluid is 98% of a two-way run's cost and each strip costs the same, so a
     // strip fewer halves the run. The error this costs is measured on the 20 m benchmark against
     // two strips (models/reports/paper-comparison.md).
-    case Fidelity::Calibration: set(40, 0.24, 1, 0.4); break;
-    case Fidelity::Standard: set(100, 0.18, 5, 1.5); break;
-    case Fidelity::Fine: break;
+    case Fidelity::Calibration:
+      set(40, 0.24, 1, 0.4);
+      break;
+    case Fidelity::Standard:
+      set(100, 0.18, 5, 1.5);
+      break;
+    case Fidelity::Fine:
+      break;
   }
   return s;
 }

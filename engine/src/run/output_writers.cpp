@@ -12,20 +12,38 @@ using namespace annulus::structure;
 
 namespace {
 const std::vector<std::string>& timeseriesHeader() {
-  static const std::vector<std::string> h{
-      "time_s",           "top_drive_speed_rad_s", "bit_speed_rad_s",     "drive_torque_Nm",     "friction_torque_Nm",
-      "bit_torque_Nm",    "fluid_torque_Nm",       "contact_force_N",     "contact_nodes",       "mid_x_m",
-      "mid_y_m",          "mid_lateral_displacement_m", "deviation_angle_deg", "kinetic_energy_J", "fluid_force_x_N",
-      "fluid_force_y_N",  "coupling_iterations",   "drive_work_J",        "wall_friction_work_J", "wall_normal_work_J",
-      "bit_work_J",       "fluid_work_J"};
+  static const std::vector<std::string> h{"time_s",
+                                          "top_drive_speed_rad_s",
+                                          "bit_speed_rad_s",
+                                          "drive_torque_Nm",
+                                          "friction_torque_Nm",
+                                          "bit_torque_Nm",
+                                          "fluid_torque_Nm",
+                                          "contact_force_N",
+                                          "contact_nodes",
+                                          "mid_x_m",
+                                          "mid_y_m",
+                                          "mid_lateral_displacement_m",
+                                          "deviation_angle_deg",
+                                          "kinetic_energy_J",
+                                          "fluid_force_x_N",
+                                          "fluid_force_y_N",
+                                          "coupling_iterations",
+                                          "drive_work_J",
+                                          "wall_friction_work_J",
+                                          "wall_normal_work_J",
+                                          "bit_work_J",
+                                          "fluid_work_J"};
   return h;
 }
 }  // namespace
 
-TimeseriesWriter::TimeseriesWriter(const std::filesystem::path& path, std::uint64_t resumeAt_bytes) : path_(path) {
+TimeseriesWriter::TimeseriesWriter(const std::filesystem::path& path, std::uint64_t resumeAt_bytes)
+    : path_(path) {
   if (resumeAt_bytes > 0) {
     std::filesystem::resize_file(path, resumeAt_bytes);
-    csv_ = std::make_unique<io::CsvWriter>(io::CsvWriter::appendTo(path.string(), timeseriesHeader().size()));
+    csv_ = std::make_unique<io::CsvWriter>(
+        io::CsvWriter::appendTo(path.string(), timeseriesHeader().size()));
   } else {
     csv_ = std::make_unique<io::CsvWriter>(path.string(), timeseriesHeader());
   }
@@ -33,10 +51,27 @@ TimeseriesWriter::TimeseriesWriter(const std::filesystem::path& path, std::uint6
 
 void TimeseriesWriter::row(const Sample& x, long long iterationsInInterval, const EnergyAudit& ea) {
   // Works done on the string since the start (energy audit): where the kinetic energy comes from.
-  csv_->row({x.t_s, x.topSpeed_rad_s, x.bitSpeed_rad_s, x.driveTorque_Nm, x.frictionTorque_Nm, x.bitTorque_Nm,
-             x.fluidTorque_Nm, x.contactForce_N, static_cast<double>(x.contactNodes), x.midX_m, x.midY_m, x.lateral_m,
-             x.deviation_deg, x.kinetic_J, x.fluidForce_N.x(), x.fluidForce_N.y(),
-             static_cast<double>(iterationsInInterval), ea.drive_J, ea.wallFriction_J, ea.wallNormal_J, ea.bit_J,
+  csv_->row({x.t_s,
+             x.topSpeed_rad_s,
+             x.bitSpeed_rad_s,
+             x.driveTorque_Nm,
+             x.frictionTorque_Nm,
+             x.bitTorque_Nm,
+             x.fluidTorque_Nm,
+             x.contactForce_N,
+             static_cast<double>(x.contactNodes),
+             x.midX_m,
+             x.midY_m,
+             x.lateral_m,
+             x.deviation_deg,
+             x.kinetic_J,
+             x.fluidForce_N.x(),
+             x.fluidForce_N.y(),
+             static_cast<double>(iterationsInInterval),
+             ea.drive_J,
+             ea.wallFriction_J,
+             ea.wallNormal_J,
+             ea.bit_J,
              ea.externalLoads_J});
 }
 
@@ -71,7 +106,8 @@ std::vector<double> stripProfileSums(const fluid::MpsSolver& strip) {
 
 namespace {
 
-void writeStripProfile(const std::vector<double>& sums, const std::filesystem::path& dir, const std::string& tag) {
+void writeStripProfile(const std::vector<double>& sums, const std::filesystem::path& dir,
+                       const std::string& tag) {
   constexpr int kBins = kStripProfileBins;
   std::vector<double> ang(kBins);
   const double* ut = sums.data();
@@ -102,21 +138,24 @@ void writeStripProfile(const std::vector<double>& sums, const std::filesystem::p
 void writeContactProfile(const FinalFiles& f, const std::filesystem::path& dir) {
   const StructureSolver& solver = f.solver;
   const WindowStatistics& w = f.window;
-  io::CsvWriter prof((dir / "contact_profile.csv").string(),
-                     {"node", "position_m", "mean_contact_force_N", "contact_fraction", "mean_contact_angle_deg"});
+  io::CsvWriter prof(
+      (dir / "contact_profile.csv").string(),
+      {"node", "position_m", "mean_contact_force_N", "contact_fraction", "mean_contact_angle_deg"});
   for (int i = 0; i < solver.model().nodes; ++i) {
     const double n = static_cast<double>(std::max<long long>(w.samples, 1));
     const double force = w.profileForce_N.empty() ? 0.0 : w.profileForce_N[i];
     const int count = w.profileCount.empty() ? 0 : w.profileCount[i];
-    prof.row({static_cast<double>(i), solver.nodePosition_m(i)(2) - solver.positions()(6 * i + kZ), force / n,
-              count / n, count ? w.profileAngle_deg[i] / count : std::nan("")});
+    prof.row({static_cast<double>(i), solver.nodePosition_m(i)(2) - solver.positions()(6 * i + kZ),
+              force / n, count / n, count ? w.profileAngle_deg[i] / count : std::nan("")});
   }
 }
 
 void writePlots(const FinalFiles& f, const std::filesystem::path& dir) {
   const History& h = f.history;
   io::SvgPlot torque("Torques (" + f.scenario.name + ")", "time (s)", "torque (N m)");
-  torque.addLine("drive", h.t_s, h.drive_Nm).addLine("wall friction", h.t_s, h.friction_Nm).addLine("bit", h.t_s, h.bit_Nm);
+  torque.addLine("drive", h.t_s, h.drive_Nm)
+      .addLine("wall friction", h.t_s, h.friction_Nm)
+      .addLine("bit", h.t_s, h.bit_Nm);
   if (f.twoWay) torque.addLine("fluid (viscous)", h.t_s, h.fluid_Nm);
   torque.save((dir / "torques.svg").string());
   io::SvgPlot orbit("Centroid orbit at mid-string, looking downhole", "right (mm)", "up (mm)");
@@ -127,12 +166,15 @@ void writePlots(const FinalFiles& f, const std::filesystem::path& dir) {
     cx.push_back(clearance_m * 1e3 * std::cos(a));
     cy.push_back(clearance_m * 1e3 * std::sin(a));
   }
-  orbit.addLine("clearance circle", cx, cy).addLine("centre", h.orbitX_mm, h.orbitY_mm).setEqualAspect(true);
+  orbit.addLine("clearance circle", cx, cy)
+      .addLine("centre", h.orbitX_mm, h.orbitY_mm)
+      .setEqualAspect(true);
   orbit.save((dir / "orbit.svg").string());
   io::SvgPlot contact("Wall contact force (sum over nodes)", "time (s)", "contact force (N)");
   contact.addLine("total normal force", h.t_s, h.contact_N);
   contact.save((dir / "contact_force.svg").string());
-  io::SvgPlot devPlot("Deviation angle at mid-string (+ right looking downhole)", "time (s)", "angle (deg)");
+  io::SvgPlot devPlot("Deviation angle at mid-string (+ right looking downhole)", "time (s)",
+                      "angle (deg)");
   devPlot.addLine("deviation angle", h.t_s, h.deviation_deg);
   devPlot.save((dir / "deviation_angle.svg").string());
 }

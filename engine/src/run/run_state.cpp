@@ -48,11 +48,14 @@ void Stats::add(double v) {
 nlohmann::json Stats::json() const {
   if (n == 0) return {{"mean", nullptr}, {"std", nullptr}, {"min", nullptr}, {"max", nullptr}};
   const double m = sum / n;
-  return {{"mean", m}, {"std", std::sqrt(std::max(sumSq / n - m * m, 0.0))}, {"min", min}, {"max", max}};
+  return {{"mean", m},
+          {"std", std::sqrt(std::max(sumSq / n - m * m, 0.0))},
+          {"min", min},
+          {"max", max}};
 }
 
-void WindowStatistics::add(const Sample& x, const StructureSolver& solver, const coupling::CoupledSolver* coupled,
-                           double outDt, double length_m) {
+void WindowStatistics::add(const Sample& x, const StructureSolver& solver,
+                           const coupling::CoupledSolver* coupled, double outDt, double length_m) {
   if (!started) {
     startAudit = solver.energyAudit();
     if (coupled) {
@@ -72,7 +75,8 @@ void WindowStatistics::add(const Sample& x, const StructureSolver& solver, const
   axial.add(x.fluidAxialForce_N);
   // SFED and TREE (docs/physics.md sec. 6): trapezoids between the window's output samples (the
   // first sample opens the window: a rectangle per sample would count one interval too many).
-  const double pf = x.frictionTorque_Nm * x.topSpeed_rad_s, pd = x.driveTorque_Nm * x.topSpeed_rad_s;
+  const double pf = x.frictionTorque_Nm * x.topSpeed_rad_s,
+               pd = x.driveTorque_Nm * x.topSpeed_rad_s;
   const double pl = x.fluidTorque_Nm * x.topSpeed_rad_s;
   if (samples > 0) {
     sfed_J_m += 0.5 * (lastFrictionPower_W + pf) * outDt / length_m;
@@ -121,7 +125,8 @@ void fieldsOf(Io& io, W& w) {
   io.pod(w.startFluidKinetic_J);
   io.pod(w.startFluidDissipated_J);
   io.pod(w.startFluidPump_J);
-  for (auto* s : {&w.friction, &w.drive, &w.deviation, &w.contact, &w.lateral, &w.kinetic, &w.fluid, &w.axial})
+  for (auto* s : {&w.friction, &w.drive, &w.deviation, &w.contact, &w.lateral, &w.kinetic, &w.fluid,
+                  &w.axial})
     io.pod(*s);
   io.pod(w.sfed_J_m);
   io.pod(w.tree_J);
@@ -138,8 +143,8 @@ void fieldsOf(Io& io, W& w) {
 
 template <class Io, class H>
 void seriesOf(Io& io, H& h) {
-  for (auto* v : {&h.t_s, &h.drive_Nm, &h.friction_Nm, &h.bit_Nm, &h.fluid_Nm, &h.contact_N, &h.orbitX_mm,
-                  &h.orbitY_mm, &h.deviation_deg})
+  for (auto* v : {&h.t_s, &h.drive_Nm, &h.friction_Nm, &h.bit_Nm, &h.fluid_Nm, &h.contact_N,
+                  &h.orbitX_mm, &h.orbitY_mm, &h.deviation_deg})
     io.vec(*v);
 }
 

@@ -49,8 +49,8 @@ struct WindowStatistics {
   std::vector<double> profileForce_N, profileAngle_deg;
   std::vector<int> profileCount;
   long long samples = 0;
-  void add(const Sample& x, const structure::StructureSolver& solver, const coupling::CoupledSolver* coupled,
-           double outputInterval_s, double length_m);
+  void add(const Sample& x, const structure::StructureSolver& solver,
+           const coupling::CoupledSolver* coupled, double outputInterval_s, double length_m);
 };
 
 // The plotted time series.
@@ -69,7 +69,7 @@ struct RunState {
   std::vector<double> wallAtOutput_s{0.0};  // wall time at the end of each output interval
   std::uint64_t timeseriesBytes = 0;        // timeseries.csv's length after the last row
   long long checkpointsWritten = 0;
-  double nextCheckpoint_s = 0;              // simulated time of the next interval checkpoint
+  double nextCheckpoint_s = 0;  // simulated time of the next interval checkpoint
   void save(core::BinaryWriter& out) const;
   void load(core::BinaryReader& in);
 };

@@ -35,7 +35,8 @@ double progressEta_s(const std::vector<double>& wallAtOutput_s, long long output
   const long long done = static_cast<long long>(wallAtOutput_s.size()) - 1;
   if (done < 1 || outputs <= done) return 0.0;
   const long long recent = std::max(1LL, done / 4);
-  const double span = wallAtOutput_s.back() - wallAtOutput_s[static_cast<std::size_t>(done - recent)];
+  const double span =
+      wallAtOutput_s.back() - wallAtOutput_s[static_cast<std::size_t>(done - recent)];
   return std::max(0.0, span / static_cast<double>(recent) * static_cast<double>(outputs - done));
 }
 
@@ -96,7 +97,8 @@ Run::Run(const Scenario& s, const SimulationOptions& o) : s_(s), o_(o), d_(deriv
     coupled_ = std::make_unique<coupling::CoupledSolver>(s, d_, SolverOptions::fromScenario(s), co);
     solver_ = &coupled_->structure();
   } else {
-    dryOrAddedMass_ = std::make_unique<StructureSolver>(StructureModel::fromScenario(s, d_), SolverOptions::fromScenario(s));
+    dryOrAddedMass_ = std::make_unique<StructureSolver>(StructureModel::fromScenario(s, d_),
+                                                        SolverOptions::fromScenario(s));
     solver_ = dryOrAddedMass_.get();
   }
   // Two-way: the strips' walls follow the settled pipe (CoupledSolver::settleStatic).
@@ -104,11 +106,13 @@ Run::Run(const Scenario& s, const SimulationOptions& o) : s_(s), o_(o), d_(deriv
   solver_->resetEnergyAudit();
   const double endTime = s.simulation.endTime_s;
   outDt_ = s.simulation.outputInterval_s > 0 ? s.simulation.outputInterval_s : endTime / 100;
-  const double nominalDt = twoWay_ ? coupled_->couplingStep_s()
+  const double nominalDt = twoWay_                       ? coupled_->couplingStep_s()
                            : s.simulation.timeStep_s > 0 ? s.simulation.timeStep_s
-                                                          : solver_->defaultTimeStep_s();
+                                                         : solver_->defaultTimeStep_s();
   const bool explicitPath = s.simulation.integrator == Integrator::ExplicitCentralDifference;
-  perOutput_ = (explicitPath || twoWay_) ? 1 : std::max<long long>(1, std::llround(std::ceil(outDt_ / nominalDt - 1e-9)));
+  perOutput_ = (explicitPath || twoWay_)
+                   ? 1
+                   : std::max<long long>(1, std::llround(std::ceil(outDt_ / nominalDt - 1e-9)));
   h_ = outDt_ / static_cast<double>(perOutput_);
   outputs_ = std::llround(std::ceil(endTime / outDt_ - 1e-9));
   const std::size_t nodes = static_cast<std::size_t>(solver_->model().nodes);
@@ -123,7 +127,8 @@ void Run::advanceInterval() {
   const bool parallel = comm_->size() > 1;
   for (long long j = 0; j < perOutput_; ++j) {
     // (two-way on several ranks: the coupled solver polls it, agreed over the ranks)
-    if (o_.cancelled && !(twoWay_ && parallel) && o_.cancelled()) throw std::runtime_error("cancelled");
+    if (o_.cancelled && !(twoWay_ && parallel) && o_.cancelled())
+      throw std::runtime_error("cancelled");
     if (twoWay_)
       coupled_->advance(h_);
     else
@@ -156,7 +161,8 @@ bool Run::checkpointDue(double t_s) {
   if (o_.checkpointInterval_s > 0 && t_s >= state_.nextCheckpoint_s - 1e-12) due = 1.0;
   // Wall time: rank 0's clock decides for all (the ranks must write the same checkpoint).
   if (o_.checkpointWall_s > 0 && root_ &&
-      std::chrono::duration<double>(Clock::now() - lastCheckpointWall_).count() >= o_.checkpointWall_s)
+      std::chrono::duration<double>(Clock::now() - lastCheckpointWall_).count() >=
+          o_.checkpointWall_s)
     due = 1.0;
   if (o_.checkpointWall_s > 0 && comm_->size() > 1) comm_->allreduceMax(&due, 1);
   return due > 0.0;
@@ -173,8 +179,9 @@ void Run::checkpoint(double t_s) {
     coupled_->save(w);
   else
     solver_->save(w);
-  run::CheckpointHeader h{run::engineVersionString(), scenarioHash(s_), comm_->size(), comm_->rank(),
-                          state_.checkpointsWritten, state_.outputsDone, outputs_, t_s};
+  run::CheckpointHeader h{
+      run::engineVersionString(), scenarioHash(s_),   comm_->size(), comm_->rank(),
+      state_.checkpointsWritten,  state_.outputsDone, outputs_,      t_s};
   run::writeCheckpoint(outDir_, h, w.data());
   lastCheckpointWall_ = Clock::now();
 }
@@ -184,21 +191,26 @@ void Run::resume() {
   std::optional<run::Checkpoint> c = run::readNewestCheckpoint(outDir_, comm_->rank());
   double newest = c ? -static_cast<double>(c->header.index) : 1.0;
   comm_->allreduceMax(&newest, 1);
-  if (newest > 0.0) throw InputError("--resume", "no valid checkpoint in " + run::checkpointDirectory(outDir_).string());
+  if (newest > 0.0)
+    throw InputError("--resume",
+                     "no valid checkpoint in " + run::checkpointDirectory(outDir_).string());
   const long long index = static_cast<long long>(-newest);
   if (c->header.index != index) c = run::readNewestCheckpoint(outDir_, comm_->rank(), index);
   if (!c || c->header.index != index)
-    throw std::runtime_error("checkpoint " + std::to_string(index) + " is not readable on rank " + std::to_string(comm_->rank()));
+    throw std::runtime_error("checkpoint " + std::to_string(index) + " is not readable on rank " +
+                             std::to_string(comm_->rank()));
   const run::CheckpointHeader& h = c->header;
   if (h.engineVersion != run::engineVersionString())
-    throw InputError("--resume", "checkpoint " + c->file.string() + " was written by annulus " + h.engineVersion +
-                                     ", this is " + run::engineVersionString() + ": resume with that build or start again");
+    throw InputError("--resume", "checkpoint " + c->file.string() + " was written by annulus " +
+                                     h.engineVersion + ", this is " + run::engineVersionString() +
+                                     ": resume with that build or start again");
   if (h.scenarioHash != scenarioHash(s_))
-    throw InputError("--resume", "the scenario changed since checkpoint " + c->file.string() + " (hash " + h.scenarioHash +
-                                     ", now " + scenarioHash(s_) + "): start again");
+    throw InputError("--resume", "the scenario changed since checkpoint " + c->file.string() +
+                                     " (hash " + h.scenarioHash + ", now " + scenarioHash(s_) +
+                                     "): start again");
   if (h.ranks != comm_->size())
-    throw InputError("--resume", "checkpoint written by " + std::to_string(h.ranks) + " MPI rank(s), resumed with " +
-                                     std::to_string(comm_->size()));
+    throw InputError("--resume", "checkpoint written by " + std::to_string(h.ranks) +
+                                     " MPI rank(s), resumed with " + std::to_string(comm_->size()));
   core::BinaryReader r(c->payload.data(), c->payload.size());
   state_.load(r);
   if (twoWay_)
@@ -207,9 +219,11 @@ void Run::resume() {
     solver_->load(r);
   if (r.left() != 0) throw std::runtime_error("checkpoint " + c->file.string() + ": trailing data");
   if (root_)
-    std::fprintf(stderr, "annulus: resuming from %s at t = %.6g s (%lld of %lld outputs)\n", c->file.string().c_str(),
-                 h.time_s, h.outputsDone, h.outputs);
-  if (o_.resumed) o_.resumed(static_cast<double>(h.outputsDone) / static_cast<double>(std::max(outputs_, 1LL)), h.time_s);
+    std::fprintf(stderr, "annulus: resuming from %s at t = %.6g s (%lld of %lld outputs)\n",
+                 c->file.string().c_str(), h.time_s, h.outputsDone, h.outputs);
+  if (o_.resumed)
+    o_.resumed(static_cast<double>(h.outputsDone) / static_cast<double>(std::max(outputs_, 1LL)),
+               h.time_s);
 }
 
 void Run::reportProgress(long long k, const run::Sample& x, bool force) {
@@ -226,9 +240,14 @@ void Run::reportProgress(long long k, const run::Sample& x, bool force) {
     // strips' fluid steps (a stall shows as one of these running away).
     if (twoWay_) {
       const coupling::CouplingStatistics& cs = coupled_->statistics();
-      std::fprintf(stderr, "; coupling %lld steps, %.2f it/step, %lld cuts, min step %.2g s; fluid %lld steps, %.0f%% of wall",
-                   cs.steps, cs.steps ? static_cast<double>(cs.iterations) / static_cast<double>(cs.steps) : 0.0,
-                   cs.stepCuts, cs.minCouplingStep_s, cs.fluidSteps, elapsed > 0.0 ? 100.0 * cs.fluidTime_s / elapsed : 0.0);
+      std::fprintf(
+          stderr,
+          "; coupling %lld steps, %.2f it/step, %lld cuts, min step %.2g s; fluid %lld steps, "
+          "%.0f%% of wall",
+          cs.steps,
+          cs.steps ? static_cast<double>(cs.iterations) / static_cast<double>(cs.steps) : 0.0,
+          cs.stepCuts, cs.minCouplingStep_s, cs.fluidSteps,
+          elapsed > 0.0 ? 100.0 * cs.fluidTime_s / elapsed : 0.0);
     }
     std::fprintf(stderr, "   ");
   }
@@ -248,7 +267,9 @@ std::string Run::execute() {
   wall0_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                               std::chrono::duration<double>(state_.wallAtOutput_s.back()));
   lastReport_ = lastCheckpointWall_ = Clock::now();
-  if (files_) csv_ = std::make_unique<run::TimeseriesWriter>(outDir_ / "timeseries.csv", o_.resume ? state_.timeseriesBytes : 0);
+  if (files_)
+    csv_ = std::make_unique<run::TimeseriesWriter>(outDir_ / "timeseries.csv",
+                                                   o_.resume ? state_.timeseriesBytes : 0);
   for (long long k = state_.outputsDone + 1; k <= outputs_; ++k) {
     advanceInterval();
     sample(k);
@@ -265,12 +286,14 @@ std::string Run::finish() {
   std::vector<double> midProfile;
   if (twoWay_ && !o_.outDir.empty()) {
     const int midStrip = coupled_->map().strips() / 2;
-    midProfile = coupled_->ownsStrip(midStrip) ? run::stripProfileSums(coupled_->strip(midStrip))
-                                               : std::vector<double>(3 * run::kStripProfileBins, -0.0);
+    midProfile = coupled_->ownsStrip(midStrip)
+                     ? run::stripProfileSums(coupled_->strip(midStrip))
+                     : std::vector<double>(3 * run::kStripProfileBins, -0.0);
     comm_->allreduceSum(midProfile.data(), static_cast<int>(midProfile.size()));
   }
   if (files_)
-    run::writeFinalFiles({s_, *solver_, state_.window, state_.history, twoWay_, &midProfile}, outDir_);
+    run::writeFinalFiles({s_, *solver_, state_.window, state_.history, twoWay_, &midProfile},
+                         outDir_);
   const nlohmann::json summary =
       run::buildSummary({s_, d_, *solver_, coupled_.get(), state_, h_, comm_->size(), wall});
   const std::string text = summary.dump(2);
@@ -280,6 +303,8 @@ std::string Run::finish() {
 
 }  // namespace
 
-std::string runSimulation(const Scenario& s, const SimulationOptions& o) { return Run(s, o).execute(); }
+std::string runSimulation(const Scenario& s, const SimulationOptions& o) {
+  return Run(s, o).execute();
+}
 
 }  // namespace annulus

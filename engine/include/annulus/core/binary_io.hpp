@@ -100,7 +100,8 @@ class BinaryReader {
  private:
   std::size_t count(std::size_t entryBytes) {
     const auto n = get<std::uint64_t>();
-    if (entryBytes > 0 && n > left() / entryBytes) throw std::runtime_error("checkpoint data: bad length");
+    if (entryBytes > 0 && n > left() / entryBytes)
+      throw std::runtime_error("checkpoint data: bad length");
     return static_cast<std::size_t>(n);
   }
   const char* p_;

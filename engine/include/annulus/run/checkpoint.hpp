@@ -32,7 +32,8 @@ std::filesystem::path checkpointDirectory(const std::filesystem::path& outDir);
 
 // Writes one checkpoint atomically and removes this rank's checkpoints older than the one
 // before it. Throws std::runtime_error when the file cannot be written.
-void writeCheckpoint(const std::filesystem::path& outDir, const CheckpointHeader& h, const std::string& payload);
+void writeCheckpoint(const std::filesystem::path& outDir, const CheckpointHeader& h,
+                     const std::string& payload);
 
 // This rank's checkpoints whose index is at most maxIndex, newest first, until one reads back
 // whole (magic, lengths, CRC): a corrupt or truncated one is reported on stderr (what, and that
