@@ -11,7 +11,7 @@ groups:
 
       - alert: AnnulusHighResonanceRiskRate
         # More than a fifth of the predictions say HIGH lateral resonance risk: the rig is
-        # running near a natural frequency (PHYSICS.md sec. 8, 15 % separation rule).
+        # running near a natural frequency (docs/physics.md sec. 8, 15 % separation rule).
         expr: |
           sum(rate(annulus_resonance_risk_total{level="high"}[5m]))
             / clamp_min(sum(rate(annulus_predictions_total[5m])), 1e-9) > 0.2

@@ -1,5 +1,5 @@
 # The study's field strategies as data (Gao et al., Appl. Sci. 2025, 15, 6743, sec. 3.3 end,
-# restated in PHYSICS.md sec. 8). Loaded and validated at start-up by annulus::advisory::RuleSet.
+# restated in docs/physics.md sec. 8). Loaded and validated at start-up by annulus::advisory::RuleSet.
 #
 # Each rule fires when ALL its conditions hold. A condition reads one variable:
 #   operating point: rotary_speed_rpm, feed_force_N, flow_rate_L_min, kinematic_viscosity_m2_s,
@@ -23,7 +23,7 @@ rules:
       Internal pressure lowers the effective tension and so the low-order natural frequencies:
       in the study, mode 2 fell 46.5% as pump pressure went from 0.5 to 8 MPa, while modes 9-10
       moved ~0.2%. A rpm that was safe at low pressure can become resonant.
-    source: "Gao et al. 2025, sec. 3.3, strategy (1); PHYSICS.md sec. 8"
+    source: "Gao et al. 2025, sec. 3.3, strategy (1); docs/physics.md sec. 8"
 
   - id: viscosity-window
     title: Keep kinematic viscosity within 1-2.5e-5 m2/s
@@ -36,7 +36,7 @@ rules:
       Friction torque and SFED fall as viscosity rises (up to -58% in the study), but TREE has a
       minimum near 2.5e-5 m2/s and rises above it; the deviation angle switches from right to
       left near the same value.
-    source: "Gao et al. 2025, sec. 3.3, strategy (2); PHYSICS.md sec. 8"
+    source: "Gao et al. 2025, sec. 3.3, strategy (2); docs/physics.md sec. 8"
 
   - id: flow-rate-window
     title: Raise the flow rate to 55-60 L/min
@@ -48,7 +48,7 @@ rules:
     rationale: >-
       Higher flow reduced friction torque by up to 35.55% and SFED/TREE by ~33-35% at 70 L/min
       in the study; 55-60 L/min balances that gain against pump pressure and ECD.
-    source: "Gao et al. 2025, sec. 3.3, strategy (2); PHYSICS.md sec. 8"
+    source: "Gao et al. 2025, sec. 3.3, strategy (2); docs/physics.md sec. 8"
 
   - id: low-friction-lower-viscosity
     title: Low wall friction (< 0.15) - lower the viscosity
@@ -59,7 +59,7 @@ rules:
     rationale: >-
       Below the critical friction coefficient of 0.15 the string deflects left (5.66 deg at
       mu 0.07 in the study); viscosity pushes it further left, so less viscosity centres it.
-    source: "Gao et al. 2025, sec. 3.3, strategy (3) and sec. 4; PHYSICS.md sec. 8"
+    source: "Gao et al. 2025, sec. 3.3, strategy (3) and sec. 4; docs/physics.md sec. 8"
 
   - id: high-friction-drag-reducer
     title: High wall friction (> 0.15) - drag reducer plus moderately higher viscosity
@@ -74,7 +74,7 @@ rules:
       Above mu = 0.15 the string climbs to the right (20.83 deg at mu 0.5 in the study); the
       fluid film's sideways (journal-bearing) force from higher viscosity pushes it back left,
       and a drag reducer lowers mu itself.
-    source: "Gao et al. 2025, sec. 3.3, strategy (3) and sec. 4; PHYSICS.md sec. 8"
+    source: "Gao et al. 2025, sec. 3.3, strategy (3) and sec. 4; docs/physics.md sec. 8"
 
   - id: hard-formation
     title: Hard formation (E > 20 GPa) - dampers, 60 L/min, stepwise rpm, viscosity <= 2.5e-5
@@ -89,7 +89,7 @@ rules:
     rationale: >-
       Stiff formations raise the contact stiffness and so the impact forces and the string's
       kinetic energy (up to 1384.69 J in the study), amplifying lateral resonance risk.
-    source: "Gao et al. 2025, sec. 3.3, strategy (4); PHYSICS.md sec. 8"
+    source: "Gao et al. 2025, sec. 3.3, strategy (4); docs/physics.md sec. 8"
 
   - id: high-density-annular-pressure
     title: High mud density - monitor annular pressure
@@ -101,4 +101,4 @@ rules:
       Density lowered friction torque (10.64 -> 8.14 N m from 1000 to 1400 kg/m3 in the study)
       but created local high-pressure zones in the narrow right-hand gap, a leakage risk, and
       raises circulating pump pressure.
-    source: "Gao et al. 2025, sec. 3.2 (density); PHYSICS.md sec. 8"
+    source: "Gao et al. 2025, sec. 3.2 (density); docs/physics.md sec. 8"

@@ -1,8 +1,8 @@
-# Calibration of the shipped model on the study's benchmark geometry (PHYSICS.md sec. 1), over the
+# Calibration of the shipped model on the study's benchmark geometry (docs/physics.md sec. 1), over the
 # paper's operating ranges (sec. 1 and 8). Needs the coupled solver as a run backend
 # (`backend: coupled`), which the integrator registers in rom::makeRunBackend; until then this
 # config is refused with "unknown run backend". Roughly 10 runs per varying input to start
-# (DESIGN.md), then adaptive points where the GP is least sure.
+# (docs/design.md), then adaptive points where the GP is least sure.
 #   annulus calibrate models/calibration/paper-benchmark.yaml --out models/paper-benchmark.json --jobs N
 name: paper-benchmark
 version: 1.0.0

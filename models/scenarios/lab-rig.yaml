@@ -1,4 +1,4 @@
-# The study's 5.65 m laboratory rig: ABS pipe 32/26 mm in a 35 mm acrylic tube (PHYSICS.md sec. 1).
+# The study's 5.65 m laboratory rig: ABS pipe 32/26 mm in a 35 mm acrylic tube (docs/physics.md sec. 1).
 # Seal (no-load) torque of the rig: 0.46 N m measured at 256 rpm.
 name: lab-rig
 well:

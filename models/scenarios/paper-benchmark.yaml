@@ -1,4 +1,4 @@
-# The study's 20 m horizontal benchmark case (Gao et al. 2025; PHYSICS.md sec. 1).
+# The study's 20 m horizontal benchmark case (Gao et al. 2025; docs/physics.md sec. 1).
 name: paper-benchmark
 well:
   hole_diameter_m: 0.076

@@ -44,7 +44,7 @@ int run(const Args& args) {
   const std::vector<Mode> dry = modesOf(s, false);
   const std::vector<Mode> wetModes = wet ? modesOf(s, true) : std::vector<Mode>{};
   const double rpm = s.operation.rotarySpeed_rpm;
-  // Excitations (PHYSICS.md sec. 7): 1x unbalance, 2x, 3x roller cone, 5x a five-blade PDC bit,
+  // Excitations (docs/physics.md sec. 7): 1x unbalance, 2x, 3x roller cone, 5x a five-blade PDC bit,
   // backward whirl at omega D_pipe / (D_hole - D_pipe).
   const double whirlOrder = s.string.outerDiameter_m / (s.well.holeDiameter_m - s.string.outerDiameter_m);
   const std::vector<Excitation> excitations = {

@@ -1,4 +1,4 @@
-// `annulus serve`: the gRPC advisory service (CONTRACTS.md). SIGTERM / SIGINT drain in-flight
+// `annulus serve`: the gRPC advisory service (docs/interfaces.md). SIGTERM / SIGINT drain in-flight
 // calls and exit 0.
 #ifdef ANNULUS_HAVE_SERVER
 #include <signal.h>

@@ -1,4 +1,4 @@
-// `annulus simulate SCENARIO.yaml --out DIR`: a full run (CONTRACTS.md): the drill-string
+// `annulus simulate SCENARIO.yaml --out DIR`: a full run (docs/interfaces.md): the drill-string
 // dynamics, two-way coupled to MPS annulus strips when the scenario has a fluid block. Writes
 // summary.json, timeseries.csv, contact_profile.csv, SVG plots and (--vtk) VTU strip snapshots;
 // progress with ETA on stderr. The run itself lives in the engine (annulus/coupling/simulation.hpp)

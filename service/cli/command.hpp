@@ -62,7 +62,7 @@ Fidelity fidelityFlag(const Args& args);
 FluidCoupling fluidModelFlag(const Args& args);
 int parseJobs(const Args& args);
 
-// Exit codes (CONTRACTS.md): 0 ok, 2 bad input, 1 anything else.
+// Exit codes (docs/interfaces.md): 0 ok, 2 bad input, 1 anything else.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;

@@ -1,7 +1,7 @@
 #pragma once
 // Durable store of recomputation jobs: embedded SQLite in WAL mode under the data directory.
 // Every job, its state history and its result are rows; nothing lives only in memory, so a
-// kill -9 loses nothing (DESIGN.md "Service"; issue: Recomputation jobs).
+// kill -9 loses nothing (docs/design.md "Service"; issue: Recomputation jobs).
 #include <cstdint>
 #include <mutex>
 #include <optional>

@@ -1,5 +1,5 @@
 #pragma once
-// Slurm as a batch backend (DESIGN.md "Deployment"): runs are `annulus` processes submitted with
+// Slurm as a batch backend (docs/design.md "Deployment"): runs are `annulus` processes submitted with
 // sbatch, followed with scontrol, cancelled with scancel; inputs and outputs live in a directory
 // shared with the compute nodes. One client serves both the calibration executor (`annulus
 // calibrate --executor slurm`) and the server's recomputation jobs (recomputation_backend: slurm).

@@ -1,5 +1,5 @@
 #pragma once
-// Prometheus metrics of the service (names in CONTRACTS.md): the gRPC-ecosystem grpc_server_*
+// Prometheus metrics of the service (names in docs/interfaces.md): the gRPC-ecosystem grpc_server_*
 // family and the annulus_* family. Every label value comes from a fixed set (method names,
 // status codes, risk levels, job states, the active model), so series stay bounded.
 #include <grpcpp/support/status.h>

@@ -1,4 +1,4 @@
-// The `annulus validate` command as a user runs it: exit codes and messages (CONTRACTS.md).
+// The `annulus validate` command as a user runs it: exit codes and messages (docs/interfaces.md).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 

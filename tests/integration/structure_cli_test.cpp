@@ -1,4 +1,4 @@
-// `annulus simulate` and `annulus modal` end to end (CONTRACTS.md command line and summary.json).
+// `annulus simulate` and `annulus modal` end to end (docs/interfaces.md command line and summary.json).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -66,7 +66,7 @@ TEST(StructureCli, SimulateDryWritesSummaryTimeseriesAndPlots) {
   EXPECT_EQ(j["solver"]["fluid_model"], "none (dry)");
   EXPECT_GT(j["solver"]["steps"].get<long long>(), 0);
   EXPECT_TRUE(j.contains("regime") && j.contains("coupling") && j.contains("scenario"));
-  // Friction torque of the dry string is of the soft-string size (PHYSICS.md sec. 7: 15-19 N m).
+  // Friction torque of the dry string is of the soft-string size (docs/physics.md sec. 7: 15-19 N m).
   EXPECT_GT(j["friction_torque_Nm"]["mean"].get<double>(), 10.0);
   EXPECT_LT(j["friction_torque_Nm"]["mean"].get<double>(), 20.0);
   // Energy balance over the averaging window: the works close on the stored energy (2%), and the

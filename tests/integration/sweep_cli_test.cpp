@@ -108,7 +108,7 @@ TEST(SweepCli, ListPrintsEachPointAndItsCommandAndRunsNothing) {
 }
 
 // Friction torque of a string lying on the low side grows with the friction coefficient
-// (soft-string T = mu w_b L R2, PHYSICS.md sec. 7): a trend, not a number.
+// (soft-string T = mu w_b L R2, docs/physics.md sec. 7): a trend, not a number.
 TEST(SweepCli, SmallRealSweepWritesJsonCsvPlotsWithTheFrictionTrend) {
   const fs::path dir = freshDir("annulus-sweep", "run");
   const fs::path file = writeSweep(dir, "friction.yaml", "key: friction_coefficient\nvalues: [0.1, 0.4]\n");

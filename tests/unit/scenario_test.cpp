@@ -63,7 +63,7 @@ TEST(Scenario, LoadsLabRig) {
   EXPECT_DOUBLE_EQ(s.operation.sealTorque_Nm, 0.46);
 }
 
-// Reference pipe of PHYSICS.md sec. 1/3/7, values to the printed digits.
+// Reference pipe of docs/physics.md sec. 1/3/7, values to the printed digits.
 TEST(Derived, ReferencePipeMatchesPhysicsSheet) {
   Scenario s = loadScenarioFile(kBenchmark);
   DerivedQuantities d = derive(s);
@@ -75,7 +75,7 @@ TEST(Derived, ReferencePipeMatchesPhysicsSheet) {
   EXPECT_NEAR(d.fluid->internalMassPerLength_kg_m, 2.92, 0.005);
   EXPECT_NEAR(d.fluid->confinementCoefficient, 14.72, 0.005);
   EXPECT_NEAR(d.fluid->annularAddedMassPerLength_kg_m, 58.3, 0.05);
-  // Couette Reynolds ~ 7,000 at 800 rpm for water (PHYSICS.md sec. 9): omega R2 c / nu.
+  // Couette Reynolds ~ 7,000 at 800 rpm for water (docs/physics.md sec. 9): omega R2 c / nu.
   const double omega800 = 800 * 2 * kPi / 60;
   EXPECT_NEAR(omega800 * 0.0355 * 0.0025 / 1e-6, d.fluid->couetteReynolds * 800 / 600, 1e-6);
   EXPECT_TRUE(d.fluid->taylorVorticesExpected);

@@ -1,7 +1,7 @@
 // Added-mass instability of partitioned FSI (Causin, Gerbeau & Nobile 2005): a piston of mass m_s
 // on a spring k, loaded by an incompressible fluid whose force is -m_a * acceleration. With
 // m_a / m_s = 7.2 (the confined annulus: 58.3 kg/m of added mass on 8.1 kg/m of steel,
-// PHYSICS.md sec. 7) the plain staggered exchange diverges; Aitken and IQN-ILS converge to the
+// docs/physics.md sec. 7) the plain staggered exchange diverges; Aitken and IQN-ILS converge to the
 // monolithic solution. Tolerance: interface residual 1e-10 relative; trajectory 1e-8 relative.
 #include <gtest/gtest.h>
 

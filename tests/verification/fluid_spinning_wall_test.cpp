@@ -1,4 +1,4 @@
-// MPS strip cases at the study's operating point (PHYSICS.md sec. 7 and 9), CI resolution
+// MPS strip cases at the study's operating point (docs/physics.md sec. 7 and 9), CI resolution
 // (0.6 mm spacing, 4 particles across the 2.5 mm concentric gap):
 // - a pipe oscillating sideways in the confined annulus carries the potential-flow added mass
 //   C_m rho pi R2^2 (C_m = (R1^2 + R2^2) / (R1^2 - R2^2) = 14.7, 58.3 kg/m of water);
@@ -97,7 +97,7 @@ TEST(FluidVerification, ConfinedAnnulusAddedMassOfOscillatingPipeWithin10Percent
 }
 
 TEST(FluidVerification, SpinningPipeAt600RpmInWaterFeelsNoSpuriousLateralForce) {
-  // Re 5,600: a 2-D laminar strip is outside its validity (PHYSICS.md sec. 9) and in 30 ms the
+  // Re 5,600: a 2-D laminar strip is outside its validity (docs/physics.md sec. 9) and in 30 ms the
   // Stokes layer sqrt(nu t) = 0.17 mm is thinner than a spacing; what must hold is symmetry.
   // Measured before the fix (same case): max |F| 490 N/m at 0.6 mm, 17,709 N/m at 0.3 mm.
   MpsSolver s = annulus::test::studyAnnulusStrip(6e-4, 1e-6);

@@ -64,7 +64,7 @@ TEST(RomModalVerification, ProjectionMatchesFullModalAnalysisWithinOnePercentFir
   std::printf("modal ROM vs full FE modal, first 6 modes, 18 load cases: worst relative error %.3g\n", worst);
 }
 
-// PHYSICS.md sec. 7: pinned-pinned f_n(P) = (n^2 pi / (2 L^2)) sqrt(EI/m) sqrt(1 + P L^2/(n^2 pi^2 EI)),
+// docs/physics.md sec. 7: pinned-pinned f_n(P) = (n^2 pi / (2 L^2)) sqrt(EI/m) sqrt(1 + P L^2/(n^2 pi^2 EI)),
 // with m the wet mass per length; the ROM's lateral modes (two planes) must match within 0.5% for
 // n = 1..3 with tension (no buckling), at 40 elements.
 TEST(RomModalVerification, PinnedPinnedWetBeamUnderTensionMatchesClosedForm) {

@@ -1,5 +1,5 @@
 // Verification of the time integrators, the contact law and the recursive solve
-// (PHYSICS.md sec. 2, 3, 9).
+// (docs/physics.md sec. 2, 3, 9).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -144,7 +144,7 @@ TEST(StructureVerification, ImpactStepControlResolvesHertzContactDuration) {
               "reductions), %.4f without\n", controlled.restitution, rejections, coarse.restitution);
 }
 
-// Dry horizontal string rotating on the low side (PHYSICS.md sec. 9, quasi-static sliding):
+// Dry horizontal string rotating on the low side (docs/physics.md sec. 9, quasi-static sliding):
 // the friction force mu f_n and the normal force balance the weight, so the contact climbs to
 // atan(mu) in the direction of rotation and the torque is w L R2 mu / sqrt(1 + mu^2).
 struct RotatingResult {

@@ -1,4 +1,4 @@
-// Verification of the beam model against closed forms (PHYSICS.md sec. 7): static cantilever,
+// Verification of the beam model against closed forms (docs/physics.md sec. 7): static cantilever,
 // bending frequencies (pinned-pinned, cantilever), axial-load effect, torsional frequencies.
 #include <gtest/gtest.h>
 
@@ -157,7 +157,7 @@ TEST(StructureVerification, FixedFreeShaftTorsionalFrequenciesModes1to4) {
 
 TEST(StructureVerification, ReferencePipeMassAndStiffnessMatchPhysicsSheet) {
   const ReferencePipe p;
-  // PHYSICS.md sec. 7: m = 8.14 kg/m, EI = 1.164e5 N m^2 (three significant figures).
+  // docs/physics.md sec. 7: m = 8.14 kg/m, EI = 1.164e5 N m^2 (three significant figures).
   EXPECT_NEAR(p.section.massPerLength_kg_m, 8.14, 0.01);
   EXPECT_NEAR(p.section.bendingStiffness_Nm2, 1.164e5, 0.001e5);
 }

@@ -109,7 +109,7 @@ StripRegime AnnularStrip::regime() const {
   r.taylorNumber = omega * omega * r2 * c * c * c / (nu * nu);
   const double area = kPi * (config_.outerRadius_m * config_.outerRadius_m - r2 * r2);
   r.axialReynolds = std::abs(config_.flowRate_m3_s) / area * 2.0 * c / nu;
-  // Taylor-vortex onset Ta ~ 1700 and pipe-flow transition Re ~ 2100 (PHYSICS.md sec. 9).
+  // Taylor-vortex onset Ta ~ 1700 and pipe-flow transition Re ~ 2100 (docs/physics.md sec. 9).
   if (r.taylorNumber >= 1700.0) r.note += "Taylor number above 1700: Taylor vortices, a laminar 2-D strip is outside its validity. ";
   if (r.axialReynolds >= 2100.0) r.note += "axial Reynolds number above 2100: transitional/turbulent axial flow. ";
   r.laminarStripValid = r.note.empty();

@@ -184,7 +184,7 @@ CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out) {
   });
   const double ri = c.innerRadius_m, ro = c.outerRadius_m, mu = c.viscosity_Pa_s, w = c.omega_rad_s;
   res.torquePerLength_Nm_m = torqueSum / std::max(samples, 1);
-  // Taylor-Couette, PHYSICS.md sec. 7; the fluid resists the spin, hence the sign.
+  // Taylor-Couette, docs/physics.md sec. 7; the fluid resists the spin, hence the sign.
   res.expectedTorquePerLength_Nm_m = -4.0 * kPi * mu * w * ri * ri * ro * ro / (ro * ro - ri * ri);
   res.torqueRelativeError =
       std::abs(res.torquePerLength_Nm_m - res.expectedTorquePerLength_Nm_m) / std::abs(res.expectedTorquePerLength_Nm_m);

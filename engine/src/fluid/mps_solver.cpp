@@ -236,8 +236,8 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool 
 
 // About a third (re_small) to two thirds (re_large) of a row's Verlet candidates are within the
 // radius, in no order a branch could predict: a mispredicted branch per candidate, then a root
-// and a division that waited on it, made the small-pair scan 15 % of a two-way run (perf,
-// session 14). So each candidate is written to the next slot unconditionally and the slot kept
+// and a division that waited on it, made the small-pair scan a sizeable share of a two-way run
+// (docs/performance-history.md). So each candidate is written to the next slot unconditionally and the slot kept
 // only when within the cut, without a branch; the callers take the roots of the kept ones in a
 // second pass. The same pairs in the same order as one branching loop: the same sums, bit for bit.
 std::size_t MpsSolver::gatherWithin(int i, double cut2, Pair* out) const {
@@ -368,7 +368,7 @@ void MpsSolver::predictVelocity(double dt) {
   const int n = static_cast<int>(ps.size());
   const int d = s_.domain.dimension;
   const double rho = fluid_.density_kg_m3;
-  const double kLap = 2.0 * d / (lambdaLarge_m2_ * n0Large_);  // PHYSICS.md sec. 4 Laplacian
+  const double kLap = 2.0 * d / (lambdaLarge_m2_ * n0Large_);  // docs/physics.md sec. 4 Laplacian
   const Vec3 accel = fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2;
   const auto& off = s_.neighbours.offsets();
   const bool axial = options_.axialField;
@@ -626,7 +626,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   int count = 0;
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || s_.surface[i]) continue;
-    // Closed domain: one reference particle fixes the level (PHYSICS.md sec. 9), never clipping.
+    // Closed domain: one reference particle fixes the level (docs/physics.md sec. 9), never clipping.
     if (s_.domain.closed && pinned < 0 && ps.kind[i] == ParticleKind::Fluid) {
       pinned = i;
       continue;
@@ -737,7 +737,7 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     const int i = sys.particleOf[k];
     // Written in place in pair order, then insertion-sorted by row: the ~14 rows of a column are
     // distinct, so this is the order a sort of (row, value) pairs gives, without a heap vector
-    // and std::sort per column (session 14).
+    // and std::sort per column.
     int* rows = a.innerIndexPtr() + colCount[k];
     double* values = a.valuePtr() + colCount[k];
     int m = 0;

@@ -128,8 +128,8 @@ void PressureSolver::setOrderingReuse(int maxReuse, double fillLimit) {
 namespace {
 // y = A x for a PPE matrix (symmetric, both triangles stored, columns sorted): row i is column i,
 // so each y_i is the sum Eigen's column-major product forms, term for term in the same order
-// (the same bits), and the rows go to the threads in chunks: the reused-factor PCG of a 0.05 s
-// calibration-preset window went from 0.80 to 0.72 s (session 14). With b: b - A x, each b_i
+// (the same bits), and the rows go to the threads in chunks (measured in
+// docs/performance-history.md). With b: b - A x, each b_i
 // less the terms one by one, as Eigen forms b - A * x.
 Eigen::VectorXd symmetricProduct(const SparseMatrix& a, const Eigen::VectorXd& x, const Eigen::VectorXd* b = nullptr) {
   const int n = static_cast<int>(a.cols());

@@ -104,7 +104,7 @@ structure::StructureModel ModalRom::modalModel(const Scenario& s, int elements) 
 }
 
 double ModalRom::effectiveTension_N(const Scenario& s, const DerivedQuantities& d) {
-  // Same definition as structure::pipeSection (PHYSICS.md sec. 7, Lubinski effective tension).
+  // Same definition as structure::pipeSection (docs/physics.md sec. 7, Lubinski effective tension).
   double t = -s.operation.feedForce_N;
   if (d.fluid) t -= s.operation.pumpPressure_Pa * d.section.boreArea_m2;
   return t;

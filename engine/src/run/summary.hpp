@@ -1,5 +1,5 @@
 #pragma once
-// summary.json (CONTRACTS.md): the window statistics, the energy balance, the regime, the
+// summary.json (docs/interfaces.md): the window statistics, the energy balance, the regime, the
 // coupling's and the solver's figures.
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-// YAML scenario loader: schema, ranges, did-you-mean for unknown keys (CONTRACTS.md).
+// YAML scenario loader: schema, ranges, did-you-mean for unknown keys (docs/interfaces.md).
 #include "annulus/scenario/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>

@@ -17,7 +17,7 @@ Vector6 contactForce(const ContactLaw& law, const Vector6& q, const Vector6& v,
   if (delta <= 0.0 || r == 0.0) return f;
   const double nx = x / r, ny = y / r;  // outward normal, toward the wall
   const double deltaRate = v(kX) * nx + v(kY) * ny;
-  // Hertz with indentation damping, PHYSICS.md sec. 3.
+  // Hertz with indentation damping, docs/physics.md sec. 3.
   double fn = law.hertzStiffness_N_m1_5 * delta * std::sqrt(delta);
   if (law.damping_N_s_m3 != 0.0) {
     const double m1 = law.dampingExponentVelocity, m2 = law.dampingExponentIndentation;
@@ -64,7 +64,7 @@ void contactForceJacobian(const ContactLaw& law, const Vector6& q, const Vector6
   rot << 0, -1, 1, 0;
   const Eigen::Matrix2d dtdp = rot * proj;
   const double deltaRate = vl.dot(n);
-  // Normal force and its gradients (Hertz with indentation damping, PHYSICS.md sec. 3).
+  // Normal force and its gradients (Hertz with indentation damping, docs/physics.md sec. 3).
   double fn = law.hertzStiffness_N_m1_5 * delta * std::sqrt(delta);
   Eigen::RowVector2d dfnDp = 1.5 * law.hertzStiffness_N_m1_5 * std::sqrt(delta) * n.transpose();
   Eigen::RowVector2d dfnDv = Eigen::RowVector2d::Zero();

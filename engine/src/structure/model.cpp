@@ -19,7 +19,7 @@ double StructureModel::nodeTributaryLength_m(int node) const {
 
 double lateralDampingRateFor(double zeta, double length_m, double bendingStiffness_Nm2,
                              double massPerLength_kg_m) {
-  // c/m = 2 zeta omega_1 with omega_1 = (pi/L)^2 sqrt(EI/m), pinned-pinned (PHYSICS.md sec. 7).
+  // c/m = 2 zeta omega_1 with omega_1 = (pi/L)^2 sqrt(EI/m), pinned-pinned (docs/physics.md sec. 7).
   const double omega1 =
       kPi * kPi / (length_m * length_m) * std::sqrt(bendingStiffness_Nm2 / massPerLength_kg_m);
   return 2.0 * zeta * omega1;
@@ -58,7 +58,7 @@ BeamSection pipeSection(const Scenario& s, const DerivedQuantities& d) {
   b.axialStiffness_N = sec.axialStiffness_N;
   b.massPerLength_kg_m = sec.steelMassPerLength_kg_m;
   b.polarInertiaPerLength_kg_m = sec.polarInertiaPerLength_kg_m;
-  // Effective tension (PHYSICS.md sec. 7, DESIGN.md modal): the feed force compresses the string;
+  // Effective tension (docs/physics.md sec. 7, docs/design.md modal): the feed force compresses the string;
   // internal (pump) pressure lowers the effective tension by p_i A_i; annular gauge pressure
   // is taken as zero (returns at atmospheric pressure).
   double effectiveTension_N = -s.operation.feedForce_N;

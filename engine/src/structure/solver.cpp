@@ -330,7 +330,7 @@ void StructureSolver::stepExplicit(double h) {
 double StructureSolver::defaultTimeStep_s() const {
   if (options_.integrator == Integrator::ExplicitCentralDifference) return stableExplicitTimeStep_s();
   // Resolve the period of a node resting on the wall under its own weight: k_c = 1.5 K sqrt(d)
-  // at the static indentation d = (w l / K)^(2/3), ten steps per period (Hertz, PHYSICS.md sec. 3).
+  // at the static indentation d = (w l / K)^(2/3), ten steps per period (Hertz, docs/physics.md sec. 3).
   double h = 1e-3;
   const ContactLaw& c = model_.contact;
   if (c.enabled && c.hertzStiffness_N_m1_5 > 0 && model_.lateralWeight_N_m > 0) {
@@ -426,7 +426,7 @@ void StructureSolver::advance(double dt_s) {
     if (tryGeneralizedAlpha(h)) {
       // Step control around contact events: a node that hits the wall during this step must see
       // its Hertz impact resolved by impactStepsPerContact steps (contact duration
-      // 2.94 delta_max / v, delta_max = (5 m v^2 / (4 K))^(2/5), PHYSICS.md sec. 3).
+      // 2.94 delta_max / v, delta_max = (5 m v^2 / (4 K))^(2/5), docs/physics.md sec. 3).
       const double hImpact = impactStepLimit_s(q0, v0);
       if (hImpact < h && h > hMin) {
         s_.q = q0;

@@ -1,4 +1,4 @@
-# The study's drilling-fluid density sweep (PHYSICS.md sec. 8; paper Fig. 31-34).
+# The study's drilling-fluid density sweep (docs/physics.md sec. 8; paper Fig. 31-34).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: density
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

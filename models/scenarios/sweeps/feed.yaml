@@ -1,4 +1,4 @@
-# The study's feed (weight-on-bit) sweep (PHYSICS.md sec. 8; paper Fig. 15, 19).
+# The study's feed (weight-on-bit) sweep (docs/physics.md sec. 8; paper Fig. 15, 19).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: feed
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

@@ -1,4 +1,4 @@
-# The study's flow-rate sweep (PHYSICS.md sec. 8; paper Fig. 23-25).
+# The study's flow-rate sweep (docs/physics.md sec. 8; paper Fig. 23-25).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: flow-rate
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

@@ -1,4 +1,4 @@
-# The study's formation (wellbore wall) Young's modulus sweep, soft to hard (PHYSICS.md sec. 1, 8; paper Fig. 36-37).
+# The study's formation (wellbore wall) Young's modulus sweep, soft to hard (docs/physics.md sec. 1, 8; paper Fig. 36-37).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: formation-modulus
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

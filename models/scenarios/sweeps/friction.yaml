@@ -1,4 +1,4 @@
-# The study's string-wall friction-coefficient sweep (PHYSICS.md sec. 8; paper sec. 3.3).
+# The study's string-wall friction-coefficient sweep (docs/physics.md sec. 8; paper sec. 3.3).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: friction
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

@@ -1,4 +1,4 @@
-# The study's pump-pressure sweep of the modal analysis (PHYSICS.md sec. 8).
+# The study's pump-pressure sweep of the modal analysis (docs/physics.md sec. 8).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: pump-pressure
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

@@ -1,4 +1,4 @@
-# The study's rotary-speed sweep (PHYSICS.md sec. 8; paper Fig. 14, 18).
+# The study's rotary-speed sweep (docs/physics.md sec. 8; paper Fig. 14, 18).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: rotary-speed
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

@@ -1,4 +1,4 @@
-# The study's kinematic-viscosity sweep (PHYSICS.md sec. 8; paper Fig. 26-30).
+# The study's kinematic-viscosity sweep (docs/physics.md sec. 8; paper Fig. 26-30).
 # Schema and outputs: README.md "Sweeps". Run: annulus sweep THIS.yaml --out DIR [--jobs N]
 name: viscosity
 base: ../paper-benchmark.yaml                     # the scenario it varies, relative to this file

@@ -1,5 +1,5 @@
 #pragma once
-// Friction coefficient from measured surface torque, by inverting the model (DESIGN.md
+// Friction coefficient from measured surface torque, by inverting the model (docs/design.md
 // "Advisory"), and its smoothed trend with drift alerts for telemetry streams.
 #include <deque>
 #include <optional>

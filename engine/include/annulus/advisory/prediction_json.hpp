@@ -1,5 +1,5 @@
 #pragma once
-// A Prediction as JSON text (the `annulus predict --json` output), keys as in CONTRACTS.md.
+// A Prediction as JSON text (the `annulus predict --json` output), keys as in docs/interfaces.md.
 #include <string>
 
 #include "annulus/advisory/types.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Setpoint optimisation over the reduced-order model (DESIGN.md "Advisory"): search the
+// Setpoint optimisation over the reduced-order model (docs/design.md "Advisory"): search the
 // controllable setpoints within the rig's limits for the lowest friction torque or TREE with
 // LOW resonance risk, and explain the answer.
 #include <chrono>

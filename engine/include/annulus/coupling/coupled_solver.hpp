@@ -1,6 +1,6 @@
 #pragma once
 // Two-way FSI: the recursive drill-string solver and K 2.5-D MPS annulus strips on one clock
-// (the study's steps 1-8, PHYSICS.md sec. 5; DESIGN.md "Coupling").
+// (the study's steps 1-8, docs/physics.md sec. 5; docs/design.md "Coupling").
 //
 // One coupling step of length h, from the saved state of both sides:
 //   1. guess the interface load L (last step's, or the converged one);
@@ -11,11 +11,11 @@
 //   5. new load H(L) = nodal map of the strips' wall loads (+ the preconditioner term below);
 //   6. |H(L) - L| <= tol |H(L)| ends the step, else Aitken-relaxed L and back to 2.
 // Added-mass preconditioning (opt-in, addedMassPreconditioner): the structure carries the potential-flow added mass of the confined
-// annulus, m_a = C_m rho pi R2^2 (PHYSICS.md sec. 7), in its mass matrix, and the load it gets is
+// annulus, m_a = C_m rho pi R2^2 (docs/physics.md sec. 7), in its mass matrix, and the load it gets is
 // F_fluid + m_a a, so the m_a a terms cancel at convergence (the physics is the fluid's, not
 // C_m's) while the interface map's gain drops from ~m_a/m_s ~ 7 to the mismatch between the MPS
 // added mass and C_m, which Aitken converges in a few iterations.
-// Contact belongs to the structure (PHYSICS.md sec. 9): the fluid strip's pipe centre is held at
+// Contact belongs to the structure (docs/physics.md sec. 9): the fluid strip's pipe centre is held at
 // least two particle spacings off the wall, so the film under a contact is not resolved.
 // Hydrostatics (buoyancy) stay analytic in the structure; the strips carry no gravity.
 #include <exception>
@@ -37,28 +37,20 @@ struct CouplingOptions {
   double couplingStep_s = 0.0;   // 0: the structure's nominal step, at most 5e-4 s
   int maxIterations = 10;
   double tolerance = 1e-3;       // relative interface-load residual
-  // Off by default since session 6: near the wall the strips' offset saturates (consistentStripOffset)
-  // and their fluid no longer carries the pipe's radial added mass, so a preconditioner with the
-  // full C_m leaves the interface iteration to remove ~5 string masses that the fluid does not
-  // have. Measured on the 20 m benchmark (calibration preset, tolerance 1e-2): with it 5.7
-  // iterations per step and the run stops at t = 0.227 s (0.281 s at 1e-3); without it 2.9 per
-  // step, 0 unconverged, and the 0.4 s run completes (issue 5 note).
+  // Off by default: near the wall the strips' offset saturates (consistentStripOffset) and their
+  // fluid no longer carries the pipe's radial added mass, so a preconditioner with the full C_m
+  // leaves the interface iteration to remove ~5 string masses that the fluid does not have; on
+  // the 20 m benchmark the run then fails (docs/performance-history.md sec. 4).
   bool addedMassPreconditioner = false;
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
   // IQN-ILS keeps the secant pairs of this many earlier accepted steps (0: only this step's).
   // The interface is low-dimensional (K strips x 3 loads plus the preconditioner's m_a a), so
-  // pairs from the last step start a step with a usable Jacobian. Measured on the 20 m benchmark
-  // (calibration preset, 0.4 s, tolerance 1e-3, session 13): 2.98 iterations per step with none,
-  // 2.80 with one step's (fluid steps 19829 -> 18960), 3.0 with four steps' and 14 step cuts (old
-  // pairs that no longer describe the strips send the first iterate astray). In session 6, with
-  // the added-mass preconditioner on: 5.75 without reuse, 5.51 with 8 steps' pairs. A better
-  // first iterate alone did not help (session 12): the last load extrapolated along its last
-  // change took 2.94 instead of 2.98 iterations per step over the 0.4 s run (the loads'
-  // step-to-step noise), so the first iterate is the last load.
+  // pairs from the last step start a step with a usable Jacobian; older pairs no longer describe
+  // the strips and send the first iterate astray. The first iterate is the last load: an
+  // extrapolated one did not converge faster (docs/performance-history.md sec. 4).
   int quasiNewtonReuseSteps = 1;
-  // The first update of a step without earlier pairs: L + omega (H(L) - L). Measured as above
-  // with one step's pairs: 0.5 gives 2.80 iterations per step, 1.0 gives 2.84; without reuse,
-  // 1.0 took 3.04 per step over the first 0.33 s.
+  // The first update of a step without earlier pairs: L + omega (H(L) - L); 0.5 was the fastest
+  // measured (docs/performance-history.md sec. 4).
   double quasiNewtonInitialOmega = 0.5;
   bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
   // Axial viscous drag of the annular return flow (up-hole, -z) on the axial DOFs. Steady laminar
@@ -74,18 +66,15 @@ struct CouplingOptions {
   //    -12 pi mu (R2/c)^3 (v.n) n / (1 - eps^2)^1.5 (Hamrock), eps at the pipe's own offset, at
   //    most 1 - filmMinimum_m / c (below that the Hertz contact takes over), made implicit in the
   //    structure (StructureSolver::setNodalLateralDamping, handed back as a load).
-  // Both off by default. Measured with the hard clamp (consistentStripOffset off) on the 20 m
-  // benchmark (calibration preset), where that run stops at t = 0.0868 s: both on, 0.108 s (the film's suction on a pipe leaving the wall, -40 kN);
-  // the added mass alone, past 0.0868 s but running away by 0.097 s (the pipe 0.44 mm into the
-  // formation, strip loads of 1e5 N), stopped by hand (issue 5 notes).
+  // Both off by default: with the hard clamp they did not keep the 20 m benchmark running
+  // (docs/performance-history.md sec. 4).
   // How a strip follows a pipe that comes nearer the wall than the fluid resolves (offset above
   // maxFluidOffset = clearance - 2 spacings). On: the strip's wall follows s(e), equal to the
   // pipe's offset e up to half a spacing below the limit and saturating smoothly (tanh) to it,
   // and the strip's load reaches the pipe as J^T F with J = ds/de, so the work the fluid receives
-  // and the work its load does on the pipe are the same (virtual work). Off: the hard clamp of
-  // sessions 3-4, which hands the pipe the strip's whole load; its radial part then did work that
-  // the fluid never received (on the 20 m benchmark +365 J within 10 ms as the pipe left the
-  // wall, issue 5 note).
+  // and the work its load does on the pipe are the same (virtual work). Off: a hard clamp, which
+  // hands the pipe the strip's whole load; its radial part then does work that the fluid never
+  // receives (docs/performance-history.md sec. 4).
   bool consistentStripOffset = true;
   bool clampedStripAddedMass = false;
   bool clampedStripSqueeze = false;

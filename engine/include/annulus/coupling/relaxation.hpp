@@ -1,5 +1,5 @@
 #pragma once
-// Interface fixed-point acceleration for partitioned FSI (DESIGN.md "Coupling"). The confined
+// Interface fixed-point acceleration for partitioned FSI (docs/design.md "Coupling"). The confined
 // annulus puts an added mass of several pipe masses on the string, so the plain staggered
 // exchange x_{k+1} = H(x_k) has a gain above one and diverges (Causin, Gerbeau & Nobile 2005);
 // both schemes here converge it.

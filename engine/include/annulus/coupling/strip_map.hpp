@@ -1,5 +1,5 @@
 #pragma once
-// Strip theory along the string (DESIGN.md "Fluid"/"Coupling"): K 2-D strips at stations, each
+// Strip theory along the string (docs/design.md "Fluid"/"Coupling"): K 2-D strips at stations, each
 // covering a tributary length of the string. Loads and kinematics move between strips and beam
 // nodes through one matrix P (K x nodes) built from the beam's linear shape functions:
 //   strip kinematics  u_k = P u        (tributary average of the nodal field)

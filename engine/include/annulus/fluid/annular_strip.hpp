@@ -1,5 +1,5 @@
 #pragma once
-// 2.5-D annular strip for the coupled solver (strip theory, DESIGN.md "Fluid"): a 2-D MPS
+// 2.5-D annular strip for the coupled solver (strip theory, docs/design.md "Fluid"): a 2-D MPS
 // cross-section of the annulus between the pipe (inner wall, moving and spinning) and the hole
 // (outer wall, fixed at the origin) that also carries the axial velocity as a field, driven by
 // the axial pressure gradient that gives the imposed flow rate.
@@ -8,7 +8,7 @@
 //   strip.setInnerWall({x, y, vx, vy, omega});   // pipe centre offset from the hole centre, etc.
 //   strip.advance(dt);                            // sub-steps internally (Courant, viscous limits)
 //   StripLoads f = strip.innerWallLoads();        // time mean over that dt, per unit length
-//   StripRegime r = strip.regime();               // report with every result (PHYSICS.md sec. 9)
+//   StripRegime r = strip.regime();               // report with every result (docs/physics.md sec. 9)
 // The strip has no gravity in its plane: buoyancy belongs to the structure's buoyed weight
 // (geometry/derived.hpp), so the loads here are the hydrodynamic part only.
 #include <string>
@@ -65,7 +65,7 @@ class AnnularStrip {
 
   // Applied at the start of the next advance; during it the centre moves with the velocity.
   // Offsets closer than one particle spacing to the hole wall are limited there (the fluid
-  // cannot resolve a thinner film; contact belongs to the structure, PHYSICS.md sec. 9).
+  // cannot resolve a thinner film; contact belongs to the structure, docs/physics.md sec. 9).
   void setInnerWall(const InnerWallState& state);
   StripAdvanceReport advance(double dt_s);
 

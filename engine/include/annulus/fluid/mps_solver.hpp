@@ -1,5 +1,5 @@
 #pragma once
-// Moving Particle Semi-implicit solver, 2-D / 2.5-D / 3-D (Koshizuka & Oka 1996; PHYSICS.md sec. 4).
+// Moving Particle Semi-implicit solver, 2-D / 2.5-D / 3-D (Koshizuka & Oka 1996; docs/physics.md sec. 4).
 // One step, in order: viscous + body-force prediction, move, collision and clearance guards,
 // number density, pressure Poisson equation, pressure gradient, correction, shifting.
 #include <memory>
@@ -68,21 +68,17 @@ struct MpsOptions {
   bool clampNegativePressure = false;   // free-surface cases only, never in the closed annulus
   PpeSolverKind ppeSolver = PpeSolverKind::Auto;  // Auto: CHOLMOD in 2-D, PCG in 3-D
   // CHOLMOD: analyses in a row that reuse the last AMD order while the unknowns are the same
-  // particles (PressureSolver::setOrderingReuse; 0: AMD at every new pattern). AMD was 8.6% of a
-  // two-way benchmark run (perf profile, session 8).
+  // particles (PressureSolver::setOrderingReuse; 0: AMD at every new pattern). The AMD ordering
+  // is a measurable share of a two-way run (docs/performance-history.md).
   int ppeOrderingReuse = 20;
   PpeFactorisation ppeFactorisation = PpeFactorisation::Auto;
   // CHOLMOD: while the unknowns are the same particles, conjugate gradients preconditioned with
   // the last factor, to ppeFactorReuseTolerance (relative residual); a system that takes more than
   // ppeFactorReuseIterations is factorised, and so is the one after a solve that took more than
-  // ppeFactorRefreshIterations (PressureSolver::setFactorReuse; 0: factorise every step). The
-  // numeric factorisation was 28 % of a two-way benchmark run at the calibration preset
-  // (session 12, perf); 6 and 16 were the fastest of the settings tried there. Session 13, the
-  // whole 0.4 s benchmark at that preset (18,900-19,100 PPE solves): the PPE took 41.6 s with a
-  // refresh after 6 iterations and 30.1 s after 10 (two threads, run one after the other); three
-  // runs side by side on one thread each, 42.4 s after 8 (1863 factorisations, 6.5 iterations a
-  // reuse), 43.0 s after 10 (1046, 7.7), 45.3 s after 13 (594, 9.6). A factorisation costs as
-  // much as ~25 of the reused factor's iterations, and the iterations grow by about one a step.
+  // ppeFactorRefreshIterations (PressureSolver::setFactorReuse; 0: factorise every step). A
+  // factorisation costs as much as ~25 of the reused factor's iterations, and the iterations grow
+  // by about one a step; the defaults are the fastest of the settings measured
+  // (docs/performance-history.md sec. 3, "Pressure solve").
   int ppeFactorReuseIterations = 16;
   int ppeFactorRefreshIterations = 8;
   double ppeFactorReuseTolerance = 1.0e-10;

@@ -1,5 +1,5 @@
 #pragma once
-// Particle storage, walls and domains of the MPS fluid solver (PHYSICS.md sec. 4).
+// Particle storage, walls and domains of the MPS fluid solver (docs/physics.md sec. 4).
 // Walls are wall particles (inside the pressure Poisson equation) backed by dummy layers (only
 // in the number density and the viscous term), Koshizuka & Oka (1996). Each wall also carries
 // its analytic surface (plane or circular cylinder), which gives the no-slip mirror distance,

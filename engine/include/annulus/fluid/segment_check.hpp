@@ -55,7 +55,7 @@ struct SegmentCheckResult {
   SegmentCheckSide strip, segment;
   double expectedTorque_Nm_m = 0.0;   // concentric laminar Couette, -4 pi mu w R1^2 R2^2 / (R2^2 - R1^2)
   double couetteReynolds = 0.0;       // omega R c / nu
-  double taylorNumber = 0.0;          // omega^2 R c^3 / nu^2 (PHYSICS.md sec. 9)
+  double taylorNumber = 0.0;          // omega^2 R c^3 / nu^2 (docs/physics.md sec. 9)
   double torqueDifference = 0.0;      // (segment - strip) / |strip|
   double forceDifference = 0.0;       // (|F| segment - |F| strip) / |F| strip (0 when both vanish)
 };

@@ -1,5 +1,5 @@
 #pragma once
-// Quantities derived from a scenario, computed once, here (PHYSICS.md sec. 1, 3, 7, 9).
+// Quantities derived from a scenario, computed once, here (docs/physics.md sec. 1, 3, 7, 9).
 #include <optional>
 
 #include "annulus/scenario/scenario.hpp"
@@ -62,7 +62,7 @@ struct DerivedQuantities {
 DerivedQuantities derive(const Scenario& s);
 
 // Sommerfeld number of the string as a journal bearing, S = (rho nu N / P) (R2 / c)^2, N in rev/s
-// and P = w_b / (2 R2) the lateral load per projected area (PHYSICS.md sec. 7); 0 when dry.
+// and P = w_b / (2 R2) the lateral load per projected area (docs/physics.md sec. 7); 0 when dry.
 double sommerfeldNumber(const Scenario& s, const DerivedQuantities& d);
 
 }  // namespace annulus

@@ -1,6 +1,6 @@
 #pragma once
 // Run backends: what produces one training run of the calibration. A backend maps a scenario to
-// the summary quantities of CONTRACTS.md `summary.json`: the two-way coupled solver ("coupled"),
+// the summary quantities of docs/interfaces.md `summary.json`: the two-way coupled solver ("coupled"),
 // the drill-string dynamics with the fluid as added mass ("structure"), or closed-form functions
 // for tests ("analytic"); makeRunBackend makes each by name.
 #include <memory>
@@ -43,7 +43,7 @@ class RunBackend {
   virtual std::string incompatibility(const Scenario& requested, const std::string& summaryJson) const;
 };
 
-// summary.json (CONTRACTS.md) is read here only. The run figures (the means over the averaging
+// summary.json (docs/interfaces.md) is read here only. The run figures (the means over the averaging
 // window); InputError naming `where` and the key when one is missing.
 RunResult runResultFromSummary(const std::string& summaryJson, const std::string& where);
 
@@ -73,7 +73,7 @@ SummaryFigures summaryFigures(const std::string& summaryJson, const std::string&
 //  - axial flow: the normal force is scaled by 1 - 0.3 V / (V + 1 m/s) (V annular mean velocity);
 //  - deviation: atan(mu) (1 - phi) - 60 deg phi (the film's attitude angle pushes the string left);
 //  - drive torque adds the Taylor-Couette viscous torque 4 pi rho nu omega R2^2 R1^2 / (R1^2 - R2^2) L
-//    (PHYSICS.md sec. 7) and the seal torque.
+//    (docs/physics.md sec. 7) and the seal torque.
 // "analytic:fine" (fine = true) stands in for a finer resolution of the same physics, to test a
 // multi-fidelity calibration in seconds: the lifted share of the normal force 3 % larger per unit
 // lift fraction (friction, contact and the energies follow) and the deviation 0.75 of the coarse

@@ -1,5 +1,5 @@
 #pragma once
-// Physics-informed dimensionless inputs of the surrogate (DESIGN.md "Reduced-order model") and
+// Physics-informed dimensionless inputs of the surrogate (docs/design.md "Reduced-order model") and
 // the analytic soft-string baseline whose correction the GP learns.
 #include <array>
 
@@ -26,11 +26,11 @@ using FeatureVector = std::array<double, kFeatureCount>;
 
 FeatureVector dimensionlessGroups(const Scenario& s, const DerivedQuantities& d);
 
-// Output order of the surrogate (keys as in summary.json, CONTRACTS.md).
+// Output order of the surrogate (keys as in summary.json, docs/interfaces.md).
 const std::array<const char*, kOutputCount>& outputNames();
 using OutputVector = std::array<double, kOutputCount>;
 
-// Analytic soft-string baseline (PHYSICS.md sec. 7 and 9), dry contact mechanics with the fluid's
+// Analytic soft-string baseline (docs/physics.md sec. 7 and 9), dry contact mechanics with the fluid's
 // buoyancy only: torque mu w_b L R2 / sqrt(1 + mu^2) (string climbed to atan mu), deviation atan mu
 // (to the right, rotation clockwise looking downhole), SFED = T omega t_avg / L, TREE = (T + T_seal)
 // omega t_avg over the averaging window t_avg, contact force = w_b L / sqrt(1 + mu^2).

@@ -1,6 +1,6 @@
 #pragma once
 // Natural frequencies at an operating point. Until the structure module's FE modal analysis is
-// merged, this is the closed-form model of PHYSICS.md sec. 7, stated here so nobody mistakes it
+// merged, this is the closed-form model of docs/physics.md sec. 7, stated here so nobody mistakes it
 // for the FE result:
 //  - lateral: pinned-pinned Euler-Bernoulli beam on a distributed lateral support k_s,
 //    omega_n^2 = (EI k_n^4 + P k_n^2 + k_s) / m, k_n = n pi / L, with the wet mass per length

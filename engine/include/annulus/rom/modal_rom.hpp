@@ -1,5 +1,5 @@
 #pragma once
-// Modal ROM (DESIGN.md "Reduced-order model"): dry modes of the string computed once per
+// Modal ROM (docs/design.md "Reduced-order model"): dry modes of the string computed once per
 // geometry from the structure module's FE matrices; at query time the fluid added mass
 // (internal + confined annulus, linear in the fluid density) and the geometric stiffness of the
 // effective tension (linear in it: feed force and internal pump pressure) are projected on that

@@ -1,5 +1,5 @@
 #pragma once
-// The model artifact (DESIGN.md "Model artifact"): one JSON file holding the schema version,
+// The model artifact (docs/design.md "Model artifact"): one JSON file holding the schema version,
 // the calibrated envelope, the normalisation, the training data, the GP hyperparameters, the
 // cross-validated accuracy and the provenance, sealed by a SHA-256 checksum over its canonical
 // content (the JSON without the "checksum" member, keys sorted, no whitespace).
@@ -23,7 +23,7 @@ namespace annulus::rom {
 
 inline constexpr const char* kSchemaVersion = "annulus-rom/1";
 // A two-level (multi-fidelity) artifact: today's keys hold the coarse level, `levels` adds the fine
-// one (CONTRACTS.md "Model artifact, multi-fidelity"). A new schema, so that a loader that knows
+// one (docs/interfaces.md "Model artifact, multi-fidelity"). A new schema, so that a loader that knows
 // only one level refuses it instead of serving the coarse level.
 inline constexpr const char* kSchemaVersionMultiFidelity = "annulus-rom/2";
 

@@ -1,6 +1,6 @@
 #pragma once
 // Resonance risk: natural frequencies against the excitations at the current rotary speed
-// (PHYSICS.md sec. 7): 1x (unbalance), 2x, blade count x (PDC bit), and backward whirl at
+// (docs/physics.md sec. 7): 1x (unbalance), 2x, blade count x (PDC bit), and backward whirl at
 // omega D_pipe / (D_hole - D_pipe); industry practice keeps 15% separation.
 #include <vector>
 

@@ -1,7 +1,7 @@
 #pragma once
 // One full run of a scenario, as `annulus simulate`, recomputation jobs and calibration use it:
 // the drill-string dynamics, two-way coupled to MPS annulus strips when the scenario has a fluid
-// block, with the CONTRACTS.md summary (returned as JSON text) and, when asked, the files
+// block, with the docs/interfaces.md summary (returned as JSON text) and, when asked, the files
 // (timeseries.csv, contact_profile.csv, SVG plots, VTU snapshots of the strips).
 #include <functional>
 #include <string>

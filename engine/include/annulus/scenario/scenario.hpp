@@ -1,5 +1,5 @@
 #pragma once
-// The scenario: a typed, validated run description (CONTRACTS.md "Scenario file").
+// The scenario: a typed, validated run description (docs/interfaces.md "Scenario file").
 // SI inside; the unit is in every field name. Loaded from YAML by loadScenario*.
 #include <cstdint>
 #include <optional>
@@ -29,7 +29,7 @@ struct ElasticMaterial {
 struct WellSpec {
   double holeDiameter_m = 0.0;
   double inclination_deg = 90.0;  // 90 = horizontal
-  ElasticMaterial formation;      // density defaults to 2600 kg/m3 (PHYSICS.md sec. 1)
+  ElasticMaterial formation;      // density defaults to 2600 kg/m3 (docs/physics.md sec. 1)
 };
 
 struct StringSpec {
@@ -92,7 +92,7 @@ struct SimulationSpec {
 
 struct ModalSpec {
   int modes = 10;
-  double supportAngle_deg = 20.0;          // wellbore as spring supports (PHYSICS.md sec. 6)
+  double supportAngle_deg = 20.0;          // wellbore as spring supports (docs/physics.md sec. 6)
   double supportStiffness_N_m2 = 0.0;      // lateral spring per unit length; 0 = none
 };
 

@@ -3,7 +3,7 @@
 // neighbouring nodes; nodal contact, friction and gyroscopic tangents are block-diagonal).
 // The recursive O(N) solve is the block Thomas algorithm: a forward sweep from the driven end
 // (node 0, the top drive) eliminating each node into the next, then back substitution from the
-// bit. It is the implicit counterpart of the paper's forward/backward recursions (PHYSICS.md
+// bit. It is the implicit counterpart of the paper's forward/backward recursions (docs/physics.md
 // sec. 2). The blocks may be non-symmetric (friction), so each pivot block uses a partial-pivot LU.
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 // String-wellbore contact at one node: Hertz with indentation damping and regularised Coulomb
-// friction (PHYSICS.md sec. 3).
+// friction (docs/physics.md sec. 3).
 #include "annulus/structure/beam_element.hpp"
 
 namespace annulus::structure {
@@ -28,7 +28,7 @@ Vector6 contactForce(const ContactLaw& law, const Vector6& q, const Vector6& v,
 void contactForceJacobian(const ContactLaw& law, const Vector6& q, const Vector6& v, Matrix6& dfdq,
                           Matrix6& dfdv);
 
-// Deviation angle (CONTRACTS.md): from the downward vertical to the line hole centre -> string
+// Deviation angle (docs/interfaces.md): from the downward vertical to the line hole centre -> string
 // centre, positive to the right looking downhole. With x pointing left looking downhole (see
 // model.hpp), right is -x: angle = atan2(-x, -y).
 double deviationAngle_rad(double x_m, double y_m);

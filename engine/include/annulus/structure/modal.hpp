@@ -1,7 +1,7 @@
 #pragma once
 // Modal analysis: the lowest modes of the sparse generalised eigenproblem (K + Kg + Ks) x =
 // omega^2 (M + Ma) x on the unconstrained DOFs, by Spectra shift-invert over an Eigen sparse
-// LDL^T factorisation of K - sigma M (DESIGN.md "Structure"; PHYSICS.md sec. 6, 7).
+// LDL^T factorisation of K - sigma M (docs/design.md "Structure"; docs/physics.md sec. 6, 7).
 // The gyroscopic coupling is not in the modal problem (it would make it quadratic); at the
 // study's speeds it splits forward/backward whirl by far less than the fluid effects.
 #include <string>

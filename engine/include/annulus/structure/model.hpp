@@ -1,6 +1,6 @@
 #pragma once
 // The constant model of a drill string as a chain of beam nodes (Pinocchio style: this is the
-// Model; solver workspaces are separate). PHYSICS.md sec. 2, 3; DESIGN.md "Structure".
+// Model; solver workspaces are separate). docs/physics.md sec. 2, 3; docs/design.md "Structure".
 //
 // Axis convention (right-handed): z along the string axis, downhole, from the top drive
 // (node 0) to the bit (last node); y up (gravity acts along -y in a horizontal well); x = y x z,
@@ -58,7 +58,7 @@ struct ContactLaw {
   double clearance_m = 0;               // R1 - R2: the centre may move this far without contact
   double outerRadius_m = 0;             // R2: lever arm of the friction force
   double holeRadius_m = 0;              // R1
-  double hertzStiffness_N_m1_5 = 0;     // K = 4/3 E* sqrt(R0), PHYSICS.md sec. 3
+  double hertzStiffness_N_m1_5 = 0;     // K = 4/3 E* sqrt(R0), docs/physics.md sec. 3
   double damping_N_s_m3 = 0;            // C
   double dampingExponentVelocity = 1;   // m1
   double dampingExponentIndentation = 2;  // m2
@@ -121,7 +121,7 @@ StructureModel makeUniformChain(int elements, double length_m, const BeamSection
 BeamSection pipeSection(const Scenario& s, const DerivedQuantities& d);
 
 // Mass-proportional lateral damping rate giving damping ratio zeta at the first pinned-pinned
-// bending frequency of a uniform beam (PHYSICS.md sec. 7).
+// bending frequency of a uniform beam (docs/physics.md sec. 7).
 double lateralDampingRateFor(double zeta, double length_m, double bendingStiffness_Nm2,
                              double massPerLength_kg_m);
 

@@ -1,5 +1,5 @@
 #pragma once
-// One of the study's sweeps (models/scenarios/sweeps/, PHYSICS.md sec. 8) run point by point.
+// One of the study's sweeps (models/scenarios/sweeps/, docs/physics.md sec. 8) run point by point.
 // The sweep file names a base scenario, one operating-point key and its values; each point is a
 // child process of the `annulus` binary (`simulate BASE --set KEY=V --out DIR/point-NN-V`, or
 // `modal BASE --set KEY=V --json`), so a point is exactly the run a user would type and one
