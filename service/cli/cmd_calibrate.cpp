@@ -1,20 +1,21 @@
-// `annulus calibrate CONFIG.yaml --out MODEL.json [--executor local|slurm] [--jobs N] [--cache-dir DIR]
+// `annulus calibrate CONFIG.yaml --out MODEL.json [--executor local|slurm] [--jobs N] [--cache-dir
+// DIR]
 // [--add-runs PATH]...`: design of experiments, runs (cached by scenario hash: a killed calibration
 // resumes), adaptive points, GP fit, cross-validated accuracy; writes the model artifact. With
-// --executor slurm the runs are a Slurm job array (`annulus run-backend` per task) in --slurm-dir; --add-runs
-// feeds back summary.json files (recomputation results, `annulus simulate` runs) as samples.
+// --executor slurm the runs are a Slurm job array (`annulus run-backend` per task) in --slurm-dir;
+// --add-runs feeds back summary.json files (recomputation results, `annulus simulate` runs) as
+// samples.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <memory>
-#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "annulus/core/error.hpp"
 #include "annulus/rom/calibrate.hpp"
@@ -92,7 +93,9 @@ void printFineStatus(const rom::FineLevelPlan& f) {
 int status(const Args& args, const std::string& configPath) {
   const rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
   const std::string cacheDir =
-      args.value("cache-dir").value_or(config.cacheDir.empty() ? args.value("out").value_or("") + ".cache" : config.cacheDir);
+      args.value("cache-dir")
+          .value_or(config.cacheDir.empty() ? args.value("out").value_or("") + ".cache"
+                                            : config.cacheDir);
   const rom::CalibrationPlan plan = rom::calibrationPlan(config, cacheDir);
   const int jobs = parseJobs(args);
   int done = 0, failed = 0;
@@ -130,7 +133,9 @@ int status(const Args& args, const std::string& configPath) {
       for (const auto& f : fields) inputs[f.key] = r.point.*(f.member);
       nlohmann::json j = {{"index", i + 1},
                           {"scenario_hash", r.scenarioHash},
-                          {"status", !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed"},
+                          {"status", !r.result                   ? "to_run"
+                                     : r.result->failure.empty() ? "done"
+                                                                 : "failed"},
                           {"design", i < plan.initial.size() ? "initial" : "adaptive"},
                           {"inputs", inputs}};
       if (r.result && r.result->failure.empty())
@@ -163,22 +168,29 @@ int status(const Args& args, const std::string& configPath) {
     std::cout << out.dump(2) << "\n";
     return kExitOk;
   }
-  std::printf("calibration '%s': backend %s, cache %s\n", config.name.c_str(), config.backend.c_str(),
-              plan.cacheDir.c_str());
-  std::printf("initial design: %zu runs (%s), %d done, %d failed, %d to run; then %d adaptive: %zu chosen (%d done, "
-              "%d failed, %d to run), %d still to choose; %d other cached runs\n",
-              plan.initial.size(), config.designMethod.c_str(), done, failed, missing, config.adaptiveRuns,
-              plan.adaptive.size(), adaptiveDone, adaptiveFailed, adaptiveToRun, toChoose, plan.otherCachedRuns);
+  std::printf("calibration '%s': backend %s, cache %s\n", config.name.c_str(),
+              config.backend.c_str(), plan.cacheDir.c_str());
+  std::printf(
+      "initial design: %zu runs (%s), %d done, %d failed, %d to run; then %d adaptive: %zu chosen "
+      "(%d done, "
+      "%d failed, %d to run), %d still to choose; %d other cached runs\n",
+      plan.initial.size(), config.designMethod.c_str(), done, failed, missing, config.adaptiveRuns,
+      plan.adaptive.size(), adaptiveDone, adaptiveFailed, adaptiveToRun, toChoose,
+      plan.otherCachedRuns);
   if (finishedCount > 0)
-    std::printf("mean wall time of a finished run %.0f s: the %d runs left take about %.1f h with --jobs %d\n", mean,
-                left, etaCore_s / jobs / 3600.0, jobs);
+    std::printf(
+        "mean wall time of a finished run %.0f s: the %d runs left take about %.1f h with --jobs "
+        "%d\n",
+        mean, left, etaCore_s / jobs / 3600.0, jobs);
   std::printf("index,scenario_hash,status");
   for (const auto& f : fields) std::printf(",%s", f.key);
   std::printf(",friction_torque_Nm,deviation_angle_deg,contact_force_N,wall_time_s,design\n");
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& r = *all[i];
     std::printf("%zu,%s,%s", i + 1, r.scenarioHash.substr(0, 12).c_str(),
-                !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed");
+                !r.result                   ? "to_run"
+                : r.result->failure.empty() ? "done"
+                                            : "failed");
     for (const auto& f : fields) std::printf(",%.6g", r.point.*(f.member));
     if (r.result && r.result->failure.empty())
       std::printf(",%.4f,%.3f,%.2f,%.1f", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
@@ -201,7 +213,8 @@ int run(const Args& args) {
   if (executor != "local" && executor != "slurm")
     throw InputError("--executor", "'" + executor + "'; allowed: local, slurm");
   rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
-  opt.cacheDir = args.value("cache-dir").value_or(config.cacheDir.empty() ? out + ".cache" : config.cacheDir);
+  opt.cacheDir =
+      args.value("cache-dir").value_or(config.cacheDir.empty() ? out + ".cache" : config.cacheDir);
   opt.progress = &std::cerr;
   const auto backend = rom::makeRunBackend(config.backend);
 
@@ -238,7 +251,8 @@ int run(const Args& args) {
     if (const char* conf = std::getenv("SLURM_CONF")) sc.slurmConf = conf;
     slurm = std::make_unique<jobs::SlurmClient>(sc);
     slurmExec = std::make_unique<jobs::SlurmExecutor>(
-        *slurm, config.backend, opt.jobs, [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
+        *slurm, config.backend, opt.jobs,
+        [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
     opt.executor = slurmExec.get();
   }
   rom::CalibrationStats stats;
@@ -259,21 +273,22 @@ int run(const Args& args) {
   const rom::Model model(std::move(data));
   model.saveFile(out);
   std::cerr << "[calibrate] " << stats.runs << " runs (" << stats.cachedRuns << " from cache, "
-            << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns << " added, "
-            << stats.failedRuns << " failed and left out) in "
-            << stats.wallTime_s << " s\n";
+            << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns
+            << " added, " << stats.failedRuns << " failed and left out) in " << stats.wallTime_s
+            << " s\n";
   if (fineBackend)
     std::cerr << "[calibrate] level '" << config.levels.front().name << "': " << fineStats.runs
               << " runs (" << fineStats.cachedRuns << " from cache, " << fineStats.executedRuns
               << " executed, " << fineStats.failedRuns << " failed and left out)\n";
   std::cout << "model '" << model.data().name << "' written to " << out << "\n";
-  std::cout << "cross-validated accuracy (LOO | " << model.data().outputs.front().folds << "-fold):\n";
+  std::cout << "cross-validated accuracy (LOO | " << model.data().outputs.front().folds
+            << "-fold):\n";
   for (const auto& o : model.data().outputs) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
-                  "  %-22s Q2 %.4f | %.4f  RMSE %.4g | %.4g  95%%-coverage %.2f | %.2f\n", o.name.c_str(),
-                  o.leaveOneOut.q2, o.kFold.q2, o.leaveOneOut.rmse, o.kFold.rmse, o.leaveOneOut.coverage95,
-                  o.kFold.coverage95);
+                  "  %-22s Q2 %.4f | %.4f  RMSE %.4g | %.4g  95%%-coverage %.2f | %.2f\n",
+                  o.name.c_str(), o.leaveOneOut.q2, o.kFold.q2, o.leaveOneOut.rmse, o.kFold.rmse,
+                  o.leaveOneOut.coverage95, o.kFold.coverage95);
     std::cout << buf;
   }
   if (const auto& f = model.data().fine) {
@@ -294,25 +309,28 @@ int run(const Args& args) {
   return kExitOk;
 }
 
-const Registrar reg({"calibrate",
-                     "annulus calibrate CONFIG.yaml --out MODEL.json | --status [--json] [--executor local|slurm] [--jobs N] "
-                     "[--cache-dir DIR] [--add-runs SUMMARY.json|DIR]... [--slurm-dir DIR] [--slurm-partition P] "
-                     "[--slurm-time HH:MM:SS] [--slurm-annulus PATH]",
-                     "Design of experiments, runs through the configured backend (resumable: finished "
-                     "runs are cached by scenario hash), adaptive points, GP surrogate fit and "
-                     "cross-validated accuracy; writes the model artifact (JSON). --executor slurm submits "
-                     "the runs as one sbatch job array per batch (SLURM_CONF from the environment; --jobs = tasks at a time); "
-                     "--add-runs joins summary.json files of recomputations or simulate runs made with the "
-                     "same backend physics and preset. --status prints where the calibration stands "
-                     "(each initial run: done, failed or to run, with its inputs and figures; the time left) "
-                     "from the cache, running nothing. A config with `levels:` (coarse, then fine: "
-                     "design nested, runs N) also runs a maximin subset of the coarse runs through the "
-                     "fine level's backend (its own cache) and writes a two-level model that serves "
-                     "the fine level (co-kriging); --status shows both.",
-                     {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition", "slurm-time",
-                      "slurm-annulus"},
-                     {"status", "json"},
-                     run});
+const Registrar reg(
+    {"calibrate",
+     "annulus calibrate CONFIG.yaml --out MODEL.json | --status [--json] [--executor local|slurm] "
+     "[--jobs N] "
+     "[--cache-dir DIR] [--add-runs SUMMARY.json|DIR]... [--slurm-dir DIR] [--slurm-partition P] "
+     "[--slurm-time HH:MM:SS] [--slurm-annulus PATH]",
+     "Design of experiments, runs through the configured backend (resumable: finished "
+     "runs are cached by scenario hash), adaptive points, GP surrogate fit and "
+     "cross-validated accuracy; writes the model artifact (JSON). --executor slurm submits "
+     "the runs as one sbatch job array per batch (SLURM_CONF from the environment; --jobs = tasks "
+     "at a time); "
+     "--add-runs joins summary.json files of recomputations or simulate runs made with the "
+     "same backend physics and preset. --status prints where the calibration stands "
+     "(each initial run: done, failed or to run, with its inputs and figures; the time left) "
+     "from the cache, running nothing. A config with `levels:` (coarse, then fine: "
+     "design nested, runs N) also runs a maximin subset of the coarse runs through the "
+     "fine level's backend (its own cache) and writes a two-level model that serves "
+     "the fine level (co-kriging); --status shows both.",
+     {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition",
+      "slurm-time", "slurm-annulus"},
+     {"status", "json"},
+     run});
 
 }  // namespace
 }  // namespace annulus::cli

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "annulus/v1/advisory.grpc.pb.h"
 #include "annulus/v1/recomputation.grpc.pb.h"
@@ -75,8 +75,8 @@ std::string clientToken(const Args& args) {
 }
 
 int run(const Args& args) {
-  const std::string action =
-      args.positional(0, "ACTION (predict|health|models|reload|loadgen|recompute|recomputation|export-runs)");
+  const std::string action = args.positional(
+      0, "ACTION (predict|health|models|reload|loadgen|recompute|recomputation|export-runs)");
   const std::string target = args.value("target").value_or("127.0.0.1:50051");
   auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
   const std::string token = clientToken(args);
@@ -106,7 +106,8 @@ int run(const Args& args) {
     grpc::ClientContext ctx;
     prepare(ctx);
     const grpc::Status s = stub->Check(&ctx, req, &resp);
-    if (s.ok()) std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()) << "\n";
+    if (s.ok())
+      std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()) << "\n";
     return report(s);
   }
   if (action == "models") {
@@ -135,7 +136,8 @@ int run(const Args& args) {
     spec.token = token;
     if (auto v = args.value("rate")) spec.rate_per_s = parseNumber("--rate", *v);
     if (auto v = args.value("duration")) spec.duration_s = parseNumber("--duration", *v);
-    if (auto v = args.value("channels")) spec.channels = static_cast<int>(parseNumber("--channels", *v));
+    if (auto v = args.value("channels"))
+      spec.channels = static_cast<int>(parseNumber("--channels", *v));
     ProblemList problems;
     problems.requireRange("--rate", spec.rate_per_s, 1.0, 1e6, "1/s");
     problems.requireRange("--duration", spec.duration_s, 0.1, 3600.0, "s");
@@ -149,7 +151,8 @@ int run(const Args& args) {
     return r.failed == 0 ? kExitOk : kExitFailure;
   }
   if (action == "recompute") {
-    // Submits a recomputation: --scenario FILE, or the operating point (--set) on the model's geometry.
+    // Submits a recomputation: --scenario FILE, or the operating point (--set) on the model's
+    // geometry.
     auto stub = v1::RecomputationService::NewStub(channel);
     v1::SubmitRecomputationRequest req;
     v1::Recomputation* r = req.mutable_recomputation();
@@ -212,22 +215,26 @@ int run(const Args& args) {
               << " (use: annulus calibrate CONFIG --add-runs " << dir.string() << ")\n";
     return kExitOk;
   }
-  throw InputError("ACTION", "'" + action + "' is not one of predict, health, models, reload, loadgen, recompute, "
-                                "recomputation, export-runs");
+  throw InputError("ACTION",
+                   "'" + action +
+                       "' is not one of predict, health, models, reload, loadgen, recompute, "
+                       "recomputation, export-runs");
 }
 
 const Registrar reg{Command{
     "client",
     "annulus client predict|health|models|reload|loadgen|recompute|recomputation NAME|export-runs "
-    "[--target ADDR] [--set KEY=VALUE ...] [--strict] [--path MODEL.json] [--rate N] [--duration S] "
-    "[--channels N] [--json] [--out DIR] [--scenario FILE] [--fidelity F] [--fluid-model M] [--request-id ID]",
+    "[--target ADDR] [--set KEY=VALUE ...] [--strict] [--path MODEL.json] [--rate N] [--duration "
+    "S] "
+    "[--channels N] [--json] [--out DIR] [--scenario FILE] [--fidelity F] [--fluid-model M] "
+    "[--request-id ID]",
     "calls a running annulus server; every call sends the bearer token: $ANNULUS_TOKEN, "
     "--token-file FILE, or the server's DATA_DIR/token (--data-dir, default ./var); "
     "loadgen: open-loop "
     "Predict load at --rate per second, latency p50/p99/p99.9; export-runs: every SUCCEEDED "
     "recomputation's summary.json into --out, for `annulus calibrate --add-runs`",
-    {"target", "set", "path", "rate", "duration", "channels", "service", "out", "scenario", "fidelity",
-     "fluid-model", "request-id", "token-file", "data-dir"},
+    {"target", "set", "path", "rate", "duration", "channels", "service", "out", "scenario",
+     "fidelity", "fluid-model", "request-id", "token-file", "data-dir"},
     {"strict", "json"},
     run}};
 

@@ -38,8 +38,11 @@ int run(const Args& args) {
     fluid::HydrostaticCase c;
     if (spacing) c.spacing_m = *spacing;
     const auto r = fluid::runHydrostaticTank(c, out);
-    j.update({{"bottom_pressure_Pa", r.bottomPressure_Pa}, {"rho_g_H_Pa", r.nominalPressure_Pa},
-              {"relative_error", r.relativeError}, {"noise_relative", r.noiseRelative}, {"steps", r.steps}});
+    j.update({{"bottom_pressure_Pa", r.bottomPressure_Pa},
+              {"rho_g_H_Pa", r.nominalPressure_Pa},
+              {"relative_error", r.relativeError},
+              {"noise_relative", r.noiseRelative},
+              {"steps", r.steps}});
   } else if (name == "poiseuille" || name == "power-law") {
     fluid::PoiseuilleCase c;
     if (name == "power-law") {
@@ -49,8 +52,10 @@ int run(const Args& args) {
     }
     if (spacing) c.spacing_m = *spacing;
     const auto r = fluid::runPlanePoiseuille(c, out);
-    j.update({{"l2_error", r.l2Error}, {"max_velocity_m_s", r.maxVelocity_m_s},
-              {"expected_max_velocity_m_s", r.expectedMaxVelocity_m_s}, {"steps", r.steps}});
+    j.update({{"l2_error", r.l2Error},
+              {"max_velocity_m_s", r.maxVelocity_m_s},
+              {"expected_max_velocity_m_s", r.expectedMaxVelocity_m_s},
+              {"steps", r.steps}});
   } else if (name == "couette" || name == "bearing") {
     fluid::CouetteCase c;
     if (name == "bearing") {
@@ -59,18 +64,26 @@ int run(const Args& args) {
     }
     if (spacing) c.spacing_m = *spacing;
     const auto r = fluid::runCouette(c, out);
-    j.update({{"torque_per_length_Nm_m", r.torquePerLength_Nm_m}, {"expected_torque_per_length_Nm_m", r.expectedTorquePerLength_Nm_m},
-              {"torque_relative_error", r.torqueRelativeError}, {"force_per_length_N_m", r.forcePerLength_N_m},
-              {"expected_force_per_length_N_m", r.expectedForcePerLength_N_m}, {"attitude_angle_deg", r.attitudeAngle_deg},
-              {"reynolds", r.reynolds}, {"steps", r.steps}});
+    j.update({{"torque_per_length_Nm_m", r.torquePerLength_Nm_m},
+              {"expected_torque_per_length_Nm_m", r.expectedTorquePerLength_Nm_m},
+              {"torque_relative_error", r.torqueRelativeError},
+              {"force_per_length_N_m", r.forcePerLength_N_m},
+              {"expected_force_per_length_N_m", r.expectedForcePerLength_N_m},
+              {"attitude_angle_deg", r.attitudeAngle_deg},
+              {"reynolds", r.reynolds},
+              {"steps", r.steps}});
   } else if (name == "dam-break") {
     fluid::DamBreakCase c;
     if (spacing) c.spacing_m = *spacing;
     const auto r = fluid::runDamBreak(c, out);
     nlohmann::json pts = nlohmann::json::array();
-    for (const auto& p : r.points) pts.push_back({{"T", p.T}, {"Z_computed", p.computedZ}, {"Z_measured", p.measuredZ}});
-    j.update({{"points", pts}, {"max_relative_error", r.maxRelativeError}, {"mean_offset_a", r.meanOffset},
-              {"fitted_release_delay_T", r.timeShiftT}, {"max_relative_error_after_delay", r.maxRelativeErrorShifted},
+    for (const auto& p : r.points)
+      pts.push_back({{"T", p.T}, {"Z_computed", p.computedZ}, {"Z_measured", p.measuredZ}});
+    j.update({{"points", pts},
+              {"max_relative_error", r.maxRelativeError},
+              {"mean_offset_a", r.meanOffset},
+              {"fitted_release_delay_T", r.timeShiftT},
+              {"max_relative_error_after_delay", r.maxRelativeErrorShifted},
               {"steps", r.steps}});
   } else if (name == "segment-3d") {
     // A 2.5-D strip beside a 3-D periodic segment (annulus/fluid/segment_check.hpp): a small
@@ -94,8 +107,10 @@ int run(const Args& args) {
     if (spacing) c.spacing_m = *spacing;
     c.axialLength_m = std::max(c.axialLength_m, 8.0 * c.spacing_m);
     if (auto v = args.number("eccentricity", 0.0, 0.95)) c.eccentricityRatio = *v;
-    if (auto v = args.number("rpm", 0.0, 1e5)) c.omega_rad_s = units::toSI(*v, "rpm", units::Quantity::RotarySpeed, "--rpm");
-    if (auto v = args.number("kinematic-viscosity", 1e-8, 1.0)) c.rheology = fluid::Rheology::newtonian(*v * c.density_kg_m3);
+    if (auto v = args.number("rpm", 0.0, 1e5))
+      c.omega_rad_s = units::toSI(*v, "rpm", units::Quantity::RotarySpeed, "--rpm");
+    if (auto v = args.number("kinematic-viscosity", 1e-8, 1.0))
+      c.rheology = fluid::Rheology::newtonian(*v * c.density_kg_m3);
     if (auto v = args.number("end-time", 1e-6, 100.0)) {
       c.averageFrom_s = 0.75 * *v;
       c.endTime_s = *v;
@@ -106,8 +121,10 @@ int run(const Args& args) {
     if (auto v = args.number("seed", 0.0, 4294967295.0)) c.seed = static_cast<unsigned>(*v);
     const auto start = std::chrono::steady_clock::now();
     c.progress = [&](int side, double t, double end) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "segment-3d: %s t = %.4g / %.4g s, wall %.1f s\n", side == 0 ? "strip" : "3-D segment", t, end, el);
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "segment-3d: %s t = %.4g / %.4g s, wall %.1f s\n",
+                   side == 0 ? "strip" : "3-D segment", t, end, el);
     };
     std::string csv;
     if (!out.directory.empty()) {
@@ -116,24 +133,40 @@ int run(const Args& args) {
     }
     const auto r = fluid::runSegmentCheck(c, csv);
     auto side = [](const fluid::SegmentCheckSide& s) {
-      return nlohmann::json{{"torque_Nm_m", s.torque_Nm_m}, {"force_x_N_m", s.forceX_N_m}, {"force_y_N_m", s.forceY_N_m},
-                            {"force_N_m", s.force_N_m}, {"attitude_angle_deg", s.attitudeAngle_deg},
+      return nlohmann::json{{"torque_Nm_m", s.torque_Nm_m},
+                            {"force_x_N_m", s.forceX_N_m},
+                            {"force_y_N_m", s.forceY_N_m},
+                            {"force_N_m", s.force_N_m},
+                            {"attitude_angle_deg", s.attitudeAngle_deg},
                             {"axial_pressure_gradient_Pa_m", s.axialPressureGradient_Pa_m},
                             {"axial_velocity_fluctuation_over_wall_speed", s.axialFluctuation},
-                            {"particles", s.particles}, {"fluid_particles", s.fluidParticles}, {"steps", s.steps},
+                            {"particles", s.particles},
+                            {"fluid_particles", s.fluidParticles},
+                            {"steps", s.steps},
                             {"wall_time_s", s.wall_s}};
     };
-    j.update({{"inner_radius_m", c.innerRadius_m}, {"outer_radius_m", c.outerRadius_m}, {"spacing_m", c.spacing_m},
-              {"axial_length_m", c.axialLength_m}, {"eccentricity_ratio", c.eccentricityRatio},
-              {"omega_rad_s", c.omega_rad_s}, {"axial_flow_rate_m3_s", c.axialFlowRate_m3_s},
-              {"end_time_s", c.endTime_s}, {"averaging_from_s", c.averageFrom_s},
-              {"strip_2_5d", side(r.strip)}, {"segment_3d", side(r.segment)},
-              {"laminar_couette_torque_Nm_m", r.expectedTorque_Nm_m}, {"couette_reynolds", r.couetteReynolds},
-              {"taylor_number", r.taylorNumber}, {"taylor_vortices_expected", r.taylorNumber > 1700.0},
+    j.update({{"inner_radius_m", c.innerRadius_m},
+              {"outer_radius_m", c.outerRadius_m},
+              {"spacing_m", c.spacing_m},
+              {"axial_length_m", c.axialLength_m},
+              {"eccentricity_ratio", c.eccentricityRatio},
+              {"omega_rad_s", c.omega_rad_s},
+              {"axial_flow_rate_m3_s", c.axialFlowRate_m3_s},
+              {"end_time_s", c.endTime_s},
+              {"averaging_from_s", c.averageFrom_s},
+              {"strip_2_5d", side(r.strip)},
+              {"segment_3d", side(r.segment)},
+              {"laminar_couette_torque_Nm_m", r.expectedTorque_Nm_m},
+              {"couette_reynolds", r.couetteReynolds},
+              {"taylor_number", r.taylorNumber},
+              {"taylor_vortices_expected", r.taylorNumber > 1700.0},
               {"torque_difference_segment_vs_strip", r.torqueDifference},
               {"force_difference_segment_vs_strip", r.forceDifference}});
   } else {
-    throw InputError("NAME", "unknown case '" + name + "' (hydrostatic, poiseuille, power-law, couette, bearing, dam-break, segment-3d)");
+    throw InputError(
+        "NAME",
+        "unknown case '" + name +
+            "' (hydrostatic, poiseuille, power-law, couette, bearing, dam-break, segment-3d)");
   }
   std::cout << j.dump(2) << '\n';
   return kExitOk;
@@ -141,13 +174,18 @@ int run(const Args& args) {
 
 const Registrar reg({"fluid-case",
                      "annulus fluid-case NAME [--out DIR] [--spacing M] [--vtu-interval S] "
-                     "[segment-3d: --scenario FILE --eccentricity E --rpm N --kinematic-viscosity M2_S --end-time S --average-from S "
+                     "[segment-3d: --scenario FILE --eccentricity E --rpm N --kinematic-viscosity "
+                     "M2_S --end-time S --average-from S "
                      "--axial-length M --perturbation F --seed N]",
-                     "Runs an MPS verification case (hydrostatic, poiseuille, power-law, couette, bearing, dam-break); "
-                     "prints the result beside its closed form, writes VTU and wall-load CSV with --out. segment-3d runs "
-                     "a 2.5-D strip and a 3-D periodic segment of the same annulus side by side (what the strips miss).",
-                     {"out", "spacing", "vtu-interval", "scenario", "eccentricity", "rpm", "kinematic-viscosity", "end-time",
-                      "average-from", "axial-length", "perturbation", "seed"},
+                     "Runs an MPS verification case (hydrostatic, poiseuille, power-law, couette, "
+                     "bearing, dam-break); "
+                     "prints the result beside its closed form, writes VTU and wall-load CSV with "
+                     "--out. segment-3d runs "
+                     "a 2.5-D strip and a 3-D periodic segment of the same annulus side by side "
+                     "(what the strips miss).",
+                     {"out", "spacing", "vtu-interval", "scenario", "eccentricity", "rpm",
+                      "kinematic-viscosity", "end-time", "average-from", "axial-length",
+                      "perturbation", "seed"},
                      {},
                      run});
 

@@ -44,12 +44,15 @@ int run(const Args& args) {
   const std::vector<Mode> dry = modesOf(s, false);
   const std::vector<Mode> wetModes = wet ? modesOf(s, true) : std::vector<Mode>{};
   const double rpm = s.operation.rotarySpeed_rpm;
-  // Excitations (docs/physics.md sec. 7): 1x unbalance, 2x, 3x roller cone, 5x a five-blade PDC bit,
-  // backward whirl at omega D_pipe / (D_hole - D_pipe).
-  const double whirlOrder = s.string.outerDiameter_m / (s.well.holeDiameter_m - s.string.outerDiameter_m);
-  const std::vector<Excitation> excitations = {
-      {"1x", 1}, {"2x", 2}, {"3x (roller cone)", 3}, {"5x (5-blade PDC)", 5},
-      {"backward whirl", whirlOrder}};
+  // Excitations (docs/physics.md sec. 7): 1x unbalance, 2x, 3x roller cone, 5x a five-blade PDC
+  // bit, backward whirl at omega D_pipe / (D_hole - D_pipe).
+  const double whirlOrder =
+      s.string.outerDiameter_m / (s.well.holeDiameter_m - s.string.outerDiameter_m);
+  const std::vector<Excitation> excitations = {{"1x", 1},
+                                               {"2x", 2},
+                                               {"3x (roller cone)", 3},
+                                               {"5x (5-blade PDC)", 5},
+                                               {"backward whirl", whirlOrder}};
   const std::vector<Mode>& ref = wet ? wetModes : dry;
   auto risks = [&](double fHz) {
     nlohmann::json r = nlohmann::json::array();
@@ -64,12 +67,13 @@ int run(const Args& args) {
   j["scenario"] = s.name;
   j["rotary_speed_rpm"] = rpm;
   j["fluid"] = wet;
-  j["model"] = {{"added_mass", "internal fluid rho_f A_i + confined annulus C_m rho_f A_o (lateral)"},
-                {"effective_tension_N", pipeSection(s, d).axialForce_N},
-                {"euler_buckling_load_N", d.eulerBucklingLoad_N},
-                {"support_stiffness_N_m2", s.modal.supportStiffness_N_m2},
-                {"support_angle_deg", s.modal.supportAngle_deg},
-                {"gyroscopic", "not included (frequencies independent of rpm in this model)"}};
+  j["model"] = {
+      {"added_mass", "internal fluid rho_f A_i + confined annulus C_m rho_f A_o (lateral)"},
+      {"effective_tension_N", pipeSection(s, d).axialForce_N},
+      {"euler_buckling_load_N", d.eulerBucklingLoad_N},
+      {"support_stiffness_N_m2", s.modal.supportStiffness_N_m2},
+      {"support_angle_deg", s.modal.supportAngle_deg},
+      {"gyroscopic", "not included (frequencies independent of rpm in this model)"}};
   nlohmann::json rows = nlohmann::json::array();
   for (std::size_t i = 0; i < std::max(dry.size(), wetModes.size()); ++i) {
     nlohmann::json row = {{"mode", i + 1}};
@@ -94,17 +98,18 @@ int run(const Args& args) {
   if (auto out = args.value("out")) {
     const std::filesystem::path dir = *out;
     std::filesystem::create_directories(dir);
-    io::SvgPlot plot("Campbell diagram (" + s.name + (wet ? ", wet" : ", dry") + ")", "rotary speed (rpm)",
-                     "frequency (Hz)");
+    io::SvgPlot plot("Campbell diagram (" + s.name + (wet ? ", wet" : ", dry") + ")",
+                     "rotary speed (rpm)", "frequency (Hz)");
     const double rpmMax = std::max(1000.0, 1.25 * rpm);
     double fMax = 0;
     for (const Mode& m : ref) fMax = std::max(fMax, m.frequency_Hz);
     for (std::size_t i = 0; i < ref.size(); ++i) {
       if (ref[i].frequency_Hz <= 0) continue;
-      plot.addLine("mode " + std::to_string(i + 1) + " (" + toString(ref[i].kind) + ")", {0.0, rpmMax},
-                   {ref[i].frequency_Hz, ref[i].frequency_Hz});
+      plot.addLine("mode " + std::to_string(i + 1) + " (" + toString(ref[i].kind) + ")",
+                   {0.0, rpmMax}, {ref[i].frequency_Hz, ref[i].frequency_Hz});
     }
-    for (const Excitation& e : excitations) plot.addLine(e.name, {0.0, rpmMax}, {0.0, e.order * rpmMax / 60.0});
+    for (const Excitation& e : excitations)
+      plot.addLine(e.name, {0.0, rpmMax}, {0.0, e.order * rpmMax / 60.0});
     plot.addLine("operating speed", {rpm, rpm}, {0.0, 1.1 * std::max(fMax, 1.0)});
     plot.setXRange(0, rpmMax).setYRange(0, 1.1 * std::max(fMax, 1.0)).setSize(900, 560);
     plot.save((dir / "campbell.svg").string());
@@ -115,34 +120,45 @@ int run(const Args& args) {
     std::cout << j.dump(2) << "\n";
     return kExitOk;
   }
-  std::printf("modal analysis of '%s' (%d elements, %s), operating speed %.0f rpm\n", s.name.c_str(),
-              s.string.elements, wet ? "dry and wet" : "dry", rpm);
-  std::printf("effective tension %.1f N (Euler load %.1f N), wellbore springs %.3g N/m2 over %.0f deg\n",
-              pipeSection(s, d).axialForce_N, d.eulerBucklingLoad_N, s.modal.supportStiffness_N_m2,
-              s.modal.supportAngle_deg);
-  std::printf("%5s %12s %-10s %12s %-10s %8s  %s\n", "mode", "dry (Hz)", "kind", "wet (Hz)", "kind", "change", "excitations within 15%");
+  std::printf("modal analysis of '%s' (%d elements, %s), operating speed %.0f rpm\n",
+              s.name.c_str(), s.string.elements, wet ? "dry and wet" : "dry", rpm);
+  std::printf(
+      "effective tension %.1f N (Euler load %.1f N), wellbore springs %.3g N/m2 over %.0f deg\n",
+      pipeSection(s, d).axialForce_N, d.eulerBucklingLoad_N, s.modal.supportStiffness_N_m2,
+      s.modal.supportAngle_deg);
+  std::printf("%5s %12s %-10s %12s %-10s %8s  %s\n", "mode", "dry (Hz)", "kind", "wet (Hz)", "kind",
+              "change", "excitations within 15%");
   for (const auto& row : rows) {
-    const auto get = [&row](const char* k) { return row.contains(k) ? row[k].get<double>() : std::nan(""); };
-    const auto kind = [&row](const char* k) { return row.contains(k) ? row[k].get<std::string>() : std::string("-"); };
+    const auto get = [&row](const char* k) {
+      return row.contains(k) ? row[k].get<double>() : std::nan("");
+    };
+    const auto kind = [&row](const char* k) {
+      return row.contains(k) ? row[k].get<std::string>() : std::string("-");
+    };
     std::string ex;
     if (row.contains("excitations_within_15_percent"))
-      for (const auto& e : row["excitations_within_15_percent"]) ex += (ex.empty() ? "" : ", ") + e.get<std::string>();
-    std::printf("%5d %12.4f %-10s %12.4f %-10s %7.2f%%  %s\n", row["mode"].get<int>(), get("dry_Hz"),
-                kind("dry_kind").c_str(), get("wet_Hz"), kind("wet_kind").c_str(), get("wet_change_percent"),
-                ex.c_str());
+      for (const auto& e : row["excitations_within_15_percent"])
+        ex += (ex.empty() ? "" : ", ") + e.get<std::string>();
+    std::printf("%5d %12.4f %-10s %12.4f %-10s %7.2f%%  %s\n", row["mode"].get<int>(),
+                get("dry_Hz"), kind("dry_kind").c_str(), get("wet_Hz"), kind("wet_kind").c_str(),
+                get("wet_change_percent"), ex.c_str());
   }
   if (buckled)
-    std::printf("negative frequencies: negative eigenvalues, the string is buckled (effective compression above "
-                "the critical load of its supports)\n");
+    std::printf(
+        "negative frequencies: negative eigenvalues, the string is buckled (effective compression "
+        "above "
+        "the critical load of its supports)\n");
   return kExitOk;
 }
 
-const Registrar reg({"modal", "annulus modal SCENARIO.yaml [--json] [--out DIR] [--set KEY=VALUE ...] [--dry]",
-                     "Natural frequencies and mode kinds (lateral, torsional, axial), dry and with fluid; "
-                     "with --out DIR a Campbell diagram (campbell.svg) and modal.json.",
-                     {"out", "set"},
-                     {"json", "dry"},
-                     run});
+const Registrar reg(
+    {"modal",
+     "annulus modal SCENARIO.yaml [--json] [--out DIR] [--set KEY=VALUE ...] [--dry]",
+     "Natural frequencies and mode kinds (lateral, torsional, axial), dry and with fluid; "
+     "with --out DIR a Campbell diagram (campbell.svg) and modal.json.",
+     {"out", "set"},
+     {"json", "dry"},
+     run});
 
 }  // namespace
 }  // namespace annulus::cli

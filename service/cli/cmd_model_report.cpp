@@ -22,15 +22,16 @@ int run(const Args& args) {
   return kExitOk;
 }
 
-const Registrar reg({"model-report",
-                     "annulus model-report MODEL.json --out DIR",
-                     "Accuracy report of a model artifact: report.md with the cross-validation table, "
-                     "leave-one-out predicted-vs-computed plots (SVG) with 95% intervals, CSV per "
-                     "output; for a two-level model also the fine level's LOO beside the coarse "
-                     "level on the fine runs, with coarse-vs-fine plots.",
-                     {"out"},
-                     {},
-                     run});
+const Registrar reg(
+    {"model-report",
+     "annulus model-report MODEL.json --out DIR",
+     "Accuracy report of a model artifact: report.md with the cross-validation table, "
+     "leave-one-out predicted-vs-computed plots (SVG) with 95% intervals, CSV per "
+     "output; for a two-level model also the fine level's LOO beside the coarse "
+     "level on the fine runs, with coarse-vs-fine plots.",
+     {"out"},
+     {},
+     run});
 
 }  // namespace
 }  // namespace annulus::cli

@@ -60,17 +60,20 @@ int run(const Args& args) {
   }
   std::cout << "model '" << p.modelName << "' " << p.modelVersion << "\n";
   print("friction torque", p.frictionTorque_Nm, "N m");
-  print("deviation angle", p.deviationAngle_deg, "deg (from downward vertical, + right looking downhole)");
+  print("deviation angle", p.deviationAngle_deg,
+        "deg (from downward vertical, + right looking downhole)");
   print("SFED", p.sfed_J_per_m, "J/m");
   print("TREE", p.tree_J, "J");
   print("mean contact force", p.contactForce_N, "N");
   std::cout << "resonance risk: " << toString(p.risk.level) << " (score " << p.risk.score << ")";
   if (p.risk.nearestMode > 0)
     std::cout << ", nearest mode " << p.risk.nearestMode << " at " << p.risk.nearestModeFrequency_Hz
-              << " Hz vs " << p.risk.nearestExcitation << " excitation " << p.risk.nearestExcitationFrequency_Hz
-              << " Hz, margin " << p.risk.margin * 100 << "%";
+              << " Hz vs " << p.risk.nearestExcitation << " excitation "
+              << p.risk.nearestExcitationFrequency_Hz << " Hz, margin " << p.risk.margin * 100
+              << "%";
   std::cout << "\nsafe rpm windows:";
-  for (const auto& w : p.risk.safeRpmWindows) std::cout << " [" << w.from_rpm << ", " << w.to_rpm << "]";
+  for (const auto& w : p.risk.safeRpmWindows)
+    std::cout << " [" << w.from_rpm << ", " << w.to_rpm << "]";
   std::cout << "\nnatural frequencies (Hz):";
   for (const auto& m : p.modes) std::cout << " " << m.frequency_Hz << " (" << m.kind << ")";
   std::cout << "\n";
@@ -82,12 +85,14 @@ int run(const Args& args) {
   return kExitOk;
 }
 
-const Registrar reg({"predict", "annulus predict --model MODEL.json [--set KEY=VALUE ...] [--json]",
-                     "One prediction from a model artifact: friction torque, deviation angle, SFED, "
-                     "TREE, contact force with uncertainty, natural frequencies and resonance risk.",
-                     {"model", "set"},
-                     {"json"},
-                     run});
+const Registrar reg(
+    {"predict",
+     "annulus predict --model MODEL.json [--set KEY=VALUE ...] [--json]",
+     "One prediction from a model artifact: friction torque, deviation angle, SFED, "
+     "TREE, contact force with uncertainty, natural frequencies and resonance risk.",
+     {"model", "set"},
+     {"json"},
+     run});
 
 }  // namespace
 }  // namespace annulus::cli

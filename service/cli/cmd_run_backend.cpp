@@ -25,20 +25,21 @@ int run(const Args& args) {
   } catch (const std::runtime_error&) {
     throw InputError("--out", "cannot write '" + out + "'");
   }
-  std::cout << "wrote " << out << " (" << backend->name() << ", scenario " << scenarioHash(s) << ", "
-            << r.wallTime_s << " s)\n";
+  std::cout << "wrote " << out << " (" << backend->name() << ", scenario " << scenarioHash(s)
+            << ", " << r.wallTime_s << " s)\n";
   return kExitOk;
 }
 
-const Registrar reg({"run-backend",
-                     "annulus run-backend --backend analytic|structure[:preset]|coupled[:preset] SCENARIO "
-                     "--out RESULT.json",
-                     "One calibration run through a run backend, its figures (friction and drive torque, "
-                     "deviation, contact force, SFED, TREE) written as JSON; what `calibrate --executor "
-                     "slurm` submits for each run.",
-                     {"out", "backend"},
-                     {},
-                     run});
+const Registrar reg(
+    {"run-backend",
+     "annulus run-backend --backend analytic|structure[:preset]|coupled[:preset] SCENARIO "
+     "--out RESULT.json",
+     "One calibration run through a run backend, its figures (friction and drive torque, "
+     "deviation, contact force, SFED, TREE) written as JSON; what `calibrate --executor "
+     "slurm` submits for each run.",
+     {"out", "backend"},
+     {},
+     run});
 
 }  // namespace
 }  // namespace annulus::cli

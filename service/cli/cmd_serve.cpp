@@ -8,8 +8,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/command.hpp"
 #include "annulus/core/error.hpp"
+#include "cli/command.hpp"
 #include "server/server.hpp"
 
 namespace annulus::cli {
@@ -17,9 +17,12 @@ namespace {
 
 const char* authSummary(server::AuthMode mode) {
   switch (mode) {
-    case server::AuthMode::None: return "no call needs a token (--auth none)";
-    case server::AuthMode::Mutating: return "mutating calls need the token";
-    case server::AuthMode::All: return "every call needs the token (--auth all)";
+    case server::AuthMode::None:
+      return "no call needs a token (--auth none)";
+    case server::AuthMode::Mutating:
+      return "mutating calls need the token";
+    case server::AuthMode::All:
+      return "every call needs the token (--auth all)";
   }
   return "";
 }
@@ -57,11 +60,14 @@ int run(const Args& args) {
   server::Server srv(config);
   const auto model = srv.models().current();
   std::cerr << "annulus serve: gRPC on " << config.listenAddress << " (port " << srv.grpcPort()
-            << (config.tlsCertPath.empty() ? ", plaintext" : ", TLS") << "), metrics and dashboard on "
-            << (config.metricsAddress.empty() ? std::string("(off)")
-                                              : "http://127.0.0.1:" + std::to_string(srv.metricsPort()) + "/")
+            << (config.tlsCertPath.empty() ? ", plaintext" : ", TLS")
+            << "), metrics and dashboard on "
+            << (config.metricsAddress.empty()
+                    ? std::string("(off)")
+                    : "http://127.0.0.1:" + std::to_string(srv.metricsPort()) + "/")
             << "; model "
-            << (model ? model->info.name + " " + model->info.version : std::string("none (NOT_SERVING)"))
+            << (model ? model->info.name + " " + model->info.version
+                      : std::string("none (NOT_SERVING)"))
             << "; " << authSummary(config.auth) << std::endl;
   if (!srv.tokenFile().empty())
     std::cerr << "annulus serve: the token is in " << srv.tokenFile()

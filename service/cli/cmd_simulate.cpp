@@ -10,26 +10,29 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
-#include <nlohmann/json.hpp>
 
+#include "annulus/core/error.hpp"
 #include "annulus/coupling/simulation.hpp"
 #include "annulus/coupling/strip_comm.hpp"
-#include "annulus/core/error.hpp"
 #include "annulus/run/checkpoint.hpp"
 #include "cli/command.hpp"
 
 namespace annulus::cli {
 namespace {
 
-const std::vector<std::string> kValueFlags{"out", "fidelity", "fluid-model", "coupling-tolerance", "coupling-step",
-                                           "set", "checkpoint-interval-s", "checkpoint-wall-s", "resume"};
+const std::vector<std::string> kValueFlags{
+    "out",           "fidelity", "fluid-model",           "coupling-tolerance",
+    "coupling-step", "set",      "checkpoint-interval-s", "checkpoint-wall-s",
+    "resume"};
 const std::vector<std::string> kBoolFlags{"vtk", "json", "dry"};
 
 // A checkpointed run records its command line in DIR/checkpoint/run.json (the scenario path made
 // absolute), so that `--resume DIR` runs the same command again, from the checkpoint.
-void recordCommandLine(const Args& args, const std::vector<std::string>& argv, const std::string& outDir) {
+void recordCommandLine(const Args& args, const std::vector<std::string>& argv,
+                       const std::string& outDir) {
   nlohmann::json j;
   std::vector<std::string> stored = argv;
   const std::string path = args.positional(0, "SCENARIO.yaml");
@@ -44,7 +47,9 @@ void recordCommandLine(const Args& args, const std::vector<std::string>& argv, c
 std::vector<std::string> recordedCommandLine(const std::string& dir) {
   const std::filesystem::path file = run::checkpointDirectory(dir) / "run.json";
   std::ifstream in(file);
-  if (!in) throw InputError("--resume", "'" + dir + "' holds no checkpointed run (" + file.string() + " is missing)");
+  if (!in)
+    throw InputError("--resume",
+                     "'" + dir + "' holds no checkpointed run (" + file.string() + " is missing)");
   try {
     return nlohmann::json::parse(in).at("args").get<std::vector<std::string>>();
   } catch (const nlohmann::json::exception& e) {
@@ -69,25 +74,29 @@ int runWith(const Args& args, const std::vector<std::string>& argv, bool resume)
   if (auto c = args.number("checkpoint-wall-s", 1e-3, 1e9)) o.checkpointWall_s = *c;
   o.resume = resume;
   if (s.fluid && o.coupling == FluidCoupling::AddedMassOnly)
-    std::cerr << "annulus simulate: fluid as buoyancy and added mass only (--fluid-model added-mass): "
-                 "no film forces, no viscous torque\n";
+    std::cerr
+        << "annulus simulate: fluid as buoyancy and added mass only (--fluid-model added-mass): "
+           "no film forces, no viscous torque\n";
   // MPI only after the input is known good (a bad scenario is reported like a serial run's).
   std::shared_ptr<coupling::StripComm> comm;
   if (const int launched = coupling::mpiLaunchSize(); launched > 0) {
     if (coupling::mpiAvailable())
       comm = coupling::initMpiStripComm();
     else if (launched > 1)
-      throw std::runtime_error("started by an MPI launcher as one of " + std::to_string(launched) +
-                               " processes, but this annulus was built without MPI (every process would "
-                               "run the whole job and write the same files); rebuild with MPI installed");
+      throw std::runtime_error(
+          "started by an MPI launcher as one of " + std::to_string(launched) +
+          " processes, but this annulus was built without MPI (every process would "
+          "run the whole job and write the same files); rebuild with MPI installed");
   }
   const bool root = !comm || comm->rank() == 0;
   const bool parallel = comm && comm->size() > 1;
-  const std::string who =
-      parallel ? " (MPI rank " + std::to_string(comm->rank()) + " of " + std::to_string(comm->size()) + ")" : "";
+  const std::string who = parallel ? " (MPI rank " + std::to_string(comm->rank()) + " of " +
+                                         std::to_string(comm->size()) + ")"
+                                   : "";
   o.couplingOptions.comm = comm;
   o.progressToStderr = root;
-  if (root && !resume && (o.checkpointInterval_s > 0 || o.checkpointWall_s > 0)) recordCommandLine(args, argv, outDir);
+  if (root && !resume && (o.checkpointInterval_s > 0 || o.checkpointWall_s > 0))
+    recordCommandLine(args, argv, outDir);
   if (parallel && root && s.fluid && o.coupling == FluidCoupling::TwoWay) {
     std::cerr << "annulus simulate: " << comm->size() << " MPI ranks share " << s.fluid->strips
               << " fluid strips (strip k on rank k mod " << comm->size() << ")\n";
@@ -115,10 +124,11 @@ int runWith(const Args& args, const std::vector<std::string>& argv, bool resume)
   if (args.has("json")) {
     std::cout << summary.dump(2) << "\n";
   } else {
-    std::cout << "wrote " << outDir << "/summary.json: friction torque " << summary["friction_torque_Nm"]["mean"]
-              << " N m, drive torque " << summary["drive_torque_Nm"]["mean"] << " N m, deviation "
-              << summary["deviation_angle_deg"]["mean"] << " deg (fluid model: " << summary["solver"]["fluid_model"]
-              << ")\n";
+    std::cout << "wrote " << outDir << "/summary.json: friction torque "
+              << summary["friction_torque_Nm"]["mean"] << " N m, drive torque "
+              << summary["drive_torque_Nm"]["mean"] << " N m, deviation "
+              << summary["deviation_angle_deg"]["mean"]
+              << " deg (fluid model: " << summary["solver"]["fluid_model"] << ")\n";
   }
   return kExitOk;
 }
@@ -127,7 +137,8 @@ int run(const Args& args) {
   const std::optional<std::string> resumeDir = args.value("resume");
   if (!resumeDir) return runWith(args, args.original(), false);
   if (!args.positionals().empty() || args.has("out"))
-    throw InputError("--resume", "takes the run's directory alone (its command line is in checkpoint/run.json)");
+    throw InputError(
+        "--resume", "takes the run's directory alone (its command line is in checkpoint/run.json)");
   std::vector<std::string> argv = recordedCommandLine(*resumeDir);
   // The recorded line, its output directory replaced by the one given (the folder may have moved).
   for (std::size_t i = 0; i + 1 < argv.size(); ++i)
@@ -139,21 +150,21 @@ int run(const Args& args) {
   return runWith(recorded, argv, true);
 }
 
-const Registrar reg({"simulate",
-                     "annulus simulate SCENARIO.yaml --out DIR [--vtk] [--json] [--fidelity as_given|calibration|"
-                     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X] [--coupling-step SECONDS] "
-                     "[--set KEY=VALUE ...] [--dry] [--checkpoint-interval-s S] [--checkpoint-wall-s W] | "
-                     "annulus simulate --resume DIR [--json]",
-                     "Full run: drill-string dynamics with Hertz contact and friction, two-way coupled to MPS "
-                     "annulus strips when the scenario has a fluid block. Writes summary.json, timeseries.csv, "
-                     "contact_profile.csv, SVG plots (torques, orbit, contact force, deviation angle, strip "
-                     "velocity/pressure) and, with --vtk, VTU snapshots of the strips for ParaView. "
-                     "--checkpoint-interval-s S / --checkpoint-wall-s W: a checkpoint into DIR/checkpoint/ every S "
-                     "of simulated or W of wall time (the last two kept); --resume DIR continues the run from its "
-                     "newest valid checkpoint, bit for bit (docs/checkpoints.md).",
-                     kValueFlags,
-                     kBoolFlags,
-                     run});
+const Registrar reg(
+    {"simulate",
+     "annulus simulate SCENARIO.yaml --out DIR [--vtk] [--json] [--fidelity as_given|calibration|"
+     "standard|fine] [--fluid-model two-way|added-mass] [--coupling-tolerance X] [--coupling-step "
+     "SECONDS] "
+     "[--set KEY=VALUE ...] [--dry] [--checkpoint-interval-s S] [--checkpoint-wall-s W] | "
+     "annulus simulate --resume DIR [--json]",
+     "Full run: drill-string dynamics with Hertz contact and friction, two-way coupled to MPS "
+     "annulus strips when the scenario has a fluid block. Writes summary.json, timeseries.csv, "
+     "contact_profile.csv, SVG plots (torques, orbit, contact force, deviation angle, strip "
+     "velocity/pressure) and, with --vtk, VTU snapshots of the strips for ParaView. "
+     "--checkpoint-interval-s S / --checkpoint-wall-s W: a checkpoint into DIR/checkpoint/ every S "
+     "of simulated or W of wall time (the last two kept); --resume DIR continues the run from its "
+     "newest valid checkpoint, bit for bit (docs/checkpoints.md).",
+     kValueFlags, kBoolFlags, run});
 
 }  // namespace
 }  // namespace annulus::cli

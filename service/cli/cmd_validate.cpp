@@ -14,27 +14,26 @@ namespace {
 
 nlohmann::json derivedJson(const DerivedQuantities& d) {
   const SectionProperties& s = d.section;
-  nlohmann::json j = {
-      {"hole_radius_m", s.holeRadius_m},
-      {"outer_radius_m", s.outerRadius_m},
-      {"inner_radius_m", s.innerRadius_m},
-      {"radial_clearance_m", s.radialClearance_m},
-      {"steel_area_m2", s.steelArea_m2},
-      {"second_moment_m4", s.secondMoment_m4},
-      {"polar_moment_m4", s.polarMoment_m4},
-      {"bending_stiffness_EI_N_m2", s.bendingStiffness_Nm2},
-      {"torsional_stiffness_GJ_N_m2", s.torsionalStiffness_Nm2},
-      {"axial_stiffness_EA_N", s.axialStiffness_N},
-      {"steel_mass_per_length_kg_m", s.steelMassPerLength_kg_m},
-      {"equivalent_contact_radius_R0_m", d.contact.equivalentRadius_m},
-      {"effective_modulus_Pa", d.contact.effectiveModulus_Pa},
-      {"hertz_stiffness_K_N_m1_5", d.contact.hertzStiffness_N_m1_5},
-      {"rotary_speed_rad_s", d.omega_rad_s},
-      {"dry_weight_per_length_N_m", d.dryWeightPerLength_N_m},
-      {"buoyed_weight_per_length_N_m", d.buoyedWeightPerLength_N_m},
-      {"soft_string_torque_Nm", d.softStringTorque_Nm},
-      {"sliding_soft_string_torque_Nm", d.slidingSoftStringTorque_Nm},
-      {"euler_buckling_load_N", d.eulerBucklingLoad_N}};
+  nlohmann::json j = {{"hole_radius_m", s.holeRadius_m},
+                      {"outer_radius_m", s.outerRadius_m},
+                      {"inner_radius_m", s.innerRadius_m},
+                      {"radial_clearance_m", s.radialClearance_m},
+                      {"steel_area_m2", s.steelArea_m2},
+                      {"second_moment_m4", s.secondMoment_m4},
+                      {"polar_moment_m4", s.polarMoment_m4},
+                      {"bending_stiffness_EI_N_m2", s.bendingStiffness_Nm2},
+                      {"torsional_stiffness_GJ_N_m2", s.torsionalStiffness_Nm2},
+                      {"axial_stiffness_EA_N", s.axialStiffness_N},
+                      {"steel_mass_per_length_kg_m", s.steelMassPerLength_kg_m},
+                      {"equivalent_contact_radius_R0_m", d.contact.equivalentRadius_m},
+                      {"effective_modulus_Pa", d.contact.effectiveModulus_Pa},
+                      {"hertz_stiffness_K_N_m1_5", d.contact.hertzStiffness_N_m1_5},
+                      {"rotary_speed_rad_s", d.omega_rad_s},
+                      {"dry_weight_per_length_N_m", d.dryWeightPerLength_N_m},
+                      {"buoyed_weight_per_length_N_m", d.buoyedWeightPerLength_N_m},
+                      {"soft_string_torque_Nm", d.softStringTorque_Nm},
+                      {"sliding_soft_string_torque_Nm", d.slidingSoftStringTorque_Nm},
+                      {"euler_buckling_load_N", d.eulerBucklingLoad_N}};
   if (d.fluid) {
     const FluidLoading& f = *d.fluid;
     j["internal_fluid_mass_per_length_kg_m"] = f.internalMassPerLength_kg_m;
@@ -108,7 +107,8 @@ int run(const Args& args) {
     rows.push_back({"annular added mass C_m rho A_o", f.annularAddedMassPerLength_kg_m, 1, "kg/m"});
     rows.push_back({"flow rate Q", f.flowRate_m3_s * 6e4, 1, "L/min"});
     rows.push_back({"annular mean velocity", f.annularMeanVelocity_m_s, 1, "m/s"});
-    rows.push_back({"reference kinematic viscosity", f.referenceKinematicViscosity_m2_s, 1, "m2/s"});
+    rows.push_back(
+        {"reference kinematic viscosity", f.referenceKinematicViscosity_m2_s, 1, "m2/s"});
     rows.push_back({"Couette Reynolds omega R2 c/nu", f.couetteReynolds, 1, "-"});
     rows.push_back({"Taylor number omega^2 R2 c^3/nu^2", f.taylorNumber, 1, "-"});
     rows.push_back({"axial Reynolds V 2c/nu", f.axialReynolds, 1, "-"});
@@ -120,16 +120,18 @@ int run(const Args& args) {
     std::cout << buf;
   }
   if (d.fluid) {
-    std::cout << "  regime: "
-              << (d.fluid->taylorVorticesExpected
-                      ? "Ta > 1700: Taylor vortices expected, a laminar 2-D strip is outside its validity"
-                      : "Ta <= 1700: laminar Couette flow, 2-D strips valid")
-              << "\n";
+    std::cout
+        << "  regime: "
+        << (d.fluid->taylorVorticesExpected
+                ? "Ta > 1700: Taylor vortices expected, a laminar 2-D strip is outside its validity"
+                : "Ta <= 1700: laminar Couette flow, 2-D strips valid")
+        << "\n";
   }
   return kExitOk;
 }
 
-const Registrar reg({"validate", "annulus validate SCENARIO.yaml [--json]",
+const Registrar reg({"validate",
+                     "annulus validate SCENARIO.yaml [--json]",
                      "Checks a scenario; prints every problem with its key path (exit 2), or the "
                      "resolved inputs and derived quantities (exit 0).",
                      {},

@@ -20,8 +20,8 @@ class Args {
   const std::vector<std::string>& positionals() const { return positionals_; }
   bool has(const std::string& flag) const;
   std::optional<std::string> value(const std::string& flag) const;
-  std::vector<std::string> values(const std::string& flag) const;  // every occurrence
-  std::string require(const std::string& flag) const;              // or InputError
+  std::vector<std::string> values(const std::string& flag) const;        // every occurrence
+  std::string require(const std::string& flag) const;                    // or InputError
   std::string positional(std::size_t i, const std::string& name) const;  // or InputError
   // --flag as a number within [lo, hi]; nothing when absent; else InputError naming the flag,
   // its value and the range (or that it is not a number).
@@ -36,8 +36,8 @@ class Args {
 
 struct Command {
   std::string name;
-  std::string usage;    // one line: "annulus validate SCENARIO.yaml [--json]"
-  std::string summary;  // what it does, for --help
+  std::string usage;                    // one line: "annulus validate SCENARIO.yaml [--json]"
+  std::string summary;                  // what it does, for --help
   std::vector<std::string> valueFlags;  // flags that take a value (without "--")
   std::vector<std::string> boolFlags;   // flags without a value
   std::function<int(const Args&)> run;  // returns the exit code

@@ -38,8 +38,7 @@ Args::Args(std::vector<std::string> argv, std::vector<std::string> valueFlags,
       }
       if (contains(valueFlags, name)) {
         if (!hasInlineValue) {
-          if (i + 1 >= argv.size())
-            throw InputError("--" + name, "flag needs a value");
+          if (i + 1 >= argv.size()) throw InputError("--" + name, "flag needs a value");
           val = argv[++i];
         }
         flags_.emplace(name, val);
@@ -84,8 +83,8 @@ std::optional<double> Args::number(const std::string& flag, double lo, double hi
   if (!text) return std::nullopt;
   const double v = parseNumber("--" + flag, *text);
   if (!(v >= lo && v <= hi))
-    throw InputError("--" + flag, "value " + formatNumber(v) + " is outside the allowed range [" + formatNumber(lo) + ", " +
-                                      formatNumber(hi) + "]");
+    throw InputError("--" + flag, "value " + formatNumber(v) + " is outside the allowed range [" +
+                                      formatNumber(lo) + ", " + formatNumber(hi) + "]");
   return v;
 }
 

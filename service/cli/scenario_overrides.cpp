@@ -1,9 +1,10 @@
 // --set KEY=VALUE and --dry on `simulate` and `modal` (annulus/rom/scenario_overrides.hpp), and
 // the run flags (--fidelity, --fluid-model) that decide what a run of it costs.
+#include "annulus/rom/scenario_overrides.hpp"
+
 #include <string>
 #include <utility>
 
-#include "annulus/rom/scenario_overrides.hpp"
 #include "cli/command.hpp"
 
 namespace annulus::cli {

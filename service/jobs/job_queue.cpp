@@ -43,7 +43,8 @@ void JobQueue::shutdown() {
   threads_.clear();
 }
 
-JobRecord JobQueue::submit(const std::string& specJson, const std::string& requestId, bool* created) {
+JobRecord JobQueue::submit(const std::string& specJson, const std::string& requestId,
+                           bool* created) {
   bool isNew = false;
   JobRecord rec;
   {

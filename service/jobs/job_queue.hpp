@@ -56,7 +56,8 @@ class JobQueue {
   void shutdown();
 
   // Creates (or, for a reused requestId, returns) the job. Throws QueueFull when full.
-  JobRecord submit(const std::string& specJson, const std::string& requestId, bool* created = nullptr);
+  JobRecord submit(const std::string& specJson, const std::string& requestId,
+                   bool* created = nullptr);
   // False when the job is unknown or already finished.
   bool cancel(const std::string& id);
 

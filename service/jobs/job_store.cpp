@@ -100,11 +100,16 @@ std::string newId(std::int64_t seq) {
 
 const char* toString(JobState s) {
   switch (s) {
-    case JobState::Queued: return "QUEUED";
-    case JobState::Running: return "RUNNING";
-    case JobState::Succeeded: return "SUCCEEDED";
-    case JobState::Failed: return "FAILED";
-    case JobState::Cancelled: return "CANCELLED";
+    case JobState::Queued:
+      return "QUEUED";
+    case JobState::Running:
+      return "RUNNING";
+    case JobState::Succeeded:
+      return "SUCCEEDED";
+    case JobState::Failed:
+      return "FAILED";
+    case JobState::Cancelled:
+      return "CANCELLED";
   }
   return "?";
 }
@@ -161,17 +166,21 @@ JobStore::JobStore(const std::string& path, int busyTimeout_ms) : path_(path) {
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=NORMAL");
     exec("CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT)");
-    exec("CREATE TABLE IF NOT EXISTS jobs(id TEXT UNIQUE NOT NULL, request_id TEXT NOT NULL, "
-         "state TEXT NOT NULL, spec TEXT NOT NULL, result TEXT NOT NULL DEFAULT '', "
-         "partial TEXT NOT NULL DEFAULT '', error TEXT NOT NULL DEFAULT '', progress REAL NOT NULL "
-         "DEFAULT 0, eta REAL NOT NULL DEFAULT -1, attempts INTEGER NOT NULL DEFAULT 0, "
-         "cancel_requested INTEGER NOT NULL DEFAULT 0, created_ms INTEGER NOT NULL, updated_ms "
-         "INTEGER NOT NULL, started_ms INTEGER NOT NULL DEFAULT 0, finished_ms INTEGER NOT NULL "
-         "DEFAULT 0)");
-    exec("CREATE UNIQUE INDEX IF NOT EXISTS jobs_request ON jobs(request_id) WHERE request_id != ''");
+    exec(
+        "CREATE TABLE IF NOT EXISTS jobs(id TEXT UNIQUE NOT NULL, request_id TEXT NOT NULL, "
+        "state TEXT NOT NULL, spec TEXT NOT NULL, result TEXT NOT NULL DEFAULT '', "
+        "partial TEXT NOT NULL DEFAULT '', error TEXT NOT NULL DEFAULT '', progress REAL NOT NULL "
+        "DEFAULT 0, eta REAL NOT NULL DEFAULT -1, attempts INTEGER NOT NULL DEFAULT 0, "
+        "cancel_requested INTEGER NOT NULL DEFAULT 0, created_ms INTEGER NOT NULL, updated_ms "
+        "INTEGER NOT NULL, started_ms INTEGER NOT NULL DEFAULT 0, finished_ms INTEGER NOT NULL "
+        "DEFAULT 0)");
+    exec(
+        "CREATE UNIQUE INDEX IF NOT EXISTS jobs_request ON jobs(request_id) WHERE request_id != "
+        "''");
     exec("CREATE INDEX IF NOT EXISTS jobs_state ON jobs(state)");
-    exec("CREATE TABLE IF NOT EXISTS history(seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT "
-         "NULL, state TEXT NOT NULL, at_ms INTEGER NOT NULL, message TEXT NOT NULL)");
+    exec(
+        "CREATE TABLE IF NOT EXISTS history(seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT "
+        "NULL, state TEXT NOT NULL, at_ms INTEGER NOT NULL, message TEXT NOT NULL)");
     Stmt v(db_, "SELECT value FROM meta WHERE key='schema_version'");
     if (v.step()) {
       if (v.text(0) != std::to_string(kSchemaVersion))
@@ -216,7 +225,8 @@ void JobStore::addHistory(const std::string& id, JobState s, const std::string& 
   h.bind(1, id).bind(2, std::string(toString(s))).bind(3, nowMillis()).bind(4, message).step();
 }
 
-JobRecord JobStore::create(const std::string& specJson, const std::string& requestId, bool* created) {
+JobRecord JobStore::create(const std::string& specJson, const std::string& requestId,
+                           bool* created) {
   std::lock_guard lock(mu_);
   if (!requestId.empty()) {
     Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE request_id = ?").c_str());
@@ -235,9 +245,16 @@ JobRecord JobStore::create(const std::string& specJson, const std::string& reque
     }
     const std::string id = newId(seq);
     const std::int64_t now = nowMillis();
-    Stmt ins(db_, "INSERT INTO jobs(id, request_id, state, spec, created_ms, updated_ms) VALUES(?, ?, ?, ?, ?, ?)");
-    ins.bind(1, id).bind(2, requestId).bind(3, std::string(toString(JobState::Queued))).bind(4, specJson)
-        .bind(5, now).bind(6, now).step();
+    Stmt ins(db_,
+             "INSERT INTO jobs(id, request_id, state, spec, created_ms, updated_ms) VALUES(?, ?, "
+             "?, ?, ?, ?)");
+    ins.bind(1, id)
+        .bind(2, requestId)
+        .bind(3, std::string(toString(JobState::Queued)))
+        .bind(4, specJson)
+        .bind(5, now)
+        .bind(6, now)
+        .step();
     addHistory(id, JobState::Queued, "submitted");
     exec("COMMIT");
     if (created) *created = true;
@@ -273,7 +290,8 @@ std::vector<JobRecord> JobStore::list(std::optional<JobState> filter, int pageSi
     try {
       before = std::stoll(pageToken);
     } catch (...) {
-      throw std::invalid_argument("page_token '" + pageToken + "' is not a token this server issued");
+      throw std::invalid_argument("page_token '" + pageToken +
+                                  "' is not a token this server issued");
     }
   }
   pageSize = std::clamp(pageSize <= 0 ? 50 : pageSize, 1, 1000);
@@ -305,7 +323,8 @@ std::vector<StateChange> JobStore::history(const std::string& id) const {
   Stmt q(db_, "SELECT state, at_ms, message FROM history WHERE id = ? ORDER BY seq");
   q.bind(1, id);
   std::vector<StateChange> out;
-  while (q.step()) out.push_back({parseJobState(q.text(0)).value_or(JobState::Failed), q.i64(1), q.text(2)});
+  while (q.step())
+    out.push_back({parseJobState(q.text(0)).value_or(JobState::Failed), q.i64(1), q.text(2)});
   return out;
 }
 
@@ -319,8 +338,9 @@ int JobStore::count(JobState state) const {
 bool JobStore::markRunning(const std::string& id) {
   std::lock_guard lock(mu_);
   const std::int64_t now = nowMillis();
-  Stmt u(db_, "UPDATE jobs SET state='RUNNING', attempts=attempts+1, started_ms=?, updated_ms=?, "
-              "progress=0, eta=-1 WHERE id=? AND state='QUEUED'");
+  Stmt u(db_,
+         "UPDATE jobs SET state='RUNNING', attempts=attempts+1, started_ms=?, updated_ms=?, "
+         "progress=0, eta=-1 WHERE id=? AND state='QUEUED'");
   u.bind(1, now).bind(2, now).bind(3, id).step();
   if (sqlite3_changes(db_) == 0) return false;
   Stmt a(db_, "SELECT attempts FROM jobs WHERE id=?");
@@ -332,7 +352,9 @@ bool JobStore::markRunning(const std::string& id) {
 void JobStore::updateProgress(const std::string& id, double progress, double eta_s,
                               const std::string& partialJson) {
   std::lock_guard lock(mu_);
-  Stmt u(db_, "UPDATE jobs SET progress=?, eta=?, partial=?, updated_ms=? WHERE id=? AND state='RUNNING'");
+  Stmt u(
+      db_,
+      "UPDATE jobs SET progress=?, eta=?, partial=?, updated_ms=? WHERE id=? AND state='RUNNING'");
   u.bind(1, progress).bind(2, eta_s).bind(3, partialJson).bind(4, nowMillis()).bind(5, id).step();
 }
 
@@ -340,11 +362,19 @@ bool JobStore::finish(const std::string& id, JobState terminal, const std::strin
                       const std::string& error) {
   std::lock_guard lock(mu_);
   const std::int64_t now = nowMillis();
-  Stmt u(db_, "UPDATE jobs SET state=?, result=?, error=?, finished_ms=?, updated_ms=?, "
-              "progress=CASE WHEN ?='SUCCEEDED' THEN 1 ELSE progress END, eta=0 "
-              "WHERE id=? AND state='RUNNING'");
+  Stmt u(db_,
+         "UPDATE jobs SET state=?, result=?, error=?, finished_ms=?, updated_ms=?, "
+         "progress=CASE WHEN ?='SUCCEEDED' THEN 1 ELSE progress END, eta=0 "
+         "WHERE id=? AND state='RUNNING'");
   const std::string st = toString(terminal);
-  u.bind(1, st).bind(2, resultJson).bind(3, error).bind(4, now).bind(5, now).bind(6, st).bind(7, id).step();
+  u.bind(1, st)
+      .bind(2, resultJson)
+      .bind(3, error)
+      .bind(4, now)
+      .bind(5, now)
+      .bind(6, st)
+      .bind(7, id)
+      .step();
   if (sqlite3_changes(db_) == 0) return false;
   addHistory(id, terminal, error.empty() ? "finished" : error);
   return true;
@@ -354,8 +384,9 @@ bool JobStore::requestCancel(const std::string& id, bool* immediate) {
   std::lock_guard lock(mu_);
   const std::int64_t now = nowMillis();
   {
-    Stmt u(db_, "UPDATE jobs SET state='CANCELLED', cancel_requested=1, finished_ms=?, updated_ms=? "
-                "WHERE id=? AND state='QUEUED'");
+    Stmt u(db_,
+           "UPDATE jobs SET state='CANCELLED', cancel_requested=1, finished_ms=?, updated_ms=? "
+           "WHERE id=? AND state='QUEUED'");
     u.bind(1, now).bind(2, now).bind(3, id).step();
     if (sqlite3_changes(db_) > 0) {
       addHistory(id, JobState::Cancelled, "cancelled while queued");

@@ -19,16 +19,16 @@ std::optional<JobState> parseJobState(const std::string& s);
 bool isTerminal(JobState s);
 
 struct JobRecord {
-  std::string id;          // "recomputations/{id}" uses this id
-  std::string requestId;   // client's idempotency key (may be empty)
+  std::string id;         // "recomputations/{id}" uses this id
+  std::string requestId;  // client's idempotency key (may be empty)
   JobState state = JobState::Queued;
-  std::string specJson;    // what to run (scenario, fidelity, model point), as submitted
-  std::string resultJson;  // summary when done
-  std::string partialJson; // latest partial figures while running
-  std::string error;       // failure reason (the solver's message)
-  double progress = 0.0;   // 0..1
-  double eta_s = -1.0;     // < 0 unknown
-  int attempts = 0;        // times it has been started
+  std::string specJson;     // what to run (scenario, fidelity, model point), as submitted
+  std::string resultJson;   // summary when done
+  std::string partialJson;  // latest partial figures while running
+  std::string error;        // failure reason (the solver's message)
+  double progress = 0.0;    // 0..1
+  double eta_s = -1.0;      // < 0 unknown
+  int attempts = 0;         // times it has been started
   bool cancelRequested = false;
   std::int64_t createdAt_ms = 0, updatedAt_ms = 0, startedAt_ms = 0, finishedAt_ms = 0;
 };
@@ -56,7 +56,8 @@ class JobStore {
 
   // Creates a QUEUED job. With a non-empty requestId already used, returns the existing job
   // instead (idempotent retry) and sets *created = false.
-  JobRecord create(const std::string& specJson, const std::string& requestId, bool* created = nullptr);
+  JobRecord create(const std::string& specJson, const std::string& requestId,
+                   bool* created = nullptr);
   std::optional<JobRecord> get(const std::string& id) const;
   std::optional<JobRecord> findByRequestId(const std::string& requestId) const;
   // Newest first; pageToken is opaque (empty for the first page); *nextToken empty at the end.

@@ -21,12 +21,18 @@ namespace fs = std::filesystem;
 
 const char* toString(SlurmState s) {
   switch (s) {
-    case SlurmState::Pending: return "pending";
-    case SlurmState::Running: return "running";
-    case SlurmState::Completed: return "completed";
-    case SlurmState::Failed: return "failed";
-    case SlurmState::Cancelled: return "cancelled";
-    case SlurmState::Unknown: break;
+    case SlurmState::Pending:
+      return "pending";
+    case SlurmState::Running:
+      return "running";
+    case SlurmState::Completed:
+      return "completed";
+    case SlurmState::Failed:
+      return "failed";
+    case SlurmState::Cancelled:
+      return "cancelled";
+    case SlurmState::Unknown:
+      break;
   }
   return "unknown";
 }
@@ -43,8 +49,10 @@ std::string trim(std::string s) {
 std::string quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) {
-    if (c == '\'') q += "'\\''";
-    else q += c;
+    if (c == '\'')
+      q += "'\\''";
+    else
+      q += c;
   }
   return q + "'";
 }
@@ -79,7 +87,8 @@ std::string fileTail(const std::string& path, std::size_t maxBytes) {
   std::string shown;
   std::size_t lineStart = 0;
   for (char c : text) {
-    if (c == '\r') shown.resize(lineStart);
+    if (c == '\r')
+      shown.resize(lineStart);
     else {
       shown += c;
       if (c == '\n') lineStart = shown.size();
@@ -101,15 +110,18 @@ SlurmClient::SlurmClient(SlurmConfig config) : config_(std::move(config)) {
       config_.sharedDir = fs::absolute(config_.sharedDir).lexically_normal().string();
   }
   if (config_.cpusPerTask < 1 || config_.cpusPerTask > 1024)
-    p.add("slurm.cpus_per_task", "value " + std::to_string(config_.cpusPerTask) + " must be in [1, 1024]");
+    p.add("slurm.cpus_per_task",
+          "value " + std::to_string(config_.cpusPerTask) + " must be in [1, 1024]");
   p.requireRange("slurm.poll_interval_s", config_.pollInterval_s, 0.05, 60.0, "s");
   if (!config_.slurmConf.empty() && !fs::exists(config_.slurmConf))
     p.add("slurm.conf", "'" + config_.slurmConf + "' does not exist");
   p.throwIfAny();
   const CommandResult v = runCommand({"sbatch", "--version"}, env(), kToolTimeout_s);
   if (v.exitCode != 0)
-    throw InputError("executor", "slurm: sbatch is not usable here (" + trim(v.err.empty() ? v.out : v.err) +
-                                     "); install the Debian package slurm-client and point SLURM_CONF at the cluster");
+    throw InputError(
+        "executor",
+        "slurm: sbatch is not usable here (" + trim(v.err.empty() ? v.out : v.err) +
+            "); install the Debian package slurm-client and point SLURM_CONF at the cluster");
 }
 
 std::vector<std::string> SlurmClient::env() const {
@@ -135,27 +147,32 @@ std::string SlurmClient::sbatch(const std::string& scriptPath, const std::string
   const CommandResult r = runCommand(argv, env(), kToolTimeout_s);
   if (r.exitCode != 0) throw SlurmError("sbatch failed: " + trim(r.err.empty() ? r.out : r.err));
   std::string id = trim(r.out);
-  if (const auto semi = id.find(';'); semi != std::string::npos) id = id.substr(0, semi);  // "id;cluster"
+  if (const auto semi = id.find(';'); semi != std::string::npos)
+    id = id.substr(0, semi);  // "id;cluster"
   if (id.empty() || id.find_first_not_of("0123456789_") != std::string::npos)
     throw SlurmError("sbatch printed no job id: '" + trim(r.out) + "'");
   return id;
 }
 
 std::string SlurmClient::submit(const std::string& scriptPath, const std::string& jobName,
-                                const std::string& stdoutPath, const std::string& stderrPath) const {
+                                const std::string& stdoutPath,
+                                const std::string& stderrPath) const {
   return sbatch(scriptPath, jobName, {"--output=" + stdoutPath, "--error=" + stderrPath});
 }
 
-std::string SlurmClient::submitArray(const std::string& scriptPath, const std::string& jobName, int tasks,
-                                     int maxConcurrent, const std::string& outputPattern) const {
-  return sbatch(scriptPath, jobName,
-                {"--array=0-" + std::to_string(tasks - 1) + "%" + std::to_string(std::max(1, maxConcurrent)),
-                 "--output=" + outputPattern});
+std::string SlurmClient::submitArray(const std::string& scriptPath, const std::string& jobName,
+                                     int tasks, int maxConcurrent,
+                                     const std::string& outputPattern) const {
+  return sbatch(
+      scriptPath, jobName,
+      {"--array=0-" + std::to_string(tasks - 1) + "%" + std::to_string(std::max(1, maxConcurrent)),
+       "--output=" + outputPattern});
 }
 
 SlurmJobStatus SlurmClient::status(const std::string& jobId) const {
   SlurmJobStatus s;
-  const CommandResult r = runCommand({"scontrol", "show", "job", "-o", jobId}, env(), kToolTimeout_s);
+  const CommandResult r =
+      runCommand({"scontrol", "show", "job", "-o", jobId}, env(), kToolTimeout_s);
   if (r.exitCode != 0) {
     // "Invalid job id specified": purged after MinJobAge; the caller decides from its files.
     s.reason = trim(r.err);
@@ -163,13 +180,15 @@ SlurmJobStatus SlurmClient::status(const std::string& jobId) const {
   }
   // One line per job, or per task (group) of an array: the array is alive while any task is.
   auto classify = [](const std::string& st) {
-    if (st == "PENDING" || st == "CONFIGURING" || st == "REQUEUED" || st == "RESIZING" || st == "SUSPENDED" ||
-        st == "REQUEUE_HOLD" || st == "REQUEUE_FED")
+    if (st == "PENDING" || st == "CONFIGURING" || st == "REQUEUED" || st == "RESIZING" ||
+        st == "SUSPENDED" || st == "REQUEUE_HOLD" || st == "REQUEUE_FED")
       return SlurmState::Pending;
-    if (st == "RUNNING" || st == "COMPLETING" || st == "STAGE_OUT" || st == "SIGNALING") return SlurmState::Running;
+    if (st == "RUNNING" || st == "COMPLETING" || st == "STAGE_OUT" || st == "SIGNALING")
+      return SlurmState::Running;
     if (st == "COMPLETED") return SlurmState::Completed;
     if (st == "CANCELLED") return SlurmState::Cancelled;
-    if (!st.empty()) return SlurmState::Failed;  // FAILED, TIMEOUT, NODE_FAIL, OUT_OF_MEMORY, BOOT_FAIL, ...
+    if (!st.empty())
+      return SlurmState::Failed;  // FAILED, TIMEOUT, NODE_FAIL, OUT_OF_MEMORY, BOOT_FAIL, ...
     return SlurmState::Unknown;
   };
   std::istringstream lines(r.out);
@@ -180,15 +199,19 @@ SlurmJobStatus SlurmClient::status(const std::string& jobId) const {
     std::istringstream words(line);
     std::string w;
     while (words >> w) {
-      if (w.rfind("JobState=", 0) == 0) one.rawState = w.substr(9);
-      else if (w.rfind("ExitCode=", 0) == 0) one.exitCode = w.substr(9);
-      else if (w.rfind("Reason=", 0) == 0) one.reason = w.substr(7);
+      if (w.rfind("JobState=", 0) == 0)
+        one.rawState = w.substr(9);
+      else if (w.rfind("ExitCode=", 0) == 0)
+        one.exitCode = w.substr(9);
+      else if (w.rfind("Reason=", 0) == 0)
+        one.reason = w.substr(7);
     }
     if (one.rawState.empty()) continue;
     one.state = classify(one.rawState);
     const bool live = one.state == SlurmState::Pending || one.state == SlurmState::Running;
     // A live task wins; among ended ones a failure wins over a completion.
-    if (!alive && (live || s.state == SlurmState::Unknown || s.state == SlurmState::Completed)) s = one;
+    if (!alive && (live || s.state == SlurmState::Unknown || s.state == SlurmState::Completed))
+      s = one;
     alive |= live;
   }
   return s;
@@ -202,7 +225,9 @@ void SlurmClient::cancel(const std::string& jobId) const {
 
 SlurmExecutor::SlurmExecutor(const SlurmClient& client, std::string backendName, int maxInFlight,
                              std::function<void(const std::string&)> log)
-    : client_(client), backend_(std::move(backendName)), maxInFlight_(std::max(1, maxInFlight)),
+    : client_(client),
+      backend_(std::move(backendName)),
+      maxInFlight_(std::max(1, maxInFlight)),
       log_(std::move(log)) {}
 
 void SlurmExecutor::execute(const std::vector<Scenario>& runs,
@@ -217,14 +242,16 @@ void SlurmExecutor::execute(const std::vector<Scenario>& runs,
   for (const Scenario& s : runs) {
     const fs::path dir = base / scenarioHash(s);
     fs::create_directories(dir);
-    for (const char* f : {"result.json", "exit_code", "stderr.txt", "stdout.txt"}) fs::remove(dir / f);
+    for (const char* f : {"result.json", "exit_code", "stderr.txt", "stdout.txt"})
+      fs::remove(dir / f);
     std::ofstream out(dir / "scenario.json");
     out << scenarioToJsonText(s, false) << "\n";
     if (!out) throw SlurmError("cannot write " + (dir / "scenario.json").string());
     dirs.push_back(dir);
     list << dir.string() << "\n";
   }
-  const fs::path arrayDir = base / ("array-" + scenarioHash(runs.front()).substr(0, 12) + "-" + std::to_string(runs.size()));
+  const fs::path arrayDir = base / ("array-" + scenarioHash(runs.front()).substr(0, 12) + "-" +
+                                    std::to_string(runs.size()));
   fs::create_directories(arrayDir);
   {
     std::ofstream out(arrayDir / "runs.txt");
@@ -233,14 +260,18 @@ void SlurmExecutor::execute(const std::vector<Scenario>& runs,
   {
     std::ofstream sh(arrayDir / "job.sh");
     sh << "#!/bin/sh\n# written by annulus: one calibration run per array task\n"
-       << "dir=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " << quote((arrayDir / "runs.txt").string()) << ")\n"
+       << "dir=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" "
+       << quote((arrayDir / "runs.txt").string()) << ")\n"
        << quote(client_.annulusBinary()) << " run-backend --backend " << quote(backend_)
-       << " \"$dir/scenario.json\" --out \"$dir/result.json\" > \"$dir/stdout.txt\" 2> \"$dir/stderr.txt\"\n"
-       << "rc=$?\necho $rc > \"$dir/exit_code.tmp\" && mv \"$dir/exit_code.tmp\" \"$dir/exit_code\"\nexit $rc\n";
+       << " \"$dir/scenario.json\" --out \"$dir/result.json\" > \"$dir/stdout.txt\" 2> "
+          "\"$dir/stderr.txt\"\n"
+       << "rc=$?\necho $rc > \"$dir/exit_code.tmp\" && mv \"$dir/exit_code.tmp\" "
+          "\"$dir/exit_code\"\nexit $rc\n";
     if (!sh) throw SlurmError("cannot write the job script in " + arrayDir.string());
   }
-  fs::permissions(arrayDir / "job.sh", fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                                         fs::perms::others_read | fs::perms::others_exec);
+  fs::permissions(arrayDir / "job.sh", fs::perms::owner_all | fs::perms::group_read |
+                                           fs::perms::group_exec | fs::perms::others_read |
+                                           fs::perms::others_exec);
   const std::string id = client_.submitArray((arrayDir / "job.sh").string(), "annulus-calibration",
                                              static_cast<int>(runs.size()), maxInFlight_,
                                              (arrayDir / "slurm-%a.out").string());
@@ -257,12 +288,14 @@ void SlurmExecutor::execute(const std::vector<Scenario>& runs,
         int rc = -1;
         std::ifstream(dirs[i] / "exit_code") >> rc;
         if (rc != 0)
-          throw SlurmError("slurm array job " + id + " task " + std::to_string(i) + " (" + dirs[i].string() +
-                           ") failed with exit " + std::to_string(rc) + ": " + fileTail((dirs[i] / "stderr.txt").string()));
+          throw SlurmError("slurm array job " + id + " task " + std::to_string(i) + " (" +
+                           dirs[i].string() + ") failed with exit " + std::to_string(rc) + ": " +
+                           fileTail((dirs[i] / "stderr.txt").string()));
         std::ifstream in(dirs[i] / "result.json");
         std::ostringstream text;
         text << in.rdbuf();
-        const rom::RunResult r = rom::runResultFromJson(text.str(), (dirs[i] / "result.json").string());
+        const rom::RunResult r =
+            rom::runResultFromJson(text.str(), (dirs[i] / "result.json").string());
         done[i] = true;
         --remaining;
         onDone(i, r);
@@ -272,11 +305,14 @@ void SlurmExecutor::execute(const std::vector<Scenario>& runs,
       // failure, scancel) before the script could record anything.
       const SlurmJobStatus st = client_.status(id);
       if (st.state != SlurmState::Pending && st.state != SlurmState::Running) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last exit codes may be in flight
+        std::this_thread::sleep_for(
+            std::chrono::milliseconds(200));  // the last exit codes may be in flight
         bool missing = false;
-        for (std::size_t i = 0; i < runs.size(); ++i) missing |= !done[i] && !fs::exists(dirs[i] / "exit_code");
+        for (std::size_t i = 0; i < runs.size(); ++i)
+          missing |= !done[i] && !fs::exists(dirs[i] / "exit_code");
         if (missing)
-          throw SlurmError("slurm array job " + id + " ended (" + (st.rawState.empty() ? st.reason : st.rawState) +
+          throw SlurmError("slurm array job " + id + " ended (" +
+                           (st.rawState.empty() ? st.reason : st.rawState) +
                            ") with runs that never finished; see " + arrayDir.string());
       }
     }

@@ -1,9 +1,10 @@
 #pragma once
-// Slurm as a batch backend (docs/design.md "Deployment"): runs are `annulus` processes submitted with
-// sbatch, followed with scontrol, cancelled with scancel; inputs and outputs live in a directory
-// shared with the compute nodes. One client serves both the calibration executor (`annulus
-// calibrate --executor slurm`) and the server's recomputation jobs (recomputation_backend: slurm).
-// No gRPC here; the client tools are run as child processes without a shell.
+// Slurm as a batch backend (docs/design.md "Deployment"): runs are `annulus` processes submitted
+// with sbatch, followed with scontrol, cancelled with scancel; inputs and outputs live in a
+// directory shared with the compute nodes. One client serves both the calibration executor
+// (`annulus calibrate --executor slurm`) and the server's recomputation jobs
+// (recomputation_backend: slurm). No gRPC here; the client tools are run as child processes without
+// a shell.
 #include <chrono>
 #include <functional>
 #include <optional>
@@ -22,11 +23,11 @@ class SlurmError : public std::runtime_error {
 };
 
 struct SlurmConfig {
-  std::string sharedDir;         // scripts, inputs, outputs; must be visible on the compute nodes
-  std::string annulusBinary;     // the `annulus` executable as the nodes see it; empty: this process's
-  std::string partition;         // empty: the cluster's default partition
-  std::string slurmConf;         // SLURM_CONF for sbatch/scontrol/scancel; empty: the environment's
-  std::string timeLimit;         // sbatch --time (e.g. "02:00:00"); empty: the partition's limit
+  std::string sharedDir;      // scripts, inputs, outputs; must be visible on the compute nodes
+  std::string annulusBinary;  // the `annulus` executable as the nodes see it; empty: this process's
+  std::string partition;      // empty: the cluster's default partition
+  std::string slurmConf;      // SLURM_CONF for sbatch/scontrol/scancel; empty: the environment's
+  std::string timeLimit;      // sbatch --time (e.g. "02:00:00"); empty: the partition's limit
   int cpusPerTask = 1;
   double pollInterval_s = 0.5;
   std::vector<std::string> extraSbatchArgs;
@@ -37,7 +38,8 @@ const char* toString(SlurmState s);
 
 struct SlurmJobStatus {
   SlurmState state = SlurmState::Unknown;
-  std::string rawState;  // JobState as scontrol prints it (PENDING, RUNNING, COMPLETED, TIMEOUT, ...)
+  std::string
+      rawState;  // JobState as scontrol prints it (PENDING, RUNNING, COMPLETED, TIMEOUT, ...)
   std::string exitCode;  // "0:0"
   std::string reason;
 };
@@ -54,11 +56,11 @@ class SlurmClient {
   explicit SlurmClient(SlurmConfig config);
 
   // sbatch of the script file; returns the job id. SlurmError carries sbatch's message.
-  std::string submit(const std::string& scriptPath, const std::string& jobName, const std::string& stdoutPath,
-                     const std::string& stderrPath) const;
+  std::string submit(const std::string& scriptPath, const std::string& jobName,
+                     const std::string& stdoutPath, const std::string& stderrPath) const;
   // sbatch --array=0-(tasks-1)%maxConcurrent; returns the array's job id.
-  std::string submitArray(const std::string& scriptPath, const std::string& jobName, int tasks, int maxConcurrent,
-                          const std::string& outputPattern) const;
+  std::string submitArray(const std::string& scriptPath, const std::string& jobName, int tasks,
+                          int maxConcurrent, const std::string& outputPattern) const;
   // scontrol show job; Unknown when Slurm no longer knows the job (purged after MinJobAge). For an
   // array: Pending/Running while any task is, else the state of its tasks.
   SlurmJobStatus status(const std::string& jobId) const;

@@ -51,7 +51,8 @@ AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
     : store_(store), metrics_(metrics), config_(config), limiter_(limiter), reloads_(reloads) {
   // The rules file is validated at start-up: a broken one is an InputError naming the field.
   if (!config_.rulesPath.empty() && std::filesystem::exists(config_.rulesPath))
-    rules_ = std::make_shared<const advisory::RuleSet>(advisory::RuleSet::fromFile(config_.rulesPath));
+    rules_ =
+        std::make_shared<const advisory::RuleSet>(advisory::RuleSet::fromFile(config_.rulesPath));
   // StreamAdvisories (method 2 of the service) is admitted here first: the token when every call
   // needs one, and the per-client limit of concurrent streams; then the telemetry reactor runs.
   MarkMethodCallback(
@@ -109,15 +110,20 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Predict(grpc::CallbackServerConte
                                                        v1::PredictResponse* resp) {
   RpcTimer timer(metrics_.predict);
   if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
-  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  if (pastDeadline(*ctx))
+    return finish(
+        ctx, timer,
+        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
   if (!req->has_point()) problems.add("point", "is required");
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
-  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  if (!problems.empty())
+    return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
   // The call keeps the model it started with, even if a reload swaps it meanwhile.
   const std::shared_ptr<const LoadedModel> model = store_.current();
   if (!model) return finish(ctx, timer, noModel());
-  return finish(ctx, timer, predictOn(*model, point, req->strict_envelope(), resp->mutable_prediction()));
+  return finish(ctx, timer,
+                predictOn(*model, point, req->strict_envelope(), resp->mutable_prediction()));
 }
 
 namespace {
@@ -162,8 +168,9 @@ advisory::RigLimits limitsOf(const v1::RecommendRequest& req, const OperatingPoi
     if (range == nullptr) {
       std::string message = "'";
       message.append(shorten(name, 64));
-      message.append("' is not controllable; one of rotary_speed_rpm, flow_rate_L_min, "
-                     "kinematic_viscosity_m2_s, density_kg_m3");
+      message.append(
+          "' is not controllable; one of rotary_speed_rpm, flow_rate_L_min, "
+          "kinematic_viscosity_m2_s, density_kg_m3");
       problems.add(path + ".setpoint", message);
       continue;
     }
@@ -183,8 +190,10 @@ std::vector<InputProblem> inRequestTerms(const std::vector<InputProblem>& proble
   std::vector<InputProblem> out;
   for (const InputProblem& p : problems) {
     std::string path = p.path;
-    if (path.rfind("current.", 0) == 0) path = "point." + path.substr(8);
-    else if (path.rfind("limits.", 0) == 0) path = "controllable(" + path.substr(7) + ")";
+    if (path.rfind("current.", 0) == 0)
+      path = "point." + path.substr(8);
+    else if (path.rfind("limits.", 0) == 0)
+      path = "controllable(" + path.substr(7) + ")";
     out.push_back({path, p.message});
   }
   return out;
@@ -204,14 +213,19 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
                                                          v1::RecommendResponse* resp) {
   RpcTimer timer(metrics_.recommend);
   if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
-  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  if (pastDeadline(*ctx))
+    return finish(
+        ctx, timer,
+        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
   advisory::RecommendRequest r;
   r.current = point;
   r.limits = limitsOf(*req, point, problems);
-  problems.requireRange("max_deviation_angle_deg", req->max_deviation_angle_deg(), 0.0, 180.0, "deg");
-  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  problems.requireRange("max_deviation_angle_deg", req->max_deviation_angle_deg(), 0.0, 180.0,
+                        "deg");
+  if (!problems.empty())
+    return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
   const auto model = store_.current();
   if (!model) return finish(ctx, timer, noModel());
   r.limits.maxAbsDeviationAngle_deg = req->max_deviation_angle_deg();
@@ -221,11 +235,13 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
   } catch (const InputError& e) {
     return finish(ctx, timer, invalidArgument(InputError(inRequestTerms(e.problems()))));
   } catch (const std::exception& e) {
-    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, std::string("recommendation failed: ") + e.what()});
+    return finish(ctx, timer,
+                  {grpc::StatusCode::INTERNAL, std::string("recommendation failed: ") + e.what()});
   }
   for (const Prediction* p : {&rec.currentPrediction, &rec.bestPrediction})
     if (const std::string bad = firstNonFinite(*p); !bad.empty())
-      return finish(ctx, timer, {grpc::StatusCode::INTERNAL, "the model produced a non-finite " + bad});
+      return finish(ctx, timer,
+                    {grpc::StatusCode::INTERNAL, "the model produced a non-finite " + bad});
   toProto(rec.currentPrediction, resp->mutable_current());
   std::string reason;
   for (const std::string& s : rec.reasons) {
@@ -262,11 +278,15 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
     v1::EstimateFrictionResponse* resp) {
   RpcTimer timer(metrics_.estimateFriction);
   if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
-  if (pastDeadline(*ctx)) return finish(ctx, timer, {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  if (pastDeadline(*ctx))
+    return finish(
+        ctx, timer,
+        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
   ProblemList problems;
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
   problems.requireRange("measured_torque_Nm", req->measured_torque_nm(), 0.0, 1e6, "N m");
-  if (!problems.empty()) return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
+  if (!problems.empty())
+    return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
   const auto model = store_.current();
   if (!model) return finish(ctx, timer, noModel());
   advisory::FrictionMeasurement m;
@@ -279,9 +299,12 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
   } catch (const InputError& err) {
     return finish(ctx, timer, invalidArgument(err));
   } catch (const std::exception& err) {
-    return finish(ctx, timer, {grpc::StatusCode::INTERNAL, std::string("friction estimate failed: ") + err.what()});
+    return finish(
+        ctx, timer,
+        {grpc::StatusCode::INTERNAL, std::string("friction estimate failed: ") + err.what()});
   }
-  if (!std::isfinite(e.frictionCoefficient) || !std::isfinite(e.lower95) || !std::isfinite(e.upper95))
+  if (!std::isfinite(e.frictionCoefficient) || !std::isfinite(e.lower95) ||
+      !std::isfinite(e.upper95))
     return finish(ctx, timer, {grpc::StatusCode::INTERNAL, "the friction estimate is not finite"});
   resp->mutable_friction_coefficient()->set_mean(e.frictionCoefficient);
   // 95 % interval -> 1 sigma (normal approximation).
@@ -315,9 +338,10 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::GetModel(grpc::CallbackServerCont
   const auto model = store_.current();
   if (!model) return finish(ctx, timer, noModel());
   if (!req->name().empty() && req->name() != model->info.name)
-    return finish(ctx, timer,
-                  {grpc::StatusCode::NOT_FOUND, "no model named '" + req->name().substr(0, 200) +
-                                                    "'; the active model is '" + model->info.name + "'"});
+    return finish(
+        ctx, timer,
+        {grpc::StatusCode::NOT_FOUND, "no model named '" + req->name().substr(0, 200) +
+                                          "'; the active model is '" + model->info.name + "'"});
   toProto(model->info, resp);
   resp->set_active(true);
   resp->set_loaded_at(model->loadedAt);
@@ -384,8 +408,8 @@ grpc::Status AdvisoryServiceImpl::reloadNow(const std::string& requested,
     resp->set_previous_version(before ? before->info.version : "");
     return grpc::Status::OK;
   } catch (const InputError& e) {
-    const bool json = e.problems().size() == 1 &&
-                      e.problems().front().message.rfind("not valid JSON", 0) == 0;
+    const bool json =
+        e.problems().size() == 1 && e.problems().front().message.rfind("not valid JSON", 0) == 0;
     return rejected(json ? "not valid JSON"
                          : "not a valid annulus model artifact: " +
                                std::to_string(e.problems().size()) + " problem(s)");
@@ -417,12 +441,12 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::ReloadModel(grpc::CallbackServerC
     }
     path = before->info.path;
   }
-  const bool posted = reloads_.post(
-      {[this, path, before, resp, done] { done(reloadNow(path, before, resp)); },
-       [done] {
-         done({grpc::StatusCode::UNAVAILABLE,
-               "the server is stopping; the model was not reloaded"});
-       }});
+  const bool posted =
+      reloads_.post({[this, path, before, resp, done] { done(reloadNow(path, before, resp)); },
+                     [done] {
+                       done({grpc::StatusCode::UNAVAILABLE,
+                             "the server is stopping; the model was not reloaded"});
+                     }});
   if (!posted)
     done({grpc::StatusCode::RESOURCE_EXHAUSTED, "other reloads are waiting; try again later"});
   return reactor;

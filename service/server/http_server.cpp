@@ -1,10 +1,9 @@
 #include "server/http_server.hpp"
 
 #include <CivetServer.h>
-#include <prometheus/text_serializer.h>
-
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <prometheus/text_serializer.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -41,7 +40,8 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
     prometheus::TextSerializer serializer;
     return serializer.Serialize(registry_->Collect());
   });
-  pageHandler_ = std::make_unique<Handler>("text/html; charset=utf-8", [] { return dashboardHtml(); });
+  pageHandler_ =
+      std::make_unique<Handler>("text/html; charset=utf-8", [] { return dashboardHtml(); });
   apiHandler_ = std::make_unique<Handler>("application/json", [this] { return history_.json(); });
   // Each worker serves one connection at a time, and a client that sends half a request holds
   // its worker until the read times out: enough workers that a few such clients leave the port
@@ -78,7 +78,8 @@ namespace {
 // flag; a connection wakes it at once, so that shutdown (and every test) does not wait 2 s.
 void knock(const std::string& address, int port) {
   std::string host = address.substr(0, address.rfind(':'));
-  if (host.empty() || host == "0.0.0.0" || host.find_first_not_of("0123456789.") != std::string::npos)
+  if (host.empty() || host == "0.0.0.0" ||
+      host.find_first_not_of("0123456789.") != std::string::npos)
     host = "127.0.0.1";
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) return;

@@ -33,7 +33,8 @@ struct Call {
 
 double percentile(std::vector<double>& v, double q) {
   if (v.empty()) return 0.0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+  const std::size_t k =
+      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -42,25 +43,20 @@ double percentile(std::vector<double>& v, double q) {
 
 std::string LoadResult::summary() const {
   char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "sent %llu ok %llu failed %llu rate %.0f/s latency ms p50 %.3f p99 %.3f p99.9 %.3f max %.3f",
-                static_cast<unsigned long long>(sent), static_cast<unsigned long long>(ok),
-                static_cast<unsigned long long>(failed), achievedRate_per_s, p50_ms, p99_ms,
-                p999_ms, max_ms);
+  std::snprintf(
+      buf, sizeof buf,
+      "sent %llu ok %llu failed %llu rate %.0f/s latency ms p50 %.3f p99 %.3f p99.9 %.3f max %.3f",
+      static_cast<unsigned long long>(sent), static_cast<unsigned long long>(ok),
+      static_cast<unsigned long long>(failed), achievedRate_per_s, p50_ms, p99_ms, p999_ms, max_ms);
   return buf;
 }
 
 std::string LoadResult::json() const {
-  return nlohmann::json{{"sent", sent},
-                        {"ok", ok},
-                        {"failed", failed},
-                        {"achieved_rate_per_s", achievedRate_per_s},
-                        {"p50_ms", p50_ms},
-                        {"p99_ms", p99_ms},
-                        {"p999_ms", p999_ms},
-                        {"max_ms", max_ms},
-                        {"mean_ms", mean_ms},
-                        {"first_error", firstError}}
+  return nlohmann::json{{"sent", sent},       {"ok", ok},
+                        {"failed", failed},   {"achieved_rate_per_s", achievedRate_per_s},
+                        {"p50_ms", p50_ms},   {"p99_ms", p99_ms},
+                        {"p999_ms", p999_ms}, {"max_ms", max_ms},
+                        {"mean_ms", mean_ms}, {"first_error", firstError}}
       .dump();
 }
 
@@ -74,7 +70,8 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
   }
   grpc::CompletionQueue cq;
   std::vector<double> latencies_ms;
-  const auto total = static_cast<std::uint64_t>(spec.rate_per_s * (spec.warmup_s + spec.duration_s));
+  const auto total =
+      static_cast<std::uint64_t>(spec.rate_per_s * (spec.warmup_s + spec.duration_s));
   latencies_ms.reserve(total);
   LoadResult result;
   std::atomic<std::uint64_t> outstanding{0};
@@ -84,7 +81,8 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
     bool ok = false;
     while (cq.Next(&tag, &ok)) {
       auto* call = static_cast<Call*>(tag);
-      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - call->scheduled).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(Clock::now() - call->scheduled).count();
       if (call->counted) {
         if (call->status.ok()) {
           ++result.ok;
@@ -92,7 +90,8 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
         } else {
           ++result.failed;
           if (result.firstError.empty())
-            result.firstError = std::to_string(call->status.error_code()) + " " + call->status.error_message();
+            result.firstError =
+                std::to_string(call->status.error_code()) + " " + call->status.error_message();
         }
       }
       delete call;
@@ -106,9 +105,11 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
   std::uniform_real_distribution<double> u(-spec.rpmSpread, spec.rpmSpread);
   const auto start = Clock::now();
   const auto period = std::chrono::duration<double>(1.0 / spec.rate_per_s);
-  const auto warmupEnd = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(spec.warmup_s));
+  const auto warmupEnd = start + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(spec.warmup_s));
   for (std::uint64_t i = 0; i < total; ++i) {
-    const auto when = start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(i));
+    const auto when =
+        start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(i));
     // No spinning: on a small machine the generator must leave the cores to the server.
     std::this_thread::sleep_until(when);
     auto* call = new Call;

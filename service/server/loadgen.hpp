@@ -14,13 +14,13 @@ struct LoadSpec {
   std::string target = "127.0.0.1:50051";
   double rate_per_s = 1000.0;
   double duration_s = 5.0;
-  double warmup_s = 0.5;      // sent but not counted
-  int channels = 2;           // separate HTTP/2 connections
-  double deadline_s = 1.0;    // per call
-  std::uint64_t seed = 1;     // operating points vary deterministically around `point`
-  OperatingPoint point;       // centre of the sampled points
-  double rpmSpread = 0.2;     // +- fraction of rotary speed
-  std::string token;          // bearer token sent with each call (a server with --auth all)
+  double warmup_s = 0.5;    // sent but not counted
+  int channels = 2;         // separate HTTP/2 connections
+  double deadline_s = 1.0;  // per call
+  std::uint64_t seed = 1;   // operating points vary deterministically around `point`
+  OperatingPoint point;     // centre of the sampled points
+  double rpmSpread = 0.2;   // +- fraction of rotary speed
+  std::string token;        // bearer token sent with each call (a server with --auth all)
 };
 
 struct LoadResult {

@@ -8,24 +8,42 @@ namespace {
 
 const char* codeName(grpc::StatusCode code) {
   switch (code) {
-    case grpc::StatusCode::OK: return "OK";
-    case grpc::StatusCode::CANCELLED: return "Canceled";
-    case grpc::StatusCode::UNKNOWN: return "Unknown";
-    case grpc::StatusCode::INVALID_ARGUMENT: return "InvalidArgument";
-    case grpc::StatusCode::DEADLINE_EXCEEDED: return "DeadlineExceeded";
-    case grpc::StatusCode::NOT_FOUND: return "NotFound";
-    case grpc::StatusCode::ALREADY_EXISTS: return "AlreadyExists";
-    case grpc::StatusCode::PERMISSION_DENIED: return "PermissionDenied";
-    case grpc::StatusCode::RESOURCE_EXHAUSTED: return "ResourceExhausted";
-    case grpc::StatusCode::FAILED_PRECONDITION: return "FailedPrecondition";
-    case grpc::StatusCode::ABORTED: return "Aborted";
-    case grpc::StatusCode::OUT_OF_RANGE: return "OutOfRange";
-    case grpc::StatusCode::UNIMPLEMENTED: return "Unimplemented";
-    case grpc::StatusCode::INTERNAL: return "Internal";
-    case grpc::StatusCode::UNAVAILABLE: return "Unavailable";
-    case grpc::StatusCode::DATA_LOSS: return "DataLoss";
-    case grpc::StatusCode::UNAUTHENTICATED: return "Unauthenticated";
-    default: return "Unknown";
+    case grpc::StatusCode::OK:
+      return "OK";
+    case grpc::StatusCode::CANCELLED:
+      return "Canceled";
+    case grpc::StatusCode::UNKNOWN:
+      return "Unknown";
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return "InvalidArgument";
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return "DeadlineExceeded";
+    case grpc::StatusCode::NOT_FOUND:
+      return "NotFound";
+    case grpc::StatusCode::ALREADY_EXISTS:
+      return "AlreadyExists";
+    case grpc::StatusCode::PERMISSION_DENIED:
+      return "PermissionDenied";
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "ResourceExhausted";
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return "FailedPrecondition";
+    case grpc::StatusCode::ABORTED:
+      return "Aborted";
+    case grpc::StatusCode::OUT_OF_RANGE:
+      return "OutOfRange";
+    case grpc::StatusCode::UNIMPLEMENTED:
+      return "Unimplemented";
+    case grpc::StatusCode::INTERNAL:
+      return "Internal";
+    case grpc::StatusCode::UNAVAILABLE:
+      return "Unavailable";
+    case grpc::StatusCode::DATA_LOSS:
+      return "DataLoss";
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return "Unauthenticated";
+    default:
+      return "Unknown";
   }
 }
 
@@ -34,14 +52,16 @@ const char* codeName(grpc::StatusCode code) {
 const prometheus::Histogram::BucketBoundaries& Metrics::latencyBuckets_s() {
   // 50 us .. 10 s: Predict lives in the first buckets, a reload or a stream in the last.
   static const prometheus::Histogram::BucketBoundaries b = {
-      0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01,
-      0.025,   0.05,   0.1,     0.25,   0.5,   1.0,    2.5,   5.0, 10.0};
+      0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
+      0.05,    0.1,    0.25,    0.5,    1.0,   2.5,    5.0,   10.0};
   return b;
 }
 
 MethodMetrics::MethodMetrics(Metrics& metrics, std::string service, std::string method,
                              std::string type)
-    : metrics_(metrics), service_(std::move(service)), method_(std::move(method)),
+    : metrics_(metrics),
+      service_(std::move(service)),
+      method_(std::move(method)),
       type_(std::move(type)) {
   const prometheus::Labels base = {
       {"grpc_service", service_}, {"grpc_method", method_}, {"grpc_type", type_}};
@@ -63,7 +83,9 @@ void MethodMetrics::handled(grpc::StatusCode code, double seconds) {
   } else {
     // Family::Add returns the existing series for known labels; at most 17 codes per method.
     metrics_.grpcHandled
-        .Add({{"grpc_service", service_}, {"grpc_method", method_}, {"grpc_type", type_},
+        .Add({{"grpc_service", service_},
+              {"grpc_method", method_},
+              {"grpc_type", type_},
               {"grpc_code", codeName(code)}})
         .Increment();
   }
@@ -77,13 +99,16 @@ Metrics::Metrics()
                       .Name("grpc_server_started_total")
                       .Help("Total number of RPCs started on the server.")
                       .Register(*registry_)),
-      grpcHandled(prometheus::BuildCounter()
-                      .Name("grpc_server_handled_total")
-                      .Help("Total number of RPCs completed on the server, regardless of success or failure.")
-                      .Register(*registry_)),
+      grpcHandled(
+          prometheus::BuildCounter()
+              .Name("grpc_server_handled_total")
+              .Help(
+                  "Total number of RPCs completed on the server, regardless of success or failure.")
+              .Register(*registry_)),
       grpcHandling(prometheus::BuildHistogram()
                        .Name("grpc_server_handling_seconds")
-                       .Help("Histogram of response latency (seconds) of gRPC that had been application-level handled by the server.")
+                       .Help("Histogram of response latency (seconds) of gRPC that had been "
+                             "application-level handled by the server.")
                        .Register(*registry_)),
       predictDuration(prometheus::BuildHistogram()
                           .Name("annulus_predict_duration_seconds")
@@ -93,10 +118,11 @@ Metrics::Metrics()
                       .Name("annulus_predictions_total")
                       .Help("Predictions answered (Predict and streamed advisories).")
                       .Register(*registry_)),
-      outOfEnvelope(prometheus::BuildCounter()
-                        .Name("annulus_out_of_envelope_total")
-                        .Help("Predictions whose operating point was outside the calibrated envelope.")
-                        .Register(*registry_)),
+      outOfEnvelope(
+          prometheus::BuildCounter()
+              .Name("annulus_out_of_envelope_total")
+              .Help("Predictions whose operating point was outside the calibrated envelope.")
+              .Register(*registry_)),
       resonanceRisk(prometheus::BuildCounter()
                         .Name("annulus_resonance_risk_total")
                         .Help("Predictions by lateral resonance risk level.")
@@ -156,9 +182,15 @@ void Metrics::recordPrediction(const Prediction& p, double seconds) {
   predictions_->Increment();
   if (!p.inEnvelope) outOfEnvelope_->Increment();
   switch (p.risk.level) {
-    case RiskLevel::Low: riskLow_->Increment(); break;
-    case RiskLevel::Moderate: riskModerate_->Increment(); break;
-    case RiskLevel::High: riskHigh_->Increment(); break;
+    case RiskLevel::Low:
+      riskLow_->Increment();
+      break;
+    case RiskLevel::Moderate:
+      riskModerate_->Increment();
+      break;
+    case RiskLevel::High:
+      riskHigh_->Increment();
+      break;
   }
 }
 
@@ -215,7 +247,8 @@ double quantileMs(const std::vector<double>& now, const std::vector<double>& bef
 
 DashboardHistory::Totals DashboardHistory::collect() const {
   Totals t;
-  t.time_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  t.time_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   t.latencyBucketCounts.assign(Metrics::latencyBuckets_s().size() + 1, 0.0);
   for (const prometheus::MetricFamily& f : registry_->Collect()) {
     for (const prometheus::ClientMetric& m : f.metric) {
@@ -233,8 +266,9 @@ DashboardHistory::Totals DashboardHistory::collect() const {
         t.outOfEnvelope += m.counter.value;
       } else if (f.name == "annulus_resonance_risk_total") {
         const std::string level = label(m, "level");
-        (level == "high" ? t.riskHigh : level == "moderate" ? t.riskModerate : t.riskLow) +=
-            m.counter.value;
+        (level == "high"       ? t.riskHigh
+         : level == "moderate" ? t.riskModerate
+                               : t.riskLow) += m.counter.value;
       } else if (f.name == "annulus_recomputations") {
         const std::string state = label(m, "state");
         if (state == "queued") t.recompQueued = m.gauge.value;
@@ -287,9 +321,8 @@ std::string DashboardHistory::json() const {
                  {"risk_high", last_.riskHigh}};
   auto& cols = j["series"];
   for (const char* k : {"t", "requests_per_s", "errors_per_s", "p50_ms", "p99_ms",
-                        "predictions_per_s", "out_of_envelope_per_s", "low_per_s",
-                        "moderate_per_s", "high_per_s", "recomputations_queued",
-                        "recomputations_running"})
+                        "predictions_per_s", "out_of_envelope_per_s", "low_per_s", "moderate_per_s",
+                        "high_per_s", "recomputations_queued", "recomputations_running"})
     cols[k] = nlohmann::json::array();
   for (const Sample& s : samples_) {
     cols["t"].push_back(s.time_s);

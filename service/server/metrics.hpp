@@ -47,7 +47,8 @@ class RpcTimer {
     m_.started();
   }
   void finish(const grpc::Status& status) {
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     m_.handled(status.error_code(), s);
   }
   RpcTimer(const RpcTimer&) = delete;
@@ -120,8 +121,8 @@ class DashboardHistory {
  public:
   explicit DashboardHistory(std::shared_ptr<prometheus::Registry> registry,
                             std::size_t capacity = 600);
-  void sample();                 // take one sample now (the http server's thread calls it)
-  std::string json() const;      // the history as JSON
+  void sample();             // take one sample now (the http server's thread calls it)
+  std::string json() const;  // the history as JSON
 
  private:
   struct Totals {

@@ -3,12 +3,9 @@
 // directory, bounded queue, worker pool, cancellation, restart recovery).
 #include "server/recomputation_service.hpp"
 
-#include "annulus/core/error.hpp"
-#include "annulus/run/checkpoint.hpp"
-#include <cstdio>
-
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,11 +13,13 @@
 #include <thread>
 
 #include "annulus/advisory/prediction_json.hpp"
+#include "annulus/core/error.hpp"
 #include "annulus/coupling/run_cost.hpp"
 #include "annulus/coupling/simulation.hpp"
 #include "annulus/io/atomic_file.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/run/checkpoint.hpp"
 #include "annulus/scenario/scenario_json.hpp"
 #include "server/client_limits.hpp"
 #include "server/validation.hpp"
@@ -51,11 +50,16 @@ std::string iso(std::int64_t ms) {
 
 v1::RecomputationState toProtoState(jobs::JobState s) {
   switch (s) {
-    case jobs::JobState::Queued: return v1::RECOMPUTATION_STATE_QUEUED;
-    case jobs::JobState::Running: return v1::RECOMPUTATION_STATE_RUNNING;
-    case jobs::JobState::Succeeded: return v1::RECOMPUTATION_STATE_SUCCEEDED;
-    case jobs::JobState::Failed: return v1::RECOMPUTATION_STATE_FAILED;
-    case jobs::JobState::Cancelled: return v1::RECOMPUTATION_STATE_CANCELLED;
+    case jobs::JobState::Queued:
+      return v1::RECOMPUTATION_STATE_QUEUED;
+    case jobs::JobState::Running:
+      return v1::RECOMPUTATION_STATE_RUNNING;
+    case jobs::JobState::Succeeded:
+      return v1::RECOMPUTATION_STATE_SUCCEEDED;
+    case jobs::JobState::Failed:
+      return v1::RECOMPUTATION_STATE_FAILED;
+    case jobs::JobState::Cancelled:
+      return v1::RECOMPUTATION_STATE_CANCELLED;
   }
   return v1::RECOMPUTATION_STATE_UNSPECIFIED;
 }
@@ -141,8 +145,8 @@ Fidelity parseFidelity(const std::string& v, ProblemList& pl) {
 RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, ModelStore& models,
                                                    Metrics& metrics, ClientLimiter& limiter)
     : config_(config), models_(models), metrics_(metrics), limiter_(limiter) {
-  store_ = std::make_unique<jobs::JobStore>((config_.dataDir.empty() ? std::string("./var") : config_.dataDir) +
-                                            "/recomputations.db");
+  store_ = std::make_unique<jobs::JobStore>(
+      (config_.dataDir.empty() ? std::string("./var") : config_.dataDir) + "/recomputations.db");
   jobs::QueueOptions qo;
   qo.workers = std::max(1, config_.recomputationWorkers);
   qo.capacity = std::max(1, config_.recomputationQueueCapacity);
@@ -156,12 +160,12 @@ RecomputationServiceImpl::RecomputationServiceImpl(const ServerConfig& config, M
   };
   if (config_.recomputationExecutor == "slurm") {
     jobs::SlurmConfig sc = config_.slurm;
-    if (sc.sharedDir.empty()) sc.sharedDir = (config_.dataDir.empty() ? std::string("./var") : config_.dataDir) + "/slurm";
+    if (sc.sharedDir.empty())
+      sc.sharedDir = (config_.dataDir.empty() ? std::string("./var") : config_.dataDir) + "/slurm";
     slurm_ = std::make_unique<jobs::SlurmClient>(sc);
   }
-  queue_ = std::make_unique<jobs::JobQueue>(*store_, [this](const jobs::JobRecord& j, jobs::JobContext& ctx) {
-    return run(j, ctx);
-  }, qo);
+  queue_ = std::make_unique<jobs::JobQueue>(
+      *store_, [this](const jobs::JobRecord& j, jobs::JobContext& ctx) { return run(j, ctx); }, qo);
   // The duration series exist from the start (zero counts), one per terminal state.
   for (jobs::JobState st :
        {jobs::JobState::Succeeded, jobs::JobState::Failed, jobs::JobState::Cancelled})
@@ -183,8 +187,9 @@ void RecomputationServiceImpl::shutdown() {
 }
 
 void RecomputationServiceImpl::refreshGauges() {
-  for (jobs::JobState s : {jobs::JobState::Queued, jobs::JobState::Running, jobs::JobState::Succeeded,
-                           jobs::JobState::Failed, jobs::JobState::Cancelled})
+  for (jobs::JobState s :
+       {jobs::JobState::Queued, jobs::JobState::Running, jobs::JobState::Succeeded,
+        jobs::JobState::Failed, jobs::JobState::Cancelled})
     metrics_.recomputations.Add({{"state", stateLabel(s)}}).Set(store_->count(s));
 }
 
@@ -202,11 +207,12 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
       summary = nlohmann::json::parse(runLocally(job, ctx, applyFidelity(s, fidelity), fluidModel));
       summary["executor"] = {{"kind", "local"}};
     }
-    // The model's prediction at the same point, beside the run, so the caller sees how far off it was.
+    // The model's prediction at the same point, beside the run, so the caller sees how far off it
+    // was.
     if (auto m = models_.current(); m && s.fluid) {
       try {
-        summary["model_prediction_at_point"] =
-            nlohmann::json::parse(predictionToJsonText(m->advisor->predict(rom::operatingPointOf(s))));
+        summary["model_prediction_at_point"] = nlohmann::json::parse(
+            predictionToJsonText(m->advisor->predict(rom::operatingPointOf(s))));
         summary["model_prediction_at_point"]["model"] = m->info.name + "@" + m->info.version;
       } catch (const std::exception& e) {
         summary["model_prediction_at_point"] = {{"error", e.what()}};
@@ -219,16 +225,18 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
 }
 
 std::filesystem::path RecomputationServiceImpl::localRunDir(const std::string& id) const {
-  return std::filesystem::path(config_.dataDir.empty() ? std::string("./var") : config_.dataDir) / "recomputations" / id;
+  return std::filesystem::path(config_.dataDir.empty() ? std::string("./var") : config_.dataDir) /
+         "recomputations" / id;
 }
 
-std::string RecomputationServiceImpl::runLocally(const jobs::JobRecord& job, jobs::JobContext& ctx, const Scenario& s,
-                                                 const std::string& fluidModel) {
+std::string RecomputationServiceImpl::runLocally(const jobs::JobRecord& job, jobs::JobContext& ctx,
+                                                 const Scenario& s, const std::string& fluidModel) {
   SimulationOptions o;
   o.coupling = fluidCouplingFromString(fluidModel).value_or(FluidCoupling::TwoWay);
   o.cancelled = ctx.cancelled;
-  o.threads = config_.recomputationThreads > 0 ? config_.recomputationThreads
-                                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+  o.threads = config_.recomputationThreads > 0
+                  ? config_.recomputationThreads
+                  : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
   // Checkpoints by wall time; a later attempt (a restart, a kill -9) continues from the newest.
   o.outDir = localRunDir(job.id).string();
   o.checkpointWall_s = config_.recomputationCheckpointWall_s;
@@ -251,7 +259,8 @@ std::string RecomputationServiceImpl::runLocally(const jobs::JobRecord& job, job
     } catch (const InputError& e) {
       if (!o.resume) throw;
       // A checkpoint of another engine version or scenario: the run starts again.
-      std::fprintf(stderr, "annulus serve: recomputation %s starts again: %s\n", job.id.c_str(), e.what());
+      std::fprintf(stderr, "annulus serve: recomputation %s starts again: %s\n", job.id.c_str(),
+                   e.what());
       run::removeCheckpoints(o.outDir);
       o.resume = false;
       summary = nlohmann::json::parse(runSimulation(s, o));
@@ -281,7 +290,8 @@ bool parseProgressLine(const std::string& text, double& t, double& fraction, dou
   if (at == std::string::npos) return false;
   const std::string line = text.substr(at);
   const auto open = line.find('('), pct = line.find("%)"), e = line.find("ETA ");
-  if (open == std::string::npos || pct == std::string::npos || e == std::string::npos || pct < open) return false;
+  if (open == std::string::npos || pct == std::string::npos || e == std::string::npos || pct < open)
+    return false;
   try {
     t = std::stod(line.substr(14));
     fraction = std::stod(line.substr(open + 1, pct - open - 1)) / 100.0;
@@ -295,7 +305,8 @@ bool parseProgressLine(const std::string& text, double& t, double& fraction, dou
 }  // namespace
 
 std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
-                                                 const std::string& fidelity, const std::string& fluidModel) {
+                                                 const std::string& fidelity,
+                                                 const std::string& fluidModel) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(slurm_->config().sharedDir) / "recomputations" / job.id;
   fs::create_directories(dir);
@@ -307,8 +318,10 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
   if (fs::exists(idFile)) {
     const std::string previous = readText(idFile);
     const jobs::SlurmJobStatus st = slurm_->status(previous);
-    if (st.state == jobs::SlurmState::Pending || st.state == jobs::SlurmState::Running) slurmId = previous;
-    else if ((st.state == jobs::SlurmState::Completed || st.state == jobs::SlurmState::Unknown) && fs::exists(summaryFile))
+    if (st.state == jobs::SlurmState::Pending || st.state == jobs::SlurmState::Running)
+      slurmId = previous;
+    else if ((st.state == jobs::SlurmState::Completed || st.state == jobs::SlurmState::Unknown) &&
+             fs::exists(summaryFile))
       slurmId = previous;
   }
   if (slurmId.empty()) {
@@ -316,9 +329,10 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
     io::writeFileAtomically(
         dir / "scenario.yaml",
         nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
-    jobs::writeJobScript((dir / "job.sh").string(),
-                         {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
-                          (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel});
+    jobs::writeJobScript(
+        (dir / "job.sh").string(),
+        {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
+         (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel});
     slurmId = slurm_->submit((dir / "job.sh").string(), "annulus-recomputation-" + job.id,
                              (dir / "stdout.txt").string(), errFile.string());
     io::writeFileAtomically(idFile, slurmId);
@@ -333,13 +347,15 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
         slurm_->cancel(slurmId);
         throw std::runtime_error("cancelled; scancel " + slurmId);
       }
-      throw std::runtime_error("the server is stopping; Slurm job " + slurmId + " keeps running and is re-attached at restart");
+      throw std::runtime_error("the server is stopping; Slurm job " + slurmId +
+                               " keeps running and is re-attached at restart");
     }
     const jobs::SlurmJobStatus st = slurm_->status(slurmId);
-    if (st.state == jobs::SlurmState::Completed || (st.state == jobs::SlurmState::Unknown && fs::exists(summaryFile))) {
+    if (st.state == jobs::SlurmState::Completed ||
+        (st.state == jobs::SlurmState::Unknown && fs::exists(summaryFile))) {
       if (!fs::exists(summaryFile))
-        throw std::runtime_error("Slurm job " + slurmId + " completed without writing " + summaryFile.string() + ": " +
-                                 jobs::fileTail(errFile.string()));
+        throw std::runtime_error("Slurm job " + slurmId + " completed without writing " +
+                                 summaryFile.string() + ": " + jobs::fileTail(errFile.string()));
       nlohmann::json summary = nlohmann::json::parse(readText(summaryFile));
       summary["executor"] = executor;
       return summary.dump();
@@ -347,13 +363,15 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
     if (st.state != jobs::SlurmState::Pending && st.state != jobs::SlurmState::Running) {
       const std::string why = jobs::fileTail(errFile.string());
       throw std::runtime_error("Slurm job " + slurmId + " " +
-                               (st.state == jobs::SlurmState::Unknown ? "vanished (" + st.reason + ")"
-                                                                      : "ended " + st.rawState + " (exit " + st.exitCode + ")") +
+                               (st.state == jobs::SlurmState::Unknown
+                                    ? "vanished (" + st.reason + ")"
+                                    : "ended " + st.rawState + " (exit " + st.exitCode + ")") +
                                (why.empty() ? "" : ": " + why));
     }
     if (st.state == jobs::SlurmState::Running) {
       double t = 0, frac = 0, eta = 0;
-      if (parseProgressLine(jobs::fileTail(errFile.string(), 400), t, frac, eta) && frac != lastProgress) {
+      if (parseProgressLine(jobs::fileTail(errFile.string(), 400), t, frac, eta) &&
+          frac != lastProgress) {
         lastProgress = frac;
         ctx.progress(frac, eta, nlohmann::json({{"executor", executor}, {"time_s", t}}).dump());
       }
@@ -363,12 +381,13 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
 }
 
 grpc::Status RecomputationServiceImpl::authorize(const grpc::CallbackServerContext& ctx,
-                                                bool mutating) const {
+                                                 bool mutating) const {
   return authorizeCall(ctx, config_.auth, config_.bearerToken, mutating);
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
-    grpc::CallbackServerContext* ctx, const v1::SubmitRecomputationRequest* req, v1::Recomputation* resp) {
+    grpc::CallbackServerContext* ctx, const v1::SubmitRecomputationRequest* req,
+    v1::Recomputation* resp) {
   RpcTimer timer(metrics_.submitRecomputation);
   if (grpc::Status auth = authorize(*ctx, true); !auth.ok()) return finish(ctx, timer, auth);
   try {
@@ -380,9 +399,9 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
     } else {
       const auto m = models_.current();
       if (!m)
-        return finish(ctx, timer,
-                      {grpc::StatusCode::FAILED_PRECONDITION,
-                       "no model loaded: give scenario_yaml"});
+        return finish(
+            ctx, timer,
+            {grpc::StatusCode::FAILED_PRECONDITION, "no model loaded: give scenario_yaml"});
       if (!r.has_point()) pl.add("recomputation.point", "give an operating point or scenario_yaml");
       const OperatingPoint p = toOperatingPoint(r.point(), "recomputation.point.", pl);
       pl.throwIfAny();
@@ -390,8 +409,7 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
     }
     const Fidelity f = parseFidelity(r.fidelity(), pl);
     const std::string fluidModel = r.fluid_model().empty() ? "two-way" : r.fluid_model();
-    if (!fluidCouplingFromString(fluidModel))
-    {
+    if (!fluidCouplingFromString(fluidModel)) {
       std::string msg = "'";
       msg.append(shorten(fluidModel, 64)).append("' is not one of ").append(fluidCouplingNames());
       pl.add("recomputation.fluid_model", std::move(msg));
@@ -400,8 +418,10 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
     if (req->request_id().size() > 200) pl.add("request_id", "longer than 200 characters");
     pl.throwIfAny();
     // The resolved scenario as JSON text (JSON is YAML, and the loader reads it back unchanged).
-    const std::string yaml = !r.scenario_yaml().empty() ? r.scenario_yaml() : scenarioToJsonText(s, false);
-    nlohmann::json spec = {{"scenario_yaml", yaml}, {"fidelity", toString(f)}, {"fluid_model", fluidModel}};
+    const std::string yaml =
+        !r.scenario_yaml().empty() ? r.scenario_yaml() : scenarioToJsonText(s, false);
+    nlohmann::json spec = {
+        {"scenario_yaml", yaml}, {"fidelity", toString(f)}, {"fluid_model", fluidModel}};
     if (s.fluid) spec["point"] = pointToJson(rom::operatingPointOf(s));
     bool created = false;
     const jobs::JobRecord rec = queue_->submit(spec.dump(), req->request_id(), &created);
@@ -416,7 +436,8 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::SubmitRecomputation(
   }
 }
 
-std::optional<jobs::JobRecord> RecomputationServiceImpl::find(const std::string& name, grpc::Status& status) const {
+std::optional<jobs::JobRecord> RecomputationServiceImpl::find(const std::string& name,
+                                                              grpc::Status& status) const {
   if (name.rfind(kPrefix, 0) != 0) {
     status = {grpc::StatusCode::INVALID_ARGUMENT,
               "name '" + shorten(name, 120) + "' is not of the form recomputations/{id}"};
@@ -429,7 +450,8 @@ std::optional<jobs::JobRecord> RecomputationServiceImpl::find(const std::string&
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::GetRecomputation(
-    grpc::CallbackServerContext* ctx, const v1::GetRecomputationRequest* req, v1::Recomputation* resp) {
+    grpc::CallbackServerContext* ctx, const v1::GetRecomputationRequest* req,
+    v1::Recomputation* resp) {
   RpcTimer timer(metrics_.getRecomputation);
   if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   grpc::Status st;
@@ -440,25 +462,38 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::GetRecomputation(
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::ListRecomputations(
-    grpc::CallbackServerContext* ctx, const v1::ListRecomputationsRequest* req, v1::ListRecomputationsResponse* resp) {
+    grpc::CallbackServerContext* ctx, const v1::ListRecomputationsRequest* req,
+    v1::ListRecomputationsResponse* resp) {
   RpcTimer timer(metrics_.listRecomputations);
   if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
   if (req->page_size() < 0 || req->page_size() > 1000)
     return finish(ctx, timer, {grpc::StatusCode::INVALID_ARGUMENT, "page_size: allowed 0..1000"});
   std::optional<jobs::JobState> filter;
   switch (req->state()) {
-    case v1::RECOMPUTATION_STATE_UNSPECIFIED: break;
-    case v1::RECOMPUTATION_STATE_QUEUED: filter = jobs::JobState::Queued; break;
-    case v1::RECOMPUTATION_STATE_RUNNING: filter = jobs::JobState::Running; break;
-    case v1::RECOMPUTATION_STATE_SUCCEEDED: filter = jobs::JobState::Succeeded; break;
-    case v1::RECOMPUTATION_STATE_FAILED: filter = jobs::JobState::Failed; break;
-    case v1::RECOMPUTATION_STATE_CANCELLED: filter = jobs::JobState::Cancelled; break;
+    case v1::RECOMPUTATION_STATE_UNSPECIFIED:
+      break;
+    case v1::RECOMPUTATION_STATE_QUEUED:
+      filter = jobs::JobState::Queued;
+      break;
+    case v1::RECOMPUTATION_STATE_RUNNING:
+      filter = jobs::JobState::Running;
+      break;
+    case v1::RECOMPUTATION_STATE_SUCCEEDED:
+      filter = jobs::JobState::Succeeded;
+      break;
+    case v1::RECOMPUTATION_STATE_FAILED:
+      filter = jobs::JobState::Failed;
+      break;
+    case v1::RECOMPUTATION_STATE_CANCELLED:
+      filter = jobs::JobState::Cancelled;
+      break;
     default:
       return finish(ctx, timer, {grpc::StatusCode::INVALID_ARGUMENT, "state: unknown value"});
   }
   try {
     std::string next;
-    for (const auto& r : store_->list(filter, req->page_size() == 0 ? 100 : req->page_size(), req->page_token(), &next))
+    for (const auto& r : store_->list(filter, req->page_size() == 0 ? 100 : req->page_size(),
+                                      req->page_token(), &next))
       toProto(r, resp->add_recomputations());
     resp->set_next_page_token(next);
     return finish(ctx, timer, grpc::Status::OK);
@@ -468,7 +503,8 @@ grpc::ServerUnaryReactor* RecomputationServiceImpl::ListRecomputations(
 }
 
 grpc::ServerUnaryReactor* RecomputationServiceImpl::CancelRecomputation(
-    grpc::CallbackServerContext* ctx, const v1::CancelRecomputationRequest* req, v1::Recomputation* resp) {
+    grpc::CallbackServerContext* ctx, const v1::CancelRecomputationRequest* req,
+    v1::Recomputation* resp) {
   RpcTimer timer(metrics_.cancelRecomputation);
   if (grpc::Status auth = authorize(*ctx, true); !auth.ok()) return finish(ctx, timer, auth);
   grpc::Status st;

@@ -2,11 +2,11 @@
 #include <atomic>
 #include <filesystem>
 // annulus.v1.RecomputationService (proto/annulus/v1/recomputation.proto) on this server.
-#include "annulus/v1/recomputation.grpc.pb.h"
 #include <memory>
 #include <optional>
 
 #include "annulus/scenario/scenario.hpp"
+#include "annulus/v1/recomputation.grpc.pb.h"
 #include "jobs/job_queue.hpp"
 #include "jobs/job_store.hpp"
 #include "server/metrics.hpp"
@@ -52,8 +52,8 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
   std::string runLocally(const jobs::JobRecord& job, jobs::JobContext& ctx, const Scenario& s,
                          const std::string& fluidModel);
   std::filesystem::path localRunDir(const std::string& id) const;
-  std::string runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx, const std::string& fidelity,
-                         const std::string& fluidModel);
+  std::string runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
+                         const std::string& fidelity, const std::string& fluidModel);
   std::optional<jobs::JobRecord> find(const std::string& name, grpc::Status& status) const;
   void refreshGauges();
   const ServerConfig& config_;

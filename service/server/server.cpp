@@ -15,9 +15,9 @@
 #include "server/client_limits.hpp"
 #include "server/http_server.hpp"
 #include "server/interceptors.hpp"
-#include "server/reload_worker.hpp"
-#include "server/recomputation_service.hpp"
 #include "server/metrics.hpp"
+#include "server/recomputation_service.hpp"
+#include "server/reload_worker.hpp"
 #include "server/wits0_adapter.hpp"
 
 namespace annulus::server {
@@ -43,9 +43,12 @@ bool readAccessKey(const std::string& key, const YAML::Node& value, ServerConfig
       problems.add(key, "must be a string");
       return true;
     }
-    if (key == "models_dir") c.modelsDir = text;
-    else if (const auto m = authModeFromString(text)) c.auth = *m;
-    else problems.add(key, "'" + text + "' is not one of none | mutating | all");
+    if (key == "models_dir")
+      c.modelsDir = text;
+    else if (const auto m = authModeFromString(text))
+      c.auth = *m;
+    else
+      problems.add(key, "'" + text + "' is not one of none | mutating | all");
     return true;
   }
   if (key != "max_model_bytes" && key != "max_streams_per_client" &&
@@ -55,7 +58,8 @@ bool readAccessKey(const std::string& key, const YAML::Node& value, ServerConfig
     const long long v = value.as<long long>();
     const long long hi = key == "max_model_bytes" ? (1ll << 30) : 100000;
     if (v < 1 || v > hi) {
-      problems.add(key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
+      problems.add(key,
+                   "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
     } else if (key == "max_model_bytes") {
       c.maxModelBytes = static_cast<std::size_t>(v);
     } else {
@@ -91,12 +95,18 @@ ServerConfig loadServerConfig(const std::string& path) {
   };
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    if (key == "listen") str(key, c.listenAddress);
-    else if (key == "metrics") str(key, c.metricsAddress);
-    else if (key == "model") str(key, c.modelPath);
-    else if (key == "data_dir") str(key, c.dataDir);
-    else if (key == "tls_cert") str(key, c.tlsCertPath);
-    else if (key == "tls_key") str(key, c.tlsKeyPath);
+    if (key == "listen")
+      str(key, c.listenAddress);
+    else if (key == "metrics")
+      str(key, c.metricsAddress);
+    else if (key == "model")
+      str(key, c.modelPath);
+    else if (key == "data_dir")
+      str(key, c.dataDir);
+    else if (key == "tls_cert")
+      str(key, c.tlsCertPath);
+    else if (key == "tls_key")
+      str(key, c.tlsKeyPath);
     else if (key == "token_file") {
       std::string tokenFile;
       str(key, tokenFile);
@@ -112,16 +122,20 @@ ServerConfig loadServerConfig(const std::string& path) {
     } else if (key == "max_message_bytes") {
       try {
         const long long v = kv.second.as<long long>();
-        if (v < 1024 || v > (64ll << 20)) problems.add(key, "must be in [1024, 67108864] bytes");
-        else c.maxMessageBytes = static_cast<int>(v);
+        if (v < 1024 || v > (64ll << 20))
+          problems.add(key, "must be in [1024, 67108864] bytes");
+        else
+          c.maxMessageBytes = static_cast<int>(v);
       } catch (const YAML::Exception&) {
         problems.add(key, "must be an integer number of bytes");
       }
     } else if (key == "recomputation_checkpoint_wall_s") {
       try {
         const double v = kv.second.as<double>();
-        if (!(v >= 0.001 && v <= 1e6)) problems.add(key, "value " + std::to_string(v) + " must be in [0.001, 1e6] s");
-        else c.recomputationCheckpointWall_s = v;
+        if (!(v >= 0.001 && v <= 1e6))
+          problems.add(key, "value " + std::to_string(v) + " must be in [0.001, 1e6] s");
+        else
+          c.recomputationCheckpointWall_s = v;
       } catch (const YAML::Exception&) {
         problems.add(key, "must be a number of seconds");
       }
@@ -129,9 +143,13 @@ ServerConfig loadServerConfig(const std::string& path) {
       try {
         const long long v = kv.second.as<long long>();
         const long long hi = key == "recomputation_niceness" ? 19 : 1024;
-        if (v < 0 || v > hi) problems.add(key, "value " + std::to_string(v) + " must be in [0, " + std::to_string(hi) + "]");
-        else if (key == "recomputation_threads") c.recomputationThreads = static_cast<int>(v);
-        else c.recomputationNiceness = static_cast<int>(v);
+        if (v < 0 || v > hi)
+          problems.add(
+              key, "value " + std::to_string(v) + " must be in [0, " + std::to_string(hi) + "]");
+        else if (key == "recomputation_threads")
+          c.recomputationThreads = static_cast<int>(v);
+        else
+          c.recomputationNiceness = static_cast<int>(v);
       } catch (const YAML::Exception&) {
         problems.add(key, "must be an integer");
       }
@@ -140,10 +158,15 @@ ServerConfig loadServerConfig(const std::string& path) {
       try {
         const long long v = kv.second.as<long long>();
         const long long hi = key == "recomputation_queue_capacity" ? 10000 : 64;
-        if (v < 1 || v > hi) problems.add(key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
-        else if (key == "recomputation_workers") c.recomputationWorkers = static_cast<int>(v);
-        else if (key == "recomputation_queue_capacity") c.recomputationQueueCapacity = static_cast<int>(v);
-        else c.slurm.cpusPerTask = static_cast<int>(v);
+        if (v < 1 || v > hi)
+          problems.add(
+              key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
+        else if (key == "recomputation_workers")
+          c.recomputationWorkers = static_cast<int>(v);
+        else if (key == "recomputation_queue_capacity")
+          c.recomputationQueueCapacity = static_cast<int>(v);
+        else
+          c.slurm.cpusPerTask = static_cast<int>(v);
       } catch (const YAML::Exception&) {
         problems.add(key, "must be an integer");
       }
@@ -151,11 +174,16 @@ ServerConfig loadServerConfig(const std::string& path) {
       str(key, c.recomputationExecutor);
       if (c.recomputationExecutor != "local" && c.recomputationExecutor != "slurm")
         problems.add(key, "'" + c.recomputationExecutor + "' is not one of local | slurm");
-    } else if (key == "slurm_shared_dir") str(key, c.slurm.sharedDir);
-    else if (key == "slurm_partition") str(key, c.slurm.partition);
-    else if (key == "slurm_conf") str(key, c.slurm.slurmConf);
-    else if (key == "slurm_time_limit") str(key, c.slurm.timeLimit);
-    else if (key == "slurm_annulus_binary") str(key, c.slurm.annulusBinary);
+    } else if (key == "slurm_shared_dir")
+      str(key, c.slurm.sharedDir);
+    else if (key == "slurm_partition")
+      str(key, c.slurm.partition);
+    else if (key == "slurm_conf")
+      str(key, c.slurm.slurmConf);
+    else if (key == "slurm_time_limit")
+      str(key, c.slurm.timeLimit);
+    else if (key == "slurm_annulus_binary")
+      str(key, c.slurm.annulusBinary);
     else if (key == "slurm_poll_interval_s") {
       try {
         c.slurm.pollInterval_s = kv.second.as<double>();
@@ -165,14 +193,15 @@ ServerConfig loadServerConfig(const std::string& path) {
     } else if (key == "wits0") {
       c.wits0 = parseWits0Config(kv.second, problems);
     } else {
-      problems.add(key, "unknown key; known: listen, metrics, model, data_dir, token_file, auth, "
-                        "models_dir, max_model_bytes, max_streams_per_client, "
-                        "max_watches_per_client, max_watches, "
-                        "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
-                        "recomputation_queue_capacity, recomputation_threads, recomputation_niceness, "
-                        "recomputation_executor, slurm_shared_dir, "
-                        "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
-                        "slurm_cpus_per_task, slurm_poll_interval_s, wits0");
+      problems.add(key,
+                   "unknown key; known: listen, metrics, model, data_dir, token_file, auth, "
+                   "models_dir, max_model_bytes, max_streams_per_client, "
+                   "max_watches_per_client, max_watches, "
+                   "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
+                   "recomputation_queue_capacity, recomputation_threads, recomputation_niceness, "
+                   "recomputation_executor, slurm_shared_dir, "
+                   "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
+                   "slurm_cpus_per_task, slurm_poll_interval_s, wits0");
     }
   }
   problems.throwIfAny();
@@ -287,7 +316,8 @@ void Server::shutdown(std::chrono::milliseconds drain) {
     const auto until = std::chrono::steady_clock::now() + drain;
     while (metrics_->inFlight() > 0 && std::chrono::steady_clock::now() < until)
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    server_->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(drain.count() > 0 ? 100 : 0));
+    server_->Shutdown(std::chrono::system_clock::now() +
+                      std::chrono::milliseconds(drain.count() > 0 ? 100 : 0));
     server_->Wait();
   }
   http_.reset();

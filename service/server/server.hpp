@@ -31,30 +31,30 @@ struct ServerConfig {
   std::string dataDir = "./var";                  // remembers the active model across restarts
   // Empty with auth != none: read from dataDir/token, or created there (mode 0600) on first start.
   std::string bearerToken;
-  AuthMode auth = AuthMode::Mutating;             // none | mutating | all (see server/auth.hpp)
+  AuthMode auth = AuthMode::Mutating;  // none | mutating | all (see server/auth.hpp)
   // ReloadModel reads only regular files under this directory, of at most maxModelBytes.
   // Empty: the directory of the start-up model, or dataDir/models without one.
   std::string modelsDir;
   std::size_t maxModelBytes = 16u << 20;
-  int maxStreamsPerClient = 8;                    // concurrent StreamAdvisories per client address
-  int maxWatchesPerClient = 16;                   // concurrent WatchRecomputation per client
-  int maxWatches = 256;                           // concurrent WatchRecomputation in all
-  std::string tlsCertPath;                        // PEM; with tlsKeyPath enables TLS
+  int maxStreamsPerClient = 8;   // concurrent StreamAdvisories per client address
+  int maxWatchesPerClient = 16;  // concurrent WatchRecomputation per client
+  int maxWatches = 256;          // concurrent WatchRecomputation in all
+  std::string tlsCertPath;       // PEM; with tlsKeyPath enables TLS
   std::string tlsKeyPath;
-  int maxMessageBytes = 1 << 20;                  // per message, both directions
+  int maxMessageBytes = 1 << 20;  // per message, both directions
   double dashboardSamplePeriod_s = 1.0;
-  int recomputationWorkers = 1;                   // full runs at a time
+  int recomputationWorkers = 1;  // full runs at a time
   // The study's field strategies; the default is used when it exists (run from the repo root).
   std::string rulesPath = "models/advisory/field-strategies.yaml";
-  int recomputationQueueCapacity = 16;            // queued runs; more -> RESOURCE_EXHAUSTED
-  int recomputationThreads = 0;                   // solver threads per run; 0 = all cores but one
-  int recomputationNiceness = 10;                 // nice of the recomputation threads (0..19)
+  int recomputationQueueCapacity = 16;  // queued runs; more -> RESOURCE_EXHAUSTED
+  int recomputationThreads = 0;         // solver threads per run; 0 = all cores but one
+  int recomputationNiceness = 10;       // nice of the recomputation threads (0..19)
   // Local recomputations checkpoint every this many seconds of wall time into
   // DATA/recomputations/ID/checkpoint/ and resume from there after a restart (docs/checkpoints.md).
   double recomputationCheckpointWall_s = 60.0;
-  std::string recomputationExecutor = "local";    // local | slurm (sbatch of `annulus simulate`)
-  jobs::SlurmConfig slurm;                        // with executor slurm; sharedDir empty: dataDir/slurm
-  Wits0Config wits0;                              // off unless the config file has `wits0:`
+  std::string recomputationExecutor = "local";  // local | slurm (sbatch of `annulus simulate`)
+  jobs::SlurmConfig slurm;  // with executor slurm; sharedDir empty: dataDir/slurm
+  Wits0Config wits0;        // off unless the config file has `wits0:`
 };
 
 // Reads the config file (YAML, keys as in deploy/annulus.yaml); unknown keys are an InputError.

@@ -50,9 +50,12 @@ void toProto(const Estimate& e, v1::Estimate* out) {
 }
 v1::RiskLevel toProto(RiskLevel level) {
   switch (level) {
-    case RiskLevel::Low: return v1::RISK_LEVEL_LOW;
-    case RiskLevel::Moderate: return v1::RISK_LEVEL_MODERATE;
-    case RiskLevel::High: return v1::RISK_LEVEL_HIGH;
+    case RiskLevel::Low:
+      return v1::RISK_LEVEL_LOW;
+    case RiskLevel::Moderate:
+      return v1::RISK_LEVEL_MODERATE;
+    case RiskLevel::High:
+      return v1::RISK_LEVEL_HIGH;
   }
   return v1::RISK_LEVEL_UNSPECIFIED;
 }
@@ -108,8 +111,10 @@ void toProto(const ModelInfo& info, v1::ModelInfo* out) {
 
 std::string firstNonFinite(const Prediction& p) {
   const std::pair<const char*, const Estimate*> estimates[] = {
-      {"friction_torque_Nm", &p.frictionTorque_Nm}, {"deviation_angle_deg", &p.deviationAngle_deg},
-      {"sfed_J_per_m", &p.sfed_J_per_m},           {"tree_J", &p.tree_J},
+      {"friction_torque_Nm", &p.frictionTorque_Nm},
+      {"deviation_angle_deg", &p.deviationAngle_deg},
+      {"sfed_J_per_m", &p.sfed_J_per_m},
+      {"tree_J", &p.tree_J},
       {"contact_force_N", &p.contactForce_N}};
   for (const auto& [name, e] : estimates) {
     if (!std::isfinite(e->mean) || !std::isfinite(e->std)) return name;

@@ -23,7 +23,8 @@ void setThreads(int n) {
 #endif
 }
 
-MpsSolver channel2d(long particles, PpeFactorisation factorisation = PpeFactorisation::Auto, int factorReuse = -1) {
+MpsSolver channel2d(long particles, PpeFactorisation factorisation = PpeFactorisation::Auto,
+                    int factorReuse = -1) {
   // 100 fluid rows + 8 wall rows; the length sets the count.
   const double l = 1.0e-4;
   const int rows = 100;
@@ -67,36 +68,68 @@ void run(benchmark::State& state, MpsSolver solver, int threads) {
   }
   const double n = static_cast<double>(solver.particles().size());
   state.counters["particles"] = n;
-  state.counters["particle_steps_per_s"] = benchmark::Counter(n * steps, benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(n * steps, benchmark::Counter::kIsRate);
   state.counters["ppe_share"] = total > 0.0 ? ppe / total : 0.0;
   state.counters["ppe_iterations"] = steps ? iterations / steps : 0.0;
 }
 
-void Channel2d(benchmark::State& state) { run(state, channel2d(state.range(0)), static_cast<int>(state.range(1))); }
-void Annulus3d(benchmark::State& state) { run(state, annulus3d(state.range(0)), static_cast<int>(state.range(1))); }
+void Channel2d(benchmark::State& state) {
+  run(state, channel2d(state.range(0)), static_cast<int>(state.range(1)));
+}
+void Annulus3d(benchmark::State& state) {
+  run(state, annulus3d(state.range(0)), static_cast<int>(state.range(1)));
+}
 // CHOLMOD's factor kind on one thread (range 1: 0 simplicial, 1 supernodal): the data behind
 // PressureSolver's switch to supernodal (ppe.cpp, kSupernodalSwitchSerialised).
 void Channel2dFactor(benchmark::State& state) {
   const long n = state.range(0);
   state.SetLabel(state.range(1) ? "supernodal" : "simplicial");
   state.counters["supernodal"] = static_cast<double>(state.range(1));
-  run(state, channel2d(n, state.range(1) ? PpeFactorisation::Supernodal : PpeFactorisation::Simplicial), 1);
+  run(state,
+      channel2d(n, state.range(1) ? PpeFactorisation::Supernodal : PpeFactorisation::Simplicial),
+      1);
 }
 // The PPE with the last factor as CG preconditioner (range 1: 1) against a factorisation every
 // step (0), one thread: MpsOptions::ppeFactorReuseIterations.
 void Channel2dFactorReuse(benchmark::State& state) {
   state.SetLabel(state.range(1) ? "factor reused" : "factorised every step");
-  run(state, channel2d(state.range(0), PpeFactorisation::Auto, state.range(1) ? MpsOptions{}.ppeFactorReuseIterations : 0), 1);
+  run(state,
+      channel2d(state.range(0), PpeFactorisation::Auto,
+                state.range(1) ? MpsOptions{}.ppeFactorReuseIterations : 0),
+      1);
 }
 }  // namespace
 
-BENCHMARK(Channel2dFactorReuse)->ArgsProduct({{4000, 10000, 40000}, {0, 1}})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
-BENCHMARK(Channel2dFactor)->ArgsProduct({{2000, 10000, 40000, 100000}, {0, 1}})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
-BENCHMARK(Channel2d)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
-BENCHMARK(Channel2d)->Args({1000000, 1})->Args({1000000, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(Annulus3d)->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(Channel2dFactorReuse)
+    ->ArgsProduct({{4000, 10000, 40000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+BENCHMARK(Channel2dFactor)
+    ->ArgsProduct({{2000, 10000, 40000, 100000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+BENCHMARK(Channel2d)
+    ->Args({10000, 1})
+    ->Args({10000, 2})
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+BENCHMARK(Channel2d)
+    ->Args({1000000, 1})
+    ->Args({1000000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(Annulus3d)
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
 
 BENCHMARK_MAIN();

@@ -22,7 +22,9 @@ using namespace annulus;
 // (compiled with its absolute path), or wherever ANNULUS_BENCH_MODEL points.
 const std::string kModel = [] {
   if (const char* env = std::getenv("ANNULUS_BENCH_MODEL")) return std::string(env);
-  return (std::filesystem::path(__FILE__).parent_path().parent_path() / "fixtures" / "analytic-model.json").string();
+  return (std::filesystem::path(__FILE__).parent_path().parent_path() / "fixtures" /
+          "analytic-model.json")
+      .string();
 }();
 
 std::vector<OperatingPoint> envelopePoints(const rom::Model& m, int n) {
@@ -32,7 +34,8 @@ std::vector<OperatingPoint> envelopePoints(const rom::Model& m, int n) {
   for (int i = 0; i < n; ++i)
     for (std::size_t k = 0; k < fields.size(); ++k) {
       const auto& e = m.data().envelope[k];
-      pts[static_cast<std::size_t>(i)].*(fields[k].member) = e.lo + u(i, static_cast<Eigen::Index>(k)) * (e.hi - e.lo);
+      pts[static_cast<std::size_t>(i)].*(fields[k].member) =
+          e.lo + u(i, static_cast<Eigen::Index>(k)) * (e.hi - e.lo);
     }
   return pts;
 }
@@ -46,7 +49,8 @@ void timed(benchmark::State& state, const std::vector<OperatingPoint>& pts, Fn&&
     const auto t0 = std::chrono::steady_clock::now();
     fn(pts[i++ % pts.size()]);
     const auto t1 = std::chrono::steady_clock::now();
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (us.size() < us.capacity())
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   std::sort(us.begin(), us.end());
   if (!us.empty()) {

@@ -43,5 +43,11 @@ void BM_PredictAtFixedRate(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_PredictAtFixedRate)->Arg(1000)->Arg(5000)->Arg(10000)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PredictAtFixedRate)
+    ->Arg(1000)
+    ->Arg(5000)
+    ->Arg(10000)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -58,7 +58,8 @@ const char* kPathNames[] = {"recursive_implicit", "sparse_implicit", "explicit"}
 
 SolverOptions optionsFor(const Scenario& s, int path) {
   SolverOptions o = SolverOptions::fromScenario(s);
-  o.integrator = path == kExplicit ? Integrator::ExplicitCentralDifference : Integrator::GeneralizedAlpha;
+  o.integrator =
+      path == kExplicit ? Integrator::ExplicitCentralDifference : Integrator::GeneralizedAlpha;
   o.linearSolver = path == kSparse ? LinearSolverPath::Sparse : LinearSolverPath::Recursive;
   return o;
 }
@@ -98,7 +99,8 @@ void BM_DryString(benchmark::State& state) {
     solver.settleStatic();
     const double out = 1e-3;  // sampling interval of the averaged outputs
     const double h = path == kExplicit ? out : (dt > 0 ? dt : solver.defaultTimeStep_s());
-    const int sub = path == kExplicit ? 1 : std::max(1, static_cast<int>(std::ceil(out / h - 1e-9)));
+    const int sub =
+        path == kExplicit ? 1 : std::max(1, static_cast<int>(std::ceil(out / h - 1e-9)));
     double fric = 0, drive = 0, bitSpeed = 0;
     long long n = 0;
     while (solver.time_s() < endTime - 1e-9) {
@@ -115,7 +117,8 @@ void BM_DryString(benchmark::State& state) {
     state.counters["mean_bit_speed_rad_s"] = bitSpeed / n;
     state.counters["steps"] = static_cast<double>(solver.statistics().steps);
     state.counters["step_s"] = solver.statistics().minSubstep_s;
-    state.counters["impact_step_reductions"] = static_cast<double>(solver.statistics().impactRejections);
+    state.counters["impact_step_reductions"] =
+        static_cast<double>(solver.statistics().impactRejections);
     state.counters["simulated_s"] = endTime;
   }
   state.SetLabel(kPathNames[path]);

@@ -66,8 +66,10 @@ simulation: {end_time_s: 3.0, output_interval_s: 0.01}
   const Result r = runCli("validate " + bad);
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("string.outer_diamter_m: unknown key; did you mean 'outer_diameter_m'?"),
-            std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("string.inner_diameter_m: value -0.061 is out of range"), std::string::npos);
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("string.inner_diameter_m: value -0.061 is out of range"),
+            std::string::npos);
   EXPECT_NE(r.output.find("string.elements: expected an integer"), std::string::npos);
 }
 

@@ -34,9 +34,9 @@ TEST(CouplingCli, SimulateTwoWayWritesCouplingStatsStripPlotsAndVtu) {
   // without the pipe dropping onto the wall through a concentric fluid start (slow; issue note).
   const std::string y = annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR);
   std::ofstream(dir / "wet.yaml") << y;
-  const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() + " --vtk --out " +
-                          (dir / "out").string() + " > " + (dir / "stdout").string() + " 2> " +
-                          (dir / "stderr").string();
+  const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() +
+                          " --vtk --out " + (dir / "out").string() + " > " +
+                          (dir / "stdout").string() + " 2> " + (dir / "stderr").string();
   const int st = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << readFile(dir / "stderr");
   const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
@@ -57,9 +57,11 @@ TEST(CouplingCli, SimulateTwoWayWritesCouplingStatsStripPlotsAndVtu) {
   EXPECT_GT(fs["pump_work_J"].get<double>(), 0.0);
   EXPECT_NEAR(fs["residual_J"].get<double>(),
               fs["work_from_string_J"].get<double>() + fs["pump_work_J"].get<double>() -
-                  fs["fluid_kinetic_energy_change_J"].get<double>() - fs["viscous_dissipation_J"].get<double>(),
+                  fs["fluid_kinetic_energy_change_J"].get<double>() -
+                  fs["viscous_dissipation_J"].get<double>(),
               1e-12);
-  EXPECT_DOUBLE_EQ(fs["work_from_string_J"].get<double>(), -j["energy_balance"]["fluid_work_J"].get<double>());
+  EXPECT_DOUBLE_EQ(fs["work_from_string_J"].get<double>(),
+                   -j["energy_balance"]["fluid_work_J"].get<double>());
 }
 
 // The study's horizontal benchmark: the pipe settles onto the low side before the fluid starts,
@@ -75,9 +77,10 @@ TEST(CouplingCli, HorizontalSettledPipeStartsTheStripsEccentricWithoutBlowUp) {
   replace(y, "end_time_s: 3.0", "end_time_s: 0.001");
   replace(y, "output_interval_s: 0.01", "output_interval_s: 0.0005");
   std::ofstream(dir / "horizontal.yaml") << y;
-  const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "horizontal.yaml").string() +
-                          " --fidelity calibration --out " + (dir / "out").string() + " > " +
-                          (dir / "stdout").string() + " 2> " + (dir / "stderr").string();
+  const std::string cmd = std::string(ANNULUS_CLI) + " simulate " +
+                          (dir / "horizontal.yaml").string() + " --fidelity calibration --out " +
+                          (dir / "out").string() + " > " + (dir / "stdout").string() + " 2> " +
+                          (dir / "stderr").string();
   const int st = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << readFile(dir / "stderr");
   const nlohmann::json j = nlohmann::json::parse(readFile(dir / "out/summary.json"));
@@ -87,17 +90,20 @@ TEST(CouplingCli, HorizontalSettledPipeStartsTheStripsEccentricWithoutBlowUp) {
     EXPECT_TRUE(s["offset_clamped"].get<bool>());
   }
   EXPECT_EQ(j["coupling"]["unconverged_steps"].get<long long>(), 0);
-  const double perStep = j["coupling"]["fluid_steps"].get<double>() / j["coupling"]["iterations"].get<double>() /
+  const double perStep = j["coupling"]["fluid_steps"].get<double>() /
+                         j["coupling"]["iterations"].get<double>() /
                          static_cast<double>(j["coupling"]["strips"].size());
   EXPECT_LT(perStep, 5.0) << "fluid substeps per strip and interface iteration";
   // Every fluid step's PPE is counted once: by the reused factor (with its CG iterations) or not.
   const nlohmann::json& ppe = j["coupling"]["ppe"];
   EXPECT_EQ(ppe["solves_by_reused_factor"].get<long long>() + ppe["other_solves"].get<long long>(),
-            j["coupling"]["fluid_steps"].get<long long>()) << ppe.dump();
+            j["coupling"]["fluid_steps"].get<long long>())
+      << ppe.dump();
   EXPECT_GT(ppe["solves_by_reused_factor"].get<long long>(), 0) << ppe.dump();
   EXPECT_GE(ppe["mean_cg_iterations_by_reused_factor"].get<double>(), 1.0);
   EXPECT_LE(ppe["mean_cg_iterations_by_reused_factor"].get<double>(), 16.0);
-  for (const char* k : {"friction_torque_Nm", "drive_torque_Nm", "deviation_angle_deg", "contact_force_N"})
+  for (const char* k :
+       {"friction_torque_Nm", "drive_torque_Nm", "deviation_angle_deg", "contact_force_N"})
     EXPECT_TRUE(std::isfinite(j[k]["mean"].get<double>())) << k;
 }
 
@@ -119,8 +125,9 @@ TEST(CouplingCli, BadCouplingFlagsNameTheFlagItsValueAndTheRange) {
       {"--coupling-tolerance nan", "--coupling-tolerance", "not a number"},
   };
   for (const Case& c : cases) {
-    const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() + " --out " +
-                            (dir / "out").string() + " " + c.flags + " > /dev/null 2> " + (dir / "stderr").string();
+    const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() +
+                            " --out " + (dir / "out").string() + " " + c.flags +
+                            " > /dev/null 2> " + (dir / "stderr").string();
     const int st = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(st)) << c.flags;
     EXPECT_NE(WEXITSTATUS(st), 0) << c.flags;

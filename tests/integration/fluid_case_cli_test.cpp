@@ -14,10 +14,13 @@ std::string cli() { return std::string(ANNULUS_CLI) + " fluid-case segment-3d ";
 
 TEST(FluidCaseCli, SegmentCheckTakesTheScenariosAnnulusFluidAndSpin) {
   int rc = -1;
-  const std::string scenario = std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml";
+  const std::string scenario =
+      std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml";
   // Two steps at 0.6 mm (8 slices, ~35k particles): the set-up is what is checked here.
-  const std::string out = annulus::test::runShell(
-      "(OMP_NUM_THREADS=1 " + cli() + "--scenario " + scenario + " --spacing 0.0006 --end-time 1e-4 2>/dev/null)", &rc);
+  const std::string out =
+      annulus::test::runShell("(OMP_NUM_THREADS=1 " + cli() + "--scenario " + scenario +
+                                  " --spacing 0.0006 --end-time 1e-4 2>/dev/null)",
+                              &rc);
   ASSERT_EQ(rc, 0) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_DOUBLE_EQ(j["inner_radius_m"].get<double>(), 0.0355);
@@ -29,7 +32,8 @@ TEST(FluidCaseCli, SegmentCheckTakesTheScenariosAnnulusFluidAndSpin) {
   // The benchmark's regime (water, 600 rpm): Ta = omega^2 R2 c^3 / nu^2 = 2.19e6, far above onset.
   EXPECT_NEAR(j["taylor_number"].get<double>(), 2.19e6, 0.01e6);
   EXPECT_TRUE(j["taylor_vortices_expected"].get<bool>());
-  EXPECT_GT(j["segment_3d"]["fluid_particles"].get<int>(), 7 * j["strip_2_5d"]["fluid_particles"].get<int>());
+  EXPECT_GT(j["segment_3d"]["fluid_particles"].get<int>(),
+            7 * j["strip_2_5d"]["fluid_particles"].get<int>());
   EXPECT_GE(j["strip_2_5d"]["steps"].get<int>(), 1);
   EXPECT_TRUE(std::isfinite(j["segment_3d"]["torque_Nm_m"].get<double>()));
 }

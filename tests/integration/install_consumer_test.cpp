@@ -36,13 +36,15 @@ TEST(InstallConsumer, FindPackageAndLinkEngine) {
 #else
   const std::string sanitize;
 #endif
-  auto [rc2, out2] = sh("cmake -S " ANNULUS_SOURCE_DIR "/tests/consumer -B " + cb +
-                        " -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + prefix + sanitize);
+  auto [rc2, out2] =
+      sh("cmake -S " ANNULUS_SOURCE_DIR "/tests/consumer -B " + cb +
+         " -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + prefix + sanitize);
   ASSERT_EQ(rc2, 0) << out2;
   auto [rc3, out3] = sh("cmake --build " + cb);
   ASSERT_EQ(rc3, 0) << out3;
-  auto [rc4, out4] = sh(cb + "/consumer " ANNULUS_SOURCE_DIR "/models/scenarios/paper-benchmark.yaml "
-                        ANNULUS_SOURCE_DIR "/models/advisory/field-strategies.yaml");
+  auto [rc4, out4] = sh(cb + "/consumer " ANNULUS_SOURCE_DIR
+                             "/models/scenarios/paper-benchmark.yaml " ANNULUS_SOURCE_DIR
+                             "/models/advisory/field-strategies.yaml");
   ASSERT_EQ(rc4, 0) << out4;
   EXPECT_NE(out4.find("R0_mm=539.6"), std::string::npos) << out4;
   // High friction, hard formation, and the default point's flow (0) and viscosity (1e-6).

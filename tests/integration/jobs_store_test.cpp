@@ -1,8 +1,8 @@
 // The durable job store and worker pool: idempotent submit, paging, cancel within 1 s, full
 // queue, restart recovery (nothing lost), and clear errors for a corrupt or locked database.
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string freshDb(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("jobs-" + name + "-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::path(testing::TempDir()) / ("jobs-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return (dir / "jobs.db").string();
@@ -40,7 +41,8 @@ JobRunner steppingRunner(int steps) {
     for (int i = 0; i < steps; ++i) {
       if (ctx.cancelled()) return JobOutcome{false, "", "cancelled"};
       std::this_thread::sleep_for(10ms);
-      ctx.progress(double(i + 1) / steps, (steps - i - 1) * 0.01, "{\"step\":" + std::to_string(i) + "}");
+      ctx.progress(double(i + 1) / steps, (steps - i - 1) * 0.01,
+                   "{\"step\":" + std::to_string(i) + "}");
     }
     if (job.specJson == "fail") return JobOutcome{false, "", "solver diverged at t = 0.1 s"};
     return JobOutcome{true, "{\"friction_torque_Nm\":{\"mean\":12.5}}", ""};
@@ -200,6 +202,7 @@ TEST(JobStore, LockedByAnotherServerIsAClearError) {
     JobStore second(db);
     FAIL() << "expected StoreError";
   } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("locked by another process"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("locked by another process"), std::string::npos)
+        << e.what();
   }
 }

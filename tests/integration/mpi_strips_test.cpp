@@ -37,7 +37,8 @@ const std::set<std::string> kExcludedNames = {"mpi_ranks"};
 bool excluded(const std::string& key) {
   const std::string clock = "wall_time_s";
   return kExcludedNames.count(key) ||
-         (key.size() >= clock.size() && key.compare(key.size() - clock.size(), clock.size(), clock) == 0);
+         (key.size() >= clock.size() &&
+          key.compare(key.size() - clock.size(), clock.size(), clock) == 0);
 }
 
 struct Comparison {
@@ -46,7 +47,8 @@ struct Comparison {
   std::vector<std::string> mismatches;
 };
 
-void compare(const nlohmann::json& a, const nlohmann::json& b, const std::string& path, Comparison& c) {
+void compare(const nlohmann::json& a, const nlohmann::json& b, const std::string& path,
+             Comparison& c) {
   if (a.is_object() && b.is_object()) {
     for (auto it = a.begin(); it != a.end(); ++it) {
       if (excluded(it.key())) continue;
@@ -64,7 +66,8 @@ void compare(const nlohmann::json& a, const nlohmann::json& b, const std::string
       c.mismatches.push_back(path + ": array sizes differ");
       return;
     }
-    for (std::size_t i = 0; i < a.size(); ++i) compare(a[i], b[i], path + "/" + std::to_string(i), c);
+    for (std::size_t i = 0; i < a.size(); ++i)
+      compare(a[i], b[i], path + "/" + std::to_string(i), c);
   } else if (a.is_number() && b.is_number()) {
     ++c.numbers;
     const double x = a.get<double>(), y = b.get<double>();
@@ -103,11 +106,13 @@ TEST(MpiStrips, SerialAndTwoRanksGiveIdenticalSummaryAndTimeseries) {
   const std::string env = "OMP_NUM_THREADS=1 ";
   const std::string args = " simulate " + (dir / "wet.yaml").string() + " --vtk --out ";
   const std::string serial = env + ANNULUS_CLI + args + (dir / "serial").string() + " > " +
-                             (dir / "serial.stdout").string() + " 2> " + (dir / "serial.stderr").string();
+                             (dir / "serial.stdout").string() + " 2> " +
+                             (dir / "serial.stderr").string();
   ASSERT_EQ(run(serial), 0) << readFile(dir / "serial.stderr");
-  const std::string mpi = env + mpiexec + " --allow-run-as-root --oversubscribe --bind-to none -np 2 " +
-                          ANNULUS_CLI + args + (dir / "mpi").string() + " > " + (dir / "mpi.stdout").string() +
-                          " 2> " + (dir / "mpi.stderr").string();
+  const std::string mpi = env + mpiexec +
+                          " --allow-run-as-root --oversubscribe --bind-to none -np 2 " +
+                          ANNULUS_CLI + args + (dir / "mpi").string() + " > " +
+                          (dir / "mpi.stdout").string() + " 2> " + (dir / "mpi.stderr").string();
   ASSERT_EQ(run(mpi), 0) << readFile(dir / "mpi.stderr");
 
   const nlohmann::json a = nlohmann::json::parse(readFile(dir / "serial/summary.json"));
@@ -118,15 +123,16 @@ TEST(MpiStrips, SerialAndTwoRanksGiveIdenticalSummaryAndTimeseries) {
   EXPECT_GT(b["coupling"]["fluid_steps"].get<long long>(), 0);
   Comparison c;
   compare(a, b, "", c);
-  std::printf("serial vs 2 MPI ranks: %d numeric and %d other summary.json values compared (excluded: "
-              "*wall_time_s, mpi_ranks), %zu differ, max |diff| %g\n",
-              c.numbers, c.others, c.mismatches.size(), c.maxAbsDiff);
+  std::printf(
+      "serial vs 2 MPI ranks: %d numeric and %d other summary.json values compared (excluded: "
+      "*wall_time_s, mpi_ranks), %zu differ, max |diff| %g\n",
+      c.numbers, c.others, c.mismatches.size(), c.maxAbsDiff);
   EXPECT_GT(c.numbers, 50);
   for (const auto& m : c.mismatches) ADD_FAILURE() << m;
 
   // The files: byte for byte (rank 0 wrote the CSVs; the VTU of strip 1 is rank 1's).
-  for (const char* f : {"timeseries.csv", "contact_profile.csv", "strip_profile_mid.csv", "strip00_000001.vtu",
-                        "strip01_000001.vtu", "strip01_000002.vtu"}) {
+  for (const char* f : {"timeseries.csv", "contact_profile.csv", "strip_profile_mid.csv",
+                        "strip00_000001.vtu", "strip01_000001.vtu", "strip01_000002.vtu"}) {
     ASSERT_TRUE(fs::exists(dir / "serial" / f)) << f;
     ASSERT_TRUE(fs::exists(dir / "mpi" / f)) << f;
     const std::string sa = readFile(dir / "serial" / f), sb = readFile(dir / "mpi" / f);
@@ -137,7 +143,8 @@ TEST(MpiStrips, SerialAndTwoRanksGiveIdenticalSummaryAndTimeseries) {
   // Only rank 0 printed the result line and the progress.
   const std::string out = readFile(dir / "mpi.stdout");
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
-  EXPECT_NE(readFile(dir / "mpi.stderr").find("2 MPI ranks share 2 fluid strips"), std::string::npos)
+  EXPECT_NE(readFile(dir / "mpi.stderr").find("2 MPI ranks share 2 fluid strips"),
+            std::string::npos)
       << readFile(dir / "mpi.stderr");
 #endif
 }

@@ -6,9 +6,9 @@
 
 #include <chrono>
 #include <cstdio>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -40,18 +40,21 @@ ServerConfig config(const std::string& dir) {
 }
 
 fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("annulus-recomp-" + name + "-" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("annulus-recomp-" + name + "-" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
 std::unique_ptr<v1::RecomputationService::Stub> stub(const Server& s) {
-  return v1::RecomputationService::NewStub(grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
+  return v1::RecomputationService::NewStub(
+      grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
 }
 
-grpc::Status submit(v1::RecomputationService::Stub& st, const std::string& yaml, const std::string& requestId,
-                    v1::Recomputation* out, const std::string& fidelity = "as_given") {
+grpc::Status submit(v1::RecomputationService::Stub& st, const std::string& yaml,
+                    const std::string& requestId, v1::Recomputation* out,
+                    const std::string& fidelity = "as_given") {
   grpc::ClientContext ctx;
   v1::SubmitRecomputationRequest req;
   req.mutable_recomputation()->set_scenario_yaml(yaml);
@@ -130,7 +133,8 @@ TEST(RecomputationService, BadScenarioCostLimitUnknownNameAndCancel) {
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   s = submit(*st, dryScenario(50.0, 20), "", &job);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(s.error_message().find("simulation.end_time_s"), std::string::npos) << s.error_message();
+  EXPECT_NE(s.error_message().find("simulation.end_time_s"), std::string::npos)
+      << s.error_message();
   grpc::ClientContext gctx;
   v1::GetRecomputationRequest g;
   g.set_name("recomputations/nope");
@@ -154,7 +158,8 @@ TEST(RecomputationService, BadScenarioCostLimitUnknownNameAndCancel) {
   v1::Recomputation after;
   ASSERT_TRUE(st->CancelRecomputation(&cctx, c, &after).ok());
   v1::RecomputationState state = after.state();
-  while (state != v1::RECOMPUTATION_STATE_CANCELLED && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+  while (state != v1::RECOMPUTATION_STATE_CANCELLED &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     grpc::ClientContext q;
     v1::GetRecomputationRequest r;
@@ -211,8 +216,10 @@ nlohmann::json comparableResult(const std::string& text) {
     if (x.is_object()) {
       for (auto it = x.begin(); it != x.end();) {
         const std::string& k = it.key();
-        if (k.size() >= 11 && k.compare(k.size() - 11, 11, "wall_time_s") == 0) it = x.erase(it);
-        else strip(*it++);
+        if (k.size() >= 11 && k.compare(k.size() - 11, 11, "wall_time_s") == 0)
+          it = x.erase(it);
+        else
+          strip(*it++);
       }
     } else if (x.is_array()) {
       for (auto& v : x) strip(v);
@@ -222,7 +229,8 @@ nlohmann::json comparableResult(const std::string& text) {
   return j;
 }
 
-v1::Recomputation waitForEnd(v1::RecomputationService::Stub& st, const std::string& name, double* firstProgress) {
+v1::Recomputation waitForEnd(v1::RecomputationService::Stub& st, const std::string& name,
+                             double* firstProgress) {
   v1::Recomputation job;
   for (int i = 0; i < 30000; ++i) {
     grpc::ClientContext c;
@@ -230,7 +238,9 @@ v1::Recomputation waitForEnd(v1::RecomputationService::Stub& st, const std::stri
     r.set_name(name);
     EXPECT_TRUE(st.GetRecomputation(&c, r, &job).ok());
     if (firstProgress && *firstProgress < 0 && job.progress() > 0) *firstProgress = job.progress();
-    if (job.state() == v1::RECOMPUTATION_STATE_SUCCEEDED || job.state() == v1::RECOMPUTATION_STATE_FAILED) break;
+    if (job.state() == v1::RECOMPUTATION_STATE_SUCCEEDED ||
+        job.state() == v1::RECOMPUTATION_STATE_FAILED)
+      break;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   return job;
@@ -285,7 +295,8 @@ TEST(RecomputationService, JobInterruptedPastHalfwayResumesFromItsCheckpointWith
   ASSERT_TRUE(result.contains("resumed_from")) << job.summary_json().substr(0, 200);
   EXPECT_GE(result["resumed_from"]["fraction"].get<double>(), 0.5);
   EXPECT_EQ(result["resumed_from"]["attempt"].get<int>(), 2);
-  std::printf("attempt 2 resumed at %.0f %% (t = %g s)\n", 100 * result["resumed_from"]["fraction"].get<double>(),
+  std::printf("attempt 2 resumed at %.0f %% (t = %g s)\n",
+              100 * result["resumed_from"]["fraction"].get<double>(),
               result["resumed_from"]["time_s"].get<double>());
   EXPECT_EQ(comparableResult(reference).dump(), comparableResult(job.summary_json()).dump());
   // The checkpoints are gone once the job has succeeded.

@@ -36,10 +36,12 @@ namespace v1 = annulus::v1;
 
 namespace {
 
-const std::string kFixtureModel = std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
+const std::string kFixtureModel =
+    std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
 
 fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("annulus-service-" + name + "-" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("annulus-service-" + name + "-" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -123,11 +125,13 @@ std::string httpGet(int port, const std::string& path) {
     close(fd);
     return {};
   }
-  const std::string req = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  const std::string req =
+      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
   (void)!write(fd, req.data(), req.size());
   std::string resp;
   char buf[65536];
-  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;) resp.append(buf, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;)
+    resp.append(buf, static_cast<std::size_t>(n));
   close(fd);
   const auto split = resp.find("\r\n\r\n");
   return split == std::string::npos ? std::string{} : resp.substr(split + 4);
@@ -244,7 +248,8 @@ TEST(ServiceTest, WithoutAModelHealthIsNotServingAndPredictIsFailedPrecondition)
   c.modelsDir = fs::path(kFixtureModel).parent_path().string();  // ReloadModel reads only there
   Server server(c);
   EXPECT_EQ(health(server), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
-  EXPECT_EQ(health(server, "annulus.v1.AdvisoryService"), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+  EXPECT_EQ(health(server, "annulus.v1.AdvisoryService"),
+            grpc::health::v1::HealthCheckResponse::NOT_SERVING);
   auto stub = advisoryStub(server);
   v1::PredictRequest req;
   *req.mutable_point() = benchmarkPoint();
@@ -316,13 +321,16 @@ TEST(ServiceTest, ReloadNeedsTheBearerTokenWhenOneIsConfigured) {
   {
     grpc::ClientContext c1;
     withDeadline(c1);
-    EXPECT_EQ(recomp->SubmitRecomputation(&c1, sreq, &job).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(recomp->SubmitRecomputation(&c1, sreq, &job).error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
     grpc::ClientContext c2;
     withDeadline(c2);
     c2.AddMetadata("authorization", "Bearer s3cret-token");
     const grpc::Status s2 = recomp->SubmitRecomputation(&c2, sreq, &job);
-    EXPECT_EQ(s2.error_code(), grpc::StatusCode::INVALID_ARGUMENT);  // neither a point nor a scenario
-    EXPECT_NE(s2.error_message().find("recomputation.point"), std::string::npos) << s2.error_message();
+    EXPECT_EQ(s2.error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);  // neither a point nor a scenario
+    EXPECT_NE(s2.error_message().find("recomputation.point"), std::string::npos)
+        << s2.error_message();
   }
   // Reads stay open.
   v1::ListModelsResponse list;
@@ -435,7 +443,11 @@ TEST(ServiceTest, MalformedInputSweepGetsProperStatusesAndNeverCrashes) {
                               -std::numeric_limits<double>::quiet_NaN(),
                               std::numeric_limits<double>::infinity(),
                               -std::numeric_limits<double>::infinity(),
-                              -1.0, -1e-300, -1e300, 1e300, 1e20,
+                              -1.0,
+                              -1e-300,
+                              -1e300,
+                              1e300,
+                              1e20,
                               std::numeric_limits<double>::denorm_min() * -1};
   int unary = 0, wrongCode = 0, unnamed = 0;
   for (int i = 0; i < 10000; ++i) {
@@ -468,7 +480,8 @@ TEST(ServiceTest, MalformedInputSweepGetsProperStatusesAndNeverCrashes) {
   EXPECT_EQ(unnamed, 0);
 
   // Raw bytes that are not a PredictRequest (or are one by accident): a status, never a crash.
-  grpc::GenericStub generic(grpc::CreateChannel(server.grpcTarget(), grpc::InsecureChannelCredentials()));
+  grpc::GenericStub generic(
+      grpc::CreateChannel(server.grpcTarget(), grpc::InsecureChannelCredentials()));
   auto genericCall = [&](const std::string& bytes) {
     grpc::Slice slice(bytes);
     grpc::ByteBuffer in(&slice, 1), out;
@@ -543,7 +556,6 @@ TEST(ServiceTest, ExpiredDeadlinesAndOversizedMessagesAreRefusedCleanly) {
   grpc::ClientContext ctx2;
   withDeadline(ctx2);
   EXPECT_EQ(stub->Recommend(&ctx2, big, &rresp).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-
 }
 
 TEST(ServiceTest, EstimateFrictionRecoversTheCoefficientThePredictionWasMadeWith) {
@@ -594,8 +606,8 @@ TEST(ServiceTest, RecommendAnswersFromTheAdvisoryEngineAndValidatesItsBounds) {
   std::vector<std::string> ids;
   for (const auto& a : resp.strategies()) ids.push_back(a.id());
   std::sort(ids.begin(), ids.end());
-  EXPECT_EQ(ids, (std::vector<std::string>{"flow-rate-window", "hard-formation", "high-friction-drag-reducer",
-                                           "viscosity-window"}));
+  EXPECT_EQ(ids, (std::vector<std::string>{"flow-rate-window", "hard-formation",
+                                           "high-friction-drag-reducer", "viscosity-window"}));
   for (const auto& r : resp.recommendations()) {
     EXPECT_FALSE(r.setpoint().empty());
     EXPECT_TRUE(std::isfinite(r.recommended_value()));
@@ -654,10 +666,13 @@ TEST(ServiceTest, StreamAdvisoriesConvertsFieldUnitsAndHonoursTheInterval) {
   EXPECT_EQ(got[3].frames_received(), 10u);
   const v1::OperatingPoint& p = got[0].point();
   EXPECT_NEAR(p.rotary_speed_rpm(), 500.0, 1e-9);
-  EXPECT_NEAR(p.feed_force_n(), annulus::units::toSI(2.0, "klbf", annulus::units::Quantity::Force), 1e-9);
+  EXPECT_NEAR(p.feed_force_n(), annulus::units::toSI(2.0, "klbf", annulus::units::Quantity::Force),
+              1e-9);
   EXPECT_NEAR(p.flow_rate_l_min(),
-              6e4 * annulus::units::toSI(13.2, "galUS/min", annulus::units::Quantity::FlowRate), 1e-9);
-  EXPECT_NEAR(p.density_kg_m3(), annulus::units::toSI(9.0, "lbm/galUS", annulus::units::Quantity::Density), 1e-9);
+              6e4 * annulus::units::toSI(13.2, "galUS/min", annulus::units::Quantity::FlowRate),
+              1e-9);
+  EXPECT_NEAR(p.density_kg_m3(),
+              annulus::units::toSI(9.0, "lbm/galUS", annulus::units::Quantity::Density), 1e-9);
   EXPECT_TRUE(std::isfinite(got[0].prediction().friction_torque_nm().mean()));
   bool torqueNote = false;
   for (const auto& n : got[0].notes()) torqueNote |= n.find("TQA") != std::string::npos;
@@ -823,7 +838,8 @@ TEST(ServiceTest, StreamAdvisoriesListsRejectedChannelsAndKeepsStreaming) {
   for (const char* series :
        {"annulus_channel_issues_total{mnemonic=\"RPMA\",reason=\"implausible\"} 2",
         "annulus_channel_issues_total{mnemonic=\"other\",reason=\"unknown_mnemonic\"} 21",
-        "annulus_telemetry_frames_total{source=\"grpc\"} 12", "annulus_rig_state{state=\"IDLE\"} 0"})
+        "annulus_telemetry_frames_total{source=\"grpc\"} 12",
+        "annulus_rig_state{state=\"IDLE\"} 0"})
     EXPECT_NE(metrics.find(series), std::string::npos) << series;
   EXPECT_EQ(metrics.find("mnemonic=\"Q1"), std::string::npos);
 
@@ -857,11 +873,11 @@ TEST(ServiceTest, MetricsEndpointExposesTheContractNamesAndPassesPromtool) {
   }
   const std::string text = httpGet(server.metricsPort(), "/metrics");
   for (const char* name :
-       {"grpc_server_started_total", "grpc_server_handled_total", "grpc_server_handling_seconds_bucket",
-        "annulus_predict_duration_seconds_bucket", "annulus_predictions_total",
-        "annulus_out_of_envelope_total", "annulus_resonance_risk_total{level=\"high\"}",
-        "annulus_recomputations{state=\"queued\"}", "annulus_recomputation_duration_seconds",
-        "annulus_model_info{model="})
+       {"grpc_server_started_total", "grpc_server_handled_total",
+        "grpc_server_handling_seconds_bucket", "annulus_predict_duration_seconds_bucket",
+        "annulus_predictions_total", "annulus_out_of_envelope_total",
+        "annulus_resonance_risk_total{level=\"high\"}", "annulus_recomputations{state=\"queued\"}",
+        "annulus_recomputation_duration_seconds", "annulus_model_info{model="})
     EXPECT_NE(text.find(name), std::string::npos) << name;
   EXPECT_NE(text.find("grpc_code=\"InvalidArgument\""), std::string::npos);
   EXPECT_NE(text.find("annulus_predictions_total 16"), std::string::npos);
@@ -875,7 +891,8 @@ TEST(ServiceTest, MetricsEndpointExposesTheContractNamesAndPassesPromtool) {
   // Dashboard page and its data.
   EXPECT_NE(httpGet(server.metricsPort(), "/").find("<canvas"), std::string::npos);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  EXPECT_NE(httpGet(server.metricsPort(), "/api/dashboard").find("\"requests_per_s\":["), std::string::npos);
+  EXPECT_NE(httpGet(server.metricsPort(), "/api/dashboard").find("\"requests_per_s\":["),
+            std::string::npos);
 }
 
 TEST(ServiceTest, ServeCommandStartsAndDrainsOnSigterm) {
@@ -890,7 +907,8 @@ TEST(ServiceTest, ServeCommandStartsAndDrainsOnSigterm) {
           ready.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  for (int i = 0; i < 200 && !fs::exists(ready); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 200 && !fs::exists(ready); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(ready));
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::string readyText;

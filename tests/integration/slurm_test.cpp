@@ -2,6 +2,8 @@
 // tests/slurm/single-node.sh in a temporary directory, on free loopback ports): calibration runs
 // as sbatch jobs give the same model as local runs; recomputation jobs run, report progress,
 // cancel with scancel, re-attach after a server restart, and carry a failed job's own message.
+#include "jobs/slurm.hpp"
+
 #include <arpa/inet.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -18,7 +20,6 @@
 #include <thread>
 
 #include "annulus/v1/recomputation.grpc.pb.h"
-#include "jobs/slurm.hpp"
 #include "server/server.hpp"
 #include "support/test_helpers.hpp"
 
@@ -31,7 +32,9 @@ namespace {
 
 using annulus::test::readFile;
 using annulus::test::runShell;
-fs::path freshDir(const std::string& name) { return annulus::test::freshDir("annulus-slurm", name); }
+fs::path freshDir(const std::string& name) {
+  return annulus::test::freshDir("annulus-slurm", name);
+}
 std::string dryScenario(double endTime_s, int elements) {
   return annulus::test::dryScenario(ANNULUS_SOURCE_DIR, endTime_s, elements);
 }
@@ -58,12 +61,15 @@ class SlurmCluster {
     close(h2);
     const std::string script = std::string(ANNULUS_SOURCE_DIR) + "/tests/slurm/single-node.sh";
     int rc = 0;
-    output_ = runShell("ANNULUS_SLURMCTLD_PORT=" + std::to_string(p1) + " ANNULUS_SLURMD_PORT=" + std::to_string(p2) +
-                           " " + script + " start " + dir_.string(),
+    output_ = runShell("ANNULUS_SLURMCTLD_PORT=" + std::to_string(p1) + " ANNULUS_SLURMD_PORT=" +
+                           std::to_string(p2) + " " + script + " start " + dir_.string(),
                        &rc);
     up_ = rc == 0;
   }
-  ~SlurmCluster() { runShell(std::string(ANNULUS_SOURCE_DIR) + "/tests/slurm/single-node.sh stop " + dir_.string(), nullptr); }
+  ~SlurmCluster() {
+    runShell(std::string(ANNULUS_SOURCE_DIR) + "/tests/slurm/single-node.sh stop " + dir_.string(),
+             nullptr);
+  }
   bool up() const { return up_; }
   const std::string& output() const { return output_; }
   std::string conf() const { return (dir_ / "slurm.conf").string(); }
@@ -76,8 +82,11 @@ class SlurmCluster {
 
 // A small version of the analytic test-fixture calibration (16 + 4 runs).
 fs::path smallCalibration(const fs::path& dir) {
-  std::string y = readFile(std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-calibration.yaml");
-  auto rep = [&](const std::string& from, const std::string& to) { y.replace(y.find(from), from.size(), to); };
+  std::string y =
+      readFile(std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-calibration.yaml");
+  auto rep = [&](const std::string& from, const std::string& to) {
+    y.replace(y.find(from), from.size(), to);
+  };
   rep("scenario: ../../models/scenarios/paper-benchmark.yaml",
       "scenario: " + std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   rep("initial_runs: 48", "initial_runs: 16");
@@ -111,7 +120,8 @@ ServerConfig slurmServer(const fs::path& dir, const SlurmCluster& cluster) {
 }
 
 std::unique_ptr<v1::RecomputationService::Stub> stub(const Server& s) {
-  return v1::RecomputationService::NewStub(grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
+  return v1::RecomputationService::NewStub(
+      grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
 }
 
 v1::Recomputation submit(v1::RecomputationService::Stub& st, const std::string& yaml) {
@@ -135,7 +145,8 @@ v1::Recomputation get(v1::RecomputationService::Stub& st, const std::string& nam
 }
 
 template <class Pred>
-v1::Recomputation waitFor(v1::RecomputationService::Stub& st, const std::string& name, double timeout_s, Pred pred) {
+v1::Recomputation waitFor(v1::RecomputationService::Stub& st, const std::string& name,
+                          double timeout_s, Pred pred) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   v1::Recomputation job = get(st, name);
   while (!pred(job) && std::chrono::steady_clock::now() < end) {
@@ -146,7 +157,8 @@ v1::Recomputation waitFor(v1::RecomputationService::Stub& st, const std::string&
 }
 
 bool terminal(const v1::Recomputation& j) {
-  return j.state() == v1::RECOMPUTATION_STATE_SUCCEEDED || j.state() == v1::RECOMPUTATION_STATE_FAILED ||
+  return j.state() == v1::RECOMPUTATION_STATE_SUCCEEDED ||
+         j.state() == v1::RECOMPUTATION_STATE_FAILED ||
          j.state() == v1::RECOMPUTATION_STATE_CANCELLED;
 }
 
@@ -159,15 +171,16 @@ TEST(SlurmBackend, CalibrationOnSlurmGivesTheSameModelAsLocalRuns) {
   const fs::path config = smallCalibration(dir);
   const std::string cli = ANNULUS_CLI;
   int rc = 0;
-  const std::string local = runShell(cli + " calibrate " + config.string() + " --out " + (dir / "local.json").string() +
-                                         " --cache-dir " + (dir / "local-cache").string(),
-                                     &rc);
-  ASSERT_EQ(rc, 0) << local;
-  const std::string slurm =
-      runShell("SLURM_CONF=" + cluster.conf() + " " + cli + " calibrate " + config.string() + " --out " +
-                   (dir / "slurm.json").string() + " --cache-dir " + (dir / "slurm-cache").string() +
-                   " --executor slurm --jobs 8 --slurm-dir " + (dir / "shared").string(),
+  const std::string local =
+      runShell(cli + " calibrate " + config.string() + " --out " + (dir / "local.json").string() +
+                   " --cache-dir " + (dir / "local-cache").string(),
                &rc);
+  ASSERT_EQ(rc, 0) << local;
+  const std::string slurm = runShell(
+      "SLURM_CONF=" + cluster.conf() + " " + cli + " calibrate " + config.string() + " --out " +
+          (dir / "slurm.json").string() + " --cache-dir " + (dir / "slurm-cache").string() +
+          " --executor slurm --jobs 8 --slurm-dir " + (dir / "shared").string(),
+      &rc);
   ASSERT_EQ(rc, 0) << slurm;
   EXPECT_NE(slurm.find("executed on slurm"), std::string::npos) << slurm;
   EXPECT_NE(slurm.find("[slurm] slurm array job"), std::string::npos) << slurm;
@@ -196,13 +209,15 @@ TEST(SlurmBackend, FailedCalibrationRunCarriesTheJobsOwnMessage) {
   const fs::path dir = freshDir("calibrate-fail-runs");
   const fs::path config = smallCalibration(dir);
   const fs::path broken = dir / "broken-annulus.sh";
-  std::ofstream(broken) << "#!/bin/sh\necho 'solver diverged at t = 0.125 s (test double)' >&2\nexit 3\n";
+  std::ofstream(broken)
+      << "#!/bin/sh\necho 'solver diverged at t = 0.125 s (test double)' >&2\nexit 3\n";
   fs::permissions(broken, fs::perms::owner_all);
   int rc = 0;
   const std::string out =
-      runShell("SLURM_CONF=" + cluster.conf() + " " + std::string(ANNULUS_CLI) + " calibrate " + config.string() +
-                   " --out " + (dir / "m.json").string() + " --executor slurm --jobs 2 --slurm-dir " +
-                   (dir / "shared").string() + " --slurm-annulus " + broken.string(),
+      runShell("SLURM_CONF=" + cluster.conf() + " " + std::string(ANNULUS_CLI) + " calibrate " +
+                   config.string() + " --out " + (dir / "m.json").string() +
+                   " --executor slurm --jobs 2 --slurm-dir " + (dir / "shared").string() +
+                   " --slurm-annulus " + broken.string(),
                &rc);
   EXPECT_NE(rc, 0) << out;
   EXPECT_NE(out.find("solver diverged at t = 0.125 s"), std::string::npos) << out;
@@ -229,7 +244,8 @@ TEST(SlurmBackend, RecomputationRunsAsASlurmJobWithProgressAndTheSameSummaryKeys
   const nlohmann::json summary = nlohmann::json::parse(done.summary_json());
   EXPECT_TRUE(summary["friction_torque_Nm"]["mean"].is_number());
   EXPECT_EQ(summary["executor"]["slurm_job_id"], done.slurm_job_id());
-  EXPECT_TRUE(fs::exists(dir / "shared" / "recomputations" / job.name().substr(15) / "out" / "summary.json"));
+  EXPECT_TRUE(fs::exists(dir / "shared" / "recomputations" / job.name().substr(15) / "out" /
+                         "summary.json"));
   // The same scenario run locally gives the same figures (same code, same numbers).
   ServerConfig lc = slurmServer(freshDir("recompute-local"), cluster);
   lc.recomputationExecutor = "local";
@@ -254,9 +270,10 @@ TEST(SlurmBackend, CancelScancelsAndRestartReattachesToTheRunningSlurmJob) {
     auto st = stub(server);
     // Cancel: the Slurm job is scancelled and the recomputation is CANCELLED.
     const v1::Recomputation victim = submit(*st, dryScenario(4.0, 60));
-    const v1::Recomputation running = waitFor(*st, victim.name(), 120, [](const v1::Recomputation& j) {
-      return j.state() == v1::RECOMPUTATION_STATE_RUNNING && !j.slurm_job_id().empty();
-    });
+    const v1::Recomputation running =
+        waitFor(*st, victim.name(), 120, [](const v1::Recomputation& j) {
+          return j.state() == v1::RECOMPUTATION_STATE_RUNNING && !j.slurm_job_id().empty();
+        });
     ASSERT_EQ(running.state(), v1::RECOMPUTATION_STATE_RUNNING);
     grpc::ClientContext c;
     v1::CancelRecomputationRequest cr;
@@ -302,7 +319,8 @@ TEST(SlurmBackend, FailedRecomputationJobCarriesTheSolversMessage) {
   ASSERT_TRUE(cluster.up()) << cluster.output();
   const fs::path dir = freshDir("fail-server");
   const fs::path broken = dir / "broken-annulus.sh";
-  std::ofstream(broken) << "#!/bin/sh\necho 'structure: Newton did not converge at t = 0.02 s (test double)' >&2\nexit 1\n";
+  std::ofstream(broken) << "#!/bin/sh\necho 'structure: Newton did not converge at t = 0.02 s "
+                           "(test double)' >&2\nexit 1\n";
   fs::permissions(broken, fs::perms::owner_all);
   ServerConfig c = slurmServer(dir, cluster);
   c.slurm.annulusBinary = broken.string();
@@ -311,7 +329,8 @@ TEST(SlurmBackend, FailedRecomputationJobCarriesTheSolversMessage) {
   const v1::Recomputation job = submit(*st, dryScenario(0.05, 20));
   const v1::Recomputation done = waitFor(*st, job.name(), 120, terminal);
   ASSERT_EQ(done.state(), v1::RECOMPUTATION_STATE_FAILED);
-  EXPECT_NE(done.error().find("Newton did not converge at t = 0.02 s"), std::string::npos) << done.error();
+  EXPECT_NE(done.error().find("Newton did not converge at t = 0.02 s"), std::string::npos)
+      << done.error();
   EXPECT_NE(done.error().find("FAILED"), std::string::npos) << done.error();
 }
 
@@ -328,7 +347,8 @@ TEST(SlurmBackend, ClearErrorsForAMissingSharedDirectoryOrClientTools) {
     annulus::jobs::SlurmClient c(sc);
     FAIL() << "no error for an unwritable shared directory";
   } catch (const annulus::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/proc/annulus-not-writable"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/proc/annulus-not-writable"), std::string::npos)
+        << e.what();
   }
   const annulus::jobs::CommandResult r = annulus::jobs::runCommand({"annulus-no-such-tool"}, {}, 5);
   EXPECT_NE(r.exitCode, 0);

@@ -32,7 +32,8 @@ std::string sweep(const std::string& args, int* rc) {
 
 int countOf(const std::string& text, const std::string& what) {
   int n = 0;
-  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size()))
+    ++n;
   return n;
 }
 
@@ -58,14 +59,18 @@ TEST(SweepCli, BadSweepFilesExit2NamingTheFieldAndValueBeforeAnyRun) {
       // Not a number in the list, and not a list at all.
       {"key: friction_coefficient\nvalues: [0.1, fast]\n", {"values[1]", "'fast' is not a number"}},
       {"key: friction_coefficient\nvalues: 0.1\n", {"values: expected a non-empty list", "'0.1'"}},
-      {"key: friction_coefficient\nvalues: []\n", {"values: expected a non-empty list", "an empty list"}},
+      {"key: friction_coefficient\nvalues: []\n",
+       {"values: expected a non-empty list", "an empty list"}},
       {"key: friction_coefficient\nvalues: [0.1, .inf]\n", {"values[1]", "'.inf' is not a number"}},
       // Not an operating-point key: the closest one is suggested.
-      {"key: rotary_speed\nvalues: [100]\n", {"key: value 'rotary_speed'", "did you mean 'rotary_speed_rpm'"}},
-      {"key: friction_coefficient\nvalues: [0.1]\nmode: simulat\n", {"mode: value 'simulat'", "simulate | modal"}},
+      {"key: rotary_speed\nvalues: [100]\n",
+       {"key: value 'rotary_speed'", "did you mean 'rotary_speed_rpm'"}},
+      {"key: friction_coefficient\nvalues: [0.1]\nmode: simulat\n",
+       {"mode: value 'simulat'", "simulate | modal"}},
       // A point outside the scenario's own range, found by re-validating each point's scenario.
       {"key: rotary_speed_rpm\nvalues: [100, -5, 200]\n",
-       {"values[1]", "rotary_speed_rpm=-5", "operation.rotary_speed_rpm", "value -5 is out of range", "[0, 3000]"}},
+       {"values[1]", "rotary_speed_rpm=-5", "operation.rotary_speed_rpm",
+        "value -5 is out of range", "[0, 3000]"}},
       // A fluid key on a dry base: once, under `key`.
       {"key: flow_rate_L_min\nvalues: [30, 70]\n", {"key: flow_rate_L_min", "no fluid block"}},
   };
@@ -74,15 +79,19 @@ TEST(SweepCli, BadSweepFilesExit2NamingTheFieldAndValueBeforeAnyRun) {
     int rc = -1;
     const std::string out = sweep(file.string() + " --out " + (dir / "out").string(), &rc);
     EXPECT_EQ(rc, 2) << cases[i].body << out;
-    for (const auto& e : cases[i].expected) EXPECT_NE(out.find(e), std::string::npos) << "'" << e << "' in:\n" << out;
+    for (const auto& e : cases[i].expected)
+      EXPECT_NE(out.find(e), std::string::npos) << "'" << e << "' in:\n" << out;
     EXPECT_EQ(countOf(out, "no fluid block"), i + 1 == cases.size() ? 1 : 0) << out;
   }
   // The base file: missing, relative to the sweep file's folder.
-  std::ofstream(dir / "no-base.yaml") << "name: x\nbase: ../nowhere/base.yaml\nkey: feed_force_N\nvalues: [0]\n";
+  std::ofstream(dir / "no-base.yaml")
+      << "name: x\nbase: ../nowhere/base.yaml\nkey: feed_force_N\nvalues: [0]\n";
   int rc = -1;
   const std::string out = sweep((dir / "no-base.yaml").string() + " --list", &rc);
   EXPECT_EQ(rc, 2) << out;
-  EXPECT_NE(out.find("base: value '../nowhere/base.yaml' names no scenario file"), std::string::npos) << out;
+  EXPECT_NE(out.find("base: value '../nowhere/base.yaml' names no scenario file"),
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find((dir.parent_path() / "nowhere/base.yaml").string()), std::string::npos) << out;
   EXPECT_FALSE(anyPointDir(dir / "out")) << "a point ran although the file was bad";
 }
@@ -90,17 +99,21 @@ TEST(SweepCli, BadSweepFilesExit2NamingTheFieldAndValueBeforeAnyRun) {
 TEST(SweepCli, ListPrintsEachPointAndItsCommandAndRunsNothing) {
   const fs::path dir = freshDir("annulus-sweep", "list");
   fs::copy_file(kBase, dir / "base.yaml");
-  std::ofstream(dir / "feed.yaml") << "name: feed\nbase: base.yaml\nkey: feed_force_N\nvalues: [0, 7500, 15000]\n"
-                                      "study: \"contact force +8.4 % at 15 kN vs 0\"\n";
+  std::ofstream(dir / "feed.yaml")
+      << "name: feed\nbase: base.yaml\nkey: feed_force_N\nvalues: [0, 7500, 15000]\n"
+         "study: \"contact force +8.4 % at 15 kN vs 0\"\n";
   int rc = -1;
-  const std::string out =
-      sweep((dir / "feed.yaml").string() + " --list --out " + (dir / "out").string() + " --fidelity calibration", &rc);
+  const std::string out = sweep((dir / "feed.yaml").string() + " --list --out " +
+                                    (dir / "out").string() + " --fidelity calibration",
+                                &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_EQ(countOf(out, "\n  point-"), 3) << out;
-  for (const char* v : {"point-01-0 ", "point-02-7500 ", "point-03-15000 "}) EXPECT_NE(out.find(v), std::string::npos) << v;
-  EXPECT_NE(out.find("simulate " + (dir / "base.yaml").string() + " --set feed_force_N=7500 --out " +
-                     (dir / "out/point-02-7500").string() + " --fidelity calibration"),
-            std::string::npos)
+  for (const char* v : {"point-01-0 ", "point-02-7500 ", "point-03-15000 "})
+    EXPECT_NE(out.find(v), std::string::npos) << v;
+  EXPECT_NE(
+      out.find("simulate " + (dir / "base.yaml").string() + " --set feed_force_N=7500 --out " +
+               (dir / "out/point-02-7500").string() + " --fidelity calibration"),
+      std::string::npos)
       << out;
   EXPECT_NE(out.find("study: contact force +8.4 % at 15 kN vs 0"), std::string::npos) << out;
   EXPECT_EQ(countOf(out, "[to run]"), 3) << out;
@@ -111,9 +124,11 @@ TEST(SweepCli, ListPrintsEachPointAndItsCommandAndRunsNothing) {
 // (soft-string T = mu w_b L R2, docs/physics.md sec. 7): a trend, not a number.
 TEST(SweepCli, SmallRealSweepWritesJsonCsvPlotsWithTheFrictionTrend) {
   const fs::path dir = freshDir("annulus-sweep", "run");
-  const fs::path file = writeSweep(dir, "friction.yaml", "key: friction_coefficient\nvalues: [0.1, 0.4]\n");
+  const fs::path file =
+      writeSweep(dir, "friction.yaml", "key: friction_coefficient\nvalues: [0.1, 0.4]\n");
   int rc = -1;
-  const std::string out = sweep(file.string() + " --out " + (dir / "out").string() + " --jobs 2", &rc);
+  const std::string out =
+      sweep(file.string() + " --out " + (dir / "out").string() + " --jobs 2", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("[2/2 done, 0 failed"), std::string::npos) << out;
   EXPECT_NE(out.find("ETA"), std::string::npos) << out;
@@ -127,7 +142,8 @@ TEST(SweepCli, SmallRealSweepWritesJsonCsvPlotsWithTheFrictionTrend) {
     EXPECT_GT(p["wall_s"].get<double>(), 0.0);
     EXPECT_GT(p["results"]["contact_force_N_mean"].get<double>(), 0.0);
     EXPECT_GT(p["results"]["kinetic_energy_J_max"].get<double>(), 0.0);
-    EXPECT_TRUE(p["results"]["coupling_mean_iterations_per_step"].is_null()) << "a dry run has no coupling";
+    EXPECT_TRUE(p["results"]["coupling_mean_iterations_per_step"].is_null())
+        << "a dry run has no coupling";
     EXPECT_TRUE(fs::exists(dir / "out" / p["dir"].get<std::string>() / "summary.json"));
     EXPECT_TRUE(fs::exists(dir / "out" / p["dir"].get<std::string>() / "stderr.log"));
   }
@@ -138,16 +154,19 @@ TEST(SweepCli, SmallRealSweepWritesJsonCsvPlotsWithTheFrictionTrend) {
 
   const std::string csv = readFile(dir / "out/sweep.csv");
   EXPECT_EQ(countOf(csv, "\n"), 3) << csv;
-  EXPECT_EQ(csv.rfind("point,friction_coefficient,status_ok,wall_s,friction_torque_Nm_mean,", 0), 0u) << csv;
+  EXPECT_EQ(csv.rfind("point,friction_coefficient,status_ok,wall_s,friction_torque_Nm_mean,", 0),
+            0u)
+      << csv;
   EXPECT_NE(csv.find("\n2,0.4,1,"), std::string::npos) << csv;
   for (const char* q : {"friction_torque_Nm_mean", "drive_torque_Nm_mean", "contact_force_N_mean",
-                        "deviation_angle_deg_mean", "lateral_displacement_m_mean", "sfed_J_per_m", "tree_J",
-                        "kinetic_energy_J_max"}) {
+                        "deviation_angle_deg_mean", "lateral_displacement_m_mean", "sfed_J_per_m",
+                        "tree_J", "kinetic_energy_J_max"}) {
     const fs::path svg = dir / "out" / (std::string(q) + ".svg");
     ASSERT_TRUE(fs::exists(svg)) << q;
     EXPECT_NE(readFile(svg).find("<svg"), std::string::npos) << q;
   }
-  EXPECT_FALSE(fs::exists(dir / "out/coupling_mean_iterations_per_step.svg")) << "no values, no plot";
+  EXPECT_FALSE(fs::exists(dir / "out/coupling_mean_iterations_per_step.svg"))
+      << "no values, no plot";
 }
 
 TEST(SweepCli, RerunResumesFinishedPointsAndRunsOnlyTheRest) {
@@ -157,7 +176,8 @@ TEST(SweepCli, RerunResumesFinishedPointsAndRunsOnlyTheRest) {
   int rc = -1;
   std::string out = sweep(args, &rc);
   ASSERT_EQ(rc, 0) << out;
-  const fs::path s1 = dir / "out/point-01-60/summary.json", s2 = dir / "out/point-02-120/summary.json";
+  const fs::path s1 = dir / "out/point-01-60/summary.json",
+                 s2 = dir / "out/point-02-120/summary.json";
   ASSERT_TRUE(fs::exists(s1) && fs::exists(s2)) << out;
   const auto firstTime = fs::last_write_time(s1);
   // As after a sweep killed during its second point.
@@ -180,7 +200,8 @@ TEST(SweepCli, RerunResumesFinishedPointsAndRunsOnlyTheRest) {
   out = sweep(args + " --list", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("point-01-60  rotary_speed_rpm=60  [to run]"), std::string::npos) << out;
-  EXPECT_NE(out.find("point-02-120  rotary_speed_rpm=120  [done (resumable)]"), std::string::npos) << out;
+  EXPECT_NE(out.find("point-02-120  rotary_speed_rpm=120  [done (resumable)]"), std::string::npos)
+      << out;
 }
 
 TEST(SweepCli, FailingPointIsRecordedAndTheOthersStillRun) {
@@ -212,7 +233,8 @@ TEST(SweepCli, ModalSweepRecordsTheFrequenciesOfEachPoint) {
   const fs::path file =
       writeSweep(dir, "feed-modal.yaml", "key: feed_force_N\nvalues: [0, 2000]\nmode: modal\n");
   int rc = -1;
-  std::string out = sweep(file.string() + " --out " + (dir / "out").string() + " --fidelity fine", &rc);
+  std::string out =
+      sweep(file.string() + " --out " + (dir / "out").string() + " --fidelity fine", &rc);
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("--fidelity: applies to simulate sweeps"), std::string::npos) << out;
   out = sweep(file.string() + " --out " + (dir / "out").string(), &rc);

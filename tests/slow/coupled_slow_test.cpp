@@ -1,9 +1,9 @@
 // The study's 20 m benchmark, two-way coupled (label slow, CI skips it: ~16 min on one core).
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "annulus/coupling/simulation.hpp"
@@ -20,22 +20,26 @@ namespace {
 // not give it.
 TEST(CoupledSlow, PaperBenchmarkTwoWayAtTheCalibrationPresetRunsThroughAndBalancesEnergy) {
   const Scenario s = applyFidelity(
-      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml"), Fidelity::Calibration);
+      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml"),
+      Fidelity::Calibration);
   SimulationOptions o;
   const nlohmann::json j = nlohmann::json::parse(runSimulation(s, o));
   const auto& c = j.at("coupling");
   const auto& e = j.at("energy_balance");
-  std::printf("[measured] 20 m benchmark two-way, calibration preset: %d steps, %.2f iterations per step, "
-              "%d unconverged, %d cuts, max final residual %.3g; friction torque %.3f N m, contact force %.1f N, "
-              "deviation %.2f deg; drive %.2f J, fluid %.3f J, residual %.3g of drive work; wall %.0f s "
-              "(fluid %.0f s, structure %.1f s)\n",
-              c.at("steps").get<int>(), c.at("mean_iterations_per_step").get<double>(), c.at("unconverged_steps").get<int>(),
-              c.at("step_cuts").get<int>(), c.at("max_final_residual").get<double>(),
-              j.at("friction_torque_Nm").at("mean").get<double>(), j.at("contact_force_N").at("mean").get<double>(),
-              j.at("deviation_angle_deg").at("mean").get<double>(), e.at("drive_work_J").get<double>(),
-              e.at("fluid_work_J").get<double>(), e.at("residual_fraction_of_drive_work").get<double>(),
-              j.at("solver").at("wall_time_s").get<double>(), c.at("fluid_wall_time_s").get<double>(),
-              c.at("structure_wall_time_s").get<double>());
+  std::printf(
+      "[measured] 20 m benchmark two-way, calibration preset: %d steps, %.2f iterations per step, "
+      "%d unconverged, %d cuts, max final residual %.3g; friction torque %.3f N m, contact force "
+      "%.1f N, "
+      "deviation %.2f deg; drive %.2f J, fluid %.3f J, residual %.3g of drive work; wall %.0f s "
+      "(fluid %.0f s, structure %.1f s)\n",
+      c.at("steps").get<int>(), c.at("mean_iterations_per_step").get<double>(),
+      c.at("unconverged_steps").get<int>(), c.at("step_cuts").get<int>(),
+      c.at("max_final_residual").get<double>(), j.at("friction_torque_Nm").at("mean").get<double>(),
+      j.at("contact_force_N").at("mean").get<double>(),
+      j.at("deviation_angle_deg").at("mean").get<double>(), e.at("drive_work_J").get<double>(),
+      e.at("fluid_work_J").get<double>(), e.at("residual_fraction_of_drive_work").get<double>(),
+      j.at("solver").at("wall_time_s").get<double>(), c.at("fluid_wall_time_s").get<double>(),
+      c.at("structure_wall_time_s").get<double>());
   EXPECT_EQ(c.at("unconverged_steps").get<int>(), 0);
   EXPECT_EQ(c.at("step_cuts").get<int>(), 0);
   EXPECT_LE(c.at("max_final_residual").get<double>(), c.at("tolerance").get<double>());

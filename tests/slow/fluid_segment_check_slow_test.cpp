@@ -2,11 +2,11 @@
 // small annulus of tests/verification/fluid_segment_check_test.cpp (R2 5 mm, R1 7.5 mm, 0.5 mm
 // spacing, 5 particles across the gap) in a fluid of nu 1e-4 m2/s spun to Ta 1e4 (Re 141), for
 // 0.25 s (4 viscous times c^2/nu), averaged over the last 0.1 s. Measured at commit a561bee
-// (docs/known-limits.md, "What the strips miss"): the strip gives laminar Couette to 0.14 %, the 3-D segment 3.4 % less
-// torque, and the segment's axial velocity stays at 1.3e-3 of the wall speed, the level of its
-// 1e-3 seed noise: no Taylor cells at this resolution. This test holds those findings; a 3-D MPS
-// that resolves the cells (axial velocities near a tenth of the wall speed, torque well above
-// laminar) fails it, and the README's reading must then change with it.
+// (docs/known-limits.md, "What the strips miss"): the strip gives laminar Couette to 0.14 %, the
+// 3-D segment 3.4 % less torque, and the segment's axial velocity stays at 1.3e-3 of the wall
+// speed, the level of its 1e-3 seed noise: no Taylor cells at this resolution. This test holds
+// those findings; a 3-D MPS that resolves the cells (axial velocities near a tenth of the wall
+// speed, torque well above laminar) fails it, and the README's reading must then change with it.
 #include <gtest/gtest.h>
 
 #include <cmath>

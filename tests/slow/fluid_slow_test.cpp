@@ -31,8 +31,8 @@ TEST(FluidSlow, PlanePoiseuilleConvergesAtThreeSpacings) {
     errors[k] = runPlanePoiseuille(c).l2Error;
     std::printf("poiseuille l = %.5f m: L2 %.5f\n", spacings[k], errors[k]);
   }
-  std::printf("poiseuille observed order %.2f (coarse pair), %.2f (fine pair)\n", observedOrder(errors[0], errors[1], 2.0),
-              observedOrder(errors[1], errors[2], 2.0));
+  std::printf("poiseuille observed order %.2f (coarse pair), %.2f (fine pair)\n",
+              observedOrder(errors[0], errors[1], 2.0), observedOrder(errors[1], errors[2], 2.0));
   constexpr double kTolerance = 0.03;
   EXPECT_LT(errors[2], kTolerance);
   EXPECT_LT(errors[2], errors[0]);
@@ -49,8 +49,8 @@ TEST(FluidSlow, TaylorCouetteConvergesAtThreeSpacings) {
     errors[k] = runCouette(c).torqueRelativeError;
     std::printf("couette l = %.6f m: torque error %.5f\n", spacings[k], errors[k]);
   }
-  std::printf("couette observed order %.2f (coarse pair), %.2f (fine pair)\n", observedOrder(errors[0], errors[1], 2.0),
-              observedOrder(errors[1], errors[2], 2.0));
+  std::printf("couette observed order %.2f (coarse pair), %.2f (fine pair)\n",
+              observedOrder(errors[0], errors[1], 2.0), observedOrder(errors[1], errors[2], 2.0));
   constexpr double kTolerance = 0.05;
   EXPECT_LT(errors[2], kTolerance);
 }
@@ -61,9 +61,11 @@ TEST(FluidSlow, DamBreakSurgeFrontAt40ParticlesAcrossWithin10PercentAfterTheRele
   DamBreakCase coarse, fine;
   fine.spacing_m = 0.5 * coarse.spacing_m;
   const DamBreakResult rc = runDamBreak(coarse), rf = runDamBreak(fine);
-  std::printf("dam break 20 / 40 across: raw max error %.4f / %.4f, delay dT %.3f / %.3f, error after it %.4f / %.4f\n",
-              rc.maxRelativeError, rf.maxRelativeError, rc.timeShiftT, rf.timeShiftT, rc.maxRelativeErrorShifted,
-              rf.maxRelativeErrorShifted);
+  std::printf(
+      "dam break 20 / 40 across: raw max error %.4f / %.4f, delay dT %.3f / %.3f, error after it "
+      "%.4f / %.4f\n",
+      rc.maxRelativeError, rf.maxRelativeError, rc.timeShiftT, rf.timeShiftT,
+      rc.maxRelativeErrorShifted, rf.maxRelativeErrorShifted);
   constexpr double kTolerance = 0.10;
   constexpr double kDelayChangeT = 0.05;
   EXPECT_LT(rf.maxRelativeErrorShifted, kTolerance);
@@ -72,7 +74,8 @@ TEST(FluidSlow, DamBreakSurgeFrontAt40ParticlesAcrossWithin10PercentAfterTheRele
 
 namespace {
 // Spin up to 600 rpm over 10 ms; time-mean force vector and torque over [from, to].
-void spinAt600Rpm(MpsSolver& s, double from_s, double to_s, double& meanForce, double& maxForce, double& meanTorque) {
+void spinAt600Rpm(MpsSolver& s, double from_s, double to_s, double& meanForce, double& maxForce,
+                  double& meanTorque) {
   const int wall = s.wallIndex("inner");
   const double omega = 62.83;
   double t = 0, span = 0, torque = 0;
@@ -109,8 +112,9 @@ TEST(FluidSlow, ConcentricSpinningPipeInWaterFeelsNoNetLateralForce) {
     MpsSolver s = annulus::test::studyAnnulusStrip(spacing, 1e-6);
     double mean = 0, peak = 0, torque = 0;
     spinAt600Rpm(s, 0.01, 0.03, mean, peak, torque);
-    std::printf("600 rpm water, spacing %.1e m: lateral force mean %.3f max %.3f N/m, torque %.4f N m/m\n", spacing, mean,
-                peak, torque);
+    std::printf(
+        "600 rpm water, spacing %.1e m: lateral force mean %.3f max %.3f N/m, torque %.4f N m/m\n",
+        spacing, mean, peak, torque);
     EXPECT_LT(mean, 3.5) << "spacing " << spacing;
   }
 }
@@ -123,9 +127,12 @@ TEST(FluidSlow, SpinningPipeAt600RpmInViscousMudCouetteTorqueWithin10Percent) {
   double mean = 0, peak = 0, torque = 0;
   spinAt600Rpm(s, 0.20, 0.25, mean, peak, torque);
   const double R1 = 0.038, R2 = 0.0355;
-  const double couette = 4 * 3.141592653589793 * 0.09 * 62.83 * R1 * R1 * R2 * R2 / (R1 * R1 - R2 * R2);
-  std::printf("600 rpm nu 9e-5: torque %.5f vs Couette %.5f N m/m (%+.1f%%); lateral force mean %.3f max %.3f N/m\n",
-              std::abs(torque), couette, 100 * (std::abs(torque) / couette - 1), mean, peak);
+  const double couette =
+      4 * 3.141592653589793 * 0.09 * 62.83 * R1 * R1 * R2 * R2 / (R1 * R1 - R2 * R2);
+  std::printf(
+      "600 rpm nu 9e-5: torque %.5f vs Couette %.5f N m/m (%+.1f%%); lateral force mean %.3f max "
+      "%.3f N/m\n",
+      std::abs(torque), couette, 100 * (std::abs(torque) / couette - 1), mean, peak);
   EXPECT_NEAR(std::abs(torque), couette, 0.10 * couette);
   EXPECT_LT(mean, 1.0);
 }

@@ -40,7 +40,8 @@ TEST(RomModalSlow, FineMeshProjectionMatchesFullModalFirstTenModesWithinOnePerce
         ASSERT_EQ(full.size(), 10u);
         ASSERT_EQ(red.size(), 10u);
         for (int i = 0; i < 10; ++i)
-          EXPECT_NEAR(red[i].frequency_Hz, full[i], 0.01 * full[i]) << "rho " << rho << " p " << p << " feed " << feed;
+          EXPECT_NEAR(red[i].frequency_Hz, full[i], 0.01 * full[i])
+              << "rho " << rho << " p " << p << " feed " << feed;
       }
 }
 

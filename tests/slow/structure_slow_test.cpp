@@ -17,14 +17,17 @@ struct Means {
 };
 
 Means run(Integrator integrator, double dt_s, double endTime_s) {
-  Scenario s = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  Scenario s =
+      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   s.fluid.reset();
   SolverOptions o = SolverOptions::fromScenario(s);
   o.integrator = integrator;
   StructureSolver solver(StructureModel::fromScenario(s, derive(s)), o);
   EXPECT_TRUE(solver.settleStatic());
   const double out = 1e-3;
-  const int sub = integrator == Integrator::ExplicitCentralDifference ? 1 : std::max(1, int(std::ceil(out / dt_s - 1e-9)));
+  const int sub = integrator == Integrator::ExplicitCentralDifference
+                      ? 1
+                      : std::max(1, int(std::ceil(out / dt_s - 1e-9)));
   Means m;
   long long n = 0;
   while (solver.time_s() < endTime_s - 1e-9) {
@@ -49,13 +52,16 @@ TEST(StructureSlow, ImplicitAt250usMatchesExplicitMeanTorques) {
   const double tolerance = 0.005;  // 0.5 %
   EXPECT_LT(std::abs(im.friction_Nm - ex.friction_Nm) / ex.friction_Nm, tolerance);
   EXPECT_LT(std::abs(im.drive_Nm - ex.drive_Nm) / ex.drive_Nm, tolerance);
-  std::printf("[measured] explicit: friction %.4f drive %.4f N m; implicit 250 us: friction %.4f drive %.4f N m\n",
-              ex.friction_Nm, ex.drive_Nm, im.friction_Nm, im.drive_Nm);
+  std::printf(
+      "[measured] explicit: friction %.4f drive %.4f N m; implicit 250 us: friction %.4f drive "
+      "%.4f N m\n",
+      ex.friction_Nm, ex.drive_Nm, im.friction_Nm, im.drive_Nm);
 }
 
 // The free-ends sliding case at the study's 200 elements (CI runs it at 40).
 TEST(StructureSlow, DryHorizontalFreeEndsSlidingTorque200Elements) {
-  Scenario s = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  Scenario s =
+      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   s.fluid.reset();
   s.operation.feedForce_N = 0;
   s.operation.rotarySpeed_rpm = 60;
@@ -74,8 +80,10 @@ TEST(StructureSlow, DryHorizontalFreeEndsSlidingTorque200Elements) {
     }
   }
   torque /= n;
-  EXPECT_LT(std::abs(torque - d.slidingSoftStringTorque_Nm) / d.slidingSoftStringTorque_Nm, 0.03);  // 3 %
-  std::printf("[measured] 200 elements, free ends: %.4f N m vs %.4f N m\n", torque, d.slidingSoftStringTorque_Nm);
+  EXPECT_LT(std::abs(torque - d.slidingSoftStringTorque_Nm) / d.slidingSoftStringTorque_Nm,
+            0.03);  // 3 %
+  std::printf("[measured] 200 elements, free ends: %.4f N m vs %.4f N m\n", torque,
+              d.slidingSoftStringTorque_Nm);
 }
 
 }  // namespace

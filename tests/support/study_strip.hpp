@@ -1,6 +1,7 @@
 #pragma once
 // The study's annulus as a 2.5-D MPS strip (pipe R2 35.5 mm in a 38 mm hole, water density),
-// Newtonian at the given kinematic viscosity; shared by the spinning-wall verification and slow tests.
+// Newtonian at the given kinematic viscosity; shared by the spinning-wall verification and slow
+// tests.
 #include "annulus/fluid/mps_solver.hpp"
 #include "annulus/fluid/particles.hpp"
 #include "annulus/fluid/rheology.hpp"

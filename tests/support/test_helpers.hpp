@@ -15,8 +15,8 @@ namespace annulus::test {
 
 // An empty directory under the temp dir, unique to this test process.
 inline std::filesystem::path freshDir(const std::string& prefix, const std::string& name) {
-  const std::filesystem::path d =
-      std::filesystem::temp_directory_path() / (prefix + "-" + name + "-" + std::to_string(getpid()));
+  const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                  (prefix + "-" + name + "-" + std::to_string(getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
@@ -46,7 +46,9 @@ inline std::string dryScenario(const std::string& sourceDir, double endTime_s, i
   std::string y = readFile(sourceDir + "/models/scenarios/paper-benchmark.yaml");
   const auto a = y.find("fluid:"), b = y.find("operation:");
   y.erase(a, b - a);
-  auto rep = [&](const std::string& from, const std::string& to) { y.replace(y.find(from), from.size(), to); };
+  auto rep = [&](const std::string& from, const std::string& to) {
+    y.replace(y.find(from), from.size(), to);
+  };
   rep("elements: 200", "elements: " + std::to_string(elements));
   rep("end_time_s: 3.0", "end_time_s: " + std::to_string(endTime_s));
   rep("output_interval_s: 0.01", "output_interval_s: " + std::to_string(endTime_s / 20));
@@ -59,7 +61,8 @@ inline std::string shortVerticalWetScenario(const std::string& sourceDir) {
   std::string y = readFile(sourceDir + "/models/scenarios/paper-benchmark.yaml");
   auto rep = [&](const std::string& from, const std::string& to) {
     const auto at = y.find(from);
-    if (at == std::string::npos) throw std::runtime_error("shortVerticalWetScenario: no '" + from + "'");
+    if (at == std::string::npos)
+      throw std::runtime_error("shortVerticalWetScenario: no '" + from + "'");
     y.replace(at, from.size(), to);
   };
   rep("inclination_deg: 90.0", "inclination_deg: 0.0");

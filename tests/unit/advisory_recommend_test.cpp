@@ -1,5 +1,6 @@
 // The setpoint optimiser and the friction inversion, on an analytic stand-in for the ROM (so the
-// right answers are known): feasible, no worse than the current point, deterministic, within budget.
+// right answers are known): feasible, no worse than the current point, deterministic, within
+// budget.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -45,7 +46,9 @@ Prediction analyticPredict(const OperatingPoint& p) {
   out.risk.margin = bestMargin;
   out.risk.nearestExcitation = "1x";
   out.risk.score = std::max(0.0, 1.0 - bestMargin / 0.15);
-  out.risk.level = bestMargin < 0.05 ? RiskLevel::High : bestMargin < 0.15 ? RiskLevel::Moderate : RiskLevel::Low;
+  out.risk.level = bestMargin < 0.05   ? RiskLevel::High
+                   : bestMargin < 0.15 ? RiskLevel::Moderate
+                                       : RiskLevel::Low;
   out.inEnvelope = p.flowRate_L_min >= 30 && p.flowRate_L_min <= 70 && p.rotarySpeed_rpm <= 800;
   return out;
 }
@@ -137,7 +140,8 @@ TEST(Recommend, HoldsItsTimeBudgetWithASlowModel) {
     return analyticPredict(p);
   };
   const Recommendation r = recommend(req, slow);
-  EXPECT_LE(afterBudget, 8) << "evaluations started after the budget was spent (4 ranking + clock skew)";
+  EXPECT_LE(afterBudget, 8)
+      << "evaluations started after the budget was spent (4 ranking + clock skew)";
   EXPECT_LT(r.evaluations, 140);
   EXPECT_LT(r.elapsed_s, 0.05) << "an order of magnitude over the budget: it did not stop";
 }
@@ -234,7 +238,8 @@ TEST(FrictionTrend, AlertsWhenTheSmoothedCoefficientDrifts) {
 
 TEST(AdvisorFacade, RecommendAndEstimateFrictionOnTheShippedModel) {
   const auto advisor = Advisor::fromFile(ANNULUS_SOURCE_DIR "/models/slimhole-76mm/model.json");
-  const RuleSet rules = RuleSet::fromFile(ANNULUS_SOURCE_DIR "/models/advisory/field-strategies.yaml");
+  const RuleSet rules =
+      RuleSet::fromFile(ANNULUS_SOURCE_DIR "/models/advisory/field-strategies.yaml");
   RecommendRequest req;
   req.current.rotarySpeed_rpm = 600;
   req.current.feedForce_N = 10000;

@@ -12,7 +12,8 @@ using namespace annulus::advisory;
 
 namespace {
 const RuleSet& shipped() {
-  static const RuleSet rs = RuleSet::fromFile(ANNULUS_SOURCE_DIR "/models/advisory/field-strategies.yaml");
+  static const RuleSet rs =
+      RuleSet::fromFile(ANNULUS_SOURCE_DIR "/models/advisory/field-strategies.yaml");
   return rs;
 }
 

@@ -105,8 +105,8 @@ struct Outcome {
   std::string error;
 };
 
-Outcome run(std::shared_ptr<StripComm> comm, int couplingSteps, std::function<bool()> cancelled = {},
-            int threads = 1, const Scenario& s = scenario()) {
+Outcome run(std::shared_ptr<StripComm> comm, int couplingSteps,
+            std::function<bool()> cancelled = {}, int threads = 1, const Scenario& s = scenario()) {
 #ifdef _OPENMP
   omp_set_num_threads(threads);  // this thread's regions (1: the comparison is about the ranks)
 #endif
@@ -136,21 +136,24 @@ Outcome run(std::shared_ptr<StripComm> comm, int couplingSteps, std::function<bo
     o.torque = c.fluidTorque_Nm();
     o.force = c.fluidForce_N();
     for (int k = 0; k < c.map().strips(); ++k)
-      o.ownedParticles.push_back(c.ownsStrip(k) ? c.strip(k).particles().position_m : std::vector<fluid::Vec3>{});
+      o.ownedParticles.push_back(c.ownsStrip(k) ? c.strip(k).particles().position_m
+                                                : std::vector<fluid::Vec3>{});
   } catch (const std::exception& e) {
     o.error = e.what();
   }
   return o;
 }
 
-std::vector<Outcome> runRanks(int size, int couplingSteps, std::function<std::function<bool()>(int)> cancelled = {}) {
+std::vector<Outcome> runRanks(int size, int couplingSteps,
+                              std::function<std::function<bool()>(int)> cancelled = {}) {
   SharedReduction shared(size);
   std::vector<Outcome> out(static_cast<std::size_t>(size));
   std::vector<std::thread> threads;
   for (int r = 0; r < size; ++r)
     threads.emplace_back([&, r] {
       out[static_cast<std::size_t>(r)] =
-          run(std::make_shared<ThreadComm>(r, size, shared), couplingSteps, cancelled ? cancelled(r) : std::function<bool()>{});
+          run(std::make_shared<ThreadComm>(r, size, shared), couplingSteps,
+              cancelled ? cancelled(r) : std::function<bool()>{});
     });
   for (auto& t : threads) t.join();
   return out;
@@ -188,7 +191,8 @@ TEST(StripComm, TwoRanksInOneProcessGiveTheSerialCoupledRunExactly) {
   for (std::size_t r = 0; r < ranks.size(); ++r) {
     const Outcome& o = ranks[r];
     ASSERT_TRUE(o.error.empty()) << "rank " << r << ": " << o.error;
-    EXPECT_TRUE(o.q == serial.q) << "rank " << r << " positions, max diff " << (o.q - serial.q).cwiseAbs().maxCoeff();
+    EXPECT_TRUE(o.q == serial.q) << "rank " << r << " positions, max diff "
+                                 << (o.q - serial.q).cwiseAbs().maxCoeff();
     EXPECT_TRUE(o.v == serial.v) << "rank " << r << " velocities";
     EXPECT_EQ(o.iterations, serial.iterations);
     EXPECT_EQ(o.fluidSteps, serial.fluidSteps);
@@ -196,8 +200,10 @@ TEST(StripComm, TwoRanksInOneProcessGiveTheSerialCoupledRunExactly) {
     EXPECT_TRUE(o.force == serial.force);
     ASSERT_EQ(o.strips.size(), 3u);
     for (std::size_t k = 0; k < 3; ++k) {
-      EXPECT_TRUE(o.strips[k].force_N_m == serial.strips[k].force_N_m) << "rank " << r << " strip " << k;
-      EXPECT_EQ(o.strips[k].torque_Nm_m, serial.strips[k].torque_Nm_m) << "rank " << r << " strip " << k;
+      EXPECT_TRUE(o.strips[k].force_N_m == serial.strips[k].force_N_m)
+          << "rank " << r << " strip " << k;
+      EXPECT_EQ(o.strips[k].torque_Nm_m, serial.strips[k].torque_Nm_m)
+          << "rank " << r << " strip " << k;
       EXPECT_EQ(o.strips[k].eccentricity, serial.strips[k].eccentricity);
       EXPECT_EQ(o.strips[k].offsetClamped, serial.strips[k].offsetClamped);
       EXPECT_EQ(o.strips[k].particles, serial.strips[k].particles);
@@ -217,7 +223,8 @@ TEST(StripComm, ACancellationSeenByOneRankEndsEveryRank) {
     auto polls = std::make_shared<int>(0);
     return [r, polls] { return r == 1 && ++*polls >= 3; };
   });
-  for (std::size_t r = 0; r < ranks.size(); ++r) EXPECT_EQ(ranks[r].error, "cancelled") << "rank " << r;
+  for (std::size_t r = 0; r < ranks.size(); ++r)
+    EXPECT_EQ(ranks[r].error, "cancelled") << "rank " << r;
 }
 
 #ifdef _OPENMP
@@ -231,7 +238,8 @@ TEST(StripComm, OneStripOnTwoThreadsGivesTheOneThreadRunBitForBit) {
   ASSERT_TRUE(one.error.empty()) << one.error;
   ASSERT_TRUE(two.error.empty()) << two.error;
   ASSERT_GT(one.fluidSteps, 0);
-  EXPECT_TRUE(two.q == one.q) << "max position difference " << (two.q - one.q).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(two.q == one.q) << "max position difference "
+                              << (two.q - one.q).cwiseAbs().maxCoeff();
   EXPECT_TRUE(two.v == one.v);
   EXPECT_EQ(two.iterations, one.iterations);
   EXPECT_EQ(two.torque, one.torque);

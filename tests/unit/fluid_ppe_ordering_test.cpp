@@ -52,7 +52,7 @@ TEST(FluidPpeOrdering, ChangedUnknownsOrTheReuseLimitGetAFreshOrder) {
   EXPECT_EQ(reused, (std::vector<bool>{false, true, true, false}));  // at most 2 in a row
   PressureSystem again = cloud.next(0.1);
   EXPECT_TRUE(reuse.solve(again, PressureSolver::Kind::Cholmod, 1e-10, 100).orderingReused);
-  PressureSystem fewer = cloud.next(0.1, /*drop=*/17);    // one particle left the PPE
+  PressureSystem fewer = cloud.next(0.1, /*drop=*/17);  // one particle left the PPE
   const auto info = reuse.solve(fewer, PressureSolver::Kind::Cholmod, 1e-10, 100);
   EXPECT_FALSE(info.orderingReused);
   EXPECT_LT(info.relativeResidual, 1e-11);

@@ -64,13 +64,15 @@ TEST(FluidPpeThreads, ConcurrentFactorisationsOnTwoThreadsGiveTheSerialSolutionB
       if (s.solution != reference[k][i % 2]) ++mismatches[k];
     }
   };
-  std::cout << "BLAS calls serialised: " << (PressureSolver::blasCallsSerialised() ? "yes" : "no") << "\n";
+  std::cout << "BLAS calls serialised: " << (PressureSolver::blasCallsSerialised() ? "yes" : "no")
+            << "\n";
   std::thread a(work, 0), b(work, 1);
   a.join();
   b.join();
   for (int k = 0; k < 2; ++k) {
     EXPECT_EQ(fallbacks[k].load(), 0) << "thread " << k << ": factorisations that failed";
-    EXPECT_EQ(mismatches[k].load(), 0) << "thread " << k << ": solutions that differ from the serial one";
+    EXPECT_EQ(mismatches[k].load(), 0)
+        << "thread " << k << ": solutions that differ from the serial one";
   }
 }
 

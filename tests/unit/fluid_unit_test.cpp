@@ -24,7 +24,7 @@ TEST(FluidRheology, ModelsGiveTheirClosedFormApparentViscosity) {
   EXPECT_DOUBLE_EQ(pl.apparentViscosity_Pa_s(1e-12), 100.0);  // capped at zero shear
   const Rheology b = Rheology::bingham(0.02, 5.0, 1000.0);
   EXPECT_NEAR(b.apparentViscosity_Pa_s(1000.0), 0.02 + 5.0 / 1000.0, 1e-9);  // exp(-1000 m) ~ 0
-  EXPECT_NEAR(b.apparentViscosity_Pa_s(0.0), 0.02 + 5.0 * 1000.0, 1e-2);    // Papanastasiou limit
+  EXPECT_NEAR(b.apparentViscosity_Pa_s(0.0), 0.02 + 5.0 * 1000.0, 1e-2);     // Papanastasiou limit
   const Rheology hb = Rheology::herschelBulkley(0.5, 0.7, 3.0, 1000.0, 1e4);
   EXPECT_NEAR(hb.apparentViscosity_Pa_s(200.0), 0.5 * std::pow(200.0, -0.3) + 3.0 / 200.0, 1e-9);
 }
@@ -47,12 +47,15 @@ TEST(FluidKernel, SquareLatticeNumberDensityMatchesHandSum) {
 }
 
 // Each row of the cell list holds exactly the particles an O(N^2) search finds within the radius.
-static void expectRowsAreTheBruteForceNeighbours(const NeighbourList& list, const std::vector<Vec3>& x, double radius,
+static void expectRowsAreTheBruteForceNeighbours(const NeighbourList& list,
+                                                 const std::vector<Vec3>& x, double radius,
                                                  const PeriodicBox& box) {
   for (std::size_t i = 0; i < x.size(); ++i) {
-    std::vector<int> brute, cells(list.indices().begin() + list.offsets()[i], list.indices().begin() + list.offsets()[i + 1]);
+    std::vector<int> brute, cells(list.indices().begin() + list.offsets()[i],
+                                  list.indices().begin() + list.offsets()[i + 1]);
     for (std::size_t j = 0; j < x.size(); ++j)
-      if (j != i && box.displacement(x[i], x[j]).squaredNorm() < radius * radius) brute.push_back(static_cast<int>(j));
+      if (j != i && box.displacement(x[i], x[j]).squaredNorm() < radius * radius)
+        brute.push_back(static_cast<int>(j));
     std::sort(cells.begin(), cells.end());
     ASSERT_EQ(cells, brute) << "particle " << i;
   }
@@ -86,7 +89,9 @@ TEST(FluidNeighbours, CellListEqualsBruteForceInAnOpenBox) {
   const double radius = 0.05;
   list.build(x, radius, 2, box);
   expectRowsAreTheBruteForceNeighbours(list, x, radius, box);
-  EXPECT_EQ(std::count(list.indices().begin() + list.offsets()[0], list.indices().begin() + list.offsets()[1], 1), 1);
+  EXPECT_EQ(std::count(list.indices().begin() + list.offsets()[0],
+                       list.indices().begin() + list.offsets()[1], 1),
+            1);
 }
 
 // Given the particles' kinds, the rows of dummy particles are left empty (nothing reads them) and
@@ -98,7 +103,9 @@ TEST(FluidNeighbours, DummyRowsAreEmptyAndTheOthersAreWholeWhenKindsAreGiven) {
   std::vector<ParticleKind> kind(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
     x[i] = Vec3(0.3 * u(rng), 0.2 * u(rng), 0.0);
-    kind[i] = i % 3 == 0 ? ParticleKind::Dummy : i % 3 == 1 ? ParticleKind::Wall : ParticleKind::Fluid;
+    kind[i] = i % 3 == 0   ? ParticleKind::Dummy
+              : i % 3 == 1 ? ParticleKind::Wall
+                           : ParticleKind::Fluid;
   }
   PeriodicBox box;
   const double radius = 0.05;
@@ -107,14 +114,17 @@ TEST(FluidNeighbours, DummyRowsAreEmptyAndTheOthersAreWholeWhenKindsAreGiven) {
   some.build(x, radius, 2, box, &kind);
   int dummyNeighbours = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    const std::vector<int> a(all.indices().begin() + all.offsets()[i], all.indices().begin() + all.offsets()[i + 1]);
-    const std::vector<int> b(some.indices().begin() + some.offsets()[i], some.indices().begin() + some.offsets()[i + 1]);
+    const std::vector<int> a(all.indices().begin() + all.offsets()[i],
+                             all.indices().begin() + all.offsets()[i + 1]);
+    const std::vector<int> b(some.indices().begin() + some.offsets()[i],
+                             some.indices().begin() + some.offsets()[i + 1]);
     if (kind[i] == ParticleKind::Dummy) {
       EXPECT_TRUE(b.empty()) << "dummy particle " << i;
       continue;
     }
     ASSERT_EQ(a, b) << "particle " << i;  // the same neighbours in the same order
-    for (const int j : b) dummyNeighbours += kind[static_cast<std::size_t>(j)] == ParticleKind::Dummy;
+    for (const int j : b)
+      dummyNeighbours += kind[static_cast<std::size_t>(j)] == ParticleKind::Dummy;
   }
   EXPECT_GT(dummyNeighbours, 0);
   const std::vector<ParticleKind> wrongSize(3, ParticleKind::Fluid);
@@ -129,9 +139,10 @@ TEST(FluidDomains, AnnulusHoldsItsAreaAndRejectsCoarseSpacing) {
   EXPECT_NEAR(fluidArea / area, 1.0, 0.02);
   EXPECT_EQ(d.wallIndex("inner"), 0);
   EXPECT_EQ(d.wallIndex("outer"), 1);
-  EXPECT_THROW(makeAnnulus2d({0.0355, 0.038, 0.0008}), annulus::InputError);               // < 4 across
-  EXPECT_THROW(makeAnnulus2d({0.0355, 0.038, 0.0003, Vec3(0.0022, 0, 0)}), annulus::InputError);  // film too thin
-  EXPECT_THROW(makeAnnulus2d({0.038, 0.0355, 0.0003}), annulus::InputError);               // inverted radii
+  EXPECT_THROW(makeAnnulus2d({0.0355, 0.038, 0.0008}), annulus::InputError);  // < 4 across
+  EXPECT_THROW(makeAnnulus2d({0.0355, 0.038, 0.0003, Vec3(0.0022, 0, 0)}),
+               annulus::InputError);                                          // film too thin
+  EXPECT_THROW(makeAnnulus2d({0.038, 0.0355, 0.0003}), annulus::InputError);  // inverted radii
 }
 
 TEST(FluidSolver, FluidAtRestInAClosedChannelStaysAtRest) {
@@ -186,7 +197,8 @@ TEST(FluidSolver, KeptVerletListGivesTheEveryStepRebuildToRoundOff) {
   // The fluid starts in the Couette flow of the spinning pipe, u(r) = A r + B / r: the particles
   // by the pipe move 0.2 spacings a step from the first step on.
   const double r1 = 0.0355, r2 = 0.038, omega = 600.0 * 2.0 * 3.14159265358979 / 60.0;
-  const double couetteA = -omega * r1 * r1 / (r2 * r2 - r1 * r1), couetteB = omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+  const double couetteA = -omega * r1 * r1 / (r2 * r2 - r1 * r1),
+               couetteB = omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
   Domain domain = makeAnnulus2d({r1, r2, 0.0006});
   for (std::size_t i = 0; i < domain.particles.size(); ++i) {
     if (domain.particles.kind[i] != ParticleKind::Fluid) continue;
@@ -210,9 +222,11 @@ TEST(FluidSolver, KeptVerletListGivesTheEveryStepRebuildToRoundOff) {
   for (std::size_t i = 0; i < a.particles().size(); ++i)
     worst = std::max(worst, (a.particles().position_m[i] - b.particles().position_m[i]).norm());
   const double load = (a.wallLoad(pipe).force_N() - b.wallLoad(pipe).force_N()).norm();
-  std::printf("[measured] %d steps at 600 rpm: list builds %d kept, %d every step; largest position difference %.3g m, "
-              "pipe load difference %.3g of %.3g N/m\n",
-              steps, buildsA, buildsB, worst, load, b.wallLoad(pipe).force_N().norm());
+  std::printf(
+      "[measured] %d steps at 600 rpm: list builds %d kept, %d every step; largest position "
+      "difference %.3g m, "
+      "pipe load difference %.3g of %.3g N/m\n",
+      steps, buildsA, buildsB, worst, load, b.wallLoad(pipe).force_N().norm());
   EXPECT_EQ(buildsB, steps);
   EXPECT_LE(buildsA, steps * 3 / 4);  // the kept list saves builds (about every other step here)
   EXPECT_GE(buildsA, 2);
@@ -239,13 +253,16 @@ TEST(FluidSolver, GuardImpulsesReachTheWallAsAReactionAgainstItsMotion) {
     maxGuard = std::max(maxGuard, g.norm());
     guardWork += 1e-4 * g.dot(v);
     const Vec3 total = solver.wallLoad(pipe).force_N();
-    const Vec3 parts = solver.wallLoad(pipe).pressureForce_N + solver.wallLoad(pipe).viscousForce_N + g;
+    const Vec3 parts =
+        solver.wallLoad(pipe).pressureForce_N + solver.wallLoad(pipe).viscousForce_N + g;
     EXPECT_EQ(total, parts);
   }
-  std::printf("[measured] pipe at 0.5 m/s into a 2.5 mm film: largest guard load %.4g N/m, guard work %.4g J/m\n", maxGuard,
-              guardWork);
-  EXPECT_GT(maxGuard, 1.0);    // the guards did act here (N/m)
-  EXPECT_LT(guardWork, 0.0);   // and took energy from the pipe
+  std::printf(
+      "[measured] pipe at 0.5 m/s into a 2.5 mm film: largest guard load %.4g N/m, guard work %.4g "
+      "J/m\n",
+      maxGuard, guardWork);
+  EXPECT_GT(maxGuard, 1.0);   // the guards did act here (N/m)
+  EXPECT_LT(guardWork, 0.0);  // and took energy from the pipe
 }
 
 TEST(FluidSolver, NonPositiveDensityIsAnInputError) {
@@ -295,13 +312,15 @@ TEST(FluidSolver, PpeIsSolvedToRoundOffAndCholmodReusesItsAnalysis) {
 TEST(FluidVtu, SnapshotIsWellFormedXml) {
   FluidProperties f;
   MpsSolver solver(makeChannel(0.01, 0.01, 0.001), f, MpsOptions{});
-  const std::string path = (std::filesystem::temp_directory_path() / "annulus_fluid_unit.vtu").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "annulus_fluid_unit.vtu").string();
   solver.writeVtu(path);
   std::ifstream in(path);
   std::stringstream s;
   s << in.rdbuf();
   const std::string text = s.str();
-  EXPECT_NE(text.find("NumberOfPoints=\"" + std::to_string(solver.particles().size()) + "\""), std::string::npos);
+  EXPECT_NE(text.find("NumberOfPoints=\"" + std::to_string(solver.particles().size()) + "\""),
+            std::string::npos);
   for (const char* field : {"pressure_Pa", "velocity_m_s", "numberDensity", "viscosity_Pa_s"})
     EXPECT_NE(text.find(field), std::string::npos) << field;
   EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
@@ -350,7 +369,8 @@ TEST(FluidStrip, ImposesTheFlowRateAndSpinTorqueOpposesSpin) {
   // Concentric: no net lateral force beyond the start-up pressure noise, stated against the
   // long-bearing load at eccentricity 0.5 for the same mu, omega (W = 124.6 N/m here).
   const double mu = 0.09, omega = 20.0, r2 = 0.0355, c = 0.0025, e = 0.5;
-  const double bearingLoad = 12.0 * 3.14159265358979 * mu * omega * r2 * r2 * r2 * e / (c * c * (2 + e * e) * std::sqrt(1 - e * e));
+  const double bearingLoad = 12.0 * 3.14159265358979 * mu * omega * r2 * r2 * r2 * e /
+                             (c * c * (2 + e * e) * std::sqrt(1 - e * e));
   EXPECT_LT(std::hypot(l.forceX_N_m, l.forceY_N_m), 0.2 * bearingLoad);
   EXPECT_GT(l.axialDrag_N_m, 0.0);  // the flow drags the pipe along +z
   const StripRegime r = strip.regime();
@@ -401,7 +421,8 @@ TEST(FluidSolver, ThreeDimensionalPeriodicSegmentImposesFlowRateWithPcg) {
     EXPECT_LT(r.ppeRelativeResidual, 1e-7);
     EXPECT_GT(r.ppeIterations, 1);  // 3-D default: preconditioned CG
   }
-  EXPECT_NEAR(solver.axialFlowRate_m3_s(), 1.0e-5, 1e-5 * 0.02);  // the PPE correction may shift it slightly
+  EXPECT_NEAR(solver.axialFlowRate_m3_s(), 1.0e-5,
+              1e-5 * 0.02);  // the PPE correction may shift it slightly
   EXPECT_GT(solver.axialPressureGradient_Pa_m(), 0.0);
   EXPECT_LT(solver.wallLoad(solver.wallIndex("inner")).torque_Nm.z(), 0.0);
 }

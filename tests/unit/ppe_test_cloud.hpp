@@ -57,7 +57,8 @@ struct Cloud {
     s.matrix.setFromTriplets(t.begin(), t.end());
     s.matrix.makeCompressed();
     s.rhs = Eigen::VectorXd::Zero(n);
-    for (int a = 0; a < n; ++a) s.rhs[a] = std::sin(0.3 * x[particle[a]]) * std::cos(0.2 * y[particle[a]]);
+    for (int a = 0; a < n; ++a)
+      s.rhs[a] = std::sin(0.3 * x[particle[a]]) * std::cos(0.2 * y[particle[a]]);
     s.guess = Eigen::VectorXd::Zero(n);
     s.particleOf = particle;
     return s;

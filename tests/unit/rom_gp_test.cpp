@@ -34,7 +34,9 @@ TEST(RomLbfgs, MinimisesRosenbrockToItsKnownMinimum) {
 }
 
 // Known smooth test function on [0,1]^3 with one irrelevant input (x2).
-double knownFunction(double x0, double x1, double) { return std::sin(3 * x0) + 0.5 * std::cos(2 * x1) + x0 * x1; }
+double knownFunction(double x0, double x1, double) {
+  return std::sin(3 * x0) + 0.5 * std::cos(2 * x1) + x0 * x1;
+}
 
 struct Data {
   Eigen::MatrixXd X;
@@ -47,7 +49,8 @@ Data sample(int n, std::uint64_t seed, double noiseStd) {
   d.y.resize(n);
   std::mt19937_64 rng(seed + 99);
   std::normal_distribution<double> noise(0.0, 1.0);
-  for (int i = 0; i < n; ++i) d.y(i) = knownFunction(d.X(i, 0), d.X(i, 1), d.X(i, 2)) + noiseStd * noise(rng);
+  for (int i = 0; i < n; ++i)
+    d.y(i) = knownFunction(d.X(i, 0), d.X(i, 1), d.X(i, 2)) + noiseStd * noise(rng);
   return d;
 }
 
@@ -63,7 +66,8 @@ TEST(RomGp, LogMarginalLikelihoodGradientMatchesFiniteDifferences) {
     tp(i) += h;
     tm(i) -= h;
     const double fd = (GaussianProcess::logMarginalLikelihood(d.X, d.y, tp, nullptr) -
-                       GaussianProcess::logMarginalLikelihood(d.X, d.y, tm, nullptr)) / (2 * h);
+                       GaussianProcess::logMarginalLikelihood(d.X, d.y, tm, nullptr)) /
+                      (2 * h);
     EXPECT_NEAR(g(i), fd, 1e-5 * std::max(1.0, std::abs(fd))) << "component " << i;
   }
 }
@@ -221,7 +225,7 @@ TEST(RomGp, VectorisedQueryKernelMatchesTheReferencePrediction) {
   const GaussianProcess gp(train.X, train.y, h);
   std::printf("query kernel: %s\n", GaussianProcess::queryKernel());
   Eigen::MatrixXd pts = sobol(200, 3, 3);
-  pts.topRows(20) = train.X.topRows(20);                                     // at the data
+  pts.topRows(20) = train.X.topRows(20);                                       // at the data
   pts.bottomRows(20) = (pts.bottomRows(20).array() * 400.0 - 200.0).matrix();  // far outside
   GaussianProcess portable = gp;
   portable.usePortableQueryKernel();

@@ -20,7 +20,8 @@ namespace {
 
 using namespace annulus;
 
-const std::string kFixture = std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
+const std::string kFixture =
+    std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
 
 std::string readText(const std::string& path) {
   std::ifstream in(path);
@@ -58,7 +59,8 @@ OperatingPoint centrePoint() {
 
 TEST(RomSha256, MatchesFips180TestVectors) {
   EXPECT_EQ(rom::sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  EXPECT_EQ(rom::sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(rom::sha256Hex("abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(rom::sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
             "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
   EXPECT_EQ(rom::sha256Hex(std::string(1000000, 'a')),
@@ -246,13 +248,15 @@ TEST(RomAdvisor, ConcurrentPredictionsEqualSerialOnes) {
     pts.push_back(p);
   }
   std::vector<double> serial;
-  for (const auto& p : pts) serial.push_back(adv->predict(p).frictionTorque_Nm.std + adv->predict(p).modes[0].frequency_Hz);
+  for (const auto& p : pts)
+    serial.push_back(adv->predict(p).frictionTorque_Nm.std + adv->predict(p).modes[0].frequency_Hz);
   std::vector<std::vector<double>> par(4, std::vector<double>(pts.size()));
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t)
     threads.emplace_back([&, t] {
       for (std::size_t i = 0; i < pts.size(); ++i)
-        par[t][i] = adv->predict(pts[i]).frictionTorque_Nm.std + adv->predict(pts[i]).modes[0].frequency_Hz;
+        par[t][i] =
+            adv->predict(pts[i]).frictionTorque_Nm.std + adv->predict(pts[i]).modes[0].frequency_Hz;
     });
   for (auto& th : threads) th.join();
   for (int t = 0; t < 4; ++t) EXPECT_EQ(par[t], serial);
@@ -276,7 +280,8 @@ TEST(RomOperatingPoint, UnknownKeySuggestsTheClosest) {
 // envelope that reaches the floating corner (fast, viscous, low friction), the served means of
 // the non-negative outputs are never below 0 and every figure is finite.
 TEST(RomAdvisor, NonNegativeOutputsAreNeverServedBelowZeroOnTheShippedModel) {
-  const auto adv = Advisor::fromFile(std::string(ANNULUS_SOURCE_DIR) + "/models/slimhole-76mm/model.json");
+  const auto adv =
+      Advisor::fromFile(std::string(ANNULUS_SOURCE_DIR) + "/models/slimhole-76mm/model.json");
   const auto& env = adv->model().data().envelope;
   OperatingPoint p = centrePoint();
   int n = 0;
@@ -295,8 +300,10 @@ TEST(RomAdvisor, NonNegativeOutputsAreNeverServedBelowZeroOnTheShippedModel) {
           p.frictionCoefficient = at("friction_coefficient", muFrac);
           p.feedForce_N = at("feed_force_N", feedFrac);
           const Prediction r = adv->predict(p);
-          for (const Estimate* e : {&r.frictionTorque_Nm, &r.sfed_J_per_m, &r.tree_J, &r.contactForce_N}) {
-            EXPECT_GE(e->mean, 0.0) << p.rotarySpeed_rpm << " rpm, " << p.kinematicViscosity_m2_s << " m2/s";
+          for (const Estimate* e :
+               {&r.frictionTorque_Nm, &r.sfed_J_per_m, &r.tree_J, &r.contactForce_N}) {
+            EXPECT_GE(e->mean, 0.0)
+                << p.rotarySpeed_rpm << " rpm, " << p.kinematicViscosity_m2_s << " m2/s";
             EXPECT_TRUE(std::isfinite(e->std));
           }
           EXPECT_TRUE(std::isfinite(r.deviationAngle_deg.mean));

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 using namespace annulus::rom;
 
 namespace {
-const std::string kFixture = std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
+const std::string kFixture =
+    std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p);
@@ -48,8 +49,10 @@ TEST(RomReport, LeaveOneOutPredictionsReproduceTheStoredCvFigures) {
     EXPECT_NEAR(q2, stored.q2, 1e-6) << m->data().outputs[static_cast<std::size_t>(k)].name;
     EXPECT_NEAR(rmse, stored.rmse, 1e-6 * std::max(1.0, stored.rmse));
     int inside = 0;
-    for (std::size_t i = 0; i < loo.size(); ++i) inside += std::abs(loo[i].computed - loo[i].predicted) <= 1.96 * loo[i].std;
-    EXPECT_NEAR(static_cast<double>(inside) / static_cast<double>(loo.size()), stored.coverage95, 1.0 / loo.size() + 1e-9);
+    for (std::size_t i = 0; i < loo.size(); ++i)
+      inside += std::abs(loo[i].computed - loo[i].predicted) <= 1.96 * loo[i].std;
+    EXPECT_NEAR(static_cast<double>(inside) / static_cast<double>(loo.size()), stored.coverage95,
+                1.0 / loo.size() + 1e-9);
   }
 }
 
@@ -64,7 +67,8 @@ TEST(RomReport, WritesTheCvTableAndOneParityPlotPerOutput) {
     EXPECT_NE(text.find("| " + o.name + " | "), std::string::npos) << o.name;
     EXPECT_NE(text.find("parity_" + o.name + ".svg"), std::string::npos);
     const std::string svg = readFile(dir / ("parity_" + o.name + ".svg"));
-    EXPECT_EQ(count(svg, "<circle cx"), static_cast<int>(runs) + 1) << "one per run, one in the legend";
+    EXPECT_EQ(count(svg, "<circle cx"), static_cast<int>(runs) + 1)
+        << "one per run, one in the legend";
     EXPECT_GE(count(svg, "<line x1"), static_cast<int>(runs)) << "an interval per run";
     const std::string csv = readFile(dir / ("loo_" + o.name + ".csv"));
     EXPECT_EQ(count(csv, "\n"), static_cast<int>(runs) + 1);

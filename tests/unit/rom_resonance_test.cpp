@@ -3,15 +3,14 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <stdexcept>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
 
-#include "annulus/rom/calibrate.hpp"
 #include "annulus/rom/backend.hpp"
+#include "annulus/rom/calibrate.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/rom/report.hpp"
@@ -96,12 +95,14 @@ std::string readText(const std::string& path) {
 
 // A fresh scratch directory and an analytic-backend calibration config written into it: the
 // benchmark scenario, then `body` (design, inputs, surrogate keys).
-CalibrationConfig scratchConfig(const std::filesystem::path& dir, const std::string& name, const std::string& body) {
+CalibrationConfig scratchConfig(const std::filesystem::path& dir, const std::string& name,
+                                const std::string& body) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string cfgPath = (dir / "cal.yaml").string();
   std::ofstream(cfgPath) << "name: " << name << "\nscenario: " << ANNULUS_SOURCE_DIR
-                         << "/models/scenarios/paper-benchmark.yaml\nbackend: analytic\n" << body;
+                         << "/models/scenarios/paper-benchmark.yaml\nbackend: analytic\n"
+                         << body;
   return loadCalibrationConfig(cfgPath);
 }
 
@@ -113,8 +114,10 @@ TEST(RomCalibrate, ResumesFromTheRunCacheWithIdenticalResult) {
   const std::string cfgPath = (dir / "cal.yaml").string();
   {
     std::ofstream cfg(cfgPath);
-    cfg << "name: resume-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
-        << "backend: analytic\ndesign: {method: sobol, initial_runs: 12, adaptive_runs: 4, adaptive_batch: 2, "
+    cfg << "name: resume-test\nscenario: " << ANNULUS_SOURCE_DIR
+        << "/models/scenarios/paper-benchmark.yaml\n"
+        << "backend: analytic\ndesign: {method: sobol, initial_runs: 12, adaptive_runs: 4, "
+           "adaptive_batch: 2, "
            "seed: 3, candidates: 64}\n"
         << "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400], "
            "kinematic_viscosity_m2_s: {range: [1.0e-6, 9.0e-5], spacing: log}}\n"
@@ -169,7 +172,8 @@ class FailingAboveBackend final : public RunBackend {
 };
 
 TEST(RomCalibrate, AFailedRunDoesNotStopTheOthers) {
-  Scenario base = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  Scenario base =
+      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   std::vector<Scenario> runs;
   for (double rpm : {100.0, 700.0, 200.0, 800.0, 300.0}) {
     Scenario s = base;
@@ -181,7 +185,8 @@ TEST(RomCalibrate, AFailedRunDoesNotStopTheOthers) {
     LocalExecutor exec(backend, jobs);
     std::vector<std::string> failure(runs.size(), "not called");
     exec.execute(runs, [&](std::size_t i, const RunResult& r) { failure[i] = r.failure; });
-    EXPECT_EQ(failure, (std::vector<std::string>{"", "diverged at t = 0.1 s", "", "diverged at t = 0.1 s", ""}))
+    EXPECT_EQ(failure, (std::vector<std::string>{"", "diverged at t = 0.1 s", "",
+                                                 "diverged at t = 0.1 s", ""}))
         << "jobs " << jobs;
   }
 }
@@ -191,10 +196,11 @@ TEST(RomCalibrate, AFailedRunDoesNotStopTheOthers) {
 TEST(RomCalibrate, FailedRunsAreCachedLeftOutOfTheFitAndNamedInTheProvenance) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_failed";
-  const CalibrationConfig c = scratchConfig(dir, "failed-test",
-                                             "design: {method: sobol, initial_runs: 12, adaptive_runs: 0, seed: 3}\n"
-                                             "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
-                                             "surrogate: {restarts: 2, max_iterations: 60, cv_folds: 4}\n");
+  const CalibrationConfig c =
+      scratchConfig(dir, "failed-test",
+                    "design: {method: sobol, initial_runs: 12, adaptive_runs: 0, seed: 3}\n"
+                    "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+                    "surrogate: {restarts: 2, max_iterations: 60, cv_folds: 4}\n");
   const FailingAboveBackend backend(600.0);
   CalibrationOptions o;
   o.jobs = 2;
@@ -211,7 +217,8 @@ TEST(RomCalibrate, FailedRunsAreCachedLeftOutOfTheFitAndNamedInTheProvenance) {
   EXPECT_EQ(a.provenance.failedRuns[0].reason, "diverged at t = 0.1 s");
   const auto back = Model::loadText(Model(a).toJsonText(), "round trip");
   ASSERT_EQ(back->data().provenance.failedRuns.size(), a.provenance.failedRuns.size());
-  EXPECT_EQ(back->data().provenance.failedRuns[0].scenarioHash, a.provenance.failedRuns[0].scenarioHash);
+  EXPECT_EQ(back->data().provenance.failedRuns[0].scenarioHash,
+            a.provenance.failedRuns[0].scenarioHash);
   // Resumed: nothing runs again, failed runs included.
   const ModelData b = calibrate(c, backend, o, &second);
   EXPECT_EQ(second.executedRuns, 0);
@@ -234,7 +241,8 @@ TEST(RomCalibrate, ConfigErrorsNameTheKey) {
   const fs::path p = fs::temp_directory_path() / "annulus_rom_bad_config.yaml";
   {
     std::ofstream cfg(p);
-    cfg << "name: bad\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
+    cfg << "name: bad\nscenario: " << ANNULUS_SOURCE_DIR
+        << "/models/scenarios/paper-benchmark.yaml\n"
         << "desing: {}\ninputs: {rotary_speed_rpm: [900, 100], densty_kg_m3: [1000, 1200]}\n";
   }
   try {
@@ -244,7 +252,9 @@ TEST(RomCalibrate, ConfigErrorsNameTheKey) {
     std::string all;
     for (const auto& q : e.problems()) all += q.path + ": " + q.message + "\n";
     EXPECT_NE(all.find("desing: unknown key; did you mean 'design'"), std::string::npos) << all;
-    EXPECT_NE(all.find("inputs.densty_kg_m3: unknown key; did you mean 'density_kg_m3'"), std::string::npos) << all;
+    EXPECT_NE(all.find("inputs.densty_kg_m3: unknown key; did you mean 'density_kg_m3'"),
+              std::string::npos)
+        << all;
     EXPECT_NE(all.find("inputs.rotary_speed_rpm: lo > hi"), std::string::npos) << all;
   }
   fs::remove(p);
@@ -258,24 +268,33 @@ TEST(RomCli, CalibrateThenPredictJson) {
   const std::string cfg = (dir / "c.yaml").string(), model = (dir / "m.json").string();
   {
     std::ofstream f(cfg);
-    f << "name: cli-test\nscenario: " << ANNULUS_SOURCE_DIR << "/models/scenarios/paper-benchmark.yaml\n"
-      << "design: {initial_runs: 10, seed: 1}\ninputs: {rotary_speed_rpm: [200, 700], flow_rate_L_min: [30, 70]}\n"
+    f << "name: cli-test\nscenario: " << ANNULUS_SOURCE_DIR
+      << "/models/scenarios/paper-benchmark.yaml\n"
+      << "design: {initial_runs: 10, seed: 1}\ninputs: {rotary_speed_rpm: [200, 700], "
+         "flow_rate_L_min: [30, 70]}\n"
       << "surrogate: {restarts: 1, max_iterations: 50}\n";
   }
   const std::string cli = ANNULUS_CLI;
   ASSERT_EQ(std::system((cli + " calibrate " + cfg + " --out " + model + " --jobs 2 2>" +
-                         (dir / "err.txt").string() + " >/dev/null").c_str()), 0);
+                         (dir / "err.txt").string() + " >/dev/null")
+                            .c_str()),
+            0);
   EXPECT_NE(readText((dir / "err.txt").string()).find("ETA"), std::string::npos);
-  EXPECT_NE(readText((dir / "err.txt").string()).find(" rpm, "), std::string::npos);  // which point, what it gave
+  EXPECT_NE(readText((dir / "err.txt").string()).find(" rpm, "),
+            std::string::npos);  // which point, what it gave
   EXPECT_NE(readText((dir / "err.txt").string()).find("friction "), std::string::npos);
   ASSERT_EQ(std::system((cli + " predict --model " + model +
-                         " --set rotary_speed_rpm=450 --json >" + (dir / "p.json").string()).c_str()), 0);
+                         " --set rotary_speed_rpm=450 --json >" + (dir / "p.json").string())
+                            .c_str()),
+            0);
   EXPECT_NE(readText((dir / "p.json").string()).find("\"friction_torque_Nm\""), std::string::npos);
   // Unknown key: exit 2 with a did-you-mean.
   const int rc = std::system((cli + " predict --model " + model + " --set rotary_sped_rpm=450 2>" +
-                              (dir / "e2.txt").string() + " >/dev/null").c_str());
+                              (dir / "e2.txt").string() + " >/dev/null")
+                                 .c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 2);
-  EXPECT_NE(readText((dir / "e2.txt").string()).find("did you mean 'rotary_speed_rpm'"), std::string::npos);
+  EXPECT_NE(readText((dir / "e2.txt").string()).find("did you mean 'rotary_speed_rpm'"),
+            std::string::npos);
   // --status reads the cache (m.json.cache, the default next to --out) and runs nothing.
   int removed = 0;
   for (const auto& e : fs::directory_iterator(model + ".cache"))
@@ -284,7 +303,9 @@ TEST(RomCli, CalibrateThenPredictJson) {
       ++removed;
     }
   ASSERT_EQ(std::system((cli + " calibrate " + cfg + " --out " + model + " --status --json >" +
-                         (dir / "s.json").string()).c_str()), 0);
+                         (dir / "s.json").string())
+                            .c_str()),
+            0);
   const std::string st = readText((dir / "s.json").string());
   EXPECT_NE(st.find("\"done\": 7"), std::string::npos) << st.substr(0, 400);
   EXPECT_NE(st.find("\"to_run\": 3"), std::string::npos) << st.substr(0, 400);
@@ -298,10 +319,11 @@ TEST(RomCli, CalibrateThenPredictJson) {
 TEST(RomCalibrate, StatusFromTheCacheListsDoneFailedAndToRun) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_status";
-  const CalibrationConfig c = scratchConfig(dir, "status-test",
-                                             "design: {method: maximin_lhs, initial_runs: 10, adaptive_runs: 0, seed: 5}\n"
-                                             "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
-                                             "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n");
+  const CalibrationConfig c =
+      scratchConfig(dir, "status-test",
+                    "design: {method: maximin_lhs, initial_runs: 10, adaptive_runs: 0, seed: 5}\n"
+                    "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+                    "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n");
   CalibrationOptions o;
   o.cacheDir = (dir / "cache").string();
   const CalibrationPlan empty = calibrationPlan(c, o.cacheDir);
@@ -314,8 +336,10 @@ TEST(RomCalibrate, StatusFromTheCacheListsDoneFailedAndToRun) {
   const CalibrationPlan plan = calibrationPlan(c, o.cacheDir);
   int done = 0, failed = 0, toRun = 0;
   for (const auto& r : plan.initial) {
-    if (!r.result) ++toRun;
-    else if (r.result->failure.empty()) ++done;
+    if (!r.result)
+      ++toRun;
+    else if (r.result->failure.empty())
+      ++done;
     else {
       ++failed;
       EXPECT_GT(r.point.rotarySpeed_rpm, 600.0);
@@ -335,11 +359,12 @@ TEST(RomCalibrate, StatusFromTheCacheListsDoneFailedAndToRun) {
 TEST(RomCalibrate, EnergyOutputsAreLearntAsTheTorqueThatDoesThem) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_per_work";
-  const CalibrationConfig c = scratchConfig(dir, "per-work-test",
-                                             "design: {method: maximin_lhs, initial_runs: 24, adaptive_runs: 0, seed: 11}\n"
-                                             "inputs: {rotary_speed_rpm: [200, 700], kinematic_viscosity_m2_s: "
-                                             "{range: [1.0e-6, 9.0e-5], spacing: log}}\n"
-                                             "surrogate: {restarts: 2, max_iterations: 80, cv_folds: 4}\n");
+  const CalibrationConfig c =
+      scratchConfig(dir, "per-work-test",
+                    "design: {method: maximin_lhs, initial_runs: 24, adaptive_runs: 0, seed: 11}\n"
+                    "inputs: {rotary_speed_rpm: [200, 700], kinematic_viscosity_m2_s: "
+                    "{range: [1.0e-6, 9.0e-5], spacing: log}}\n"
+                    "surrogate: {restarts: 2, max_iterations: 80, cv_folds: 4}\n");
   CalibrationOptions o;
   o.cacheDir = (dir / "cache").string();
   const Model m(calibrate(c, AnalyticBackend(), o, nullptr));
@@ -355,7 +380,8 @@ TEST(RomCalibrate, EnergyOutputsAreLearntAsTheTorqueThatDoesThem) {
   const DerivedQuantities d = derive(s);
   const double w = outputWorkScale(s, d)[2];
   EXPECT_NEAR(w, 517 * 2 * kPi / 60 * averagingWindow_s(s) / s.string.length_m, 1e-12 * w);
-  EXPECT_NEAR(pr.sfed_J_per_m.mean / w, pr.frictionTorque_Nm.mean, 0.01 * pr.frictionTorque_Nm.mean);
+  EXPECT_NEAR(pr.sfed_J_per_m.mean / w, pr.frictionTorque_Nm.mean,
+              0.01 * pr.frictionTorque_Nm.mean);
   const RunResult truth = AnalyticBackend().run(s);
   EXPECT_NEAR(pr.sfed_J_per_m.mean, truth.sfed_J_per_m, 0.03 * truth.sfed_J_per_m);
   const auto again = Model::loadText(m.toJsonText());
@@ -372,7 +398,8 @@ TEST(RomCalibrate, EnergyOutputsAreLearntAsTheTorqueThatDoesThem) {
       ssRes += (l.computed - l.predicted) * (l.computed - l.predicted);
       ssTot += (l.computed - mean) * (l.computed - mean);
     }
-    EXPECT_NEAR(1.0 - ssRes / ssTot, m.data().outputs[static_cast<std::size_t>(k)].leaveOneOut.q2, 1e-9);
+    EXPECT_NEAR(1.0 - ssRes / ssTot, m.data().outputs[static_cast<std::size_t>(k)].leaveOneOut.q2,
+                1e-9);
   }
   fs::remove_all(dir);
 }
@@ -383,11 +410,12 @@ TEST(RomCalibrate, EnergyOutputsAreLearntAsTheTorqueThatDoesThem) {
 TEST(RomCalibrate, AResumedCalibrationTakesTheAdaptivePointsChosenBefore) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "annulus_rom_calibrate_adaptive_record";
-  const CalibrationConfig c = scratchConfig(dir, "adaptive-record-test",
-                                             "design: {method: sobol, initial_runs: 10, adaptive_runs: 4, adaptive_batch: 2, "
-                                             "seed: 3, candidates: 64}\n"
-                                             "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
-                                             "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n");
+  const CalibrationConfig c = scratchConfig(
+      dir, "adaptive-record-test",
+      "design: {method: sobol, initial_runs: 10, adaptive_runs: 4, adaptive_batch: 2, "
+      "seed: 3, candidates: 64}\n"
+      "inputs: {rotary_speed_rpm: [200, 700], density_kg_m3: [1000, 1400]}\n"
+      "surrogate: {restarts: 1, max_iterations: 40, cv_folds: 4}\n");
   CalibrationOptions o;
   o.cacheDir = (dir / "cache").string();
   const AnalyticBackend backend;
@@ -399,7 +427,8 @@ TEST(RomCalibrate, AResumedCalibrationTakesTheAdaptivePointsChosenBefore) {
   nlohmann::json rec = nlohmann::json::parse(std::ifstream(round1));
   ASSERT_EQ(rec["fitted_to"].size(), 10u);
   ASSERT_EQ(rec["chosen"].size(), 2u);
-  EXPECT_EQ(rec["chosen"][0]["rotary_speed_rpm"].get<double>(), a.trainingInputs[10].rotarySpeed_rpm);
+  EXPECT_EQ(rec["chosen"][0]["rotary_speed_rpm"].get<double>(),
+            a.trainingInputs[10].rotarySpeed_rpm);
   // --status lists the recorded points with their runs; a round with a run missing ends the list.
   CalibrationPlan plan = calibrationPlan(c, o.cacheDir);
   ASSERT_EQ(plan.adaptive.size(), 4u);
@@ -429,8 +458,9 @@ TEST(RomCalibrate, AResumedCalibrationTakesTheAdaptivePointsChosenBefore) {
   std::ofstream(round1) << rec.dump();
   const ModelData d = calibrate(c, backend, o, nullptr);
   EXPECT_EQ(d.trainingInputs[10].rotarySpeed_rpm, a.trainingInputs[10].rotarySpeed_rpm);
-  EXPECT_EQ(nlohmann::json::parse(std::ifstream(round1))["chosen"][0]["rotary_speed_rpm"].get<double>(),
-            a.trainingInputs[10].rotarySpeed_rpm);
+  EXPECT_EQ(
+      nlohmann::json::parse(std::ifstream(round1))["chosen"][0]["rotary_speed_rpm"].get<double>(),
+      a.trainingInputs[10].rotarySpeed_rpm);
   fs::remove_all(dir);
 }
 

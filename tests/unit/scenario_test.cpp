@@ -1,3 +1,5 @@
+#include "annulus/scenario/scenario.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -5,7 +7,6 @@
 #include <sstream>
 
 #include "annulus/geometry/derived.hpp"
-#include "annulus/scenario/scenario.hpp"
 
 using namespace annulus;
 
@@ -93,7 +94,8 @@ TEST(Derived, ReferencePipeMatchesPhysicsSheet) {
 }
 
 TEST(ScenarioErrors, NegativeDiameterNamesKeyValueAndRange) {
-  auto ps = problemsOf(replaced(readFile(kBenchmark), "outer_diameter_m: 0.071", "outer_diameter_m: -0.071"));
+  auto ps = problemsOf(
+      replaced(readFile(kBenchmark), "outer_diameter_m: 0.071", "outer_diameter_m: -0.071"));
   ASSERT_TRUE(hasProblem(ps, "string.outer_diameter_m", "-0.071")) << ps.size();
   EXPECT_TRUE(hasProblem(ps, "string.outer_diameter_m", "allowed (0, 2] m"));
 }
@@ -125,14 +127,17 @@ TEST(ScenarioErrors, EveryProblemReportedAtOnce) {
 }
 
 TEST(ScenarioErrors, CrossFieldChecks) {
-  auto ps = problemsOf(replaced(readFile(kBenchmark), "outer_diameter_m: 0.071", "outer_diameter_m: 0.08"));
+  auto ps = problemsOf(
+      replaced(readFile(kBenchmark), "outer_diameter_m: 0.071", "outer_diameter_m: 0.08"));
   EXPECT_TRUE(hasProblem(ps, "string.outer_diameter_m", "smaller than well.hole_diameter_m"));
-  ps = problemsOf(replaced(readFile(kBenchmark), "particle_spacing_m: 0.0003", "particle_spacing_m: 0.004"));
+  ps = problemsOf(
+      replaced(readFile(kBenchmark), "particle_spacing_m: 0.0003", "particle_spacing_m: 0.004"));
   EXPECT_TRUE(hasProblem(ps, "fluid.particle_spacing_m", "fewer than 2 particles"));
 }
 
 TEST(ScenarioErrors, RheologyKeysBelongToTheirModel) {
-  auto ps = problemsOf(replaced(readFile(kBenchmark), "model: newtonian, kinematic_viscosity_m2_s: 1.0e-6",
+  auto ps = problemsOf(replaced(readFile(kBenchmark),
+                                "model: newtonian, kinematic_viscosity_m2_s: 1.0e-6",
                                 "model: power_law, kinematic_viscosity_m2_s: 1.0e-6"));
   EXPECT_TRUE(hasProblem(ps, "fluid.rheology.kinematic_viscosity_m2_s", "unknown key"));
   EXPECT_TRUE(hasProblem(ps, "fluid.rheology.consistency_index_Pa_sn", "required key is missing"));
@@ -149,7 +154,8 @@ TEST(Scenario, HashIsStableAndSensitive) {
   const Scenario b = loadScenarioText(readFile(kBenchmark));
   EXPECT_EQ(scenarioHash(a), scenarioHash(b));
   EXPECT_EQ(scenarioHash(a).size(), 16u);
-  const Scenario c = loadScenarioText(replaced(readFile(kBenchmark), "rotary_speed_rpm: 600", "rotary_speed_rpm: 601"));
+  const Scenario c = loadScenarioText(
+      replaced(readFile(kBenchmark), "rotary_speed_rpm: 600", "rotary_speed_rpm: 601"));
   EXPECT_NE(scenarioHash(a), scenarioHash(c));
 }
 

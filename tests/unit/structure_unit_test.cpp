@@ -32,7 +32,8 @@ TEST(StructureUnit, ElementMatricesSymmetricAndRigidMotionsCostNoStrainEnergy) {
   EXPECT_LT((k - k.transpose()).norm(), 1e-9 * k.norm());
   EXPECT_LT((m - m.transpose()).norm(), 1e-12 * m.norm());
   // Rigid translation in x, rigid spin, rigid axial shift and a rigid rotation in the x-z plane.
-  Eigen::Matrix<double, 12, 1> tx = Eigen::Matrix<double, 12, 1>::Zero(), spin = tx, axial = tx, rot = tx;
+  Eigen::Matrix<double, 12, 1> tx = Eigen::Matrix<double, 12, 1>::Zero(), spin = tx, axial = tx,
+                               rot = tx;
   tx(kX) = tx(6 + kX) = 1;
   spin(kPhi) = spin(6 + kPhi) = 1;
   axial(kZ) = axial(6 + kZ) = 1;

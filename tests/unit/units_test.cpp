@@ -1,11 +1,12 @@
 // Unit conversions against published values (NIST SP 811, 2008 edition, appendix B.8/B.9),
 // relative tolerance 1e-6 (the published tables give 7 significant figures).
+#include "annulus/units/units.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "annulus/core/error.hpp"
-#include "annulus/units/units.hpp"
 
 using namespace annulus;
 using namespace annulus::units;

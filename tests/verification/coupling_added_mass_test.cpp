@@ -35,7 +35,8 @@ struct Piston {
 double fluidForce(double accel) { return -kMa * accel; }
 
 template <class Accelerator>
-int runPartitioned(Accelerator& acc, Piston& p, int steps, double tol, int maxIter, bool& converged) {
+int runPartitioned(Accelerator& acc, Piston& p, int steps, double tol, int maxIter,
+                   bool& converged) {
   int totalIters = 0;
   converged = true;
   double f = fluidForce(p.a);

@@ -28,8 +28,10 @@ well: {hole_diameter_m: 0.076, inclination_deg: 0.0,
        formation: {youngs_modulus_Pa: 52.0e9, poisson_ratio: 0.26}}
 string: {length_m: 1.5, outer_diameter_m: 0.071, inner_diameter_m: 0.061, elements: 12,
          material: {youngs_modulus_Pa: 205.0e9, poisson_ratio: 0.29, density_kg_m3: 7850}}
-fluid: {density_kg_m3: )" + std::to_string(density_kg_m3) + R"(, flow_rate_L_min: 0,
-        rheology: {model: newtonian, kinematic_viscosity_m2_s: )" + std::to_string(viscosity_m2_s) + R"(},
+fluid: {density_kg_m3: )" +
+                          std::to_string(density_kg_m3) + R"(, flow_rate_L_min: 0,
+        rheology: {model: newtonian, kinematic_viscosity_m2_s: )" +
+                          std::to_string(viscosity_m2_s) + R"(},
         particle_spacing_m: 0.0006, strips: 1}
 operation: {rotary_speed_rpm: 0, feed_force_N: 0, pump_pressure_Pa: 0}
 contact: {friction_coefficient: 0.3}
@@ -39,7 +41,8 @@ simulation: {end_time_s: 0.1, output_interval_s: 0.001, rho_infinity: 1.0}
 }
 
 // Mid-span lateral displacement history of a plucked first-mode shape.
-std::vector<std::pair<double, double>> ringDown(CoupledSolver& c, double amplitude_m, double endTime_s) {
+std::vector<std::pair<double, double>> ringDown(CoupledSolver& c, double amplitude_m,
+                                                double endTime_s) {
   StructureSolver& s = c.structure();
   const StructureModel& m = s.model();
   Eigen::VectorXd q = s.positions(), v = Eigen::VectorXd::Zero(q.size());
@@ -96,11 +99,11 @@ TEST(CoupledFsi, PluckedWetStringRingDownAgainstModalWithConfinedAddedMass) {
   Scenario dry = s;
   dry.fluid.reset();
   const auto dryModes = computeModes(StructureModel::fromScenario(dry, derive(dry)), mo);
-  std::printf("ring-down: coupled %.3f Hz, modal with C_m %.3f Hz, dry %.3f Hz; coupling %lld steps, "
-              "%lld iterations, %lld unconverged, max residual %.2e, %d particles\n",
-              fCoupled, fModal, dryModes[0].frequency_Hz, c.statistics().steps,
-              c.statistics().iterations, c.statistics().unconvergedSteps, c.statistics().maxFinalResidual,
-              c.particles());
+  std::printf(
+      "ring-down: coupled %.3f Hz, modal with C_m %.3f Hz, dry %.3f Hz; coupling %lld steps, "
+      "%lld iterations, %lld unconverged, max residual %.2e, %d particles\n",
+      fCoupled, fModal, dryModes[0].frequency_Hz, c.statistics().steps, c.statistics().iterations,
+      c.statistics().unconvergedSteps, c.statistics().maxFinalResidual, c.particles());
   ASSERT_TRUE(std::isfinite(fCoupled));
   // Measured at this CI resolution (4 particles across the 2.5 mm gap): 30.21 Hz against 28.60 Hz
   // (+5.6%: with the 2.9 kg/m of bore water the strip carries ~53 kg/m of annular added mass
@@ -140,9 +143,12 @@ TEST(CoupledFsi, ACutCouplingStepIsExactlyItsTwoHalves) {
   };
   const auto cut = run(2e-3, 2, 2), plain = run(5e-4, 0, 8);
   const CouplingStatistics &a = cut->statistics(), &b = plain->statistics();
-  std::printf("step control: %lld steps, %lld cuts, shortest %.2e s; plain %lld steps; |dq| %.3e m of %.3e\n", a.steps,
-              a.stepCuts, a.minCouplingStep_s, b.steps, (cut->structure().positions() - plain->structure().positions()).norm(),
-              plain->structure().positions().norm());
+  std::printf(
+      "step control: %lld steps, %lld cuts, shortest %.2e s; plain %lld steps; |dq| %.3e m of "
+      "%.3e\n",
+      a.steps, a.stepCuts, a.minCouplingStep_s, b.steps,
+      (cut->structure().positions() - plain->structure().positions()).norm(),
+      plain->structure().positions().norm());
   EXPECT_EQ(a.steps, 8);
   EXPECT_EQ(a.stepCuts, 6);  // each 2 ms step: one cut into 1 ms, two into 0.5 ms
   EXPECT_DOUBLE_EQ(a.minCouplingStep_s, 5e-4);
@@ -177,12 +183,15 @@ TEST(CoupledFsi, StripOffsetMapIsSmoothBelowTheFluidLimitAndItsJacobianIsItsDeri
     for (int a = 0; a < 2; ++a) {  // central differences
       Eigen::Vector2d de = Eigen::Vector2d::Zero();
       de(a) = 1e-9;
-      const Eigen::Vector2d fd = (c.stripOffset(e + de, nullptr, nullptr) - c.stripOffset(e - de, nullptr, nullptr)) / 2e-9;
+      const Eigen::Vector2d fd =
+          (c.stripOffset(e + de, nullptr, nullptr) - c.stripOffset(e - de, nullptr, nullptr)) /
+          2e-9;
       worstJ = std::max(worstJ, (fd - j.col(a)).norm());
     }
   }
-  std::printf("strip offset map: limit %.3f mm of %.3f mm clearance, worst |J - finite difference| %.2e\n", 1e3 * rMax,
-              1e3 * clearance, worstJ);
+  std::printf(
+      "strip offset map: limit %.3f mm of %.3f mm clearance, worst |J - finite difference| %.2e\n",
+      1e3 * rMax, 1e3 * clearance, worstJ);
   EXPECT_LT(worstJ, 1e-6);
 }
 
@@ -196,7 +205,8 @@ TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
   const auto wet = ringDown(c, 0.4e-3, 0.012);
   Scenario dry = s;
   dry.fluid.reset();
-  StructureSolver ds(StructureModel::fromScenario(dry, derive(dry)), SolverOptions::fromScenario(dry));
+  StructureSolver ds(StructureModel::fromScenario(dry, derive(dry)),
+                     SolverOptions::fromScenario(dry));
   Eigen::VectorXd q = ds.positions(), v = Eigen::VectorXd::Zero(q.size());
   const StructureModel& m = ds.model();
   for (int i = 0; i < m.nodes; ++i) {
@@ -234,12 +244,15 @@ TEST(CoupledFsi, SpinningWetPipeDriveWorkBalancesFluidWorkAndKineticEnergyWithin
   c.structure().resetEnergyAudit();
   c.advance(0.015);
   const EnergyAudit a = c.structure().energyAudit();
-  std::printf("[measured] pipe spun up in mud, 0-15 ms: drive %.4f J, fluid %.4f J, wall friction %.4f J, bit %.4f J, "
-              "damping %.5f J, dKE %.4f J, dU %.5f J; residual %.3g J (%.3f%% of drive work); %lld coupling steps, "
-              "%lld unconverged\n",
-              a.drive_J, a.externalLoads_J, a.wallFriction_J, a.bit_J, a.damping_J, a.kinetic_J - a.kineticStart_J,
-              a.strain_J - a.strainStart_J, a.residual_J(), 100.0 * a.residual_J() / a.drive_J, c.statistics().steps,
-              c.statistics().unconvergedSteps);
+  std::printf(
+      "[measured] pipe spun up in mud, 0-15 ms: drive %.4f J, fluid %.4f J, wall friction %.4f J, "
+      "bit %.4f J, "
+      "damping %.5f J, dKE %.4f J, dU %.5f J; residual %.3g J (%.3f%% of drive work); %lld "
+      "coupling steps, "
+      "%lld unconverged\n",
+      a.drive_J, a.externalLoads_J, a.wallFriction_J, a.bit_J, a.damping_J,
+      a.kinetic_J - a.kineticStart_J, a.strain_J - a.strainStart_J, a.residual_J(),
+      100.0 * a.residual_J() / a.drive_J, c.statistics().steps, c.statistics().unconvergedSteps);
   ASSERT_GT(a.drive_J, 0.0);
   EXPECT_LT(a.externalLoads_J, 0.0);  // the string works on the mud
   EXPECT_LT(std::abs(a.residual_J()), 0.02 * a.drive_J);
@@ -247,9 +260,12 @@ TEST(CoupledFsi, SpinningWetPipeDriveWorkBalancesFluidWorkAndKineticEnergyWithin
   // what its viscosity dissipated (computed inside the MPS, from the particle velocity gradients).
   const CouplingStatistics& cs = c.statistics();
   const double onFluid = -a.externalLoads_J, fluidSide = cs.fluidKinetic_J + cs.fluidDissipated_J;
-  std::printf("[measured] fluid side: work on the mud %.4f J = fluid kinetic %.4f J + viscous dissipation %.4f J "
-              "(sum %.4f J, %+.1f%%)\n",
-              onFluid, cs.fluidKinetic_J, cs.fluidDissipated_J, fluidSide, 100.0 * (fluidSide - onFluid) / onFluid);
+  std::printf(
+      "[measured] fluid side: work on the mud %.4f J = fluid kinetic %.4f J + viscous dissipation "
+      "%.4f J "
+      "(sum %.4f J, %+.1f%%)\n",
+      onFluid, cs.fluidKinetic_J, cs.fluidDissipated_J, fluidSide,
+      100.0 * (fluidSide - onFluid) / onFluid);
   EXPECT_GT(cs.fluidKinetic_J, 0.0);
   EXPECT_GT(cs.fluidDissipated_J, 0.0);
   // Measured -17.0% at 4 particles across the gap: the MPS projection and shifting dissipate
@@ -279,13 +295,17 @@ TEST(CoupledFsi, AnnularReturnFlowDragsTheStringUpHoleAsAnnularPoiseuilleWithin3
   for (std::size_t k = 0; k < c.strips().size(); ++k)
     stripSum += c.strips()[k].axialDrag_N_m * c.map().stations()[k].length_m();
   const double Q = 50.0 / 60000.0, lnr = std::log(b / a), d2 = b * b - a * a;
-  const double steady = -4.0 * mu * Q * (d2 / lnr - 2.0 * a * a) / (b * b * b * b - a * a * a * a - d2 * d2 / lnr) * 1.5;
+  const double steady = -4.0 * mu * Q * (d2 / lnr - 2.0 * a * a) /
+                        (b * b * b * b - a * a * a * a - d2 * d2 / lnr) * 1.5;
   const double F = c.fluidAxialForce_N();
-  std::printf("[measured] axial drag on the 1.5 m string after %.1f ms: %.4f N (strips %.4f N), annular Poiseuille %.4f N: "
-              "error %+.1f%% at 4 particles across the gap\n",
-              1e3 * c.structure().time_s(), F, stripSum, steady, 100.0 * (F - steady) / steady);
+  std::printf(
+      "[measured] axial drag on the 1.5 m string after %.1f ms: %.4f N (strips %.4f N), annular "
+      "Poiseuille %.4f N: "
+      "error %+.1f%% at 4 particles across the gap\n",
+      1e3 * c.structure().time_s(), F, stripSum, steady, 100.0 * (F - steady) / steady);
   EXPECT_LT(F, 0.0) << "the return flow goes up-hole (-z)";
-  EXPECT_NEAR(F, stripSum, 1e-9 * std::abs(stripSum)) << "the strips' drag, all of it, reaches the nodes";
+  EXPECT_NEAR(F, stripSum, 1e-9 * std::abs(stripSum))
+      << "the strips' drag, all of it, reaches the nodes";
   // Measured -29.2% at 4 particles across the gap (the wall shear is under-resolved: at 8 across
   // the strip alone is -6.4%, FluidVerification.ConcentricAnnularPoiseuilleInnerWallDrag...).
   constexpr double kTolerance = 0.35;

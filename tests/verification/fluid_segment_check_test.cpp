@@ -23,13 +23,16 @@ TEST(SegmentCheck, TaylorCouetteBelowOnsetStripEqualsPeriodicSegment) {
   const SegmentCheckResult r = runSegmentCheck(c);
   EXPECT_LT(r.taylorNumber, 1.0);
   EXPECT_LT(r.segment.torque_Nm_m, 0.0);  // the fluid resists the spin
-  EXPECT_NEAR(r.torqueDifference, 0.0, 0.03) << "strip " << r.strip.torque_Nm_m << " segment " << r.segment.torque_Nm_m;
+  EXPECT_NEAR(r.torqueDifference, 0.0, 0.03)
+      << "strip " << r.strip.torque_Nm_m << " segment " << r.segment.torque_Nm_m;
   const double scale = std::abs(r.strip.torque_Nm_m) / c.innerRadius_m;
   EXPECT_LT(r.strip.force_N_m, 0.05 * scale);
   EXPECT_LT(r.segment.force_N_m, 0.05 * scale);
   EXPECT_LT(r.segment.axialFluctuation, 1e-3);
-  EXPECT_EQ(r.strip.axialFluctuation, 0.0);  // no axial flow, and the strip's axial field stays zero
-  EXPECT_GT(r.segment.fluidParticles, 7 * r.strip.fluidParticles);  // 8 slices of the strip's section
+  EXPECT_EQ(r.strip.axialFluctuation,
+            0.0);  // no axial flow, and the strip's axial field stays zero
+  EXPECT_GT(r.segment.fluidParticles,
+            7 * r.strip.fluidParticles);  // 8 slices of the strip's section
 }
 
 TEST(SegmentCheck, RejectsASegmentShorterThanTwoSearchRadii) {

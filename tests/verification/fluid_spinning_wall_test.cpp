@@ -2,7 +2,8 @@
 // (0.6 mm spacing, 4 particles across the 2.5 mm concentric gap):
 // - a pipe oscillating sideways in the confined annulus carries the potential-flow added mass
 //   C_m rho pi R2^2 (C_m = (R1^2 + R2^2) / (R1^2 - R2^2) = 14.7, 58.3 kg/m of water);
-// - a concentric pipe spun at 600 rpm in water (Re 5,600, the spin-up Stokes layer thinner than one spacing) feels
+// - a concentric pipe spun at 600 rpm in water (Re 5,600, the spin-up Stokes layer thinner than one
+// spacing) feels
 //   no spurious lateral force either: the pressure noise of a fast tangential wall once pushed
 //   it with 1e2-1e4 N/m (against 70 N/m of string weight) and blew up every two-way run.
 // The same spin in the study's most viscous fluid (Couette torque) is in tests/slow (2 min).
@@ -24,7 +25,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kHoleRadius_m = 0.038, kPipeRadius_m = 0.0355;
 
-
 struct SpinResult {
   double maxForce_N_m = 0.0;   // largest instantaneous |F| on the pipe after the ramp
   double meanForce_N_m = 0.0;  // |time-mean F| after the ramp
@@ -32,8 +32,10 @@ struct SpinResult {
   double meanSpeedNextToPipe_m_s = 0.0;
 };
 
-// Spin the concentric pipe up to omega over rampTime, hold until endTime; statistics after the ramp.
-SpinResult spin(MpsSolver& s, double omega_rad_s, double rampTime_s, double averageFrom_s, double endTime_s) {
+// Spin the concentric pipe up to omega over rampTime, hold until endTime; statistics after the
+// ramp.
+SpinResult spin(MpsSolver& s, double omega_rad_s, double rampTime_s, double averageFrom_s,
+                double endTime_s) {
   const int wall = s.wallIndex("inner");
   SpinResult r;
   Vec3 forceSum = Vec3::Zero();
@@ -79,7 +81,8 @@ TEST(FluidVerification, ConfinedAnnulusAddedMassOfOscillatingPipeWithin10Percent
   const double f = 30.0, w = 2.0 * kPi * f, amplitude = 1e-4, period = 1.0 / f;
   double t = 0.0, inPhase = 0.0, span = 0.0;
   while (t < 3.0 * period) {
-    s.setWallMotion(wall, Vec3(amplitude * std::sin(w * t), 0, 0), Vec3(amplitude * w * std::cos(w * t), 0, 0), 0.0);
+    s.setWallMotion(wall, Vec3(amplitude * std::sin(w * t), 0, 0),
+                    Vec3(amplitude * w * std::cos(w * t), 0, 0), 0.0);
     const double dt = std::min(s.stableTimeStep_s(), period / 200.0);
     s.step(dt);
     t += dt;
@@ -91,8 +94,8 @@ TEST(FluidVerification, ConfinedAnnulusAddedMassOfOscillatingPipeWithin10Percent
   const double cm = (kHoleRadius_m * kHoleRadius_m + kPipeRadius_m * kPipeRadius_m) /
                     (kHoleRadius_m * kHoleRadius_m - kPipeRadius_m * kPipeRadius_m);
   const double potential = cm * 1000.0 * kPi * kPipeRadius_m * kPipeRadius_m;
-  std::printf("confined added mass: %.2f kg/m vs potential flow %.2f (C_m %.2f): %+.1f%%\n", addedMass, potential, cm,
-              100.0 * (addedMass / potential - 1.0));
+  std::printf("confined added mass: %.2f kg/m vs potential flow %.2f (C_m %.2f): %+.1f%%\n",
+              addedMass, potential, cm, 100.0 * (addedMass / potential - 1.0));
   EXPECT_NEAR(addedMass, potential, 0.10 * potential);
 }
 
@@ -103,8 +106,10 @@ TEST(FluidVerification, SpinningPipeAt600RpmInWaterFeelsNoSpuriousLateralForce) 
   MpsSolver s = annulus::test::studyAnnulusStrip(6e-4, 1e-6);
   const double omega = 600.0 * 2.0 * kPi / 60.0;
   const SpinResult r = spin(s, omega, 0.01, 0.01, 0.03);
-  std::printf("600 rpm, water: lateral force mean %.3f, max %.3f N/m; torque %.4f N m/m; fluid next to the pipe %.3f m/s\n",
-              r.meanForce_N_m, r.maxForce_N_m, r.meanTorque_Nm_m, r.meanSpeedNextToPipe_m_s);
+  std::printf(
+      "600 rpm, water: lateral force mean %.3f, max %.3f N/m; torque %.4f N m/m; fluid next to the "
+      "pipe %.3f m/s\n",
+      r.meanForce_N_m, r.maxForce_N_m, r.meanTorque_Nm_m, r.meanSpeedNextToPipe_m_s);
   // Against the string's buoyed weight of ~70 N/m: the time-mean (what the coupling exchanges,
   // averaged over a structure step) within 5% of it, no single step above it.
   EXPECT_LT(r.meanForce_N_m, 3.5);

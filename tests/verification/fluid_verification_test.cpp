@@ -25,8 +25,11 @@ const HydrostaticResult& settledTank() {
 
 TEST(FluidVerification, HydrostaticTankBottomPressureMatchesRhoGHWithin2Percent) {
   const HydrostaticResult& r = settledTank();
-  std::printf("hydrostatic: p_bottom %.2f Pa vs rho g H %.2f Pa: error %.4f (P=0 particles at %.4f m; %d particles, %d steps)\n",
-              r.bottomPressure_Pa, r.nominalPressure_Pa, r.relativeError, r.effectiveDepth_m, r.fluidParticles, r.steps);
+  std::printf(
+      "hydrostatic: p_bottom %.2f Pa vs rho g H %.2f Pa: error %.4f (P=0 particles at %.4f m; %d "
+      "particles, %d steps)\n",
+      r.bottomPressure_Pa, r.nominalPressure_Pa, r.relativeError, r.effectiveDepth_m,
+      r.fluidParticles, r.steps);
   constexpr double kTolerance = 0.02;
   EXPECT_LT(r.relativeError, kTolerance);
 }
@@ -42,7 +45,8 @@ TEST(FluidVerification, PlanePoiseuilleSteadyProfileL2Within3Percent) {
   PoiseuilleCase c;  // h = 10 mm, 20 particles across, mu = 1 Pa s, G = 800 Pa/m: Re = 0.1
   c.endTime_s = 0.15;
   const ProfileResult r = runPlanePoiseuille(c);
-  std::printf("poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error, r.maxVelocity_m_s, r.expectedMaxVelocity_m_s, r.steps);
+  std::printf("poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error, r.maxVelocity_m_s,
+              r.expectedMaxVelocity_m_s, r.steps);
   constexpr double kTolerance = 0.03;
   EXPECT_LT(r.l2Error, kTolerance);
 }
@@ -57,19 +61,22 @@ TEST(FluidVerification, PowerLawPlanePoiseuilleProfileWithin5Percent) {
   c.spacing_m = 0.000625;
   c.endTime_s = 0.15;
   const ProfileResult r = runPlanePoiseuille(c);
-  std::printf("power-law poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error, r.maxVelocity_m_s,
-              r.expectedMaxVelocity_m_s, r.steps);
+  std::printf("power-law poiseuille: L2 %.4f, umax %.5f vs %.5f, %d steps\n", r.l2Error,
+              r.maxVelocity_m_s, r.expectedMaxVelocity_m_s, r.steps);
   constexpr double kTolerance = 0.05;
   EXPECT_LT(r.l2Error, kTolerance);
 }
 
 TEST(FluidVerification, TaylorCouetteStudyAnnulusTorqueWithin5Percent) {
-  CouetteCase c;  // R 35.5 / 38 mm, 5 particles across the gap, omega 10 rad/s, mu 1.8 Pa s: Re 0.49
+  CouetteCase
+      c;  // R 35.5 / 38 mm, 5 particles across the gap, omega 10 rad/s, mu 1.8 Pa s: Re 0.49
   c.endTime_s = 0.0045;
   c.averageFrom_s = 0.0035;
   const CouetteResult r = runCouette(c);
-  std::printf("couette: T/L %.5f vs %.5f N m/m, error %.4f, Re %.3f, %d steps, %d fluid particles\n", r.torquePerLength_Nm_m,
-              r.expectedTorquePerLength_Nm_m, r.torqueRelativeError, r.reynolds, r.steps, r.fluidParticles);
+  std::printf(
+      "couette: T/L %.5f vs %.5f N m/m, error %.4f, Re %.3f, %d steps, %d fluid particles\n",
+      r.torquePerLength_Nm_m, r.expectedTorquePerLength_Nm_m, r.torqueRelativeError, r.reynolds,
+      r.steps, r.fluidParticles);
   constexpr double kTolerance = 0.05;
   EXPECT_LT(r.torqueRelativeError, kTolerance);
 }
@@ -81,8 +88,10 @@ TEST(FluidVerification, EccentricJournalBearingForceWithin15PercentAttitudeWithi
   c.endTime_s = 0.005;
   c.averageFrom_s = 0.004;
   const CouetteResult r = runCouette(c);
-  std::printf("journal bearing: |F|/L %.2f vs %.2f N/m (error %.4f), attitude %.2f deg vs 90, Re %.3f\n", r.forcePerLength_N_m,
-              r.expectedForcePerLength_N_m, r.forceRelativeError, r.attitudeAngle_deg, r.reynolds);
+  std::printf(
+      "journal bearing: |F|/L %.2f vs %.2f N/m (error %.4f), attitude %.2f deg vs 90, Re %.3f\n",
+      r.forcePerLength_N_m, r.expectedForcePerLength_N_m, r.forceRelativeError, r.attitudeAngle_deg,
+      r.reynolds);
   constexpr double kForceTolerance = 0.15;
   constexpr double kAttitudeTolerance_deg = 10.0;
   EXPECT_LT(r.forceRelativeError, kForceTolerance);
@@ -98,11 +107,18 @@ TEST(FluidVerification, DamBreakSurgeFrontAgainstMartinMoyceWithin10Percent) {
   DamBreakCase c;  // a = 0.1 m, 20 particles across the column
   c.endT = 3.0;
   const DamBreakResult r = runDamBreak(c);
-  for (const SurgePoint& p : r.points) std::printf("dam break T %.3f: Z %.3f computed, %.3f measured\n", p.T, p.computedZ, p.measuredZ);
-  std::printf("dam break: on the experiment's clock max relative error %.4f, mean offset %+.3f a (positive: the computed front leads)\n",
-              r.maxRelativeError, r.meanOffset);
-  std::printf("dam break: fitted delay of the measured clock dT %.3f (%.1f ms at a = 2.25 in), max relative error after it %.4f\n",
-              r.timeShiftT, 1e3 * r.timeShiftT / std::sqrt(2.0 * 9.80665 / 0.05715), r.maxRelativeErrorShifted);
+  for (const SurgePoint& p : r.points)
+    std::printf("dam break T %.3f: Z %.3f computed, %.3f measured\n", p.T, p.computedZ,
+                p.measuredZ);
+  std::printf(
+      "dam break: on the experiment's clock max relative error %.4f, mean offset %+.3f a "
+      "(positive: the computed front leads)\n",
+      r.maxRelativeError, r.meanOffset);
+  std::printf(
+      "dam break: fitted delay of the measured clock dT %.3f (%.1f ms at a = 2.25 in), max "
+      "relative error after it %.4f\n",
+      r.timeShiftT, 1e3 * r.timeShiftT / std::sqrt(2.0 * 9.80665 / 0.05715),
+      r.maxRelativeErrorShifted);
   constexpr double kTolerance = 0.10;
   constexpr double kLargestDelayT = 0.4;
   ASSERT_GE(r.points.size(), 9u);
@@ -133,11 +149,13 @@ TEST(FluidVerification, ConcentricAnnularPoiseuilleInnerWallDragWithin10Percent)
   strip.advance(6.0 * eFold_s);
   strip.advance(eFold_s);  // the mean over one more e-fold
   const double lnr = std::log(b / a), d2 = b * b - a * a;
-  const double expected = 4.0 * mu * c.flowRate_m3_s * (d2 / lnr - 2.0 * a * a) / (b * b * b * b - a * a * a * a - d2 * d2 / lnr);
+  const double expected = 4.0 * mu * c.flowRate_m3_s * (d2 / lnr - 2.0 * a * a) /
+                          (b * b * b * b - a * a * a * a - d2 * d2 / lnr);
   const double drag = strip.innerWallLoads().axialDrag_N_m;
   const double error = std::abs(drag - expected) / expected;
-  std::printf("annular poiseuille: inner drag %.4f N/m vs %.4f N/m: error %.4f (%.1f ms simulated)\n", drag, expected,
-              error, 7e3 * eFold_s);
+  std::printf(
+      "annular poiseuille: inner drag %.4f N/m vs %.4f N/m: error %.4f (%.1f ms simulated)\n", drag,
+      expected, error, 7e3 * eFold_s);
   constexpr double kTolerance = 0.10;  // 8 particles across the gap
   EXPECT_GT(drag, 0.0) << "the flow drags the pipe along with it";
   EXPECT_LT(error, kTolerance);

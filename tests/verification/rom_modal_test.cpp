@@ -16,7 +16,8 @@ using namespace annulus;
 using namespace annulus::rom;
 
 Scenario benchmark() {
-  return loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  return loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) +
+                          "/models/scenarios/paper-benchmark.yaml");
 }
 
 std::vector<double> fullPositiveFrequencies(const Scenario& s, int elements, int count) {
@@ -27,7 +28,8 @@ std::vector<double> fullPositiveFrequencies(const Scenario& s, int elements, int
   o.supportAngle_deg = s.modal.supportAngle_deg;
   std::vector<double> f;
   for (const auto& md : structure::computeModes(m, o))
-    if (md.eigenvalue_rad2_s2 > 0 && static_cast<int>(f.size()) < count) f.push_back(md.frequency_Hz);
+    if (md.eigenvalue_rad2_s2 > 0 && static_cast<int>(f.size()) < count)
+      f.push_back(md.frequency_Hz);
   return f;
 }
 
@@ -56,17 +58,20 @@ TEST(RomModalVerification, ProjectionMatchesFullModalAnalysisWithinOnePercentFir
         for (int i = 0; i < 6; ++i) {
           const double rel = std::abs(red[i].frequency_Hz - full[i]) / full[i];
           worst = std::max(worst, rel);
-          EXPECT_LT(rel, 0.01) << "rho " << rho << " p " << p << " feed " << feed << " mode " << i + 1
-                               << ": ROM " << red[i].frequency_Hz << " Hz, full " << full[i] << " Hz";
+          EXPECT_LT(rel, 0.01) << "rho " << rho << " p " << p << " feed " << feed << " mode "
+                               << i + 1 << ": ROM " << red[i].frequency_Hz << " Hz, full "
+                               << full[i] << " Hz";
         }
       }
   RecordProperty("worst_relative_error", std::to_string(worst));
-  std::printf("modal ROM vs full FE modal, first 6 modes, 18 load cases: worst relative error %.3g\n", worst);
+  std::printf(
+      "modal ROM vs full FE modal, first 6 modes, 18 load cases: worst relative error %.3g\n",
+      worst);
 }
 
-// docs/physics.md sec. 7: pinned-pinned f_n(P) = (n^2 pi / (2 L^2)) sqrt(EI/m) sqrt(1 + P L^2/(n^2 pi^2 EI)),
-// with m the wet mass per length; the ROM's lateral modes (two planes) must match within 0.5% for
-// n = 1..3 with tension (no buckling), at 40 elements.
+// docs/physics.md sec. 7: pinned-pinned f_n(P) = (n^2 pi / (2 L^2)) sqrt(EI/m) sqrt(1 + P L^2/(n^2
+// pi^2 EI)), with m the wet mass per length; the ROM's lateral modes (two planes) must match within
+// 0.5% for n = 1..3 with tension (no buckling), at 40 elements.
 TEST(RomModalVerification, PinnedPinnedWetBeamUnderTensionMatchesClosedForm) {
   Scenario base = benchmark();
   ModalRomOptions opt;
@@ -122,15 +127,19 @@ TEST(RomModalVerification, DecoupledBlocksGiveTheEigenvaluesOfTheWholeGroupProbl
     double worst = 0.0;
     for (double rho : {1000.0, 1400.0})
       for (double tension_N : {-40000.0, 0.0, 5000.0}) {
-        ASSERT_EQ(a.eigenvalues(rho, tension_N, la.data(), ka.data()), b.eigenvalues(rho, tension_N, lb.data(), kb.data()));
+        ASSERT_EQ(a.eigenvalues(rho, tension_N, la.data(), ka.data()),
+                  b.eigenvalues(rho, tension_N, lb.data(), kb.data()));
         for (std::size_t i = 0; i < la.size(); ++i) {
           const double rel = std::abs(la[i] - lb[i]) / std::max(1.0, std::abs(lb[i]));
           worst = std::max(worst, rel);
-          EXPECT_LT(rel, 1e-10) << "support angle " << supportAngle_deg << " rho " << rho << " T " << tension_N << " eigenvalue " << i;
+          EXPECT_LT(rel, 1e-10) << "support angle " << supportAngle_deg << " rho " << rho << " T "
+                                << tension_N << " eigenvalue " << i;
           EXPECT_EQ(ka[i], kb[i]);
         }
       }
-    std::printf("support angle %.0f deg: decoupled vs whole-group eigenvalues, worst relative difference %.3g\n",
-                supportAngle_deg, worst);
+    std::printf(
+        "support angle %.0f deg: decoupled vs whole-group eigenvalues, worst relative difference "
+        "%.3g\n",
+        supportAngle_deg, worst);
   }
 }

@@ -15,7 +15,8 @@ namespace {
 using Kind = DofConstraint::Kind;
 
 Scenario referenceScenario() {
-  Scenario s = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  Scenario s =
+      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   s.fluid.reset();
   s.operation.feedForce_N = 0;
   return s;
@@ -61,14 +62,15 @@ TEST(StructureVerification, UndampedFreeVibrationRhoInfOneEnergyDriftOver10Perio
 }
 
 // One node (mass m) hitting the wall at speed v: peak indentation of the Hertz impact,
-// delta_max = (15 m v^2 / (16 E* sqrt(R)))^(2/5) (energy: m v^2/2 = 2/5 K delta^2.5, K = 4/3 E* sqrt R).
+// delta_max = (15 m v^2 / (16 E* sqrt(R)))^(2/5) (energy: m v^2/2 = 2/5 K delta^2.5, K = 4/3 E*
+// sqrt R).
 struct ImpactResult {
   double peakIndentation_m = 0;
   double restitution = 0;
 };
 
-ImpactResult runImpact(double damping_N_s_m3, double dt = 2e-7, double rhoInf = 1.0, int impactSteps = 8,
-                       long long* impactRejections = nullptr) {
+ImpactResult runImpact(double damping_N_s_m3, double dt = 2e-7, double rhoInf = 1.0,
+                       int impactSteps = 8, long long* impactRejections = nullptr) {
   const Scenario s = referenceScenario();
   const DerivedQuantities d = derive(s);
   StructureModel m;
@@ -106,16 +108,18 @@ TEST(StructureVerification, SingleNodeHertzImpactPeakIndentation) {
   const Scenario s = referenceScenario();
   const DerivedQuantities d = derive(s);
   const double mass = 5.0, v = 0.2;
-  const double exact = std::pow(15.0 * mass * v * v /
-                                    (16.0 * d.contact.effectiveModulus_Pa * std::sqrt(d.contact.equivalentRadius_m)),
-                                0.4);
+  const double exact =
+      std::pow(15.0 * mass * v * v /
+                   (16.0 * d.contact.effectiveModulus_Pa * std::sqrt(d.contact.equivalentRadius_m)),
+               0.4);
   const ImpactResult r = runImpact(0.0);
   const double tolerance = 0.02;  // 2 %
   EXPECT_LT(std::abs(r.peakIndentation_m - exact) / exact, tolerance)
       << "peak " << r.peakIndentation_m << " Hertz " << exact;
   EXPECT_GT(r.restitution, 0.99);  // elastic Hertz: no loss
   std::printf("[measured] Hertz impact peak %.6e m vs %.6e m (rel. error %.2e), restitution %.5f\n",
-              r.peakIndentation_m, exact, std::abs(r.peakIndentation_m - exact) / exact, r.restitution);
+              r.peakIndentation_m, exact, std::abs(r.peakIndentation_m - exact) / exact,
+              r.restitution);
 }
 
 TEST(StructureVerification, HertzImpactRestitutionFallsWithIndentationDamping) {
@@ -124,8 +128,8 @@ TEST(StructureVerification, HertzImpactRestitutionFallsWithIndentationDamping) {
   EXPECT_GT(r1.restitution, r2.restitution);
   EXPECT_GT(r2.restitution, 0.0);
   EXPECT_LT(r2.peakIndentation_m, r0.peakIndentation_m);
-  std::printf("[measured] restitution C=0: %.4f, C=1e14: %.4f, C=1e15: %.4f\n", r0.restitution, r1.restitution,
-              r2.restitution);
+  std::printf("[measured] restitution C=0: %.4f, C=1e14: %.4f, C=1e15: %.4f\n", r0.restitution,
+              r1.restitution, r2.restitution);
 }
 
 // Step control around contact events: with a coupling step (0.2 ms) of the order of the Hertz
@@ -140,8 +144,11 @@ TEST(StructureVerification, ImpactStepControlResolvesHertzContactDuration) {
   EXPECT_EQ(none, 0);
   EXPECT_NEAR(controlled.restitution, 1.0, 0.02);
   EXPECT_LT(coarse.restitution, controlled.restitution - 0.02);
-  std::printf("[measured] impact at 0.2 ms coupling steps, rho_inf 0.8: restitution %.4f with control (%lld step "
-              "reductions), %.4f without\n", controlled.restitution, rejections, coarse.restitution);
+  std::printf(
+      "[measured] impact at 0.2 ms coupling steps, rho_inf 0.8: restitution %.4f with control "
+      "(%lld step "
+      "reductions), %.4f without\n",
+      controlled.restitution, rejections, coarse.restitution);
 }
 
 // Dry horizontal string rotating on the low side (docs/physics.md sec. 9, quasi-static sliding):
@@ -205,9 +212,10 @@ TEST(StructureVerification, DryHorizontalFreeEndsSlidingTorqueAndDeviationAtanMu
       << "torque " << r.frictionTorque_Nm << " vs " << exactTorque;
   EXPECT_LT(std::abs(r.deviation_deg - exactDeviation), 1.0)  // 1 degree
       << "deviation " << r.deviation_deg << " vs " << exactDeviation;
-  std::printf("[measured] free ends: torque %.4f N m vs %.4f (rel. %.2e), deviation %.3f deg vs %.3f\n",
-              r.frictionTorque_Nm, exactTorque, std::abs(r.frictionTorque_Nm - exactTorque) / exactTorque,
-              r.deviation_deg, exactDeviation);
+  std::printf(
+      "[measured] free ends: torque %.4f N m vs %.4f (rel. %.2e), deviation %.3f deg vs %.3f\n",
+      r.frictionTorque_Nm, exactTorque, std::abs(r.frictionTorque_Nm - exactTorque) / exactTorque,
+      r.deviation_deg, exactDeviation);
 }
 
 // With the study's centred ends, the end spans lift off the wall: near each support the string
@@ -227,9 +235,11 @@ TEST(StructureVerification, DryHorizontalCentredEndsLiftOffLowersTorque) {
   const double expected = mu * R2 * (wL - centred.endReactions_N) / std::sqrt(1 + mu * mu);
   EXPECT_LT(std::abs(centred.frictionTorque_Nm - expected) / expected, 0.03)  // 3 %
       << "torque " << centred.frictionTorque_Nm << " vs " << expected;
-  std::printf("[measured] centred ends: torque %.4f N m (free ends %.4f), end reactions %.1f N of wL %.1f N, "
-              "mu R2 (wL - R)/sqrt(1+mu^2) = %.4f N m\n",
-              centred.frictionTorque_Nm, free.frictionTorque_Nm, centred.endReactions_N, wL, expected);
+  std::printf(
+      "[measured] centred ends: torque %.4f N m (free ends %.4f), end reactions %.1f N of wL %.1f "
+      "N, "
+      "mu R2 (wL - R)/sqrt(1+mu^2) = %.4f N m\n",
+      centred.frictionTorque_Nm, free.frictionTorque_Nm, centred.endReactions_N, wL, expected);
 }
 
 // The recursive (block Thomas) and the sparse (UMFPACK) paths solve the same tangent system.
@@ -261,7 +271,8 @@ TEST(StructureVerification, RecursiveAndSparsePathsGiveTheSameStep) {
   const Eigen::VectorXd xs = solveSparse(tangent.toSparse(), rhs);
   EXPECT_LT((xr - xs).norm() / xs.norm(), 1e-12);
   const Eigen::MatrixXd dense = Eigen::MatrixXd(tangent.toSparse());
-  EXPECT_GT((dense - dense.transpose()).norm(), 1e-6 * dense.norm()) << "friction makes it non-symmetric";
+  EXPECT_GT((dense - dense.transpose()).norm(), 1e-6 * dense.norm())
+      << "friction makes it non-symmetric";
 
   // Same time step.
   a.advance(1e-3);
@@ -271,7 +282,8 @@ TEST(StructureVerification, RecursiveAndSparsePathsGiveTheSameStep) {
   EXPECT_LT((da - db).norm() / da.norm(), tolerance);
   std::printf("[measured] recursive vs sparse: linear solve %.2e, step %.2e (relative)\n",
               (xr - xs).norm() / xs.norm(), (da - db).norm() / da.norm());
-  EXPECT_LT(std::abs(a.frictionTorque_Nm() - b.frictionTorque_Nm()), tolerance * std::abs(a.frictionTorque_Nm()) + 1e-12);
+  EXPECT_LT(std::abs(a.frictionTorque_Nm() - b.frictionTorque_Nm()),
+            tolerance * std::abs(a.frictionTorque_Nm()) + 1e-12);
 }
 
 TEST(StructureUnit, BlockThomasSolvesRandomBlockTridiagonal) {

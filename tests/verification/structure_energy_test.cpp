@@ -15,17 +15,20 @@ namespace annulus::structure {
 namespace {
 
 Scenario benchmark(int elements) {
-  Scenario s = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+  Scenario s =
+      loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   s.string.elements = elements;
   return s;
 }
 
 void print(const char* name, const EnergyAudit& a) {
-  std::printf("[measured] %s over %.3f s: drive %.3f J, wall friction %.3f J, bit %.3f J, wall normal %.4f J, "
-              "damping %.4f J, gravity %.4f J, external %.4f J; dKE %.4f J, dU %.4f J; residual %.3g J\n",
-              name, a.duration_s, a.drive_J, a.wallFriction_J, a.bit_J, a.wallNormal_J, a.damping_J,
-              a.gravity_J, a.externalLoads_J, a.kinetic_J - a.kineticStart_J, a.strain_J - a.strainStart_J,
-              a.residual_J());
+  std::printf(
+      "[measured] %s over %.3f s: drive %.3f J, wall friction %.3f J, bit %.3f J, wall normal %.4f "
+      "J, "
+      "damping %.4f J, gravity %.4f J, external %.4f J; dKE %.4f J, dU %.4f J; residual %.3g J\n",
+      name, a.duration_s, a.drive_J, a.wallFriction_J, a.bit_J, a.wallNormal_J, a.damping_J,
+      a.gravity_J, a.externalLoads_J, a.kinetic_J - a.kineticStart_J, a.strain_J - a.strainStart_J,
+      a.residual_J());
 }
 
 // The benchmark string (horizontal, 600 rpm after the 0.2 s ramp, fluid as buoyancy + added
@@ -33,9 +36,11 @@ void print(const char* name, const EnergyAudit& a) {
 // the bit, and the string's kinetic energy. Tolerance: the 2% of the drive work. The wall
 // friction work must also equal the friction torque times the spin rate (the summary's SFED
 // measure) within 2%, and the bit's work T_bit * omega_bit * t.
-TEST(StructureEnergyVerification, SteadyRotationOnTheWallDriveWorkBalancesFrictionBitAndKineticEnergyWithin2Percent) {
+TEST(StructureEnergyVerification,
+     SteadyRotationOnTheWallDriveWorkBalancesFrictionBitAndKineticEnergyWithin2Percent) {
   const Scenario s = benchmark(40);
-  StructureSolver solver(StructureModel::fromScenario(s, derive(s)), SolverOptions::fromScenario(s));
+  StructureSolver solver(StructureModel::fromScenario(s, derive(s)),
+                         SolverOptions::fromScenario(s));
   ASSERT_TRUE(solver.settleStatic());
   while (solver.time_s() < 0.3 - 1e-9) solver.advance(1e-3);
   solver.resetEnergyAudit();
@@ -70,7 +75,8 @@ TEST(StructureEnergyVerification, SteadyRotationOnTheWallDriveWorkBalancesFricti
 // impacts put into the modes the step does not resolve, so the balance is checked where that
 // numerical damping is off (rho_inf = 1) or the step resolves them (0.1 ms): within 2% of the
 // gravity work. At the default (rho_inf 0.8, 1 ms) the residual must be a loss, never a gain.
-TEST(StructureEnergyVerification, StringDroppedOntoTheWallGravityWorkBalancesThroughTheImpactsWithin2Percent) {
+TEST(StructureEnergyVerification,
+     StringDroppedOntoTheWallGravityWorkBalancesThroughTheImpactsWithin2Percent) {
   Scenario s = benchmark(20);
   s.operation.rotarySpeed_rpm = 0.0;
   s.operation.feedForce_N = 0.0;
@@ -94,7 +100,8 @@ TEST(StructureEnergyVerification, StringDroppedOntoTheWallGravityWorkBalancesThr
     }
     const EnergyAudit a = solver.energyAudit();
     char name[96];
-    std::snprintf(name, sizeof name, "drop onto the wall, rho_inf %.1f, step %.0e s (residual %.2f%% of gravity work)",
+    std::snprintf(name, sizeof name,
+                  "drop onto the wall, rho_inf %.1f, step %.0e s (residual %.2f%% of gravity work)",
                   c.rhoInf, c.step_s, 100.0 * a.residual_J() / a.gravity_J);
     print(name, a);
     ASSERT_GT(maxContacts, 0) << "the string never reached the wall";
@@ -124,16 +131,19 @@ TEST(StructureEnergyVerification, NodalLateralDampingActsOnlyInItsDirectionAndIt
     StructureSolver solver(StructureModel::fromScenario(s, derive(s)), o);
     const StructureModel& m = solver.model();
     Eigen::VectorXd q = solver.positions(), v = Eigen::VectorXd::Zero(q.size());
-    for (int i = 0; i < m.nodes; ++i) {  // first pinned-pinned shape, 5 mm/s at mid-span (no wall contact)
+    for (int i = 0; i < m.nodes;
+         ++i) {  // first pinned-pinned shape, 5 mm/s at mid-span (no wall contact)
       const double z = m.length_m() * i / (m.nodes - 1);
       v(6 * i + kX) = v(6 * i + kY) = 0.005 * std::sin(kPi * z / m.length_m());
-      v(6 * i + kSlopeX) = v(6 * i + kSlopeY) = 0.005 * kPi / m.length_m() * std::cos(kPi * z / m.length_m());
+      v(6 * i + kSlopeX) = v(6 * i + kSlopeY) =
+          0.005 * kPi / m.length_m() * std::cos(kPi * z / m.length_m());
     }
     solver.setState(0.0, q, v);
     if (damped) {
       Eigen::Matrix2d d;
       d << 0.0, 0.0, 0.0, 2.0e4 * m.length_m() / (m.nodes - 1);  // 2e4 N s/m per metre, y only
-      solver.setNodalLateralDamping(std::vector<Eigen::Matrix2d>(static_cast<std::size_t>(m.nodes), d));
+      solver.setNodalLateralDamping(
+          std::vector<Eigen::Matrix2d>(static_cast<std::size_t>(m.nodes), d));
     }
     solver.resetEnergyAudit();
     std::vector<Eigen::Vector2d> mid;
@@ -156,7 +166,8 @@ TEST(StructureEnergyVerification, NodalLateralDampingActsOnlyInItsDirectionAndIt
     }
   }
   print("nodal damping in y", a);
-  std::printf("[measured] x differs by %.3g m; late y amplitude %.3g m free, %.3g m damped\n", xDiff, yFree, yDamped);
+  std::printf("[measured] x differs by %.3g m; late y amplitude %.3g m free, %.3g m damped\n",
+              xDiff, yFree, yDamped);
   EXPECT_LT(xDiff, 1e-12);
   EXPECT_EQ(a.wallNormal_J, 0.0);  // never at the wall
   EXPECT_LT(yDamped, 0.5 * yFree);

@@ -19,7 +19,8 @@ struct ReferencePipe {
   DerivedQuantities derived;
   BeamSection section;
   ReferencePipe() {
-    scenario = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
+    scenario = loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) +
+                                "/models/scenarios/paper-benchmark.yaml");
     scenario.fluid.reset();
     scenario.operation.feedForce_N = 0;
     derived = derive(scenario);
@@ -41,7 +42,8 @@ std::vector<double> lateralFrequencies(const std::vector<Mode>& modes) {
     if (m.kind == ModeKind::Lateral) f.push_back(m.frequency_Hz);
   std::vector<double> out;
   for (std::size_t i = 0; i + 1 < f.size(); i += 2) {
-    EXPECT_NEAR(f[i], f[i + 1], 1e-6 * f[i]) << "the two bending planes must give the same frequency";
+    EXPECT_NEAR(f[i], f[i + 1], 1e-6 * f[i])
+        << "the two bending planes must give the same frequency";
     out.push_back(f[i]);
   }
   return out;
@@ -79,9 +81,10 @@ TEST(StructureVerification, PinnedPinnedBendingFrequenciesModes1to4_40Elements) 
   const double tolerance = 0.005;  // 0.5 %
   for (int n = 1; n <= 4; ++n) {
     const double exact = n * n * kPi / (2 * L * L) * std::sqrt(EI / mu);
-    EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance) << "mode " << n << ": " << f[n - 1] << " vs " << exact;
-    std::printf("[measured] pinned-pinned mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", n, f[n - 1], exact,
-                std::abs(f[n - 1] - exact) / exact);
+    EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance)
+        << "mode " << n << ": " << f[n - 1] << " vs " << exact;
+    std::printf("[measured] pinned-pinned mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", n,
+                f[n - 1], exact, std::abs(f[n - 1] - exact) / exact);
   }
 }
 
@@ -95,13 +98,15 @@ TEST(StructureVerification, CantileverBendingFrequenciesModes1to4_40Elements) {
   const std::vector<double> f = lateralFrequencies(computeModes(m, o));
   ASSERT_GE(f.size(), 4u);
   const double EI = p.section.bendingStiffness_Nm2, mu = p.section.massPerLength_kg_m;
-  const double betaL[4] = {1.875104069, 4.694091133, 7.854757438, 10.99554073};  // roots of cos cosh = -1
-  const double tolerance = 0.005;  // 0.5 %
+  const double betaL[4] = {1.875104069, 4.694091133, 7.854757438,
+                           10.99554073};  // roots of cos cosh = -1
+  const double tolerance = 0.005;         // 0.5 %
   for (int n = 1; n <= 4; ++n) {
     const double exact = betaL[n - 1] * betaL[n - 1] / (2 * kPi * L * L) * std::sqrt(EI / mu);
-    EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance) << "mode " << n << ": " << f[n - 1] << " vs " << exact;
-    std::printf("[measured] cantilever mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", n, f[n - 1], exact,
-                std::abs(f[n - 1] - exact) / exact);
+    EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance)
+        << "mode " << n << ": " << f[n - 1] << " vs " << exact;
+    std::printf("[measured] cantilever mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", n, f[n - 1],
+                exact, std::abs(f[n - 1] - exact) / exact);
   }
 }
 
@@ -125,8 +130,8 @@ void checkAxialLoad(double loadOverCritical) {
     const double exact = f0 * std::sqrt(1 + sec.axialForce_N * L * L / (n * n * kPi * kPi * EI));
     EXPECT_LT(std::abs(f[n - 1] - exact) / exact, tolerance)
         << "P/Pcr " << loadOverCritical << " mode " << n << ": " << f[n - 1] << " vs " << exact;
-    std::printf("[measured] P/Pcr %+.1f mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n", loadOverCritical, n,
-                f[n - 1], exact, std::abs(f[n - 1] - exact) / exact);
+    std::printf("[measured] P/Pcr %+.1f mode %d: %.6f Hz vs %.6f Hz, rel. error %.2e\n",
+                loadOverCritical, n, f[n - 1], exact, std::abs(f[n - 1] - exact) / exact);
   }
 }
 
@@ -143,15 +148,17 @@ TEST(StructureVerification, FixedFreeShaftTorsionalFrequenciesModes1to4) {
   o.modes = 4;
   const std::vector<Mode> modes = computeModes(m, o);
   ASSERT_EQ(modes.size(), 4u);
-  const double c = std::sqrt(p.section.torsionalStiffness_Nm2 / p.section.polarInertiaPerLength_kg_m);
+  const double c =
+      std::sqrt(p.section.torsionalStiffness_Nm2 / p.section.polarInertiaPerLength_kg_m);
   const double tolerance = 0.005;  // 0.5 %
   for (int n = 1; n <= 4; ++n) {
     EXPECT_EQ(modes[n - 1].kind, ModeKind::Torsional);
     const double exact = (2 * n - 1) * c / (4 * L);
     EXPECT_LT(std::abs(modes[n - 1].frequency_Hz - exact) / exact, tolerance)
         << "mode " << n << ": " << modes[n - 1].frequency_Hz << " vs " << exact;
-    std::printf("[measured] torsion mode %d: %.4f Hz vs %.4f Hz, rel. error %.2e\n", n, modes[n - 1].frequency_Hz,
-                exact, std::abs(modes[n - 1].frequency_Hz - exact) / exact);
+    std::printf("[measured] torsion mode %d: %.4f Hz vs %.4f Hz, rel. error %.2e\n", n,
+                modes[n - 1].frequency_Hz, exact,
+                std::abs(modes[n - 1].frequency_Hz - exact) / exact);
   }
 }
 

@@ -1,7 +1,7 @@
 #include "annulus/advisory/advisor.hpp"
-#include "annulus/geometry/derived.hpp"
 
 #include "annulus/core/error.hpp"
+#include "annulus/geometry/derived.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
 
@@ -35,19 +35,21 @@ Prediction Advisor::predict(const OperatingPoint& point) const {
 }
 
 advisory::Recommendation Advisor::recommend(advisory::RecommendRequest request,
-                                           const advisory::RuleSet* rules) const {
+                                            const advisory::RuleSet* rules) const {
   if (!(request.geometry.annularArea_m2 > 0)) {
     const DerivedQuantities d = derive(model_->data().baseScenario);
     if (d.fluid) request.geometry.annularArea_m2 = d.fluid->annularArea_m2;
   }
-  return advisory::recommend(request, [this](const OperatingPoint& p) { return predict(p); }, rules);
+  return advisory::recommend(
+      request, [this](const OperatingPoint& p) { return predict(p); }, rules);
 }
 
 advisory::FrictionEstimate Advisor::estimateFriction(const advisory::FrictionMeasurement& m) const {
   double lo = 0.05, hi = 0.6;
   for (const auto& e : model_->data().envelope)
     if (e.input == "friction_coefficient") lo = e.lo, hi = e.hi;
-  return advisory::estimateFriction(m, [this](const OperatingPoint& p) { return predict(p); }, lo, hi);
+  return advisory::estimateFriction(
+      m, [this](const OperatingPoint& p) { return predict(p); }, lo, hi);
 }
 
 }  // namespace annulus

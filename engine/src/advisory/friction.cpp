@@ -58,8 +58,8 @@ FrictionEstimate estimateFriction(const FrictionMeasurement& m, const PredictFn&
     return pr.frictionTorque_Nm.mean + kSigma * pr.frictionTorque_Nm.std;
   };
   bool atBound = false, b1 = false, b2 = false;
-  e.frictionCoefficient = invert([&](double mu) { return torqueAt(mu, 0.0); }, e.wallTorque_Nm,
-                                 muMin, muMax, atBound);
+  e.frictionCoefficient =
+      invert([&](double mu) { return torqueAt(mu, 0.0); }, e.wallTorque_Nm, muMin, muMax, atBound);
   // The 95% band: the model sd and the measurement noise add in quadrature; a high model curve
   // (mean + 1.96 sd) explains the measurement with a lower mu, and vice versa.
   const double z = 1.959964;
@@ -71,12 +71,16 @@ FrictionEstimate estimateFriction(const FrictionMeasurement& m, const PredictFn&
   const double sigmaTotal = std::hypot(sigmaModelAtEstimate, m.torqueNoise_Nm);
   const double kEff = sigmaModelAtEstimate > 0 ? sigmaTotal / sigmaModelAtEstimate : 0.0;
   if (sigmaModelAtEstimate > 0) {
-    e.lower95 = invert([&](double mu) { return torqueAt(mu, +z * kEff); }, e.wallTorque_Nm, muMin, muMax, b1);
-    e.upper95 = invert([&](double mu) { return torqueAt(mu, -z * kEff); }, e.wallTorque_Nm, muMin, muMax, b2);
+    e.lower95 = invert([&](double mu) { return torqueAt(mu, +z * kEff); }, e.wallTorque_Nm, muMin,
+                       muMax, b1);
+    e.upper95 = invert([&](double mu) { return torqueAt(mu, -z * kEff); }, e.wallTorque_Nm, muMin,
+                       muMax, b2);
   } else {
     // Noise only: invert the mean curve at the shifted torques.
-    e.lower95 = invert([&](double mu) { return torqueAt(mu, 0.0); }, e.wallTorque_Nm - z * m.torqueNoise_Nm, muMin, muMax, b1);
-    e.upper95 = invert([&](double mu) { return torqueAt(mu, 0.0); }, e.wallTorque_Nm + z * m.torqueNoise_Nm, muMin, muMax, b2);
+    e.lower95 = invert([&](double mu) { return torqueAt(mu, 0.0); },
+                       e.wallTorque_Nm - z * m.torqueNoise_Nm, muMin, muMax, b1);
+    e.upper95 = invert([&](double mu) { return torqueAt(mu, 0.0); },
+                       e.wallTorque_Nm + z * m.torqueNoise_Nm, muMin, muMax, b2);
   }
   e.atBound = atBound;
   if (atBound)
@@ -103,11 +107,13 @@ FrictionTrend::State FrictionTrend::add(double mu) {
     s.alert = std::abs(s.drift) > cfg_.driftThreshold;
     if (s.alert)
       s.message = s.drift > 0
-                      ? "friction coefficient rising: " + formatNumber(std::round(smoothed_ * 1000) / 1000) +
-                            " vs baseline " + formatNumber(std::round(*baseline_ * 1000) / 1000) +
+                      ? "friction coefficient rising: " +
+                            formatNumber(std::round(smoothed_ * 1000) / 1000) + " vs baseline " +
+                            formatNumber(std::round(*baseline_ * 1000) / 1000) +
                             " (cuttings bed or differential-sticking risk: check hole cleaning)"
-                      : "friction coefficient falling: " + formatNumber(std::round(smoothed_ * 1000) / 1000) +
-                            " vs baseline " + formatNumber(std::round(*baseline_ * 1000) / 1000) +
+                      : "friction coefficient falling: " +
+                            formatNumber(std::round(smoothed_ * 1000) / 1000) + " vs baseline " +
+                            formatNumber(std::round(*baseline_ * 1000) / 1000) +
                             " (lubricant effect, or washout/measurement change)";
   }
   return s;

@@ -50,19 +50,31 @@ OperatingPoint fromVector(const OperatingPoint& base, const std::array<double, k
 
 double getSetpoint(const OperatingPoint& p, int d) {
   switch (d) {
-    case 0: return p.rotarySpeed_rpm;
-    case 1: return p.flowRate_L_min;
-    case 2: return p.kinematicViscosity_m2_s;
-    default: return p.density_kg_m3;
+    case 0:
+      return p.rotarySpeed_rpm;
+    case 1:
+      return p.flowRate_L_min;
+    case 2:
+      return p.kinematicViscosity_m2_s;
+    default:
+      return p.density_kg_m3;
   }
 }
 
 void setSetpoint(OperatingPoint& p, int d, double x) {
   switch (d) {
-    case 0: p.rotarySpeed_rpm = x; break;
-    case 1: p.flowRate_L_min = x; break;
-    case 2: p.kinematicViscosity_m2_s = x; break;
-    default: p.density_kg_m3 = x; break;
+    case 0:
+      p.rotarySpeed_rpm = x;
+      break;
+    case 1:
+      p.flowRate_L_min = x;
+      break;
+    case 2:
+      p.kinematicViscosity_m2_s = x;
+      break;
+    default:
+      p.density_kg_m3 = x;
+      break;
   }
 }
 
@@ -78,9 +90,9 @@ double halton(int index, int base) {
 struct Evaluated {
   OperatingPoint point;
   Prediction prediction;
-  double objective = 0.0;     // mean of the objective output
+  double objective = 0.0;  // mean of the objective output
   double objectiveStd = 0.0;
-  double violation = 0.0;     // 0 when feasible
+  double violation = 0.0;        // 0 when feasible
   std::vector<std::string> why;  // which constraints fail
   bool feasible() const { return violation == 0.0; }
   // Lexicographic: any feasible point beats any infeasible one; feasible points compare by
@@ -106,8 +118,8 @@ class Search {
     Evaluated e;
     e.point = p;
     e.prediction = predict_(p);
-    const Estimate& o = req_.objective == Objective::Tree ? e.prediction.tree_J
-                                                          : e.prediction.frictionTorque_Nm;
+    const Estimate& o =
+        req_.objective == Objective::Tree ? e.prediction.tree_J : e.prediction.frictionTorque_Nm;
     e.objective = o.mean;
     e.objectiveStd = o.std;
     if (e.prediction.risk.level != RiskLevel::Low) {
@@ -131,7 +143,8 @@ class Search {
       const double v = p.flowRate_L_min / 60000.0 / req_.geometry.annularArea_m2;
       if (v < L.minAnnularVelocity_m_s) {
         e.violation += 1.0 - v / L.minAnnularVelocity_m_s;
-        e.why.push_back("annular velocity " + formatNumber(v) + " m/s below the hole-cleaning minimum");
+        e.why.push_back("annular velocity " + formatNumber(v) +
+                        " m/s below the hole-cleaning minimum");
       }
     }
     if (L.maxAbsDeviationAngle_deg > 0) {
@@ -175,14 +188,18 @@ void validate(const RecommendRequest& r) {
   range("kinematic_viscosity_m2_s", r.limits.kinematicViscosity_m2_s);
   range("density_kg_m3", r.limits.density_kg_m3);
   pl.requireRange("limits.max_pump_pressure_Pa", r.limits.maxPumpPressure_Pa, 0, 2e8, "Pa");
-  pl.requireRange("limits.min_annular_velocity_m_s", r.limits.minAnnularVelocity_m_s, 0, 100, "m/s");
-  pl.requireRange("limits.max_abs_deviation_angle_deg", r.limits.maxAbsDeviationAngle_deg, 0, 180, "deg");
+  pl.requireRange("limits.min_annular_velocity_m_s", r.limits.minAnnularVelocity_m_s, 0, 100,
+                  "m/s");
+  pl.requireRange("limits.max_abs_deviation_angle_deg", r.limits.maxAbsDeviationAngle_deg, 0, 180,
+                  "deg");
   if (r.limits.minAnnularVelocity_m_s > 0 && !(r.geometry.annularArea_m2 > 0))
     pl.add("geometry.annular_area_m2", "must be positive when a minimum annular velocity is set");
   if (r.budget.count() <= 0 || r.budget.count() > 10'000'000)
-    pl.add("budget_us", "value " + std::to_string(r.budget.count()) + " out of range; allowed (0, 1e7] us");
+    pl.add("budget_us",
+           "value " + std::to_string(r.budget.count()) + " out of range; allowed (0, 1e7] us");
   if (r.maxEvaluations < 1 || r.maxEvaluations > 1'000'000)
-    pl.add("max_evaluations", "value " + std::to_string(r.maxEvaluations) + " out of range; allowed [1, 1e6]");
+    pl.add("max_evaluations",
+           "value " + std::to_string(r.maxEvaluations) + " out of range; allowed [1, 1e6]");
   pl.throwIfAny();
 }
 
@@ -222,7 +239,8 @@ std::array<double, kDims> clampToBox(std::array<double, kDims> v, const Box& box
 // The best setpoints within the box: the current point pulled inside the rig limits, a Halton
 // start set over the box, then a compass search from the best of those, halving its step until
 // 1/64 of the first (or until the evaluation budget runs out).
-Evaluated searchBest(Search& search, const RecommendRequest& req, const Box& box, const Evaluated& current) {
+Evaluated searchBest(Search& search, const RecommendRequest& req, const Box& box,
+                     const Evaluated& current) {
   Evaluated best = current;
   auto consider = [&](const Evaluated& e) {
     if (e.betterThan(best)) best = e;
@@ -234,7 +252,8 @@ Evaluated searchBest(Search& search, const RecommendRequest& req, const Box& box
   constexpr std::array<int, kDims> kBases = {2, 3, 5, 7};
   for (int i = 1; i <= kStartPoints && !search.exhausted(); ++i) {
     std::array<double, kDims> v{};
-    for (int d = 0; d < kDims; ++d) v[d] = box.lo[d] + halton(i, kBases[d]) * (box.hi[d] - box.lo[d]);
+    for (int d = 0; d < kDims; ++d)
+      v[d] = box.lo[d] + halton(i, kBases[d]) * (box.hi[d] - box.lo[d]);
     consider(search.evaluate(fromVector(req.current, v)));
   }
   std::array<double, kDims> step{};
@@ -264,8 +283,8 @@ Evaluated searchBest(Search& search, const RecommendRequest& req, const Box& box
 
 // Single-parameter changes toward the best point, ranked by their own improvement (at most one
 // evaluation per setpoint after the search, the best three kept).
-std::vector<SingleChange> singleChanges(Search& search, const RecommendRequest& req, const Evaluated& current,
-                                        const Evaluated& best) {
+std::vector<SingleChange> singleChanges(Search& search, const RecommendRequest& req,
+                                        const Evaluated& current, const Evaluated& best) {
   std::vector<SingleChange> changes;
   for (int d = 0; d < kDims; ++d) {
     const double from = getSetpoint(req.current, d), to = getSetpoint(best.point, d);
@@ -273,18 +292,20 @@ std::vector<SingleChange> singleChanges(Search& search, const RecommendRequest& 
     OperatingPoint p = req.current;
     setSetpoint(p, d, to);
     const Evaluated e = search.evaluate(p);
-    const Estimate imp{current.objective - e.objective, std::hypot(current.objectiveStd, e.objectiveStd)};
+    const Estimate imp{current.objective - e.objective,
+                       std::hypot(current.objectiveStd, e.objectiveStd)};
     if (imp.mean > 0) changes.push_back({kNames[d], from, to, imp});
   }
-  std::sort(changes.begin(), changes.end(),
-            [](const SingleChange& a, const SingleChange& b) { return a.improvement.mean > b.improvement.mean; });
+  std::sort(changes.begin(), changes.end(), [](const SingleChange& a, const SingleChange& b) {
+    return a.improvement.mean > b.improvement.mean;
+  });
   if (changes.size() > 3) changes.resize(3);
   return changes;
 }
 
 // The reasons a person reads: where the current point stands, what was recommended and why.
-std::vector<std::string> reasons(const Recommendation& out, const Evaluated& current, const Evaluated& best,
-                                 const RecommendRequest& req) {
+std::vector<std::string> reasons(const Recommendation& out, const Evaluated& current,
+                                 const Evaluated& best, const RecommendRequest& req) {
   std::vector<std::string> r;
   r.push_back("current point: " + describePoint(current, req.objective));
   if (!current.feasible()) {
@@ -299,11 +320,13 @@ std::vector<std::string> reasons(const Recommendation& out, const Evaluated& cur
         "recommended, and a full recomputation at the current point is suggested");
   if (best.feasible()) {
     r.push_back("recommended point: " + describePoint(best, req.objective));
-    r.push_back("expected improvement " + formatNumber(std::round(out.improvement.mean * 100) / 100) +
-                " +- " + formatNumber(std::round(out.improvement.std * 100) / 100) + " (" +
+    r.push_back("expected improvement " +
+                formatNumber(std::round(out.improvement.mean * 100) / 100) + " +- " +
+                formatNumber(std::round(out.improvement.std * 100) / 100) + " (" +
                 formatNumber(std::round(out.improvementFraction * 1000) / 10) + "%)");
   } else {
-    std::string w = "no setpoint within the limits meets every constraint; the least-violating one fails:";
+    std::string w =
+        "no setpoint within the limits meets every constraint; the least-violating one fails:";
     for (const auto& s : best.why) w += " " + s + ";";
     r.push_back(w);
   }
@@ -312,7 +335,8 @@ std::vector<std::string> reasons(const Recommendation& out, const Evaluated& cur
 
 }  // namespace
 
-Recommendation recommend(const RecommendRequest& req, const PredictFn& predict, const RuleSet* rules) {
+Recommendation recommend(const RecommendRequest& req, const PredictFn& predict,
+                         const RuleSet* rules) {
   validate(req);
   Search search(req, predict);
   Recommendation out;

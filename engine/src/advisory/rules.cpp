@@ -13,9 +13,12 @@ namespace annulus::advisory {
 
 const char* toString(Severity s) {
   switch (s) {
-    case Severity::Info: return "info";
-    case Severity::Advise: return "advise";
-    case Severity::Warning: return "warning";
+    case Severity::Info:
+      return "info";
+    case Severity::Advise:
+      return "advise";
+    case Severity::Warning:
+      return "warning";
   }
   return "?";
 }
@@ -23,24 +26,36 @@ const char* toString(Severity s) {
 bool Condition::holds(double x) const {
   if (!std::isfinite(x)) return false;
   switch (op) {
-    case Op::Less: return x < value;
-    case Op::LessEqual: return x <= value;
-    case Op::Greater: return x > value;
-    case Op::GreaterEqual: return x >= value;
-    case Op::Inside: return x >= lo && x <= hi;
-    case Op::Outside: return x < lo || x > hi;
+    case Op::Less:
+      return x < value;
+    case Op::LessEqual:
+      return x <= value;
+    case Op::Greater:
+      return x > value;
+    case Op::GreaterEqual:
+      return x >= value;
+    case Op::Inside:
+      return x >= lo && x <= hi;
+    case Op::Outside:
+      return x < lo || x > hi;
   }
   return false;
 }
 
 std::string Condition::describe() const {
   switch (op) {
-    case Op::Less: return var + " < " + formatNumber(value);
-    case Op::LessEqual: return var + " <= " + formatNumber(value);
-    case Op::Greater: return var + " > " + formatNumber(value);
-    case Op::GreaterEqual: return var + " >= " + formatNumber(value);
-    case Op::Inside: return var + " inside [" + formatNumber(lo) + ", " + formatNumber(hi) + "]";
-    case Op::Outside: return var + " outside [" + formatNumber(lo) + ", " + formatNumber(hi) + "]";
+    case Op::Less:
+      return var + " < " + formatNumber(value);
+    case Op::LessEqual:
+      return var + " <= " + formatNumber(value);
+    case Op::Greater:
+      return var + " > " + formatNumber(value);
+    case Op::GreaterEqual:
+      return var + " >= " + formatNumber(value);
+    case Op::Inside:
+      return var + " inside [" + formatNumber(lo) + ", " + formatNumber(hi) + "]";
+    case Op::Outside:
+      return var + " outside [" + formatNumber(lo) + ", " + formatNumber(hi) + "]";
   }
   return var;
 }
@@ -116,12 +131,18 @@ Condition parseCondition(const YAML::Node& node, const std::string& cp, ProblemL
     problems.add(cp + ".var", "unknown variable '" + c.var + "'; known: " + knownList());
   const std::string op = text(node["op"], cp + ".op", problems);
   using Op = Condition::Op;
-  if (op == "<") c.op = Op::Less;
-  else if (op == "<=") c.op = Op::LessEqual;
-  else if (op == ">") c.op = Op::Greater;
-  else if (op == ">=") c.op = Op::GreaterEqual;
-  else if (op == "inside") c.op = Op::Inside;
-  else if (op == "outside") c.op = Op::Outside;
+  if (op == "<")
+    c.op = Op::Less;
+  else if (op == "<=")
+    c.op = Op::LessEqual;
+  else if (op == ">")
+    c.op = Op::Greater;
+  else if (op == ">=")
+    c.op = Op::GreaterEqual;
+  else if (op == "inside")
+    c.op = Op::Inside;
+  else if (op == "outside")
+    c.op = Op::Outside;
   else if (!op.empty())
     problems.add(cp + ".op", "'" + op + "' is not one of < <= > >= inside outside");
   if (c.op == Op::Inside || c.op == Op::Outside) {
@@ -173,9 +194,12 @@ RuleSet RuleSet::fromText(const std::string& yaml, const std::string& source) {
     rule.rationale = text(r["rationale"], p + ".rationale", problems);
     rule.source = text(r["source"], p + ".source", problems);
     const std::string sev = text(r["severity"], p + ".severity", problems);
-    if (sev == "info") rule.severity = Severity::Info;
-    else if (sev == "advise") rule.severity = Severity::Advise;
-    else if (sev == "warning") rule.severity = Severity::Warning;
+    if (sev == "info")
+      rule.severity = Severity::Info;
+    else if (sev == "advise")
+      rule.severity = Severity::Advise;
+    else if (sev == "warning")
+      rule.severity = Severity::Warning;
     else if (!sev.empty())
       problems.add(p + ".severity", "'" + sev + "' is not one of info | advise | warning");
     const YAML::Node when = r["when"];
@@ -183,7 +207,8 @@ RuleSet RuleSet::fromText(const std::string& yaml, const std::string& source) {
       problems.add(p + ".when", "expected a non-empty list of conditions");
     } else {
       for (std::size_t k = 0; k < when.size(); ++k)
-        rule.when.push_back(parseCondition(when[k], p + ".when[" + std::to_string(k) + "]", problems));
+        rule.when.push_back(
+            parseCondition(when[k], p + ".when[" + std::to_string(k) + "]", problems));
     }
     if (const YAML::Node t = r["targets"]) {
       if (!t.IsMap()) {
@@ -204,8 +229,8 @@ RuleSet RuleSet::fromText(const std::string& yaml, const std::string& source) {
         }
       }
     }
-    static const std::vector<std::string> keys = {"id",      "title",     "severity", "when",
-                                                  "targets", "action",    "rationale", "source"};
+    static const std::vector<std::string> keys = {"id",      "title",  "severity",  "when",
+                                                  "targets", "action", "rationale", "source"};
     for (auto it = r.begin(); it != r.end(); ++it) {
       const std::string k = it->first.as<std::string>();
       if (std::find(keys.begin(), keys.end(), k) == keys.end())

@@ -11,10 +11,12 @@ Mode mode() {
   static const Mode m = [] {
     using GetParallel = int (*)();
     using SetThreads = void (*)(int);
-    const auto getParallel = reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+    const auto getParallel =
+        reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
     if (!getParallel) return Mode::Free;
     if (getParallel() == 0) return Mode::Serialise;  // built without threads, so without locks
-    if (const auto setThreads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    if (const auto setThreads =
+            reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
       setThreads(1);
     return Mode::Free;
   }();

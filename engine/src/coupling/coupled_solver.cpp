@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -51,20 +51,24 @@ void forEachStrip(int owned, Body&& body) {
 
 CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
                              const structure::SolverOptions& so, CouplingOptions co)
-    : options_(std::move(co)), aitken_(0.5, 1.0), iqn_(options_.quasiNewtonInitialOmega, options_.quasiNewtonReuseSteps) {
+    : options_(std::move(co)),
+      aitken_(0.5, 1.0),
+      iqn_(options_.quasiNewtonInitialOmega, options_.quasiNewtonReuseSteps) {
   comm_ = options_.comm ? options_.comm : std::make_shared<StripComm>();
   if (!s.fluid || !d.fluid)
     throw InputError("fluid", "the coupled solver needs a fluid block in the scenario");
   const FluidSpec& f = *s.fluid;
   ProblemList pl;
   pl.requireRange("coupling.tolerance", options_.tolerance, 0.0, 1.0, "", true);
-  pl.requireRange("coupling.quasi_newton_initial_omega", options_.quasiNewtonInitialOmega, 0.0, 1.0, "", true);
+  pl.requireRange("coupling.quasi_newton_initial_omega", options_.quasiNewtonInitialOmega, 0.0, 1.0,
+                  "", true);
   if (options_.quasiNewtonReuseSteps < 0 || options_.quasiNewtonReuseSteps > 100)
-    pl.add("coupling.quasi_newton_reuse_steps", "value " + std::to_string(options_.quasiNewtonReuseSteps) +
+    pl.add("coupling.quasi_newton_reuse_steps", "value " +
+                                                    std::to_string(options_.quasiNewtonReuseSteps) +
                                                     " out of range; allowed [0, 100]");
   if (options_.maxIterations < 1 || options_.maxIterations > 1000)
-    pl.add("coupling.max_iterations", "value " + std::to_string(options_.maxIterations) +
-                                          " out of range; allowed [1, 1000]");
+    pl.add("coupling.max_iterations",
+           "value " + std::to_string(options_.maxIterations) + " out of range; allowed [1, 1000]");
   pl.throwIfAny();
 
   structure::StructureModel model = structure::StructureModel::fromScenario(s, d);
@@ -116,9 +120,11 @@ void CoupledSolver::buildStrips() {
   fluid_.clear();
   accepted_.clear();
   for (int k = 0; k < map_->strips(); ++k) {
-    fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(annulusSpec_), fluidProps_, mpsOptions_));
+    fluid_.push_back(std::make_unique<fluid::MpsSolver>(fluid::makeAnnulus2d(annulusSpec_),
+                                                        fluidProps_, mpsOptions_));
     reports_[static_cast<std::size_t>(k)].z_m = map_->stations()[static_cast<std::size_t>(k)].z_m;
-    reports_[static_cast<std::size_t>(k)].particles = static_cast<int>(fluid_.back()->particles().size());
+    reports_[static_cast<std::size_t>(k)].particles =
+        static_cast<int>(fluid_.back()->particles().size());
   }
 }
 
@@ -128,7 +134,8 @@ bool CoupledSolver::settleStatic() {
   return ok;
 }
 
-Eigen::Vector2d CoupledSolver::stripOffset(const Eigen::Vector2d& e, Eigen::Matrix2d* jacobian, bool* limited) const {
+Eigen::Vector2d CoupledSolver::stripOffset(const Eigen::Vector2d& e, Eigen::Matrix2d* jacobian,
+                                           bool* limited) const {
   const double r = e.norm(), rMax = maxFluidOffset_m_;
   if (jacobian) jacobian->setIdentity();
   if (limited) *limited = false;
@@ -144,7 +151,9 @@ Eigen::Vector2d CoupledSolver::stripOffset(const Eigen::Vector2d& e, Eigen::Matr
   const double band = rMax - r1, th = std::tanh((r - r1) / band);
   const double sr = r1 + band * th, dsr = 1.0 - th * th;
   const Eigen::Vector2d n = e / r;
-  if (jacobian) *jacobian = dsr * n * n.transpose() + (sr / r) * (Eigen::Matrix2d::Identity() - n * n.transpose());
+  if (jacobian)
+    *jacobian =
+        dsr * n * n.transpose() + (sr / r) * (Eigen::Matrix2d::Identity() - n * n.transpose());
   return sr * n;
 }
 
@@ -162,9 +171,12 @@ void CoupledSolver::relocateStrips() {
   }
   const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y);
   const int K = map_->strips();
-  auto targetOf = [&](int k) { return stripOffset(Eigen::Vector2d(sx(k), sy(k)), nullptr, nullptr); };
+  auto targetOf = [&](int k) {
+    return stripOffset(Eigen::Vector2d(sx(k), sy(k)), nullptr, nullptr);
+  };
   // The eccentricity follows from the structure alone: every rank sets it for every strip.
-  for (int k = 0; k < K; ++k) reports_[static_cast<std::size_t>(k)].eccentricity = targetOf(k).norm() / clearance_m_;
+  for (int k = 0; k < K; ++k)
+    reports_[static_cast<std::size_t>(k)].eccentricity = targetOf(k).norm() / clearance_m_;
   const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
   forEachStrip(owned, [&](int i) {
@@ -177,9 +189,11 @@ void CoupledSolver::relocateStrips() {
       // a spacing per step: a speed tied to the step would feed back through the CFL limit.
       const double speed_m_s = 0.01;
       Eigen::Vector2d c = Eigen::Vector2d::Zero();
-      const Eigen::Vector2d dir = target.norm() > 0 ? Eigen::Vector2d(target.normalized()) : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d dir =
+          target.norm() > 0 ? Eigen::Vector2d(target.normalized()) : Eigen::Vector2d::Zero();
       for (double left = target.norm(); left > 1e-12;) {
-        const double dt = std::min({strip.stableTimeStep_s(), 0.02 * annulusSpec_.spacing_m / speed_m_s, left / speed_m_s});
+        const double dt = std::min({strip.stableTimeStep_s(),
+                                    0.02 * annulusSpec_.spacing_m / speed_m_s, left / speed_m_s});
         strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0),
                             fluid::Vec3(speed_m_s * dir.x(), speed_m_s * dir.y(), 0.0), 0.0);
         strip.step(dt);
@@ -220,7 +234,8 @@ void CoupledSolver::agreeOnFailure(std::exception_ptr failure, const char* what)
     }
   }
   throw StripFailure(std::string(what) + ": a fluid strip failed on MPI rank " +
-                         std::to_string(static_cast<int>(flag[1])) + " (its message is on its stderr)",
+                         std::to_string(static_cast<int>(flag[1])) +
+                         " (its message is on its stderr)",
                      false);
 }
 
@@ -266,81 +281,83 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   };
   std::vector<Counts> countsOf(static_cast<std::size_t>(owned));
   forEachStrip(owned, [&](int i) {
-   try {
-    const int k = owned_[static_cast<std::size_t>(i)];
-    fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
-    // Held off the wall by two spacings (contact is the structure's): both ends of the step go
-    // through the strip-offset map (stripOffset), whose Jacobian maps the load back.
-    bool limited0 = false, limited1 = false;
-    Eigen::Matrix2d j0, j1;
-    Eigen::Vector2d c = stripOffset(Eigen::Vector2d(sx0(k), sy0(k)), &j0, &limited0);
-    const Eigen::Vector2d cEnd = stripOffset(Eigen::Vector2d(sx1(k), sy1(k)), &j1, &limited1);
-    const bool clamped = limited0 || limited1;
-    const Eigen::Vector2d c0 = c;
-    // The wall moves linearly from its start to its end position while its velocity goes
-    // linearly from the structure's start to end velocity (the fluid feels the change of
-    // velocity, i.e. the structure's acceleration); when clamped, the clamped path's velocity.
-    const Eigen::Vector2d u0(su0(k), sv0(k)), u1(su1(k), sv1(k));
-    const int wall = strip.wallIndex("inner");
-    double done = 0.0;
-    fluid::Vec3 force = fluid::Vec3::Zero();
-    double torque = 0.0;
-    int sub = 0;
-    while (done < h * (1 - 1e-12)) {
-      // Equal substeps (no short remainder): MPS pressure carries the ratio of the last step to
-      // this one (the divergence the last motion left, over dt), so a sliver of a step would
-      // hand the pipe a pressure spike.
-      const double left = h - done;
-      const double dt = left / std::max(1.0, std::ceil(left / strip.stableTimeStep_s() - 1e-9));
-      const double s1 = (done + dt) / h;
-      Eigen::Vector2d u = (1 - s1) * u0 + s1 * u1;
-      // Held at the clamp, the strip's wall follows the clamped path, not the structure: its
-      // velocity must be that path's, or the fluid (which sees the wall's normal velocity in the
-      // PPE source) is squeezed by a wall that moves in its velocity but not in its position.
-      if (clamped) u = (cEnd - c0) / h;
-      strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), sw(k));
-      const fluid::StepReport rep = strip.step(dt);
-      Counts& pc = countsOf[static_cast<std::size_t>(i)];
-      if (rep.ppeFactorReused) {
-        ++pc.reuses;
-        pc.reuseIterations += rep.ppeIterations;
-        pc.reuseTime_s += rep.ppeTime_s;
-      } else if (rep.ppeUnknowns > 0) {
-        ++pc.others;
-        pc.otherTime_s += rep.ppeTime_s;
+    try {
+      const int k = owned_[static_cast<std::size_t>(i)];
+      fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
+      // Held off the wall by two spacings (contact is the structure's): both ends of the step go
+      // through the strip-offset map (stripOffset), whose Jacobian maps the load back.
+      bool limited0 = false, limited1 = false;
+      Eigen::Matrix2d j0, j1;
+      Eigen::Vector2d c = stripOffset(Eigen::Vector2d(sx0(k), sy0(k)), &j0, &limited0);
+      const Eigen::Vector2d cEnd = stripOffset(Eigen::Vector2d(sx1(k), sy1(k)), &j1, &limited1);
+      const bool clamped = limited0 || limited1;
+      const Eigen::Vector2d c0 = c;
+      // The wall moves linearly from its start to its end position while its velocity goes
+      // linearly from the structure's start to end velocity (the fluid feels the change of
+      // velocity, i.e. the structure's acceleration); when clamped, the clamped path's velocity.
+      const Eigen::Vector2d u0(su0(k), sv0(k)), u1(su1(k), sv1(k));
+      const int wall = strip.wallIndex("inner");
+      double done = 0.0;
+      fluid::Vec3 force = fluid::Vec3::Zero();
+      double torque = 0.0;
+      int sub = 0;
+      while (done < h * (1 - 1e-12)) {
+        // Equal substeps (no short remainder): MPS pressure carries the ratio of the last step to
+        // this one (the divergence the last motion left, over dt), so a sliver of a step would
+        // hand the pipe a pressure spike.
+        const double left = h - done;
+        const double dt = left / std::max(1.0, std::ceil(left / strip.stableTimeStep_s() - 1e-9));
+        const double s1 = (done + dt) / h;
+        Eigen::Vector2d u = (1 - s1) * u0 + s1 * u1;
+        // Held at the clamp, the strip's wall follows the clamped path, not the structure: its
+        // velocity must be that path's, or the fluid (which sees the wall's normal velocity in the
+        // PPE source) is squeezed by a wall that moves in its velocity but not in its position.
+        if (clamped) u = (cEnd - c0) / h;
+        strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0),
+                            sw(k));
+        const fluid::StepReport rep = strip.step(dt);
+        Counts& pc = countsOf[static_cast<std::size_t>(i)];
+        if (rep.ppeFactorReused) {
+          ++pc.reuses;
+          pc.reuseIterations += rep.ppeIterations;
+          pc.reuseTime_s += rep.ppeTime_s;
+        } else if (rep.ppeUnknowns > 0) {
+          ++pc.others;
+          pc.otherTime_s += rep.ppeTime_s;
+        }
+        c = c0 + s1 * (cEnd - c0);
+        const fluid::WallLoad& ld = strip.wallLoad(wall);
+        force += ld.force_N() * dt;
+        torque += ld.torque_Nm.z() * dt;
+        done += dt;
+        ++sub;
       }
-      c = c0 + s1 * (cEnd - c0);
-      const fluid::WallLoad& ld = strip.wallLoad(wall);
-      force += ld.force_N() * dt;
-      torque += ld.torque_Nm.z() * dt;
-      done += dt;
-      ++sub;
-    }
-    strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u1.x(), u1.y(), 0.0), sw(k));
-    countsOf[static_cast<std::size_t>(i)].steps = sub;
-    qx(k) = force.x() / h;
-    qy(k) = force.y() / h;
-    qt(k) = torque / h;
-    qz(k) = force.z() / h;
-    StripReport& r = reports_[static_cast<std::size_t>(k)];
-    r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
-    r.torque_Nm_m = qt(k);
-    r.axialDrag_N_m = qz(k);
-    r.eccentricity = c.norm() / clearance_m_;
-    r.offsetClamped = clamped;
-    // The strip's wall moved by J (e1 - e0), so its load reaches the pipe as J^T F (J symmetric,
-    // taken at mid-step): the work the fluid receives is the work its load does on the pipe.
-    if (clamped && options_.consistentStripOffset) {
-      const Eigen::Vector2d f = 0.5 * (j0 + j1) * Eigen::Vector2d(qx(k), qy(k));
-      qx(k) = f.x();
-      qy(k) = f.y();
-      r.force_N_m = f;
-    }
-   } catch (...) {
-    // No exception may leave an OpenMP region: keep the first and rethrow after the loop.
+      strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u1.x(), u1.y(), 0.0),
+                          sw(k));
+      countsOf[static_cast<std::size_t>(i)].steps = sub;
+      qx(k) = force.x() / h;
+      qy(k) = force.y() / h;
+      qt(k) = torque / h;
+      qz(k) = force.z() / h;
+      StripReport& r = reports_[static_cast<std::size_t>(k)];
+      r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
+      r.torque_Nm_m = qt(k);
+      r.axialDrag_N_m = qz(k);
+      r.eccentricity = c.norm() / clearance_m_;
+      r.offsetClamped = clamped;
+      // The strip's wall moved by J (e1 - e0), so its load reaches the pipe as J^T F (J symmetric,
+      // taken at mid-step): the work the fluid receives is the work its load does on the pipe.
+      if (clamped && options_.consistentStripOffset) {
+        const Eigen::Vector2d f = 0.5 * (j0 + j1) * Eigen::Vector2d(qx(k), qy(k));
+        qx(k) = f.x();
+        qy(k) = f.y();
+        r.force_N_m = f;
+      }
+    } catch (...) {
+      // No exception may leave an OpenMP region: keep the first and rethrow after the loop.
 #pragma omp critical(annulus_coupling_failure)
-    if (!failure) failure = std::current_exception();
-   }
+      if (!failure) failure = std::current_exception();
+    }
   });
   Counts ppe;
   for (const Counts& pc : countsOf) {
@@ -407,8 +424,10 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       const Eigen::Vector2d e(sx1(k), sy1(k));
       if (!(e.norm() > 0)) continue;
       const Eigen::Vector2d n = e / e.norm();
-      const double vr = Eigen::Vector2d(su1(k), sv1(k)).dot(n), ar = Eigen::Vector2d(sa(k), sb(k)).dot(n);
-      const double squeeze = options_.clampedStripSqueeze ? squeezeCoefficient_N_s_m2(e.norm(), sw(k)) : 0.0;
+      const double vr = Eigen::Vector2d(su1(k), sv1(k)).dot(n),
+                   ar = Eigen::Vector2d(sa(k), sb(k)).dot(n);
+      const double squeeze =
+          options_.clampedStripSqueeze ? squeezeCoefficient_N_s_m2(e.norm(), sw(k)) : 0.0;
       const double mass = options_.clampedStripAddedMass ? annularAddedMass_kg_m_ : 0.0;
       const Eigen::Vector2d f = -(squeeze * vr + mass * ar) * n;
       r.closureForce_N_m = f;
@@ -451,7 +470,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   if (!filmDamping_.empty()) {
     Eigen::VectorXd pc = Eigen::VectorXd::Zero(L.size());
     for (int i = 0; i < nodes; ++i)
-      pc.segment<2>(kDofPerNode * i + kX) = filmDamping_[static_cast<std::size_t>(i)] * v1.segment<2>(kDofPerNode * i + kX);
+      pc.segment<2>(kDofPerNode * i + kX) =
+          filmDamping_[static_cast<std::size_t>(i)] * v1.segment<2>(kDofPerNode * i + kX);
     lastPreconditionerLoadNorm_ += pc.norm();
     L += pc;
   }
@@ -460,7 +480,8 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
 
 double CoupledSolver::squeezeCoefficient_N_s_m2(double offset_m, double spin_rad_s) const {
   // Long-bearing pure squeeze (Hamrock): F/L = 12 pi mu (R2/c)^3 v_r / (1 - eps^2)^1.5, eps capped
-  // at 1 - filmMinimum/c; the film's viscosity at the spin's Couette shear rate across its thinnest part.
+  // at 1 - filmMinimum/c; the film's viscosity at the spin's Couette shear rate across its thinnest
+  // part.
   const double c = clearance_m_, R = annulusSpec_.innerRadius_m;
   const double eps = std::min(offset_m / c, std::max(0.0, 1.0 - options_.filmMinimum_m / c));
   const double shear = std::abs(spin_rad_s) * R / std::max(c * (1.0 - eps), options_.filmMinimum_m);
@@ -486,7 +507,8 @@ void CoupledSolver::updateFilmDamping() {
     w(i) = v(kDofPerNode * i + kPhi);
   }
   const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y), sw = map_->toStrips(w);
-  Eigen::VectorXd dxx = Eigen::VectorXd::Zero(K), dxy = Eigen::VectorXd::Zero(K), dyy = Eigen::VectorXd::Zero(K);
+  Eigen::VectorXd dxx = Eigen::VectorXd::Zero(K), dxy = Eigen::VectorXd::Zero(K),
+                  dyy = Eigen::VectorXd::Zero(K);
   bool any = false;
   for (int k = 0; k < K; ++k) {
     const Eigen::Vector2d e(sx(k), sy(k));
@@ -502,9 +524,11 @@ void CoupledSolver::updateFilmDamping() {
     structure_->setNodalLateralDamping({});
     return;
   }
-  const Eigen::VectorXd nxx = map_->toNodes(dxx), nxy = map_->toNodes(dxy), nyy = map_->toNodes(dyy);
+  const Eigen::VectorXd nxx = map_->toNodes(dxx), nxy = map_->toNodes(dxy),
+                        nyy = map_->toNodes(dyy);
   filmDamping_.resize(static_cast<std::size_t>(nodes));
-  for (int i = 0; i < nodes; ++i) filmDamping_[static_cast<std::size_t>(i)] << nxx(i), nxy(i), nxy(i), nyy(i);
+  for (int i = 0; i < nodes; ++i)
+    filmDamping_[static_cast<std::size_t>(i)] << nxx(i), nxy(i), nxy(i), nyy(i);
   structure_->setNodalLateralDamping(filmDamping_);
 }
 
@@ -589,14 +613,16 @@ void CoupledSolver::couplingStep(double h, int cuts) {
       // Every iteration starts the fluid from the state at the beginning of the step.
       // (only this rank's strips: the others' come back through the sum in fluidLoads)
       if (!stripsAtAccepted_)
-        for (const int k : owned_) fluid_[static_cast<std::size_t>(k)]->setState(accepted_[static_cast<std::size_t>(k)]);
+        for (const int k : owned_)
+          fluid_[static_cast<std::size_t>(k)]->setState(accepted_[static_cast<std::size_t>(k)]);
       stripsAtAccepted_ = false;
       const Eigen::VectorXd aMid = (1 - am) * structure_->accelerations() + am * start.a;
       const Eigen::VectorXd H =
           fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), aMid, h);
       // Relative to the size of the fluid load itself: with the preconditioner H is the small
       // difference F_fluid + m_a a, and |H| alone would make any noise look like divergence.
-      const double scale = std::max({H.norm(), lastRawFluidLoadNorm_, lastPreconditionerLoadNorm_, 1e-12});
+      const double scale =
+          std::max({H.norm(), lastRawFluidLoadNorm_, lastPreconditionerLoadNorm_, 1e-12});
       residual = (H - L).norm() / scale;
       stats_.lastStepResiduals.push_back(residual);
       ++stats_.iterations;
@@ -623,25 +649,29 @@ void CoupledSolver::couplingStep(double h, int cuts) {
   }
   if (residual > options_.tolerance) ++stats_.unconvergedSteps;
   // Accept: the fluid states of the last trial become the saved states.
-  for (const int k : owned_) accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
+  for (const int k : owned_)
+    accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
   stripsAtAccepted_ = true;
   load_ = L;
   if (options_.fluidEnergyAudit) {
     auditStrips();
-    if (acceptedDissipationRate_W_m_.size() != reports_.size()) acceptedDissipationRate_W_m_.assign(reports_.size(), 0.0);
+    if (acceptedDissipationRate_W_m_.size() != reports_.size())
+      acceptedDissipationRate_W_m_.assign(reports_.size(), 0.0);
     double kinetic = 0.0, pump = 0.0;
     for (std::size_t k = 0; k < reports_.size(); ++k) {
       const double length = map_->stations()[k].length_m();
       kinetic += reports_[k].kineticEnergy_J_m * length;
       pump += reports_[k].pumpWork_J_m * length;
-      stats_.fluidDissipated_J += 0.5 * (acceptedDissipationRate_W_m_[k] + reports_[k].dissipationRate_W_m) * h * length;
+      stats_.fluidDissipated_J +=
+          0.5 * (acceptedDissipationRate_W_m_[k] + reports_[k].dissipationRate_W_m) * h * length;
       acceptedDissipationRate_W_m_[k] = reports_[k].dissipationRate_W_m;
     }
     stats_.fluidKinetic_J = kinetic;
     stats_.fluidPumpWork_J = pump;
   }
   ++stats_.steps;
-  stats_.minCouplingStep_s = stats_.minCouplingStep_s > 0 ? std::min(stats_.minCouplingStep_s, h) : h;
+  stats_.minCouplingStep_s =
+      stats_.minCouplingStep_s > 0 ? std::min(stats_.minCouplingStep_s, h) : h;
   stats_.maxIterationsInStep = std::max(stats_.maxIterationsInStep, it);
   stats_.maxFinalResidual = std::max(stats_.maxFinalResidual, residual);
   if (stats_.residualHistory.size() < 100000) stats_.residualHistory.push_back(residual);
@@ -650,14 +680,16 @@ void CoupledSolver::couplingStep(double h, int cuts) {
 void CoupledSolver::advance(double dt_s) {
   if (accepted_.empty()) {
     accepted_.resize(fluid_.size());  // a strip of another rank keeps an empty state here
-    for (const int k : owned_) accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
+    for (const int k : owned_)
+      accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
     stripsAtAccepted_ = true;
   }
   if (!(dt_s > 0.0)) return;
   const double tEnd = structure_->time_s() + dt_s;
   // Equal coupling steps of at most h_ (an output interval is never ended by a sliver of a step:
   // the fluid's pressure would spike on it, see fluidLoads).
-  const long long steps = std::max<long long>(1, static_cast<long long>(std::ceil(dt_s / h_ - 1e-9)));
+  const long long steps =
+      std::max<long long>(1, static_cast<long long>(std::ceil(dt_s / h_ - 1e-9)));
   const double h = dt_s / static_cast<double>(steps);
   for (long long k = 0; k < steps; ++k) {
     if (cancelledEverywhere()) throw std::runtime_error("cancelled");

@@ -20,7 +20,8 @@ int mpiLaunchSize() {
 #ifndef ANNULUS_WITH_MPI
 bool mpiAvailable() { return false; }
 std::shared_ptr<StripComm> initMpiStripComm() {
-  throw std::runtime_error("this annulus was built without MPI (ANNULUS_WITH_MPI off or MPI not found)");
+  throw std::runtime_error(
+      "this annulus was built without MPI (ANNULUS_WITH_MPI off or MPI not found)");
 }
 #endif
 

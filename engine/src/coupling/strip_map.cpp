@@ -18,8 +18,7 @@ StripMap::StripMap(double stringLength_m, int strips, std::vector<double> nodeZ_
     if (!(nodeZ_[i] > nodeZ_[i - 1]))
       throw InputError("nodes", "node positions must increase along the string");
   const double h = stringLength_m / strips;
-  for (int k = 0; k < strips; ++k)
-    stations_.push_back({(k + 0.5) * h, k * h, (k + 1) * h});
+  for (int k = 0; k < strips; ++k) stations_.push_back({(k + 0.5) * h, k * h, (k + 1) * h});
 
   // P_ki = (1/L_k) * integral over tributary k of N_i(z) dz, N_i the hat function of node i.
   std::vector<Eigen::Triplet<double>> t;

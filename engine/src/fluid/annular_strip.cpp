@@ -14,7 +14,8 @@ constexpr double kPi = 3.14159265358979323846;
 MpsSolver makeStripSolver(const AnnularStripConfig& c) {
   ProblemList p;
   p.requireRange("strip.flowRate_m3_s", c.flowRate_m3_s, -1.0, 1.0, "m3/s");
-  p.requireRange("strip.density_kg_m3", c.density_kg_m3, 0.0, std::numeric_limits<double>::infinity(), "kg/m3", true);
+  p.requireRange("strip.density_kg_m3", c.density_kg_m3, 0.0,
+                 std::numeric_limits<double>::infinity(), "kg/m3", true);
   p.throwIfAny();
   c.rheology.validate("strip.rheology");
   FluidProperties fluid;
@@ -33,7 +34,8 @@ MpsOptions AnnularStripConfig::defaultOptions() {
   return o;
 }
 
-AnnularStrip::AnnularStrip(const AnnularStripConfig& config) : config_(config), solver_(makeStripSolver(config)) {
+AnnularStrip::AnnularStrip(const AnnularStripConfig& config)
+    : config_(config), solver_(makeStripSolver(config)) {
   inner_ = solver_.wallIndex("inner");
 }
 
@@ -53,11 +55,13 @@ void AnnularStrip::setInnerWall(const InnerWallState& s) {
   Vec3 centre(s.offsetX_m, s.offsetY_m, 0.0);
   offsetLimited_ = e > limit;
   if (offsetLimited_) centre *= limit / e;
-  solver_.setWallMotion(inner_, centre, Vec3(s.velocityX_m_s, s.velocityY_m_s, 0.0), s.omega_rad_s, s.axialVelocity_m_s);
+  solver_.setWallMotion(inner_, centre, Vec3(s.velocityX_m_s, s.velocityY_m_s, 0.0), s.omega_rad_s,
+                        s.axialVelocity_m_s);
 }
 
 StripAdvanceReport AnnularStrip::advance(double dt_s) {
-  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) throw InputError("strip.dt_s", "must be positive and finite");
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s))
+    throw InputError("strip.dt_s", "must be positive and finite");
   StripAdvanceReport rep;
   rep.offsetLimited = offsetLimited_;
   double elapsed = 0.0, ppeTime = 0.0, stepTime = 0.0, iterations = 0.0;
@@ -68,8 +72,8 @@ StripAdvanceReport AnnularStrip::advance(double dt_s) {
     // The pipe centre moves during the step; keep it a spacing away from the hole wall.
     const Vec3 c = solver_.wall(inner_).centre_m;
     if (c.norm() > gap - config_.spacing_m) {
-      solver_.setWallMotion(inner_, c * ((gap - config_.spacing_m) / c.norm()), Vec3::Zero(), state_.omega_rad_s,
-                            state_.axialVelocity_m_s);
+      solver_.setWallMotion(inner_, c * ((gap - config_.spacing_m) / c.norm()), Vec3::Zero(),
+                            state_.omega_rad_s, state_.axialVelocity_m_s);
       rep.offsetLimited = true;
     }
     const StepReport r = solver_.step(h);
@@ -110,8 +114,11 @@ StripRegime AnnularStrip::regime() const {
   const double area = kPi * (config_.outerRadius_m * config_.outerRadius_m - r2 * r2);
   r.axialReynolds = std::abs(config_.flowRate_m3_s) / area * 2.0 * c / nu;
   // Taylor-vortex onset Ta ~ 1700 and pipe-flow transition Re ~ 2100 (docs/physics.md sec. 9).
-  if (r.taylorNumber >= 1700.0) r.note += "Taylor number above 1700: Taylor vortices, a laminar 2-D strip is outside its validity. ";
-  if (r.axialReynolds >= 2100.0) r.note += "axial Reynolds number above 2100: transitional/turbulent axial flow. ";
+  if (r.taylorNumber >= 1700.0)
+    r.note +=
+        "Taylor number above 1700: Taylor vortices, a laminar 2-D strip is outside its validity. ";
+  if (r.axialReynolds >= 2100.0)
+    r.note += "axial Reynolds number above 2100: transitional/turbulent axial flow. ";
   r.laminarStripValid = r.note.empty();
   return r;
 }

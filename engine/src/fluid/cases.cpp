@@ -29,8 +29,8 @@ class CaseWriter {
     for (std::size_t w = 0; w < solver_.domain().walls.size(); ++w) {
       const WallLoad& l = solver_.wallLoad(static_cast<int>(w));
       const Vec3 f = l.force_N();
-      csv_ << t << ',' << solver_.domain().walls[w].name << ',' << f.x() << ',' << f.y() << ',' << f.z() << ','
-           << l.torque_Nm.z() << '\n';
+      csv_ << t << ',' << solver_.domain().walls[w].name << ',' << f.x() << ',' << f.y() << ','
+           << f.z() << ',' << l.torque_Nm.z() << '\n';
     }
     if ((out_.vtuInterval_s > 0.0 && t >= nextVtu_) || last) {
       char name[64];
@@ -76,7 +76,8 @@ HydrostaticResult runHydrostaticTank(const HydrostaticCase& c, const CaseOutput&
   fluid.rheology = Rheology::newtonian(1.0e-3);
   fluid.gravity_m_s2 = Vec3(0, -kG, 0);
   MpsOptions options = c.options;
-  options.maxTimeStep_s = std::min(options.maxTimeStep_s, 0.1 * c.spacing_m / std::sqrt(kG * c.depth_m));
+  options.maxTimeStep_s =
+      std::min(options.maxTimeStep_s, 0.1 * c.spacing_m / std::sqrt(kG * c.depth_m));
   MpsSolver solver(makeTank(spec), fluid, options);
   CaseWriter writer(out, solver);
   const double rho = fluid.density_kg_m3;
@@ -131,7 +132,8 @@ double poiseuilleExactVelocity_m_s(const PoiseuilleCase& c, double y) {
   if (r.kind == RheologyKind::PowerLaw) {
     const double b = 0.5 * h, n = r.flowIndex, e = 1.0 + 1.0 / n;
     const double xi = std::abs(y - b);
-    return n / (n + 1.0) * std::pow(g / r.consistency_Pa_sn, 1.0 / n) * (std::pow(b, e) - std::pow(std::min(xi, b), e));
+    return n / (n + 1.0) * std::pow(g / r.consistency_Pa_sn, 1.0 / n) *
+           (std::pow(b, e) - std::pow(std::min(xi, b), e));
   }
   return g / (2.0 * r.viscosity_Pa_s) * y * (h - y);
 }
@@ -162,7 +164,8 @@ ProfileResult runPlanePoiseuille(const PoiseuilleCase& c, const CaseOutput& out)
 
 CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out) {
   const double gap = c.outerRadius_m - c.innerRadius_m;
-  AnnulusSpec spec{c.innerRadius_m, c.outerRadius_m, c.spacing_m, Vec3(c.eccentricityRatio * gap, 0, 0)};
+  AnnulusSpec spec{c.innerRadius_m, c.outerRadius_m, c.spacing_m,
+                   Vec3(c.eccentricityRatio * gap, 0, 0)};
   FluidProperties fluid;
   fluid.density_kg_m3 = c.density_kg_m3;
   fluid.rheology = Rheology::newtonian(c.viscosity_Pa_s);
@@ -186,15 +189,17 @@ CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out) {
   res.torquePerLength_Nm_m = torqueSum / std::max(samples, 1);
   // Taylor-Couette, docs/physics.md sec. 7; the fluid resists the spin, hence the sign.
   res.expectedTorquePerLength_Nm_m = -4.0 * kPi * mu * w * ri * ri * ro * ro / (ro * ro - ri * ri);
-  res.torqueRelativeError =
-      std::abs(res.torquePerLength_Nm_m - res.expectedTorquePerLength_Nm_m) / std::abs(res.expectedTorquePerLength_Nm_m);
+  res.torqueRelativeError = std::abs(res.torquePerLength_Nm_m - res.expectedTorquePerLength_Nm_m) /
+                            std::abs(res.expectedTorquePerLength_Nm_m);
   const Vec3 f = forceSum / std::max(samples, 1);
   res.forcePerLength_N_m = std::hypot(f.x(), f.y());
   const double e = c.eccentricityRatio;
   if (e > 0.0) {
     // Long bearing, full Sommerfeld: W/L = 12 pi mu omega R^3 e / (c^2 (2 + e^2) sqrt(1 - e^2)).
-    res.expectedForcePerLength_N_m = 12.0 * kPi * mu * w * ri * ri * ri * e / (gap * gap * (2.0 + e * e) * std::sqrt(1.0 - e * e));
-    res.forceRelativeError = std::abs(res.forcePerLength_N_m - res.expectedForcePerLength_N_m) / res.expectedForcePerLength_N_m;
+    res.expectedForcePerLength_N_m = 12.0 * kPi * mu * w * ri * ri * ri * e /
+                                     (gap * gap * (2.0 + e * e) * std::sqrt(1.0 - e * e));
+    res.forceRelativeError = std::abs(res.forcePerLength_N_m - res.expectedForcePerLength_N_m) /
+                             res.expectedForcePerLength_N_m;
     // Line of centres is +x (the pipe was moved along +x).
     res.attitudeAngle_deg = std::atan2(std::abs(f.y()), f.x()) * 180.0 / kPi;
   }
@@ -205,15 +210,17 @@ CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out) {
 
 const std::vector<SurgePoint>& martinMoyceSurge() {
   // Martin & Moyce (1952) Fig. 3, n^2 = 2, a = 2.25 in (digitised, as distributed with PySPH).
-  static const std::vector<SurgePoint> data{{0.832, 0.0, 1.217}, {1.219, 0.0, 1.474}, {1.997, 0.0, 2.292},
-                                            {2.547, 0.0, 2.995}, {3.345, 0.0, 4.134}, {4.034, 0.0, 4.944}};
+  static const std::vector<SurgePoint> data{{0.832, 0.0, 1.217}, {1.219, 0.0, 1.474},
+                                            {1.997, 0.0, 2.292}, {2.547, 0.0, 2.995},
+                                            {3.345, 0.0, 4.134}, {4.034, 0.0, 4.944}};
   return data;
 }
 
 const std::vector<SurgePoint>& martinMoyceSurgeSmallColumn() {
   // Martin & Moyce (1952) Fig. 3, n^2 = 2, a = 1.125 in (same source).
-  static const std::vector<SurgePoint> data{{0.849, 0.0, 1.245}, {1.212, 0.0, 1.443}, {1.602, 0.0, 1.884},
-                                            {2.283, 0.0, 2.689}, {2.950, 0.0, 3.728}, {3.598, 0.0, 4.528}};
+  static const std::vector<SurgePoint> data{{0.849, 0.0, 1.245}, {1.212, 0.0, 1.443},
+                                            {1.602, 0.0, 1.884}, {2.283, 0.0, 2.689},
+                                            {2.950, 0.0, 3.728}, {3.598, 0.0, 4.528}};
   return data;
 }
 
@@ -225,7 +232,8 @@ double frontAt(const std::vector<std::pair<double, double>>& series, double rest
     const double f = T / series.front().first;
     return restZ + f * (series.front().second - restZ);
   }
-  auto it = std::lower_bound(series.begin(), series.end(), T, [](const auto& p, double t) { return p.first < t; });
+  auto it = std::lower_bound(series.begin(), series.end(), T,
+                             [](const auto& p, double t) { return p.first < t; });
   if (it == series.end()) return series.back().second;
   const auto& [t1, z1] = *it;
   const auto& [t0, z0] = *(it - 1);
@@ -268,7 +276,8 @@ DamBreakResult runDamBreak(const DamBreakCase& c, const CaseOutput& out) {
   for (SurgePoint p : measured) {
     p.computedZ = frontAt(res.front, restZ, p.T);
     res.points.push_back(p);
-    res.maxRelativeError = std::max(res.maxRelativeError, std::abs(p.computedZ - p.measuredZ) / p.measuredZ);
+    res.maxRelativeError =
+        std::max(res.maxRelativeError, std::abs(p.computedZ - p.measuredZ) / p.measuredZ);
     offset += p.computedZ - p.measuredZ;
   }
   res.meanOffset = res.points.empty() ? 0.0 : offset / static_cast<double>(res.points.size());
@@ -290,7 +299,8 @@ DamBreakResult runDamBreak(const DamBreakCase& c, const CaseOutput& out) {
   }
   for (const SurgePoint& p : res.points)
     res.maxRelativeErrorShifted = std::max(
-        res.maxRelativeErrorShifted, std::abs(frontAt(res.front, restZ, p.T - res.timeShiftT) - p.measuredZ) / p.measuredZ);
+        res.maxRelativeErrorShifted,
+        std::abs(frontAt(res.front, restZ, p.T - res.timeShiftT) - p.measuredZ) / p.measuredZ);
   res.fluidParticles = static_cast<int>(solver.particles().count(ParticleKind::Fluid));
   return res;
 }

@@ -2,12 +2,12 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <numbers>
 #include <chrono>
 #include <cmath>
-#include <type_traits>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 #include "annulus/core/error.hpp"
 #include "annulus/io/vtu.hpp"
@@ -28,7 +28,9 @@ namespace {
 inline double surelyBeyond2(double re_m) { return re_m * re_m * (1.0 + 1e-9); }
 
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void mergeLoads(std::vector<WallLoad>& into, const std::vector<WallLoad>& from) {
@@ -49,7 +51,9 @@ void MpsSolver::LoadTerms::gather(int particles, Body&& body) {
   for (int c = 0; c < count_; ++c) {
     std::vector<LoadTerm>& terms = chunks_[static_cast<std::size_t>(c)];
     terms.clear();
-    for (int i = c * detail::kParticleChunk, end = std::min(particles, i + detail::kParticleChunk); i < end; ++i) body(i, terms);
+    for (int i = c * detail::kParticleChunk, end = std::min(particles, i + detail::kParticleChunk);
+         i < end; ++i)
+      body(i, terms);
   }
 }
 
@@ -57,12 +61,12 @@ void MpsSolver::LoadTerms::sumInto(std::vector<WallLoad>& loads) const {
   for (int c = 0; c < count_; ++c)
     for (const LoadTerm& t : chunks_[static_cast<std::size_t>(c)]) {
       WallLoad& l = loads[static_cast<std::size_t>(t.wall)];
-      (t.kind == LoadTerm::Viscous ? l.viscousForce_N : t.kind == LoadTerm::Guard ? l.guardForce_N : l.pressureForce_N) +=
-          t.force_N;
+      (t.kind == LoadTerm::Viscous ? l.viscousForce_N
+       : t.kind == LoadTerm::Guard ? l.guardForce_N
+                                   : l.pressureForce_N) += t.force_N;
       l.torque_Nm += t.torque_Nm;
     }
 }
-
 
 LatticeConstants latticeConstants(int dimension, double spacing_m, double re_m) {
   const int reach = static_cast<int>(std::ceil(re_m / spacing_m)) + 1;
@@ -98,13 +102,16 @@ MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
   p.requireRange("fluid.density_kg_m3", fluid_.density_kg_m3, 0.0, kInf, "kg/m3", true);
   p.requireRange("fluid.spacing_m", s_.domain.spacing_m, 0.0, kInf, "m", true);
   p.requireRange("fluid.smallRadiusFactor", options_.smallRadiusFactor, 1.5, 4.5, "");
-  p.requireRange("fluid.largeRadiusFactor", options_.largeRadiusFactor, options_.smallRadiusFactor, 4.5, "");
+  p.requireRange("fluid.largeRadiusFactor", options_.largeRadiusFactor, options_.smallRadiusFactor,
+                 4.5, "");
   p.requireRange("fluid.courantNumber", options_.courantNumber, 0.0, 1.0, "", true);
   p.requireRange("fluid.viscousSafety", options_.viscousSafety, 0.0, 1.0, "", true);
   p.requireRange("fluid.mixedSourceGamma", options_.mixedSourceGamma, 0.0, 1.0, "");
   p.requireRange("fluid.ppeOrderingReuse", options_.ppeOrderingReuse, 0, 1000000, "");
-  if (s_.domain.dimension != 2 && s_.domain.dimension != 3) p.add("fluid.dimension", "must be 2 or 3");
-  if (s_.domain.particles.count(ParticleKind::Fluid) == 0) p.add("fluid.particles", "no fluid particles");
+  if (s_.domain.dimension != 2 && s_.domain.dimension != 3)
+    p.add("fluid.dimension", "must be 2 or 3");
+  if (s_.domain.particles.count(ParticleKind::Fluid) == 0)
+    p.add("fluid.particles", "no fluid particles");
   if (fluid_.axialFlowRate_m3_s && s_.domain.flowArea_m2 <= 0.0)
     p.add("fluid.axialFlowRate_m3_s", "the domain has no axial flow area");
   p.throwIfAny();
@@ -132,12 +139,15 @@ MpsSolver::MpsSolver(Domain domain, FluidProperties fluid, MpsOptions options)
   ppe_ = std::make_unique<PressureSolver>();
   ppe_->setOrderingReuse(options_.ppeOrderingReuse);
   ppe_->setFactorReuse(options_.ppeFactorReuseIterations, options_.ppeFactorRefreshIterations,
-                              options_.ppeFactorReuseTolerance);
-  ppe_->setFactorisation(options_.ppeFactorisation == PpeFactorisation::Simplicial   ? PressureSolver::Factorisation::Simplicial
-                                : options_.ppeFactorisation == PpeFactorisation::Supernodal ? PressureSolver::Factorisation::Supernodal
-                                                                                            : PressureSolver::Factorisation::Auto);
+                       options_.ppeFactorReuseTolerance);
+  ppe_->setFactorisation(options_.ppeFactorisation == PpeFactorisation::Simplicial
+                             ? PressureSolver::Factorisation::Simplicial
+                         : options_.ppeFactorisation == PpeFactorisation::Supernodal
+                             ? PressureSolver::Factorisation::Supernodal
+                             : PressureSolver::Factorisation::Auto);
   ParticleSet& ps = s_.domain.particles;
-  for (std::size_t i = 0; i < n; ++i) ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    ps.viscosity_Pa_s[i] = fluid_.rheology.apparentViscosity_Pa_s(0.0);
   updateWallParticles();
 }
 
@@ -152,8 +162,8 @@ void MpsSolver::setState(const State& state) {
   s_ = state;
 }
 
-void MpsSolver::setWallMotion(int wall, const Vec3& centre_m, const Vec3& velocity_m_s, double omega_rad_s,
-                              double axialVelocity_m_s) {
+void MpsSolver::setWallMotion(int wall, const Vec3& centre_m, const Vec3& velocity_m_s,
+                              double omega_rad_s, double axialVelocity_m_s) {
   Wall& w = s_.domain.walls.at(static_cast<std::size_t>(wall));
   w.centre_m = centre_m;
   w.velocity_m_s = velocity_m_s;
@@ -191,20 +201,24 @@ double MpsSolver::stableTimeStep_s() const {
 #pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : speed, nuMax)
   for (int i = 0; i < n; ++i) {
     speed = std::max(speed, ps.velocity_m_s[i].norm());
-    if (ps.kind[i] == ParticleKind::Fluid) nuMax = std::max(nuMax, ps.viscosity_Pa_s[i] / fluid_.density_kg_m3);
+    if (ps.kind[i] == ParticleKind::Fluid)
+      nuMax = std::max(nuMax, ps.viscosity_Pa_s[i] / fluid_.density_kg_m3);
   }
   const double l = s_.domain.spacing_m;
   double dt = options_.maxTimeStep_s;
   if (speed > 0.0) dt = std::min(dt, options_.courantNumber * l / speed);
   // Explicit diffusion: the Laplacian update is a positive average for dt < lambda / (2 d nu).
-  if (nuMax > 0.0) dt = std::min(dt, options_.viscousSafety * lambdaLarge_m2_ / (2.0 * s_.domain.dimension * nuMax));
+  if (nuMax > 0.0)
+    dt = std::min(dt,
+                  options_.viscousSafety * lambdaLarge_m2_ / (2.0 * s_.domain.dimension * nuMax));
   const double g = (fluid_.gravity_m_s2 + fluid_.bodyAcceleration_m_s2).norm();
   if (g > 0.0) dt = std::min(dt, options_.courantNumber * std::sqrt(l / g));
   s_.stableStepCache_s = dt;
   return dt;
 }
 
-Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool cachedGeometry) const {
+Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio,
+                              bool cachedGeometry) const {
   const ParticleSet& ps = s_.domain.particles;
   const Wall& w = s_.domain.walls[ps.wall[j]];
   if (!options_.noSlipMirror) {
@@ -237,9 +251,10 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool 
 // About a third (re_small) to two thirds (re_large) of a row's Verlet candidates are within the
 // radius, in no order a branch could predict: a mispredicted branch per candidate, then a root
 // and a division that waited on it, made the small-pair scan a sizeable share of a two-way run
-// (docs/performance-history.md). So each candidate is written to the next slot unconditionally and the slot kept
-// only when within the cut, without a branch; the callers take the roots of the kept ones in a
-// second pass. The same pairs in the same order as one branching loop: the same sums, bit for bit.
+// (docs/performance-history.md). So each candidate is written to the next slot unconditionally and
+// the slot kept only when within the cut, without a branch; the callers take the roots of the kept
+// ones in a second pass. The same pairs in the same order as one branching loop: the same sums, bit
+// for bit.
 std::size_t MpsSolver::gatherWithin(int i, double cut2, Pair* out) const {
   const ParticleSet& ps = s_.domain.particles;
   const auto& off = s_.neighbours.offsets();
@@ -285,7 +300,8 @@ double MpsSolver::shearRate_1_s(int i) const {
     if (ps.kind[j] != ParticleKind::Fluid) {
       double ratio = 0.0;
       uj = ghostVelocity(static_cast<std::size_t>(i), static_cast<std::size_t>(j), ratio);
-      if (ratio >= 0.0) wj = ps.axialVelocity_m_s[j] + ratio * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
+      if (ratio >= 0.0)
+        wj = ps.axialVelocity_m_s[j] + ratio * (ps.axialVelocity_m_s[j] - ps.axialVelocity_m_s[i]);
     }
     const double f = w / (dist * dist);
     grad += f * (uj - ps.velocity_m_s[i]) * r.transpose();
@@ -316,7 +332,8 @@ double MpsSolver::kineticEnergy_J() const {
   double e = 0.0;
   for (std::size_t i = 0; i < ps.size(); ++i)
     if (ps.kind[i] == ParticleKind::Fluid)
-      e += 0.5 * particleMass_kg_ * (ps.velocity_m_s[i].squaredNorm() + ps.axialVelocity_m_s[i] * ps.axialVelocity_m_s[i]);
+      e += 0.5 * particleMass_kg_ *
+           (ps.velocity_m_s[i].squaredNorm() + ps.axialVelocity_m_s[i] * ps.axialVelocity_m_s[i]);
   return e;
 }
 
@@ -357,7 +374,8 @@ void MpsSolver::cacheWallGeometry() {
     }
     for (std::size_t m = 0; m < walls; ++m) {
       const Wall& w = s_.domain.walls[m];
-      fluidWallDistance_m_[k * walls + m] = w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
+      fluidWallDistance_m_[k * walls + m] =
+          w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
       fluidWallNormal_[k * walls + m] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
     }
   }
@@ -405,7 +423,8 @@ void MpsSolver::predictVelocity(double dt) {
         continue;
       }
       double ratio = 0.0;
-      const Vec3 ghost = ghostVelocity(static_cast<std::size_t>(i), static_cast<std::size_t>(j), ratio, true);
+      const Vec3 ghost =
+          ghostVelocity(static_cast<std::size_t>(i), static_cast<std::size_t>(j), ratio, true);
       const double nu = mui / rho;
       Vec3 term = nu * w * (ghost - ps.velocity_m_s[i]);
       if (axial) {
@@ -415,19 +434,24 @@ void MpsSolver::predictVelocity(double dt) {
         lapW += termW;
         term.z() += termW;  // axial traction on the wall, carried in the z component
       }
-      if (!axial) lap += term;
-      else lap += Vec3(term.x(), term.y(), 0.0);
+      if (!axial)
+        lap += term;
+      else
+        lap += Vec3(term.x(), term.y(), 0.0);
       // The wall takes the opposite of the momentum it gives fluid particle i.
       const Wall& wall = s_.domain.walls[ps.wall[j]];
       const Vec3 force = -mass * kLap * term;
-      const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] * wallNormal_[static_cast<std::size_t>(j)];
-      terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
+      const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] *
+                                             wallNormal_[static_cast<std::size_t>(j)];
+      terms.push_back(
+          LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
     }
     s_.predicted_m_s[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
     if (axial) axialIncrement_m_s_[static_cast<std::size_t>(i)] = dt * kLap * lapW;
   });
   if (axial)
-    for (int i = 0; i < n; ++i) ps.axialVelocity_m_s[i] += axialIncrement_m_s_[static_cast<std::size_t>(i)];
+    for (int i = 0; i < n; ++i)
+      ps.axialVelocity_m_s[i] += axialIncrement_m_s_[static_cast<std::size_t>(i)];
   std::vector<WallLoad> local(s_.loads.size());
   loadTerms_.sumInto(local);
   mergeLoads(s_.loads, local);
@@ -572,20 +596,21 @@ void MpsSolver::buildSmallPairs() {
   const double re = reSmall_m_;
   // The candidates within the cut go straight to the row's end (gatherWithin), then the ones
   // within re_small get their weights in place.
-  detail::buildRows(static_cast<int>(ps.size()), pairBlocks_, pairOffsets_, pairs_, [&](int i, std::vector<Pair>& row) {
-    if (ps.kind[i] == ParticleKind::Dummy) return;
-    const std::size_t first = row.size();
-    row.resize(first + static_cast<std::size_t>(off[i + 1] - off[i]));
-    Pair* out = row.data() + first;
-    const std::size_t kept = gatherWithin(i, cut2, out);
-    std::size_t within = 0;
-    for (std::size_t k = 0; k < kept; ++k) {
-      const double dist = std::sqrt(out[k].w);
-      out[within] = Pair{out[k].r_m, mpsWeight(dist, re), out[k].j};
-      within += dist < re ? 1 : 0;
-    }
-    row.resize(first + within);
-  });
+  detail::buildRows(static_cast<int>(ps.size()), pairBlocks_, pairOffsets_, pairs_,
+                    [&](int i, std::vector<Pair>& row) {
+                      if (ps.kind[i] == ParticleKind::Dummy) return;
+                      const std::size_t first = row.size();
+                      row.resize(first + static_cast<std::size_t>(off[i + 1] - off[i]));
+                      Pair* out = row.data() + first;
+                      const std::size_t kept = gatherWithin(i, cut2, out);
+                      std::size_t within = 0;
+                      for (std::size_t k = 0; k < kept; ++k) {
+                        const double dist = std::sqrt(out[k].w);
+                        out[within] = Pair{out[k].r_m, mpsWeight(dist, re), out[k].j};
+                        within += dist < re ? 1 : 0;
+                      }
+                      row.resize(first + within);
+                    });
 }
 
 void MpsSolver::computeNumberDensity() {
@@ -610,7 +635,8 @@ void MpsSolver::computeNumberDensity() {
     ps.numberDensity[i] = sum;
     // Number density alone flags disordered interior particles (a P = 0 hole inside the fluid is
     // the main source of pressure noise); the neighbour count (Tanaka & Masunaga 2010) does not.
-    const bool sparse = options_.surfaceCountRatio <= 0.0 || neighbours < options_.surfaceCountRatio * neighbourCount0_;
+    const bool sparse = options_.surfaceCountRatio <= 0.0 ||
+                        neighbours < options_.surfaceCountRatio * neighbourCount0_;
     s_.surface[i] = free && sum < beta * n0Small_ && sparse ? 1 : 0;
   }
 }
@@ -626,7 +652,8 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   int count = 0;
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || s_.surface[i]) continue;
-    // Closed domain: one reference particle fixes the level (docs/physics.md sec. 9), never clipping.
+    // Closed domain: one reference particle fixes the level (docs/physics.md sec. 9), never
+    // clipping.
     if (s_.domain.closed && pinned < 0 && ps.kind[i] == ParticleKind::Fluid) {
       pinned = i;
       continue;
@@ -646,7 +673,8 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   // would hand the walls a pressure spike (seen: -1324 N/m on an eccentric pipe at rest for one
   // 6e-5 s step among 2.8e-4 s ones). With the stable step in its coefficient the pressure it
   // makes no longer depends on how the step was cut; the pure density source keeps dt.
-  const double densityStep2 = mixed ? s_.densityReferenceStep_s * s_.densityReferenceStep_s : dt * dt;
+  const double densityStep2 =
+      mixed ? s_.densityReferenceStep_s * s_.densityReferenceStep_s : dt * dt;
   // Closed domains only: next to a free surface the moment matrix is near singular and the
   // corrected form raised the tank's pressure noise (0.013 -> 0.023 of rho g H).
   const bool correctedDivergence = options_.correctedDivergence && s_.domain.closed;
@@ -668,7 +696,8 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
       // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
       // wall particle's velocity slides along the surface and carries no flux, but a discrete
       // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
-      const bool wallI = ps.kind[i] != ParticleKind::Fluid, wallJ = ps.kind[j] != ParticleKind::Fluid;
+      const bool wallI = ps.kind[i] != ParticleKind::Fluid,
+                 wallJ = ps.kind[j] != ParticleKind::Fluid;
       if (normalWallFlux && wallI != wallJ) {
         // (the wall particles have not moved since cacheWallGeometry: walls move at the step's end)
         const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
@@ -696,7 +725,9 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     if (ps.kind[i] == ParticleKind::Dummy || s_.surface[i]) continue;
     double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - n0Small_) / n0Small_;
     if (mixed)
-      b -= rho / dt * (planar ? divergence(i, std::integral_constant<int, 2>{}) : divergence(i, std::integral_constant<int, 3>{}));
+      b -= rho / dt *
+           (planar ? divergence(i, std::integral_constant<int, 2>{})
+                   : divergence(i, std::integral_constant<int, 3>{}));
     source[i] = b;
   }
   if (s_.domain.closed) {
@@ -780,7 +811,8 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
       (options_.ppeSolver == PpeSolverKind::Auto && d == 3))
     kind = PressureSolver::Kind::ConjugateGradient;
   const auto t0 = Clock::now();
-  const PressureSolveInfo info = ppe_->solve(sys, kind, options_.cgTolerance, options_.cgMaxIterations);
+  const PressureSolveInfo info =
+      ppe_->solve(sys, kind, options_.cgTolerance, options_.cgMaxIterations);
   report.ppeTime_s = secondsSince(t0);
   report.ppeUnknowns = count;
   report.ppeIterations = info.iterations;
@@ -868,7 +900,9 @@ void MpsSolver::correctVelocity(double dt) {
 }
 
 void MpsSolver::enforceKinematicMomentum(double dt) {
-  if (!options_.kinematicMomentum || !s_.domain.closed || s_.domain.periodic[0] || s_.domain.periodic[1]) return;
+  if (!options_.kinematicMomentum || !s_.domain.closed || s_.domain.periodic[0] ||
+      s_.domain.periodic[1])
+    return;
   // Fluid enclosed by circular walls only (annulus, pipe bore): incompressibility fixes the
   // in-plane momentum of the fluid by the walls' motion alone,
   //   integral of u dA = sum over walls of (+-) V_wall * (area the wall encloses),
@@ -928,7 +962,8 @@ void MpsSolver::accumulatePressureLoads() {
     const double area = ps.surfaceElement_m[j];
     Vec3 force = -ps.pressure_Pa[j] * area * normal;
     const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] * normal;
-    terms.push_back(LoadTerm{ps.wall[j], LoadTerm::Pressure, force, (xs - w.centre_m).cross(force)});
+    terms.push_back(
+        LoadTerm{ps.wall[j], LoadTerm::Pressure, force, (xs - w.centre_m).cross(force)});
     if (w.omega_rad_s == 0.0) return;
     // The pair exchange of the Laplacian carries mu (grad u) n only; the traction is
     // mu (grad u + grad u^T) n. At a no-slip rigid wall grad u^T n is known from the wall's own
@@ -1033,7 +1068,9 @@ void MpsSolver::relaxParticles(int iterations) {
       ps.position_m[i] += shift[i];
       for (const Wall& w : s_.domain.walls) {
         const double dist = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
-        if (dist < clearance) ps.position_m[i] += (clearance - dist) * w.surface.fluidNormal(ps.position_m[i], w.centre_m);
+        if (dist < clearance)
+          ps.position_m[i] +=
+              (clearance - dist) * w.surface.fluidNormal(ps.position_m[i], w.centre_m);
       }
       box_.wrap(ps.position_m[i]);
     }
@@ -1051,7 +1088,9 @@ bool MpsSolver::refreshNeighbours() {
   double maxMove2 = 0.0;
   if (s_.builtAt.size() == ps.size()) {
 #pragma omp parallel for schedule(static, detail::kParticleChunk) reduction(max : maxMove2)
-    for (int i = 0; i < n; ++i) maxMove2 = std::max(maxMove2, box_.displacement(s_.builtAt[i], ps.position_m[i]).squaredNorm());
+    for (int i = 0; i < n; ++i)
+      maxMove2 =
+          std::max(maxMove2, box_.displacement(s_.builtAt[i], ps.position_m[i]).squaredNorm());
   }
   // The list is read at re (large) before this step moves the particles (the viscous terms) and
   // at re (small) or less after it (pairs, shifting, guards, shear rate). Two particles close in
@@ -1069,7 +1108,8 @@ bool MpsSolver::refreshNeighbours() {
 }
 
 StepReport MpsSolver::step(double dt) {
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("fluid.timeStep_s", "must be positive and finite");
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw InputError("fluid.timeStep_s", "must be positive and finite");
   s_.densityReferenceStep_s = std::max(dt, stableTimeStep_s());
   const auto t0 = Clock::now();
   StepReport report;
@@ -1119,8 +1159,9 @@ void MpsSolver::writeVtu(const std::string& path) const {
   const ParticleSet& ps = s_.domain.particles;
   const std::size_t n = ps.size();
   std::vector<std::array<double, 3>> points(n);
-  io::VtuField pressure{"pressure_Pa", 1, {}}, velocity{"velocity_m_s", 3, {}}, density{"numberDensity", 1, {}},
-      viscosity{"viscosity_Pa_s", 1, {}}, kind{"kind", 1, {}}, axial{"axialVelocity_m_s", 1, {}};
+  io::VtuField pressure{"pressure_Pa", 1, {}}, velocity{"velocity_m_s", 3, {}},
+      density{"numberDensity", 1, {}}, viscosity{"viscosity_Pa_s", 1, {}}, kind{"kind", 1, {}},
+      axial{"axialVelocity_m_s", 1, {}};
   for (std::size_t i = 0; i < n; ++i) {
     points[i] = {ps.position_m[i].x(), ps.position_m[i].y(), ps.position_m[i].z()};
     pressure.values.push_back(ps.pressure_Pa[i]);

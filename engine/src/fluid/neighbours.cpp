@@ -1,7 +1,5 @@
 #include "annulus/fluid/neighbours.hpp"
 
-#include "annulus/core/binary_io.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,6 +7,7 @@
 #include <string>
 #include <type_traits>
 
+#include "annulus/core/binary_io.hpp"
 #include "annulus/core/error.hpp"
 #include "fluid/parallel_rows.hpp"
 
@@ -39,12 +38,13 @@ struct CellGrid {
 // The particles' bounding box. Throws when a position is non-finite, or when the particles spread
 // over far more cells than there are particles: they have left the domain (a wall was crossed,
 // the step diverged), and the cell grid would not fit in memory either.
-void boundParticles(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box,
-                    CellGrid& g) {
+void boundParticles(const std::vector<Vec3>& x, double radius_m, int dimension,
+                    const PeriodicBox& box, CellGrid& g) {
   for (std::size_t i = 0; i < x.size(); ++i) {
     const Vec3& p = x[i];
     if (!p.allFinite())
-      throw std::runtime_error("MPS: particle " + std::to_string(i) + " has a non-finite position: the fluid step diverged");
+      throw std::runtime_error("MPS: particle " + std::to_string(i) +
+                               " has a non-finite position: the fluid step diverged");
     g.lo = g.lo.cwiseMin(p);
     g.hi = g.hi.cwiseMax(p);
   }
@@ -53,9 +53,10 @@ void boundParticles(const std::vector<Vec3>& x, double radius_m, int dimension, 
     if (!box.periodic[a]) cellsTotal *= std::max(1.0, (g.hi[a] - g.lo[a]) / radius_m + 1.0);
   const double limit = std::max(1e6, 64.0 * static_cast<double>(x.size()));
   if (cellsTotal > limit)
-    throw std::runtime_error("MPS: particles spread over " + formatNumber((g.hi - g.lo).head(dimension).maxCoeff()) +
-                             " m, " + formatNumber(cellsTotal) + " kernel cells for " + std::to_string(x.size()) +
-                             " particles: some left the domain (the fluid step diverged)");
+    throw std::runtime_error(
+        "MPS: particles spread over " + formatNumber((g.hi - g.lo).head(dimension).maxCoeff()) +
+        " m, " + formatNumber(cellsTotal) + " kernel cells for " + std::to_string(x.size()) +
+        " particles: some left the domain (the fluid step diverged)");
 }
 
 // Cells along each axis; along a periodic one the grid spans exactly one period.
@@ -63,8 +64,9 @@ void layOutCells(double radius_m, int dimension, const PeriodicBox& box, CellGri
   for (int a = 0; a < dimension; ++a) {
     if (box.periodic[a]) {
       if (box.length_m[a] < 2.0 * radius_m)
-        throw InputError("fluid.periodicLength_m", "periodic length " + formatNumber(box.length_m[a]) +
-                                                       " m is shorter than twice the kernel radius");
+        throw InputError("fluid.periodicLength_m",
+                         "periodic length " + formatNumber(box.length_m[a]) +
+                             " m is shorter than twice the kernel radius");
       g.lo[a] = box.origin_m[a];
       g.hi[a] = box.origin_m[a] + box.length_m[a];
       g.cells[a] = static_cast<int>(std::floor(box.length_m[a] / radius_m));
@@ -105,11 +107,19 @@ struct RowScan {
     std::array<std::array<int, 3>, 3> index{};
     std::array<int, 3> count{};
     for (int a = 0; a < 3; ++a) {
-      if (cells[a] == 1) { index[a][0] = 0; count[a] = 1; continue; }
+      if (cells[a] == 1) {
+        index[a][0] = 0;
+        count[a] = 1;
+        continue;
+      }
       int lo3 = cc[a] - 1, hi3 = cc[a] + 1;
-      if (!g.wrapCells[a]) { lo3 = std::max(lo3, 0); hi3 = std::min(hi3, cells[a] - 1); }
+      if (!g.wrapCells[a]) {
+        lo3 = std::max(lo3, 0);
+        hi3 = std::min(hi3, cells[a] - 1);
+      }
       count[a] = 0;
-      for (int k = lo3; k <= hi3; ++k) index[a][static_cast<std::size_t>(count[a]++)] = (k + cells[a]) % cells[a];
+      for (int k = lo3; k <= hi3; ++k)
+        index[a][static_cast<std::size_t>(count[a]++)] = (k + cells[a]) % cells[a];
     }
     const Vec3* xs = sorted.data();
     const int* ids = cellParticles.data();
@@ -118,12 +128,15 @@ struct RowScan {
       for (int ky = 0; ky < count[1]; ++ky)
         for (int kx = 0; kx < count[0]; ++kx) {
           const int cell = index[0][static_cast<std::size_t>(kx)] +
-                           cells[0] * (index[1][static_cast<std::size_t>(ky)] + cells[1] * index[2][static_cast<std::size_t>(kz)]);
+                           cells[0] * (index[1][static_cast<std::size_t>(ky)] +
+                                       cells[1] * index[2][static_cast<std::size_t>(kz)]);
           const int end = start[cell + 1];
           for (int s = start[cell]; s < end; ++s) {
             Vec3 d;
-            if constexpr (periodic) d = box.displacement(xi, xs[s]);
-            else d = xs[s] - xi;
+            if constexpr (periodic)
+              d = box.displacement(xi, xs[s]);
+            else
+              d = xs[s] - xi;
             if (d.squaredNorm() < r2 && ids[s] != i) row.push_back(ids[s]);
           }
         }
@@ -138,32 +151,43 @@ struct RowScan {
 void NeighbourList::binParticles(const std::vector<Vec3>& x, int nCells) {
   const int n = static_cast<int>(x.size());
   cellStart_.assign(static_cast<std::size_t>(nCells) + 1, 0);
-  for (int i = 0; i < n; ++i) ++cellStart_[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)]) + 1];
-  for (int c = 0; c < nCells; ++c) cellStart_[static_cast<std::size_t>(c) + 1] += cellStart_[static_cast<std::size_t>(c)];
+  for (int i = 0; i < n; ++i)
+    ++cellStart_[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)]) + 1];
+  for (int c = 0; c < nCells; ++c)
+    cellStart_[static_cast<std::size_t>(c) + 1] += cellStart_[static_cast<std::size_t>(c)];
   cellParticles_.resize(static_cast<std::size_t>(n));
   std::vector<int> fill(cellStart_.begin(), cellStart_.end() - 1);
-  for (int i = 0; i < n; ++i) cellParticles_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)])]++)] = i;
+  for (int i = 0; i < n; ++i)
+    cellParticles_[static_cast<std::size_t>(
+        fill[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)])]++)] = i;
   std::vector<Vec3>& sorted = sortedPositions_;
   sorted.resize(static_cast<std::size_t>(n));
-  for (int s = 0; s < n; ++s) sorted[static_cast<std::size_t>(s)] = x[static_cast<std::size_t>(cellParticles_[static_cast<std::size_t>(s)])];
+  for (int s = 0; s < n; ++s)
+    sorted[static_cast<std::size_t>(s)] =
+        x[static_cast<std::size_t>(cellParticles_[static_cast<std::size_t>(s)])];
 }
 
-void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension, const PeriodicBox& box,
-                          const std::vector<ParticleKind>* kinds) {
-  if (kinds && kinds->size() != x.size()) throw std::invalid_argument("NeighbourList::build: kinds and positions differ in size");
+void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension,
+                          const PeriodicBox& box, const std::vector<ParticleKind>* kinds) {
+  if (kinds && kinds->size() != x.size())
+    throw std::invalid_argument("NeighbourList::build: kinds and positions differ in size");
   radius_m_ = radius_m;
   const int n = static_cast<int>(x.size());
   CellGrid g;
   boundParticles(x, radius_m, dimension, box, g);
   layOutCells(radius_m, dimension, box, g);
   cellOf_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) cellOf_[static_cast<std::size_t>(i)] = g.cellOf(x[static_cast<std::size_t>(i)], box);
+  for (int i = 0; i < n; ++i)
+    cellOf_[static_cast<std::size_t>(i)] = g.cellOf(x[static_cast<std::size_t>(i)], box);
   binParticles(x, g.count());
-  const RowScan scan{x, kinds, box, g, cellOf_, cellStart_, cellParticles_, sortedPositions_, radius_m * radius_m};
+  const RowScan scan{
+      x, kinds, box, g, cellOf_, cellStart_, cellParticles_, sortedPositions_, radius_m * radius_m};
   if (box.periodic[0] || box.periodic[1] || box.periodic[2])
-    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { scan.operator()<true>(i, row); });
+    detail::buildRows(n, blocks_, offsets_, indices_,
+                      [&](int i, std::vector<int>& row) { scan.operator()<true>(i, row); });
   else
-    detail::buildRows(n, blocks_, offsets_, indices_, [&](int i, std::vector<int>& row) { scan.operator()<false>(i, row); });
+    detail::buildRows(n, blocks_, offsets_, indices_,
+                      [&](int i, std::vector<int>& row) { scan.operator()<false>(i, row); });
 }
 
 void NeighbourList::save(core::BinaryWriter& out) const {

@@ -16,7 +16,8 @@ constexpr int kParticleChunk = 64;
 // blocks of kParticleChunk items handed to the threads in turn (rows cost unevenly: fluid rows
 // are full, wall rows half, dummy rows often empty) and joined in order.
 template <class T, class Row>
-void buildRows(int n, std::vector<std::vector<T>>& blocks, std::vector<int>& offsets, std::vector<T>& entries, Row&& row) {
+void buildRows(int n, std::vector<std::vector<T>>& blocks, std::vector<int>& offsets,
+               std::vector<T>& entries, Row&& row) {
   offsets.assign(static_cast<std::size_t>(n) + 1, 0);
   const int count = (n + kParticleChunk - 1) / kParticleChunk;
   if (static_cast<int>(blocks.size()) < count) blocks.resize(static_cast<std::size_t>(count));
@@ -30,12 +31,14 @@ void buildRows(int n, std::vector<std::vector<T>>& blocks, std::vector<int>& off
       offsets[static_cast<std::size_t>(i) + 1] = static_cast<int>(local.size() - before);
     }
   }
-  for (int i = 0; i < n; ++i) offsets[static_cast<std::size_t>(i) + 1] += offsets[static_cast<std::size_t>(i)];
+  for (int i = 0; i < n; ++i)
+    offsets[static_cast<std::size_t>(i) + 1] += offsets[static_cast<std::size_t>(i)];
   entries.resize(static_cast<std::size_t>(offsets[static_cast<std::size_t>(n)]));
 #pragma omp parallel for schedule(static, 1)
   for (int b = 0; b < count; ++b) {
     const std::vector<T>& local = blocks[static_cast<std::size_t>(b)];
-    std::copy(local.begin(), local.end(), entries.begin() + offsets[static_cast<std::size_t>(b) * kParticleChunk]);
+    std::copy(local.begin(), local.end(),
+              entries.begin() + offsets[static_cast<std::size_t>(b) * kParticleChunk]);
   }
 }
 

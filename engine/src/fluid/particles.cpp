@@ -32,7 +32,9 @@ WallSurface cylinder(double radius_m, bool fluidOutside) {
   return s;
 }
 
-ParticleKind layerKind(int layer) { return layer < kWallLayers ? ParticleKind::Wall : ParticleKind::Dummy; }
+ParticleKind layerKind(int layer) {
+  return layer < kWallLayers ? ParticleKind::Wall : ParticleKind::Dummy;
+}
 
 // Rings of wall particles behind a cylinder surface; layer 0 carries the surface element.
 void addCylinderWall(Domain& d, int wallIndex, double radius_m, bool fluidOutside, double z_m,
@@ -88,8 +90,8 @@ void ParticleSet::addFluid(const Vec3& x, const Vec3& v) {
   surfaceElement_m.push_back(0.0);
 }
 
-void ParticleSet::addWallParticle(int wallIndex, const Vec3& x, const Vec3& wallCentre, ParticleKind k,
-                                  double surfaceElement) {
+void ParticleSet::addWallParticle(int wallIndex, const Vec3& x, const Vec3& wallCentre,
+                                  ParticleKind k, double surfaceElement) {
   addFluid(x);
   kind.back() = k;
   wall.back() = wallIndex;
@@ -143,7 +145,8 @@ Domain makeTank(const TankSpec& s) {
       const int depth = std::max({depthBottom, depthLeft, depthRight});
       int wall = 0;
       if (depthBottom < 0) wall = depthLeft >= 0 ? 1 : 2;
-      const bool surfaceLayer = depth == 0 && ((wall == 0 && i >= 0 && i < nx) || (wall != 0 && j >= 0));
+      const bool surfaceLayer =
+          depth == 0 && ((wall == 0 && i >= 0 && i < nx) || (wall != 0 && j >= 0));
       d.particles.addWallParticle(wall, x, Vec3::Zero(), layerKind(depth), surfaceLayer ? l : 0.0);
     }
   }
@@ -194,20 +197,25 @@ void checkAnnulus(const AnnulusSpec& s, bool threeD) {
   const double gap = s.outerRadius_m - s.innerRadius_m;
   // Fewer than 4 particles across the concentric gap and the film has no interior particles.
   if (s.spacing_m > 0.0 && gap > 0.0 && gap / s.spacing_m < 4.0 - 1e-9)
-    p.add("annulus.spacing_m", "spacing " + formatNumber(s.spacing_m) + " m gives fewer than 4 particles across the " +
+    p.add("annulus.spacing_m", "spacing " + formatNumber(s.spacing_m) +
+                                   " m gives fewer than 4 particles across the " +
                                    formatNumber(gap) + " m gap");
   const double e = std::hypot(s.innerOffset_m.x(), s.innerOffset_m.y());
   if (gap > 0.0 && s.spacing_m > 0.0 && e > gap - 2.0 * s.spacing_m)
-    p.add("annulus.innerOffset_m", "offset " + formatNumber(e) + " m leaves less than two particle spacings of gap");
-  if (threeD) p.requireRange("annulus.axialLength_m", s.axialLength_m, 4.0 * s.spacing_m, kInf, "m");
+    p.add("annulus.innerOffset_m",
+          "offset " + formatNumber(e) + " m leaves less than two particle spacings of gap");
+  if (threeD)
+    p.requireRange("annulus.axialLength_m", s.axialLength_m, 4.0 * s.spacing_m, kInf, "m");
   p.throwIfAny();
 }
 
 void fillAnnulusSlice(Domain& d, const AnnulusSpec& s, double z_m) {
   const double l = s.spacing_m;
   const Vec3 inner = s.innerOffset_m;
-  // Rings concentric with the hole; those closer than 0.4 l to the (offset) pipe surface are dropped.
-  const int layers = static_cast<int>(std::floor((s.outerRadius_m - s.innerRadius_m + std::hypot(inner.x(), inner.y())) / l));
+  // Rings concentric with the hole; those closer than 0.4 l to the (offset) pipe surface are
+  // dropped.
+  const int layers = static_cast<int>(
+      std::floor((s.outerRadius_m - s.innerRadius_m + std::hypot(inner.x(), inner.y())) / l));
   for (int k = 0; k < layers; ++k) {
     const double r = s.outerRadius_m - (k + 0.5) * l;
     if (r <= 0.0) break;
@@ -228,7 +236,8 @@ Domain makeAnnulus2d(const AnnulusSpec& s) {
   d.dimension = 2;
   d.spacing_m = s.spacing_m;
   d.closed = true;
-  d.walls.push_back({"inner", cylinder(s.innerRadius_m, true), Vec3(s.innerOffset_m.x(), s.innerOffset_m.y(), 0)});
+  d.walls.push_back({"inner", cylinder(s.innerRadius_m, true),
+                     Vec3(s.innerOffset_m.x(), s.innerOffset_m.y(), 0)});
   d.walls.push_back({"outer", cylinder(s.outerRadius_m, false)});
   fillAnnulusSlice(d, s, 0.0);
   addCylinderWall(d, 0, s.innerRadius_m, true, 0.0, 1.0);
@@ -243,7 +252,8 @@ Domain makeAnnulus3d(const AnnulusSpec& s) {
   d.dimension = 3;
   d.spacing_m = s.spacing_m;
   d.closed = true;
-  d.walls.push_back({"inner", cylinder(s.innerRadius_m, true), Vec3(s.innerOffset_m.x(), s.innerOffset_m.y(), 0)});
+  d.walls.push_back({"inner", cylinder(s.innerRadius_m, true),
+                     Vec3(s.innerOffset_m.x(), s.innerOffset_m.y(), 0)});
   d.walls.push_back({"outer", cylinder(s.outerRadius_m, false)});
   const double l = s.spacing_m;
   const int nz = static_cast<int>(std::lround(s.axialLength_m / l));

@@ -1,15 +1,14 @@
 #include "fluid/ppe.hpp"
 
-#include "core/blas_section.hpp"
-
-#include "annulus/core/binary_io.hpp"
-
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
+
+#include "annulus/core/binary_io.hpp"
+#include "core/blas_section.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -26,8 +25,8 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
   // perm empty: CHOLMOD's own ordering (AMD); else that order. Either way perm comes back as the
   // order used (postordered) and the factor's nonzero count as lnz.
   // postorder false (a saved order that is already CHOLMOD's postordered result): taken as it is.
-  void analyze(const SparseMatrix& a, std::vector<int>& perm, double& lnz, PressureSolver::Factorisation f,
-               bool serialisedBlas, bool postorder = true) {
+  void analyze(const SparseMatrix& a, std::vector<int>& perm, double& lnz,
+               PressureSolver::Factorisation f, bool serialisedBlas, bool postorder = true) {
     switch (f) {
       case PressureSolver::Factorisation::Simplicial:
         setMode(Eigen::CholmodSimplicialLLt);
@@ -76,7 +75,6 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
   }
   bool supernodal() const { return m_cholmodFactor && m_cholmodFactor->is_super; }
 };
-
 
 struct PressureSolver::Impl {
   // A factorisation that finds the matrix not positive definite falls back to CG (solve below),
@@ -131,7 +129,8 @@ namespace {
 // (the same bits), and the rows go to the threads in chunks (measured in
 // docs/performance-history.md). With b: b - A x, each b_i
 // less the terms one by one, as Eigen forms b - A * x.
-Eigen::VectorXd symmetricProduct(const SparseMatrix& a, const Eigen::VectorXd& x, const Eigen::VectorXd* b = nullptr) {
+Eigen::VectorXd symmetricProduct(const SparseMatrix& a, const Eigen::VectorXd& x,
+                                 const Eigen::VectorXd* b = nullptr) {
   const int n = static_cast<int>(a.cols());
   Eigen::VectorXd y(n);
   const int* outer = a.outerIndexPtr();
@@ -196,7 +195,9 @@ class SerialOpenMpSection {
 };
 
 PressureSolveInfo solveCg(PressureSystem& s, double tolerance, int maxIterations) {
-  Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
+  Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper,
+                           Eigen::DiagonalPreconditioner<double>>
+      cg;
   cg.setTolerance(tolerance);
   cg.setMaxIterations(maxIterations);
   cg.compute(s.matrix);
@@ -210,8 +211,8 @@ PressureSolveInfo solveCg(PressureSystem& s, double tolerance, int maxIterations
 // Conjugate gradients on s preconditioned with the factor of an earlier matrix over the same
 // unknowns (a near-exact preconditioner: a few iterations). False when it did not reach the
 // tolerance within maxIterations, or met a direction of non-positive curvature.
-bool solveWithOldFactor(PressureSystem& s, OrderedCholmod& factor, double tolerance, int maxIterations,
-                        PressureSolveInfo& info) {
+bool solveWithOldFactor(PressureSystem& s, OrderedCholmod& factor, double tolerance,
+                        int maxIterations, PressureSolveInfo& info) {
   const SparseMatrix& a = s.matrix;
   const Eigen::VectorXd& b = s.rhs;
   const double nb = b.norm();
@@ -250,7 +251,8 @@ bool solveWithOldFactor(PressureSystem& s, OrderedCholmod& factor, double tolera
 }
 }  // namespace
 
-PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tolerance, int maxIterations) {
+PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tolerance,
+                                        int maxIterations) {
   if (s.matrix.rows() == 0) {
     s.solution.resize(0);
     return {};
@@ -266,7 +268,8 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   // too, as it may choose supernodal); a simplicial factor leaves the products above parallel.
   std::optional<SerialOpenMpSection> serial;
   const Factorisation factorisation = m.factorisation;
-  if (m.reuseIterations > 0 && m.factorValid && !m.factorStale && s.particleOf == m.factorParticles) {
+  if (m.reuseIterations > 0 && m.factorValid && !m.factorStale &&
+      s.particleOf == m.factorParticles) {
     info.supernodal = m.cholmod.supernodal();
     if (info.supernodal) serial.emplace();
     const core::BlasSection blas(info.supernodal);
@@ -279,7 +282,8 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   m.factorValid = false;
   m.factorStale = false;
   const bool same = m.analysed && static_cast<int>(m.lastOuter.size()) == n + 1 &&
-                    static_cast<int>(m.lastInner.size()) == nnz && std::equal(outer, outer + n + 1, m.lastOuter.begin()) &&
+                    static_cast<int>(m.lastInner.size()) == nnz &&
+                    std::equal(outer, outer + n + 1, m.lastOuter.begin()) &&
                     std::equal(inner, inner + nnz, m.lastInner.begin());
   if (!same) {
     if (!serial) serial.emplace();
@@ -287,13 +291,15 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     // the last one where the unknowns are the same particles (their neighbours changed a little),
     // else a fresh AMD, which also comes every maxReuse analyses or when the fill has grown.
     const bool sameUnknowns = m.analysed && m.maxReuse > 0 && m.reusedInARow < m.maxReuse &&
-                              static_cast<int>(m.perm.size()) == n && s.particleOf == m.permParticles;
+                              static_cast<int>(m.perm.size()) == n &&
+                              s.particleOf == m.permParticles;
     double lnz = 0.0;
     bool reused = false;
     if (sameUnknowns) {
       std::vector<int> perm = m.perm;
       m.cholmod.analyze(s.matrix, perm, lnz, factorisation, core::BlasSection::serialised());
-        if (m.cholmod.info() == Eigen::Success && lnz <= m.fillLimit * m.freshLnz && static_cast<int>(perm.size()) == n) {
+      if (m.cholmod.info() == Eigen::Success && lnz <= m.fillLimit * m.freshLnz &&
+          static_cast<int>(perm.size()) == n) {
         m.perm = std::move(perm);
         reused = true;
         ++m.reusedInARow;
@@ -302,7 +308,8 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
     if (!reused) {
       m.perm.clear();
       m.cholmod.analyze(s.matrix, m.perm, lnz, factorisation, core::BlasSection::serialised());
-      if (m.cholmod.info() != Eigen::Success) {  // CHOLMOD could not analyse (out of memory): iterate
+      if (m.cholmod.info() !=
+          Eigen::Success) {  // CHOLMOD could not analyse (out of memory): iterate
         m.analysed = false;
         m.perm.clear();
         return solveCg(s, tolerance, maxIterations);
@@ -319,8 +326,10 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   info.symbolicReused = same;
   bool factorised = false;
   info.supernodal = m.cholmod.supernodal();
-  if (!info.supernodal) serial.reset();
-  else if (!serial) serial.emplace();
+  if (!info.supernodal)
+    serial.reset();
+  else if (!serial)
+    serial.emplace();
   {
     const core::BlasSection blas(info.supernodal);
     m.cholmod.factorize(s.matrix);
@@ -362,11 +371,13 @@ void PressureSolver::save(core::BinaryWriter& out) const {
   out.vec(m.factorParticles);
   if (!m.analysed) return;
   // The kept factor's values (its pattern is lastOuter/lastInner, the last analysed one).
-  const bool values = m.factorValid && m.factored.nonZeros() == static_cast<Eigen::Index>(m.lastInner.size());
+  const bool values =
+      m.factorValid && m.factored.nonZeros() == static_cast<Eigen::Index>(m.lastInner.size());
   out.pod(values);
   if (values) {
     out.pod<std::int64_t>(m.factored.cols());
-    out.bytes(m.factored.valuePtr(), static_cast<std::size_t>(m.factored.nonZeros()) * sizeof(double));
+    out.bytes(m.factored.valuePtr(),
+              static_cast<std::size_t>(m.factored.nonZeros()) * sizeof(double));
   }
 }
 
@@ -389,7 +400,8 @@ void PressureSolver::load(core::BinaryReader& in) {
   }
   const bool values = in.get<bool>();
   const int n = static_cast<int>(m.lastOuter.size()) - 1;
-  if (n < 1 || static_cast<int>(m.perm.size()) != n || m.lastOuter.back() != static_cast<int>(m.lastInner.size()))
+  if (n < 1 || static_cast<int>(m.perm.size()) != n ||
+      m.lastOuter.back() != static_cast<int>(m.lastInner.size()))
     throw std::runtime_error("checkpoint data: inconsistent pressure-solver pattern");
   // The pattern with its values (or ones: the analysis reads the pattern only).
   SparseMatrix a(n, n);
@@ -398,7 +410,8 @@ void PressureSolver::load(core::BinaryReader& in) {
   std::copy(m.lastInner.begin(), m.lastInner.end(), a.innerIndexPtr());
   std::fill(a.valuePtr(), a.valuePtr() + a.nonZeros(), 1.0);
   if (values) {
-    if (in.get<std::int64_t>() != n) throw std::runtime_error("checkpoint data: bad pressure-solver factor");
+    if (in.get<std::int64_t>() != n)
+      throw std::runtime_error("checkpoint data: bad pressure-solver factor");
     in.bytes(a.valuePtr(), static_cast<std::size_t>(a.nonZeros()) * sizeof(double));
   }
   std::vector<int> perm = m.perm;
@@ -406,7 +419,8 @@ void PressureSolver::load(core::BinaryReader& in) {
   std::optional<SerialOpenMpSection> serial(std::in_place);
   m.cholmod.analyze(a, perm, lnz, m.factorisation, core::BlasSection::serialised(), false);
   if (m.cholmod.info() != Eigen::Success || perm != m.perm)
-    throw std::runtime_error("checkpoint: the pressure solver's saved order could not be analysed again");
+    throw std::runtime_error(
+        "checkpoint: the pressure solver's saved order could not be analysed again");
   m.factorValid = false;
   if (!values) return;
   {
@@ -414,7 +428,8 @@ void PressureSolver::load(core::BinaryReader& in) {
     m.cholmod.factorize(a);
   }
   if (m.cholmod.info() != Eigen::Success)
-    throw std::runtime_error("checkpoint: the pressure solver's saved factor could not be computed again");
+    throw std::runtime_error(
+        "checkpoint: the pressure solver's saved factor could not be computed again");
   m.factored = std::move(a);
   m.factorValid = true;
 }

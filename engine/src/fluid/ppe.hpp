@@ -16,10 +16,10 @@ namespace annulus::fluid {
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 struct PressureSystem {
-  SparseMatrix matrix;               // symmetric positive definite, both triangles stored
+  SparseMatrix matrix;  // symmetric positive definite, both triangles stored
   Eigen::VectorXd rhs, guess, solution;
-  std::vector<int> unknownOf;        // particle -> unknown (-1: Dirichlet or not in the PPE)
-  std::vector<int> particleOf;       // unknown -> particle
+  std::vector<int> unknownOf;   // particle -> unknown (-1: Dirichlet or not in the PPE)
+  std::vector<int> particleOf;  // unknown -> particle
 };
 
 struct PressureSolveInfo {

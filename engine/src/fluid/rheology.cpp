@@ -24,8 +24,11 @@ double Rheology::apparentViscosity_Pa_s(double shearRate_1_s) const {
   const double g = std::max(std::abs(shearRate_1_s), kShearRateFloor_1_s);
   double mu = 0.0;
   switch (kind) {
-    case RheologyKind::Newtonian: return viscosity_Pa_s;
-    case RheologyKind::PowerLaw: mu = consistency_Pa_sn * std::pow(g, flowIndex - 1.0); break;
+    case RheologyKind::Newtonian:
+      return viscosity_Pa_s;
+    case RheologyKind::PowerLaw:
+      mu = consistency_Pa_sn * std::pow(g, flowIndex - 1.0);
+      break;
     case RheologyKind::Bingham:
       mu = viscosity_Pa_s + regularisedYield(yieldStress_Pa, regularisation_s, g);
       break;
@@ -81,7 +84,8 @@ Rheology Rheology::powerLaw(double consistency_Pa_sn, double flowIndex, double m
   return r;
 }
 
-Rheology Rheology::bingham(double plasticViscosity_Pa_s, double yieldStress_Pa, double regularisation_s) {
+Rheology Rheology::bingham(double plasticViscosity_Pa_s, double yieldStress_Pa,
+                           double regularisation_s) {
   Rheology r;
   r.kind = RheologyKind::Bingham;
   r.viscosity_Pa_s = plasticViscosity_Pa_s;
@@ -91,8 +95,9 @@ Rheology Rheology::bingham(double plasticViscosity_Pa_s, double yieldStress_Pa, 
   return r;
 }
 
-Rheology Rheology::herschelBulkley(double consistency_Pa_sn, double flowIndex, double yieldStress_Pa,
-                                   double regularisation_s, double maxViscosity_Pa_s) {
+Rheology Rheology::herschelBulkley(double consistency_Pa_sn, double flowIndex,
+                                   double yieldStress_Pa, double regularisation_s,
+                                   double maxViscosity_Pa_s) {
   Rheology r;
   r.kind = RheologyKind::HerschelBulkley;
   r.consistency_Pa_sn = consistency_Pa_sn;
@@ -113,8 +118,9 @@ Rheology Rheology::fromSpec(const RheologySpec& spec, double density_kg_m3) {
     case RheologyModel::Bingham:
       return bingham(spec.plasticViscosity_Pa_s, spec.yieldStress_Pa, 1000.0);
     case RheologyModel::HerschelBulkley:
-      return herschelBulkley(spec.consistencyIndex_Pa_sn, spec.flowBehaviourIndex, spec.yieldStress_Pa,
-                             1000.0, 1.0e3 * std::max(spec.consistencyIndex_Pa_sn, 1.0e-3));
+      return herschelBulkley(spec.consistencyIndex_Pa_sn, spec.flowBehaviourIndex,
+                             spec.yieldStress_Pa, 1000.0,
+                             1.0e3 * std::max(spec.consistencyIndex_Pa_sn, 1.0e-3));
   }
   return newtonian(spec.kinematicViscosity_m2_s * density_kg_m3);
 }

@@ -20,7 +20,8 @@ constexpr double kPi = 3.14159265358979323846;
 // RMS of the axial velocity about its mean in (r, theta) cells of the hole-centred polar grid:
 // radial cells one spacing wide, `sectors` azimuthal ones. Cells with a single particle carry no
 // deviation and are left out (their particle too).
-double axialFluctuation_m_s(const MpsSolver& s, bool strip, double outerRadius_m, double spacing_m, int sectors) {
+double axialFluctuation_m_s(const MpsSolver& s, bool strip, double outerRadius_m, double spacing_m,
+                            int sectors) {
   const ParticleSet& ps = s.particles();
   const int radial = static_cast<int>(std::ceil(outerRadius_m / spacing_m)) + 1;
   const std::size_t cells = static_cast<std::size_t>(radial) * static_cast<std::size_t>(sectors);
@@ -33,7 +34,8 @@ double axialFluctuation_m_s(const MpsSolver& s, bool strip, double outerRadius_m
     const double a = std::atan2(x.y(), x.x()) + kPi;  // [0, 2 pi]
     const int ir = std::min(radial - 1, static_cast<int>(r / spacing_m));
     const int ia = std::min(sectors - 1, static_cast<int>(a / (2.0 * kPi) * sectors));
-    const std::size_t k = static_cast<std::size_t>(ir) * static_cast<std::size_t>(sectors) + static_cast<std::size_t>(ia);
+    const std::size_t k = static_cast<std::size_t>(ir) * static_cast<std::size_t>(sectors) +
+                          static_cast<std::size_t>(ia);
     const double w = strip ? ps.axialVelocity_m_s[i] : ps.velocity_m_s[i].z();
     sum[k] += w;
     sum2[k] += w * w;
@@ -53,7 +55,8 @@ double axialFluctuation_m_s(const MpsSolver& s, bool strip, double outerRadius_m
 SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* csv) {
   const auto t0 = std::chrono::steady_clock::now();
   const double gap = c.outerRadius_m - c.innerRadius_m;
-  AnnulusSpec spec{c.innerRadius_m, c.outerRadius_m, c.spacing_m, Vec3(c.eccentricityRatio * gap, 0, 0), 0.0};
+  AnnulusSpec spec{c.innerRadius_m, c.outerRadius_m, c.spacing_m,
+                   Vec3(c.eccentricityRatio * gap, 0, 0), 0.0};
   FluidProperties fluid;
   fluid.density_kg_m3 = c.density_kg_m3;
   fluid.rheology = c.rheology;
@@ -104,10 +107,13 @@ SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* c
     const WallLoad& l = solver.wallLoad(inner);
     const Vec3 f = l.force_N() / perLength;
     const double tz = l.torque_Nm.z() / perLength;
-    const double fl = wallSpeed > 0.0 ? axialFluctuation_m_s(solver, strip, c.outerRadius_m, c.spacing_m, c.sectors) / wallSpeed : 0.0;
+    const double fl = wallSpeed > 0.0 ? axialFluctuation_m_s(solver, strip, c.outerRadius_m,
+                                                             c.spacing_m, c.sectors) /
+                                            wallSpeed
+                                      : 0.0;
     if (csv)
-      *csv << (strip ? "strip" : "segment") << ',' << solver.time_s() << ',' << tz << ',' << f.x() << ',' << f.y() << ','
-           << solver.axialPressureGradient_Pa_m() << ',' << fl << '\n';
+      *csv << (strip ? "strip" : "segment") << ',' << solver.time_s() << ',' << tz << ',' << f.x()
+           << ',' << f.y() << ',' << solver.axialPressureGradient_Pa_m() << ',' << fl << '\n';
     if (!window) continue;
     force += f;
     torque += tz;
@@ -136,7 +142,8 @@ SegmentCheckResult runSegmentCheck(const SegmentCheckCase& c, const std::string&
   p.requireRange("segment.average_from_s", c.averageFrom_s, 0.0, c.endTime_s, "s");
   p.requireRange("segment.eccentricity_ratio", c.eccentricityRatio, 0.0, 1.0, "", false, true);
   if (c.sectors < 1 || c.sectors > 360)
-    p.add("segment.sectors", "value " + std::to_string(c.sectors) + " out of range; allowed [1, 360]");
+    p.add("segment.sectors",
+          "value " + std::to_string(c.sectors) + " out of range; allowed [1, 360]");
   // Two search radii of the 3-D kernel (3.7 l): a shorter period sees a particle's own images.
   p.requireRange("segment.perturbation", c.perturbation, 0.0, 0.1, "");
   p.requireRange("segment.axial_length_m", c.axialLength_m, 7.4 * c.spacing_m, 1.0, "m");
@@ -145,7 +152,8 @@ SegmentCheckResult runSegmentCheck(const SegmentCheckCase& c, const std::string&
   if (!csvPath.empty()) {
     csv.open(csvPath);
     if (!csv) throw std::runtime_error("segment check: cannot write " + csvPath);
-    csv << "side,time_s,torque_Nm_m,force_x_N_m,force_y_N_m,axial_pressure_gradient_Pa_m,axial_fluctuation_over_wall_speed\n";
+    csv << "side,time_s,torque_Nm_m,force_x_N_m,force_y_N_m,axial_pressure_gradient_Pa_m,axial_"
+           "fluctuation_over_wall_speed\n";
     csv.precision(10);
   }
   SegmentCheckResult r;
@@ -157,8 +165,11 @@ SegmentCheckResult runSegmentCheck(const SegmentCheckCase& c, const std::string&
   r.expectedTorque_Nm_m = -4.0 * kPi * mu * c.omega_rad_s * ri * ri * ro * ro / (ro * ro - ri * ri);
   r.couetteReynolds = std::abs(c.omega_rad_s) * ri * gap / nu;
   r.taylorNumber = c.omega_rad_s * c.omega_rad_s * ri * gap * gap * gap / (nu * nu);
-  r.torqueDifference = r.strip.torque_Nm_m != 0.0 ? (r.segment.torque_Nm_m - r.strip.torque_Nm_m) / std::abs(r.strip.torque_Nm_m) : 0.0;
-  r.forceDifference = r.strip.force_N_m > 0.0 ? (r.segment.force_N_m - r.strip.force_N_m) / r.strip.force_N_m : 0.0;
+  r.torqueDifference = r.strip.torque_Nm_m != 0.0 ? (r.segment.torque_Nm_m - r.strip.torque_Nm_m) /
+                                                        std::abs(r.strip.torque_Nm_m)
+                                                  : 0.0;
+  r.forceDifference =
+      r.strip.force_N_m > 0.0 ? (r.segment.force_N_m - r.strip.force_N_m) / r.strip.force_N_m : 0.0;
   return r;
 }
 

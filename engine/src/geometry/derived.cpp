@@ -53,7 +53,8 @@ DerivedQuantities derive(const Scenario& s) {
   sec.steelMassPerLength_kg_m = m.density_kg_m3 * sec.steelArea_m2;
   sec.polarInertiaPerLength_kg_m = m.density_kg_m3 * sec.polarMoment_m4;
 
-  // Contact: internal cylinder-in-bore contact as an equivalent convex radius (docs/physics.md sec. 3).
+  // Contact: internal cylinder-in-bore contact as an equivalent convex radius (docs/physics.md sec.
+  // 3).
   ContactProperties& c = d.contact;
   c.equivalentRadius_m = 1.0 / (1.0 / R2 - 1.0 / R1);
   const ElasticMaterial& fm = s.well.formation;

@@ -33,7 +33,8 @@ CsvWriter CsvWriter::appendTo(const std::string& path, std::size_t columns) {
 }
 
 void CsvWriter::row(const std::vector<double>& values) {
-  if (values.size() != columns_) throw std::logic_error("CsvWriter: row width differs from the header");
+  if (values.size() != columns_)
+    throw std::logic_error("CsvWriter: row width differs from the header");
   char buf[40];
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (i) out_ << ',';

@@ -18,11 +18,20 @@ std::string escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -81,23 +90,50 @@ SvgPlot& SvgPlot::addScatter(std::string name, std::vector<double> xs, std::vect
   series_.push_back({std::move(name), std::move(xs), std::move(ys), true, {}, false});
   return *this;
 }
-SvgPlot& SvgPlot::setXRange(double lo, double hi) { xRange_ = {lo, hi}; return *this; }
-SvgPlot& SvgPlot::setYRange(double lo, double hi) { yRange_ = {lo, hi}; return *this; }
-SvgPlot& SvgPlot::setEqualAspect(bool on) { equalAspect_ = on; return *this; }
-SvgPlot& SvgPlot::setSize(int w, int h) { width_ = w; height_ = h; return *this; }
+SvgPlot& SvgPlot::setXRange(double lo, double hi) {
+  xRange_ = {lo, hi};
+  return *this;
+}
+SvgPlot& SvgPlot::setYRange(double lo, double hi) {
+  yRange_ = {lo, hi};
+  return *this;
+}
+SvgPlot& SvgPlot::setEqualAspect(bool on) {
+  equalAspect_ = on;
+  return *this;
+}
+SvgPlot& SvgPlot::setSize(int w, int h) {
+  width_ = w;
+  height_ = h;
+  return *this;
+}
 
 std::string SvgPlot::render() const {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const Series& s : series_)
     for (std::size_t i = 0; i < std::min(s.xs.size(), s.ys.size()); ++i) {
       if (!std::isfinite(s.xs[i]) || !std::isfinite(s.ys[i])) continue;
-      x0 = std::min(x0, s.xs[i]); x1 = std::max(x1, s.xs[i]);
-      y0 = std::min(y0, s.ys[i]); y1 = std::max(y1, s.ys[i]);
+      x0 = std::min(x0, s.xs[i]);
+      x1 = std::max(x1, s.xs[i]);
+      y0 = std::min(y0, s.ys[i]);
+      y1 = std::max(y1, s.ys[i]);
     }
-  if (xRange_) { x0 = xRange_->first; x1 = xRange_->second; }
-  if (yRange_) { y0 = yRange_->first; y1 = yRange_->second; }
-  if (!std::isfinite(x0)) { x0 = 0; x1 = 1; }
-  if (!std::isfinite(y0)) { y0 = 0; y1 = 1; }
+  if (xRange_) {
+    x0 = xRange_->first;
+    x1 = xRange_->second;
+  }
+  if (yRange_) {
+    y0 = yRange_->first;
+    y1 = yRange_->second;
+  }
+  if (!std::isfinite(x0)) {
+    x0 = 0;
+    x1 = 1;
+  }
+  if (!std::isfinite(y0)) {
+    y0 = 0;
+    y1 = 1;
+  }
   padRange(x0, x1);
   padRange(y0, y1);
   const double left = 80, right = 170, top = 40, bottom = 60;
@@ -106,38 +142,41 @@ std::string SvgPlot::render() const {
     // Same metres per pixel on both axes: widen the tighter range about its centre.
     const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph, s = std::max(sx, sy);
     const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-    x0 = cx - 0.5 * s * pw; x1 = cx + 0.5 * s * pw;
-    y0 = cy - 0.5 * s * ph; y1 = cy + 0.5 * s * ph;
+    x0 = cx - 0.5 * s * pw;
+    x1 = cx + 0.5 * s * pw;
+    y0 = cy - 0.5 * s * ph;
+    y1 = cy + 0.5 * s * ph;
   }
   auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
   auto py = [&](double y) { return top + ph - (y - y0) / (y1 - y0) * ph; };
 
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_ << "\" height=\"" << height_
-    << "\" viewBox=\"0 0 " << width_ << " " << height_ << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+    << "\" viewBox=\"0 0 " << width_ << " " << height_
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   o << "<text x=\"" << num(left + pw / 2) << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">"
     << escape(title_) << "</text>\n";
   // Grid and ticks.
   const double xs = niceStep(x1 - x0, 8), ys = niceStep(y1 - y0, 6);
   for (double t = std::ceil(x0 / xs) * xs; t <= x1 + 1e-9 * xs; t += xs) {
-    o << "<line x1=\"" << num(px(t)) << "\" y1=\"" << num(top) << "\" x2=\"" << num(px(t)) << "\" y2=\""
-      << num(top + ph) << "\" stroke=\"#e0e0e0\"/>\n";
-    o << "<text x=\"" << num(px(t)) << "\" y=\"" << num(top + ph + 16) << "\" text-anchor=\"middle\">"
-      << tickLabel(t, xs) << "</text>\n";
+    o << "<line x1=\"" << num(px(t)) << "\" y1=\"" << num(top) << "\" x2=\"" << num(px(t))
+      << "\" y2=\"" << num(top + ph) << "\" stroke=\"#e0e0e0\"/>\n";
+    o << "<text x=\"" << num(px(t)) << "\" y=\"" << num(top + ph + 16)
+      << "\" text-anchor=\"middle\">" << tickLabel(t, xs) << "</text>\n";
   }
   for (double t = std::ceil(y0 / ys) * ys; t <= y1 + 1e-9 * ys; t += ys) {
-    o << "<line x1=\"" << num(left) << "\" y1=\"" << num(py(t)) << "\" x2=\"" << num(left + pw) << "\" y2=\""
-      << num(py(t)) << "\" stroke=\"#e0e0e0\"/>\n";
+    o << "<line x1=\"" << num(left) << "\" y1=\"" << num(py(t)) << "\" x2=\"" << num(left + pw)
+      << "\" y2=\"" << num(py(t)) << "\" stroke=\"#e0e0e0\"/>\n";
     o << "<text x=\"" << num(left - 6) << "\" y=\"" << num(py(t) + 4) << "\" text-anchor=\"end\">"
       << tickLabel(t, ys) << "</text>\n";
   }
-  o << "<rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\"" << num(pw) << "\" height=\""
-    << num(ph) << "\" fill=\"none\" stroke=\"black\"/>\n";
+  o << "<rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\"" << num(pw)
+    << "\" height=\"" << num(ph) << "\" fill=\"none\" stroke=\"black\"/>\n";
   o << "<text x=\"" << num(left + pw / 2) << "\" y=\"" << num(height_ - 15.0)
     << "\" text-anchor=\"middle\">" << escape(xLabel_) << "</text>\n";
-  o << "<text transform=\"translate(18," << num(top + ph / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
-    << escape(yLabel_) << "</text>\n";
+  o << "<text transform=\"translate(18," << num(top + ph / 2)
+    << ") rotate(-90)\" text-anchor=\"middle\">" << escape(yLabel_) << "</text>\n";
   o << "<clipPath id=\"plotArea\"><rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\""
     << num(pw) << "\" height=\"" << num(ph) << "\"/></clipPath>\n";
   for (std::size_t k = 0; k < series_.size(); ++k) {
@@ -148,28 +187,33 @@ std::string SvgPlot::render() const {
       o << "<g stroke=\"" << colour << "\" stroke-width=\"1\" clip-path=\"url(#plotArea)\">\n";
       for (std::size_t i = 0; i < std::min(n, s.hi.size()); ++i)
         if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]) && std::isfinite(s.hi[i]))
-          o << "<line x1=\"" << num(px(s.xs[i])) << "\" y1=\"" << num(py(s.ys[i])) << "\" x2=\"" << num(px(s.xs[i]))
-            << "\" y2=\"" << num(py(s.hi[i])) << "\"/>\n";
+          o << "<line x1=\"" << num(px(s.xs[i])) << "\" y1=\"" << num(py(s.ys[i])) << "\" x2=\""
+            << num(px(s.xs[i])) << "\" y2=\"" << num(py(s.hi[i])) << "\"/>\n";
       o << "</g>\n";
     } else if (s.scatter) {
       o << "<g fill=\"" << colour << "\" clip-path=\"url(#plotArea)\">\n";
       for (std::size_t i = 0; i < n; ++i)
         if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))
-          o << "<circle cx=\"" << num(px(s.xs[i])) << "\" cy=\"" << num(py(s.ys[i])) << "\" r=\"2.5\"/>\n";
+          o << "<circle cx=\"" << num(px(s.xs[i])) << "\" cy=\"" << num(py(s.ys[i]))
+            << "\" r=\"2.5\"/>\n";
       o << "</g>\n";
     } else {
-      o << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\" clip-path=\"url(#plotArea)\" points=\"";
+      o << "<polyline fill=\"none\" stroke=\"" << colour
+        << "\" stroke-width=\"1.5\" clip-path=\"url(#plotArea)\" points=\"";
       for (std::size_t i = 0; i < n; ++i)
-        if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i])) o << num(px(s.xs[i])) << "," << num(py(s.ys[i])) << " ";
+        if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))
+          o << num(px(s.xs[i])) << "," << num(py(s.ys[i])) << " ";
       o << "\"/>\n";
     }
     const double ly = top + 14 + 18.0 * static_cast<double>(k), lx = left + pw + 12;
     if (s.scatter)
-      o << "<circle cx=\"" << num(lx + 10) << "\" cy=\"" << num(ly - 4) << "\" r=\"3\" fill=\"" << colour << "\"/>\n";
+      o << "<circle cx=\"" << num(lx + 10) << "\" cy=\"" << num(ly - 4) << "\" r=\"3\" fill=\""
+        << colour << "\"/>\n";
     else
-      o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly - 4) << "\" x2=\"" << num(lx + 20) << "\" y2=\""
-        << num(ly - 4) << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
-    o << "<text x=\"" << num(lx + 26) << "\" y=\"" << num(ly) << "\">" << escape(s.name) << "</text>\n";
+      o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly - 4) << "\" x2=\"" << num(lx + 20)
+        << "\" y2=\"" << num(ly - 4) << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
+    o << "<text x=\"" << num(lx + 26) << "\" y=\"" << num(ly) << "\">" << escape(s.name)
+      << "</text>\n";
   }
   o << "</svg>\n";
   return o.str();

@@ -1,22 +1,21 @@
 #include "annulus/rom/backend.hpp"
 
+#include <chrono>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "annulus/coupling/simulation.hpp"
-#include "annulus/version.hpp"
-
-#include <chrono>
-#include <cmath>
-
 #include "annulus/core/error.hpp"
+#include "annulus/coupling/simulation.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/rom/features.hpp"
+#include "annulus/version.hpp"
 
 namespace annulus::rom {
 
 std::string runResultToJson(const RunResult& r) {
-  if (!r.failure.empty()) return nlohmann::json{{"failed", r.failure}, {"wall_time_s", r.wallTime_s}}.dump(2);
+  if (!r.failure.empty())
+    return nlohmann::json{{"failed", r.failure}, {"wall_time_s", r.wallTime_s}}.dump(2);
   const nlohmann::json j = {{"friction_torque_Nm", r.frictionTorque_Nm},
                             {"drive_torque_Nm", r.driveTorque_Nm},
                             {"deviation_angle_deg", r.deviationAngle_deg},
@@ -40,7 +39,8 @@ RunResult runResultFromJson(const std::string& text, const std::string& where) {
     RunResult f;
     f.failure = j["failed"].is_string() ? j["failed"].get<std::string>() : j["failed"].dump();
     if (f.failure.empty()) f.failure = "failed (no reason recorded)";
-    if (j.contains("wall_time_s") && j["wall_time_s"].is_number()) f.wallTime_s = j["wall_time_s"].get<double>();
+    if (j.contains("wall_time_s") && j["wall_time_s"].is_number())
+      f.wallTime_s = j["wall_time_s"].get<double>();
     return f;
   }
   ProblemList p;
@@ -89,7 +89,8 @@ nlohmann::json parseSummary(const std::string& summaryJson, const std::string& w
 RunResult runResultOf(const nlohmann::json& j, const std::string& where) {
   ProblemList p;
   auto mean = [&](const char* k) {
-    if (!j.contains(k) || !j[k].is_object() || !j[k].contains("mean") || !j[k]["mean"].is_number()) {
+    if (!j.contains(k) || !j[k].is_object() || !j[k].contains("mean") ||
+        !j[k]["mean"].is_number()) {
       p.add(where + "." + k + ".mean", "missing or not a number (is this a summary.json?)");
       return 0.0;
     }
@@ -110,7 +111,8 @@ RunResult runResultOf(const nlohmann::json& j, const std::string& where) {
   r.sfed_J_per_m = num("sfed_J_per_m");
   r.tree_J = num("tree_J");
   r.tree_J_per_m = num("tree_J_per_m");
-  if (j.contains("solver") && j["solver"].contains("wall_time_s") && j["solver"]["wall_time_s"].is_number())
+  if (j.contains("solver") && j["solver"].contains("wall_time_s") &&
+      j["solver"]["wall_time_s"].is_number())
     r.wallTime_s = j["solver"]["wall_time_s"].get<double>();
   p.throwIfAny();
   return r;
@@ -164,8 +166,8 @@ RunResult AnalyticBackend::run(const Scenario& s) const {
   if (s.fluid && d.fluid) {
     const double R1 = d.section.holeRadius_m, R2 = d.section.outerRadius_m;
     const double mu_Pa_s = s.fluid->density_kg_m3 * d.fluid->referenceKinematicViscosity_m2_s;
-    viscousTorque_Nm = 4.0 * kPi * mu_Pa_s * omega * R2 * R2 * R1 * R1 / (R1 * R1 - R2 * R2) *
-                       s.string.length_m;
+    viscousTorque_Nm =
+        4.0 * kPi * mu_Pa_s * omega * R2 * R2 * R1 * R1 / (R1 * R1 - R2 * R2) * s.string.length_m;
   }
   RunResult r;
   r.frictionTorque_Nm = base[0] * normalScale;
@@ -187,21 +189,25 @@ namespace {
 // buoyancy and potential-flow added mass only (no film forces, no viscous torque).
 class SimulationBackend final : public RunBackend {
  public:
-  SimulationBackend(FluidCoupling coupling, Fidelity fidelity) : coupling_(coupling), fidelity_(fidelity) {}
+  SimulationBackend(FluidCoupling coupling, Fidelity fidelity)
+      : coupling_(coupling), fidelity_(fidelity) {}
   std::string name() const override {
-    return std::string(coupling_ == FluidCoupling::TwoWay ? "coupled" : "structure") + ":" + toString(fidelity_);
+    return std::string(coupling_ == FluidCoupling::TwoWay ? "coupled" : "structure") + ":" +
+           toString(fidelity_);
   }
   std::string version() const override { return std::string(kVersion) + "+" + gitCommit(); }
   RunResult run(const Scenario& scenario) const override {
     const auto t0 = std::chrono::steady_clock::now();
     SimulationOptions o;
     o.coupling = coupling_;
-    RunResult r = runResultFromSummary(runSimulation(applyFidelity(scenario, fidelity_), o), "run summary");
+    RunResult r =
+        runResultFromSummary(runSimulation(applyFidelity(scenario, fidelity_), o), "run summary");
     r.wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
 
-  std::string incompatibility(const Scenario& requested, const std::string& summaryJson) const override {
+  std::string incompatibility(const Scenario& requested,
+                              const std::string& summaryJson) const override {
     const SummaryIdentity id = summaryIdentity(summaryJson, "summary");
     if (id.scenarioHash.empty() || id.fluidModel.empty())
       return "it has no scenario_hash or solver.fluid_model (not a summary.json of this engine)";
@@ -209,12 +215,15 @@ class SimulationBackend final : public RunBackend {
     const bool twoWay = isTwoWayFluidModelText(fm);
     if (twoWay != (coupling_ == FluidCoupling::TwoWay))
       return "its fluid model is '" + fm + "' but the " + name() + " backend runs " +
-             (coupling_ == FluidCoupling::TwoWay ? "two-way MPS strips" : "added mass and buoyancy only");
+             (coupling_ == FluidCoupling::TwoWay ? "two-way MPS strips"
+                                                 : "added mass and buoyancy only");
     const std::string want = scenarioHash(applyFidelity(requested, fidelity_));
     const std::string& got = id.scenarioHash;
     if (want != got)
-      return "its scenario (hash " + got.substr(0, 12) + ") is not the calibration's base scenario at this "
-             "operating point with the " + toString(fidelity_) + " preset (hash " + want.substr(0, 12) +
+      return "its scenario (hash " + got.substr(0, 12) +
+             ") is not the calibration's base scenario at this "
+             "operating point with the " +
+             toString(fidelity_) + " preset (hash " + want.substr(0, 12) +
              "): geometry, fluid or resolution differ";
     return "";
   }
@@ -229,16 +238,19 @@ class SimulationBackend final : public RunBackend {
 std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
   if (name == "analytic") return std::make_unique<AnalyticBackend>();
   if (name == "analytic:fine") return std::make_unique<AnalyticBackend>(true);
-  // "coupled" / "structure", optionally ":calibration" | ":standard" | ":fine" (default calibration).
+  // "coupled" / "structure", optionally ":calibration" | ":standard" | ":fine" (default
+  // calibration).
   const auto colon = name.find(':');
   const std::string kind = name.substr(0, colon);
   const std::string preset = colon == std::string::npos ? "calibration" : name.substr(colon + 1);
   const std::optional<Fidelity> parsed = fidelityFromString(preset);
   if (!parsed || *parsed == Fidelity::AsGiven)
-    throw InputError("backend", "unknown fidelity '" + preset + "'; known: calibration, calibration_fine, standard, fine");
+    throw InputError("backend", "unknown fidelity '" + preset +
+                                    "'; known: calibration, calibration_fine, standard, fine");
   const Fidelity f = *parsed;
   if (kind == "coupled") return std::make_unique<SimulationBackend>(FluidCoupling::TwoWay, f);
-  if (kind == "structure") return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f);
+  if (kind == "structure")
+    return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f);
   throw InputError("backend", "unknown run backend '" + name +
                                   "'; known: coupled[:preset], structure[:preset], analytic, "
                                   "analytic:fine (test backends)");

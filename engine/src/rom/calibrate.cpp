@@ -40,7 +40,9 @@ namespace {
 
 using detail::checkKeys;
 
-std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
 
 double readNumber(const YAML::Node& n, const std::string& path, ProblemList& p) {
   try {
@@ -53,12 +55,13 @@ double readNumber(const YAML::Node& n, const std::string& path, ProblemList& p) 
   }
 }
 
-int readInt(const YAML::Node& parent, const std::string& path, const char* key, int lo, int hi, int def,
-            ProblemList& p) {
+int readInt(const YAML::Node& parent, const std::string& path, const char* key, int lo, int hi,
+            int def, ProblemList& p) {
   if (!parent || !parent[key]) return def;
   const double v = readNumber(parent[key], join(path, key), p);
   if (v != std::floor(v) || v < lo || v > hi) {
-    p.add(join(path, key), "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    p.add(join(path, key),
+          "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return def;
   }
   return static_cast<int>(v);
@@ -82,9 +85,11 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   }
   ProblemList p;
   CalibrationConfig c;
-  checkKeys(root, "", {"name", "version", "description", "scenario", "backend", "solver_label",
-                       "resolution_preset", "design", "inputs", "surrogate", "resonance", "modal_rom",
-                       "cache_dir", "levels"}, p);
+  checkKeys(
+      root, "",
+      {"name", "version", "description", "scenario", "backend", "solver_label", "resolution_preset",
+       "design", "inputs", "surrogate", "resonance", "modal_rom", "cache_dir", "levels"},
+      p);
   c.name = readString(root, "name", "");
   if (c.name.empty()) p.add("name", "missing");
   c.version = readString(root, "version", c.version);
@@ -93,8 +98,8 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   if (const YAML::Node mr = root["modal_rom"]) {
     checkKeys(mr, "modal_rom", {"elements", "basis_modes_per_group"}, p);
     c.modal.elements = readInt(mr, "modal_rom", "elements", 4, 2000, c.modal.elements, p);
-    c.modal.basisModesPerGroup =
-        readInt(mr, "modal_rom", "basis_modes_per_group", 1, kMaxBasisPerGroup, c.modal.basisModesPerGroup, p);
+    c.modal.basisModesPerGroup = readInt(mr, "modal_rom", "basis_modes_per_group", 1,
+                                         kMaxBasisPerGroup, c.modal.basisModesPerGroup, p);
   }
   c.solverLabel = readString(root, "solver_label", "");
   c.resolutionPreset = readString(root, "resolution_preset", c.resolutionPreset);
@@ -105,7 +110,8 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   if (scen.empty()) {
     p.add("scenario", "missing (path of the base scenario YAML, relative to this file)");
   } else {
-    c.scenarioPath = fs::path(scen).is_absolute() ? scen : (fs::path(path).parent_path() / scen).string();
+    c.scenarioPath =
+        fs::path(scen).is_absolute() ? scen : (fs::path(path).parent_path() / scen).string();
     try {
       c.baseScenario = loadScenarioFile(c.scenarioPath);
       if (!c.baseScenario.fluid) p.add("scenario", "the base scenario needs a fluid block");
@@ -114,7 +120,9 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
     }
   }
   if (const YAML::Node d = root["design"]) {
-    checkKeys(d, "design", {"method", "initial_runs", "adaptive_runs", "adaptive_batch", "seed", "candidates"}, p);
+    checkKeys(d, "design",
+              {"method", "initial_runs", "adaptive_runs", "adaptive_batch", "seed", "candidates"},
+              p);
     c.designMethod = readString(d, "method", c.designMethod);
     if (c.designMethod != "maximin_lhs" && c.designMethod != "sobol")
       p.add("design.method", "'" + c.designMethod + "'; allowed: maximin_lhs, sobol");
@@ -127,7 +135,8 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   const auto& fields = operatingPointFields();
   c.ranges.assign(fields.size(), InputRange{});
   const OperatingPoint basePoint = operatingPointOf(c.baseScenario);
-  for (std::size_t i = 0; i < fields.size(); ++i) c.ranges[i].lo = c.ranges[i].hi = basePoint.*(fields[i].member);
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    c.ranges[i].lo = c.ranges[i].hi = basePoint.*(fields[i].member);
   if (const YAML::Node in = root["inputs"]) {
     std::vector<std::string> keys;
     for (const auto& f : fields) keys.push_back(f.key);
@@ -173,17 +182,20 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   }
   if (const YAML::Node r = root["resonance"]) {
     checkKeys(r, "resonance", {"bit_blade_count", "separation", "rpm_range", "modes"}, p);
-    c.resonance.bitBladeCount = readInt(r, "resonance", "bit_blade_count", 1, 20, c.resonance.bitBladeCount, p);
+    c.resonance.bitBladeCount =
+        readInt(r, "resonance", "bit_blade_count", 1, 20, c.resonance.bitBladeCount, p);
     if (r["separation"]) {
       c.resonance.separation = readNumber(r["separation"], "resonance.separation", p);
       p.requireRange("resonance.separation", c.resonance.separation, 0.0, 1.0, "", true, true);
     }
     if (r["rpm_range"]) {
-      if (!r["rpm_range"].IsSequence() || r["rpm_range"].size() != 2) p.add("resonance.rpm_range", "must be [lo, hi]");
+      if (!r["rpm_range"].IsSequence() || r["rpm_range"].size() != 2)
+        p.add("resonance.rpm_range", "must be [lo, hi]");
       else {
         c.resonance.rpmRangeLo = readNumber(r["rpm_range"][0], "resonance.rpm_range", p);
         c.resonance.rpmRangeHi = readNumber(r["rpm_range"][1], "resonance.rpm_range", p);
-        if (!(c.resonance.rpmRangeLo < c.resonance.rpmRangeHi)) p.add("resonance.rpm_range", "must be increasing");
+        if (!(c.resonance.rpmRangeLo < c.resonance.rpmRangeHi))
+          p.add("resonance.rpm_range", "must be increasing");
       }
     }
     c.modes = readInt(r, "resonance", "modes", 1, 64, c.modes, p);
@@ -261,15 +273,19 @@ AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& 
     throw InputError(source, std::string("not JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("scenario"))
-    throw InputError(source, "has no 'scenario' (expected a summary.json of `annulus simulate` or a recomputation)");
+    throw InputError(
+        source,
+        "has no 'scenario' (expected a summary.json of `annulus simulate` or a recomputation)");
   AddedRun a;
   a.source = source;
   nlohmann::json scenario = j["scenario"];
-  if (scenario.is_object()) scenario.erase("applied_defaults");  // a record of the run, not an input
+  if (scenario.is_object())
+    scenario.erase("applied_defaults");  // a record of the run, not an input
   const Scenario s = loadScenarioText(scenario.dump(), source + ".scenario");
   a.point = operatingPointOf(s);
   a.result = runResultFromSummary(summaryJson, source);
-  if (const std::string why = backend.incompatibility(applyOperatingPoint(c.baseScenario, a.point), summaryJson);
+  if (const std::string why =
+          backend.incompatibility(applyOperatingPoint(c.baseScenario, a.point), summaryJson);
       !why.empty())
     throw InputError(source, "cannot join this calibration: " + why);
   const auto& fields = operatingPointFields();
@@ -280,8 +296,8 @@ AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& 
     const double tol = 1e-9 * std::max(1.0, std::abs(r.hi));
     if (v < r.lo - tol || v > r.hi + tol)
       p.add(source + ".scenario: " + fields[i].key,
-            "value " + formatNumber(v) + " is outside the calibration range [" + formatNumber(r.lo) + ", " +
-                formatNumber(r.hi) + "] " + fields[i].unit);
+            "value " + formatNumber(v) + " is outside the calibration range [" +
+                formatNumber(r.lo) + ", " + formatNumber(r.hi) + "] " + fields[i].unit);
   }
   p.throwIfAny();
   return a;
@@ -319,11 +335,16 @@ int varyingCount(const CalibrationConfig& c) {
 
 double outputOf(const RunResult& r, int k) {
   switch (k) {
-    case 0: return r.frictionTorque_Nm;
-    case 1: return r.deviationAngle_deg;
-    case 2: return r.sfed_J_per_m;
-    case 3: return r.tree_J;
-    default: return r.contactForce_N;
+    case 0:
+      return r.frictionTorque_Nm;
+    case 1:
+      return r.deviationAngle_deg;
+    case 2:
+      return r.sfed_J_per_m;
+    case 3:
+      return r.tree_J;
+    default:
+      return r.contactForce_N;
   }
 }
 
@@ -363,7 +384,8 @@ FeatureTable featureTable(const Scenario& base, const std::vector<OperatingPoint
 
 }  // namespace
 
-CvMetrics cvMetrics(const Eigen::VectorXd& y, const Eigen::VectorXd& yhat, const Eigen::VectorXd& sd) {
+CvMetrics cvMetrics(const Eigen::VectorXd& y, const Eigen::VectorXd& yhat,
+                    const Eigen::VectorXd& sd) {
   CvMetrics m;
   const double n = static_cast<double>(y.size());
   const double ssRes = (y - yhat).squaredNorm();
@@ -371,13 +393,15 @@ CvMetrics cvMetrics(const Eigen::VectorXd& y, const Eigen::VectorXd& yhat, const
   m.q2 = ssTot > 0 ? 1.0 - ssRes / ssTot : (ssRes == 0 ? 1.0 : 0.0);
   m.rmse = std::sqrt(ssRes / n);
   int inside = 0;
-  for (Eigen::Index i = 0; i < y.size(); ++i) inside += std::abs(y(i) - yhat(i)) <= 1.96 * sd(i) ? 1 : 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i)
+    inside += std::abs(y(i) - yhat(i)) <= 1.96 * sd(i) ? 1 : 0;
   m.coverage95 = inside / n;
   return m;
 }
 
-void kFoldPredictions(const Eigen::MatrixXd& X, const Eigen::VectorXd& t, const GpHyperparameters& h,
-                      int folds, std::uint64_t seed, Eigen::VectorXd& mean, Eigen::VectorXd& sd) {
+void kFoldPredictions(const Eigen::MatrixXd& X, const Eigen::VectorXd& t,
+                      const GpHyperparameters& h, int folds, std::uint64_t seed,
+                      Eigen::VectorXd& mean, Eigen::VectorXd& sd) {
   const Eigen::Index n = X.rows();
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
@@ -388,7 +412,8 @@ void kFoldPredictions(const Eigen::MatrixXd& X, const Eigen::VectorXd& t, const 
   folds = std::max(2, std::min<int>(folds, static_cast<int>(n)));
   for (int f = 0; f < folds; ++f) {
     std::vector<Eigen::Index> train, test;
-    for (Eigen::Index i = 0; i < n; ++i) (i % folds == f ? test : train).push_back(order[static_cast<std::size_t>(i)]);
+    for (Eigen::Index i = 0; i < n; ++i)
+      (i % folds == f ? test : train).push_back(order[static_cast<std::size_t>(i)]);
     Eigen::MatrixXd Xt(static_cast<Eigen::Index>(train.size()), X.cols());
     Eigen::VectorXd tt(static_cast<Eigen::Index>(train.size()));
     for (std::size_t i = 0; i < train.size(); ++i) {
@@ -421,18 +446,21 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
   m.modeCount = c.modes;
   m.modal = c.modal;
   const auto& fields = operatingPointFields();
-  for (std::size_t i = 0; i < fields.size(); ++i) m.envelope.push_back({fields[i].key, c.ranges[i].lo, c.ranges[i].hi});
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    m.envelope.push_back({fields[i].key, c.ranges[i].lo, c.ranges[i].hi});
 
   const FeatureTable ft = featureTable(base, inputs);
   for (int k = 0; k < kFeatureCount; ++k) {
     const double mu = ft.raw.col(k).mean();
-    const double sd = std::sqrt((ft.raw.col(k).array() - mu).square().sum() / std::max<double>(1.0, double(n - 1)));
+    const double sd = std::sqrt((ft.raw.col(k).array() - mu).square().sum() /
+                                std::max<double>(1.0, double(n - 1)));
     m.featureMean[k] = mu;
     // A feature that does not vary in the design keeps unit scale (it then carries no information).
     m.featureScale[k] = sd > 1e-12 * std::max(1.0, std::abs(mu)) ? sd : 1.0;
   }
   Eigen::MatrixXd X(n, kFeatureCount);
-  for (int k = 0; k < kFeatureCount; ++k) X.col(k) = (ft.raw.col(k).array() - m.featureMean[k]) / m.featureScale[k];
+  for (int k = 0; k < kFeatureCount; ++k)
+    X.col(k) = (ft.raw.col(k).array() - m.featureMean[k]) / m.featureScale[k];
 
   for (int k = 0; k < kOutputCount; ++k) {
     OutputModel o;
@@ -447,7 +475,8 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
       o.observed.push_back(y(i));
     }
     o.targetMean = resid.mean();
-    const double sd = std::sqrt((resid.array() - o.targetMean).square().sum() / std::max<double>(1.0, double(n - 1)));
+    const double sd = std::sqrt((resid.array() - o.targetMean).square().sum() /
+                                std::max<double>(1.0, double(n - 1)));
     o.targetScale = sd > 1e-12 * std::max(1.0, std::abs(o.targetMean)) ? sd : 1.0;
     const Eigen::VectorXd t = (resid.array() - o.targetMean) / o.targetScale;
     GpFitOptions opts = c.gp;
@@ -456,13 +485,15 @@ ModelData fitSurrogate(const CalibrationConfig& c, const std::vector<OperatingPo
     const GaussianProcess gp(X, t, o.hyper);
     Eigen::VectorXd looMean, looVar;
     gp.leaveOneOut(looMean, looVar);
-    o.leaveOneOut = cvMetrics(y, base_k.array() + work_k.array() * (o.targetMean + o.targetScale * looMean.array()),
-                              o.targetScale * work_k.array() * looVar.cwiseSqrt().array());
+    o.leaveOneOut = cvMetrics(
+        y, base_k.array() + work_k.array() * (o.targetMean + o.targetScale * looMean.array()),
+        o.targetScale * work_k.array() * looVar.cwiseSqrt().array());
     Eigen::VectorXd kfMean, kfSd;
     o.folds = std::max(2, std::min<int>(c.cvFolds, static_cast<int>(n)));
     kFoldPredictions(X, t, o.hyper, o.folds, opts.seed, kfMean, kfSd);
-    o.kFold = cvMetrics(y, base_k.array() + work_k.array() * (o.targetMean + o.targetScale * kfMean.array()),
-                        o.targetScale * work_k.array() * kfSd.array());
+    o.kFold = cvMetrics(
+        y, base_k.array() + work_k.array() * (o.targetMean + o.targetScale * kfMean.array()),
+        o.targetScale * work_k.array() * kfSd.array());
     m.outputs.push_back(std::move(o));
   }
   return m;
@@ -488,9 +519,8 @@ void writeAdaptiveRound(const fs::path& path, const std::vector<std::string>& fi
   io::writeFileAtomically(path, j.dump(1) + "\n");
 }
 
-std::optional<std::vector<OperatingPoint>> readAdaptiveRound(const fs::path& path,
-                                                             const std::vector<std::string>& fittedTo,
-                                                             int batch) {
+std::optional<std::vector<OperatingPoint>> readAdaptiveRound(
+    const fs::path& path, const std::vector<std::string>& fittedTo, int batch) {
   std::ifstream in(path);
   if (!in) return std::nullopt;
   try {
@@ -512,30 +542,36 @@ std::optional<std::vector<OperatingPoint>> readAdaptiveRound(const fs::path& pat
 
 class Progress {
  public:
-  Progress(std::ostream* out, int total) : out_(out), total_(total), t0_(std::chrono::steady_clock::now()) {}
+  Progress(std::ostream* out, int total)
+      : out_(out), total_(total), t0_(std::chrono::steady_clock::now()) {}
   void setTotal(int total) { total_ = total; }
-  void cached() { ++done_; ++cached_; }
+  void cached() {
+    ++done_;
+    ++cached_;
+  }
   // One line per finished run: which point (rpm, viscosity), what it gave, its own wall time, and
   // the calibration's elapsed time and ETA.
   void executed(const std::string& hash, const OperatingPoint& p, const RunResult& r) {
     ++done_;
     ++executed_;
     if (!out_) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     const double perRun = executed_ > 0 ? elapsed / executed_ : 0.0;
     const double eta = perRun * std::max(0, total_ - done_);
     char what[160];
     if (r.failure.empty())
-      std::snprintf(what, sizeof what, "friction %.3f N m, deviation %.2f deg, contact %.1f N", r.frictionTorque_Nm,
-                    r.deviationAngle_deg, r.contactForce_N);
+      std::snprintf(what, sizeof what, "friction %.3f N m, deviation %.2f deg, contact %.1f N",
+                    r.frictionTorque_Nm, r.deviationAngle_deg, r.contactForce_N);
     else
       std::snprintf(what, sizeof what, "FAILED");
     char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  "[calibrate] run %d/%d (%d cached) %s at %.0f rpm, %.3g m2/s: %s; run wall %.1f s; "
-                  "elapsed %.1f s ETA %.1f s\n",
-                  done_, total_, cached_, hash.substr(0, 12).c_str(), p.rotarySpeed_rpm, p.kinematicViscosity_m2_s,
-                  what, r.wallTime_s, elapsed, eta);
+    std::snprintf(
+        buf, sizeof buf,
+        "[calibrate] run %d/%d (%d cached) %s at %.0f rpm, %.3g m2/s: %s; run wall %.1f s; "
+        "elapsed %.1f s ETA %.1f s\n",
+        done_, total_, cached_, hash.substr(0, 12).c_str(), p.rotarySpeed_rpm,
+        p.kinematicViscosity_m2_s, what, r.wallTime_s, elapsed, eta);
     *out_ << buf << std::flush;
   }
   void note(const std::string& s) {
@@ -552,8 +588,9 @@ class Progress {
 };
 
 // Runs the points, using and filling the cache; results in input order.
-std::vector<RunResult> runPoints(const CalibrationConfig& c, const std::vector<OperatingPoint>& points,
-                                 const RunCache& cache, Executor& exec, Progress& progress,
+std::vector<RunResult> runPoints(const CalibrationConfig& c,
+                                 const std::vector<OperatingPoint>& points, const RunCache& cache,
+                                 Executor& exec, Progress& progress,
                                  std::vector<std::string>& hashes) {
   std::vector<RunResult> results(points.size());
   std::vector<Scenario> pending;
@@ -577,8 +614,9 @@ std::vector<RunResult> runPoints(const CalibrationConfig& c, const std::vector<O
     results[pendingIndex[j]] = r;
     progress.executed(pendingHash[j], points[pendingIndex[j]], r);
     if (!r.failure.empty())
-      progress.note("run " + pendingHash[j].substr(0, 12) + " FAILED (left out of the fit; cached as failed, delete " +
-                    pendingHash[j] + ".json in the cache to run it again): " + r.failure);
+      progress.note("run " + pendingHash[j].substr(0, 12) +
+                    " FAILED (left out of the fit; cached as failed, delete " + pendingHash[j] +
+                    ".json in the cache to run it again): " + r.failure);
   });
   return results;
 }
@@ -591,7 +629,8 @@ struct Finished {
   std::vector<Provenance::FailedRun> failed;
 };
 
-Finished finishedRuns(const std::vector<OperatingPoint>& points, const std::vector<RunResult>& results,
+Finished finishedRuns(const std::vector<OperatingPoint>& points,
+                      const std::vector<RunResult>& results,
                       const std::vector<std::string>& hashes) {
   Finished f;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -618,8 +657,8 @@ Finished finishedRuns(const std::vector<OperatingPoint>& points, const std::vect
 // runs is least sure (largest predictive std relative to the output's signal std, max over
 // outputs), chosen greedily, each conditioning the GPs as if already observed (the variance does
 // not depend on the observed value), so a batch spreads out.
-std::vector<OperatingPoint> chooseAdaptivePoints(const CalibrationConfig& c, const Finished& now, int dims, int round,
-                                                 int batch) {
+std::vector<OperatingPoint> chooseAdaptivePoints(const CalibrationConfig& c, const Finished& now,
+                                                 int dims, int round, int batch) {
   const ModelData fit = fitSurrogate(c, now.points, now.results);
   const Model model(fit);
   const Eigen::MatrixXd candUnit = sobol(c.candidates, std::min(dims, kSobolMaxDimension),
@@ -719,18 +758,20 @@ CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& c
   }
   std::error_code absent;
   for (const auto& e : fs::directory_iterator(cacheDir, absent))
-    if (e.is_regular_file() && e.path().extension() == ".json" && !design.count(e.path().stem().string()))
+    if (e.is_regular_file() && e.path().extension() == ".json" &&
+        !design.count(e.path().stem().string()))
       ++plan.otherCachedRuns;
   return plan;
 }
 
-ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const CalibrationOptions& opt,
-                    CalibrationStats* stats) {
+ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend,
+                    const CalibrationOptions& opt, CalibrationStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   const int dims = varyingCount(c);
   if (dims == 0) throw InputError("inputs", "no input varies (every range has lo == hi)");
   if (c.designMethod == "sobol" && dims > kSobolMaxDimension)
-    throw InputError("design.method", "sobol supports up to " + std::to_string(kSobolMaxDimension) + " varying inputs");
+    throw InputError("design.method", "sobol supports up to " + std::to_string(kSobolMaxDimension) +
+                                          " varying inputs");
   const std::string cacheDir = !opt.cacheDir.empty() ? opt.cacheDir : c.cacheDir;
   if (cacheDir.empty()) throw InputError("cache_dir", "no cache directory given");
   const RunCache cache(cacheDir);
@@ -742,7 +783,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   std::vector<OperatingPoint> points = mapDesign(unit, c);
   std::vector<std::string> hashes;
   progress.note(std::to_string(points.size()) + " initial runs (" + c.designMethod + ", " +
-                std::to_string(dims) + " varying inputs), backend " + backend.name() + ", cache " + cacheDir);
+                std::to_string(dims) + " varying inputs), backend " + backend.name() + ", cache " +
+                cacheDir);
   std::vector<RunResult> results = runPoints(c, points, cache, exec, progress, hashes);
 
   // Runs made elsewhere join the design here (and the cache, so a rerun finds them again).
@@ -750,8 +792,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   for (const AddedRun& a : opt.addedRuns) {
     const std::string h = scenarioHash(applyOperatingPoint(c.baseScenario, a.point));
     if (std::find(hashes.begin(), hashes.end(), h) != hashes.end()) {
-      progress.note("added run " + a.source + " is already in the design (scenario " + h.substr(0, 12) +
-                    "); not counted twice");
+      progress.note("added run " + a.source + " is already in the design (scenario " +
+                    h.substr(0, 12) + "); not counted twice");
       continue;
     }
     cache.put(h, a.result);
@@ -765,9 +807,10 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
 
   // Adaptive rounds: fit, then add the candidates where the surrogate is least sure
   // (chooseAdaptivePoints). Each round's choice is kept in the cache (adaptive-rounds/round-N.json,
-  // with the runs it was fitted to): a resumed calibration takes the points already chosen instead of choosing again, so a
-  // change in the surrogate's code between sessions never turns runs already made into new ones.
-  // A record fitted to other runs (another design) is ignored and overwritten.
+  // with the runs it was fitted to): a resumed calibration takes the points already chosen instead
+  // of choosing again, so a change in the surrogate's code between sessions never turns runs
+  // already made into new ones. A record fitted to other runs (another design) is ignored and
+  // overwritten.
   int added = 0;
   int round = 0;
   while (added < c.adaptiveRuns) {
@@ -775,14 +818,16 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
     const Finished now = finishedRuns(points, results, hashes);
     const fs::path recordPath = adaptiveRoundPath(cache.dir(), round);
     std::vector<OperatingPoint> chosen;
-    if (std::optional<std::vector<OperatingPoint>> kept = readAdaptiveRound(recordPath, now.hashes, batch)) {
+    if (std::optional<std::vector<OperatingPoint>> kept =
+            readAdaptiveRound(recordPath, now.hashes, batch)) {
       chosen = std::move(*kept);
-      progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(chosen.size()) +
-                    " points chosen before (" + recordPath.filename().string() + ")");
+      progress.note("adaptive round " + std::to_string(round + 1) + ": " +
+                    std::to_string(chosen.size()) + " points chosen before (" +
+                    recordPath.filename().string() + ")");
     } else {
       chosen = chooseAdaptivePoints(c, now, dims, round, batch);
-      progress.note("adaptive round " + std::to_string(round + 1) + ": " + std::to_string(chosen.size()) +
-                    " points where the surrogate is least sure");
+      progress.note("adaptive round " + std::to_string(round + 1) + ": " +
+                    std::to_string(chosen.size()) + " points where the surrogate is least sure");
       writeAdaptiveRound(recordPath, now.hashes, chosen);
     }
     const std::vector<RunResult> more = runPoints(c, chosen, cache, exec, progress, hashes);
@@ -806,8 +851,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
   m.provenance.scenarioHashes = done.hashes;
   m.provenance.failedRuns = done.failed;
   m.provenance.design = c.designMethod + " " + std::to_string(c.initialRuns) + " + adaptive " +
-                        std::to_string(c.adaptiveRuns) + " (batch " + std::to_string(c.adaptiveBatch) +
-                        "), seed " + std::to_string(c.seed) +
+                        std::to_string(c.adaptiveRuns) + " (batch " +
+                        std::to_string(c.adaptiveBatch) + "), seed " + std::to_string(c.seed) +
                         (addedCount ? " + " + std::to_string(addedCount) + " added runs" : "");
   if (stats) {
     stats->runs = static_cast<int>(points.size());
@@ -815,7 +860,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend, const
     stats->addedRuns = addedCount;
     stats->cachedRuns = progress.cachedCount();
     stats->executedRuns = progress.executedCount();
-    stats->wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->wallTime_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return m;
 }

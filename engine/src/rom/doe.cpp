@@ -52,8 +52,10 @@ Eigen::MatrixXd maximinLatinHypercube(int n, int d, std::uint64_t seed, int cand
       if (a == b) continue;
       std::swap(best(a, j), best(b, j));
       const double dist = minimumDistance(best);
-      if (dist > bestD) bestD = dist;
-      else std::swap(best(a, j), best(b, j));
+      if (dist > bestD)
+        bestD = dist;
+      else
+        std::swap(best(a, j), best(b, j));
     }
   }
   return best;
@@ -62,12 +64,13 @@ Eigen::MatrixXd maximinLatinHypercube(int n, int d, std::uint64_t seed, int cand
 namespace {
 
 struct SobolDirection {
-  int s;                   // degree of the primitive polynomial
-  unsigned a;              // its interior coefficients
+  int s;                      // degree of the primitive polynomial
+  unsigned a;                 // its interior coefficients
   std::array<unsigned, 5> m;  // initial direction integers m_1..m_s
 };
 
-// Joe & Kuo (2008), new-joe-kuo-6.21201, dimensions 2..10 (dimension 1 is the van der Corput sequence).
+// Joe & Kuo (2008), new-joe-kuo-6.21201, dimensions 2..10 (dimension 1 is the van der Corput
+// sequence).
 constexpr std::array<SobolDirection, kSobolMaxDimension - 1> kDirections = {{
     {1, 0, {1, 0, 0, 0, 0}},
     {2, 1, {1, 3, 0, 0, 0}},
@@ -86,7 +89,8 @@ constexpr int kBits = 32;
 
 Eigen::MatrixXd sobol(int n, int d, int skip) {
   if (d < 1 || d > kSobolMaxDimension)
-    throw std::invalid_argument("sobol: dimension must be 1.." + std::to_string(kSobolMaxDimension));
+    throw std::invalid_argument("sobol: dimension must be 1.." +
+                                std::to_string(kSobolMaxDimension));
   std::vector<std::array<std::uint32_t, kBits>> v(d);
   for (int k = 0; k < kBits; ++k) v[0][k] = std::uint32_t(1) << (kBits - 1 - k);
   for (int j = 1; j < d; ++j) {
@@ -99,7 +103,8 @@ Eigen::MatrixXd sobol(int n, int d, int skip) {
       v[j][k] = x;
     }
   }
-  // Gray-code construction (Antonov & Saleev): point i+1 = point i xor v[c], c = lowest zero bit of i.
+  // Gray-code construction (Antonov & Saleev): point i+1 = point i xor v[c], c = lowest zero bit of
+  // i.
   Eigen::MatrixXd out(n, d);
   std::vector<std::uint32_t> x(d, 0);
   const int total = skip + n;

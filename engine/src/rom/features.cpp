@@ -7,9 +7,10 @@ namespace annulus::rom {
 
 const std::array<const char*, kFeatureCount>& featureNames() {
   static const std::array<const char*, kFeatureCount> names = {
-      "log10_sommerfeld", "log10_1p_taylor", "log10_1p_axial_reynolds", "buoyancy_ratio",
-      "friction_coefficient", "formation_stiffness_ratio", "feed_over_buckling_load",
-      "pressure_load_over_buckling_load"};
+      "log10_sommerfeld",        "log10_1p_taylor",
+      "log10_1p_axial_reynolds", "buoyancy_ratio",
+      "friction_coefficient",    "formation_stiffness_ratio",
+      "feed_over_buckling_load", "pressure_load_over_buckling_load"};
   return names;
 }
 

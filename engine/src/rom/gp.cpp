@@ -58,12 +58,14 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd X, Eigen::VectorXd y, GpHyperpa
   L_ = llt.matrixL();
   alpha_ = llt.solve(y_);
   {
-    const Eigen::Index n = L_.rows(), ld = (n + 15) / 16 * 16;  // padded for the query kernel's row blocks
+    const Eigen::Index n = L_.rows(),
+                       ld = (n + 15) / 16 * 16;  // padded for the query kernel's row blocks
     linv_ = Eigen::MatrixXd::Zero(ld, n);
     linv_.topRows(n) = L_.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
     linv_.topRows(n).triangularView<Eigen::StrictlyUpper>().setZero();
   }
-  lml_ = -0.5 * y_.dot(alpha_) - L_.diagonal().array().log().sum() - 0.5 * double(y_.size()) * kLog2Pi;
+  lml_ =
+      -0.5 * y_.dot(alpha_) - L_.diagonal().array().log().sum() - 0.5 * double(y_.size()) * kLog2Pi;
 }
 
 double GaussianProcess::logMarginalLikelihood(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
@@ -75,7 +77,8 @@ double GaussianProcess::logMarginalLikelihood(const Eigen::MatrixXd& X, const Ei
   Eigen::MatrixXd R(n, n);  // correlation part: k / s^2
   for (Eigen::Index i = 0; i < n; ++i) {
     R(i, i) = 1.0;
-    for (Eigen::Index j = 0; j < i; ++j) R(i, j) = R(j, i) = matern52((Xs.row(i) - Xs.row(j)).norm(), 1.0);
+    for (Eigen::Index j = 0; j < i; ++j)
+      R(i, j) = R(j, i) = matern52((Xs.row(i) - Xs.row(j)).norm(), 1.0);
   }
   Eigen::MatrixXd K = h.signalVariance * R;
   K.diagonal().array() += h.noiseVariance;
@@ -90,7 +93,8 @@ double GaussianProcess::logMarginalLikelihood(const Eigen::MatrixXd& X, const Ei
       -0.5 * y.dot(alpha) - Lm.diagonal().array().log().sum() - 0.5 * double(n) * kLog2Pi;
   if (gradient) {
     // dLML/dtheta = 1/2 tr((alpha alpha^T - K^-1) dK/dtheta) (R&W eq. 5.9).
-    const Eigen::MatrixXd W = alpha * alpha.transpose() - llt.solve(Eigen::MatrixXd::Identity(n, n));
+    const Eigen::MatrixXd W =
+        alpha * alpha.transpose() - llt.solve(Eigen::MatrixXd::Identity(n, n));
     gradient->resize(d + 2);
     for (Eigen::Index k = 0; k < d; ++k) {
       // d k / d log l_k = s^2 (5/3) (1 + sqrt5 r) exp(-sqrt5 r) (dx_k / l_k)^2.
@@ -160,19 +164,23 @@ GpHyperparameters GaussianProcess::optimise(const Eigen::MatrixXd& X, const Eige
       best = r.x;
     }
   }
-  if (best.size() == 0) throw std::runtime_error("GP hyperparameter optimisation failed at every start");
+  if (best.size() == 0)
+    throw std::runtime_error("GP hyperparameter optimisation failed at every start");
   best = best.cwiseMax(lo).cwiseMin(hi);
   return fromTheta(best, d);
 }
 
 namespace {
 detail::GpQueryFn queryFn() {  // chosen once, on first use (never during static initialisation)
-  static const detail::GpQueryFn fn = detail::gpQueryAvx2Usable() ? detail::gpQueryAvx2 : detail::gpQueryPortable;
+  static const detail::GpQueryFn fn =
+      detail::gpQueryAvx2Usable() ? detail::gpQueryAvx2 : detail::gpQueryPortable;
   return fn;
 }
 }  // namespace
 
-const char* GaussianProcess::queryKernel() { return queryFn() == detail::gpQueryAvx2 ? "avx2" : "portable"; }
+const char* GaussianProcess::queryKernel() {
+  return queryFn() == detail::gpQueryAvx2 ? "avx2" : "portable";
+}
 
 void GaussianProcess::predict(const double* x, double& mean, double& variance,
                               Eigen::VectorXd& workspace) const {
@@ -214,7 +222,8 @@ void GaussianProcess::predict(const double* x, double& mean, double& variance) c
 
 void GaussianProcess::leaveOneOut(Eigen::VectorXd& mean, Eigen::VectorXd& variance) const {
   const Eigen::Index n = y_.size();
-  const Eigen::MatrixXd Linv = L_.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
+  const Eigen::MatrixXd Linv =
+      L_.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
   const Eigen::VectorXd diagInv = Linv.colwise().squaredNorm().transpose();  // diag of K^-1
   mean = y_.array() - alpha_.array() / diagInv.array();
   variance = diagInv.cwiseInverse();

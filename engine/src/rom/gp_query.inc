@@ -37,7 +37,8 @@ inline double expNegative(double a) {
 
 }  // namespace
 
-void ANNULUS_GP_QUERY_NAME(const GpQueryData& g, const double* x, double* k, double& mean, double& variance) {
+void ANNULUS_GP_QUERY_NAME(const GpQueryData& g, const double* x, double* k, double& mean,
+                           double& variance) {
   const int n = g.n;
   for (int i = 0; i < n; ++i) k[i] = 0.0;
   for (int j = 0; j < g.d; ++j) {
@@ -56,12 +57,13 @@ void ANNULUS_GP_QUERY_NAME(const GpQueryData& g, const double* x, double* k, dou
   }
   double m = 0.0;
   for (int i = 0; i < n; ++i) m += k[i] * g.alpha[i];
-  // |v|^2 with v = L^-1 k, 16 rows at a time held in registers while the columns stream past (a
-  // row block needs columns 0..its last row: L^-1 is lower). An axpy per column instead would
-  // store and reload v 80 times. L^-1 is stored with ld >= n rows, the padding zero, so a block
-  // may run past row n-1 and the padded rows add 0.
+    // |v|^2 with v = L^-1 k, 16 rows at a time held in registers while the columns stream past (a
+    // row block needs columns 0..its last row: L^-1 is lower). An axpy per column instead would
+    // store and reload v 80 times. L^-1 is stored with ld >= n rows, the padding zero, so a block
+    // may run past row n-1 and the padded rows add 0.
 #if defined(__AVX__)
-  typedef double Vec __attribute__((vector_size(32)));  // GCC vector extension: one register of doubles
+  typedef double Vec
+      __attribute__((vector_size(32)));  // GCC vector extension: one register of doubles
 #else
   typedef double Vec __attribute__((vector_size(16)));
 #endif

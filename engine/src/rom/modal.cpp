@@ -37,13 +37,15 @@ int analyticNaturalModes(const Scenario& s, const DerivedQuantities& d, int coun
   int lateral = 0;
   for (int n = 1; n <= 4 * kMaxModes && lateral < count; ++n) {
     const double k = n * kPi / L;
-    const double w2 = (sec.bendingStiffness_Nm2 * k * k * k * k + tension_N * k * k + ks) / mass_kg_m;
+    const double w2 =
+        (sec.bendingStiffness_Nm2 * k * k * k * k + tension_N * k * k + ks) / mass_kg_m;
     if (w2 <= 0.0) continue;
     raw[nRaw++] = {std::sqrt(w2) / (2.0 * kPi), 0};
     ++lateral;
   }
   const double cTorsion = std::sqrt(sec.torsionalStiffness_Nm2 / sec.polarInertiaPerLength_kg_m);
-  const double cAxial = std::sqrt(sec.axialStiffness_N / (sec.steelMassPerLength_kg_m + internal_kg_m));
+  const double cAxial =
+      std::sqrt(sec.axialStiffness_N / (sec.steelMassPerLength_kg_m + internal_kg_m));
   for (int n = 1; n <= count; ++n) {
     raw[nRaw++] = {(2.0 * n - 1.0) / (4.0 * L) * cTorsion, 1};
     raw[nRaw++] = {(2.0 * n - 1.0) / (4.0 * L) * cAxial, 2};
@@ -58,7 +60,8 @@ int analyticNaturalModes(const Scenario& s, const DerivedQuantities& d, int coun
   return m;
 }
 
-std::vector<NaturalMode> analyticNaturalModes(const Scenario& s, const DerivedQuantities& d, int count) {
+std::vector<NaturalMode> analyticNaturalModes(const Scenario& s, const DerivedQuantities& d,
+                                              int count) {
   std::vector<NaturalMode> modes(static_cast<std::size_t>(std::clamp(count, 0, kMaxModes)));
   modes.resize(static_cast<std::size_t>(
       analyticNaturalModes(s, d, count, modes.data(), static_cast<int>(modes.size()))));

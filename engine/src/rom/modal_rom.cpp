@@ -19,11 +19,15 @@ using structure::SparseMatrix;
 int dofGroup(int dof) {
   switch (dof) {
     case structure::kX:
-    case structure::kSlopeX: return 0;
+    case structure::kSlopeX:
+      return 0;
     case structure::kY:
-    case structure::kSlopeY: return 1;
-    case structure::kZ: return 2;
-    default: return 3;
+    case structure::kSlopeY:
+      return 1;
+    case structure::kZ:
+      return 2;
+    default:
+      return 3;
   }
 }
 
@@ -34,12 +38,14 @@ int find(std::array<int, 4>& parent, int i) {
 
 Eigen::MatrixXd denseBlock(const SparseMatrix& a, const std::vector<int>& idx) {
   std::vector<int> pos(static_cast<std::size_t>(a.rows()), -1);
-  for (std::size_t i = 0; i < idx.size(); ++i) pos[static_cast<std::size_t>(idx[i])] = static_cast<int>(i);
+  for (std::size_t i = 0; i < idx.size(); ++i)
+    pos[static_cast<std::size_t>(idx[i])] = static_cast<int>(i);
   const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(n, n);
   for (int k = 0; k < a.outerSize(); ++k)
     for (SparseMatrix::InnerIterator it(a, k); it; ++it) {
-      const int r = pos[static_cast<std::size_t>(it.row())], c = pos[static_cast<std::size_t>(it.col())];
+      const int r = pos[static_cast<std::size_t>(it.row())],
+                c = pos[static_cast<std::size_t>(it.col())];
       if (r >= 0 && c >= 0) out(r, c) += it.value();
     }
   return out;
@@ -83,12 +89,15 @@ std::vector<ModalRom::Group::Block> ModalRom::coupledBlocks(const Group& grp, do
     for (Eigen::Index p = 0; p < m; ++p) {
       lam(p) = grp.dryEigen(blk.modes[static_cast<std::size_t>(p)]);
       for (Eigen::Index q = 0; q < m; ++q) {
-        A(p, q) = grp.addedMass(blk.modes[static_cast<std::size_t>(p)], blk.modes[static_cast<std::size_t>(q)]);
-        G(p, q) = grp.geometric(blk.modes[static_cast<std::size_t>(p)], blk.modes[static_cast<std::size_t>(q)]);
+        A(p, q) = grp.addedMass(blk.modes[static_cast<std::size_t>(p)],
+                                blk.modes[static_cast<std::size_t>(q)]);
+        G(p, q) = grp.geometric(blk.modes[static_cast<std::size_t>(p)],
+                                blk.modes[static_cast<std::size_t>(q)]);
       }
     }
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> am(A);
-    if (am.info() != Eigen::Success) throw std::runtime_error("modal ROM: added-mass projection failed");
+    if (am.info() != Eigen::Success)
+      throw std::runtime_error("modal ROM: added-mass projection failed");
     const Eigen::MatrixXd& V = am.eigenvectors();
     blk.massEigen = am.eigenvalues().cwiseMax(0.0);  // added mass is positive semi-definite
     blk.stiffnessRotated = V.transpose() * lam.asDiagonal() * V;
@@ -128,7 +137,8 @@ DofPartition partitionDofs(const structure::StructureModel& model,
   double scale = 0.0;
   for (const SparseMatrix* mat : matrices)
     for (int k = 0; k < mat->outerSize(); ++k)
-      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) scale = std::max(scale, std::abs(it.value()));
+      for (SparseMatrix::InnerIterator it(*mat, k); it; ++it)
+        scale = std::max(scale, std::abs(it.value()));
   for (const SparseMatrix* mat : matrices)
     for (int k = 0; k < mat->outerSize(); ++k)
       for (SparseMatrix::InnerIterator it(*mat, k); it; ++it) {
@@ -140,7 +150,8 @@ DofPartition partitionDofs(const structure::StructureModel& model,
       }
   for (int j = 0; j < model.dofs(); ++j)
     if (isFree[static_cast<std::size_t>(j)])
-      p.dofsOf[static_cast<std::size_t>(find(p.parent, dofGroup(j % structure::kDofPerNode)))].push_back(j);
+      p.dofsOf[static_cast<std::size_t>(find(p.parent, dofGroup(j % structure::kDofPerNode)))]
+          .push_back(j);
   return p;
 }
 
@@ -167,10 +178,11 @@ ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : optio
   for (int g = 0; g < 4; ++g) {
     const std::vector<int>& idx = part.dofsOf[static_cast<std::size_t>(g)];
     if (idx.empty()) continue;
-    std::array<Eigen::MatrixXd, 4> blocks{denseBlock(K, idx), denseBlock(M, idx), denseBlock(A, idx),
-                                          denseBlock(G, idx)};
+    std::array<Eigen::MatrixXd, 4> blocks{denseBlock(K, idx), denseBlock(M, idx),
+                                          denseBlock(A, idx), denseBlock(G, idx)};
     if (reuseSolvedGroup(solvedBlocks, blocks, groupKind(g))) continue;
-    const bool mergedLateralTorsion = find(part.parent, 0) == find(part.parent, 3) && g == find(part.parent, 0);
+    const bool mergedLateralTorsion =
+        find(part.parent, 0) == find(part.parent, 3) && g == find(part.parent, 0);
     solvedBlocks.push_back(blocks);
     addDryBasisGroup(blocks, mergedLateralTorsion ? 0 : groupKind(g));
   }
@@ -182,8 +194,8 @@ bool ModalRom::reuseSolvedGroup(std::vector<std::array<Eigen::MatrixXd, 4>>& sol
                                 const std::array<Eigen::MatrixXd, 4>& blocks, int kind) {
   for (std::size_t h = 0; h < solvedBlocks.size(); ++h) {
     const auto& b = solvedBlocks[h];
-    if (b[0].rows() == blocks[0].rows() && b[0] == blocks[0] && b[1] == blocks[1] && b[2] == blocks[2] &&
-        b[3] == blocks[3] && groups_[h].kind == kind) {
+    if (b[0].rows() == blocks[0].rows() && b[0] == blocks[0] && b[1] == blocks[1] &&
+        b[2] == blocks[2] && b[3] == blocks[3] && groups_[h].kind == kind) {
       Group copy = groups_[h];
       copy.sameAs = static_cast<int>(h);
       basisSize_ += static_cast<int>(copy.dryEigen.size());
@@ -204,7 +216,8 @@ void ModalRom::addDryBasisGroup(const std::array<Eigen::MatrixXd, 4>& blocks, in
   const Eigen::MatrixXd& Gg = blocks[3];
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dry(Kg, Mg);
   if (dry.info() != Eigen::Success) throw std::runtime_error("modal ROM: dry eigenproblem failed");
-  const int r = std::min<int>(std::min(options_.basisModesPerGroup, kMaxBasisPerGroup), static_cast<int>(Kg.rows()));
+  const int r = std::min<int>(std::min(options_.basisModesPerGroup, kMaxBasisPerGroup),
+                              static_cast<int>(Kg.rows()));
   const Eigen::MatrixXd phi = dry.eigenvectors().leftCols(r);  // M-orthonormal
   Group grp;
   grp.kind = kind;
@@ -213,7 +226,8 @@ void ModalRom::addDryBasisGroup(const std::array<Eigen::MatrixXd, 4>& blocks, in
   grp.geometric = phi.transpose() * Gg * phi;
   grp.addedMass = 0.5 * (grp.addedMass + grp.addedMass.transpose()).eval();
   grp.geometric = 0.5 * (grp.geometric + grp.geometric.transpose()).eval();
-  grp.loadDependent = grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
+  grp.loadDependent =
+      grp.addedMass.cwiseAbs().maxCoeff() > 0 || grp.geometric.cwiseAbs().maxCoeff() > 0;
   grp.blocks = coupledBlocks(grp, options_.decoupleThreshold);
   grp.diagStiffness = grp.dryEigen;
   grp.diagAddedMass = grp.addedMass.diagonal();
@@ -221,9 +235,12 @@ void ModalRom::addDryBasisGroup(const std::array<Eigen::MatrixXd, 4>& blocks, in
   for (std::size_t h = 0; h < groups_.size(); ++h) {
     const Group& o = groups_[h];
     if (o.dryEigen.size() == grp.dryEigen.size() && o.kind == grp.kind &&
-        (o.dryEigen - grp.dryEigen).cwiseAbs().maxCoeff() <= 1e-12 * grp.dryEigen.cwiseAbs().maxCoeff() &&
-        (o.addedMass - grp.addedMass).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.addedMass.cwiseAbs().maxCoeff()) &&
-        (o.geometric - grp.geometric).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + grp.geometric.cwiseAbs().maxCoeff())) {
+        (o.dryEigen - grp.dryEigen).cwiseAbs().maxCoeff() <=
+            1e-12 * grp.dryEigen.cwiseAbs().maxCoeff() &&
+        (o.addedMass - grp.addedMass).cwiseAbs().maxCoeff() <=
+            1e-12 * (1.0 + grp.addedMass.cwiseAbs().maxCoeff()) &&
+        (o.geometric - grp.geometric).cwiseAbs().maxCoeff() <=
+            1e-12 * (1.0 + grp.geometric.cwiseAbs().maxCoeff())) {
       grp.sameAs = static_cast<int>(h);
       break;
     }
@@ -233,7 +250,8 @@ void ModalRom::addDryBasisGroup(const std::array<Eigen::MatrixXd, 4>& blocks, in
 }
 
 int ModalRom::unsortedEigenvalues(double rho, double tension, double* lambda, int* kind) const {
-  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBasisPerGroup, kMaxBasisPerGroup>;
+  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBasisPerGroup,
+                                    kMaxBasisPerGroup>;
   int n = 0;
   std::array<int, 4> start{};
   for (std::size_t g = 0; g < groups_.size(); ++g) {
@@ -249,7 +267,8 @@ int ModalRom::unsortedEigenvalues(double rho, double tension, double* lambda, in
       for (const Group::Block& blk : grp.blocks) {
         if (blk.modes.size() == 1) {
           const int i = blk.modes[0];
-          lambda[n + i] = (grp.diagStiffness(i) + tension * grp.diagGeometric(i)) / (1.0 + rho * grp.diagAddedMass(i));
+          lambda[n + i] = (grp.diagStiffness(i) + tension * grp.diagGeometric(i)) /
+                          (1.0 + rho * grp.diagAddedMass(i));
           continue;
         }
         // Fixed-capacity matrices: no heap allocation on the query path.
@@ -282,7 +301,8 @@ int ModalRom::eigenvalues(double rho, double tension, double* lambda, int* kind)
   return n;
 }
 
-int ModalRom::naturalModes(double rho, double tension, int count, NaturalMode* out, int capacity) const {
+int ModalRom::naturalModes(double rho, double tension, int count, NaturalMode* out,
+                           int capacity) const {
   constexpr int kMax = 256;
   double lambda[kMax];
   int kind[kMax];

@@ -8,8 +8,8 @@
 
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
-#include "annulus/rom/operating_point.hpp"
 #include "annulus/io/atomic_file.hpp"
+#include "annulus/rom/operating_point.hpp"
 #include "annulus/rom/sha256.hpp"
 #include "annulus/scenario/scenario_json.hpp"
 #include "json_reader.hpp"
@@ -43,7 +43,8 @@ json toJson(const ModelData& m) {
                      {"design", p.design}};
   if (!p.failedRuns.empty()) {
     json failed = json::array();
-    for (const auto& f : p.failedRuns) failed.push_back({{"scenario_hash", f.scenarioHash}, {"reason", f.reason}});
+    for (const auto& f : p.failedRuns)
+      failed.push_back({{"scenario_hash", f.scenarioHash}, {"reason", f.reason}});
     j["provenance"]["failed_runs"] = failed;
   }
   j["base_scenario"] = json::parse(scenarioToJsonText(m.baseScenario, false));
@@ -131,11 +132,14 @@ ModelData fromJson(const json& j, ProblemList& problems) {
     m.provenance.baseScenarioHash = r.string(*p, "provenance", "base_scenario_hash");
     m.provenance.design = r.string(*p, "provenance", "design");
     if (const json* h = r.member(*p, "provenance", "scenario_hashes")) {
-      if (!h->is_array()) problems.add("provenance.scenario_hashes", "must be an array of strings");
+      if (!h->is_array())
+        problems.add("provenance.scenario_hashes", "must be an array of strings");
       else
         for (const auto& x : *h)
-          if (x.is_string()) m.provenance.scenarioHashes.push_back(x.get<std::string>());
-          else problems.add("provenance.scenario_hashes", "must be an array of strings");
+          if (x.is_string())
+            m.provenance.scenarioHashes.push_back(x.get<std::string>());
+          else
+            problems.add("provenance.scenario_hashes", "must be an array of strings");
     }
     if (p->contains("failed_runs")) {  // optional: absent when every run finished
       const json& f = p->at("failed_runs");
@@ -147,9 +151,12 @@ ModelData fromJson(const json& j, ProblemList& problems) {
             ok = false;
             break;
           }
-          m.provenance.failedRuns.push_back({x["scenario_hash"].get<std::string>(), x["reason"].get<std::string>()});
+          m.provenance.failedRuns.push_back(
+              {x["scenario_hash"].get<std::string>(), x["reason"].get<std::string>()});
         }
-      if (!ok) problems.add("provenance.failed_runs", "must be an array of {scenario_hash, reason} strings");
+      if (!ok)
+        problems.add("provenance.failed_runs",
+                     "must be an array of {scenario_hash, reason} strings");
     }
   }
   if (const json* s = r.member(j, "", "base_scenario")) {
@@ -158,7 +165,8 @@ ModelData fromJson(const json& j, ProblemList& problems) {
     } catch (const InputError& e) {
       for (const auto& q : e.problems()) problems.add("base_scenario." + q.path, q.message);
     }
-    if (!m.baseScenario.fluid) problems.add("base_scenario.fluid", "missing (the ROM varies the fluid)");
+    if (!m.baseScenario.fluid)
+      problems.add("base_scenario.fluid", "missing (the ROM varies the fluid)");
   }
   const auto& fields = operatingPointFields();
   if (const json* env = r.member(j, "", "envelope")) {
@@ -201,9 +209,11 @@ ModelData fromJson(const json& j, ProblemList& problems) {
       } else {
         runs = in->size();
         for (std::size_t i = 0; i < in->size(); ++i) {
-          const auto row = r.numbers((*in)[i], "training.inputs[" + std::to_string(i) + "]", fields.size());
+          const auto row =
+              r.numbers((*in)[i], "training.inputs[" + std::to_string(i) + "]", fields.size());
           OperatingPoint op;
-          for (std::size_t k = 0; k < fields.size() && k < row.size(); ++k) op.*(fields[k].member) = row[k];
+          for (std::size_t k = 0; k < fields.size() && k < row.size(); ++k)
+            op.*(fields[k].member) = row[k];
           m.trainingInputs.push_back(op);
         }
       }
@@ -223,8 +233,9 @@ ModelData fromJson(const json& j, ProblemList& problems) {
         om.target = r.string(o, path, "target");
         if (om.target.empty()) om.target = kTargetResidual;
         if (om.target != kTargetResidual && om.target != kTargetResidualPerWork)
-          problems.add(path + ".target", "'" + om.target + "' is not supported (" + kTargetResidual + " or " +
-                                             kTargetResidualPerWork + ")");
+          problems.add(path + ".target", "'" + om.target + "' is not supported (" +
+                                             kTargetResidual + " or " + kTargetResidualPerWork +
+                                             ")");
         om.targetMean = r.number(o, path, "target_mean");
         om.targetScale = r.number(o, path, "target_scale");
         if (!(om.targetScale > 0)) problems.add(path + ".target_scale", "must be > 0");
@@ -237,7 +248,8 @@ ModelData fromJson(const json& j, ProblemList& problems) {
           om.hyper.lengthScales = Eigen::VectorXd::Ones(kFeatureCount);
           for (std::size_t k = 0; k < ls.size() && k < kFeatureCount; ++k) {
             om.hyper.lengthScales(static_cast<Eigen::Index>(k)) = ls[k];
-            if (!(ls[k] > 0)) problems.add(hp + ".length_scales[" + std::to_string(k) + "]", "must be > 0");
+            if (!(ls[k] > 0))
+              problems.add(hp + ".length_scales[" + std::to_string(k) + "]", "must be > 0");
           }
           om.hyper.signalVariance = r.number(*h, hp, "signal_variance");
           om.hyper.noiseVariance = r.number(*h, hp, "noise_variance");
@@ -245,9 +257,11 @@ ModelData fromJson(const json& j, ProblemList& problems) {
           if (!(om.hyper.noiseVariance > 0)) problems.add(hp + ".noise_variance", "must be > 0");
         }
         if (const json* a = r.member(o, path, "accuracy")) {
-          om.leaveOneOut = readMetrics(r, a->contains("leave_one_out") ? a->at("leave_one_out") : json(),
-                                       path + ".accuracy.leave_one_out");
-          om.kFold = readMetrics(r, a->contains("k_fold") ? a->at("k_fold") : json(), path + ".accuracy.k_fold");
+          om.leaveOneOut =
+              readMetrics(r, a->contains("leave_one_out") ? a->at("leave_one_out") : json(),
+                          path + ".accuracy.leave_one_out");
+          om.kFold = readMetrics(r, a->contains("k_fold") ? a->at("k_fold") : json(),
+                                 path + ".accuracy.k_fold");
           om.folds = static_cast<int>(r.number(*a, path + ".accuracy", "folds"));
         }
         om.observed = r.numbers(o, path, "observed", runs);
@@ -257,8 +271,10 @@ ModelData fromJson(const json& j, ProblemList& problems) {
   }
   if (const json* res = r.member(j, "", "resonance")) {
     const double blades = r.number(*res, "resonance", "bit_blade_count");
-    if (!(blades >= 1 && blades <= 20)) problems.add("resonance.bit_blade_count", "must be 1..20");
-    else m.resonance.bitBladeCount = static_cast<int>(blades);
+    if (!(blades >= 1 && blades <= 20))
+      problems.add("resonance.bit_blade_count", "must be 1..20");
+    else
+      m.resonance.bitBladeCount = static_cast<int>(blades);
     m.resonance.separation = r.number(*res, "resonance", "separation");
     if (!(m.resonance.separation > 0 && m.resonance.separation < 1))
       problems.add("resonance.separation", "must be in (0, 1)");
@@ -269,17 +285,23 @@ ModelData fromJson(const json& j, ProblemList& problems) {
       if (!(range[0] < range[1])) problems.add("resonance.rpm_range", "must be increasing");
     }
     const double modes = r.number(*res, "resonance", "modes");
-    if (!(modes >= 1 && modes <= 64)) problems.add("resonance.modes", "must be 1..64");
-    else m.modeCount = static_cast<int>(modes);
+    if (!(modes >= 1 && modes <= 64))
+      problems.add("resonance.modes", "must be 1..64");
+    else
+      m.modeCount = static_cast<int>(modes);
   }
   if (const json* mr = r.member(j, "", "modal_rom")) {
     const double el = r.number(*mr, "modal_rom", "elements");
-    if (!(el >= 4 && el <= 2000)) problems.add("modal_rom.elements", "must be 4..2000");
-    else m.modal.elements = static_cast<int>(el);
+    if (!(el >= 4 && el <= 2000))
+      problems.add("modal_rom.elements", "must be 4..2000");
+    else
+      m.modal.elements = static_cast<int>(el);
     const double b = r.number(*mr, "modal_rom", "basis_modes_per_group");
     if (!(b >= 1 && b <= kMaxBasisPerGroup))
-      problems.add("modal_rom.basis_modes_per_group", "must be 1.." + std::to_string(kMaxBasisPerGroup));
-    else m.modal.basisModesPerGroup = static_cast<int>(b);
+      problems.add("modal_rom.basis_modes_per_group",
+                   "must be 1.." + std::to_string(kMaxBasisPerGroup));
+    else
+      m.modal.basisModesPerGroup = static_cast<int>(b);
   }
   m.wideningPerRange = r.number(j, "", "envelope_widening_per_range");
   if (!(m.wideningPerRange >= 0)) problems.add("envelope_widening_per_range", "must be >= 0");
@@ -308,10 +330,12 @@ Model::Model(ModelData data, std::string sourcePath)
   if (data_.outputs.size() != kOutputCount)
     problems.add("outputs", "expected " + std::to_string(kOutputCount) + " outputs");
   if (data_.envelope.size() != operatingPointFields().size())
-    problems.add("envelope", "expected " + std::to_string(operatingPointFields().size()) + " ranges");
+    problems.add("envelope",
+                 "expected " + std::to_string(operatingPointFields().size()) + " ranges");
   for (std::size_t k = 0; k < data_.outputs.size(); ++k)
     if (data_.outputs[k].observed.size() != n)
-      problems.add("outputs[" + std::to_string(k) + "].observed", "size differs from the training runs");
+      problems.add("outputs[" + std::to_string(k) + "].observed",
+                   "size differs from the training runs");
   problems.throwIfAny();
   baseForPredict_ = data_.baseScenario;
   baseForPredict_.appliedDefaults.clear();
@@ -339,7 +363,8 @@ Model::Model(ModelData data, std::string sourcePath)
     Eigen::VectorXd t(static_cast<Eigen::Index>(n));
     for (std::size_t i = 0; i < n; ++i) {
       const double w = o.workScale(workScales[i], k);
-      t(static_cast<Eigen::Index>(i)) = ((o.observed[i] - baselines[i][k]) / w - o.targetMean) / o.targetScale;
+      t(static_cast<Eigen::Index>(i)) =
+          ((o.observed[i] - baselines[i][k]) / w - o.targetMean) / o.targetScale;
     }
     try {
       gps_[k] = GaussianProcess(X, t, o.hyper);
@@ -412,7 +437,8 @@ std::shared_ptr<const Model> Model::loadText(const std::string& text, const std:
     const std::string stored = j["checksum"]["value"].get<std::string>();
     if (stored != expected)
       problems.add("checksum.value", "mismatch: the file's content hashes to " + expected +
-                                         " but it records " + stored + " (file altered or truncated)");
+                                         " but it records " + stored +
+                                         " (file altered or truncated)");
   }
   ModelData data = fromJson(j, problems);
   if (!problems.empty()) {
@@ -451,7 +477,8 @@ FeatureVector Model::normalisedFeatures(const OperatingPoint& p) const {
   const Scenario s = applyOperatingPoint(baseForPredict_, p);
   const DerivedQuantities d = derive(s);
   FeatureVector f = dimensionlessGroups(s, d);
-  for (int k = 0; k < kFeatureCount; ++k) f[k] = (f[k] - data_.featureMean[k]) / data_.featureScale[k];
+  for (int k = 0; k < kFeatureCount; ++k)
+    f[k] = (f[k] - data_.featureMean[k]) / data_.featureScale[k];
   return f;
 }
 
@@ -463,7 +490,8 @@ Prediction Model::predictWith(const OperatingPoint& p, bool fine) const {
   const Scenario s = applyOperatingPoint(baseForPredict_, p);
   const DerivedQuantities d = derive(s);
   FeatureVector z = dimensionlessGroups(s, d);
-  for (int k = 0; k < kFeatureCount; ++k) z[k] = (z[k] - data_.featureMean[k]) / data_.featureScale[k];
+  for (int k = 0; k < kFeatureCount; ++k)
+    z[k] = (z[k] - data_.featureMean[k]) / data_.featureScale[k];
   const OutputVector base = softStringBaseline(s, d), work = outputWorkScale(s, d);
 
   Prediction out;
@@ -481,7 +509,8 @@ Prediction Model::predictWith(const OperatingPoint& p, bool fine) const {
     worstExcess = std::max(worstExcess, excess);
     out.outOfEnvelope.push_back(std::string(fields[i].key) + " = " + formatNumber(v) + " is " +
                                 (v < e.lo ? "below" : "above") + " the calibrated range [" +
-                                formatNumber(e.lo) + ", " + formatNumber(e.hi) + "] " + fields[i].unit);
+                                formatNumber(e.lo) + ", " + formatNumber(e.hi) + "] " +
+                                fields[i].unit);
   }
   out.inEnvelope = out.outOfEnvelope.empty();
   const double widen = 1.0 + data_.wideningPerRange * worstExcess;

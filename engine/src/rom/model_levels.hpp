@@ -1,6 +1,6 @@
 #pragma once
-// The `levels` and top-level `accuracy` keys of a two-level model artifact (docs/interfaces.md "Model
-// artifact, multi-fidelity"), written and read beside model.cpp's single-level keys.
+// The `levels` and top-level `accuracy` keys of a two-level model artifact (docs/interfaces.md
+// "Model artifact, multi-fidelity"), written and read beside model.cpp's single-level keys.
 #include <nlohmann/json.hpp>
 
 #include "annulus/core/error.hpp"

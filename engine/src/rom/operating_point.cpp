@@ -96,7 +96,8 @@ OperatingPoint operatingPointOf(const Scenario& s) {
 
 Scenario applyOperatingPoint(const Scenario& base, const OperatingPoint& p) {
   if (!base.fluid)
-    throw InputError("fluid", "the model's base scenario needs a fluid block (the ROM varies the fluid)");
+    throw InputError("fluid",
+                     "the model's base scenario needs a fluid block (the ROM varies the fluid)");
   Scenario s = base;
   s.operation.rotarySpeed_rpm = p.rotarySpeed_rpm;
   s.operation.feedForce_N = p.feedForce_N;

@@ -64,8 +64,9 @@ ResonanceRisk resonanceRisk(double rpm, const NaturalMode* modes, int modeCount,
     }
   r.margin = std::isfinite(best) ? best : 1.0;  // nothing excited (0 rpm): nearestMode stays 0
   r.score = std::isfinite(best) ? std::max(0.0, 1.0 - best / (2.0 * s.separation)) : 0.0;
-  r.level = best < 0.5 * s.separation ? RiskLevel::High
-                                      : (best < s.separation ? RiskLevel::Moderate : RiskLevel::Low);
+  r.level = best < 0.5 * s.separation
+                ? RiskLevel::High
+                : (best < s.separation ? RiskLevel::Moderate : RiskLevel::Low);
   r.safeRpmWindows = safeRpmWindows(modes, modeCount, s);
   return r;
 }

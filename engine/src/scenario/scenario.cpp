@@ -9,18 +9,22 @@
 #include <sstream>
 
 #include "annulus/scenario/scenario_json.hpp"
-#include "core/yaml_reader.hpp"
 #include "annulus/units/units.hpp"
+#include "core/yaml_reader.hpp"
 
 namespace annulus {
 
 const char* toString(LateralSupport v) { return v == LateralSupport::Centred ? "centred" : "free"; }
 const char* toString(RheologyModel v) {
   switch (v) {
-    case RheologyModel::Newtonian: return "newtonian";
-    case RheologyModel::PowerLaw: return "power_law";
-    case RheologyModel::Bingham: return "bingham";
-    case RheologyModel::HerschelBulkley: return "herschel_bulkley";
+    case RheologyModel::Newtonian:
+      return "newtonian";
+    case RheologyModel::PowerLaw:
+      return "power_law";
+    case RheologyModel::Bingham:
+      return "bingham";
+    case RheologyModel::HerschelBulkley:
+      return "herschel_bulkley";
   }
   return "?";
 }
@@ -42,8 +46,8 @@ void readMaterial(MapReader& r, ElasticMaterial& m, std::optional<double> defaul
 }
 
 void readRheology(MapReader& rh, RheologySpec& r) {
-  const int model = rh.choice("model", {"newtonian", "power_law", "bingham", "herschel_bulkley"},
-                               std::nullopt);
+  const int model =
+      rh.choice("model", {"newtonian", "power_law", "bingham", "herschel_bulkley"}, std::nullopt);
   switch (model) {
     case 0:
       r.model = RheologyModel::Newtonian;
@@ -52,17 +56,20 @@ void readRheology(MapReader& rh, RheologySpec& r) {
       break;
     case 1:
       r.model = RheologyModel::PowerLaw;
-      r.consistencyIndex_Pa_sn = rh.number("consistency_index_Pa_sn", 0.0, 100.0, "Pa.s^n", std::nullopt, true);
+      r.consistencyIndex_Pa_sn =
+          rh.number("consistency_index_Pa_sn", 0.0, 100.0, "Pa.s^n", std::nullopt, true);
       r.flowBehaviourIndex = rh.number("flow_behaviour_index", 0.0, 2.0, "", std::nullopt, true);
       break;
     case 2:
       r.model = RheologyModel::Bingham;
-      r.plasticViscosity_Pa_s = rh.number("plastic_viscosity_Pa_s", 0.0, 10.0, "Pa.s", std::nullopt, true);
+      r.plasticViscosity_Pa_s =
+          rh.number("plastic_viscosity_Pa_s", 0.0, 10.0, "Pa.s", std::nullopt, true);
       r.yieldStress_Pa = rh.number("yield_stress_Pa", 0.0, 1000.0, "Pa", std::nullopt);
       break;
     case 3:
       r.model = RheologyModel::HerschelBulkley;
-      r.consistencyIndex_Pa_sn = rh.number("consistency_index_Pa_sn", 0.0, 100.0, "Pa.s^n", std::nullopt, true);
+      r.consistencyIndex_Pa_sn =
+          rh.number("consistency_index_Pa_sn", 0.0, 100.0, "Pa.s^n", std::nullopt, true);
       r.flowBehaviourIndex = rh.number("flow_behaviour_index", 0.0, 2.0, "", std::nullopt, true);
       r.yieldStress_Pa = rh.number("yield_stress_Pa", 0.0, 1000.0, "Pa", std::nullopt);
       break;
@@ -132,7 +139,8 @@ void readContact(MapReader& top, Scenario& s) {
     s.contact.dampingCoefficient_Ns_m3 =
         c->number("damping_coefficient_N_s_m3", 0.0, 1e20, "N.s/m3", 1.0e13);
     s.contact.dampingExponentVelocity = c->number("damping_exponent_velocity", 0.0, 3.0, "", 1.0);
-    s.contact.dampingExponentIndentation = c->number("damping_exponent_indentation", 0.0, 3.0, "", 2.0);
+    s.contact.dampingExponentIndentation =
+        c->number("damping_exponent_indentation", 0.0, 3.0, "", 2.0);
     s.contact.slipRegularisation_m_s =
         c->number("slip_regularisation_m_s", 0.0, 10.0, "m/s", 0.01, true);
     c->finish();
@@ -161,7 +169,8 @@ void readSimulation(MapReader& top, Scenario& s) {
     const double endT = std::isfinite(m.endTime_s) ? m.endTime_s : 0.0;
     m.averagingStart_s = sim->number("averaging_start_s", 0.0, 1e6, "s", 0.5 * endT);
     const int integ = sim->choice("integrator", {"generalized_alpha", "explicit"}, 0);
-    m.integrator = integ == 1 ? Integrator::ExplicitCentralDifference : Integrator::GeneralizedAlpha;
+    m.integrator =
+        integ == 1 ? Integrator::ExplicitCentralDifference : Integrator::GeneralizedAlpha;
     const int ls = sim->choice("linear_solver", {"recursive", "sparse"}, 0);
     m.linearSolver = ls == 1 ? LinearSolverPath::Sparse : LinearSolverPath::Recursive;
     m.rhoInfinity = sim->number("rho_infinity", 0.0, 1.0, "", 0.8);
@@ -182,25 +191,23 @@ void readModal(MapReader& top, Scenario& s) {
 // Cross-field checks, once every field has been read without a problem.
 void checkAcrossFields(const Scenario& s, ProblemList& problems) {
   if (!(s.string.outerDiameter_m < s.well.holeDiameter_m))
-    problems.add("string.outer_diameter_m",
-                 "value " + formatNumber(s.string.outerDiameter_m) +
-                     " must be smaller than well.hole_diameter_m = " +
-                     formatNumber(s.well.holeDiameter_m) + " m");
+    problems.add("string.outer_diameter_m", "value " + formatNumber(s.string.outerDiameter_m) +
+                                                " must be smaller than well.hole_diameter_m = " +
+                                                formatNumber(s.well.holeDiameter_m) + " m");
   if (!(s.string.innerDiameter_m < s.string.outerDiameter_m))
-    problems.add("string.inner_diameter_m",
-                 "value " + formatNumber(s.string.innerDiameter_m) +
-                     " must be smaller than string.outer_diameter_m = " +
-                     formatNumber(s.string.outerDiameter_m) + " m");
+    problems.add("string.inner_diameter_m", "value " + formatNumber(s.string.innerDiameter_m) +
+                                                " must be smaller than string.outer_diameter_m = " +
+                                                formatNumber(s.string.outerDiameter_m) + " m");
   if (s.simulation.outputInterval_s > s.simulation.endTime_s)
-    problems.add("simulation.output_interval_s",
-                 "value " + formatNumber(s.simulation.outputInterval_s) +
-                     " must not exceed simulation.end_time_s = " +
-                     formatNumber(s.simulation.endTime_s) + " s");
+    problems.add("simulation.output_interval_s", "value " +
+                                                     formatNumber(s.simulation.outputInterval_s) +
+                                                     " must not exceed simulation.end_time_s = " +
+                                                     formatNumber(s.simulation.endTime_s) + " s");
   if (s.simulation.averagingStart_s >= s.simulation.endTime_s)
-    problems.add("simulation.averaging_start_s",
-                 "value " + formatNumber(s.simulation.averagingStart_s) +
-                     " must be before simulation.end_time_s = " +
-                     formatNumber(s.simulation.endTime_s) + " s");
+    problems.add("simulation.averaging_start_s", "value " +
+                                                     formatNumber(s.simulation.averagingStart_s) +
+                                                     " must be before simulation.end_time_s = " +
+                                                     formatNumber(s.simulation.endTime_s) + " s");
   if (s.fluid) {
     const double clearance = 0.5 * (s.well.holeDiameter_m - s.string.outerDiameter_m);
     if (s.fluid->particleSpacing_m > 0.5 * clearance)

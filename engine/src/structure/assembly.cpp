@@ -39,8 +39,7 @@ SparseMatrix nodalDiagonal(const StructureModel& m, const std::function<Vector6(
 }
 }  // namespace
 
-StructuralMatrices assembleStructuralMatrices(const StructureModel& m,
-                                              double supportStiffness_N_m2,
+StructuralMatrices assembleStructuralMatrices(const StructureModel& m, double supportStiffness_N_m2,
                                               double supportAngle_deg) {
   StructuralMatrices s;
   s.dryMass_kg = assembleSparse(m, [](const BeamSection& e) { return elementMass(e, false); });
@@ -60,7 +59,8 @@ StructuralMatrices assembleStructuralMatrices(const StructureModel& m,
   s.geometricStiffness_N_m = assembleSparse(
       m, [](const BeamSection& e) { return elementGeometricStiffness(e, e.axialForce_N); });
   const double a = supportAngle_deg * kPi / 180.0;
-  const double kyy = a > 0 ? supportStiffness_N_m2 * (a + std::sin(a)) / (2 * a) : supportStiffness_N_m2;
+  const double kyy =
+      a > 0 ? supportStiffness_N_m2 * (a + std::sin(a)) / (2 * a) : supportStiffness_N_m2;
   const double kxx = a > 0 ? supportStiffness_N_m2 * (a - std::sin(a)) / (2 * a) : 0.0;
   s.supportStiffness_N_m = nodalDiagonal(m, [&](int i) {
     Vector6 d = Vector6::Zero();
@@ -79,7 +79,8 @@ SparseMatrix assembleGeometricStiffnessPerUnitTension(const StructureModel& m) {
 std::vector<int> constrainedDofs(const StructureModel& m) {
   std::vector<int> out;
   for (const DofConstraint& c : m.constraints) {
-    if (c.kind == DofConstraint::Kind::PrescribedSpin && m.drive.mode == DriveMode::PrescribedTorque)
+    if (c.kind == DofConstraint::Kind::PrescribedSpin &&
+        m.drive.mode == DriveMode::PrescribedTorque)
       continue;
     out.push_back(6 * c.node + c.dof);
   }

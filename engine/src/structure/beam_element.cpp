@@ -25,9 +25,9 @@ Matrix12 elementStiffness(const BeamSection& e) {
   const double l = e.length_m;
   const double k = e.bendingStiffness_Nm2 / (l * l * l);
   Matrix4 b;
-  b << 12, 6 * l, -12, 6 * l,        //
+  b << 12, 6 * l, -12, 6 * l,               //
       6 * l, 4 * l * l, -6 * l, 2 * l * l,  //
-      -12, -6 * l, 12, -6 * l,       //
+      -12, -6 * l, 12, -6 * l,              //
       6 * l, 2 * l * l, -6 * l, 4 * l * l;
   b *= k;
   Matrix12 out = Matrix12::Zero();
@@ -41,9 +41,9 @@ Matrix12 elementStiffness(const BeamSection& e) {
 namespace {
 Matrix4 hermiteMass(double massPerLength_kg_m, double l) {
   Matrix4 b;
-  b << 156, 22 * l, 54, -13 * l,          //
+  b << 156, 22 * l, 54, -13 * l,              //
       22 * l, 4 * l * l, 13 * l, -3 * l * l,  //
-      54, 13 * l, 156, -22 * l,           //
+      54, 13 * l, 156, -22 * l,               //
       -13 * l, -3 * l * l, -22 * l, 4 * l * l;
   return b * (massPerLength_kg_m * l / 420.0);
 }
@@ -51,7 +51,8 @@ Matrix4 hermiteMass(double massPerLength_kg_m, double l) {
 
 Matrix12 elementMass(const BeamSection& e, bool includeAddedMass) {
   const double l = e.length_m;
-  const double mLat = e.massPerLength_kg_m + (includeAddedMass ? e.lateralAddedMassPerLength_kg_m : 0.0);
+  const double mLat =
+      e.massPerLength_kg_m + (includeAddedMass ? e.lateralAddedMassPerLength_kg_m : 0.0);
   const Matrix4 b = hermiteMass(mLat, l);
   Matrix12 out = Matrix12::Zero();
   addBending(out, b, kX, kSlopeX);
@@ -74,9 +75,9 @@ Matrix12 elementAddedMass(const BeamSection& e) {
 Matrix12 elementGeometricStiffness(const BeamSection& e, double axialForce_N) {
   const double l = e.length_m;
   Matrix4 b;
-  b << 36, 3 * l, -36, 3 * l,         //
+  b << 36, 3 * l, -36, 3 * l,            //
       3 * l, 4 * l * l, -3 * l, -l * l,  //
-      -36, -3 * l, 36, -3 * l,        //
+      -36, -3 * l, 36, -3 * l,           //
       3 * l, -l * l, -3 * l, 4 * l * l;
   b *= axialForce_N / (30.0 * l);
   Matrix12 out = Matrix12::Zero();

@@ -128,7 +128,8 @@ Eigen::VectorXd BlockThomasSolver::solve(const Eigen::VectorXd& b) const {
     g.segment<6>(6 * i).noalias() = pivotInverse_[i] * r;
   }
   // Backward from the bit: x_i = g_i - C_i x_{i+1}.
-  for (int i = n - 2; i >= 0; --i) g.segment<6>(6 * i).noalias() -= c_[i] * g.segment<6>(6 * (i + 1));
+  for (int i = n - 2; i >= 0; --i)
+    g.segment<6>(6 * i).noalias() -= c_[i] * g.segment<6>(6 * (i + 1));
   return g;
 }
 

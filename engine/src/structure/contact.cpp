@@ -21,7 +21,8 @@ Vector6 contactForce(const ContactLaw& law, const Vector6& q, const Vector6& v,
   double fn = law.hertzStiffness_N_m1_5 * delta * std::sqrt(delta);
   if (law.damping_N_s_m3 != 0.0) {
     const double m1 = law.dampingExponentVelocity, m2 = law.dampingExponentIndentation;
-    const double rateTerm = m1 == 1.0 ? deltaRate : deltaRate * std::pow(std::abs(deltaRate), m1 - 1.0);
+    const double rateTerm =
+        m1 == 1.0 ? deltaRate : deltaRate * std::pow(std::abs(deltaRate), m1 - 1.0);
     const double indentTerm = m2 == 2.0 ? delta * delta : std::pow(delta, m2);
     fn += law.damping_N_s_m3 * rateTerm * indentTerm;
   }
@@ -31,7 +32,8 @@ Vector6 contactForce(const ContactLaw& law, const Vector6& q, const Vector6& v,
   const double slipT = v(kX) * tx + v(kY) * ty + v(kPhi) * law.outerRadius_m;
   const double slipZ = v(kZ);
   const double eps = law.slipRegularisation_m_s;
-  const double scale = law.frictionCoefficient * fn / std::sqrt(slipT * slipT + slipZ * slipZ + eps * eps);
+  const double scale =
+      law.frictionCoefficient * fn / std::sqrt(slipT * slipT + slipZ * slipZ + eps * eps);
   const double ft = -scale * slipT, fz = -scale * slipZ;
   f(kX) = -fn * nx + ft * tx;
   f(kY) = -fn * ny + ft * ty;

@@ -1,12 +1,12 @@
 #include "annulus/structure/modal.hpp"
 
+#include <Spectra/MatOp/SparseSymMatProd.h>
+#include <Spectra/SymGEigsShiftSolver.h>
+
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <Eigen/SparseCholesky>
-#include <Spectra/MatOp/SparseSymMatProd.h>
-#include <Spectra/SymGEigsShiftSolver.h>
 
 #include "annulus/structure/assembly.hpp"
 
@@ -14,9 +14,12 @@ namespace annulus::structure {
 
 const char* toString(ModeKind k) {
   switch (k) {
-    case ModeKind::Lateral: return "lateral";
-    case ModeKind::Torsional: return "torsional";
-    case ModeKind::Axial: return "axial";
+    case ModeKind::Lateral:
+      return "lateral";
+    case ModeKind::Torsional:
+      return "torsional";
+    case ModeKind::Axial:
+      return "axial";
   }
   return "lateral";
 }
@@ -33,7 +36,8 @@ class ShiftInvertLdlt {
   Eigen::Index cols() const { return a_.cols(); }
   void set_shift(double sigma) {
     ldlt_.compute(SparseMatrix(a_ - sigma * b_));
-    if (ldlt_.info() != Eigen::Success) throw std::runtime_error("modal: LDL^T of K - sigma M failed");
+    if (ldlt_.info() != Eigen::Success)
+      throw std::runtime_error("modal: LDL^T of K - sigma M failed");
   }
   void perform_op(const double* xIn, double* yOut) const {
     Eigen::Map<const Eigen::VectorXd> x(xIn, a_.rows());
@@ -110,21 +114,26 @@ std::vector<Mode> computeModes(const StructureModel& m, const ModalOptions& o) {
       md.shape(j) = x(f);
       const int dof = j % 6;
       const double part = x(f) * mxn(f);
-      if (dof == kZ) e[2] += part;
-      else if (dof == kPhi) e[1] += part;
-      else e[0] += part;
+      if (dof == kZ)
+        e[2] += part;
+      else if (dof == kPhi)
+        e[1] += part;
+      else
+        e[0] += part;
     }
     const double total = std::max(e[0] + e[1] + e[2], 1e-300);
     md.lateralFraction = e[0] / total;
     md.torsionalFraction = e[1] / total;
     md.axialFraction = e[2] / total;
-    md.kind = md.lateralFraction >= std::max(md.torsionalFraction, md.axialFraction)
-                  ? ModeKind::Lateral
-                  : (md.torsionalFraction >= md.axialFraction ? ModeKind::Torsional : ModeKind::Axial);
+    md.kind =
+        md.lateralFraction >= std::max(md.torsionalFraction, md.axialFraction)
+            ? ModeKind::Lateral
+            : (md.torsionalFraction >= md.axialFraction ? ModeKind::Torsional : ModeKind::Axial);
     modes.push_back(std::move(md));
   }
-  std::sort(modes.begin(), modes.end(),
-            [](const Mode& a, const Mode& b) { return a.eigenvalue_rad2_s2 < b.eigenvalue_rad2_s2; });
+  std::sort(modes.begin(), modes.end(), [](const Mode& a, const Mode& b) {
+    return a.eigenvalue_rad2_s2 < b.eigenvalue_rad2_s2;
+  });
   return modes;
 }
 

@@ -19,7 +19,8 @@ double StructureModel::nodeTributaryLength_m(int node) const {
 
 double lateralDampingRateFor(double zeta, double length_m, double bendingStiffness_Nm2,
                              double massPerLength_kg_m) {
-  // c/m = 2 zeta omega_1 with omega_1 = (pi/L)^2 sqrt(EI/m), pinned-pinned (docs/physics.md sec. 7).
+  // c/m = 2 zeta omega_1 with omega_1 = (pi/L)^2 sqrt(EI/m), pinned-pinned (docs/physics.md sec.
+  // 7).
   const double omega1 =
       kPi * kPi / (length_m * length_m) * std::sqrt(bendingStiffness_Nm2 / massPerLength_kg_m);
   return 2.0 * zeta * omega1;
@@ -58,9 +59,9 @@ BeamSection pipeSection(const Scenario& s, const DerivedQuantities& d) {
   b.axialStiffness_N = sec.axialStiffness_N;
   b.massPerLength_kg_m = sec.steelMassPerLength_kg_m;
   b.polarInertiaPerLength_kg_m = sec.polarInertiaPerLength_kg_m;
-  // Effective tension (docs/physics.md sec. 7, docs/design.md modal): the feed force compresses the string;
-  // internal (pump) pressure lowers the effective tension by p_i A_i; annular gauge pressure
-  // is taken as zero (returns at atmospheric pressure).
+  // Effective tension (docs/physics.md sec. 7, docs/design.md modal): the feed force compresses the
+  // string; internal (pump) pressure lowers the effective tension by p_i A_i; annular gauge
+  // pressure is taken as zero (returns at atmospheric pressure).
   double effectiveTension_N = -s.operation.feedForce_N;
   if (d.fluid) {
     b.lateralAddedMassPerLength_kg_m =
@@ -105,9 +106,9 @@ StructureModel StructureModel::fromScenario(const Scenario& s, const DerivedQuan
   m.bit.frictionCoefficient = s.contact.bitFrictionCoefficient;
   m.bit.faceRadius_m = sec.holeRadius_m;
 
-  m.lateralDampingRate_1_s = lateralDampingRateFor(
-      0.05, s.string.length_m, sec.bendingStiffness_Nm2,
-      sec.steelMassPerLength_kg_m + b.lateralAddedMassPerLength_kg_m);
+  m.lateralDampingRate_1_s =
+      lateralDampingRateFor(0.05, s.string.length_m, sec.bendingStiffness_Nm2,
+                            sec.steelMassPerLength_kg_m + b.lateralAddedMassPerLength_kg_m);
 
   using K = DofConstraint::Kind;
   m.constraints.push_back({0, kPhi, K::PrescribedSpin, 0.0});

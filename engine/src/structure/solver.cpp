@@ -15,7 +15,9 @@ SolverOptions SolverOptions::fromScenario(const Scenario& s) {
 }
 
 StructureSolver::StructureSolver(StructureModel model, SolverOptions options)
-    : model_(std::move(model)), options_(options), alpha_(GeneralizedAlpha::fromRhoInfinity(options.rhoInfinity)) {
+    : model_(std::move(model)),
+      options_(options),
+      alpha_(GeneralizedAlpha::fromRhoInfinity(options.rhoInfinity)) {
   const int n = model_.nodes;
   if (n < 1 || static_cast<int>(model_.elements.size()) != n - 1)
     throw std::invalid_argument("StructureSolver: model needs nodes >= 1 and nodes - 1 elements");
@@ -87,7 +89,8 @@ Vector6 StructureSolver::nodalForce(int node, const Vector6& q, const Vector6& v
     f(kSlopeX) -= h * v(kSlopeY);
     f(kSlopeY) += h * v(kSlopeX);
   }
-  if (node == model_.bitNode() && model_.bit.frictionCoefficient > 0 && model_.bit.weightOnBit_N > 0) {
+  if (node == model_.bitNode() && model_.bit.frictionCoefficient > 0 &&
+      model_.bit.weightOnBit_N > 0) {
     // Bit-rock friction: uniform pressure on a flat face, T = 2/3 mu W R, regularised in spin.
     const double tBit = 2.0 / 3.0 * model_.bit.frictionCoefficient * model_.bit.weightOnBit_N *
                         model_.bit.faceRadius_m;
@@ -190,7 +193,8 @@ void StructureSolver::factorTangent(const BlockTridiagonal& a) {
 }
 
 Eigen::VectorXd StructureSolver::solveFactored(const Eigen::VectorXd& b) const {
-  return options_.linearSolver == LinearSolverPath::Recursive ? thomas_.solve(b) : sparse_->solve(b);
+  return options_.linearSolver == LinearSolverPath::Recursive ? thomas_.solve(b)
+                                                              : sparse_->solve(b);
 }
 
 Eigen::VectorXd StructureSolver::solveLinear(const BlockTridiagonal& a, const Eigen::VectorXd& b) {
@@ -229,9 +233,11 @@ void StructureSolver::buildTangent(const std::vector<NodalTangent>& tan, double 
                                    BlockTridiagonal& s) const {
   const double am = alpha_.am, af = alpha_.af, gamma = alpha_.gamma, beta = alpha_.beta;
   const double cm = (1 - am) / (beta * h * h), ck = 1 - af, cc = (1 - af) * gamma / (beta * h);
-  // S = (1-am)/(b h^2) M + (1-af) (K_T + g/(b h) C_T): block-tridiagonal, nodal parts on the diagonal.
+  // S = (1-am)/(b h^2) M + (1-af) (K_T + g/(b h) C_T): block-tridiagonal, nodal parts on the
+  // diagonal.
   for (int i = 0; i < model_.nodes; ++i) {
-    s.diag[i] = cm * massBlocks_.diag[i] + ck * (stiffnessBlocks_.diag[i] + tan[i].dq) + cc * tan[i].dv;
+    s.diag[i] =
+        cm * massBlocks_.diag[i] + ck * (stiffnessBlocks_.diag[i] + tan[i].dq) + cc * tan[i].dv;
     for (int k = 0; k < 2; ++k) s.diag[i](k, k) += cc * lateralDamping_(6 * i + k);
     if (i + 1 < model_.nodes) {
       s.upper[i] = cm * massBlocks_.upper[i] + ck * stiffnessBlocks_.upper[i];
@@ -316,7 +322,7 @@ void StructureSolver::stepExplicit(double h) {
   const Eigen::VectorXd rhs = externalForce(s_.t_s) - internalForce(s_.q, vEstimate, nullptr);
   for (int j = 0; j < model_.dofs(); ++j)
     s_.a(j) = isFixed_[j] ? prescribedAcceleration(j, s_.t_s)
-                        : (lumpedMass_(j) > 0 ? rhs(j) / lumpedMass_(j) : 0.0);
+                          : (lumpedMass_(j) > 0 ? rhs(j) / lumpedMass_(j) : 0.0);
   const Eigen::VectorXd qOld = s_.q;
   s_.v += h * s_.a;
   s_.q += h * s_.v;
@@ -328,9 +334,11 @@ void StructureSolver::stepExplicit(double h) {
 // ---------------------------------------------------------------------------------------------
 
 double StructureSolver::defaultTimeStep_s() const {
-  if (options_.integrator == Integrator::ExplicitCentralDifference) return stableExplicitTimeStep_s();
+  if (options_.integrator == Integrator::ExplicitCentralDifference)
+    return stableExplicitTimeStep_s();
   // Resolve the period of a node resting on the wall under its own weight: k_c = 1.5 K sqrt(d)
-  // at the static indentation d = (w l / K)^(2/3), ten steps per period (Hertz, docs/physics.md sec. 3).
+  // at the static indentation d = (w l / K)^(2/3), ten steps per period (Hertz, docs/physics.md
+  // sec. 3).
   double h = 1e-3;
   const ContactLaw& c = model_.contact;
   if (c.enabled && c.hertzStiffness_N_m1_5 > 0 && model_.lateralWeight_N_m > 0) {
@@ -383,18 +391,23 @@ double StructureSolver::stableExplicitTimeStep_s() const {
   // speed, the bit-rock torque as T_bit / eps_omega on the bit spin.
   double hDamp = 1e300;
   auto limit = [&](int dof, double c) {
-    if (c > 0 && !isFixed_[dof] && lumpedMass_(dof) > 0) hDamp = std::min(hDamp, 2.0 * lumpedMass_(dof) / c);
+    if (c > 0 && !isFixed_[dof] && lumpedMass_(dof) > 0)
+      hDamp = std::min(hDamp, 2.0 * lumpedMass_(dof) / c);
   };
   for (int i = 0; i < model_.nodes; ++i) {
-    const double fn = c.enabled ? 4.0 * std::max(model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i), 0.0) : 0.0;
-    const double cw = c.slipRegularisation_m_s > 0 ? c.frictionCoefficient * fn / c.slipRegularisation_m_s : 0.0;
+    const double fn =
+        c.enabled ? 4.0 * std::max(model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i), 0.0)
+                  : 0.0;
+    const double cw =
+        c.slipRegularisation_m_s > 0 ? c.frictionCoefficient * fn / c.slipRegularisation_m_s : 0.0;
     for (int k : {int(kX), int(kY), int(kZ)}) limit(6 * i + k, cw + lateralDamping_(6 * i + k));
     limit(6 * i + kPhi, cw * c.outerRadius_m * c.outerRadius_m);
   }
   const BitSpec& b = model_.bit;
   if (b.frictionCoefficient > 0 && b.weightOnBit_N > 0 && c.slipRegularisation_m_s > 0)
-    limit(6 * model_.bitNode() + kPhi, 2.0 / 3.0 * b.frictionCoefficient * b.weightOnBit_N * b.faceRadius_m *
-                                           b.faceRadius_m / c.slipRegularisation_m_s);
+    limit(6 * model_.bitNode() + kPhi, 2.0 / 3.0 * b.frictionCoefficient * b.weightOnBit_N *
+                                           b.faceRadius_m * b.faceRadius_m /
+                                           c.slipRegularisation_m_s);
   // lambda converges from below: keep a 0.8 safety factor.
   return 0.8 * std::min(2.0 / omegaMax, hDamp);
 }
@@ -445,7 +458,8 @@ void StructureSolver::advance(double dt_s) {
       accumulateEnergy(h);
       ++stats_.steps;
       stats_.minSubstep_s = stats_.minSubstep_s > 0 ? std::min(stats_.minSubstep_s, h) : h;
-      if (s_.t_s >= s_.impactHoldUntil_s && ++s_.successfulSinceHalving >= 4 && s_.substep_s < dt_s) {
+      if (s_.t_s >= s_.impactHoldUntil_s && ++s_.successfulSinceHalving >= 4 &&
+          s_.substep_s < dt_s) {
         s_.substep_s = std::min(2 * s_.substep_s, dt_s);
         s_.successfulSinceHalving = 0;
       }
@@ -458,25 +472,30 @@ void StructureSolver::advance(double dt_s) {
       s_.successfulSinceHalving = 0;
       s_.substep_s = 0.5 * h;
       if (s_.substep_s < hMin)
-        throw std::runtime_error("structure: Newton did not converge at t = " + std::to_string(s_.t_s) +
-                                 " s even with substep " + std::to_string(s_.substep_s) + " s");
+        throw std::runtime_error(
+            "structure: Newton did not converge at t = " + std::to_string(s_.t_s) +
+            " s even with substep " + std::to_string(s_.substep_s) + " s");
     }
   }
   if (!auditOn_) updateOutputs();  // the audit already did, after the last accepted step
 }
 
-double StructureSolver::impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) const {
+double StructureSolver::impactStepLimit_s(const Eigen::VectorXd& q0,
+                                          const Eigen::VectorXd& v0) const {
   const ContactLaw& c = model_.contact;
-  if (!c.enabled || options_.impactStepsPerContact <= 0 || c.hertzStiffness_N_m1_5 <= 0) return 1e300;
+  if (!c.enabled || options_.impactStepsPerContact <= 0 || c.hertzStiffness_N_m1_5 <= 0)
+    return 1e300;
   double limit = 1e300;
   for (int i = 0; i < model_.nodes; ++i) {
     const double r0 = std::hypot(q0(6 * i + kX), q0(6 * i + kY));
     const double r1 = std::hypot(s_.q(6 * i + kX), s_.q(6 * i + kY));
     if (r0 > c.clearance_m || r1 <= c.clearance_m || r0 == 0.0) continue;  // no new contact
-    const double approach = (v0(6 * i + kX) * q0(6 * i + kX) + v0(6 * i + kY) * q0(6 * i + kY)) / r0;
+    const double approach =
+        (v0(6 * i + kX) * q0(6 * i + kX) + v0(6 * i + kY) * q0(6 * i + kY)) / r0;
     const double m = lumpedMass_(6 * i + kX);
     if (approach <= 0 || m <= 0) continue;
-    const double deltaMax = std::pow(5.0 * m * approach * approach / (4.0 * c.hertzStiffness_N_m1_5), 0.4);
+    const double deltaMax =
+        std::pow(5.0 * m * approach * approach / (4.0 * c.hertzStiffness_N_m1_5), 0.4);
     const double duration = 2.94 * deltaMax / approach;
     limit = std::min(limit, duration / options_.impactStepsPerContact);
   }
@@ -523,7 +542,8 @@ bool StructureSolver::settleStatic() {
   const Eigen::VectorXd zeroV = Eigen::VectorXd::Zero(model_.dofs());
   for (int i = 0; i < model_.nodes; ++i) {
     const double w = model_.lateralWeight_N_m * model_.nodeTributaryLength_m(i);
-    const double d = c.hertzStiffness_N_m1_5 > 0 && w > 0 ? std::pow(w / c.hertzStiffness_N_m1_5, 2.0 / 3.0) : 0;
+    const double d =
+        c.hertzStiffness_N_m1_5 > 0 && w > 0 ? std::pow(w / c.hertzStiffness_N_m1_5, 2.0 / 3.0) : 0;
     if (c.enabled && model_.lateralWeight_N_m > 0) {
       q(6 * i + kX) = 0;
       q(6 * i + kY) = -(c.clearance_m + d);
@@ -554,7 +574,8 @@ bool StructureSolver::settleStatic() {
     if (maxLat > limit) dq *= limit / maxLat;
     q += dq;
     double err = 0;
-    for (int j = 0; j < model_.dofs(); ++j) err = std::max(err, std::abs(dq(j)) / (1e-3 + std::abs(q(j))));
+    for (int j = 0; j < model_.dofs(); ++j)
+      err = std::max(err, std::abs(dq(j)) / (1e-3 + std::abs(q(j))));
     if (err < 1e-11) {
       s_.q = q;
       s_.v.setZero();
@@ -577,7 +598,8 @@ void StructureSolver::updateOutputs() {
       explicitPath ? Eigen::VectorXd(lumpedMass_.cwiseProduct(s_.a)) : massBlocks_.multiply(s_.a);
   const Eigen::VectorXd bal = ma + internalForce(s_.q, s_.v, nullptr) - externalForce(s_.t_s);
   reactions_.resize(static_cast<Eigen::Index>(fixed_.size()));
-  for (std::size_t k = 0; k < fixed_.size(); ++k) reactions_(static_cast<Eigen::Index>(k)) = bal(fixed_[k]);
+  for (std::size_t k = 0; k < fixed_.size(); ++k)
+    reactions_(static_cast<Eigen::Index>(k)) = bal(fixed_[k]);
 }
 
 double StructureSolver::frictionTorque_Nm() const {
@@ -615,7 +637,9 @@ double StructureSolver::kineticEnergy_J() const {
   return 0.5 * s_.v.dot(massBlocks_.multiply(s_.v));
 }
 
-double StructureSolver::strainEnergy_J() const { return 0.5 * s_.q.dot(stiffnessBlocks_.multiply(s_.q)); }
+double StructureSolver::strainEnergy_J() const {
+  return 0.5 * s_.q.dot(stiffnessBlocks_.multiply(s_.q));
+}
 
 StructureSolver::Power StructureSolver::powerAtState() const {
   Power p;
@@ -639,7 +663,8 @@ StructureSolver::Power StructureSolver::powerAtState() const {
     p.normal += pn;
     p.friction += pc - pn;
     // (The gyroscopic moments are skew in the slope rates: no power.)
-    if (i == model_.bitNode() && model_.bit.frictionCoefficient > 0 && model_.bit.weightOnBit_N > 0) {
+    if (i == model_.bitNode() && model_.bit.frictionCoefficient > 0 &&
+        model_.bit.weightOnBit_N > 0) {
       const double tBit = 2.0 / 3.0 * model_.bit.frictionCoefficient * model_.bit.weightOnBit_N *
                           model_.bit.faceRadius_m;
       const double eps = law.slipRegularisation_m_s / model_.bit.faceRadius_m;
@@ -647,7 +672,8 @@ StructureSolver::Power StructureSolver::powerAtState() const {
     }
     if (i == model_.driveNode && model_.drive.sealTorque_Nm > 0) {
       const double eps = law.slipRegularisation_m_s / law.outerRadius_m;
-      p.seal -= model_.drive.sealTorque_Nm * vi(kPhi) * vi(kPhi) / std::sqrt(vi(kPhi) * vi(kPhi) + eps * eps);
+      p.seal -= model_.drive.sealTorque_Nm * vi(kPhi) * vi(kPhi) /
+                std::sqrt(vi(kPhi) * vi(kPhi) + eps * eps);
     }
   }
   // The constraints' power: only the driven spin moves (fixed supports have v = 0).

@@ -1,8 +1,7 @@
 #include "annulus/structure/sparse_solver.hpp"
 
-#include <stdexcept>
-
 #include <Eigen/UmfPackSupport>
+#include <stdexcept>
 
 #include "core/blas_section.hpp"
 
@@ -31,7 +30,8 @@ void SparseLuSolver::factor(const Eigen::SparseMatrix<double>& input) {
   if (impl_->lu.info() != Eigen::Success) {
     // The pattern may have changed with the same count: redo the symbolic step once.
     impl_->lu.compute(a);
-    if (impl_->lu.info() != Eigen::Success) throw std::runtime_error("UMFPACK factorisation failed");
+    if (impl_->lu.info() != Eigen::Success)
+      throw std::runtime_error("UMFPACK factorisation failed");
   }
 }
 

@@ -145,42 +145,72 @@ std::string joinedUnits(Quantity q) {
 
 const char* quantityName(Quantity q) {
   switch (q) {
-    case Quantity::RotarySpeed: return "rotary speed";
-    case Quantity::Force: return "force";
-    case Quantity::Torque: return "torque";
-    case Quantity::FlowRate: return "flow rate";
-    case Quantity::Density: return "density";
-    case Quantity::Pressure: return "pressure";
-    case Quantity::DynamicViscosity: return "dynamic viscosity";
-    case Quantity::KinematicViscosity: return "kinematic viscosity";
-    case Quantity::Length: return "length";
-    case Quantity::YieldStress: return "yield stress";
-    case Quantity::Velocity: return "velocity";
-    case Quantity::LinearMass: return "linear mass";
-    case Quantity::PlaneAngle: return "plane angle";
-    case Quantity::DoglegSeverity: return "dogleg severity";
-    case Quantity::Mass: return "mass";
+    case Quantity::RotarySpeed:
+      return "rotary speed";
+    case Quantity::Force:
+      return "force";
+    case Quantity::Torque:
+      return "torque";
+    case Quantity::FlowRate:
+      return "flow rate";
+    case Quantity::Density:
+      return "density";
+    case Quantity::Pressure:
+      return "pressure";
+    case Quantity::DynamicViscosity:
+      return "dynamic viscosity";
+    case Quantity::KinematicViscosity:
+      return "kinematic viscosity";
+    case Quantity::Length:
+      return "length";
+    case Quantity::YieldStress:
+      return "yield stress";
+    case Quantity::Velocity:
+      return "velocity";
+    case Quantity::LinearMass:
+      return "linear mass";
+    case Quantity::PlaneAngle:
+      return "plane angle";
+    case Quantity::DoglegSeverity:
+      return "dogleg severity";
+    case Quantity::Mass:
+      return "mass";
   }
   return "?";
 }
 
 const char* siUnit(Quantity q) {
   switch (q) {
-    case Quantity::RotarySpeed: return "rad/s";
-    case Quantity::Force: return "N";
-    case Quantity::Torque: return "N.m";
-    case Quantity::FlowRate: return "m3/s";
-    case Quantity::Density: return "kg/m3";
-    case Quantity::Pressure: return "Pa";
-    case Quantity::DynamicViscosity: return "Pa.s";
-    case Quantity::KinematicViscosity: return "m2/s";
-    case Quantity::Length: return "m";
-    case Quantity::YieldStress: return "Pa";
-    case Quantity::Velocity: return "m/s";
-    case Quantity::LinearMass: return "kg/m";
-    case Quantity::PlaneAngle: return "rad";
-    case Quantity::DoglegSeverity: return "rad/m";
-    case Quantity::Mass: return "kg";
+    case Quantity::RotarySpeed:
+      return "rad/s";
+    case Quantity::Force:
+      return "N";
+    case Quantity::Torque:
+      return "N.m";
+    case Quantity::FlowRate:
+      return "m3/s";
+    case Quantity::Density:
+      return "kg/m3";
+    case Quantity::Pressure:
+      return "Pa";
+    case Quantity::DynamicViscosity:
+      return "Pa.s";
+    case Quantity::KinematicViscosity:
+      return "m2/s";
+    case Quantity::Length:
+      return "m";
+    case Quantity::YieldStress:
+      return "Pa";
+    case Quantity::Velocity:
+      return "m/s";
+    case Quantity::LinearMass:
+      return "kg/m";
+    case Quantity::PlaneAngle:
+      return "rad";
+    case Quantity::DoglegSeverity:
+      return "rad/m";
+    case Quantity::Mass:
+      return "kg";
   }
   return "?";
 }

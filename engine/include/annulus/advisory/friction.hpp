@@ -10,21 +10,21 @@
 namespace annulus::advisory {
 
 struct FrictionMeasurement {
-  OperatingPoint point;             // rpm, feed, fluid state; its frictionCoefficient is ignored
-  double surfaceTorque_Nm = 0.0;    // measured at the top drive
-  double sealTorque_Nm = 0.0;       // rig no-load torque (seal friction), subtracted
+  OperatingPoint point;           // rpm, feed, fluid state; its frictionCoefficient is ignored
+  double surfaceTorque_Nm = 0.0;  // measured at the top drive
+  double sealTorque_Nm = 0.0;     // rig no-load torque (seal friction), subtracted
   double bitFrictionCoefficient = 0.0;  // bit-rock; with feed gives the bit torque
-  double bitRadius_m = 0.0;         // bit torque = (2/3) mu_bit WOB r_bit (uniform pressure disc)
-  double torqueNoise_Nm = 0.0;      // 1-sigma of the measurement, widens the interval
+  double bitRadius_m = 0.0;     // bit torque = (2/3) mu_bit WOB r_bit (uniform pressure disc)
+  double torqueNoise_Nm = 0.0;  // 1-sigma of the measurement, widens the interval
 };
 
 struct FrictionEstimate {
   double frictionCoefficient = 0.0;
   double lower95 = 0.0;  // 95% interval from the model's predictive sd and the measurement noise
   double upper95 = 0.0;
-  double wallTorque_Nm = 0.0;   // the measured torque attributed to wall friction
+  double wallTorque_Nm = 0.0;  // the measured torque attributed to wall friction
   double bitTorque_Nm = 0.0;
-  bool atBound = false;         // the measured torque is outside what the model spans in mu
+  bool atBound = false;  // the measured torque is outside what the model spans in mu
   std::string note;
 };
 
@@ -38,9 +38,9 @@ FrictionEstimate estimateFriction(const FrictionMeasurement& m, const PredictFn&
 class FrictionTrend {
  public:
   struct Config {
-    double smoothing = 0.2;          // EWMA weight of the newest estimate
+    double smoothing = 0.2;  // EWMA weight of the newest estimate
     int baselineSamples = 10;
-    double driftThreshold = 0.05;    // absolute change of mu that raises the alert
+    double driftThreshold = 0.05;  // absolute change of mu that raises the alert
   };
   FrictionTrend() : FrictionTrend(Config{}) {}
   explicit FrictionTrend(Config c) : cfg_(c) {}

@@ -29,8 +29,8 @@ struct RigLimits {
   Range flowRate_L_min{30.0, 70.0};
   Range kinematicViscosity_m2_s{1e-6, 9e-5};
   Range density_kg_m3{1000.0, 1400.0};
-  double maxPumpPressure_Pa = 0.0;      // 0: no limit
-  double minAnnularVelocity_m_s = 0.0;  // hole cleaning; 0: no limit
+  double maxPumpPressure_Pa = 0.0;        // 0: no limit
+  double minAnnularVelocity_m_s = 0.0;    // hole cleaning; 0: no limit
   double maxAbsDeviationAngle_deg = 0.0;  // 0: no limit
 };
 
@@ -66,11 +66,11 @@ struct Recommendation {
   Prediction currentPrediction;
   Estimate currentObjective;
   Estimate bestObjective;
-  Estimate improvement;          // current - best (positive = better), 1-sigma
+  Estimate improvement;  // current - best (positive = better), 1-sigma
   double improvementFraction = 0.0;
   std::vector<SingleChange> singleChanges;  // the two or three that give most of it
   std::vector<RuleAdvice> rules;            // the study's strategies that apply here
-  bool feasibleFound = false;   // a point meeting every constraint was found
+  bool feasibleFound = false;               // a point meeting every constraint was found
   bool currentFeasible = false;
   bool outsideEnvelope = false;
   bool recomputationSuggested = false;

@@ -16,8 +16,8 @@ struct Condition {
   enum class Op { Less, LessEqual, Greater, GreaterEqual, Inside, Outside };
   std::string var;
   Op op = Op::Less;
-  double value = 0.0;            // for < <= > >=
-  double lo = 0.0, hi = 0.0;     // for inside / outside
+  double value = 0.0;         // for < <= > >=
+  double lo = 0.0, hi = 0.0;  // for inside / outside
   bool holds(double x) const;
   std::string describe() const;  // "friction_coefficient > 0.15"
 };

@@ -10,14 +10,14 @@
 //      velocity and spin, advanced over h (sub-cycled at its own stable step);
 //   5. new load H(L) = nodal map of the strips' wall loads (+ the preconditioner term below);
 //   6. |H(L) - L| <= tol |H(L)| ends the step, else Aitken-relaxed L and back to 2.
-// Added-mass preconditioning (opt-in, addedMassPreconditioner): the structure carries the potential-flow added mass of the confined
-// annulus, m_a = C_m rho pi R2^2 (docs/physics.md sec. 7), in its mass matrix, and the load it gets is
-// F_fluid + m_a a, so the m_a a terms cancel at convergence (the physics is the fluid's, not
-// C_m's) while the interface map's gain drops from ~m_a/m_s ~ 7 to the mismatch between the MPS
-// added mass and C_m, which Aitken converges in a few iterations.
-// Contact belongs to the structure (docs/physics.md sec. 9): the fluid strip's pipe centre is held at
-// least two particle spacings off the wall, so the film under a contact is not resolved.
-// Hydrostatics (buoyancy) stay analytic in the structure; the strips carry no gravity.
+// Added-mass preconditioning (opt-in, addedMassPreconditioner): the structure carries the
+// potential-flow added mass of the confined annulus, m_a = C_m rho pi R2^2 (docs/physics.md sec.
+// 7), in its mass matrix, and the load it gets is F_fluid + m_a a, so the m_a a terms cancel at
+// convergence (the physics is the fluid's, not C_m's) while the interface map's gain drops from
+// ~m_a/m_s ~ 7 to the mismatch between the MPS added mass and C_m, which Aitken converges in a few
+// iterations. Contact belongs to the structure (docs/physics.md sec. 9): the fluid strip's pipe
+// centre is held at least two particle spacings off the wall, so the film under a contact is not
+// resolved. Hydrostatics (buoyancy) stay analytic in the structure; the strips carry no gravity.
 #include <exception>
 #include <functional>
 #include <memory>
@@ -34,9 +34,9 @@
 namespace annulus::coupling {
 
 struct CouplingOptions {
-  double couplingStep_s = 0.0;   // 0: the structure's nominal step, at most 5e-4 s
+  double couplingStep_s = 0.0;  // 0: the structure's nominal step, at most 5e-4 s
   int maxIterations = 10;
-  double tolerance = 1e-3;       // relative interface-load residual
+  double tolerance = 1e-3;  // relative interface-load residual
   // Off by default: near the wall the strips' offset saturates (consistentStripOffset) and their
   // fluid no longer carries the pipe's radial added mass, so a preconditioner with the full C_m
   // leaves the interface iteration to remove ~5 string masses that the fluid does not have; on
@@ -52,7 +52,7 @@ struct CouplingOptions {
   // The first update of a step without earlier pairs: L + omega (H(L) - L); 0.5 was the fastest
   // measured (docs/performance-history.md sec. 4).
   double quasiNewtonInitialOmega = 0.5;
-  bool exchangeTorque = true;    // viscous torque of the fluid on the spin DOFs
+  bool exchangeTorque = true;  // viscous torque of the fluid on the spin DOFs
   // Axial viscous drag of the annular return flow (up-hole, -z) on the axial DOFs. Steady laminar
   // flow of the benchmark's 50 L/min drags the 20 m string by 15.6 N in water, 1689 N in the
   // study's most viscous mud (1.08e-1 Pa s): against a feed force of up to 15 kN.
@@ -99,30 +99,32 @@ struct StripReport {
   double z_m = 0.0;
   int particles = 0;
   Eigen::Vector2d force_N_m = Eigen::Vector2d::Zero();  // fluid on pipe, per unit length
-  double torque_Nm_m = 0.0;                              // fluid on pipe about its axis, per length
-  double axialDrag_N_m = 0.0;                            // fluid on pipe along +z (downhole), per length
-  double eccentricity = 0.0;                             // seen by the fluid, / clearance
-  bool offsetClamped = false;                            // pipe nearer the wall than the fluid resolves
-  Eigen::Vector2d closureForce_N_m = Eigen::Vector2d::Zero();  // clamped: closed-form film + added mass (in force_N_m)
-  double kineticEnergy_J_m = 0.0;       // fluid kinetic energy per unit length (fluidEnergyAudit)
-  double dissipationRate_W_m = 0.0;     // viscous dissipation rate per unit length (fluidEnergyAudit)
-  double pumpWork_J_m = 0.0;            // cumulative work of the imposed axial flow, per length (fluidEnergyAudit)
+  double torque_Nm_m = 0.0;                             // fluid on pipe about its axis, per length
+  double axialDrag_N_m = 0.0;  // fluid on pipe along +z (downhole), per length
+  double eccentricity = 0.0;   // seen by the fluid, / clearance
+  bool offsetClamped = false;  // pipe nearer the wall than the fluid resolves
+  Eigen::Vector2d closureForce_N_m =
+      Eigen::Vector2d::Zero();       // clamped: closed-form film + added mass (in force_N_m)
+  double kineticEnergy_J_m = 0.0;    // fluid kinetic energy per unit length (fluidEnergyAudit)
+  double dissipationRate_W_m = 0.0;  // viscous dissipation rate per unit length (fluidEnergyAudit)
+  double pumpWork_J_m =
+      0.0;  // cumulative work of the imposed axial flow, per length (fluidEnergyAudit)
 };
 
 struct CouplingStatistics {
   long long steps = 0;
   long long iterations = 0;
   int maxIterationsInStep = 0;
-  double maxFinalResidual = 0.0;      // over all steps: the worst converged residual
-  long long unconvergedSteps = 0;     // steps that hit maxIterations
-  long long stepCuts = 0;             // steps undone and redone as two halves (step control)
-  double minCouplingStep_s = 0.0;     // the shortest step taken
+  double maxFinalResidual = 0.0;   // over all steps: the worst converged residual
+  long long unconvergedSteps = 0;  // steps that hit maxIterations
+  long long stepCuts = 0;          // steps undone and redone as two halves (step control)
+  double minCouplingStep_s = 0.0;  // the shortest step taken
   // fluidEnergyAudit: the strips' fluid kinetic energy now (they start at rest) and the viscous
   // dissipation over the accepted steps (trapezoidal in time), over their tributary lengths.
   double fluidKinetic_J = 0.0;
   double fluidDissipated_J = 0.0;
-  double fluidPumpWork_J = 0.0;       // the imposed axial flow's work on the strips' fluid
-  std::vector<double> residualHistory;  // final residual of each step (capped at 100,000)
+  double fluidPumpWork_J = 0.0;           // the imposed axial flow's work on the strips' fluid
+  std::vector<double> residualHistory;    // final residual of each step (capped at 100,000)
   std::vector<double> lastStepResiduals;  // every iteration's residual in the last step
   double fluidTime_s = 0.0, structureTime_s = 0.0;
   long long fluidSteps = 0;
@@ -162,7 +164,8 @@ class CoupledSolver {
   double couplingStep_s() const { return h_; }
   // The strip wall's offset for a pipe offset e (CouplingOptions::consistentStripOffset), with
   // its Jacobian ds/de and whether e is past the range the strip follows exactly.
-  Eigen::Vector2d stripOffset(const Eigen::Vector2d& e, Eigen::Matrix2d* jacobian, bool* limited) const;
+  Eigen::Vector2d stripOffset(const Eigen::Vector2d& e, Eigen::Matrix2d* jacobian,
+                              bool* limited) const;
   double maxFluidOffset_m() const { return maxFluidOffset_m_; }
   int particles() const;
   // Resisting viscous torque of the fluid on the whole string (> 0 against positive spin), N m.
@@ -209,14 +212,16 @@ class CoupledSolver {
   std::vector<int> owned_;           // the strips this rank steps, ascending
   AitkenRelaxation aitken_;
   InterfaceQuasiNewton iqn_{0.5, 0};
-  std::vector<double> acceptedDissipationRate_W_m_;  // per strip, at the end of the last accepted step
+  std::vector<double>
+      acceptedDissipationRate_W_m_;  // per strip, at the end of the last accepted step
   std::vector<StripReport> reports_;
   CouplingStatistics stats_;
-  Eigen::VectorXd load_;         // converged external nodal load of the last step
+  Eigen::VectorXd load_;  // converged external nodal load of the last step
   Eigen::SparseMatrix<double> preconditionerMatrix_;  // annular part of the consistent added mass
   double h_ = 0.0;
   double annularAddedMass_kg_m_ = 0.0;  // C_m rho pi R2^2 (clamped-strip closure)
-  std::vector<Eigen::Matrix2d> filmDamping_;  // per node: the clamped strips' squeeze film, implicit in the structure
+  std::vector<Eigen::Matrix2d>
+      filmDamping_;  // per node: the clamped strips' squeeze film, implicit in the structure
   double squeezeCoefficient_N_s_m2(double offset_m, double spin_rad_s) const;
   void updateFilmDamping();
   double clearance_m_ = 0.0, maxFluidOffset_m_ = 0.0;

@@ -27,8 +27,8 @@ class StripMap {
   int strips() const { return static_cast<int>(stations_.size()); }
   int nodes() const { return static_cast<int>(nodeZ_.size()); }
 
-  Eigen::VectorXd toStrips(const Eigen::VectorXd& nodal) const;              // P u
-  Eigen::VectorXd toNodes(const Eigen::VectorXd& perLengthLoads) const;      // P^T L q
+  Eigen::VectorXd toStrips(const Eigen::VectorXd& nodal) const;          // P u
+  Eigen::VectorXd toNodes(const Eigen::VectorXd& perLengthLoads) const;  // P^T L q
   const Eigen::SparseMatrix<double>& matrix() const { return P_; }
 
  private:

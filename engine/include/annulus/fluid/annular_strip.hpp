@@ -8,7 +8,8 @@
 //   strip.setInnerWall({x, y, vx, vy, omega});   // pipe centre offset from the hole centre, etc.
 //   strip.advance(dt);                            // sub-steps internally (Courant, viscous limits)
 //   StripLoads f = strip.innerWallLoads();        // time mean over that dt, per unit length
-//   StripRegime r = strip.regime();               // report with every result (docs/physics.md sec. 9)
+//   StripRegime r = strip.regime();               // report with every result (docs/physics.md sec.
+//   9)
 // The strip has no gravity in its plane: buoyancy belongs to the structure's buoyed weight
 // (geometry/derived.hpp), so the loads here are the hydrodynamic part only.
 #include <string>
@@ -18,21 +19,21 @@
 namespace annulus::fluid {
 
 struct AnnularStripConfig {
-  double innerRadius_m = 0.0;     // pipe outer radius R2
-  double outerRadius_m = 0.0;     // hole radius R1
-  double spacing_m = 0.0;         // at least 4 particles across the concentric gap
+  double innerRadius_m = 0.0;  // pipe outer radius R2
+  double outerRadius_m = 0.0;  // hole radius R1
+  double spacing_m = 0.0;      // at least 4 particles across the concentric gap
   double density_kg_m3 = 1000.0;
   Rheology rheology = Rheology::newtonian(1.0e-3);
-  double flowRate_m3_s = 0.0;     // axial flow rate through the annulus
+  double flowRate_m3_s = 0.0;  // axial flow rate through the annulus
   MpsOptions options = defaultOptions();
   static MpsOptions defaultOptions();
 };
 
 struct InnerWallState {
-  double offsetX_m = 0.0, offsetY_m = 0.0;        // pipe centre relative to the hole centre
+  double offsetX_m = 0.0, offsetY_m = 0.0;  // pipe centre relative to the hole centre
   double velocityX_m_s = 0.0, velocityY_m_s = 0.0;
-  double omega_rad_s = 0.0;                        // spin, positive counter-clockwise about +z
-  double axialVelocity_m_s = 0.0;                  // pipe axial speed (tripping), usually 0
+  double omega_rad_s = 0.0;        // spin, positive counter-clockwise about +z
+  double axialVelocity_m_s = 0.0;  // pipe axial speed (tripping), usually 0
 };
 
 struct StripLoads {

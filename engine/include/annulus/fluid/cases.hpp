@@ -11,8 +11,8 @@ namespace annulus::fluid {
 
 // Optional output of a case run: VTU snapshots every `vtuInterval_s` and a wall-load CSV.
 struct CaseOutput {
-  std::string directory;         // empty: write nothing
-  double vtuInterval_s = 0.0;    // 0: only the final state
+  std::string directory;       // empty: write nothing
+  double vtuInterval_s = 0.0;  // 0: only the final state
 };
 
 struct HydrostaticCase {
@@ -22,13 +22,14 @@ struct HydrostaticCase {
   static MpsOptions defaultFreeSurfaceOptions();
 };
 struct HydrostaticResult {
-  double bottomPressure_Pa = 0;      // time mean after settling, bottom row extrapolated to y = 0
-  double effectiveDepth_m = 0;       // mean height of the free-surface (P = 0) particles
-  double expectedPressure_Pa = 0;    // rho g effectiveDepth (for reference: the P = 0 particles sit ~l/2 low)
-  double nominalPressure_Pa = 0;     // rho g H, H = fluid area / width = the fill depth
-  double relativeError = 0;          // against nominalPressure_Pa
-  double noiseStd_Pa = 0;            // frame-to-frame standard deviation after settling
-  double noiseRelative = 0;          // noiseStd / (rho g depth)
+  double bottomPressure_Pa = 0;  // time mean after settling, bottom row extrapolated to y = 0
+  double effectiveDepth_m = 0;   // mean height of the free-surface (P = 0) particles
+  double expectedPressure_Pa =
+      0;  // rho g effectiveDepth (for reference: the P = 0 particles sit ~l/2 low)
+  double nominalPressure_Pa = 0;  // rho g H, H = fluid area / width = the fill depth
+  double relativeError = 0;       // against nominalPressure_Pa
+  double noiseStd_Pa = 0;         // frame-to-frame standard deviation after settling
+  double noiseRelative = 0;       // noiseStd / (rho g depth)
   int fluidParticles = 0, steps = 0;
 };
 HydrostaticResult runHydrostaticTank(const HydrostaticCase& c, const CaseOutput& out = {});
@@ -41,11 +42,12 @@ struct PoiseuilleCase {
   MpsOptions options;
 };
 struct ProfileResult {
-  double l2Error = 0;        // ||u_x - u_exact|| / ||u_exact|| over the fluid particles (the profile)
+  double l2Error = 0;  // ||u_x - u_exact|| / ||u_exact|| over the fluid particles (the profile)
   double maxVelocity_m_s = 0, expectedMaxVelocity_m_s = 0;
   int fluidParticles = 0, steps = 0;
 };
-// Newtonian: u = G/(2 mu) y (h - y). Power law: u = n/(n+1) (G/K)^(1/n) (b^(1+1/n) - |y-b|^(1+1/n)).
+// Newtonian: u = G/(2 mu) y (h - y). Power law: u = n/(n+1) (G/K)^(1/n) (b^(1+1/n) -
+// |y-b|^(1+1/n)).
 ProfileResult runPlanePoiseuille(const PoiseuilleCase& c, const CaseOutput& out = {});
 double poiseuilleExactVelocity_m_s(const PoiseuilleCase& c, double y_m);
 
@@ -58,14 +60,15 @@ struct CouetteCase {
   MpsOptions options;
 };
 struct CouetteResult {
-  double torquePerLength_Nm_m = 0;         // on the inner cylinder, time mean
-  double expectedTorquePerLength_Nm_m = 0; // 4 pi mu omega Ri^2 Ro^2 / (Ro^2 - Ri^2), sign opposing omega
+  double torquePerLength_Nm_m = 0;  // on the inner cylinder, time mean
+  double expectedTorquePerLength_Nm_m =
+      0;  // 4 pi mu omega Ri^2 Ro^2 / (Ro^2 - Ri^2), sign opposing omega
   double torqueRelativeError = 0;
-  double forcePerLength_N_m = 0;           // |F| on the inner cylinder, time mean of the vector
-  double expectedForcePerLength_N_m = 0;   // long-bearing full-Sommerfeld load
+  double forcePerLength_N_m = 0;          // |F| on the inner cylinder, time mean of the vector
+  double expectedForcePerLength_N_m = 0;  // long-bearing full-Sommerfeld load
   double forceRelativeError = 0;
-  double attitudeAngle_deg = 0;            // angle between F and the line of centres
-  double reynolds = 0;                     // omega Ri c / nu
+  double attitudeAngle_deg = 0;  // angle between F and the line of centres
+  double reynolds = 0;           // omega Ri c / nu
   int fluidParticles = 0, steps = 0;
 };
 CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out = {});
@@ -73,18 +76,18 @@ CouetteResult runCouette(const CouetteCase& c, const CaseOutput& out = {});
 struct DamBreakCase {
   double columnWidth_m = 0.1, spacing_m = 0.005;  // column a x 2a (Martin & Moyce n^2 = 2)
   double endT = 3.0;                              // in T = t sqrt(2 g / a)
-  double maxTimeShiftT = 0.5;                     // largest time-origin shift of the experiment fitted
+  double maxTimeShiftT = 0.5;  // largest time-origin shift of the experiment fitted
   MpsOptions options = HydrostaticCase::defaultFreeSurfaceOptions();
 };
 struct SurgePoint {
   double T = 0, computedZ = 0, measuredZ = 0;  // Z = front / a
 };
 struct DamBreakResult {
-  std::vector<SurgePoint> points;   // at the Martin & Moyce sample times up to endT (both columns)
+  std::vector<SurgePoint> points;  // at the Martin & Moyce sample times up to endT (both columns)
   std::vector<std::pair<double, double>> front;  // (T, Z) after every step
-  double maxRelativeError = 0;      // on the experiment's own clock
-  double meanOffset = 0;            // mean (computed - measured) Z: positive means the front leads
-  double timeShiftT = 0;            // fitted delay of the experiment's clock (release time), in T
+  double maxRelativeError = 0;                   // on the experiment's own clock
+  double meanOffset = 0;  // mean (computed - measured) Z: positive means the front leads
+  double timeShiftT = 0;  // fitted delay of the experiment's clock (release time), in T
   double maxRelativeErrorShifted = 0;  // with the measured times moved by -timeShiftT
   int fluidParticles = 0, steps = 0;
 };

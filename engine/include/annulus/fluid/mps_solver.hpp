@@ -1,7 +1,7 @@
 #pragma once
-// Moving Particle Semi-implicit solver, 2-D / 2.5-D / 3-D (Koshizuka & Oka 1996; docs/physics.md sec. 4).
-// One step, in order: viscous + body-force prediction, move, collision and clearance guards,
-// number density, pressure Poisson equation, pressure gradient, correction, shifting.
+// Moving Particle Semi-implicit solver, 2-D / 2.5-D / 3-D (Koshizuka & Oka 1996; docs/physics.md
+// sec. 4). One step, in order: viscous + body-force prediction, move, collision and clearance
+// guards, number density, pressure Poisson equation, pressure gradient, correction, shifting.
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,8 +21,8 @@ enum class PpeFactorisation { Auto, Simplicial, Supernodal };
 
 // Every stabilising improvement is a switch; the defaults are what the verification cases use.
 struct MpsOptions {
-  double smallRadiusFactor = 2.1;   // re / l for number density, gradient and PPE
-  double largeRadiusFactor = 3.1;   // re / l for the viscous Laplacian
+  double smallRadiusFactor = 2.1;  // re / l for number density, gradient and PPE
+  double largeRadiusFactor = 3.1;  // re / l for the viscous Laplacian
   // Corrected gradient (Khayyer & Gotoh 2011): the inverse moment matrix makes the gradient
   // exact for linear fields on disordered particles and next to walls.
   bool correctedGradient = true;
@@ -65,7 +65,7 @@ struct MpsOptions {
   // Free surface (dam break, tank only): n* < surfaceThreshold n0 gives a Dirichlet P = 0 particle.
   double surfaceThreshold = 0.97;
   double surfaceCountRatio = 0.85;  // and fewer neighbours than this share of the lattice's; 0: off
-  bool clampNegativePressure = false;   // free-surface cases only, never in the closed annulus
+  bool clampNegativePressure = false;  // free-surface cases only, never in the closed annulus
   PpeSolverKind ppeSolver = PpeSolverKind::Auto;  // Auto: CHOLMOD in 2-D, PCG in 3-D
   // CHOLMOD: analyses in a row that reuse the last AMD order while the unknowns are the same
   // particles (PressureSolver::setOrderingReuse; 0: AMD at every new pattern). The AMD ordering
@@ -85,9 +85,9 @@ struct MpsOptions {
   double cgTolerance = 1.0e-8;
   int cgMaxIterations = 2000;
   double courantNumber = 0.2;
-  double viscousSafety = 0.25;   // dt <= viscousSafety * lambda / (2 d nu_max)
+  double viscousSafety = 0.25;  // dt <= viscousSafety * lambda / (2 d nu_max)
   double maxTimeStep_s = 1.0e-3;
-  bool axialField = false;       // 2.5-D: carry the out-of-plane velocity as a field
+  bool axialField = false;           // 2.5-D: carry the out-of-plane velocity as a field
   double neighbourSkinFactor = 0.6;  // Verlet skin / l of the neighbour list
 };
 
@@ -104,7 +104,7 @@ struct FluidProperties {
 struct StepReport {
   double timeStep_s = 0.0;
   int ppeUnknowns = 0;
-  int ppeIterations = 0;           // 1 for the direct solve
+  int ppeIterations = 0;  // 1 for the direct solve
   double ppeRelativeResidual = 0.0;
   bool ppeSymbolicReused = false;  // CHOLMOD: same sparsity pattern, analysis skipped
   bool ppeOrderingReused = false;  // CHOLMOD: new pattern, analysed with the last AMD order
@@ -113,7 +113,7 @@ struct StepReport {
   double stepTime_s = 0.0;
   double maxSpeed_m_s = 0.0;
   int surfaceParticles = 0;
-  int neighbourBuilds = 0;         // 0 when the Verlet list was reused
+  int neighbourBuilds = 0;  // 0 when the Verlet list was reused
 };
 
 // Load of the fluid on a wall during the last step: per unit length in 2-D (N/m, N m/m),
@@ -146,17 +146,17 @@ class MpsSolver {
   // solver's factor cache are workspace). setState(state()) leaves the next step's result as it
   // was; the coupled solver restarts each interface iteration of a step from the State it saved.
   struct State {
-    Domain domain;                      // particles and walls, with the walls' motion
+    Domain domain;  // particles and walls, with the walls' motion
     double time_s = 0.0;
     double pumpWork_J = 0.0;
     double axialPressureGradient_Pa_m = 0.0;
-    double densityReferenceStep_s = 0.0;  // stable step at the start of the step (density term)
+    double densityReferenceStep_s = 0.0;      // stable step at the start of the step (density term)
     mutable double stableStepCache_s = -1.0;  // stableTimeStep_s() of this state; < 0: stale
-    std::vector<Vec3> predicted_m_s;    // u*
-    std::vector<Vec3> builtAt;          // positions at the last neighbour build
+    std::vector<Vec3> predicted_m_s;          // u*
+    std::vector<Vec3> builtAt;                // positions at the last neighbour build
     std::vector<char> surface;
     std::vector<WallLoad> loads;
-    NeighbourList neighbours;           // the Verlet list built at builtAt
+    NeighbourList neighbours;  // the Verlet list built at builtAt
   };
   const State& state() const { return s_; }
   // Throws std::invalid_argument for a state of another domain (particle or wall count).
@@ -230,7 +230,8 @@ class MpsSolver {
   // squared distance, and returns their count; out has room for the whole row.
   std::size_t gatherWithin(int i, double cut2, Pair* out) const;
   // cachedGeometry: from cacheWallGeometry (the viscous step), else computed here.
-  Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio, bool cachedGeometry = false) const;
+  Vec3 ghostVelocity(std::size_t i, std::size_t j, double& ratio,
+                     bool cachedGeometry = false) const;
 
   FluidProperties fluid_;
   MpsOptions options_;
@@ -246,8 +247,8 @@ class MpsSolver {
   // and matrix, and the pressure gradient read these instead of rescanning the Verlet list, of
   // which they are about a third.
   struct Pair {
-    Vec3 r_m;       // x_j - x_i (minimum image)
-    double w = 0;   // mpsWeight(|r|, re_small)
+    Vec3 r_m;      // x_j - x_i (minimum image)
+    double w = 0;  // mpsWeight(|r|, re_small)
     int j = 0;
   };
   std::vector<int> pairOffsets_;
@@ -287,7 +288,9 @@ class MpsSolver {
 };
 
 // Kernel of Koshizuka & Oka: w(r) = re/r - 1 inside re.
-inline double mpsWeight(double r_m, double re_m) { return (r_m < re_m && r_m > 0.0) ? re_m / r_m - 1.0 : 0.0; }
+inline double mpsWeight(double r_m, double re_m) {
+  return (r_m < re_m && r_m > 0.0) ? re_m / r_m - 1.0 : 0.0;
+}
 
 // n0 and lambda of a perfect square (2-D) or cubic (3-D) lattice of spacing l.
 struct LatticeConstants {

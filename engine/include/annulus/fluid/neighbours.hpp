@@ -26,25 +26,31 @@ struct PeriodicBox {
     for (int a = 0; a < 3; ++a)
       if (periodic[a]) {
         const double half = 0.5 * length_m[a];
-        if (d[a] >= half) d[a] -= length_m[a];
-        else if (d[a] < -half) d[a] += length_m[a];
-        if (std::abs(d[a]) > half) d[a] -= length_m[a] * std::round(d[a] / length_m[a]);  // not wrapped
+        if (d[a] >= half)
+          d[a] -= length_m[a];
+        else if (d[a] < -half)
+          d[a] += length_m[a];
+        if (std::abs(d[a]) > half)
+          d[a] -= length_m[a] * std::round(d[a] / length_m[a]);  // not wrapped
       }
     return d;
   }
   void wrap(Vec3& x) const {
     for (int a = 0; a < 3; ++a)
-      if (periodic[a]) x[a] = origin_m[a] + (x[a] - origin_m[a]) - length_m[a] * std::floor((x[a] - origin_m[a]) / length_m[a]);
+      if (periodic[a])
+        x[a] = origin_m[a] + (x[a] - origin_m[a]) -
+               length_m[a] * std::floor((x[a] - origin_m[a]) / length_m[a]);
   }
 };
 
-// Compressed rows: the neighbours of particle i are indices[offsets[i] .. offsets[i+1]), i excluded.
+// Compressed rows: the neighbours of particle i are indices[offsets[i] .. offsets[i+1]), i
+// excluded.
 class NeighbourList {
  public:
   // kinds given: the rows of dummy particles are left empty (they are only ever neighbours; in an
   // annulus strip they are half the particles). Every particle is still found as a neighbour.
-  void build(const std::vector<Vec3>& position_m, double radius_m, int dimension, const PeriodicBox& box,
-             const std::vector<ParticleKind>* kinds = nullptr);
+  void build(const std::vector<Vec3>& position_m, double radius_m, int dimension,
+             const PeriodicBox& box, const std::vector<ParticleKind>* kinds = nullptr);
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& indices() const { return indices_; }
   double radius_m() const { return radius_m_; }
@@ -54,7 +60,8 @@ class NeighbourList {
   void load(core::BinaryReader& in);
 
  private:
-  // Sorts the particles by cellOf_ (counting sort) into cellStart_, cellParticles_, sortedPositions_.
+  // Sorts the particles by cellOf_ (counting sort) into cellStart_, cellParticles_,
+  // sortedPositions_.
   void binParticles(const std::vector<Vec3>& position_m, int nCells);
   double radius_m_ = 0.0;
   std::vector<int> offsets_, indices_;

@@ -19,10 +19,10 @@ enum class ParticleKind : std::uint8_t { Fluid = 0, Wall = 1, Dummy = 2 };
 struct WallSurface {
   enum class Type { Plane, Cylinder };
   Type type = Type::Plane;
-  Vec3 pointOffset_m = Vec3::Zero();   // plane: a point on it, relative to the wall centre
-  Vec3 normal = Vec3::UnitY();         // plane: unit normal pointing into the fluid
-  double radius_m = 0.0;               // cylinder (axis along z through the wall centre)
-  bool fluidOutside = true;            // cylinder: fluid outside (a pipe) or inside (a hole)
+  Vec3 pointOffset_m = Vec3::Zero();  // plane: a point on it, relative to the wall centre
+  Vec3 normal = Vec3::UnitY();        // plane: unit normal pointing into the fluid
+  double radius_m = 0.0;              // cylinder (axis along z through the wall centre)
+  bool fluidOutside = true;           // cylinder: fluid outside (a pipe) or inside (a hole)
 
   // Positive in the fluid, negative inside the solid.
   double signedDistance_m(const Vec3& x, const Vec3& centre) const;
@@ -55,9 +55,10 @@ struct ParticleSet {
   std::vector<double> viscosity_Pa_s;
   std::vector<double> axialVelocity_m_s;  // 2.5-D: out-of-plane velocity (zero otherwise)
   std::vector<ParticleKind> kind;
-  std::vector<int> wall;                  // owning wall, -1 for fluid
-  std::vector<Vec3> wallOffset_m;         // position relative to the owning wall's centre
-  std::vector<double> surfaceElement_m;   // wall surface carried (m in 2-D, m2 in 3-D); 0 off layer 1
+  std::vector<int> wall;           // owning wall, -1 for fluid
+  std::vector<Vec3> wallOffset_m;  // position relative to the owning wall's centre
+  std::vector<double>
+      surfaceElement_m;  // wall surface carried (m in 2-D, m2 in 3-D); 0 off layer 1
 
   std::size_t size() const { return position_m.size(); }
   void addFluid(const Vec3& x, const Vec3& v = Vec3::Zero());
@@ -67,15 +68,15 @@ struct ParticleSet {
 };
 
 struct Domain {
-  int dimension = 2;            // 2 (also 2.5-D strips) or 3
-  double spacing_m = 0.0;       // initial particle spacing l
+  int dimension = 2;       // 2 (also 2.5-D strips) or 3
+  double spacing_m = 0.0;  // initial particle spacing l
   ParticleSet particles;
   std::vector<Wall> walls;
   std::array<bool, 3> periodic{false, false, false};
   Vec3 periodicOrigin_m = Vec3::Zero();
   Vec3 periodicLength_m = Vec3::Zero();
-  bool closed = true;           // no free surface: the pressure level is fixed by zero mean
-  double flowArea_m2 = 0.0;     // cross-section carrying the axial flow (2.5-D and 3-D segments)
+  bool closed = true;        // no free surface: the pressure level is fixed by zero mean
+  double flowArea_m2 = 0.0;  // cross-section carrying the axial flow (2.5-D and 3-D segments)
 
   int wallIndex(const std::string& name) const;  // -1 when absent
 };
@@ -92,11 +93,11 @@ Domain makeTank(const TankSpec& spec);
 Domain makeChannel(double height_m, double length_m, double spacing_m);
 
 struct AnnulusSpec {
-  double innerRadius_m = 0.0;   // pipe outer radius R2 (the rotating, moving inner wall "inner")
-  double outerRadius_m = 0.0;   // hole radius R1 (fixed wall "outer", centred at the origin)
+  double innerRadius_m = 0.0;  // pipe outer radius R2 (the rotating, moving inner wall "inner")
+  double outerRadius_m = 0.0;  // hole radius R1 (fixed wall "outer", centred at the origin)
   double spacing_m = 0.0;
   Vec3 innerOffset_m = Vec3::Zero();  // initial pipe centre (eccentricity)
-  double axialLength_m = 0.0;   // 3-D segments only: periodic length along z
+  double axialLength_m = 0.0;         // 3-D segments only: periodic length along z
 };
 Domain makeAnnulus2d(const AnnulusSpec& spec);
 Domain makeAnnulus3d(const AnnulusSpec& spec);

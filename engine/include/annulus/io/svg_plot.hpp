@@ -15,7 +15,8 @@ class SvgPlot {
   SvgPlot& addLine(std::string name, std::vector<double> xs, std::vector<double> ys);
   SvgPlot& addScatter(std::string name, std::vector<double> xs, std::vector<double> ys);
   // Vertical segments from lo[i] to hi[i] at xs[i] (intervals), one legend entry.
-  SvgPlot& addErrorBars(std::string name, std::vector<double> xs, std::vector<double> lo, std::vector<double> hi);
+  SvgPlot& addErrorBars(std::string name, std::vector<double> xs, std::vector<double> lo,
+                        std::vector<double> hi);
   SvgPlot& setXRange(double lo, double hi);
   SvgPlot& setYRange(double lo, double hi);
   SvgPlot& setEqualAspect(bool on);  // same scale on both axes (orbits)

@@ -1,8 +1,8 @@
 #pragma once
 // Run backends: what produces one training run of the calibration. A backend maps a scenario to
-// the summary quantities of docs/interfaces.md `summary.json`: the two-way coupled solver ("coupled"),
-// the drill-string dynamics with the fluid as added mass ("structure"), or closed-form functions
-// for tests ("analytic"); makeRunBackend makes each by name.
+// the summary quantities of docs/interfaces.md `summary.json`: the two-way coupled solver
+// ("coupled"), the drill-string dynamics with the fluid as added mass ("structure"), or closed-form
+// functions for tests ("analytic"); makeRunBackend makes each by name.
 #include <memory>
 #include <string>
 
@@ -11,10 +11,11 @@
 namespace annulus::rom {
 
 struct RunResult {
-  double frictionTorque_Nm = 0.0;   // mean over the averaging window
+  double frictionTorque_Nm = 0.0;  // mean over the averaging window
   double driveTorque_Nm = 0.0;
-  double deviationAngle_deg = 0.0;  // from the downward vertical, positive to the right looking downhole
-  double contactForce_N = 0.0;      // mean total normal contact force
+  double deviationAngle_deg =
+      0.0;  // from the downward vertical, positive to the right looking downhole
+  double contactForce_N = 0.0;  // mean total normal contact force
   double sfed_J_per_m = 0.0;
   double tree_J = 0.0;
   double tree_J_per_m = 0.0;
@@ -40,11 +41,12 @@ class RunBackend {
   // For runs made elsewhere (a recomputation job's or `annulus simulate`'s summary.json): "" when
   // the summary is what run(requested) would have computed (same scenario after the backend's
   // resolution preset, same fluid model), else the reason it is not.
-  virtual std::string incompatibility(const Scenario& requested, const std::string& summaryJson) const;
+  virtual std::string incompatibility(const Scenario& requested,
+                                      const std::string& summaryJson) const;
 };
 
-// summary.json (docs/interfaces.md) is read here only. The run figures (the means over the averaging
-// window); InputError naming `where` and the key when one is missing.
+// summary.json (docs/interfaces.md) is read here only. The run figures (the means over the
+// averaging window); InputError naming `where` and the key when one is missing.
 RunResult runResultFromSummary(const std::string& summaryJson, const std::string& where);
 
 // Which run a summary.json records: its scenario_hash and solver.fluid_model text, each empty
@@ -72,7 +74,8 @@ SummaryFigures summaryFigures(const std::string& summaryJson, const std::string&
 //    weight (journal-bearing load capacity grows with the Sommerfeld number S);
 //  - axial flow: the normal force is scaled by 1 - 0.3 V / (V + 1 m/s) (V annular mean velocity);
 //  - deviation: atan(mu) (1 - phi) - 60 deg phi (the film's attitude angle pushes the string left);
-//  - drive torque adds the Taylor-Couette viscous torque 4 pi rho nu omega R2^2 R1^2 / (R1^2 - R2^2) L
+//  - drive torque adds the Taylor-Couette viscous torque 4 pi rho nu omega R2^2 R1^2 / (R1^2 -
+//  R2^2) L
 //    (docs/physics.md sec. 7) and the seal torque.
 // "analytic:fine" (fine = true) stands in for a finer resolution of the same physics, to test a
 // multi-fidelity calibration in seconds: the lifted share of the normal force 3 % larger per unit

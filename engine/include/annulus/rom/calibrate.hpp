@@ -18,7 +18,7 @@ namespace annulus::rom {
 
 struct InputRange {
   double lo = 0.0;
-  double hi = 0.0;  // lo == hi: the input is fixed
+  double hi = 0.0;          // lo == hi: the input is fixed
   bool logSpacing = false;  // sample log-uniformly (for inputs spanning decades, e.g. viscosity)
 };
 
@@ -28,8 +28,8 @@ struct InputRange {
 struct FidelityLevelConfig {
   std::string name;
   std::string backend;
-  std::string preset;       // provenance; default: the backend's fidelity preset
-  std::string solverLabel;  // provenance; default: the backend's name
+  std::string preset;             // provenance; default: the backend's fidelity preset
+  std::string solverLabel;        // provenance; default: the backend's name
   std::string design = "nested";  // nested: a maximin subset of the finished coarse runs
   int runs = 0;
   std::uint64_t seed = 1;  // of the subset's first point; default: the design seed
@@ -43,14 +43,15 @@ struct CalibrationConfig {
   std::string scenarioPath;
   Scenario baseScenario;
   std::string backend = "analytic";
-  std::string solverLabel;        // provenance label; defaults to the backend's name
+  std::string solverLabel;  // provenance label; defaults to the backend's name
   std::string resolutionPreset = "default";
   std::string designMethod = "maximin_lhs";  // maximin_lhs | sobol
   int initialRuns = 40;
   int adaptiveRuns = 0;
-  int adaptiveBatch = 4;  // points chosen per adaptive round (fixed, so results do not depend on --jobs)
+  int adaptiveBatch =
+      4;  // points chosen per adaptive round (fixed, so results do not depend on --jobs)
   std::uint64_t seed = 1;
-  int candidates = 1024;  // Sobol candidates scored in each adaptive round
+  int candidates = 1024;           // Sobol candidates scored in each adaptive round
   std::vector<InputRange> ranges;  // operatingPointFields() order
   GpFitOptions gp;
   int cvFolds = 5;
@@ -92,7 +93,8 @@ class Executor {
 // A pool of `jobs` threads in this process, each calling the backend.
 class LocalExecutor final : public Executor {
  public:
-  LocalExecutor(const RunBackend& backend, int jobs) : backend_(backend), jobs_(jobs < 1 ? 1 : jobs) {}
+  LocalExecutor(const RunBackend& backend, int jobs)
+      : backend_(backend), jobs_(jobs < 1 ? 1 : jobs) {}
   void execute(const std::vector<Scenario>& runs,
                const std::function<void(std::size_t, const RunResult&)>& onDone) override;
 
@@ -111,7 +113,8 @@ struct AddedRun {
 
 // Reads a summary.json (a file, or a recomputation's summary_json text) as a training sample for
 // `c` run through `backend`: InputError naming `source` when it is not the same physics at the
-// same resolution on the same well (RunBackend::incompatibility) or lies outside the config's ranges.
+// same resolution on the same well (RunBackend::incompatibility) or lies outside the config's
+// ranges.
 AddedRun addedRunFromSummary(const std::string& summaryJson, const std::string& source,
                              const CalibrationConfig& c, const RunBackend& backend);
 
@@ -129,18 +132,18 @@ struct CalibrationPlan {
   // The adaptive points already chosen (the rounds recorded in the cache's adaptive-rounds/ that a
   // resumed calibration would take), in order; the rest of adaptiveRuns are still to be chosen.
   std::vector<PlannedRun> adaptive;
-  int adaptiveRuns = 0;          // to come after the initial design (config)
-  int otherCachedRuns = 0;       // cache entries not in the initial design
+  int adaptiveRuns = 0;     // to come after the initial design (config)
+  int otherCachedRuns = 0;  // cache entries not in the initial design
   std::string cacheDir;
 };
 CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& cacheDir);
 
 struct CalibrationOptions {
   int jobs = 1;
-  std::string cacheDir;          // overrides the config's
+  std::string cacheDir;              // overrides the config's
   std::ostream* progress = nullptr;  // progress lines with ETA (stderr in the CLI)
-  Executor* executor = nullptr;  // null: a LocalExecutor with `jobs` threads
-  std::vector<AddedRun> addedRuns;  // joined to the design before the adaptive rounds
+  Executor* executor = nullptr;      // null: a LocalExecutor with `jobs` threads
+  std::vector<AddedRun> addedRuns;   // joined to the design before the adaptive rounds
 };
 
 struct CalibrationStats {
@@ -169,7 +172,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend,
 CvMetrics cvMetrics(const Eigen::VectorXd& observed, const Eigen::VectorXd& predicted,
                     const Eigen::VectorXd& predictedStd);
 // k-fold CV (seeded fold assignment): fills held-out mean and std in normalised target units.
-void kFoldPredictions(const Eigen::MatrixXd& X, const Eigen::VectorXd& t, const GpHyperparameters& h,
-                      int folds, std::uint64_t seed, Eigen::VectorXd& mean, Eigen::VectorXd& std);
+void kFoldPredictions(const Eigen::MatrixXd& X, const Eigen::VectorXd& t,
+                      const GpHyperparameters& h, int folds, std::uint64_t seed,
+                      Eigen::VectorXd& mean, Eigen::VectorXd& std);
 
 }  // namespace annulus::rom

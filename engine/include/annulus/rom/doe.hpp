@@ -1,9 +1,8 @@
 #pragma once
 // Designs of experiments on the unit hypercube [0,1]^d (rows are points): maximin Latin
 // hypercube and the Sobol low-discrepancy sequence. Seeded: same arguments -> same design.
-#include <cstdint>
-
 #include <Eigen/Dense>
+#include <cstdint>
 
 namespace annulus::rom {
 

@@ -30,10 +30,10 @@ FeatureVector dimensionlessGroups(const Scenario& s, const DerivedQuantities& d)
 const std::array<const char*, kOutputCount>& outputNames();
 using OutputVector = std::array<double, kOutputCount>;
 
-// Analytic soft-string baseline (docs/physics.md sec. 7 and 9), dry contact mechanics with the fluid's
-// buoyancy only: torque mu w_b L R2 / sqrt(1 + mu^2) (string climbed to atan mu), deviation atan mu
-// (to the right, rotation clockwise looking downhole), SFED = T omega t_avg / L, TREE = (T + T_seal)
-// omega t_avg over the averaging window t_avg, contact force = w_b L / sqrt(1 + mu^2).
+// Analytic soft-string baseline (docs/physics.md sec. 7 and 9), dry contact mechanics with the
+// fluid's buoyancy only: torque mu w_b L R2 / sqrt(1 + mu^2) (string climbed to atan mu), deviation
+// atan mu (to the right, rotation clockwise looking downhole), SFED = T omega t_avg / L, TREE = (T
+// + T_seal) omega t_avg over the averaging window t_avg, contact force = w_b L / sqrt(1 + mu^2).
 OutputVector softStringBaseline(const Scenario& s, const DerivedQuantities& d);
 
 double averagingWindow_s(const Scenario& s);

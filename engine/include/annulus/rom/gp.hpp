@@ -2,9 +2,8 @@
 // Gaussian-process regression (Rasmussen & Williams 2006, alg. 2.1) with an ARD Matern-5/2
 // kernel and a noise term; hyperparameters by maximum marginal likelihood (eq. 5.8, gradient
 // eq. 5.9) with multi-start L-BFGS. Inputs and targets are expected normalised by the caller.
-#include <cstdint>
-
 #include <Eigen/Dense>
+#include <cstdint>
 
 namespace annulus::rom {
 
@@ -34,7 +33,8 @@ class GaussianProcess {
   // if the kernel matrix is not positive definite.
   GaussianProcess(Eigen::MatrixXd X, Eigen::VectorXd y, GpHyperparameters hyper);
 
-  // Log marginal likelihood of the data for theta = [log l_1..d, log s^2, log sigma_n^2] and its gradient.
+  // Log marginal likelihood of the data for theta = [log l_1..d, log s^2, log sigma_n^2] and its
+  // gradient.
   static double logMarginalLikelihood(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
                                       const Eigen::VectorXd& theta, Eigen::VectorXd* gradient);
   static GpHyperparameters optimise(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
@@ -51,7 +51,8 @@ class GaussianProcess {
   void usePortableQueryKernel() { portableKernel_ = true; }
   void predict(const double* x, double& mean, double& variance) const;
 
-  // Leave-one-out predictions with fixed hyperparameters (R&W eq. 5.12): mean and variance per point.
+  // Leave-one-out predictions with fixed hyperparameters (R&W eq. 5.12): mean and variance per
+  // point.
   void leaveOneOut(Eigen::VectorXd& mean, Eigen::VectorXd& variance) const;
   // (K + sigma_n^2 I)^-1 b for the training points' covariance (generalised least squares on a
   // regressor, as the co-kriging's scale factor needs).
@@ -70,10 +71,11 @@ class GaussianProcess {
   GpHyperparameters hyper_;
   Eigen::MatrixXd L_;  // Cholesky factor of K + sigma_n^2 I (lower)
   // Query path (predict, src/rom/gp_query.hpp): laid out for vector arithmetic over the points.
-  Eigen::MatrixXd scaledPoints_;    // n x d: training inputs divided by length scales (a column per input)
-  Eigen::MatrixXd linv_;            // L^-1 (lower): the variance is |L^-1 k|^2, a product that
-                                    // vectorises where a solve is a chain of dependent dot products
-  Eigen::VectorXd alpha_;    // (K + sigma_n^2 I)^-1 y
+  Eigen::MatrixXd
+      scaledPoints_;       // n x d: training inputs divided by length scales (a column per input)
+  Eigen::MatrixXd linv_;   // L^-1 (lower): the variance is |L^-1 k|^2, a product that
+                           // vectorises where a solve is a chain of dependent dot products
+  Eigen::VectorXd alpha_;  // (K + sigma_n^2 I)^-1 y
   Eigen::VectorXd invLengthScales_;
   double lml_ = 0.0;
   bool portableKernel_ = false;

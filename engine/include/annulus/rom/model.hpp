@@ -23,8 +23,8 @@ namespace annulus::rom {
 
 inline constexpr const char* kSchemaVersion = "annulus-rom/1";
 // A two-level (multi-fidelity) artifact: today's keys hold the coarse level, `levels` adds the fine
-// one (docs/interfaces.md "Model artifact, multi-fidelity"). A new schema, so that a loader that knows
-// only one level refuses it instead of serving the coarse level.
+// one (docs/interfaces.md "Model artifact, multi-fidelity"). A new schema, so that a loader that
+// knows only one level refuses it instead of serving the coarse level.
 inline constexpr const char* kSchemaVersionMultiFidelity = "annulus-rom/2";
 
 struct EnvelopeRange {
@@ -59,7 +59,7 @@ struct OutputModel {
 };
 
 struct Provenance {
-  std::string solver;           // e.g. "analytic-soft-string (test fixture, not physics)"
+  std::string solver;  // e.g. "analytic-soft-string (test fixture, not physics)"
   std::string solverVersion;
   std::string engineVersion;
   std::string gitCommit;
@@ -71,7 +71,7 @@ struct Provenance {
     std::string scenarioHash;
     std::string reason;
   };
-  std::vector<FailedRun> failedRuns;        // design points whose run failed: not in the fit
+  std::vector<FailedRun> failedRuns;  // design points whose run failed: not in the fit
 };
 
 // The fine level of a two-level model, per output: y_f = rho m_c + beta + delta in the coarse
@@ -86,14 +86,14 @@ struct FineOutputModel {
 struct FineLevel {
   std::string coarseName = "coarse";  // the level names of the config
   std::string name = "fine";
-  std::string preset;                 // the fine runs' fidelity preset (or resolution)
+  std::string preset;  // the fine runs' fidelity preset (or resolution)
   std::string solver;
   std::string solverVersion;
   std::string design;  // e.g. "nested maximin 12 of 80 coarse runs, seed 20250612"
   std::vector<std::string> scenarioHashes;  // one per fine run
   std::vector<Provenance::FailedRun> failedRuns;
-  std::vector<OperatingPoint> inputs;     // the fine runs' operating points
-  std::vector<FineOutputModel> outputs;   // kOutputCount, in outputNames() order
+  std::vector<OperatingPoint> inputs;    // the fine runs' operating points
+  std::vector<FineOutputModel> outputs;  // kOutputCount, in outputNames() order
 };
 
 struct ModelData {
@@ -103,7 +103,7 @@ struct ModelData {
   std::string description;
   std::string createdAt;  // ISO 8601
   Provenance provenance;
-  Scenario baseScenario;               // geometry and materials fixed per model
+  Scenario baseScenario;                // geometry and materials fixed per model
   std::vector<EnvelopeRange> envelope;  // the eight inputs, in operatingPointFields() order
   FeatureVector featureMean{};
   FeatureVector featureScale{};
@@ -124,7 +124,8 @@ class Model {
   // Builds the GP factorisations from the data; throws InputError when the data are inconsistent.
   explicit Model(ModelData data, std::string sourcePath = "");
 
-  // Parse + validate (schema, types, finite values, sizes, checksum); InputError says what is wrong.
+  // Parse + validate (schema, types, finite values, sizes, checksum); InputError says what is
+  // wrong.
   static std::shared_ptr<const Model> loadFile(const std::string& path);
   static std::shared_ptr<const Model> loadText(const std::string& jsonText,
                                                const std::string& sourceName = "<text>");
@@ -158,7 +159,7 @@ class Model {
 
   std::array<GaussianProcess, kOutputCount> gps_;
   std::vector<CoKriging> fine_;  // empty for a single-level model
-  Scenario baseForPredict_;  // the base scenario without its bookkeeping strings
+  Scenario baseForPredict_;      // the base scenario without its bookkeeping strings
   ModalRom modalRom_;
 };
 

@@ -5,8 +5,8 @@
 #include <string_view>
 #include <vector>
 
-#include "annulus/model/operating_point.hpp"
 #include "annulus/core/error.hpp"
+#include "annulus/model/operating_point.hpp"
 #include "annulus/scenario/scenario.hpp"
 
 namespace annulus::rom {

@@ -18,8 +18,8 @@ namespace annulus {
 Scenario applyFidelity(Scenario s, Fidelity f);
 
 struct SimulationOptions {
-  std::string outDir;          // empty: write no files
-  bool vtk = false;            // VTU snapshots of every strip at each output interval
+  std::string outDir;  // empty: write no files
+  bool vtk = false;    // VTU snapshots of every strip at each output interval
   FluidCoupling coupling = FluidCoupling::TwoWay;
   coupling::CouplingOptions couplingOptions;
   bool progressToStderr = false;
@@ -31,7 +31,8 @@ struct SimulationOptions {
   std::function<bool()> cancelled;
   // Called about once a second: fraction done, elapsed and estimated remaining wall time, and
   // the latest partial figures as JSON.
-  std::function<void(double fraction, double elapsed_s, double eta_s, const std::string& partial)> progress;
+  std::function<void(double fraction, double elapsed_s, double eta_s, const std::string& partial)>
+      progress;
   // Checkpoints into outDir/checkpoint/ (docs/checkpoints.md) at the end of an output interval,
   // once checkpointInterval_s of simulated time or checkpointWall_s of wall time has passed since
   // the last one (0: never); the last two are kept.

@@ -68,10 +68,10 @@ struct OperationSpec {
 struct ContactSpec {
   double frictionCoefficient = 0.0;
   double bitFrictionCoefficient = 0.0;
-  double dampingCoefficient_Ns_m3 = 0.0;   // C in f_n = K d^1.5 + C ddot |ddot|^(m1-1) d^m2
-  double dampingExponentVelocity = 1.0;    // m1
-  double dampingExponentIndentation = 2.0; // m2
-  double slipRegularisation_m_s = 0.0;     // regularised Coulomb: full mu above this slip speed
+  double dampingCoefficient_Ns_m3 = 0.0;    // C in f_n = K d^1.5 + C ddot |ddot|^(m1-1) d^m2
+  double dampingExponentVelocity = 1.0;     // m1
+  double dampingExponentIndentation = 2.0;  // m2
+  double slipRegularisation_m_s = 0.0;      // regularised Coulomb: full mu above this slip speed
 };
 
 struct BoundarySpec {
@@ -86,14 +86,14 @@ struct SimulationSpec {
   double averagingStart_s = 0.0;  // start of the averaging window for summary statistics
   Integrator integrator = Integrator::GeneralizedAlpha;
   LinearSolverPath linearSolver = LinearSolverPath::Recursive;
-  double rhoInfinity = 0.8;       // generalised-alpha spectral radius at infinity
-  std::uint64_t seed = 1;         // every random choice derives from this
+  double rhoInfinity = 0.8;  // generalised-alpha spectral radius at infinity
+  std::uint64_t seed = 1;    // every random choice derives from this
 };
 
 struct ModalSpec {
   int modes = 10;
-  double supportAngle_deg = 20.0;          // wellbore as spring supports (docs/physics.md sec. 6)
-  double supportStiffness_N_m2 = 0.0;      // lateral spring per unit length; 0 = none
+  double supportAngle_deg = 20.0;      // wellbore as spring supports (docs/physics.md sec. 6)
+  double supportStiffness_N_m2 = 0.0;  // lateral spring per unit length; 0 = none
 };
 
 struct Scenario {

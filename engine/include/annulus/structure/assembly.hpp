@@ -2,10 +2,9 @@
 // Global matrices of the chain, as block-tridiagonal (recursive path) or general sparse
 // (sparse path, modal analysis, and the ROM engineer's projections). Global DOF index of
 // (node, dof) is 6 node + dof.
+#include <Eigen/Sparse>
 #include <functional>
 #include <vector>
-
-#include <Eigen/Sparse>
 
 #include "annulus/structure/block_tridiagonal.hpp"
 
@@ -20,11 +19,11 @@ SparseMatrix assembleSparse(const StructureModel& m, const ElementMatrixFn& fn);
 // The matrices the modal analysis and the modal ROM need, separately so that the fluid and
 // load parts can be projected on the dry modes: K_total = K + Kg + Ks, M_total = M + Ma.
 struct StructuralMatrices {
-  SparseMatrix dryMass_kg;               // steel consistent mass + lumped nodal masses
-  SparseMatrix addedMass_kg;             // internal fluid + confined-annulus added mass (lateral)
-  SparseMatrix stiffness_N_m;            // elastic
-  SparseMatrix geometricStiffness_N_m;   // from each element's effective tension axialForce_N
-  SparseMatrix supportStiffness_N_m;     // wellbore as lateral spring supports (modal)
+  SparseMatrix dryMass_kg;              // steel consistent mass + lumped nodal masses
+  SparseMatrix addedMass_kg;            // internal fluid + confined-annulus added mass (lateral)
+  SparseMatrix stiffness_N_m;           // elastic
+  SparseMatrix geometricStiffness_N_m;  // from each element's effective tension axialForce_N
+  SparseMatrix supportStiffness_N_m;    // wellbore as lateral spring supports (modal)
 };
 
 // Geometric stiffness of a uniform unit effective tension (1 N) in every element: Kg is linear in

@@ -5,10 +5,9 @@
 // (node 0, the top drive) eliminating each node into the next, then back substitution from the
 // bit. It is the implicit counterpart of the paper's forward/backward recursions (docs/physics.md
 // sec. 2). The blocks may be non-symmetric (friction), so each pivot block uses a partial-pivot LU.
-#include <vector>
-
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
+#include <vector>
 
 #include "annulus/structure/beam_element.hpp"
 
@@ -42,9 +41,9 @@ class BlockThomasSolver {
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 
  private:
-  std::vector<Matrix6> pivotInverse_;                 // S_i^{-1}, S_i = D_i - L_{i-1} C_{i-1}
-  std::vector<Matrix6> c_;                            // C_i = S_i^{-1} U_i
-  std::vector<Matrix6> lower_;                        // L_{i-1}
+  std::vector<Matrix6> pivotInverse_;  // S_i^{-1}, S_i = D_i - L_{i-1} C_{i-1}
+  std::vector<Matrix6> c_;             // C_i = S_i^{-1} U_i
+  std::vector<Matrix6> lower_;         // L_{i-1}
 };
 
 // Inverse of a 6x6 block by Gauss-Jordan elimination with partial pivoting (fixed size, unrolled

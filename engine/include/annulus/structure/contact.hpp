@@ -6,12 +6,13 @@
 namespace annulus::structure {
 
 struct NodeContact {
-  double indentation_m = 0;        // delta = |r| - (R1 - R2) when positive, else 0
-  double normalForce_N = 0;        // f_n >= 0 (pushes the string back toward the axis)
+  double indentation_m = 0;              // delta = |r| - (R1 - R2) when positive, else 0
+  double normalForce_N = 0;              // f_n >= 0 (pushes the string back toward the axis)
   double frictionForceTangential_N = 0;  // along t = e_z x n (circumferential)
   double frictionForceAxial_N = 0;       // along +z
-  double frictionTorque_Nm = 0;    // moment of friction about +z on the string (R2 f_t)
-  double contactAngle_rad = 0;     // direction of the contact point, atan2(x, -y) convention of Deviation
+  double frictionTorque_Nm = 0;          // moment of friction about +z on the string (R2 f_t)
+  double contactAngle_rad =
+      0;  // direction of the contact point, atan2(x, -y) convention of Deviation
   bool inContact = false;
 };
 
@@ -28,8 +29,8 @@ Vector6 contactForce(const ContactLaw& law, const Vector6& q, const Vector6& v,
 void contactForceJacobian(const ContactLaw& law, const Vector6& q, const Vector6& v, Matrix6& dfdq,
                           Matrix6& dfdv);
 
-// Deviation angle (docs/interfaces.md): from the downward vertical to the line hole centre -> string
-// centre, positive to the right looking downhole. With x pointing left looking downhole (see
+// Deviation angle (docs/interfaces.md): from the downward vertical to the line hole centre ->
+// string centre, positive to the right looking downhole. With x pointing left looking downhole (see
 // model.hpp), right is -x: angle = atan2(-x, -y).
 double deviationAngle_rad(double x_m, double y_m);
 

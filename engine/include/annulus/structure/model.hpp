@@ -27,13 +27,14 @@ enum Dof : int { kX = 0, kY = 1, kZ = 2, kSlopeX = 3, kSlopeY = 4, kPhi = 5 };
 // rigid joints between bodies are shared nodes.
 struct BeamSection {
   double length_m = 0;
-  double bendingStiffness_Nm2 = 0;    // EI
-  double torsionalStiffness_Nm2 = 0;  // GJ
-  double axialStiffness_N = 0;        // EA
-  double massPerLength_kg_m = 0;      // steel (moves in every translational direction)
+  double bendingStiffness_Nm2 = 0;            // EI
+  double torsionalStiffness_Nm2 = 0;          // GJ
+  double axialStiffness_N = 0;                // EA
+  double massPerLength_kg_m = 0;              // steel (moves in every translational direction)
   double lateralAddedMassPerLength_kg_m = 0;  // internal fluid + confined-annulus added mass
   double polarInertiaPerLength_kg_m = 0;      // rho J (spin inertia)
-  double axialForce_N = 0;  // effective tension (positive) in the reference state: geometric stiffness
+  double axialForce_N =
+      0;  // effective tension (positive) in the reference state: geometric stiffness
 };
 
 // Rigid bodies lumped at a node (top drive rotor, bit): extra mass and spin inertia.
@@ -55,15 +56,15 @@ struct DofConstraint {
 };
 
 struct ContactLaw {
-  double clearance_m = 0;               // R1 - R2: the centre may move this far without contact
-  double outerRadius_m = 0;             // R2: lever arm of the friction force
-  double holeRadius_m = 0;              // R1
-  double hertzStiffness_N_m1_5 = 0;     // K = 4/3 E* sqrt(R0), docs/physics.md sec. 3
-  double damping_N_s_m3 = 0;            // C
-  double dampingExponentVelocity = 1;   // m1
+  double clearance_m = 0;                 // R1 - R2: the centre may move this far without contact
+  double outerRadius_m = 0;               // R2: lever arm of the friction force
+  double holeRadius_m = 0;                // R1
+  double hertzStiffness_N_m1_5 = 0;       // K = 4/3 E* sqrt(R0), docs/physics.md sec. 3
+  double damping_N_s_m3 = 0;              // C
+  double dampingExponentVelocity = 1;     // m1
   double dampingExponentIndentation = 2;  // m2
-  double frictionCoefficient = 0;       // string-wall mu
-  double slipRegularisation_m_s = 0.01; // Coulomb regularised: mu s / sqrt(s^2 + eps^2)
+  double frictionCoefficient = 0;         // string-wall mu
+  double slipRegularisation_m_s = 0.01;   // Coulomb regularised: mu s / sqrt(s^2 + eps^2)
   bool enabled = true;
 };
 
@@ -78,10 +79,10 @@ struct DriveSpec {
 };
 
 struct BitSpec {
-  bool axiallySupported = true;     // bit face on rock: z of the bit is held; reaction = WOB
-  double weightOnBit_N = 0;         // used for the bit-rock friction torque
-  double frictionCoefficient = 0;   // bit-rock mu
-  double faceRadius_m = 0;          // uniform pressure on a flat face: T = 2/3 mu W R
+  bool axiallySupported = true;    // bit face on rock: z of the bit is held; reaction = WOB
+  double weightOnBit_N = 0;        // used for the bit-rock friction torque
+  double frictionCoefficient = 0;  // bit-rock mu
+  double faceRadius_m = 0;         // uniform pressure on a flat face: T = 2/3 mu W R
 };
 
 struct StructureModel {

@@ -13,11 +13,10 @@
 // is halved and retried; the substep grows back after successful steps.
 // Explicit path: central difference (leapfrog) with the HRZ lumped mass, the baseline of the
 // benchmark (the paper's comparison is against an explicit code).
-#include <memory>
-#include <vector>
-
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
+#include <memory>
+#include <vector>
 
 #include "annulus/structure/assembly.hpp"
 #include "annulus/structure/contact.hpp"
@@ -64,7 +63,8 @@ struct StepStatistics {
   long long newtonIterations = 0;  // total
   long long rejectedSteps = 0;     // halvings
   long long factorizations = 0;
-  long long impactRejections = 0;  // steps redone shorter because a node hit the wall    // tangent factorisations (modified Newton reuses them)
+  long long impactRejections = 0;  // steps redone shorter because a node hit the wall    // tangent
+                                   // factorisations (modified Newton reuses them)
   int maxNewtonIterations = 0;     // in one step
   double minSubstep_s = 0;
 };
@@ -75,19 +75,22 @@ struct StepStatistics {
 //   (kinetic + strain)_now - (kinetic + strain)_reset - sum of works
 // is what the time integration (generalised-alpha's numerical damping) and the quadrature leave.
 struct EnergyAudit {
-  double drive_J = 0;           // top drive (the spin constraint's reaction, or a prescribed torque)
-  double gravity_J = 0;         // weight, buoyancy and the top axial force
-  double externalLoads_J = 0;   // setExternalNodalLoads (the fluid's loads in a coupled run)
-  double wallFriction_J = 0;    // Coulomb friction at the wall contacts (<= 0)
-  double wallNormal_J = 0;      // Hertz normal force: elastic plus its damping
-  double damping_J = 0;         // lateral damping
-  double bit_J = 0, seal_J = 0; // bit-rock and top-seal torques (<= 0)
+  double drive_J = 0;          // top drive (the spin constraint's reaction, or a prescribed torque)
+  double gravity_J = 0;        // weight, buoyancy and the top axial force
+  double externalLoads_J = 0;  // setExternalNodalLoads (the fluid's loads in a coupled run)
+  double wallFriction_J = 0;   // Coulomb friction at the wall contacts (<= 0)
+  double wallNormal_J = 0;     // Hertz normal force: elastic plus its damping
+  double damping_J = 0;        // lateral damping
+  double bit_J = 0, seal_J = 0;  // bit-rock and top-seal torques (<= 0)
   double kineticStart_J = 0, strainStart_J = 0, kinetic_J = 0, strain_J = 0;
   double duration_s = 0;
   double works_J() const {
-    return drive_J + gravity_J + externalLoads_J + wallFriction_J + wallNormal_J + damping_J + bit_J + seal_J;
+    return drive_J + gravity_J + externalLoads_J + wallFriction_J + wallNormal_J + damping_J +
+           bit_J + seal_J;
   }
-  double residual_J() const { return (kinetic_J + strain_J) - (kineticStart_J + strainStart_J) - works_J(); }
+  double residual_J() const {
+    return (kinetic_J + strain_J) - (kineticStart_J + strainStart_J) - works_J();
+  }
 };
 
 class StructureSolver {
@@ -114,7 +117,8 @@ class StructureSolver {
   // Sets the state directly (time, positions, velocities); accelerations are recomputed.
   void setState(double t_s, const Eigen::VectorXd& q, const Eigen::VectorXd& v);
   struct Power {  // W, at one state: the rates of the EnergyAudit works
-    double drive = 0, gravity = 0, external = 0, friction = 0, normal = 0, damping = 0, bit = 0, seal = 0;
+    double drive = 0, gravity = 0, external = 0, friction = 0, normal = 0, damping = 0, bit = 0,
+           seal = 0;
   };
   // Everything advance() changes and reads back (the Model/Data split: the model and the options
   // are constant, the workspaces are rebuilt before use): restore(snapshot()) rewinds the solver
@@ -124,7 +128,7 @@ class StructureSolver {
   struct State {
     double t_s = 0, substep_s = 0;
     int successfulSinceHalving = 0;
-    double impactHoldUntil_s = -1e300;  // the impact control holds the short step until then
+    double impactHoldUntil_s = -1e300;      // the impact control holds the short step until then
     bool haveExplicitHalfVelocity = false;  // explicit path: v holds v_{n-1/2}
     Eigen::VectorXd q, v, a;
     EnergyAudit audit;
@@ -156,10 +160,10 @@ class StructureSolver {
   Eigen::Vector3d nodePosition_m(int node) const;
   double spinRate_rad_s(int node) const { return s_.v(6 * node + kPhi); }
   const std::vector<NodeContact>& contacts() const { return contacts_; }
-  double frictionTorque_Nm() const;   // resisting wall-friction torque, sum over nodes (> 0)
+  double frictionTorque_Nm() const;  // resisting wall-friction torque, sum over nodes (> 0)
   double totalContactForce_N() const;
-  double bitTorque_Nm() const;        // resisting bit-rock torque (> 0 when spinning forward)
-  double driveTorque_Nm() const;      // top-drive torque (the spin constraint's multiplier)
+  double bitTorque_Nm() const;    // resisting bit-rock torque (> 0 when spinning forward)
+  double driveTorque_Nm() const;  // top-drive torque (the spin constraint's multiplier)
   // Multiplier (reaction) of each constrained DOF, in the order of constrainedDofs(model()).
   const Eigen::VectorXd& constraintReactions() const { return reactions_; }
   const std::vector<int>& constrainedDofIndices() const { return fixed_; }
@@ -196,7 +200,7 @@ class StructureSolver {
   double prescribedAcceleration(int dof, double t_s) const;
   void computeInitialAcceleration();
   void updateOutputs();
-  Power powerAtState() const;      // at the current state
+  Power powerAtState() const;       // at the current state
   void accumulateEnergy(double h);  // after an accepted step of length h
   bool tryGeneralizedAlpha(double h);
   double impactStepLimit_s(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) const;

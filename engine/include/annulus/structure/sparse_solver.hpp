@@ -2,9 +2,8 @@
 // General sparse path: LU of an assembled (possibly non-symmetric: friction) matrix with
 // SuiteSparse UMFPACK. Used to cross-check the recursive chain solve to round-off and for
 // assemblies that are not chains.
-#include <memory>
-
 #include <Eigen/Sparse>
+#include <memory>
 
 namespace annulus::structure {
 

@@ -1,6 +1,7 @@
 #pragma once
 // The one units module: Energistics unit symbols -> SI, by quantity, and the WITS/WITSML channel
-// mnemonic table. Everything inside annulus is SI; conversions happen only at the edges, through here.
+// mnemonic table. Everything inside annulus is SI; conversions happen only at the edges, through
+// here.
 #include <string>
 #include <string_view>
 #include <vector>
