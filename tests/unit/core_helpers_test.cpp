@@ -91,7 +91,8 @@ TEST(CoreProcess, StartedChildWritesItsLogsAndIsWaitedFor) {
 }
 
 TEST(CouplingFidelityNames, RoundTripAndBadNamesListTheChoices) {
-  for (Fidelity f : {Fidelity::AsGiven, Fidelity::Calibration, Fidelity::Standard, Fidelity::Fine})
+  for (Fidelity f : {Fidelity::AsGiven, Fidelity::Calibration, Fidelity::CalibrationFine,
+                     Fidelity::Standard, Fidelity::Fine})
     EXPECT_EQ(parseFidelity(toString(f), "--fidelity"), f);
   for (FluidCoupling c : {FluidCoupling::TwoWay, FluidCoupling::AddedMassOnly})
     EXPECT_EQ(parseFluidModel(toString(c), "--fluid-model"), c);
@@ -101,7 +102,7 @@ TEST(CouplingFidelityNames, RoundTripAndBadNamesListTheChoices) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.problems().at(0).path, "--fidelity");
     EXPECT_EQ(e.problems().at(0).message,
-              "'coarse' is not one of as_given | calibration | standard | fine");
+              "'coarse' is not one of as_given | calibration | calibration_fine | standard | fine");
   }
   EXPECT_FALSE(fluidCouplingFromString("one-way").has_value());
   EXPECT_TRUE(isTwoWayFluidModelText("two-way MPS strips"));
