@@ -7,23 +7,13 @@
 
 #include "annulus/v1/advisory.grpc.pb.h"
 #include "cli/replay_record.hpp"
+#include "server/validation.hpp"
 #endif
 
 namespace annulus::cli {
 
 #ifdef ANNULUS_HAVE_SERVER
 namespace {
-
-void toProto(const OperatingPoint& p, v1::OperatingPoint* out) {
-  out->set_rotary_speed_rpm(p.rotarySpeed_rpm);
-  out->set_feed_force_n(p.feedForce_N);
-  out->set_flow_rate_l_min(p.flowRate_L_min);
-  out->set_kinematic_viscosity_m2_s(p.kinematicViscosity_m2_s);
-  out->set_density_kg_m3(p.density_kg_m3);
-  out->set_friction_coefficient(p.frictionCoefficient);
-  out->set_formation_modulus_pa(p.formationModulus_Pa);
-  out->set_pump_pressure_pa(p.pumpPressure_Pa);
-}
 
 OperatingPoint fromProto(const v1::OperatingPoint& p) {
   OperatingPoint o;
@@ -71,7 +61,7 @@ class GrpcStream final : public RemoteStream {
             grpc::CreateChannel(address, grpc::InsecureChannelCredentials()))),
         stream_(stub_->StreamAdvisories(&ctx_)) {
     v1::StreamAdvisoriesRequest cfg;
-    toProto(base, cfg.mutable_config()->mutable_base_point());
+    server::toProto(base, cfg.mutable_config()->mutable_base_point());
     cfg.mutable_config()->set_telemetry_yaml(mapYaml);
     if (!stream_->Write(cfg)) fail();
   }

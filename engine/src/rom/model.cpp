@@ -322,6 +322,48 @@ std::string artifactChecksum(const std::string& jsonText) {
   return sha256Hex(canonicalContent(json::parse(jsonText)));
 }
 
+namespace {
+
+// The GP inputs of a set of runs (their dimensionless groups, standardised as the model's) and
+// each run's soft-string baseline and work scale: the GPs learn the fluid's correction to the
+// baseline, per unit of work (docs/design.md, "Reduced-order model").
+struct TrainingSet {
+  Eigen::MatrixXd X;
+  std::vector<OutputVector> baselines, workScales;
+};
+
+TrainingSet trainingSet(const Scenario& base, const std::vector<OperatingPoint>& inputs,
+                        const ModelData& data) {
+  const std::size_t n = inputs.size();
+  TrainingSet ts{Eigen::MatrixXd(static_cast<Eigen::Index>(n), kFeatureCount),
+                 std::vector<OutputVector>(n), std::vector<OutputVector>(n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Scenario s = applyOperatingPoint(base, inputs[i]);
+    const DerivedQuantities d = derive(s);
+    const FeatureVector f = dimensionlessGroups(s, d);
+    for (int k = 0; k < kFeatureCount; ++k)
+      ts.X(static_cast<Eigen::Index>(i), k) = (f[k] - data.featureMean[k]) / data.featureScale[k];
+    ts.baselines[i] = softStringBaseline(s, d);
+    ts.workScales[i] = outputWorkScale(s, d);
+  }
+  return ts;
+}
+
+// Output k's observed values as the GP's standardised targets.
+Eigen::VectorXd standardisedTargets(const OutputModel& o, int k,
+                                    const std::vector<double>& observed, const TrainingSet& ts) {
+  const std::size_t n = ts.baselines.size();
+  Eigen::VectorXd t(static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = o.workScale(ts.workScales[i], k);
+    t(static_cast<Eigen::Index>(i)) =
+        ((observed[i] - ts.baselines[i][k]) / w - o.targetMean) / o.targetScale;
+  }
+  return t;
+}
+
+}  // namespace
+
 Model::Model(ModelData data, std::string sourcePath)
     : data_(std::move(data)), sourcePath_(std::move(sourcePath)) {
   ProblemList problems;
@@ -347,27 +389,12 @@ Model::Model(ModelData data, std::string sourcePath)
   } catch (const std::runtime_error& e) {
     throw InputError("modal_rom", e.what());
   }
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(n), kFeatureCount);
-  std::vector<OutputVector> baselines(n), workScales(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Scenario s = applyOperatingPoint(baseForPredict_, data_.trainingInputs[i]);
-    const DerivedQuantities d = derive(s);
-    const FeatureVector f = dimensionlessGroups(s, d);
-    for (int k = 0; k < kFeatureCount; ++k)
-      X(static_cast<Eigen::Index>(i), k) = (f[k] - data_.featureMean[k]) / data_.featureScale[k];
-    baselines[i] = softStringBaseline(s, d);
-    workScales[i] = outputWorkScale(s, d);
-  }
+  const TrainingSet ts = trainingSet(baseForPredict_, data_.trainingInputs, data_);
   for (int k = 0; k < kOutputCount; ++k) {
     const OutputModel& o = data_.outputs[k];
-    Eigen::VectorXd t(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) {
-      const double w = o.workScale(workScales[i], k);
-      t(static_cast<Eigen::Index>(i)) =
-          ((o.observed[i] - baselines[i][k]) / w - o.targetMean) / o.targetScale;
-    }
+    const Eigen::VectorXd t = standardisedTargets(o, k, o.observed, ts);
     try {
-      gps_[k] = GaussianProcess(X, t, o.hyper);
+      gps_[k] = GaussianProcess(ts.X, t, o.hyper);
     } catch (const std::runtime_error& e) {
       throw InputError("outputs[" + std::to_string(k) + "]", e.what());
     }
@@ -390,27 +417,12 @@ void Model::buildFineLevel() {
       problems.add("levels[1].outputs[" + std::to_string(k) + "].observed",
                    "size differs from the fine runs");
   problems.throwIfAny();
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(n), kFeatureCount);
-  std::vector<OutputVector> baselines(n), workScales(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Scenario s = applyOperatingPoint(baseForPredict_, f.inputs[i]);
-    const DerivedQuantities d = derive(s);
-    const FeatureVector z = dimensionlessGroups(s, d);
-    for (int k = 0; k < kFeatureCount; ++k)
-      X(static_cast<Eigen::Index>(i), k) = (z[k] - data_.featureMean[k]) / data_.featureScale[k];
-    baselines[i] = softStringBaseline(s, d);
-    workScales[i] = outputWorkScale(s, d);
-  }
+  const TrainingSet ts = trainingSet(baseForPredict_, f.inputs, data_);
   for (int k = 0; k < kOutputCount; ++k) {
     const OutputModel& o = data_.outputs[k];
-    Eigen::VectorXd t(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) {
-      const double w = o.workScale(workScales[i], k);
-      t(static_cast<Eigen::Index>(i)) =
-          ((f.outputs[k].observed[i] - baselines[i][k]) / w - o.targetMean) / o.targetScale;
-    }
+    const Eigen::VectorXd t = standardisedTargets(o, k, f.outputs[k].observed, ts);
     try {
-      fine_.emplace_back(gps_[k], X, t, f.outputs[k].cokriging);
+      fine_.emplace_back(gps_[k], ts.X, t, f.outputs[k].cokriging);
     } catch (const std::runtime_error& e) {
       throw InputError("levels[1].outputs[" + std::to_string(k) + "]", e.what());
     }
