@@ -25,6 +25,7 @@ const std::string& dashboardHtml() {
  <div class="tile">predictions (total)<b id="predictions">0</b></div>
  <div class="tile">out of envelope<b id="ooe">0 %</b></div>
  <div class="tile">recomputation queue<b id="recomp">0 queued / 0 running</b></div>
+ <div class="tile">rig state (open streams)<b id="rigstate">no stream</b></div>
 </div>
 <div class="grid">
  <div class="chart"><h2>request rate (1/s)</h2><canvas id="c_rate" width="548" height="200"></canvas>
@@ -35,9 +36,13 @@ const std::string& dashboardHtml() {
   <div class="legend"><span>teal: low</span><span>gold: moderate</span><span>magenta: high</span></div></div>
  <div class="chart"><h2>out-of-envelope predictions (1/s) and recomputation queue</h2><canvas id="c_ooe" width="548" height="200"></canvas>
   <div class="legend"><span>purple: out of envelope</span><span>brown: queued jobs</span></div></div>
+ <div class="chart"><h2>live stream: measured vs predicted torque (N m)</h2><canvas id="c_tq" width="548" height="200"></canvas>
+  <div class="legend"><span>black: measured (TQA)</span><span>blue: predicted friction torque</span><span>light blue: 95 % band</span></div></div>
+ <div class="chart"><h2>live stream: friction coefficient and channel issues (1/s, scaled 1/100)</h2><canvas id="c_fr" width="548" height="200"></canvas>
+  <div class="legend"><span>red: estimate</span><span>green: trend</span><span>grey: channel issues / 100</span></div></div>
 </div>
 <script>
-const COLORS={req:'#1f77b4',err:'#d62728',p50:'#2ca02c',p99:'#ff7f0e',low:'#17becf',mod:'#bcbd22',high:'#e377c2',ooe:'#9467bd',queue:'#8c564b'};
+const COLORS={req:'#1f77b4',err:'#d62728',p50:'#2ca02c',p99:'#ff7f0e',low:'#17becf',mod:'#bcbd22',high:'#e377c2',ooe:'#9467bd',queue:'#8c564b',meas:'#000000',pred:'#1f77b4',band:'#9ecae1',est:'#d62728',trend:'#2ca02c',iss:'#7f7f7f'};
 function draw(id, t, lines){
   const c=document.getElementById(id), g=c.getContext('2d'), W=c.width, H=c.height, L=44, B=20;
   g.clearRect(0,0,W,H); g.fillStyle='#fff'; g.fillRect(0,0,W,H);
@@ -68,6 +73,11 @@ async function refresh(){
     draw('c_lat',s.t,[{v:s.p50_ms,c:COLORS.p50},{v:s.p99_ms,c:COLORS.p99}]);
     draw('c_risk',s.t,[{v:s.low_per_s,c:COLORS.low},{v:s.moderate_per_s,c:COLORS.mod},{v:s.high_per_s,c:COLORS.high}]);
     draw('c_ooe',s.t,[{v:s.out_of_envelope_per_s,c:COLORS.ooe},{v:s.recomputations_queued,c:COLORS.queue}]);
+    const pm=s.stream_predicted_torque_Nm, sd=s.stream_predicted_torque_sd_Nm;
+    draw('c_tq',s.t,[{v:pm.map((m,i)=>m+1.96*sd[i]),c:COLORS.band},{v:pm.map((m,i)=>Math.max(0,m-1.96*sd[i])),c:COLORS.band},
+                     {v:pm,c:COLORS.pred},{v:s.stream_measured_torque_Nm,c:COLORS.meas}]);
+    draw('c_fr',s.t,[{v:s.friction_estimate,c:COLORS.est},{v:s.friction_trend,c:COLORS.trend},{v:s.channel_issues_per_s.map(x=>x/100),c:COLORS.iss}]);
+    document.getElementById('rigstate').textContent = d.rig_states || 'no stream';
     document.body.setAttribute('data-rendered', String(n));
   }catch(e){ document.getElementById('model').textContent='metrics unavailable'; }
 }

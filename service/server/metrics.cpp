@@ -273,6 +273,18 @@ DashboardHistory::Totals DashboardHistory::collect() const {
         const std::string state = label(m, "state");
         if (state == "queued") t.recompQueued = m.gauge.value;
         if (state == "running") t.recompRunning = m.gauge.value;
+      } else if (f.name == "annulus_channel_issues_total") {
+        t.channelIssues += m.counter.value;
+      } else if (f.name == "annulus_stream_torque_newton_metres") {
+        const std::string q = label(m, "quantity");
+        (q == "measured"    ? t.measuredTorque_Nm
+         : q == "predicted" ? t.predictedTorque_Nm
+                            : t.predictedTorqueSd_Nm) = m.gauge.value;
+      } else if (f.name == "annulus_stream_friction_coefficient") {
+        (label(m, "quantity") == "trend" ? t.frictionTrend : t.frictionEstimate) = m.gauge.value;
+      } else if (f.name == "annulus_rig_state" && m.gauge.value > 0) {
+        t.rigStates += (t.rigStates.empty() ? "" : ", ") + label(m, "state") + " x" +
+                       std::to_string(static_cast<long>(m.gauge.value));
       } else if (f.name == "annulus_model_info" && m.gauge.value > 0) {
         t.model = label(m, "model");
         t.version = label(m, "version");
@@ -303,6 +315,12 @@ void DashboardHistory::sample() {
     s.high_per_s = rate(now.riskHigh, last_.riskHigh);
     s.recompQueued = now.recompQueued;
     s.recompRunning = now.recompRunning;
+    s.channelIssues_per_s = rate(now.channelIssues, last_.channelIssues);
+    s.measuredTorque_Nm = now.measuredTorque_Nm;
+    s.predictedTorque_Nm = now.predictedTorque_Nm;
+    s.predictedTorqueSd_Nm = now.predictedTorqueSd_Nm;
+    s.frictionEstimate = now.frictionEstimate;
+    s.frictionTrend = now.frictionTrend;
     samples_.push_back(s);
     while (samples_.size() > capacity_) samples_.pop_front();
   }
@@ -318,11 +336,15 @@ std::string DashboardHistory::json() const {
   j["totals"] = {{"requests", last_.requests},       {"errors", last_.errors},
                  {"predictions", last_.predictions}, {"out_of_envelope", last_.outOfEnvelope},
                  {"risk_low", last_.riskLow},        {"risk_moderate", last_.riskModerate},
-                 {"risk_high", last_.riskHigh}};
+                 {"risk_high", last_.riskHigh},      {"channel_issues", last_.channelIssues}};
+  j["rig_states"] = last_.rigStates;
   auto& cols = j["series"];
-  for (const char* k : {"t", "requests_per_s", "errors_per_s", "p50_ms", "p99_ms",
-                        "predictions_per_s", "out_of_envelope_per_s", "low_per_s", "moderate_per_s",
-                        "high_per_s", "recomputations_queued", "recomputations_running"})
+  for (const char* k :
+       {"t", "requests_per_s", "errors_per_s", "p50_ms", "p99_ms", "predictions_per_s",
+        "out_of_envelope_per_s", "low_per_s", "moderate_per_s", "high_per_s",
+        "recomputations_queued", "recomputations_running", "channel_issues_per_s",
+        "stream_measured_torque_Nm", "stream_predicted_torque_Nm", "stream_predicted_torque_sd_Nm",
+        "friction_estimate", "friction_trend"})
     cols[k] = nlohmann::json::array();
   for (const Sample& s : samples_) {
     cols["t"].push_back(s.time_s);
@@ -337,6 +359,12 @@ std::string DashboardHistory::json() const {
     cols["high_per_s"].push_back(s.high_per_s);
     cols["recomputations_queued"].push_back(s.recompQueued);
     cols["recomputations_running"].push_back(s.recompRunning);
+    cols["channel_issues_per_s"].push_back(s.channelIssues_per_s);
+    cols["stream_measured_torque_Nm"].push_back(s.measuredTorque_Nm);
+    cols["stream_predicted_torque_Nm"].push_back(s.predictedTorque_Nm);
+    cols["stream_predicted_torque_sd_Nm"].push_back(s.predictedTorqueSd_Nm);
+    cols["friction_estimate"].push_back(s.frictionEstimate);
+    cols["friction_trend"].push_back(s.frictionTrend);
   }
   return j.dump();
 }

@@ -131,6 +131,10 @@ class DashboardHistory {
     std::vector<double> latencyBucketCounts;  // cumulative, summed over methods
     double predictions = 0, outOfEnvelope = 0, riskLow = 0, riskModerate = 0, riskHigh = 0;
     double recompQueued = 0, recompRunning = 0;
+    double channelIssues = 0;
+    double measuredTorque_Nm = 0, predictedTorque_Nm = 0, predictedTorqueSd_Nm = 0;
+    double frictionEstimate = 0, frictionTrend = 0;
+    std::string rigStates;  // "STATE xN, ..." of the open streams
     std::string model, version;
   };
   struct Sample {
@@ -138,6 +142,9 @@ class DashboardHistory {
     double requests_per_s, errors_per_s, p50_ms, p99_ms;
     double predictions_per_s, outOfEnvelope_per_s, low_per_s, moderate_per_s, high_per_s;
     double recompQueued, recompRunning;
+    double channelIssues_per_s;
+    double measuredTorque_Nm, predictedTorque_Nm, predictedTorqueSd_Nm;
+    double frictionEstimate, frictionTrend;
   };
   Totals collect() const;
 

@@ -13,7 +13,22 @@ TelemetryMetrics::TelemetryMetrics(prometheus::Registry& registry)
       rigState_(prometheus::BuildGauge()
                     .Name("annulus_rig_state")
                     .Help("Open telemetry streams by the rig state of their latest frame.")
-                    .Register(registry)) {
+                    .Register(registry)),
+      torque_(prometheus::BuildGauge()
+                  .Name("annulus_stream_torque_newton_metres")
+                  .Help("Latest telemetry frame: measured surface torque (TQA), and the "
+                        "predicted friction torque with its sd.")
+                  .Register(registry)),
+      friction_(prometheus::BuildGauge()
+                    .Name("annulus_stream_friction_coefficient")
+                    .Help("Latest friction coefficient back-calculated from a telemetry stream, "
+                          "and its smoothed trend.")
+                    .Register(registry)),
+      measured_(&torque_.Add({{"quantity", "measured"}})),
+      predicted_(&torque_.Add({{"quantity", "predicted"}})),
+      predictedSd_(&torque_.Add({{"quantity", "predicted_sd"}})),
+      estimate_(&friction_.Add({{"quantity", "estimate"}})),
+      trend_(&friction_.Add({{"quantity", "trend"}})) {
   for (int i = 0; i < telemetry::kRigStateCount; ++i)
     states_[static_cast<std::size_t>(i)] =
         &rigState_.Add({{"state", telemetry::toString(static_cast<telemetry::RigState>(i))}});
@@ -24,6 +39,13 @@ void TelemetryMetrics::record(const telemetry::Advisory& a) {
     const std::string m = units::findChannel(i.mnemonic) ? i.mnemonic : "other";
     issues_.Add({{"mnemonic", m}, {"reason", telemetry::toString(i.reason)}}).Increment();
   }
+  if (a.measuredTorque_Nm) measured_->Set(*a.measuredTorque_Nm);
+  if (a.prediction) {
+    predicted_->Set(a.prediction->frictionTorque_Nm.mean);
+    predictedSd_->Set(a.prediction->frictionTorque_Nm.std);
+  }
+  if (a.friction.latest) estimate_->Set(a.friction.latest->frictionCoefficient);
+  if (a.friction.trend) trend_->Set(a.friction.trend->smoothed);
 }
 
 void TelemetryMetrics::enter(telemetry::RigState s) {

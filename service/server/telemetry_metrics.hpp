@@ -1,7 +1,9 @@
 #pragma once
 // Telemetry series (docs/interfaces.md "Metrics"): annulus_channel_issues_total{mnemonic,reason},
-// the mnemonic label bounded to the known channels plus "other", and annulus_rig_state{state}, the
-// number of open telemetry streams in each rig state.
+// the mnemonic label bounded to the known channels plus "other", annulus_rig_state{state}, the
+// number of open telemetry streams in each rig state, and the latest stream figures:
+// annulus_stream_torque_newton_metres{quantity=measured|predicted|predicted_sd} and
+// annulus_stream_friction_coefficient{quantity=estimate|trend}.
 #include <prometheus/counter.h>
 #include <prometheus/family.h>
 #include <prometheus/gauge.h>
@@ -25,6 +27,11 @@ class TelemetryMetrics {
  private:
   prometheus::Family<prometheus::Counter>& issues_;
   prometheus::Family<prometheus::Gauge>& rigState_;
+  // The latest stream figures, for the live panels: measured surface torque against the predicted
+  // friction torque and its sd, and the friction estimate and its trend.
+  prometheus::Family<prometheus::Gauge>& torque_;
+  prometheus::Family<prometheus::Gauge>& friction_;
+  prometheus::Gauge *measured_, *predicted_, *predictedSd_, *estimate_, *trend_;
   std::array<prometheus::Gauge*, telemetry::kRigStateCount> states_{};
 };
 

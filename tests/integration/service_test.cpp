@@ -746,6 +746,23 @@ TEST(ServiceTest, StreamAdvisoriesTracksTheFrictionTrendAndAlertsOnDrift) {
   // The first high-torque frame moves the EWMA by 0.2 * 0.12 = 0.024 < 0.05: no alert yet.
   EXPECT_FALSE(got[10].friction_trend().alert());
 
+  // The live panels' series: the last frame's measured torque and friction estimate.
+  const std::string text = httpGet(server.metricsPort(), "/metrics");
+  const auto gauge = [&](const std::string& series) {
+    const auto at = text.find(series + " ");
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + series.size() + 1));
+  };
+  EXPECT_NEAR(gauge("annulus_stream_torque_newton_metres{quantity=\"measured\"}"), highTorque,
+              1e-9 * highTorque);
+  EXPECT_NEAR(gauge("annulus_stream_friction_coefficient{quantity=\"estimate\"}"),
+              last.latest().mean(), 1e-12);
+  EXPECT_GT(gauge("annulus_stream_torque_newton_metres{quantity=\"predicted_sd\"}"), 0.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::string dash = httpGet(server.metricsPort(), "/api/dashboard");
+  for (const char* key : {"\"stream_measured_torque_Nm\":[", "\"friction_estimate\":[",
+                          "\"channel_issues_per_s\":[", "\"rig_states\":"})
+    EXPECT_NE(dash.find(key), std::string::npos) << key;
+
   // A bad trend setting is named.
   grpc::ClientContext ctx2;
   withDeadline(ctx2);
