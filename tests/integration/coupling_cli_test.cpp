@@ -31,7 +31,7 @@ TEST(CouplingCli, SimulateTwoWayWritesCouplingStatsStripPlotsAndVtu) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   // Vertical: the pipe stays near the axis, so the short run exercises the whole two-way path
-  // without the pipe dropping onto the wall through a concentric fluid start (slow; issue note).
+  // without the pipe dropping onto the wall through a concentric fluid start (which is slow).
   const std::string y = annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR);
   std::ofstream(dir / "wet.yaml") << y;
   const std::string cmd = std::string(ANNULUS_CLI) + " simulate " + (dir / "wet.yaml").string() +

@@ -97,16 +97,14 @@ void spinAt600Rpm(MpsSolver& s, double from_s, double to_s, double& meanForce, d
 }
 }  // namespace
 
-// Concentric pipe at the study's 600 rpm in water, at 0.6 and 0.3 mm. Before the wall-normal
-// flux and the corrected divergence of the PPE source (2026-12-12) the net lateral force reached
-// 1300 N/m (0.6 mm) and 17709 N/m (0.3 mm). Time-mean force within 5% of the buoyed string
-// weight (70 N/m). (The old torque check against steady Couette was wrong: in 30 ms water has
-// not spun up; its diffusion time across the gap is c^2/nu = 6 s.)
-// Measured 2026-12-12 (after the fix): 0.6 mm mean 1.21, max 66.0 N/m; 0.3 mm mean 5.94, max 1400
-// N/m: KNOWN FAILURE at 0.3 mm. What is left is a whole-ring sloshing mode (a uniform pressure
-// gradient across the annulus, the PPE correction injecting net fluid momentum each step);
-// MpsOptions::kinematicMomentum removes most of it but is off by default (it broke the coupled
-// ring-down: 23.7 Hz against 28.6 Hz), see the Fluid issue note.
+// Concentric pipe at the study's 600 rpm in water, at 0.6 and 0.3 mm: the time-mean lateral
+// force must stay within 5% of the buoyed string weight (70 N/m). (No torque check against steady
+// Couette: in 30 ms water has not spun up; its diffusion time across the gap is c^2/nu = 6 s.)
+// KNOWN FAILURE at 0.3 mm (0.6 mm: mean 1.21, max 66.0 N/m; 0.3 mm: mean 5.94, max 1400 N/m;
+// docs/known-limits.md). What is left is a whole-ring sloshing mode (a uniform pressure gradient
+// across the annulus, the PPE correction injecting net fluid momentum each step);
+// MpsOptions::kinematicMomentum removes most of it but is off by default because it breaks the
+// coupled ring-down (docs/performance-history.md sec. 3).
 TEST(FluidSlow, ConcentricSpinningPipeInWaterFeelsNoNetLateralForce) {
   for (double spacing : {6e-4, 3e-4}) {
     MpsSolver s = annulus::test::studyAnnulusStrip(spacing, 1e-6);
