@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -75,6 +76,21 @@ void writeJobScript(const std::string& path, const std::vector<std::string>& arg
   }
 }
 
+std::vector<std::string> mpiLaunch(int tasks, int cpusPerTask, std::vector<std::string> argv) {
+  if (tasks <= 1) return argv;
+  // srun of Slurm 22.05 does not take --cpus-per-task from the allocation: it is repeated here.
+  std::vector<std::string> launch = {"srun", "--mpi=pmix", "--kill-on-bad-exit=1",
+                                     "--ntasks=" + std::to_string(tasks),
+                                     "--cpus-per-task=" + std::to_string(cpusPerTask)};
+  launch.insert(launch.end(), argv.begin(), argv.end());
+  return launch;
+}
+
+int recomputationTasks(int strips, bool twoWay, int maxTasks) {
+  if (!twoWay || strips <= 1) return 1;
+  return std::clamp(strips, 1, std::max(1, maxTasks));
+}
+
 std::string fileTail(const std::string& path, std::size_t maxBytes) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return "";
@@ -112,6 +128,8 @@ SlurmClient::SlurmClient(SlurmConfig config) : config_(std::move(config)) {
   if (config_.cpusPerTask < 1 || config_.cpusPerTask > 1024)
     p.add("slurm.cpus_per_task",
           "value " + std::to_string(config_.cpusPerTask) + " must be in [1, 1024]");
+  if (config_.maxTasks < 1 || config_.maxTasks > 4096)
+    p.add("slurm.max_tasks", "value " + std::to_string(config_.maxTasks) + " must be in [1, 4096]");
   p.requireRange("slurm.poll_interval_s", config_.pollInterval_s, 0.05, 60.0, "s");
   if (!config_.slurmConf.empty() && !fs::exists(config_.slurmConf))
     p.add("slurm.conf", "'" + config_.slurmConf + "' does not exist");
@@ -155,9 +173,11 @@ std::string SlurmClient::sbatch(const std::string& scriptPath, const std::string
 }
 
 std::string SlurmClient::submit(const std::string& scriptPath, const std::string& jobName,
-                                const std::string& stdoutPath,
-                                const std::string& stderrPath) const {
-  return sbatch(scriptPath, jobName, {"--output=" + stdoutPath, "--error=" + stderrPath});
+                                const std::string& stdoutPath, const std::string& stderrPath,
+                                int tasks) const {
+  std::vector<std::string> extra = {"--output=" + stdoutPath, "--error=" + stderrPath};
+  if (tasks > 1) extra.push_back("--ntasks=" + std::to_string(tasks));
+  return sbatch(scriptPath, jobName, extra);
 }
 
 std::string SlurmClient::submitArray(const std::string& scriptPath, const std::string& jobName,

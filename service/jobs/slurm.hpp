@@ -29,6 +29,8 @@ struct SlurmConfig {
   std::string slurmConf;      // SLURM_CONF for sbatch/scontrol/scancel; empty: the environment's
   std::string timeLimit;      // sbatch --time (e.g. "02:00:00"); empty: the partition's limit
   int cpusPerTask = 1;
+  // The most MPI tasks one recomputation gets (sbatch --ntasks); 1: one `annulus simulate` process.
+  int maxTasks = 1;
   double pollInterval_s = 0.5;
   std::vector<std::string> extraSbatchArgs;
 };
@@ -55,9 +57,11 @@ class SlurmClient {
   // or the client tools are not installed.
   explicit SlurmClient(SlurmConfig config);
 
-  // sbatch of the script file; returns the job id. SlurmError carries sbatch's message.
+  // sbatch of the script file, as one job of `tasks` tasks (--ntasks, when above 1); returns the
+  // job id. SlurmError carries sbatch's message.
   std::string submit(const std::string& scriptPath, const std::string& jobName,
-                     const std::string& stdoutPath, const std::string& stderrPath) const;
+                     const std::string& stdoutPath, const std::string& stderrPath,
+                     int tasks = 1) const;
   // sbatch --array=0-(tasks-1)%maxConcurrent; returns the array's job id.
   std::string submitArray(const std::string& scriptPath, const std::string& jobName, int tasks,
                           int maxConcurrent, const std::string& outputPattern) const;
@@ -78,6 +82,14 @@ class SlurmClient {
 
 // Writes an executable /bin/sh script that runs `argv` with exec (each argument single-quoted).
 void writeJobScript(const std::string& path, const std::vector<std::string>& argv);
+
+// `argv` as the job script runs it on `tasks` tasks: itself for one, else under
+// `srun --mpi=pmix` (OpenMPI's PMIx support), which starts one MPI rank per task of the allocation.
+std::vector<std::string> mpiLaunch(int tasks, int cpusPerTask, std::vector<std::string> argv);
+
+// The tasks of a recomputation: one MPI rank per fluid strip of the preset-applied scenario, at
+// most `maxTasks`; 1 for a dry run or one-way coupling (the strips then run in one process).
+int recomputationTasks(int strips, bool twoWay, int maxTasks);
 
 // The last `maxBytes` of a file ("" when it does not exist), for error messages.
 std::string fileTail(const std::string& path, std::size_t maxBytes = 2000);

@@ -202,7 +202,13 @@ jobs::JobOutcome RecomputationServiceImpl::run(const jobs::JobRecord& job, jobs:
   try {
     nlohmann::json summary;
     if (slurm_) {
-      summary = nlohmann::json::parse(runOnSlurm(job, ctx, toString(fidelity), fluidModel));
+      // One MPI rank per strip of the scenario the run will use (slurm_max_tasks at most).
+      const Scenario applied = applyFidelity(s, fidelity);
+      const bool twoWay = fluidCouplingFromString(fluidModel).value_or(FluidCoupling::TwoWay) ==
+                          FluidCoupling::TwoWay;
+      const int tasks = jobs::recomputationTasks(applied.fluid ? applied.fluid->strips : 0, twoWay,
+                                                 slurm_->config().maxTasks);
+      summary = nlohmann::json::parse(runOnSlurm(job, ctx, toString(fidelity), fluidModel, tasks));
     } else {
       summary = nlohmann::json::parse(runLocally(job, ctx, applyFidelity(s, fidelity), fluidModel));
       summary["executor"] = {{"kind", "local"}};
@@ -306,7 +312,7 @@ bool parseProgressLine(const std::string& text, double& t, double& fraction, dou
 
 std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
                                                  const std::string& fidelity,
-                                                 const std::string& fluidModel) {
+                                                 const std::string& fluidModel, int tasks) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(slurm_->config().sharedDir) / "recomputations" / job.id;
   fs::create_directories(dir);
@@ -331,13 +337,16 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
         nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
     jobs::writeJobScript(
         (dir / "job.sh").string(),
-        {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
-         (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel});
+        jobs::mpiLaunch(
+            tasks, slurm_->config().cpusPerTask,
+            {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
+             (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel}));
     slurmId = slurm_->submit((dir / "job.sh").string(), "annulus-recomputation-" + job.id,
-                             (dir / "stdout.txt").string(), errFile.string());
+                             (dir / "stdout.txt").string(), errFile.string(), tasks);
     io::writeFileAtomically(idFile, slurmId);
   }
-  const nlohmann::json executor = {{"kind", "slurm"}, {"slurm_job_id", slurmId}};
+  const nlohmann::json executor = {
+      {"kind", "slurm"}, {"slurm_job_id", slurmId}, {"slurm_tasks", tasks}};
   ctx.progress(0.0, -1.0, nlohmann::json({{"executor", executor}}).dump());
   double lastProgress = -1.0;
   for (;;) {

@@ -53,7 +53,7 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
                          const std::string& fluidModel);
   std::filesystem::path localRunDir(const std::string& id) const;
   std::string runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
-                         const std::string& fidelity, const std::string& fluidModel);
+                         const std::string& fidelity, const std::string& fluidModel, int tasks);
   std::optional<jobs::JobRecord> find(const std::string& name, grpc::Status& status) const;
   void refreshGauges();
   const ServerConfig& config_;

@@ -154,10 +154,12 @@ ServerConfig loadServerConfig(const std::string& path) {
         problems.add(key, "must be an integer");
       }
     } else if (key == "recomputation_workers" || key == "recomputation_queue_capacity" ||
-               key == "slurm_cpus_per_task") {
+               key == "slurm_cpus_per_task" || key == "slurm_max_tasks") {
       try {
         const long long v = kv.second.as<long long>();
-        const long long hi = key == "recomputation_queue_capacity" ? 10000 : 64;
+        const long long hi = key == "recomputation_queue_capacity" ? 10000
+                             : key == "slurm_max_tasks"            ? 4096
+                                                                   : 64;
         if (v < 1 || v > hi)
           problems.add(
               key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
@@ -165,6 +167,8 @@ ServerConfig loadServerConfig(const std::string& path) {
           c.recomputationWorkers = static_cast<int>(v);
         else if (key == "recomputation_queue_capacity")
           c.recomputationQueueCapacity = static_cast<int>(v);
+        else if (key == "slurm_max_tasks")
+          c.slurm.maxTasks = static_cast<int>(v);
         else
           c.slurm.cpusPerTask = static_cast<int>(v);
       } catch (const YAML::Exception&) {
@@ -201,7 +205,7 @@ ServerConfig loadServerConfig(const std::string& path) {
                    "recomputation_queue_capacity, recomputation_threads, recomputation_niceness, "
                    "recomputation_executor, slurm_shared_dir, "
                    "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
-                   "slurm_cpus_per_task, slurm_poll_interval_s, wits0");
+                   "slurm_cpus_per_task, slurm_max_tasks, slurm_poll_interval_s, wits0");
     }
   }
   problems.throwIfAny();

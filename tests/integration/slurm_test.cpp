@@ -260,6 +260,85 @@ TEST(SlurmBackend, RecomputationRunsAsASlurmJobWithProgressAndTheSameSummaryKeys
   EXPECT_EQ(ls["scenario_hash"], summary["scenario_hash"]);
 }
 
+// Every key ending in wall_time_s, the rank count and the executor (job id, tasks) may differ.
+nlohmann::json withoutClockAndExecutor(nlohmann::json j) {
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& k = it.key();
+      const std::string clock = "wall_time_s";
+      if (k == "mpi_ranks" || k == "executor" ||
+          (k.size() >= clock.size() &&
+           k.compare(k.size() - clock.size(), clock.size(), clock) == 0))
+        continue;
+      out[k] = withoutClockAndExecutor(it.value());
+    }
+    return out;
+  }
+  if (j.is_array())
+    for (auto& e : j) e = withoutClockAndExecutor(e);
+  return j;
+}
+
+TEST(SlurmBackend, TasksFollowTheStripsWithinTheConfiguredMaximum) {
+  using annulus::jobs::recomputationTasks;
+  EXPECT_EQ(recomputationTasks(10, true, 1), 1);  // the default: one process
+  EXPECT_EQ(recomputationTasks(10, true, 4), 4);
+  EXPECT_EQ(recomputationTasks(2, true, 8), 2);
+  EXPECT_EQ(recomputationTasks(2, false, 8), 1);  // one-way: no strip exchange over ranks
+  EXPECT_EQ(recomputationTasks(0, true, 8), 1);   // dry run
+  const auto argv = annulus::jobs::mpiLaunch(2, 3, {"annulus", "simulate"});
+  ASSERT_EQ(argv.size(), 7u);
+  EXPECT_EQ(argv[0], "srun");
+  EXPECT_EQ(argv[1], "--mpi=pmix");
+  EXPECT_EQ(argv[4], "--cpus-per-task=3");
+  EXPECT_EQ(annulus::jobs::mpiLaunch(1, 3, {"annulus"}).size(), 1u);
+}
+
+// A two-way recomputation of 2 strips with slurm_max_tasks 2 runs as one job of 2 tasks
+// (srun --mpi=pmix, one MPI rank per strip) and gives the one-task job's figures exactly.
+TEST(SlurmBackend, TwoTaskRecomputationGivesTheSerialFigures) {
+#ifndef ANNULUS_WITH_MPI
+  GTEST_SKIP() << "built without MPI: `annulus simulate` runs one rank only";
+#else
+  SlurmCluster cluster("recompute-mpi");
+  ASSERT_TRUE(cluster.up()) << cluster.output();
+  const std::string yaml = annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR);
+  auto runWith = [&](const std::string& name, int maxTasks, fs::path* runDir) {
+    const fs::path dir = freshDir(name);
+    ServerConfig c = slurmServer(dir, cluster);
+    c.slurm.maxTasks = maxTasks;
+    Server server(c);
+    auto st = stub(server);
+    const v1::Recomputation job = submit(*st, yaml);
+    const v1::Recomputation done = waitFor(*st, job.name(), 300, terminal);
+    EXPECT_EQ(done.state(), v1::RECOMPUTATION_STATE_SUCCEEDED) << done.error();
+    *runDir = dir / "shared" / "recomputations" / job.name().substr(15);
+    return done.summary_json().empty() ? nlohmann::json()
+                                       : nlohmann::json::parse(done.summary_json());
+  };
+  fs::path serialDir, mpiDir;
+  const nlohmann::json serial = runWith("recompute-mpi-1", 1, &serialDir);
+  const nlohmann::json mpi = runWith("recompute-mpi-2", 2, &mpiDir);
+  ASSERT_FALSE(serial.is_null());
+  ASSERT_FALSE(mpi.is_null());
+  EXPECT_EQ(serial["executor"]["slurm_tasks"], 1);
+  EXPECT_EQ(mpi["executor"]["slurm_tasks"], 2);
+  EXPECT_EQ(serial["solver"]["mpi_ranks"], 1);
+  EXPECT_EQ(mpi["solver"]["mpi_ranks"], 2);
+  ASSERT_EQ(mpi["coupling"]["strips"].size(), 2u);
+  const std::string script = readFile(mpiDir / "job.sh");
+  EXPECT_NE(script.find("'srun' '--mpi=pmix'"), std::string::npos) << script;
+  EXPECT_EQ(readFile(serialDir / "job.sh").find("srun"), std::string::npos);
+  EXPECT_NE(readFile(mpiDir / "stderr.txt").find("2 MPI ranks share 2 fluid strips"),
+            std::string::npos)
+      << readFile(mpiDir / "stderr.txt");
+  const nlohmann::json a = withoutClockAndExecutor(serial), b = withoutClockAndExecutor(mpi);
+  EXPECT_GT(a.dump().size(), 1000u);
+  EXPECT_EQ(a.dump(), b.dump()) << "a 2-task job must give the 1-task job's figures";
+#endif
+}
+
 TEST(SlurmBackend, CancelScancelsAndRestartReattachesToTheRunningSlurmJob) {
   SlurmCluster cluster("cancel");
   ASSERT_TRUE(cluster.up()) << cluster.output();
