@@ -25,6 +25,9 @@ max_message_bytes: 1048576
 # slurm_time_limit: "02:00:00"
 # slurm_annulus_binary: /opt/annulus/bin/annulus   # as the nodes see it (default: this binary)
 # slurm_cpus_per_task: 2
+# slurm_max_tasks: 1                # MPI tasks per two-way recomputation: one per fluid strip of the
+#                                   # preset-applied scenario, at most this (sbatch --ntasks=K,
+#                                   # srun --mpi=pmix annulus simulate); 1 = one process per job
 # slurm_poll_interval_s: 1.0
 # wits0:                            # the rig EDR's WITS Level 0 feed (docs/rig-data.md)
 #   mode: client                    # client: connect to the EDR; listen: accept one EDR
