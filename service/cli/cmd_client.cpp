@@ -76,7 +76,9 @@ std::string clientToken(const Args& args) {
 
 int run(const Args& args) {
   const std::string action = args.positional(
-      0, "ACTION (predict|health|models|reload|loadgen|recompute|recomputation|export-runs)");
+      0,
+      "ACTION (predict|health|models|reload|torque-drag|loadgen|recompute|recomputation|"
+      "export-runs)");
   const std::string target = args.value("target").value_or("127.0.0.1:50051");
   auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
   const std::string token = clientToken(args);
@@ -127,6 +129,25 @@ int run(const Args& args) {
     grpc::ClientContext ctx;
     prepare(ctx);
     const grpc::Status s = stub->ReloadModel(&ctx, req, &resp);
+    if (s.ok()) std::cout << toJson(resp) << "\n";
+    return report(s);
+  }
+  if (action == "torque-drag") {
+    auto stub = v1::AdvisoryService::NewStub(channel);
+    v1::TorqueDragRequest req;
+    const std::string file = args.positional(1, "WELL.yaml");
+    std::ifstream in(file);
+    if (!in) throw InputError("WELL.yaml", "cannot read '" + file + "'");
+    std::ostringstream text;
+    text << in.rdbuf();
+    req.set_well_yaml(text.str());
+    req.set_operation(args.value("operation").value_or(""));
+    if (auto v = args.value("bit-depth")) req.set_bit_depth_m(parseNumber("--bit-depth", *v));
+    req.set_include_profiles(args.has("profiles"));
+    v1::TorqueDragResponse resp;
+    grpc::ClientContext ctx;
+    prepare(ctx);
+    const grpc::Status s = stub->TorqueDrag(&ctx, req, &resp);
     if (s.ok()) std::cout << toJson(resp) << "\n";
     return report(s);
   }
@@ -217,25 +238,28 @@ int run(const Args& args) {
   }
   throw InputError("ACTION",
                    "'" + action +
-                       "' is not one of predict, health, models, reload, loadgen, recompute, "
-                       "recomputation, export-runs");
+                       "' is not one of predict, health, models, reload, torque-drag, loadgen, "
+                       "recompute, recomputation, export-runs");
 }
 
 const Registrar reg{Command{
     "client",
-    "annulus client predict|health|models|reload|loadgen|recompute|recomputation NAME|export-runs "
+    "annulus client predict|health|models|reload|torque-drag WELL.yaml|loadgen|recompute|"
+    "recomputation NAME|export-runs "
     "[--target ADDR] [--set KEY=VALUE ...] [--strict] [--path MODEL.json] [--rate N] [--duration "
     "S] "
     "[--channels N] [--json] [--out DIR] [--scenario FILE] [--fidelity F] [--fluid-model M] "
-    "[--request-id ID]",
+    "[--request-id ID] [--operation OP] [--bit-depth M] [--profiles]",
     "calls a running annulus server; every call sends the bearer token: $ANNULUS_TOKEN, "
     "--token-file FILE, or the server's DATA_DIR/token (--data-dir, default ./var); "
     "loadgen: open-loop "
-    "Predict load at --rate per second, latency p50/p99/p99.9; export-runs: every SUCCEEDED "
+    "Predict load at --rate per second, latency p50/p99/p99.9; torque-drag: the server's "
+    "TorqueDrag of a well file (--operation pick_up|slack_off|..., --bit-depth, --profiles); "
+    "export-runs: every SUCCEEDED "
     "recomputation's summary.json into --out, for `annulus calibrate --add-runs`",
     {"target", "set", "path", "rate", "duration", "channels", "service", "out", "scenario",
-     "fidelity", "fluid-model", "request-id", "token-file", "data-dir"},
-    {"strict", "json"},
+     "fidelity", "fluid-model", "request-id", "token-file", "data-dir", "operation", "bit-depth"},
+    {"strict", "json", "profiles"},
     run}};
 
 }  // namespace

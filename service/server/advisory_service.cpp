@@ -12,6 +12,7 @@
 #include "server/model_file.hpp"
 #include "server/recomputation_service.hpp"
 #include "server/reload_worker.hpp"
+#include "server/torque_drag_rpc.hpp"
 #include "server/validation.hpp"
 
 namespace annulus::server {
@@ -314,6 +315,21 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
   OperatingPoint at = point;
   at.frictionCoefficient = e.frictionCoefficient;
   return finish(ctx, timer, predictOn(*model, at, false, resp->mutable_at_estimate()));
+}
+
+grpc::ServerUnaryReactor* AdvisoryServiceImpl::TorqueDrag(grpc::CallbackServerContext* ctx,
+                                                          const v1::TorqueDragRequest* req,
+                                                          v1::TorqueDragResponse* resp) {
+  RpcTimer timer(metrics_.torqueDrag);
+  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
+  if (pastDeadline(*ctx))
+    return finish(
+        ctx, timer,
+        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  // Without a model the whole string is soft-string; with one, the call keeps the model it
+  // started with even if a reload swaps it meanwhile.
+  const std::shared_ptr<const LoadedModel> model = store_.current();
+  return finish(ctx, timer, torqueDrag(*req, model.get(), resp));
 }
 
 grpc::ServerUnaryReactor* AdvisoryServiceImpl::ListModels(grpc::CallbackServerContext* ctx,

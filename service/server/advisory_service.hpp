@@ -43,6 +43,9 @@ class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
   grpc::ServerUnaryReactor* ReloadModel(grpc::CallbackServerContext* ctx,
                                         const v1::ReloadModelRequest* req,
                                         v1::ReloadModelResponse* resp) override;
+  grpc::ServerUnaryReactor* TorqueDrag(grpc::CallbackServerContext* ctx,
+                                       const v1::TorqueDragRequest* req,
+                                       v1::TorqueDragResponse* resp) override;
 
   // One prediction on `model`, with metrics; used by Predict and the stream.
   grpc::Status predictOn(const LoadedModel& model, const OperatingPoint& point, bool strict,

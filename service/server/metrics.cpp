@@ -155,15 +155,17 @@ Metrics::Metrics()
       listModels(*this, "annulus.v1.AdvisoryService", "ListModels", "unary"),
       getModel(*this, "annulus.v1.AdvisoryService", "GetModel", "unary"),
       reloadModel(*this, "annulus.v1.AdvisoryService", "ReloadModel", "unary"),
+      torqueDrag(*this, "annulus.v1.AdvisoryService", "TorqueDrag", "unary"),
       submitRecomputation(*this, "annulus.v1.RecomputationService", "SubmitRecomputation", "unary"),
       getRecomputation(*this, "annulus.v1.RecomputationService", "GetRecomputation", "unary"),
       listRecomputations(*this, "annulus.v1.RecomputationService", "ListRecomputations", "unary"),
       cancelRecomputation(*this, "annulus.v1.RecomputationService", "CancelRecomputation", "unary"),
       watchRecomputation(*this, "annulus.v1.RecomputationService", "WatchRecomputation",
                          "server_stream") {
-  for (MethodMetrics* m : {&predict, &recommend, &streamAdvisories, &estimateFriction, &listModels,
-                           &getModel, &reloadModel, &submitRecomputation, &getRecomputation,
-                           &listRecomputations, &cancelRecomputation, &watchRecomputation})
+  for (MethodMetrics* m :
+       {&predict, &recommend, &streamAdvisories, &estimateFriction, &listModels, &getModel,
+        &reloadModel, &torqueDrag, &submitRecomputation, &getRecomputation, &listRecomputations,
+        &cancelRecomputation, &watchRecomputation})
     byPath_[m->path()] = m;
   predictDuration_ = &predictDuration.Add({}, latencyBuckets_s());
   predictions_ = &predictions.Add({});

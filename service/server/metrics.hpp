@@ -93,7 +93,7 @@ class Metrics {
 
   // Methods of the services (fixed set).
   MethodMetrics predict, recommend, streamAdvisories, estimateFriction, listModels, getModel,
-      reloadModel;
+      reloadModel, torqueDrag;
   MethodMetrics submitRecomputation, getRecomputation, listRecomputations, cancelRecomputation,
       watchRecomputation;
 

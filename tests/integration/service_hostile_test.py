@@ -71,7 +71,7 @@ def point(rpm):
 ADV = "/annulus.v1.AdvisoryService/"
 REC = "/annulus.v1.RecomputationService/"
 UNARY = [ADV + m for m in ("Predict", "Recommend", "EstimateFriction", "ListModels", "GetModel",
-                           "ReloadModel")] + \
+                           "ReloadModel", "TorqueDrag")] + \
         [REC + m for m in ("SubmitRecomputation", "GetRecomputation", "ListRecomputations",
                            "CancelRecomputation")]
 

@@ -1,0 +1,22 @@
+#pragma once
+// AdvisoryService.TorqueDrag: the request's well file through the engine's whole-well torque &
+// drag (annulus/well), with the served model's slim-hole section where its geometry matches.
+#include <grpcpp/support/status.h>
+
+#include <cstddef>
+
+#include "annulus/v1/advisory.pb.h"
+#include "server/model_store.hpp"
+
+namespace annulus::server {
+
+// The largest well file a TorqueDrag takes (TorqueDragRequest.well_yaml): below the server's
+// default 1 MiB message limit (max_message_bytes), so that the refusal names the field.
+inline constexpr std::size_t kMaxWellYaml_bytes = 512u << 10;
+
+// Validates `req` (every problem named: well_yaml, its entries as well_yaml.<key path>, operation,
+// bit_depth_m) and answers it; `model` may be null (soft-string throughout).
+grpc::Status torqueDrag(const v1::TorqueDragRequest& req, const LoadedModel* model,
+                        v1::TorqueDragResponse* resp);
+
+}  // namespace annulus::server
