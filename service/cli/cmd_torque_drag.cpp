@@ -90,13 +90,7 @@ nlohmann::json reportJson(const Well& w, const TorqueDragReport& rep, const Torq
 nlohmann::json applySection(const Well& w, const std::string& modelPath, TorqueDragReport& rep,
                             const TorqueDragOptions& o) {
   const auto advisor = Advisor::fromFile(modelPath);
-  const Scenario& base = advisor->model().data().baseScenario;
-  OperatingPoint conditions;
-  conditions.flowRate_L_min = base.fluid ? base.fluid->flowRate_L_min : 0.0;
-  conditions.kinematicViscosity_m2_s =
-      base.fluid ? base.fluid->rheology.kinematicViscosity_m2_s : 1e-6;
-  conditions.formationModulus_Pa = base.well.formation.youngsModulus_Pa;
-  conditions.pumpPressure_Pa = base.operation.pumpPressure_Pa;
+  const OperatingPoint conditions = sectionConditions(*advisor);
   nlohmann::json intervals = nlohmann::json::array();
   std::string note;
   for (OperationResult& r : rep.operations) {

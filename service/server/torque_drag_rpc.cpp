@@ -59,18 +59,6 @@ void checkRequest(const v1::TorqueDragRequest& req, ProblemList& problems) {
                                     "well file's bit depth");
 }
 
-// What the surrogate is asked besides the well's own figures: its base scenario's fluid,
-// formation and pump pressure (as `annulus torque-drag --model`).
-OperatingPoint sectionConditions(const Advisor& advisor) {
-  const Scenario& base = advisor.model().data().baseScenario;
-  OperatingPoint c;
-  c.flowRate_L_min = base.fluid ? base.fluid->flowRate_L_min : 0.0;
-  c.kinematicViscosity_m2_s = base.fluid ? base.fluid->rheology.kinematicViscosity_m2_s : 1e-6;
-  c.formationModulus_Pa = base.well.formation.youngsModulus_Pa;
-  c.pumpPressure_Pa = base.operation.pumpPressure_Pa;
-  return c;
-}
-
 void toProto(const SectionTorque& s, const WellTorque& t, v1::TorqueDragSection* out) {
   out->set_top_md_m(s.interval.topMd_m);
   out->set_bottom_md_m(s.interval.bottomMd_m);

@@ -60,6 +60,16 @@ std::optional<SectionInterval> findSection(const Well& w, const Trajectory& path
   return SectionInterval{std::max(0.0, top_m), w.bitDepth_m};
 }
 
+OperatingPoint sectionConditions(const Advisor& advisor) {
+  const Scenario& base = advisor.model().data().baseScenario;
+  OperatingPoint c;
+  c.flowRate_L_min = base.fluid ? base.fluid->flowRate_L_min : 0.0;
+  c.kinematicViscosity_m2_s = base.fluid ? base.fluid->rheology.kinematicViscosity_m2_s : 1e-6;
+  c.formationModulus_Pa = base.well.formation.youngsModulus_Pa;
+  c.pumpPressure_Pa = base.operation.pumpPressure_Pa;
+  return c;
+}
+
 WellTorque torqueWithSection(const Well& w, const Advisor& advisor, OperationKind kind,
                              const OperatingPoint& conditions, const TorqueDragOptions& o,
                              const SectionMatchOptions& match) {

@@ -59,6 +59,10 @@ struct WellTorque {
   OperationResult operation;  // the profiles, torque from the surrogate inside the section
 };
 
+// What the surrogate is asked besides the well's own figures: the model's base scenario's flow
+// rate, viscosity, formation modulus and pump pressure.
+OperatingPoint sectionConditions(const Advisor& advisor);
+
 // Rotating off bottom or drilling (kind) with the section from the surrogate where it matches.
 // The surrogate's operating point: the well's rpm, WOB as feed force (0 off bottom), mud density
 // and the friction coefficient of the hole at the bit; flow rate, viscosity, formation modulus
