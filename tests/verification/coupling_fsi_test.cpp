@@ -227,11 +227,10 @@ TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
 // The energy balance, two-way: the ring-down pipe (in mud, 1200 kg/m3 and 9e-5 m2/s, the
 // study's most viscous; no contact: vertical, centred;
 // no bit torque) spun up from rest to 600 rpm over 10 ms and held to 15 ms. The top drive's work
-// goes into the string's spin (kinetic energy, incl. the added mass the preconditioner carries;
-// torsional waves) and into the mud (the strips' viscous torque and wall loads: the work the
-// string does on the fluid). The works are the structure's, step by step, under the loads the
-// coupling handed it; the balance must close within 2% of the drive work (the figure),
-// and the mud must take work.
+// goes into the string's spin (kinetic energy; torsional waves) and into the mud (the strips'
+// viscous torque and wall loads: the work the string does on the fluid). The works are the
+// structure's, step by step, under the loads the coupling handed it; the balance must close within
+// 2% of the drive work (the figure), and the mud must take work.
 TEST(CoupledFsi, SpinningWetPipeDriveWorkBalancesFluidWorkAndKineticEnergyWithin2Percent) {
   Scenario s = ringDownScenario(1200.0, 9.0e-5);  // the study's most viscous mud
   s.operation.rotarySpeed_rpm = 600.0;

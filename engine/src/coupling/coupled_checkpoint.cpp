@@ -15,7 +15,6 @@ void saveReport(core::BinaryWriter& out, const StripReport& r) {
   out.pod(r.axialDrag_N_m);
   out.pod(r.eccentricity);
   out.pod(r.offsetClamped);
-  out.bytes(r.closureForce_N_m.data(), 2 * sizeof(double));
   out.pod(r.kineticEnergy_J_m);
   out.pod(r.dissipationRate_W_m);
   out.pod(r.pumpWork_J_m);
@@ -29,7 +28,6 @@ void loadReport(core::BinaryReader& in, StripReport& r) {
   in.pod(r.axialDrag_N_m);
   in.pod(r.eccentricity);
   in.pod(r.offsetClamped);
-  in.bytes(r.closureForce_N_m.data(), 2 * sizeof(double));
   in.pod(r.kineticEnergy_J_m);
   in.pod(r.dissipationRate_W_m);
   in.pod(r.pumpWork_J_m);
@@ -99,12 +97,9 @@ void CoupledSolver::save(core::BinaryWriter& out) const {
   saveStatistics(out, stats_);
   out.eigen(load_);
   out.vec(acceptedDissipationRate_W_m_);
-  out.eigenVec(filmDamping_);
   out.pod(lastFluidTorque_Nm_);
   out.pod(lastFluidPower_W_);
   out.pod(lastFluidAxialForce_N_);
-  out.pod(lastRawFluidLoadNorm_);
-  out.pod(lastPreconditionerLoadNorm_);
   out.bytes(lastFluidForce_N_.data(), 2 * sizeof(double));
 }
 
@@ -128,12 +123,9 @@ void CoupledSolver::load(core::BinaryReader& in) {
   loadStatistics(in, stats_);
   in.eigen(load_);
   in.vec(acceptedDissipationRate_W_m_);
-  in.eigenVec(filmDamping_);
   in.pod(lastFluidTorque_Nm_);
   in.pod(lastFluidPower_W_);
   in.pod(lastFluidAxialForce_N_);
-  in.pod(lastRawFluidLoadNorm_);
-  in.pod(lastPreconditionerLoadNorm_);
   in.bytes(lastFluidForce_N_.data(), 2 * sizeof(double));
 }
 

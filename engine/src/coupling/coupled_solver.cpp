@@ -9,7 +9,6 @@
 
 #include "annulus/core/error.hpp"
 #include "annulus/fluid/rheology.hpp"
-#include "annulus/structure/assembly.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -72,22 +71,11 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
   pl.throwIfAny();
 
   structure::StructureModel model = structure::StructureModel::fromScenario(s, d);
+  // The structure carries only the fluid that moves with it (the bore's): the annulus's added
+  // mass is the strips' own.
   const double internal = d.fluid->internalMassPerLength_kg_m;
-  const double annular = d.fluid->annularAddedMassPerLength_kg_m;
-  // Without the preconditioner the structure carries only the fluid that moves with it (bore).
-  if (!options_.addedMassPreconditioner)
-    for (auto& e : model.elements) e.lateralAddedMassPerLength_kg_m = internal;
+  for (auto& e : model.elements) e.lateralAddedMassPerLength_kg_m = internal;
   structure_ = std::make_unique<structure::StructureSolver>(model, so);
-
-  // The structure's mass matrix has the consistent added mass C_m rho A_o; the correction load
-  // uses the same operator (its annular share) so that the m_a a terms cancel exactly.
-  {
-    const structure::StructuralMatrices mats = structure::assembleStructuralMatrices(model);
-    const double share = options_.addedMassPreconditioner && internal + annular > 0
-                             ? annular / (internal + annular)
-                             : 0.0;
-    preconditionerMatrix_ = share * mats.addedMass_kg;
-  }
   const int nodes = model.nodes;
 
   std::vector<double> nodeZ;
@@ -97,7 +85,6 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
     if (comm_->owns(k)) owned_.push_back(k);
 
   clearance_m_ = d.section.radialClearance_m;
-  annularAddedMass_kg_m_ = d.fluid ? d.fluid->annularAddedMassPerLength_kg_m : 0.0;
   maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
   fluidProps_.density_kg_m3 = f.density_kg_m3;
   fluidProps_.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
@@ -139,11 +126,6 @@ Eigen::Vector2d CoupledSolver::stripOffset(const Eigen::Vector2d& e, Eigen::Matr
   const double r = e.norm(), rMax = maxFluidOffset_m_;
   if (jacobian) jacobian->setIdentity();
   if (limited) *limited = false;
-  if (!options_.consistentStripOffset) {
-    if (r <= rMax || !(r > 0)) return e;
-    if (limited) *limited = true;
-    return e * (rMax / r);  // hard clamp; the load is handed over whole
-  }
   // Identity up to r1, then r1 + (rMax - r1) tanh((r - r1) / (rMax - r1)): C1 at r1, below rMax.
   const double r1 = std::max(0.5 * rMax, rMax - 0.5 * annulusSpec_.spacing_m);
   if (r <= r1 || !(r > 0)) return e;
@@ -258,7 +240,7 @@ double CoupledSolver::fluidPower_W() const { return lastFluidPower_W_; }
 
 Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
                                           const Eigen::VectorXd& q1, const Eigen::VectorXd& v1,
-                                          const Eigen::VectorXd& a1, double h) {
+                                          double h) {
   const int nodes = structure_->model().nodes;
   const int K = map_->strips();
   auto field = [&](const Eigen::VectorXd& src, int dof) {
@@ -347,7 +329,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       r.offsetClamped = clamped;
       // The strip's wall moved by J (e1 - e0), so its load reaches the pipe as J^T F (J symmetric,
       // taken at mid-step): the work the fluid receives is the work its load does on the pipe.
-      if (clamped && options_.consistentStripOffset) {
+      if (clamped) {
         const Eigen::Vector2d f = 0.5 * (j0 + j1) * Eigen::Vector2d(qx(k), qy(k));
         qx(k) = f.x();
         qy(k) = f.y();
@@ -412,30 +394,6 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
       r.axialDrag_N_m = qz(k);
     }
   }
-  // Clamped strips: the radial added mass and the squeeze film the held fluid cannot carry, in
-  // closed form (CouplingOptions::clampedStripAddedMass / clampedStripSqueeze), from the
-  // structure's own state, so every rank adds the same.
-  if (options_.clampedStripAddedMass || options_.clampedStripSqueeze) {
-    const Eigen::VectorXd sa = field(a1, kX), sb = field(a1, kY);
-    for (int k = 0; k < K; ++k) {
-      StripReport& r = reports_[static_cast<std::size_t>(k)];
-      r.closureForce_N_m.setZero();
-      if (!r.offsetClamped) continue;
-      const Eigen::Vector2d e(sx1(k), sy1(k));
-      if (!(e.norm() > 0)) continue;
-      const Eigen::Vector2d n = e / e.norm();
-      const double vr = Eigen::Vector2d(su1(k), sv1(k)).dot(n),
-                   ar = Eigen::Vector2d(sa(k), sb(k)).dot(n);
-      const double squeeze =
-          options_.clampedStripSqueeze ? squeezeCoefficient_N_s_m2(e.norm(), sw(k)) : 0.0;
-      const double mass = options_.clampedStripAddedMass ? annularAddedMass_kg_m_ : 0.0;
-      const Eigen::Vector2d f = -(squeeze * vr + mass * ar) * n;
-      r.closureForce_N_m = f;
-      r.force_N_m += f;
-      qx(k) += f.x();
-      qy(k) += f.y();
-    }
-  }
   // Under several ranks this includes the wait for the slowest one: the run's fluid time.
   stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
   stats_.fluidSteps += fluidSteps;
@@ -458,78 +416,7 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   lastFluidForce_N_ = Eigen::Vector2d(fx.sum(), fy.sum());
   lastFluidTorque_Nm_ = options_.exchangeTorque ? -ft.sum() : 0.0;
   lastFluidPower_W_ = L.dot(v1);
-  lastRawFluidLoadNorm_ = L.norm();
-  // Added-mass preconditioner: the structure's m_a a is handed back as a load.
-  if (options_.addedMassPreconditioner) {
-    const Eigen::VectorXd pc = preconditionerMatrix_ * a1;
-    lastPreconditionerLoadNorm_ = pc.norm();
-    L += pc;
-  }
-  // Squeeze-film preconditioner (couplingStep): the structure's implicit film damping D v is
-  // handed back as a load, so what it finally feels is the closure's own force.
-  if (!filmDamping_.empty()) {
-    Eigen::VectorXd pc = Eigen::VectorXd::Zero(L.size());
-    for (int i = 0; i < nodes; ++i)
-      pc.segment<2>(kDofPerNode * i + kX) =
-          filmDamping_[static_cast<std::size_t>(i)] * v1.segment<2>(kDofPerNode * i + kX);
-    lastPreconditionerLoadNorm_ += pc.norm();
-    L += pc;
-  }
   return L;
-}
-
-double CoupledSolver::squeezeCoefficient_N_s_m2(double offset_m, double spin_rad_s) const {
-  // Long-bearing pure squeeze (Hamrock): F/L = 12 pi mu (R2/c)^3 v_r / (1 - eps^2)^1.5, eps capped
-  // at 1 - filmMinimum/c; the film's viscosity at the spin's Couette shear rate across its thinnest
-  // part.
-  const double c = clearance_m_, R = annulusSpec_.innerRadius_m;
-  const double eps = std::min(offset_m / c, std::max(0.0, 1.0 - options_.filmMinimum_m / c));
-  const double shear = std::abs(spin_rad_s) * R / std::max(c * (1.0 - eps), options_.filmMinimum_m);
-  const double mu = fluidProps_.rheology.apparentViscosity_Pa_s(shear);
-  return 12.0 * kPi * mu * std::pow(R / c, 3) / std::pow(1.0 - eps * eps, 1.5);
-}
-
-void CoupledSolver::updateFilmDamping() {
-  // The clamped strips' squeeze film at the start of the step, D = C(eps) n n^T per unit length,
-  // lumped on the nodes through the strip map; the structure treats it implicitly.
-  filmDamping_.clear();
-  if (!options_.clampedStripSqueeze) {
-    structure_->setNodalLateralDamping({});
-    return;
-  }
-  const int nodes = structure_->model().nodes, K = map_->strips();
-  const Eigen::VectorXd& q = structure_->positions();
-  const Eigen::VectorXd& v = structure_->velocities();
-  Eigen::VectorXd x(nodes), y(nodes), w(nodes);
-  for (int i = 0; i < nodes; ++i) {
-    x(i) = q(kDofPerNode * i + kX);
-    y(i) = q(kDofPerNode * i + kY);
-    w(i) = v(kDofPerNode * i + kPhi);
-  }
-  const Eigen::VectorXd sx = map_->toStrips(x), sy = map_->toStrips(y), sw = map_->toStrips(w);
-  Eigen::VectorXd dxx = Eigen::VectorXd::Zero(K), dxy = Eigen::VectorXd::Zero(K),
-                  dyy = Eigen::VectorXd::Zero(K);
-  bool any = false;
-  for (int k = 0; k < K; ++k) {
-    const Eigen::Vector2d e(sx(k), sy(k));
-    if (!(e.norm() > maxFluidOffset_m_)) continue;  // the strip holds its own film
-    const Eigen::Vector2d n = e / e.norm();
-    const double cf = squeezeCoefficient_N_s_m2(e.norm(), sw(k));
-    dxx(k) = cf * n.x() * n.x();
-    dxy(k) = cf * n.x() * n.y();
-    dyy(k) = cf * n.y() * n.y();
-    any = true;
-  }
-  if (!any) {
-    structure_->setNodalLateralDamping({});
-    return;
-  }
-  const Eigen::VectorXd nxx = map_->toNodes(dxx), nxy = map_->toNodes(dxy),
-                        nyy = map_->toNodes(dyy);
-  filmDamping_.resize(static_cast<std::size_t>(nodes));
-  for (int i = 0; i < nodes; ++i)
-    filmDamping_[static_cast<std::size_t>(i)] << nxx(i), nxy(i), nxy(i), nyy(i);
-  structure_->setNodalLateralDamping(filmDamping_);
 }
 
 void CoupledSolver::cutStep(double h, int cuts) {
@@ -577,13 +464,8 @@ void CoupledSolver::auditStrips() {
 }
 
 void CoupledSolver::couplingStep(double h, int cuts) {
-  updateFilmDamping();
   const structure::StructureSolver::Snapshot start = structure_->snapshot();
   const bool mayCut = cuts < options_.maxStepCuts;
-  // The structure's mass term acts on the generalised-alpha acceleration a_{n+1-am}
-  // (Chung & Hulbert 1993); the preconditioner's load must use the same measure for m_a a to
-  // cancel exactly at convergence.
-  const double am = structure_->alpha().am;
   aitken_.reset();
   iqn_.reset();
   stats_.lastStepResiduals.clear();
@@ -616,14 +498,10 @@ void CoupledSolver::couplingStep(double h, int cuts) {
         for (const int k : owned_)
           fluid_[static_cast<std::size_t>(k)]->setState(accepted_[static_cast<std::size_t>(k)]);
       stripsAtAccepted_ = false;
-      const Eigen::VectorXd aMid = (1 - am) * structure_->accelerations() + am * start.a;
       const Eigen::VectorXd H =
-          fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), aMid, h);
-      // Relative to the size of the fluid load itself: with the preconditioner H is the small
-      // difference F_fluid + m_a a, and |H| alone would make any noise look like divergence.
-      const double scale =
-          std::max({H.norm(), lastRawFluidLoadNorm_, lastPreconditionerLoadNorm_, 1e-12});
-      residual = (H - L).norm() / scale;
+          fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), h);
+      // Relative to the size of the fluid load itself.
+      residual = (H - L).norm() / std::max(H.norm(), 1e-12);
       stats_.lastStepResiduals.push_back(residual);
       ++stats_.iterations;
       if (residual <= options_.tolerance || it + 1 == options_.maxIterations) {

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMagic[12] = {'A', 'N', 'N', 'U', 'L', 'U', 'S', '-', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
 
 std::string fileName(long long index, int rank) {
   char name[64];

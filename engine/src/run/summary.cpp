@@ -16,8 +16,7 @@ using namespace annulus::structure;
 namespace {
 
 // The structure's energy audit over the averaging window (end minus start of the cumulative works).
-nlohmann::json energyBalanceJson(const EnergyAudit& a, const EnergyAudit& b, bool twoWay,
-                                 bool preconditioned) {
+nlohmann::json energyBalanceJson(const EnergyAudit& a, const EnergyAudit& b, bool twoWay) {
   const double drive = b.drive_J - a.drive_J;
   const double works = b.works_J() - a.works_J();
   const double dKin = b.kinetic_J - a.kinetic_J, dStrain = b.strain_J - a.strain_J;
@@ -37,11 +36,7 @@ nlohmann::json energyBalanceJson(const EnergyAudit& a, const EnergyAudit& b, boo
       {"residual_J", residual},
       {"residual_fraction_of_drive_work", drive != 0 ? residual / std::abs(drive) : 0.0},
       {"note",
-       twoWay && preconditioned
-           ? "works done on the string (negative: dissipated); fluid_work_J is the strips' loads "
-             "including the added-mass preconditioner's m_a a, whose work is the added mass's "
-             "share of kinetic_energy_change_J; residual: the time integration's"
-       : twoWay
+       twoWay
            ? "works done on the string (negative: dissipated); fluid_work_J is the strips' loads; "
              "residual: the time integration's"
            : "works done on the string (negative: dissipated); residual: the time integration's"}};
@@ -141,9 +136,8 @@ nlohmann::json couplingJson(const SummaryInputs& in) {
                          {"eccentricity", r.eccentricity},
                          {"offset_clamped", r.offsetClamped}});
   const bool aitken = c.options().accelerator == coupling::CouplingOptions::Accelerator::Aitken;
-  std::string mode = aitken ? "two-way, Aitken-relaxed interface iterations"
-                            : "two-way, interface quasi-Newton (IQN-ILS) iterations";
-  if (c.options().addedMassPreconditioner) mode += ", added-mass preconditioned";
+  const std::string mode = aitken ? "two-way, Aitken-relaxed interface iterations"
+                                  : "two-way, interface quasi-Newton (IQN-ILS) iterations";
   const WindowStatistics& w = in.state.window;
   return {
       {"mode", mode},
@@ -231,9 +225,7 @@ nlohmann::json buildSummary(const SummaryInputs& in) {
   summary["kinetic_energy_J"] = w.kinetic.json();
   summary["natural_frequencies_Hz"] = frequenciesJson(in.scenario, in.derived);
   if (w.started) {
-    summary["energy_balance"] =
-        energyBalanceJson(w.startAudit, in.solver.energyAudit(), twoWay,
-                          twoWay && in.coupled->options().addedMassPreconditioner);
+    summary["energy_balance"] = energyBalanceJson(w.startAudit, in.solver.energyAudit(), twoWay);
     if (twoWay && in.coupled->options().fluidEnergyAudit)
       summary["energy_balance"]["fluid_side"] = fluidSideJson(
           in.coupled->statistics(), w, -summary["energy_balance"]["fluid_work_J"].get<double>());

@@ -8,16 +8,13 @@
 //   3. strip kinematics from the nodes (StripMap: tributary averages of x, y, their rates, spin);
 //   4. fluid: every strip from its saved state, inner wall moved to the new centre with the new
 //      velocity and spin, advanced over h (sub-cycled at its own stable step);
-//   5. new load H(L) = nodal map of the strips' wall loads (+ the preconditioner term below);
-//   6. |H(L) - L| <= tol |H(L)| ends the step, else Aitken-relaxed L and back to 2.
-// Added-mass preconditioning (opt-in, addedMassPreconditioner): the structure carries the
-// potential-flow added mass of the confined annulus, m_a = C_m rho pi R2^2 (docs/physics.md sec.
-// 7), in its mass matrix, and the load it gets is F_fluid + m_a a, so the m_a a terms cancel at
-// convergence (the physics is the fluid's, not C_m's) while the interface map's gain drops from
-// ~m_a/m_s ~ 7 to the mismatch between the MPS added mass and C_m, which Aitken converges in a few
-// iterations. Contact belongs to the structure (docs/physics.md sec. 9): the fluid strip's pipe
-// centre is held at least two particle spacings off the wall, so the film under a contact is not
-// resolved. Hydrostatics (buoyancy) stay analytic in the structure; the strips carry no gravity.
+//   5. new load H(L) = nodal map of the strips' wall loads;
+//   6. |H(L) - L| <= tol |H(L)| ends the step, else an accelerated L and back to 2.
+// The structure carries only the fluid that moves with it (the bore's); the annulus's added mass
+// is the strips' own. Contact belongs to the structure (docs/physics.md sec. 9): the fluid strip's
+// pipe centre is held at least two particle spacings off the wall, so the film under a contact is
+// not resolved. Hydrostatics (buoyancy) stay analytic in the structure; the strips carry no
+// gravity.
 #include <exception>
 #include <functional>
 #include <memory>
@@ -37,17 +34,12 @@ struct CouplingOptions {
   double couplingStep_s = 0.0;  // 0: the structure's nominal step, at most 5e-4 s
   int maxIterations = 10;
   double tolerance = 1e-3;  // relative interface-load residual
-  // Off by default: near the wall the strips' offset saturates (consistentStripOffset) and their
-  // fluid no longer carries the pipe's radial added mass, so a preconditioner with the full C_m
-  // leaves the interface iteration to remove ~5 string masses that the fluid does not have; on
-  // the 20 m benchmark the run then fails (docs/performance-history.md sec. 4).
-  bool addedMassPreconditioner = false;
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
   // IQN-ILS keeps the secant pairs of this many earlier accepted steps (0: only this step's).
-  // The interface is low-dimensional (K strips x 3 loads plus the preconditioner's m_a a), so
-  // pairs from the last step start a step with a usable Jacobian; older pairs no longer describe
-  // the strips and send the first iterate astray. The first iterate is the last load: an
-  // extrapolated one did not converge faster (docs/performance-history.md sec. 4).
+  // The interface is low-dimensional (K strips x 4 loads), so pairs from the last step start a
+  // step with a usable Jacobian; older pairs no longer describe the strips and send the first
+  // iterate astray. The first iterate is the last load: an extrapolated one did not converge
+  // faster (docs/performance-history.md sec. 4).
   int quasiNewtonReuseSteps = 1;
   // The first update of a step without earlier pairs: L + omega (H(L) - L); 0.5 was the fastest
   // measured (docs/performance-history.md sec. 4).
@@ -57,28 +49,6 @@ struct CouplingOptions {
   // flow of the benchmark's 50 L/min drags the 20 m string by 15.6 N in water, 1689 N in the
   // study's most viscous mud (1.08e-1 Pa s): against a feed force of up to 15 kN.
   bool exchangeAxialDrag = true;
-  // A strip whose pipe lies nearer the wall than the fluid resolves is held at the clamp: its wall
-  // no longer follows the pipe's radial motion, so its fluid carries neither the radial added
-  // mass nor the squeeze of the film under the pipe. Such a strip can add them in closed form:
-  //  - clampedStripAddedMass: -m_a (a.n) n (confined potential flow), which also keeps the
-  //    structure's radial added mass (the preconditioner's m_a a is no longer left uncancelled);
-  //  - clampedStripSqueeze: the long-bearing pure-squeeze film force
-  //    -12 pi mu (R2/c)^3 (v.n) n / (1 - eps^2)^1.5 (Hamrock), eps at the pipe's own offset, at
-  //    most 1 - filmMinimum_m / c (below that the Hertz contact takes over), made implicit in the
-  //    structure (StructureSolver::setNodalLateralDamping, handed back as a load).
-  // Both off by default: with the hard clamp they did not keep the 20 m benchmark running
-  // (docs/performance-history.md sec. 4).
-  // How a strip follows a pipe that comes nearer the wall than the fluid resolves (offset above
-  // maxFluidOffset = clearance - 2 spacings). On: the strip's wall follows s(e), equal to the
-  // pipe's offset e up to half a spacing below the limit and saturating smoothly (tanh) to it,
-  // and the strip's load reaches the pipe as J^T F with J = ds/de, so the work the fluid receives
-  // and the work its load does on the pipe are the same (virtual work). Off: a hard clamp, which
-  // hands the pipe the strip's whole load; its radial part then does work that the fluid never
-  // receives (docs/performance-history.md sec. 4).
-  bool consistentStripOffset = true;
-  bool clampedStripAddedMass = false;
-  bool clampedStripSqueeze = false;
-  double filmMinimum_m = 20e-6;
   // Coupling step control: a step whose structure solve fails (Newton), whose strips fail, or
   // whose interface iteration ends far from converged (final residual above
   // cutResidualFactor * tolerance) is undone and redone as two half steps, at most maxStepCuts
@@ -100,11 +70,9 @@ struct StripReport {
   int particles = 0;
   Eigen::Vector2d force_N_m = Eigen::Vector2d::Zero();  // fluid on pipe, per unit length
   double torque_Nm_m = 0.0;                             // fluid on pipe about its axis, per length
-  double axialDrag_N_m = 0.0;  // fluid on pipe along +z (downhole), per length
-  double eccentricity = 0.0;   // seen by the fluid, / clearance
-  bool offsetClamped = false;  // pipe nearer the wall than the fluid resolves
-  Eigen::Vector2d closureForce_N_m =
-      Eigen::Vector2d::Zero();       // clamped: closed-form film + added mass (in force_N_m)
+  double axialDrag_N_m = 0.0;        // fluid on pipe along +z (downhole), per length
+  double eccentricity = 0.0;         // seen by the fluid, / clearance
+  bool offsetClamped = false;        // pipe nearer the wall than the fluid resolves
   double kineticEnergy_J_m = 0.0;    // fluid kinetic energy per unit length (fluidEnergyAudit)
   double dissipationRate_W_m = 0.0;  // viscous dissipation rate per unit length (fluidEnergyAudit)
   double pumpWork_J_m =
@@ -162,8 +130,12 @@ class CoupledSolver {
   const CouplingStatistics& statistics() const { return stats_; }
   const CouplingOptions& options() const { return options_; }
   double couplingStep_s() const { return h_; }
-  // The strip wall's offset for a pipe offset e (CouplingOptions::consistentStripOffset), with
-  // its Jacobian ds/de and whether e is past the range the strip follows exactly.
+  // The strip wall's offset s(e) for a pipe offset e, with its Jacobian ds/de and whether e is
+  // past the range the strip follows exactly. A pipe nearer the wall than the fluid resolves
+  // (maxFluidOffset = clearance - 2 spacings): s(e) equals e up to half a spacing below the limit
+  // and saturates smoothly (tanh) to it, and the strip's load reaches the pipe as J^T F with
+  // J = ds/de, so the work the fluid receives and the work its load does on the pipe are the same
+  // (virtual work; docs/performance-history.md sec. 4).
   Eigen::Vector2d stripOffset(const Eigen::Vector2d& e, Eigen::Matrix2d* jacobian,
                               bool* limited) const;
   double maxFluidOffset_m() const { return maxFluidOffset_m_; }
@@ -197,8 +169,7 @@ class CoupledSolver {
   // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
   // velocity that gets it there), advances it over h, and returns the nodal load.
   Eigen::VectorXd fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
-                             const Eigen::VectorXd& q1, const Eigen::VectorXd& v1,
-                             const Eigen::VectorXd& aMid, double h);
+                             const Eigen::VectorXd& q1, const Eigen::VectorXd& v1, double h);
 
   std::unique_ptr<structure::StructureSolver> structure_;
   // One solver (and workspace) per strip; each interface iteration of a step starts it from the
@@ -217,19 +188,12 @@ class CoupledSolver {
   std::vector<StripReport> reports_;
   CouplingStatistics stats_;
   Eigen::VectorXd load_;  // converged external nodal load of the last step
-  Eigen::SparseMatrix<double> preconditionerMatrix_;  // annular part of the consistent added mass
   double h_ = 0.0;
-  double annularAddedMass_kg_m_ = 0.0;  // C_m rho pi R2^2 (clamped-strip closure)
-  std::vector<Eigen::Matrix2d>
-      filmDamping_;  // per node: the clamped strips' squeeze film, implicit in the structure
-  double squeezeCoefficient_N_s_m2(double offset_m, double spin_rad_s) const;
-  void updateFilmDamping();
   double clearance_m_ = 0.0, maxFluidOffset_m_ = 0.0;
   fluid::FluidProperties fluidProps_;
   fluid::MpsOptions mpsOptions_;
   fluid::AnnulusSpec annulusSpec_;
   double lastFluidTorque_Nm_ = 0.0, lastFluidPower_W_ = 0.0, lastFluidAxialForce_N_ = 0.0;
-  double lastRawFluidLoadNorm_ = 0.0, lastPreconditionerLoadNorm_ = 0.0;
   Eigen::Vector2d lastFluidForce_N_ = Eigen::Vector2d::Zero();
 };
 

@@ -106,7 +106,7 @@ class StructureSolver {
   void setExternalNodalLoads(const Eigen::VectorXd& loads);
   // Extra lateral damping per node (2x2, N s/m, on the node's x-y velocity; symmetric positive
   // semi-definite), treated implicitly like the structure's own damping (its work is counted in
-  // EnergyAudit::damping_J). Empty: none. The coupled solver puts a film's squeeze here.
+  // EnergyAudit::damping_J), e.g. a squeeze film's. Empty: none.
   void setNodalLateralDamping(std::vector<Eigen::Matrix2d> damping);
   // Advances the state by dt (one or more substeps). Throws std::runtime_error if a step cannot
   // converge even at the smallest substep.
