@@ -13,6 +13,7 @@
 #include "annulus/io/svg_plot.hpp"
 #include "annulus/rom/features.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "rom/report_scale.hpp"
 
 namespace annulus::rom {
 namespace fs = std::filesystem;
@@ -24,25 +25,17 @@ std::vector<LooPoint> leaveOneOutPredictions(const Model& m, int output) {
   m.gp(output).leaveOneOut(mean, var);
   std::vector<LooPoint> out(d.trainingInputs.size());
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const Scenario s = applyOperatingPoint(d.baseScenario, d.trainingInputs[i]);
-    const DerivedQuantities dq = derive(s);
-    const double base = softStringBaseline(s, dq)[static_cast<std::size_t>(output)];
-    const double w = o.workScale(outputWorkScale(s, dq), output);
+    const detail::OutputScale sc = detail::outputScale(d, d.trainingInputs[i], output);
     out[i].computed = o.observed[i];
-    out[i].predicted =
-        base + w * (o.targetMean + o.targetScale * mean(static_cast<Eigen::Index>(i)));
-    out[i].std = w * o.targetScale * std::sqrt(std::max(0.0, var(static_cast<Eigen::Index>(i))));
+    out[i].predicted = sc.value(mean(static_cast<Eigen::Index>(i)));
+    out[i].std = sc.std(var(static_cast<Eigen::Index>(i)));
   }
   return out;
 }
 
 namespace {
 
-std::string fmt(double v, const char* f = "%.4g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using detail::fmt;
 
 }  // namespace
 

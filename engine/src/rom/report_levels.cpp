@@ -13,6 +13,7 @@
 #include "annulus/rom/features.hpp"
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/rom/report.hpp"
+#include "rom/report_scale.hpp"
 
 namespace annulus::rom {
 namespace fs = std::filesystem;
@@ -26,12 +27,9 @@ std::vector<FineLevelPoint> fineLevelPredictions(const Model& m, int output) {
   m.fineModel(output).leaveOneOut(looMean, looVar);
   std::vector<FineLevelPoint> out(f.inputs.size());
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const Scenario s = applyOperatingPoint(d.baseScenario, f.inputs[i]);
-    const DerivedQuantities dq = derive(s);
-    const double base = softStringBaseline(s, dq)[static_cast<std::size_t>(output)];
-    const double w = o.workScale(outputWorkScale(s, dq), output);
-    const auto toOutput = [&](double t) { return base + w * (o.targetMean + o.targetScale * t); };
-    const auto toStd = [&](double v) { return w * o.targetScale * std::sqrt(std::max(0.0, v)); };
+    const detail::OutputScale sc = detail::outputScale(d, f.inputs[i], output);
+    const auto toOutput = [&](double t) { return sc.value(t); };
+    const auto toStd = [&](double v) { return sc.std(v); };
     FineLevelPoint& p = out[i];
     p.scenarioHash = i < f.scenarioHashes.size() ? f.scenarioHashes[i] : "";
     p.computed = f.outputs[static_cast<std::size_t>(output)].observed[i];
@@ -53,11 +51,7 @@ std::vector<FineLevelPoint> fineLevelPredictions(const Model& m, int output) {
 
 namespace {
 
-std::string fmt(double v, const char* f = "%.4g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using detail::fmt;
 
 // Coarse vs fine for output k: against each fine run, the coarse level's prediction and the fine
 // level's LOO prediction with their 95 % intervals, and the coarse run at the same point.
