@@ -13,6 +13,7 @@
 #include "annulus/core/error.hpp"
 #include "annulus/fluid/annular_strip.hpp"
 #include "annulus/fluid/mps_solver.hpp"
+#include "annulus/io/particle_vtu.hpp"
 #include "annulus/io/vtu.hpp"
 
 using namespace annulus::fluid;
@@ -314,7 +315,7 @@ TEST(FluidVtu, SnapshotIsWellFormedXml) {
   MpsSolver solver(makeChannel(0.01, 0.01, 0.001), f, MpsOptions{});
   const std::string path =
       (std::filesystem::temp_directory_path() / "annulus_fluid_unit.vtu").string();
-  solver.writeVtu(path);
+  annulus::io::writeParticlesVtu(path, solver.particles(), solver.referenceNumberDensity());
   std::ifstream in(path);
   std::stringstream s;
   s << in.rdbuf();

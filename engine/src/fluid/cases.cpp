@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "annulus/core/error.hpp"
+#include "annulus/io/particle_vtu.hpp"
 
 namespace annulus::fluid {
 
@@ -35,7 +36,8 @@ class CaseWriter {
     if ((out_.vtuInterval_s > 0.0 && t >= nextVtu_) || last) {
       char name[64];
       std::snprintf(name, sizeof name, "/frame_%05d.vtu", frame_++);
-      solver_.writeVtu(out_.directory + name);
+      io::writeParticlesVtu(out_.directory + name, solver_.particles(),
+                            solver_.referenceNumberDensity());
       nextVtu_ += out_.vtuInterval_s;
     }
   }

@@ -10,7 +10,6 @@
 #include <type_traits>
 
 #include "annulus/core/error.hpp"
-#include "annulus/io/vtu.hpp"
 #include "fluid/parallel_rows.hpp"
 #include "fluid/ppe.hpp"
 
@@ -641,12 +640,9 @@ void MpsSolver::computeNumberDensity() {
   }
 }
 
-void MpsSolver::solvePressure(double dt, StepReport& report) {
-  ParticleSet& ps = s_.domain.particles;
+int MpsSolver::numberPressureUnknowns(PressureSystem& sys) const {
+  const ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
-  const int d = s_.domain.dimension;
-  const double rho = fluid_.density_kg_m3;
-  PressureSystem sys;
   sys.unknownOf.assign(static_cast<std::size_t>(n), -1);
   int pinned = -1;
   int count = 0;
@@ -663,6 +659,55 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   sys.particleOf.resize(static_cast<std::size_t>(count));
   for (int i = 0; i < n; ++i)
     if (sys.unknownOf[i] >= 0) sys.particleOf[sys.unknownOf[i]] = i;
+  return pinned;
+}
+
+template <int D>
+double MpsSolver::velocityDivergence(int i, bool normalWallFlux, bool corrected) const {
+  // The velocity divergence of particle i from its pairs, in D dimensions (the strips are 2-D:
+  // their 3-vectors' z components are zero, and 2 x 2 sums are the same sums).
+  const ParticleSet& ps = s_.domain.particles;
+  using VecD = Eigen::Matrix<double, D, 1>;
+  using MatD = Eigen::Matrix<double, D, D>;
+  MatD g = MatD::Zero(), moment = MatD::Zero();
+  for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
+    const Pair& pair = pairs_[static_cast<std::size_t>(s)];
+    const int j = pair.j;
+    const double w = pair.w;
+    if (w <= 0.0) continue;
+    const VecD r = pair.r_m.head<D>();
+    const double dist = r.norm();
+    VecD du = (s_.predicted_m_s[j] - s_.predicted_m_s[i]).head<D>();
+    // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
+    // wall particle's velocity slides along the surface and carries no flux, but a discrete
+    // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
+    const bool wallI = ps.kind[i] != ParticleKind::Fluid, wallJ = ps.kind[j] != ParticleKind::Fluid;
+    if (normalWallFlux && wallI != wallJ) {
+      // (the wall particles have not moved since cacheWallGeometry: walls move at the step's end)
+      const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
+      const VecD nk = wallNormal_[k].head<D>();
+      du = du.dot(nk) * nk;
+    }
+    const double f = w / (dist * dist);
+    g += f * du * r.transpose();
+    if (corrected) moment += f * r * r.transpose();
+  }
+  double div = (D / n0Small_) * g.trace();
+  // Corrected divergence, tr(M^-1 G): exact for a linear velocity field on any particle
+  // arrangement, so a sheared layer sliding over the next (a staggered, then aligned
+  // neighbourhood every l / (shear rate l)) no longer reads as a pulsing divergence.
+  if (corrected && ps.kind[i] == ParticleKind::Fluid) {
+    const double scale = n0Small_ / D;
+    const double floor = D == 2 ? 0.25 * scale * scale : 0.25 * scale * scale * scale;
+    if (moment.determinant() > floor) div = (moment.inverse() * g.transpose()).trace();
+  }
+  return div;
+}
+
+void MpsSolver::assemblePressureSource(double dt, PressureSystem& sys, int pinned) const {
+  const ParticleSet& ps = s_.domain.particles;
+  const int n = static_cast<int>(ps.size());
+  const double rho = fluid_.density_kg_m3;
   // Source: -lap(P) = rho/dt^2 (n*-n0)/n0, or the mixed form -(rho/dt) div(u*) + gamma (same).
   std::vector<double> source(static_cast<std::size_t>(n), 0.0);
   const bool mixed = options_.mixedSource;
@@ -678,56 +723,15 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   // Closed domains only: next to a free surface the moment matrix is near singular and the
   // corrected form raised the tank's pressure noise (0.013 -> 0.023 of rho g H).
   const bool correctedDivergence = options_.correctedDivergence && s_.domain.closed;
-  // The velocity divergence of particle i from its pairs, in D dimensions (the strips are 2-D:
-  // their 3-vectors' z components are zero, and 2 x 2 sums are the same sums).
-  auto divergence = [&](int i, auto dimensionTag) {
-    constexpr int D = decltype(dimensionTag)::value;
-    using VecD = Eigen::Matrix<double, D, 1>;
-    using MatD = Eigen::Matrix<double, D, D>;
-    MatD g = MatD::Zero(), moment = MatD::Zero();
-    for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
-      const Pair& pair = pairs_[static_cast<std::size_t>(s)];
-      const int j = pair.j;
-      const double w = pair.w;
-      if (w <= 0.0) continue;
-      const VecD r = pair.r_m.head<D>();
-      const double dist = r.norm();
-      VecD du = (s_.predicted_m_s[j] - s_.predicted_m_s[i]).head<D>();
-      // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
-      // wall particle's velocity slides along the surface and carries no flux, but a discrete
-      // wall lattice seen off-centre turns it into a spurious divergence of order U / l.
-      const bool wallI = ps.kind[i] != ParticleKind::Fluid,
-                 wallJ = ps.kind[j] != ParticleKind::Fluid;
-      if (normalWallFlux && wallI != wallJ) {
-        // (the wall particles have not moved since cacheWallGeometry: walls move at the step's end)
-        const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
-        const VecD nk = wallNormal_[k].head<D>();
-        du = du.dot(nk) * nk;
-      }
-      const double f = w / (dist * dist);
-      g += f * du * r.transpose();
-      if (correctedDivergence) moment += f * r * r.transpose();
-    }
-    double div = (D / n0Small_) * g.trace();
-    // Corrected divergence, tr(M^-1 G): exact for a linear velocity field on any particle
-    // arrangement, so a sheared layer sliding over the next (a staggered, then aligned
-    // neighbourhood every l / (shear rate l)) no longer reads as a pulsing divergence.
-    if (correctedDivergence && ps.kind[i] == ParticleKind::Fluid) {
-      const double scale = n0Small_ / D;
-      const double floor = D == 2 ? 0.25 * scale * scale : 0.25 * scale * scale * scale;
-      if (moment.determinant() > floor) div = (moment.inverse() * g.transpose()).trace();
-    }
-    return div;
-  };
-  const bool planar = d == 2;
+  const bool planar = s_.domain.dimension == 2;
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     if (ps.kind[i] == ParticleKind::Dummy || s_.surface[i]) continue;
     double b = gamma * rho / densityStep2 * (ps.numberDensity[i] - n0Small_) / n0Small_;
     if (mixed)
       b -= rho / dt *
-           (planar ? divergence(i, std::integral_constant<int, 2>{})
-                   : divergence(i, std::integral_constant<int, 3>{}));
+           (planar ? velocityDivergence<2>(i, normalWallFlux, correctedDivergence)
+                   : velocityDivergence<3>(i, normalWallFlux, correctedDivergence));
     source[i] = b;
   }
   if (s_.domain.closed) {
@@ -743,10 +747,16 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
     for (int i = 0; i < n; ++i)
       if (sys.unknownOf[i] >= 0 || i == pinned) source[i] -= mean;
   }
+  const int count = static_cast<int>(sys.particleOf.size());
   sys.rhs.resize(count);
   for (int k = 0; k < count; ++k) sys.rhs[k] = source[sys.particleOf[k]];
+}
+
+void MpsSolver::assemblePressureMatrix(PressureSystem& sys) const {
+  const ParticleSet& ps = s_.domain.particles;
+  const int count = static_cast<int>(sys.particleOf.size());
   // Matrix: a_ij = 2d/(lambda n0) w_ij, diagonal over every pressure-carrying neighbour.
-  const double kLap = 2.0 * d / (lambdaSmall_m2_ * n0Small_);
+  const double kLap = 2.0 * s_.domain.dimension / (lambdaSmall_m2_ * n0Small_);
   std::vector<int> colCount(static_cast<std::size_t>(count) + 1, 0);
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int k = 0; k < count; ++k) {
@@ -801,26 +811,11 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
       values[q] = value;
     }
   }
-  // Warm start for the iterative path: the last pressure relative to the reference particle.
-  sys.guess.resize(count);
-  const double reference = pinned >= 0 ? ps.pressure_Pa[pinned] : 0.0;
-  for (int k = 0; k < count; ++k) sys.guess[k] = ps.pressure_Pa[sys.particleOf[k]] - reference;
+}
 
-  PressureSolver::Kind kind = PressureSolver::Kind::Cholmod;
-  if (options_.ppeSolver == PpeSolverKind::ConjugateGradient ||
-      (options_.ppeSolver == PpeSolverKind::Auto && d == 3))
-    kind = PressureSolver::Kind::ConjugateGradient;
-  const auto t0 = Clock::now();
-  const PressureSolveInfo info =
-      ppe_->solve(sys, kind, options_.cgTolerance, options_.cgMaxIterations);
-  report.ppeTime_s = secondsSince(t0);
-  report.ppeUnknowns = count;
-  report.ppeIterations = info.iterations;
-  report.ppeRelativeResidual = info.relativeResidual;
-  report.ppeSymbolicReused = info.symbolicReused;
-  report.ppeOrderingReused = info.orderingReused;
-  report.ppeFactorReused = info.factorReused;
-
+void MpsSolver::scatterPressure(const PressureSystem& sys) {
+  ParticleSet& ps = s_.domain.particles;
+  const int n = static_cast<int>(ps.size());
   for (int i = 0; i < n; ++i) {
     const int k = sys.unknownOf[i];
     ps.pressure_Pa[i] = k >= 0 ? sys.solution[k] : 0.0;
@@ -839,6 +834,35 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   }
   if (options_.clampNegativePressure)
     for (double& p : ps.pressure_Pa) p = std::max(p, 0.0);
+}
+
+void MpsSolver::solvePressure(double dt, StepReport& report) {
+  const ParticleSet& ps = s_.domain.particles;
+  PressureSystem sys;
+  const int pinned = numberPressureUnknowns(sys);
+  const int count = static_cast<int>(sys.particleOf.size());
+  assemblePressureSource(dt, sys, pinned);
+  assemblePressureMatrix(sys);
+  // Warm start for the iterative path: the last pressure relative to the reference particle.
+  sys.guess.resize(count);
+  const double reference = pinned >= 0 ? ps.pressure_Pa[pinned] : 0.0;
+  for (int k = 0; k < count; ++k) sys.guess[k] = ps.pressure_Pa[sys.particleOf[k]] - reference;
+
+  PressureSolver::Kind kind = PressureSolver::Kind::Cholmod;
+  if (options_.ppeSolver == PpeSolverKind::ConjugateGradient ||
+      (options_.ppeSolver == PpeSolverKind::Auto && s_.domain.dimension == 3))
+    kind = PressureSolver::Kind::ConjugateGradient;
+  const auto t0 = Clock::now();
+  const PressureSolveInfo info =
+      ppe_->solve(sys, kind, options_.cgTolerance, options_.cgMaxIterations);
+  report.ppeTime_s = secondsSince(t0);
+  report.ppeUnknowns = count;
+  report.ppeIterations = info.iterations;
+  report.ppeRelativeResidual = info.relativeResidual;
+  report.ppeSymbolicReused = info.symbolicReused;
+  report.ppeOrderingReused = info.orderingReused;
+  report.ppeFactorReused = info.factorReused;
+  scatterPressure(sys);
 }
 
 void MpsSolver::correctVelocity(double dt) {
@@ -1043,7 +1067,7 @@ void MpsSolver::relaxParticles(int iterations) {
   const double clearance = options_.wallClearanceFactor * l;
   std::vector<Vec3> shift(static_cast<std::size_t>(n), Vec3::Zero());
   for (int it = 0; it < iterations; ++it) {
-    if (it % 4 == 0) s_.neighbours.build(ps.position_m, reSmall_m_ + l, d, box_);
+    if (it % 4 == 0) s_.neighbours.build(ps.position_m, reSmall_m_ + l, d, box_, neighbourWork_);
     const auto& off = s_.neighbours.offsets();
     const auto& nb = s_.neighbours.indices();
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
@@ -1102,7 +1126,8 @@ bool MpsSolver::refreshNeighbours() {
   if (s_.builtAt.size() == ps.size() && 2.0 * moved <= skin &&
       2.0 * (moved + 0.25 * l) <= skin + (reLarge_m_ - reSmall_m_))
     return false;
-  s_.neighbours.build(ps.position_m, reLarge_m_ + skin, s_.domain.dimension, box_, &ps.kind);
+  s_.neighbours.build(ps.position_m, reLarge_m_ + skin, s_.domain.dimension, box_, neighbourWork_,
+                      &ps.kind);
   s_.builtAt = ps.position_m;
   return true;
 }
@@ -1153,25 +1178,6 @@ StepReport MpsSolver::step(double dt) {
     throw std::runtime_error("MPS step diverged at t = " + formatNumber(s_.time_s) + " s");
   report.stepTime_s = secondsSince(t0);
   return report;
-}
-
-void MpsSolver::writeVtu(const std::string& path) const {
-  const ParticleSet& ps = s_.domain.particles;
-  const std::size_t n = ps.size();
-  std::vector<std::array<double, 3>> points(n);
-  io::VtuField pressure{"pressure_Pa", 1, {}}, velocity{"velocity_m_s", 3, {}},
-      density{"numberDensity", 1, {}}, viscosity{"viscosity_Pa_s", 1, {}}, kind{"kind", 1, {}},
-      axial{"axialVelocity_m_s", 1, {}};
-  for (std::size_t i = 0; i < n; ++i) {
-    points[i] = {ps.position_m[i].x(), ps.position_m[i].y(), ps.position_m[i].z()};
-    pressure.values.push_back(ps.pressure_Pa[i]);
-    for (int a = 0; a < 3; ++a) velocity.values.push_back(ps.velocity_m_s[i][a]);
-    density.values.push_back(ps.numberDensity[i] / n0Small_);
-    viscosity.values.push_back(ps.viscosity_Pa_s[i]);
-    kind.values.push_back(static_cast<double>(ps.kind[i]));
-    axial.values.push_back(ps.axialVelocity_m_s[i]);
-  }
-  io::writeVtuPoints(path, points, {pressure, velocity, density, viscosity, kind, axial});
 }
 
 }  // namespace annulus::fluid

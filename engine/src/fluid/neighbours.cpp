@@ -143,32 +143,36 @@ struct RowScan {
   }
 };
 
-}  // namespace
-
-// Counting sort of the particles by cell, and their positions in cell order: a cell's scan then
-// reads contiguous memory. The rows come out exactly as a scan of the positions themselves would
-// give them (same cells, same order, same arithmetic).
-void NeighbourList::binParticles(const std::vector<Vec3>& x, int nCells) {
+// Counting sort of the particles by cell (work.cellOf) into work.cellStart, work.cellParticles and
+// their positions in cell order: a cell's scan then reads contiguous memory. The rows come out
+// exactly as a scan of the positions themselves would give them (same cells, same order, same
+// arithmetic).
+void binParticles(const std::vector<Vec3>& x, int nCells, NeighbourWorkspace& work) {
   const int n = static_cast<int>(x.size());
-  cellStart_.assign(static_cast<std::size_t>(nCells) + 1, 0);
+  std::vector<int>& cellStart = work.cellStart;
+  const std::vector<int>& cellOf = work.cellOf;
+  cellStart.assign(static_cast<std::size_t>(nCells) + 1, 0);
   for (int i = 0; i < n; ++i)
-    ++cellStart_[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)]) + 1];
+    ++cellStart[static_cast<std::size_t>(cellOf[static_cast<std::size_t>(i)]) + 1];
   for (int c = 0; c < nCells; ++c)
-    cellStart_[static_cast<std::size_t>(c) + 1] += cellStart_[static_cast<std::size_t>(c)];
-  cellParticles_.resize(static_cast<std::size_t>(n));
-  std::vector<int> fill(cellStart_.begin(), cellStart_.end() - 1);
+    cellStart[static_cast<std::size_t>(c) + 1] += cellStart[static_cast<std::size_t>(c)];
+  work.cellParticles.resize(static_cast<std::size_t>(n));
+  std::vector<int> fill(cellStart.begin(), cellStart.end() - 1);
   for (int i = 0; i < n; ++i)
-    cellParticles_[static_cast<std::size_t>(
-        fill[static_cast<std::size_t>(cellOf_[static_cast<std::size_t>(i)])]++)] = i;
-  std::vector<Vec3>& sorted = sortedPositions_;
+    work.cellParticles[static_cast<std::size_t>(
+        fill[static_cast<std::size_t>(cellOf[static_cast<std::size_t>(i)])]++)] = i;
+  std::vector<Vec3>& sorted = work.sortedPositions;
   sorted.resize(static_cast<std::size_t>(n));
   for (int s = 0; s < n; ++s)
     sorted[static_cast<std::size_t>(s)] =
-        x[static_cast<std::size_t>(cellParticles_[static_cast<std::size_t>(s)])];
+        x[static_cast<std::size_t>(work.cellParticles[static_cast<std::size_t>(s)])];
 }
 
+}  // namespace
+
 void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimension,
-                          const PeriodicBox& box, const std::vector<ParticleKind>* kinds) {
+                          const PeriodicBox& box, NeighbourWorkspace& work,
+                          const std::vector<ParticleKind>* kinds) {
   if (kinds && kinds->size() != x.size())
     throw std::invalid_argument("NeighbourList::build: kinds and positions differ in size");
   radius_m_ = radius_m;
@@ -176,17 +180,24 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
   CellGrid g;
   boundParticles(x, radius_m, dimension, box, g);
   layOutCells(radius_m, dimension, box, g);
-  cellOf_.resize(static_cast<std::size_t>(n));
+  work.cellOf.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
-    cellOf_[static_cast<std::size_t>(i)] = g.cellOf(x[static_cast<std::size_t>(i)], box);
-  binParticles(x, g.count());
-  const RowScan scan{
-      x, kinds, box, g, cellOf_, cellStart_, cellParticles_, sortedPositions_, radius_m * radius_m};
+    work.cellOf[static_cast<std::size_t>(i)] = g.cellOf(x[static_cast<std::size_t>(i)], box);
+  binParticles(x, g.count(), work);
+  const RowScan scan{x,
+                     kinds,
+                     box,
+                     g,
+                     work.cellOf,
+                     work.cellStart,
+                     work.cellParticles,
+                     work.sortedPositions,
+                     radius_m * radius_m};
   if (box.periodic[0] || box.periodic[1] || box.periodic[2])
-    detail::buildRows(n, blocks_, offsets_, indices_,
+    detail::buildRows(n, work.blocks, offsets_, indices_,
                       [&](int i, std::vector<int>& row) { scan.operator()<true>(i, row); });
   else
-    detail::buildRows(n, blocks_, offsets_, indices_,
+    detail::buildRows(n, work.blocks, offsets_, indices_,
                       [&](int i, std::vector<int>& row) { scan.operator()<false>(i, row); });
 }
 

@@ -19,6 +19,7 @@
 #include "annulus/core/binary_io.hpp"
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
+#include "annulus/io/particle_vtu.hpp"
 #include "annulus/run/checkpoint.hpp"
 #include "run/output_writers.hpp"
 #include "run/run_state.hpp"
@@ -148,7 +149,9 @@ void Run::sample(long long k) {
       if (!coupled_->ownsStrip(kk)) continue;  // its owner writes it (rank 0 made the folder)
       char name[64];
       std::snprintf(name, sizeof name, "strip%02d_%06lld.vtu", kk, k);
-      coupled_->strip(kk).writeVtu((outDir_ / name).string());
+      const fluid::MpsSolver& strip = coupled_->strip(kk);
+      io::writeParticlesVtu((outDir_ / name).string(), strip.particles(),
+                            strip.referenceNumberDensity());
     }
   state_.outputsDone = k;
   const auto now = Clock::now();

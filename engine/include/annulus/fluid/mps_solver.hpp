@@ -130,6 +130,7 @@ struct WallLoad {
 };
 
 class PressureSolver;
+struct PressureSystem;
 
 class MpsSolver {
  public:
@@ -207,9 +208,6 @@ class MpsSolver {
   double pumpWork_J() const { return s_.pumpWork_J; }
   double viscousDissipationRate_W() const;
 
-  // ParaView-readable particle snapshot: pressure, velocity, number density, viscosity, kind.
-  void writeVtu(const std::string& path) const;
-
  private:
   void updateWallParticles();
   void computeViscosity();
@@ -219,7 +217,15 @@ class MpsSolver {
   void applyGuards(double dt_s);
   void buildSmallPairs();
   void computeNumberDensity();
+  // The pressure stage: unknowns numbered (returns the closed domain's reference particle, or
+  // -1), source and matrix assembled from the small-radius pairs, solved by ppe_, scattered back.
   void solvePressure(double dt_s, StepReport& report);
+  int numberPressureUnknowns(PressureSystem& sys) const;
+  void assemblePressureSource(double dt_s, PressureSystem& sys, int pinned) const;
+  void assemblePressureMatrix(PressureSystem& sys) const;
+  void scatterPressure(const PressureSystem& sys);
+  template <int D>
+  double velocityDivergence(int i, bool normalWallFlux, bool corrected) const;
   void correctVelocity(double dt_s);
   void shiftParticles(double dt_s);
   void enforceKinematicMomentum(double dt_s);
@@ -254,6 +260,7 @@ class MpsSolver {
   std::vector<int> pairOffsets_;
   std::vector<Pair> pairs_;
   std::vector<std::vector<Pair>> pairBlocks_;  // per-thread rows while building
+  NeighbourWorkspace neighbourWork_;           // the Verlet list's build arrays
   // A term of a wall's load from one fluid particle: gather records them per chunk of particles
   // (detail::kParticleChunk), and sumInto adds them up in particle order, so the loads are the
   // same sums bit for bit on any number of threads.

@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "annulus/fluid/particles.hpp"
-#include "annulus/fluid/scratch.hpp"
 
 namespace annulus::core {
 class BinaryWriter;
@@ -43,6 +42,15 @@ struct PeriodicBox {
   }
 };
 
+// The working arrays of a neighbour build (cells, the particles in cell order and their positions,
+// per-thread rows), filled anew by every build: kept by the caller between builds for their
+// capacity, never part of a list's (or a solver state's) value.
+struct NeighbourWorkspace {
+  std::vector<int> cellOf, cellStart, cellParticles;
+  std::vector<Vec3> sortedPositions;
+  std::vector<std::vector<int>> blocks;
+};
+
 // Compressed rows: the neighbours of particle i are indices[offsets[i] .. offsets[i+1]), i
 // excluded.
 class NeighbourList {
@@ -50,7 +58,14 @@ class NeighbourList {
   // kinds given: the rows of dummy particles are left empty (they are only ever neighbours; in an
   // annulus strip they are half the particles). Every particle is still found as a neighbour.
   void build(const std::vector<Vec3>& position_m, double radius_m, int dimension,
-             const PeriodicBox& box, const std::vector<ParticleKind>* kinds = nullptr);
+             const PeriodicBox& box, NeighbourWorkspace& work,
+             const std::vector<ParticleKind>* kinds = nullptr);
+  // A one-off build with a workspace of its own.
+  void build(const std::vector<Vec3>& position_m, double radius_m, int dimension,
+             const PeriodicBox& box, const std::vector<ParticleKind>* kinds = nullptr) {
+    NeighbourWorkspace work;
+    build(position_m, radius_m, dimension, box, work, kinds);
+  }
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& indices() const { return indices_; }
   double radius_m() const { return radius_m_; }
@@ -60,14 +75,8 @@ class NeighbourList {
   void load(core::BinaryReader& in);
 
  private:
-  // Sorts the particles by cellOf_ (counting sort) into cellStart_, cellParticles_,
-  // sortedPositions_.
-  void binParticles(const std::vector<Vec3>& position_m, int nCells);
   double radius_m_ = 0.0;
   std::vector<int> offsets_, indices_;
-  std::vector<int> cellOf_, cellStart_, cellParticles_;
-  Scratch<std::vector<std::vector<int>>> blocks_;  // per-thread rows during a build (not copied)
-  Scratch<std::vector<Vec3>> sortedPositions_;     // positions in cell order during a build
 };
 
 }  // namespace annulus::fluid
