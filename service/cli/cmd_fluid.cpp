@@ -14,6 +14,7 @@
 #include "annulus/fluid/cases.hpp"
 #include "annulus/fluid/segment_check.hpp"
 #include "annulus/geometry/derived.hpp"
+#include "annulus/scenario/fluid_parameters.hpp"
 #include "annulus/units/units.hpp"
 #include "cli/command.hpp"
 
@@ -97,7 +98,7 @@ int run(const Args& args) {
       c.outerRadius_m = d.section.holeRadius_m;
       c.spacing_m = s.fluid->particleSpacing_m;
       c.density_kg_m3 = s.fluid->density_kg_m3;
-      c.rheology = fluid::Rheology::fromSpec(s.fluid->rheology, s.fluid->density_kg_m3);
+      c.rheology = rheologyFromSpec(s.fluid->rheology, s.fluid->density_kg_m3);
       c.omega_rad_s = d.omega_rad_s;
       c.axialFlowRate_m3_s = -d.fluid->flowRate_m3_s;  // up the annulus, as the coupled strips
       c.axialLength_m = 2.0 * (c.outerRadius_m - c.innerRadius_m);  // one Taylor cell pair

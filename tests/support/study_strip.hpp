@@ -5,6 +5,7 @@
 #include "annulus/fluid/mps_solver.hpp"
 #include "annulus/fluid/particles.hpp"
 #include "annulus/fluid/rheology.hpp"
+#include "annulus/scenario/fluid_parameters.hpp"
 
 namespace annulus::test {
 
@@ -18,7 +19,7 @@ inline fluid::MpsSolver studyAnnulusStrip(double spacing_m, double kinematicVisc
   RheologySpec rs;
   rs.model = RheologyModel::Newtonian;
   rs.kinematicViscosity_m2_s = kinematicViscosity_m2_s;
-  fp.rheology = fluid::Rheology::fromSpec(rs, fp.density_kg_m3);
+  fp.rheology = rheologyFromSpec(rs, fp.density_kg_m3);
   fluid::MpsOptions mo;
   mo.axialField = true;
   return fluid::MpsSolver(fluid::makeAnnulus2d(spec), fp, mo);

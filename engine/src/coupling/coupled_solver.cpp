@@ -9,6 +9,7 @@
 
 #include "annulus/core/error.hpp"
 #include "annulus/fluid/rheology.hpp"
+#include "annulus/scenario/fluid_parameters.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -87,7 +88,7 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
   clearance_m_ = d.section.radialClearance_m;
   maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
   fluidProps_.density_kg_m3 = f.density_kg_m3;
-  fluidProps_.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
+  fluidProps_.rheology = rheologyFromSpec(f.rheology, f.density_kg_m3);
   // The strips' +z is the string's (downhole): the mud comes back up the annulus, along -z.
   fluidProps_.axialFlowRate_m3_s = -d.fluid->flowRate_m3_s;
   mpsOptions_.axialField = true;  // 2.5-D: the axial flow is carried as a field

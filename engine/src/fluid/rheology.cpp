@@ -108,21 +108,4 @@ Rheology Rheology::herschelBulkley(double consistency_Pa_sn, double flowIndex,
   return r;
 }
 
-Rheology Rheology::fromSpec(const RheologySpec& spec, double density_kg_m3) {
-  switch (spec.model) {
-    case RheologyModel::Newtonian:
-      return newtonian(spec.kinematicViscosity_m2_s * density_kg_m3);
-    case RheologyModel::PowerLaw:
-      return powerLaw(spec.consistencyIndex_Pa_sn, spec.flowBehaviourIndex,
-                      1.0e3 * spec.consistencyIndex_Pa_sn);
-    case RheologyModel::Bingham:
-      return bingham(spec.plasticViscosity_Pa_s, spec.yieldStress_Pa, 1000.0);
-    case RheologyModel::HerschelBulkley:
-      return herschelBulkley(spec.consistencyIndex_Pa_sn, spec.flowBehaviourIndex,
-                             spec.yieldStress_Pa, 1000.0,
-                             1.0e3 * std::max(spec.consistencyIndex_Pa_sn, 1.0e-3));
-  }
-  return newtonian(spec.kinematicViscosity_m2_s * density_kg_m3);
-}
-
 }  // namespace annulus::fluid

@@ -3,8 +3,6 @@
 // of the shear rate, mu_app(gamma_dot), which the MPS viscous term reads particle by particle.
 #include <string>
 
-#include "annulus/scenario/scenario.hpp"
-
 namespace annulus::fluid {
 
 enum class RheologyKind { Newtonian, PowerLaw, Bingham, HerschelBulkley };
@@ -33,8 +31,6 @@ struct Rheology {
                           double regularisation_s);
   static Rheology herschelBulkley(double consistency_Pa_sn, double flowIndex, double yieldStress_Pa,
                                   double regularisation_s, double maxViscosity_Pa_s);
-  // From the scenario's fluid block (kinematic Newtonian viscosity times density).
-  static Rheology fromSpec(const RheologySpec& spec, double density_kg_m3);
 };
 
 }  // namespace annulus::fluid
