@@ -76,6 +76,10 @@ class OrderedCholmod : public Eigen::CholmodDecomposition<SparseMatrix, Eigen::L
   bool supernodal() const { return m_cholmodFactor && m_cholmodFactor->is_super; }
 };
 
+namespace {
+class SerialOpenMpSection;
+}  // namespace
+
 struct PressureSolver::Impl {
   // A factorisation that finds the matrix not positive definite falls back to CG (solve below),
   // so CHOLMOD's own warning on stderr (print level 2) is noise: at the 20 m benchmark's own
@@ -99,6 +103,11 @@ struct PressureSolver::Impl {
   int reuseIterations = 0;
   int refreshIterations = 0;
   double reuseTolerance = 1e-10;
+
+  bool solveWithKeptFactor(PressureSystem& s, PressureSolveInfo& info,
+                           std::optional<SerialOpenMpSection>& serial);
+  bool samePattern(const SparseMatrix& a) const;
+  bool analyse(const PressureSystem& s, PressureSolveInfo& info);
 };
 
 PressureSolver::PressureSolver() : impl_(std::make_unique<Impl>()) {}
@@ -251,6 +260,74 @@ bool solveWithOldFactor(PressureSystem& s, OrderedCholmod& factor, double tolera
 }
 }  // namespace
 
+// Conjugate gradients preconditioned with the kept factor, when it is over the same unknowns and
+// not stale. True when that answered (info filled); else info is left empty.
+bool PressureSolver::Impl::solveWithKeptFactor(PressureSystem& s, PressureSolveInfo& info,
+                                               std::optional<SerialOpenMpSection>& serial) {
+  if (!(reuseIterations > 0 && factorValid && !factorStale && s.particleOf == factorParticles))
+    return false;
+  info.supernodal = cholmod.supernodal();
+  if (info.supernodal) serial.emplace();
+  const core::BlasSection blas(info.supernodal);
+  if (solveWithOldFactor(s, cholmod, reuseTolerance, reuseIterations, info)) {
+    factorStale = info.iterations > refreshIterations;
+    return true;
+  }
+  info = PressureSolveInfo{};
+  return false;
+}
+
+// The pattern changed (particles moved): a new symbolic analysis. Its fill-reducing order is the
+// last one where the unknowns are the same particles (their neighbours changed a little), else a
+// fresh AMD, which also comes every maxReuse analyses or when the fill has grown. False when
+// CHOLMOD could not analyse (out of memory).
+bool PressureSolver::Impl::analyse(const PressureSystem& s, PressureSolveInfo& info) {
+  const int n = static_cast<int>(s.matrix.cols());
+  const int nnz = static_cast<int>(s.matrix.nonZeros());
+  const int* outer = s.matrix.outerIndexPtr();
+  const int* inner = s.matrix.innerIndexPtr();
+  const bool sameUnknowns = analysed && maxReuse > 0 && reusedInARow < maxReuse &&
+                            static_cast<int>(perm.size()) == n && s.particleOf == permParticles;
+  double lnz = 0.0;
+  bool reused = false;
+  if (sameUnknowns) {
+    std::vector<int> order = perm;
+    cholmod.analyze(s.matrix, order, lnz, factorisation, core::BlasSection::serialised());
+    if (cholmod.info() == Eigen::Success && lnz <= fillLimit * freshLnz &&
+        static_cast<int>(order.size()) == n) {
+      perm = std::move(order);
+      reused = true;
+      ++reusedInARow;
+    }
+  }
+  if (!reused) {
+    perm.clear();
+    cholmod.analyze(s.matrix, perm, lnz, factorisation, core::BlasSection::serialised());
+    if (cholmod.info() != Eigen::Success) {
+      analysed = false;
+      perm.clear();
+      return false;
+    }
+    freshLnz = lnz;
+    reusedInARow = 0;
+    permParticles = s.particleOf;
+  }
+  info.orderingReused = reused;
+  lastOuter.assign(outer, outer + n + 1);
+  lastInner.assign(inner, inner + nnz);
+  analysed = true;
+  return true;
+}
+
+bool PressureSolver::Impl::samePattern(const SparseMatrix& a) const {
+  const int n = static_cast<int>(a.cols());
+  const int nnz = static_cast<int>(a.nonZeros());
+  return analysed && static_cast<int>(lastOuter.size()) == n + 1 &&
+         static_cast<int>(lastInner.size()) == nnz &&
+         std::equal(a.outerIndexPtr(), a.outerIndexPtr() + n + 1, lastOuter.begin()) &&
+         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + nnz, lastInner.begin());
+}
+
 PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tolerance,
                                         int maxIterations) {
   if (s.matrix.rows() == 0) {
@@ -259,69 +336,17 @@ PressureSolveInfo PressureSolver::solve(PressureSystem& s, Kind kind, double tol
   }
   if (kind == Kind::ConjugateGradient) return solveCg(s, tolerance, maxIterations);
   Impl& m = *impl_;
-  const int n = static_cast<int>(s.matrix.cols());
-  const int nnz = static_cast<int>(s.matrix.nonZeros());
-  const int* outer = s.matrix.outerIndexPtr();
-  const int* inner = s.matrix.innerIndexPtr();
   PressureSolveInfo info;
   // Only CHOLMOD's supernodal path opens OpenMP regions of its own (the analysis is serialised
   // too, as it may choose supernodal); a simplicial factor leaves the products above parallel.
   std::optional<SerialOpenMpSection> serial;
-  const Factorisation factorisation = m.factorisation;
-  if (m.reuseIterations > 0 && m.factorValid && !m.factorStale &&
-      s.particleOf == m.factorParticles) {
-    info.supernodal = m.cholmod.supernodal();
-    if (info.supernodal) serial.emplace();
-    const core::BlasSection blas(info.supernodal);
-    if (solveWithOldFactor(s, m.cholmod, m.reuseTolerance, m.reuseIterations, info)) {
-      m.factorStale = info.iterations > m.refreshIterations;
-      return info;
-    }
-    info = PressureSolveInfo{};
-  }
+  if (m.solveWithKeptFactor(s, info, serial)) return info;
   m.factorValid = false;
   m.factorStale = false;
-  const bool same = m.analysed && static_cast<int>(m.lastOuter.size()) == n + 1 &&
-                    static_cast<int>(m.lastInner.size()) == nnz &&
-                    std::equal(outer, outer + n + 1, m.lastOuter.begin()) &&
-                    std::equal(inner, inner + nnz, m.lastInner.begin());
+  const bool same = m.samePattern(s.matrix);
   if (!same) {
     if (!serial) serial.emplace();
-    // The pattern changed (particles moved): a new symbolic analysis. Its fill-reducing order is
-    // the last one where the unknowns are the same particles (their neighbours changed a little),
-    // else a fresh AMD, which also comes every maxReuse analyses or when the fill has grown.
-    const bool sameUnknowns = m.analysed && m.maxReuse > 0 && m.reusedInARow < m.maxReuse &&
-                              static_cast<int>(m.perm.size()) == n &&
-                              s.particleOf == m.permParticles;
-    double lnz = 0.0;
-    bool reused = false;
-    if (sameUnknowns) {
-      std::vector<int> perm = m.perm;
-      m.cholmod.analyze(s.matrix, perm, lnz, factorisation, core::BlasSection::serialised());
-      if (m.cholmod.info() == Eigen::Success && lnz <= m.fillLimit * m.freshLnz &&
-          static_cast<int>(perm.size()) == n) {
-        m.perm = std::move(perm);
-        reused = true;
-        ++m.reusedInARow;
-      }
-    }
-    if (!reused) {
-      m.perm.clear();
-      m.cholmod.analyze(s.matrix, m.perm, lnz, factorisation, core::BlasSection::serialised());
-      if (m.cholmod.info() !=
-          Eigen::Success) {  // CHOLMOD could not analyse (out of memory): iterate
-        m.analysed = false;
-        m.perm.clear();
-        return solveCg(s, tolerance, maxIterations);
-      }
-      m.freshLnz = lnz;
-      m.reusedInARow = 0;
-      m.permParticles = s.particleOf;
-    }
-    info.orderingReused = reused;
-    m.lastOuter.assign(outer, outer + n + 1);
-    m.lastInner.assign(inner, inner + nnz);
-    m.analysed = true;
+    if (!m.analyse(s, info)) return solveCg(s, tolerance, maxIterations);
   }
   info.symbolicReused = same;
   bool factorised = false;

@@ -52,8 +52,10 @@ double axialFluctuation_m_s(const MpsSolver& s, bool strip, double outerRadius_m
   return n > 0 ? std::sqrt(dev / static_cast<double>(n)) : 0.0;
 }
 
-SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* csv) {
-  const auto t0 = std::chrono::steady_clock::now();
+// The side's solver: the 2-D strip (with the axial field, as the coupled solver's strips) or the
+// 3-D periodic segment, seeded noise added, relaxed when eccentric, the inner wall spinning.
+// perLength: what divides the side's loads into loads per unit length.
+MpsSolver makeSide(const SegmentCheckCase& c, bool strip, double& perLength) {
   const double gap = c.outerRadius_m - c.innerRadius_m;
   AnnulusSpec spec{c.innerRadius_m, c.outerRadius_m, c.spacing_m,
                    Vec3(c.eccentricityRatio * gap, 0, 0), 0.0};
@@ -62,7 +64,7 @@ SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* c
   fluid.rheology = c.rheology;
   if (c.axialFlowRate_m3_s != 0.0) fluid.axialFlowRate_m3_s = c.axialFlowRate_m3_s;
   MpsOptions options;
-  double perLength = 1.0;  // 2-D loads are per unit length already
+  perLength = 1.0;  // 2-D loads are per unit length already
   Domain domain;
   if (strip) {
     options.axialField = true;  // as the coupled solver's strips
@@ -88,6 +90,14 @@ SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* c
   if (c.eccentricityRatio > 0.0) solver.relaxParticles(c.relaxIterations);
   const int inner = solver.wallIndex("inner");
   solver.setWallMotion(inner, solver.wall(inner).centre_m, Vec3::Zero(), c.omega_rad_s);
+  return solver;
+}
+
+SegmentCheckSide runSide(const SegmentCheckCase& c, bool strip, std::ofstream* csv) {
+  const auto t0 = std::chrono::steady_clock::now();
+  double perLength = 1.0;
+  MpsSolver solver = makeSide(c, strip, perLength);
+  const int inner = solver.wallIndex("inner");
   SegmentCheckSide out;
   const double wallSpeed = std::abs(c.omega_rad_s) * c.innerRadius_m;  // the fluctuations' scale
   Vec3 force = Vec3::Zero();
