@@ -22,6 +22,7 @@ struct Problem {
       Operation op;
       op.casedFriction = mu[0];
       op.openFriction = mu[1];
+      op.torqueInterval = m[i].section;
       auto add = [&](OperationKind k, const std::optional<double>& v, bool torque) {
         if (!v) return;
         op.kind = k;
@@ -31,7 +32,11 @@ struct Problem {
       };
       add(OperationKind::PickUp, m[i].pickUpHookload_N, false);
       add(OperationKind::SlackOff, m[i].slackOffHookload_N, false);
-      add(OperationKind::RotatingOffBottom, m[i].rotatingTorque_Nm, true);
+      const bool drilling = m[i].weightOnBit_N > 0.0 || m[i].bitTorque_Nm > 0.0;
+      op.weightOnBit_N = m[i].weightOnBit_N;
+      op.bitTorque_Nm = m[i].bitTorque_Nm;
+      add(drilling ? OperationKind::Drilling : OperationKind::RotatingOffBottom,
+          m[i].rotatingTorque_Nm, true);
     }
     return Eigen::Map<Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
   }
@@ -73,8 +78,11 @@ FrictionCalibration calibrateFriction(const Well& w, const std::vector<SurfaceMe
   checkInputs(w, m);
   const Trajectory path(w.survey);
   Problem pb{m, {}, o};
-  for (const SurfaceMeasurement& s : m)
-    pb.grids.push_back(buildGrid(w, path, s.bitDepth_m, o.torqueDrag));
+  for (const SurfaceMeasurement& s : m) {
+    TorqueDragOptions td = o.torqueDrag;
+    if (s.section) td.extraBreakpoints_m.push_back(s.section->topMd_m);
+    pb.grids.push_back(buildGrid(w, path, s.bitDepth_m, td));
+  }
   // Start from the well's own coefficients (the first cased and open sections).
   Eigen::Vector2d mu(0.2, 0.3);
   for (auto it = w.holeSections.rbegin(); it != w.holeSections.rend(); ++it)
@@ -83,7 +91,7 @@ FrictionCalibration calibrateFriction(const Well& w, const std::vector<SurfaceMe
   const Eigen::Vector2d start = mu;
   FrictionCalibration out;
   Eigen::MatrixX2d J = pb.jacobian(mu);
-  const bool ident[2] = {J.col(0).norm() > 1e-9, J.col(1).norm() > 1e-9};
+  const bool ident[2] = {o.fitCased && J.col(0).norm() > 1e-9, o.fitOpen && J.col(1).norm() > 1e-9};
   double lambda = 1e-3;
   Eigen::VectorXd r = pb.residuals(mu);
   for (out.iterations = 0; out.iterations < o.maxIterations; ++out.iterations) {

@@ -14,6 +14,13 @@ namespace annulus::well {
 struct SurfaceMeasurement {
   double bitDepth_m = 0.0;
   std::optional<double> pickUpHookload_N, slackOffHookload_N, rotatingTorque_Nm;
+  // A torque taken while drilling: the weight on bit and the bit torque of that figure (both 0:
+  // rotating off bottom).
+  double weightOnBit_N = 0.0;
+  double bitTorque_Nm = 0.0;
+  // An interval whose friction torque is given (the surrogate's section, section.hpp): held in
+  // the torque figure, no soft-string friction inside it.
+  std::optional<Operation::TorqueInterval> section;
 };
 
 struct FrictionCalibrationOptions {
@@ -21,6 +28,9 @@ struct FrictionCalibrationOptions {
   double hookloadSigma_N = 5000.0;            // measurement noise, 1 sigma
   double torqueSigma_Nm = 500.0;
   int maxIterations = 50;
+  // false: that coefficient is held at the well's own (reported as not identifiable); a stream
+  // fits the coefficient of the hole at the bit from one figure at a time.
+  bool fitCased = true, fitOpen = true;
   TorqueDragOptions torqueDrag;
 };
 
