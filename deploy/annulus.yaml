@@ -3,6 +3,9 @@ listen: 127.0.0.1:50051          # gRPC (AdvisoryService, grpc.health.v1, reflec
 metrics: 127.0.0.1:9464          # Prometheus /metrics and the dashboard at /
 data_dir: ./var                  # remembers the active model across restarts
 # model: models/annulus-model.json
+# well: models/wells/j-well.yaml   # the whole well: friction from TQA/HKLA against it for streams
+#                                 # without their own StreamConfig.well_yaml, WITS0 and
+#                                 # EstimateFriction (docs/torque-drag.md sec. 12)
 # token_file: /etc/annulus/token  # bearer token; default data_dir/token, created on first start
 # auth: mutating                  # none | mutating (ReloadModel, Submit/Cancel) | all (every call)
 # models_dir: /srv/annulus/models # ReloadModel reads only regular files here (default: the

@@ -8,6 +8,8 @@
 #include "annulus/advisory/friction.hpp"
 #include "annulus/advisory/recommend.hpp"
 #include "annulus/rom/model.hpp"
+#include "annulus/telemetry/pipeline.hpp"
+#include "annulus/well/surface_friction.hpp"
 #include "server/client_limits.hpp"
 #include "server/model_file.hpp"
 #include "server/recomputation_service.hpp"
@@ -54,6 +56,17 @@ AdvisoryServiceImpl::AdvisoryServiceImpl(ModelStore& store, Metrics& metrics,
   if (!config_.rulesPath.empty() && std::filesystem::exists(config_.rulesPath))
     rules_ =
         std::make_shared<const advisory::RuleSet>(advisory::RuleSet::fromFile(config_.rulesPath));
+  // So is the well: a bad one is an InputError naming `well` and the entry.
+  if (!config_.wellPath.empty()) {
+    try {
+      well_ = std::make_shared<const well::Well>(well::loadWellFile(config_.wellPath));
+    } catch (const InputError& e) {
+      std::vector<InputProblem> named;
+      for (const InputProblem& p : e.problems())
+        named.push_back({"well (" + config_.wellPath + "): " + p.path, p.message});
+      throw InputError(named);
+    }
+  }
   // StreamAdvisories (method 2 of the service) is admitted here first: the token when every call
   // needs one, and the per-client limit of concurrent streams; then the telemetry reactor runs.
   MarkMethodCallback(
@@ -286,10 +299,13 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
   ProblemList problems;
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
   problems.requireRange("measured_torque_Nm", req->measured_torque_nm(), 0.0, 1e6, "N m");
+  if (well_)
+    problems.requireRange("bit_depth_m", req->bit_depth_m(), 0.0, well_->holeBottom_m(), "m");
   if (!problems.empty())
     return finish(ctx, timer, invalidArgument(InputError(problems.problems())));
   const auto model = store_.current();
   if (!model) return finish(ctx, timer, noModel());
+  if (well_) return finish(ctx, timer, estimateWellFriction(*model, *req, point, resp));
   advisory::FrictionMeasurement m;
   m.point = point;
   // The proto's measured torque is already net of the bit torque (no bit term here).
@@ -311,10 +327,50 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
   // 95 % interval -> 1 sigma (normal approximation).
   resp->mutable_friction_coefficient()->set_std((e.upper95 - e.lower95) / (2.0 * 1.959964));
   resp->set_at_bound(e.atBound);
-  resp->set_note(e.note);
+  resp->set_note(std::string(telemetry::kNoWellNote) + "; " + e.note);
   OperatingPoint at = point;
   at.frictionCoefficient = e.frictionCoefficient;
   return finish(ctx, timer, predictOn(*model, at, false, resp->mutable_at_estimate()));
+}
+
+// EstimateFriction with the server's well: the engine's whole-well estimate (the path the telemetry
+// pipeline takes), the torque off bottom (or drilling with the bit torque already removed).
+grpc::Status AdvisoryServiceImpl::estimateWellFriction(const LoadedModel& model,
+                                                       const v1::EstimateFrictionRequest& req,
+                                                       const OperatingPoint& point,
+                                                       v1::EstimateFrictionResponse* resp) {
+  well::SurfaceQuery q;
+  q.kind = point.feedForce_N > 0.0 ? well::OperationKind::Drilling
+                                   : well::OperationKind::RotatingOffBottom;
+  q.bitDepth_m = req.bit_depth_m() > 0.0 ? req.bit_depth_m() : well_->bitDepth_m;
+  q.rotarySpeed_rpm = point.rotarySpeed_rpm;
+  q.weightOnBit_N = point.feedForce_N;
+  q.conditions = point;
+  const double measured = req.measured_torque_nm();
+  well::SurfaceFrictionEstimate e;
+  try {
+    e = well::estimateSurfaceFriction(*well_, model.advisor.get(), q, measured,
+                                      well::measurementSigma(measured, 0.0, 1.0));
+  } catch (const InputError& err) {
+    return invalidArgument(err);
+  } catch (const std::exception& err) {
+    return {grpc::StatusCode::INTERNAL, std::string("friction estimate failed: ") + err.what()};
+  }
+  if (!std::isfinite(e.friction) || !std::isfinite(e.sigma))
+    return invalidArgument(
+        InputError("bit_depth_m", "the surface torque at bit depth " + formatNumber(q.bitDepth_m) +
+                                      " m does not depend on the friction of the hole at the bit"));
+  resp->mutable_friction_coefficient()->set_mean(e.friction);
+  resp->mutable_friction_coefficient()->set_std(e.sigma);
+  resp->set_at_bound(e.atBound);
+  resp->set_note(e.note);
+  resp->set_well_name(well_->name);
+  resp->set_bit_depth_m(q.bitDepth_m);
+  resp->set_expected_surface_torque_nm(e.expected.surfaceTorque_Nm);
+  resp->set_hole(e.openHole ? "open" : "cased");
+  OperatingPoint at = point;
+  at.frictionCoefficient = e.friction;
+  return predictOn(model, at, false, resp->mutable_at_estimate());
 }
 
 grpc::ServerUnaryReactor* AdvisoryServiceImpl::TorqueDrag(grpc::CallbackServerContext* ctx,

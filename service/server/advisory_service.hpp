@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "annulus/advisory/rules.hpp"
+#include "annulus/well/well.hpp"
 // annulus.v1.AdvisoryService on the gRPC callback API: unary calls answer on the completion
 // thread (a prediction takes microseconds), the telemetry stream is a bidi reactor.
 #include "annulus/v1/advisory.grpc.pb.h"
@@ -56,9 +57,15 @@ class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
 
   ModelStore& store() { return store_; }
   Metrics& metrics() { return metrics_; }
+  // The server's well (config key `well:`), loaded at start-up; null without one.
+  std::shared_ptr<const well::Well> well() const { return well_; }
 
  private:
   grpc::Status authorize(const grpc::CallbackServerContext& ctx, bool mutating) const;
+  grpc::Status estimateWellFriction(const LoadedModel& model,
+                                    const v1::EstimateFrictionRequest& req,
+                                    const OperatingPoint& point,
+                                    v1::EstimateFrictionResponse* resp);
   std::shared_ptr<const LoadedModel> activateText(const std::string& path, const std::string& text);
   // One ReloadModel, on the reload thread: confined to the models directory, bounded in size.
   grpc::Status reloadNow(const std::string& requested,
@@ -71,6 +78,7 @@ class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
   ClientLimiter& limiter_;
   ReloadWorker& reloads_;
   std::shared_ptr<const advisory::RuleSet> rules_;  // null: no rules file
+  std::shared_ptr<const well::Well> well_;          // null: no well configured
 };
 
 }  // namespace annulus::server

@@ -1,4 +1,5 @@
-// The built-in dashboard: one self-contained page drawing canvas charts from /api/dashboard.
+// The built-in dashboard: one self-contained page drawing canvas charts from /api/dashboard, and
+// the broomstick of the latest stream with a well from /api/well.
 #include "server/http_server.hpp"
 
 namespace annulus::server {
@@ -41,6 +42,14 @@ const std::string& dashboardHtml() {
  <div class="chart"><h2>live stream: friction coefficient and channel issues (1/s, scaled 1/100)</h2><canvas id="c_fr" width="548" height="200"></canvas>
   <div class="legend"><span>red: estimate</span><span>green: trend</span><span>grey: channel issues / 100</span></div></div>
 </div>
+<div id="wellbox" style="display:none;margin-top:12px">
+<h1 id="wellname">broomstick</h1>
+<div class="grid">
+ <div class="chart"><h2>hookload (kN) vs bit depth (m), friction 0.1 .. 0.4</h2><canvas id="c_bh" width="548" height="360"></canvas>
+  <div class="legend"><span>solid: pick-up</span><span>dashed: slack-off</span><span>grey: rotating</span><span>dots: measured (red pick-up, blue slack-off)</span></div></div>
+ <div class="chart"><h2>rotating surface torque (kN m) vs bit depth (m), friction 0.1 .. 0.4</h2><canvas id="c_bt" width="548" height="360"></canvas>
+  <div class="legend"><span>lines: off bottom, soft-string</span><span>dots: measured (black)</span></div></div>
+</div></div>
 <script>
 const COLORS={req:'#1f77b4',err:'#d62728',p50:'#2ca02c',p99:'#ff7f0e',low:'#17becf',mod:'#bcbd22',high:'#e377c2',ooe:'#9467bd',queue:'#8c564b',meas:'#000000',pred:'#1f77b4',band:'#9ecae1',est:'#d62728',trend:'#2ca02c',iss:'#7f7f7f'};
 function draw(id, t, lines){
@@ -81,7 +90,53 @@ async function refresh(){
     document.body.setAttribute('data-rendered', String(n));
   }catch(e){ document.getElementById('model').textContent='metrics unavailable'; }
 }
+const FR_COLORS=['#2ca02c','#1f77b4','#ff7f0e','#d62728','#9467bd','#8c564b'];
+// x: a figure (scaled), y: bit depth growing downward; lines {x[], c, dash}, points {x, y, c}.
+function drawDepth(id, depth, lines, points){
+  const c=document.getElementById(id), g=c.getContext('2d'), W=c.width, H=c.height, L=50, T=8, B=22;
+  g.clearRect(0,0,W,H); g.fillStyle='#fff'; g.fillRect(0,0,W,H);
+  let xmin=Infinity, xmax=-Infinity, dmax=0;
+  for(const l of lines) for(const v of l.x) if(isFinite(v)){xmin=Math.min(xmin,v); xmax=Math.max(xmax,v);}
+  for(const p of points){ if(isFinite(p.x)){xmin=Math.min(xmin,p.x); xmax=Math.max(xmax,p.x);} dmax=Math.max(dmax,p.y); }
+  for(const d of depth) dmax=Math.max(dmax,d);
+  if(!isFinite(xmin)){xmin=0; xmax=1;} if(xmax<=xmin) xmax=xmin+1; if(dmax<=0) dmax=1;
+  const pad=0.05*(xmax-xmin); xmin-=pad; xmax+=pad;
+  const X=v=>L+(W-4-L)*(v-xmin)/(xmax-xmin), Y=d=>T+(H-B-T)*d/dmax;
+  g.strokeStyle='#ddd'; g.fillStyle='#666'; g.font='11px sans-serif'; g.lineWidth=1;
+  for(let i=0;i<=4;i++){const y=T+(H-B-T)*i/4; g.beginPath(); g.moveTo(L,y); g.lineTo(W-4,y); g.stroke();
+    g.fillText(Math.round(dmax*i/4),2,y+4);
+    const x=L+(W-4-L)*i/4; g.fillText((xmin+(xmax-xmin)*i/4).toPrecision(3),x-12,H-6);}
+  for(const l of lines){ g.strokeStyle=l.c; g.lineWidth=2; g.setLineDash(l.dash||[]); g.beginPath();
+    let on=false; for(let i=0;i<depth.length;i++){ if(!isFinite(l.x[i])){on=false; continue;}
+      if(on) g.lineTo(X(l.x[i]),Y(depth[i])); else {g.moveTo(X(l.x[i]),Y(depth[i])); on=true;} }
+    g.stroke(); }
+  g.setLineDash([]);
+  for(const p of points){ g.fillStyle=p.c; g.beginPath(); g.arc(X(p.x),Y(p.y),3,0,2*Math.PI); g.fill(); }
+  return points.length;
+}
+async function refreshWell(){
+  try{
+    const r=await fetch('/api/well',{cache:'no-store'}); const d=await r.json();
+    const box=document.getElementById('wellbox');
+    if(!d.well){ box.style.display='none'; return; }
+    box.style.display='block';
+    document.getElementById('wellname').textContent='broomstick: well '+d.well+(d.error?' ('+d.error+')':'');
+    const k=v=>(v===null||v===undefined)?NaN:v/1000, hl=[], tl=[];
+    d.frictions.forEach((f,i)=>{ const c=FR_COLORS[i%FR_COLORS.length];
+      hl.push({x:d.pick_up_hookload_N[i].map(k),c:c}); hl.push({x:d.slack_off_hookload_N[i].map(k),c:c,dash:[6,4]});
+      tl.push({x:d.rotating_torque_Nm[i].map(k),c:c}); });
+    if(d.frictions.length) hl.push({x:d.rotating_hookload_N[0].map(k),c:'#999'});
+    const hp=[], tp=[];
+    for(const p of d.measured){
+      if(p.operation==='pick_up') hp.push({x:k(p.value),y:p.bit_depth_m,c:'#d62728'});
+      else if(p.operation==='slack_off') hp.push({x:k(p.value),y:p.bit_depth_m,c:'#1f77b4'});
+      else tp.push({x:k(p.value),y:p.bit_depth_m,c:'#000'}); }
+    const n=drawDepth('c_bh',d.bit_depth_m,hl,hp)+drawDepth('c_bt',d.bit_depth_m,tl,tp);
+    box.setAttribute('data-points', String(n));
+  }catch(e){}
+}
 refresh(); setInterval(refresh, 2000);
+refreshWell(); setInterval(refreshWell, 2000);
 </script></body></html>
 )HTML";
   return page;

@@ -34,7 +34,7 @@ class MetricsHttpServer::Handler : public CivetHandler {
 
 MetricsHttpServer::MetricsHttpServer(const std::string& address,
                                      std::shared_ptr<prometheus::Registry> registry,
-                                     double samplePeriod_s)
+                                     double samplePeriod_s, const WellBoard* wells)
     : address_(address), registry_(std::move(registry)), history_(registry_) {
   metricsHandler_ = std::make_unique<Handler>("text/plain; version=0.0.4; charset=utf-8", [this] {
     prometheus::TextSerializer serializer;
@@ -43,6 +43,9 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   pageHandler_ =
       std::make_unique<Handler>("text/html; charset=utf-8", [] { return dashboardHtml(); });
   apiHandler_ = std::make_unique<Handler>("application/json", [this] { return history_.json(); });
+  wellHandler_ = std::make_unique<Handler>("application/json", [wells] {
+    return wells ? wells->json() : std::string("{\"well\":null}");
+  });
   // Each worker serves one connection at a time, and a client that sends half a request holds
   // its worker until the read times out: enough workers that a few such clients leave the port
   // answering, and a short timeout so that they let go (CivetWeb's default is 30 s).
@@ -58,6 +61,7 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   }
   civet_->addHandler("/metrics", metricsHandler_.get());
   civet_->addHandler("/api/dashboard", apiHandler_.get());
+  civet_->addHandler("/api/well", wellHandler_.get());
   civet_->addHandler("/", pageHandler_.get());
   const std::vector<int> ports = civet_->getListeningPorts();
   port_ = ports.empty() ? 0 : ports.front();

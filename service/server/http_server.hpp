@@ -1,7 +1,7 @@
 #pragma once
 // The metrics port: Prometheus text at /metrics (prometheus-cpp registry and serializer, served
 // by CivetWeb as prometheus-cpp's own exposer does), the built-in dashboard at / and its data at
-// /api/dashboard. Loopback unless told otherwise.
+// /api/dashboard and /api/well. Loopback unless told otherwise.
 #include <prometheus/registry.h>
 
 #include <atomic>
@@ -23,8 +23,9 @@ const std::string& dashboardHtml();
 class MetricsHttpServer {
  public:
   // `address` "host:port" (port 0 picks a free one). Throws std::runtime_error when it cannot bind.
+  // `wells`: served at /api/well (the broomstick of the latest stream with a well); may be null.
   MetricsHttpServer(const std::string& address, std::shared_ptr<prometheus::Registry> registry,
-                    double samplePeriod_s = 1.0);
+                    double samplePeriod_s = 1.0, const WellBoard* wells = nullptr);
   ~MetricsHttpServer();
   MetricsHttpServer(const MetricsHttpServer&) = delete;
   MetricsHttpServer& operator=(const MetricsHttpServer&) = delete;
@@ -40,7 +41,7 @@ class MetricsHttpServer {
   std::string address_;
   std::shared_ptr<prometheus::Registry> registry_;
   DashboardHistory history_;
-  std::unique_ptr<Handler> metricsHandler_, pageHandler_, apiHandler_;
+  std::unique_ptr<Handler> metricsHandler_, pageHandler_, apiHandler_, wellHandler_;
   std::unique_ptr<CivetServer> civet_;
   int port_ = 0;
   std::mutex stopMutex_;

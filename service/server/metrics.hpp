@@ -19,6 +19,7 @@
 
 #include "annulus/advisory/types.hpp"
 #include "server/telemetry_metrics.hpp"
+#include "server/well_board.hpp"
 
 namespace annulus::server {
 
@@ -90,6 +91,7 @@ class Metrics {
   prometheus::Family<prometheus::Counter>& modelReloads;
   prometheus::Family<prometheus::Counter>& telemetryFrames;  // {source}: grpc, wits0
   TelemetryMetrics telemetry{*registry_};
+  WellBoard wellBoard;  // the dashboard's broomstick (/api/well)
 
   // Methods of the services (fixed set).
   MethodMetrics predict, recommend, streamAdvisories, estimateFriction, listModels, getModel,

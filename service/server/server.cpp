@@ -103,6 +103,8 @@ ServerConfig loadServerConfig(const std::string& path) {
       str(key, c.modelPath);
     else if (key == "data_dir")
       str(key, c.dataDir);
+    else if (key == "well")
+      str(key, c.wellPath);
     else if (key == "tls_cert")
       str(key, c.tlsCertPath);
     else if (key == "tls_key")
@@ -198,7 +200,7 @@ ServerConfig loadServerConfig(const std::string& path) {
       c.wits0 = parseWits0Config(kv.second, problems);
     } else {
       problems.add(key,
-                   "unknown key; known: listen, metrics, model, data_dir, token_file, auth, "
+                   "unknown key; known: listen, metrics, model, data_dir, well, token_file, auth, "
                    "models_dir, max_model_bytes, max_streams_per_client, "
                    "max_watches_per_client, max_watches, "
                    "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
@@ -232,8 +234,9 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
       config_.maxStreamsPerClient, config_.maxWatchesPerClient, config_.maxWatches});
   reloads_ = std::make_unique<ReloadWorker>();
   if (!config_.metricsAddress.empty())
-    http_ = std::make_unique<MetricsHttpServer>(config_.metricsAddress, metrics_->registry(),
-                                                config_.dashboardSamplePeriod_s);
+    http_ =
+        std::make_unique<MetricsHttpServer>(config_.metricsAddress, metrics_->registry(),
+                                            config_.dashboardSamplePeriod_s, &metrics_->wellBoard);
   advisory_ =
       std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_, *limiter_, *reloads_);
   recomputation_ =
@@ -281,7 +284,7 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
   }
   if (config_.wits0.enabled) {
     try {
-      wits0_ = std::make_unique<Wits0Adapter>(config_.wits0, *store_, *metrics_);
+      wits0_ = std::make_unique<Wits0Adapter>(config_.wits0, *store_, *metrics_, advisory_->well());
     } catch (...) {
       shutdown(std::chrono::milliseconds(0));
       throw;

@@ -55,6 +55,9 @@ struct ServerConfig {
   std::string recomputationExecutor = "local";  // local | slurm (sbatch of `annulus simulate`)
   jobs::SlurmConfig slurm;  // with executor slurm; sharedDir empty: dataDir/slurm
   Wits0Config wits0;        // off unless the config file has `wits0:`
+  // The well file (docs/torque-drag.md) every telemetry stream without its own
+  // StreamConfig.well_yaml, and EstimateFriction, use; empty: none (config key `well:`).
+  std::string wellPath;
 };
 
 // Reads the config file (YAML, keys as in deploy/annulus.yaml); unknown keys are an InputError.

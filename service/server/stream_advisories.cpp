@@ -38,13 +38,17 @@ class AdvisoryStream final
     if (!model)
       return end(
           {grpc::StatusCode::FAILED_PRECONDITION, "no model is loaded; load one with ReloadModel"});
-    if (!pipeline_)
-      pipeline_.emplace(telemetry::defaultTelemetryConfig(), telemetry::StreamSettings{});
+    if (!pipeline_) {
+      telemetry::StreamSettings settings;
+      settings.well = service_.well();
+      start(telemetry::defaultTelemetryConfig(), settings);
+    }
     const auto start = std::chrono::steady_clock::now();
     const telemetry::Advisory a = pipeline_->process(fromProto(request_.frame()), *model->advisor);
     rigState_.update(a.rigState);
     service_.metrics().telemetry.record(a);
     if (!a.emitted) return StartRead(&request_);
+    if (boardId_) service_.metrics().wellBoard.record(boardId_, a);
     if (a.prediction) {
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -72,16 +76,22 @@ class AdvisoryStream final
   // A StreamConfig (re)starts the pipeline; a malformed one ends the stream, naming each field.
   void configure(const v1::StreamConfig& config) {
     ProblemList problems;
-    StreamSetup setup = streamSetupFromProto(config, problems);
+    StreamSetup setup = streamSetupFromProto(config, problems, service_.well());
     if (problems.empty()) {
       try {
-        pipeline_.emplace(std::move(setup.telemetry), setup.settings);
+        start(std::move(setup.telemetry), setup.settings);
       } catch (const InputError& e) {
         for (const InputProblem& p : e.problems()) problems.add("config." + p.path, p.message);
       }
     }
     if (!problems.empty()) return end(invalidArgument(InputError(problems.problems())));
     StartRead(&request_);
+  }
+
+  // A stream with a well shows on the dashboard's broomstick (the latest such stream).
+  void start(telemetry::TelemetryConfig config, const telemetry::StreamSettings& settings) {
+    pipeline_.emplace(std::move(config), settings);
+    boardId_ = settings.well ? service_.metrics().wellBoard.show(settings.well) : 0;
   }
 
   void end(const grpc::Status& status) {
@@ -95,6 +105,7 @@ class AdvisoryStream final
   v1::StreamAdvisoriesRequest request_;
   v1::Advisory response_;
   std::optional<telemetry::Pipeline> pipeline_;
+  std::uint64_t boardId_ = 0;  // the dashboard's id for this stream; 0: no well
   RigStateTracker rigState_;
   grpc::Status finalStatus_;
   std::atomic<bool> cancelled_{false};

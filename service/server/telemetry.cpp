@@ -1,5 +1,6 @@
 #include "server/telemetry.hpp"
 
+#include "server/torque_drag_rpc.hpp"
 #include "server/validation.hpp"
 
 namespace annulus::server {
@@ -23,6 +24,12 @@ void toProto(const telemetry::FrictionReport& f, v1::FrictionTrend* out) {
   out->mutable_latest()->set_std((e.upper95 - e.lower95) / (2.0 * 1.959964));
   out->set_latest_at_bound(e.atBound);
   out->set_estimates(f.estimates);
+  if (f.wellNewest) {
+    out->mutable_latest()->set_std(f.wellNewest->sigma);  // the calibration's own 1 sigma
+    out->set_latest_operation(f.wellNewest->operation);
+    out->set_latest_bit_depth_m(f.wellNewest->bitDepth_m);
+    out->set_latest_hole(f.wellNewest->openHole ? "open" : "cased");
+  }
   if (!f.trend) return;
   out->set_smoothed(f.trend->smoothed);
   out->set_has_baseline(f.trend->baseline.has_value());
@@ -48,8 +55,25 @@ telemetry::Frame fromProto(const v1::TelemetryFrame& frame) {
   return f;
 }
 
-StreamSetup streamSetupFromProto(const v1::StreamConfig& config, ProblemList& problems) {
+StreamSetup streamSetupFromProto(const v1::StreamConfig& config, ProblemList& problems,
+                                 std::shared_ptr<const well::Well> serverWell) {
   StreamSetup s;
+  s.settings.well = std::move(serverWell);
+  if (!config.well_yaml().empty()) {
+    try {
+      s.settings.well =
+          std::make_shared<const well::Well>(wellFromYaml(config.well_yaml(), "config.well_yaml"));
+    } catch (const InputError& e) {
+      const auto& all = e.problems();
+      for (std::size_t i = 0; i < all.size() && i < kMaxReportedProblems; ++i)
+        problems.add(all[i].path, all[i].message);
+      if (all.size() > kMaxReportedProblems)
+        problems.add("config.well_yaml",
+                     "and " + std::to_string(all.size() - kMaxReportedProblems) + " more problems");
+    }
+  }
+  problems.requireRange("config.block_weight_N", config.block_weight_n(), 0.0, 1e7, "N");
+  s.settings.blockWeight_N = config.block_weight_n();
   problems.requireRange("config.interval_s", config.interval_s(), 0.0, 3600.0, "s");
   s.settings.base = toOperatingPoint(config.base_point(), "config.base_point.", problems, false);
   problems.requireRange("config.seal_torque_Nm", config.seal_torque_nm(), 0.0, 1e5, "N m");
@@ -108,6 +132,20 @@ void toProto(const telemetry::Advisory& a, v1::Advisory* out) {
   out->set_rig_state(telemetry::toString(a.rigState));
   out->set_friction_skipped_reason(a.friction.skippedReason);
   if (a.measuredTorque_Nm) out->set_measured_torque_nm(*a.measuredTorque_Nm);
+  out->set_well_name(a.wellName);
+  if (a.well) {
+    v1::WellSurfaceFigure* w = out->mutable_well();
+    w->set_operation(a.well->operation);
+    w->set_bit_depth_m(a.well->bitDepth_m);
+    if (a.well->torque) {
+      w->set_expected_surface_torque_nm(a.well->expected);
+      w->set_expected_surface_torque_sigma_nm(a.well->expectedSigma);
+    } else {
+      w->set_expected_hookload_n(a.well->expected);
+    }
+    if (a.well->measured) w->set_measured(*a.well->measured);
+    w->set_section_note(a.well->sectionNote);
+  }
 }
 
 }  // namespace annulus::server

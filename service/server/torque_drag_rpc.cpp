@@ -31,14 +31,7 @@ bool wanted(const std::string& only, OperationKind k) {
   return only.empty() || only == toString(k);
 }
 
-// The engine names the well file's entries from its root ("well.survey_md_inc_azi[3].md_m"); the
-// request holds them in well_yaml.
-InputError inWellYaml(const InputError& e) {
-  std::vector<InputProblem> out;
-  for (const InputProblem& p : e.problems())
-    out.push_back({p.path == "well_yaml" ? p.path : "well_yaml." + p.path, p.message});
-  return InputError(out);
-}
+InputError inWellYaml(const InputError& e) { return server::inWellYaml(e, "well_yaml"); }
 
 void checkRequest(const v1::TorqueDragRequest& req, ProblemList& problems) {
   if (req.well_yaml().empty()) problems.add("well_yaml", "is required (the well file's YAML)");
@@ -121,6 +114,24 @@ std::string applySection(const Well& w, const Advisor& advisor, const std::strin
 }
 
 }  // namespace
+
+InputError inWellYaml(const InputError& e, const std::string& field) {
+  std::vector<InputProblem> out;
+  for (const InputProblem& p : e.problems())
+    out.push_back({p.path == field ? p.path : field + "." + p.path, p.message});
+  return InputError(out);
+}
+
+Well wellFromYaml(const std::string& text, const std::string& field) {
+  if (text.size() > kMaxWellYaml_bytes)
+    throw InputError(field, "is " + std::to_string(text.size()) + " bytes; at most " +
+                                std::to_string(kMaxWellYaml_bytes));
+  try {
+    return loadWellText(text, field);
+  } catch (const InputError& e) {
+    throw inWellYaml(e, field);
+  }
+}
 
 grpc::Status torqueDrag(const v1::TorqueDragRequest& req, const LoadedModel* model,
                         v1::TorqueDragResponse* resp) {

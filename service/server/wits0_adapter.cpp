@@ -55,8 +55,13 @@ telemetry::Wits0Map loadMap(const Wits0Config& c) {
 
 }  // namespace
 
-Wits0Adapter::Wits0Adapter(Wits0Config config, ModelStore& store, Metrics& metrics)
-    : config_(std::move(config)), store_(store), metrics_(metrics), map_(loadMap(config_)) {
+Wits0Adapter::Wits0Adapter(Wits0Config config, ModelStore& store, Metrics& metrics,
+                           std::shared_ptr<const well::Well> well)
+    : config_(std::move(config)),
+      store_(store),
+      metrics_(metrics),
+      map_(loadMap(config_)),
+      well_(std::move(well)) {
   const auto [host, port] = splitAddress(config_.address);
   if (config_.mode == "listen") {
     listenFd_ = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -154,6 +159,7 @@ void Wits0Adapter::serve(int fd) {
         // Inputs no channel carries come from the model's base scenario.
         telemetry::StreamSettings settings;
         settings.base = rom::operatingPointOf(model->advisor->model().data().baseScenario);
+        settings.well = well_;
         pipeline_.emplace(telemetry::defaultTelemetryConfig(), settings);
       }
       const telemetry::Advisory a =

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
@@ -20,7 +21,9 @@ class Metrics;
 
 class Wits0Adapter {
  public:
-  Wits0Adapter(Wits0Config config, ModelStore& store, Metrics& metrics);
+  // `well`: the server's well (config key `well:`), or null.
+  Wits0Adapter(Wits0Config config, ModelStore& store, Metrics& metrics,
+               std::shared_ptr<const well::Well> well = nullptr);
   ~Wits0Adapter();  // stops and joins
   Wits0Adapter(const Wits0Adapter&) = delete;
   Wits0Adapter& operator=(const Wits0Adapter&) = delete;
@@ -39,6 +42,7 @@ class Wits0Adapter {
   ModelStore& store_;
   Metrics& metrics_;
   telemetry::Wits0Map map_;
+  std::shared_ptr<const well::Well> well_;
   std::optional<telemetry::Pipeline> pipeline_;  // one stream across reconnects
   std::atomic<bool> stop_{false}, connected_{false};
   std::atomic<std::uint64_t> reconnects_{0}, packets_{0};
