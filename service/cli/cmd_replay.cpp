@@ -1,7 +1,8 @@
-// `annulus replay LOG.xml --out DIR [--map FILE] [--model M] [--server ADDR] [--speed X]
-// [--set KEY=VALUE ...]`: a WITSML 1.4.1.1 log, row by row, through the telemetry pipeline (the
-// one StreamAdvisories runs; in process, or a server's StreamAdvisories with --server);
-// advisories.csv, replay.json and SVG plots in DIR, replay.json on stdout, progress on stderr.
+// `annulus replay LOG.xml --out DIR [--map FILE] [--well WELL.yaml] [--block-weight N]
+// [--model M] [--server ADDR] [--speed X] [--set KEY=VALUE ...]`: a WITSML 1.4.1.1 log, row by
+// row, through the telemetry pipeline (the one StreamAdvisories runs; in process, or a server's
+// StreamAdvisories with --server); advisories.csv, replay.json and SVG plots in DIR (with a well
+// also the friction-versus-depth log), replay.json on stdout, progress on stderr.
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "annulus/rom/operating_point.hpp"
 #include "annulus/telemetry/pipeline.hpp"
 #include "annulus/telemetry/witsml_log.hpp"
+#include "annulus/well/well.hpp"
 #include "cli/command.hpp"
 #include "cli/replay_output.hpp"
 #include "cli/replay_record.hpp"
@@ -59,9 +61,9 @@ OperatingPoint basePoint(const Args& args, OperatingPoint p) {
   return p;
 }
 
-std::string fileText(const std::string& path) {
+std::string fileText(const std::string& path, const std::string& flag = "--map") {
   std::ifstream in(path);
-  if (!in) throw InputError("--map", "cannot open '" + path + "'");
+  if (!in) throw InputError(flag, "cannot open '" + path + "'");
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -88,6 +90,13 @@ int run(const Args& args) {
   const telemetry::TelemetryConfig config =
       mapText.empty() ? telemetry::defaultTelemetryConfig()
                       : telemetry::telemetryConfigFromText(mapText, *args.value("map"));
+  // The well is checked before the log is read: a bad one exits 2 naming the entry.
+  const std::string wellText = args.value("well") ? fileText(*args.value("well"), "--well") : "";
+  std::shared_ptr<const well::Well> wellFile;
+  if (args.value("well"))
+    wellFile =
+        std::make_shared<const well::Well>(well::loadWellText(wellText, *args.value("well")));
+  const double blockWeight_N = args.number("block-weight", 0.0, 1e7).value_or(0.0);
   telemetry::WitsmlLog log = telemetry::readWitsmlLog(logPath);
   if (!log.truncated.empty())
     std::fprintf(stderr, "replay: warning: %s ends early (%s); replaying the rows before the cut\n",
@@ -107,8 +116,10 @@ int run(const Args& args) {
     settings.base = rom::operatingPointOf(advisor->model().data().baseScenario);
   }
   settings.base = basePoint(args, settings.base);
+  settings.well = wellFile;
+  settings.blockWeight_N = blockWeight_N;
   std::unique_ptr<RemoteStream> remote;
-  if (server) remote = openRemoteStream(*server, settings.base, mapText);
+  if (server) remote = openRemoteStream(*server, settings.base, mapText, wellText, blockWeight_N);
   std::optional<telemetry::Pipeline> pipeline;
   if (!server) pipeline.emplace(config, settings);
 
@@ -144,24 +155,35 @@ int run(const Args& args) {
   s.rows = records.size();
   s.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
   s.truncated = log.truncated;
+  // Through a server, its own `well:` may answer even without --well.
+  const bool wellAnswered = std::any_of(records.begin(), records.end(), [](const ReplayRecord& r) {
+    return r.frictionBitDepth_m.has_value() || !r.wellOperation.empty();
+  });
+  s.well = wellFile ? wellFile->name : wellAnswered ? "(the server's)" : "";
   const std::filesystem::path dir(outDir);
   writeAdvisoriesCsv((dir / "advisories.csv").string(), records);
   writeReplayPlots(outDir, records);
+  if (wellFile || wellAnswered) writeFrictionLog(outDir, records);
   std::cout << writeReplayJson((dir / "replay.json").string(), s, records) << "\n";
   return kExitOk;
 }
 
 const Registrar reg({"replay",
                      "annulus replay LOG.xml --out DIR [--model MODEL.json] [--map FILE] "
-                     "[--server ADDR] [--speed X] [--set KEY=VALUE ...]",
+                     "[--well WELL.yaml] [--block-weight N] [--server ADDR] [--speed X] "
+                     "[--set KEY=VALUE ...]",
                      "Replays a WITSML 1.4.1.1 log row by row through the telemetry pipeline "
                      "(conditioning, rig state, advisory, friction on steady windows), in process "
                      "with --model or through a server's StreamAdvisories with --server; writes "
                      "advisories.csv, replay.json, torque.svg, friction.svg and rig_state.svg to "
-                     "DIR. --map: telemetry map YAML (docs/rig-data.md); --speed X: X times real "
-                     "time (default: as fast as possible); --set: base-point inputs no channel "
-                     "carries.",
-                     {"out", "map", "model", "server", "speed", "set"},
+                     "DIR. --map: telemetry map YAML (docs/rig-data.md); --well: the whole well "
+                     "(docs/torque-drag.md): friction from the well's calibration (TQA rotating, "
+                     "HKLA tripping) at the row's bit depth, the expected surface figures, and "
+                     "friction_log.csv / friction_log.svg (also when the server has a well); "
+                     "--block-weight: travelling block "
+                     "weight in N, subtracted from HKLA; --speed X: X times real time (default: "
+                     "as fast as possible); --set: base-point inputs no channel carries.",
+                     {"out", "map", "well", "block-weight", "model", "server", "speed", "set"},
                      {},
                      run});
 

@@ -372,8 +372,14 @@ int runCalibration(const Args& args, const Well& w) {
   if (auto s = args.number("hookload-sigma", 1.0, 1e7)) o.hookloadSigma_N = *s;
   if (auto s = args.number("torque-sigma", 0.01, 1e6)) o.torqueSigma_Nm = *s;
   std::vector<SurfaceMeasurement> m;
-  for (const MeasuredPoint& p : pts)
-    m.push_back({p.bitDepth_m, p.pickUpHookload_N, p.slackOffHookload_N, p.rotatingTorque_Nm});
+  for (const MeasuredPoint& p : pts) {
+    SurfaceMeasurement s;
+    s.bitDepth_m = p.bitDepth_m;
+    s.pickUpHookload_N = p.pickUpHookload_N;
+    s.slackOffHookload_N = p.slackOffHookload_N;
+    s.rotatingTorque_Nm = p.rotatingTorque_Nm;
+    m.push_back(s);
+  }
   const FrictionCalibration all = calibrateFriction(w, m, o);
   nlohmann::json log = nlohmann::json::array();
   for (const SurfaceMeasurement& one : m) {

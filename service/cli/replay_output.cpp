@@ -56,7 +56,8 @@ void writeAdvisoriesCsv(const std::string& path, const std::vector<ReplayRecord>
   out << "row,time_utc,time_unix_ms,depth_m,rig_state,rotary_speed_rpm,feed_force_N,"
          "flow_rate_L_min,density_kg_m3,kinematic_viscosity_m2_s,pump_pressure_Pa,"
          "predicted_torque_Nm,predicted_torque_sigma_Nm,measured_torque_Nm,friction_estimate,"
-         "friction_note,alerts,channel_issues,row_error\n";
+         "friction_note,alerts,channel_issues,row_error,well_operation,well_expected,"
+         "well_measured\n";
   for (const ReplayRecord& r : records) {
     const OperatingPoint& p = r.point;
     const bool ok = r.rowError.empty();
@@ -73,8 +74,8 @@ void writeAdvisoriesCsv(const std::string& path, const std::vector<ReplayRecord>
         << (r.predictedTorque_Nm ? formatNumber(r.predictedTorque_Nm->std) : "") << ','
         << num(r.measuredTorque_Nm) << ',' << num(r.frictionEstimate) << ','
         << io::csvField(r.frictionNote) << ',' << io::csvField(joined(r.alerts, 0)) << ','
-        << io::csvField(joined(r.issues, r.issuesOmitted)) << ',' << io::csvField(r.rowError)
-        << '\n';
+        << io::csvField(joined(r.issues, r.issuesOmitted)) << ',' << io::csvField(r.rowError) << ','
+        << r.wellOperation << ',' << num(r.wellExpected) << ',' << num(r.wellMeasured) << '\n';
   }
   if (!out) throw InputError(path, "write failed");
 }
@@ -85,8 +86,9 @@ std::string writeReplayJson(const std::string& path, const ReplaySummary& s,
   j["log"] = s.log;
   j["source"] = s.source;
   j["model"] = s.model;
+  j["well"] = s.well.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.well);
   std::map<std::string, std::size_t> states, reasons;
-  std::size_t answered = 0, estimates = 0, listed = 0, omitted = 0, alerts = 0;
+  std::size_t answered = 0, estimates = 0, listed = 0, omitted = 0, alerts = 0, logged = 0;
   nlohmann::json skipped = nlohmann::json::array();
   for (const ReplayRecord& r : records) {
     if (!r.rowError.empty()) {
@@ -99,6 +101,7 @@ std::string writeReplayJson(const std::string& path, const ReplaySummary& s,
     listed += r.issues.size();
     omitted += r.issuesOmitted;
     estimates += r.frictionEstimate.has_value();
+    logged += r.frictionEstimate && r.frictionBitDepth_m;
     alerts += !r.alerts.empty();
   }
   j["rows"] = records.size();
@@ -110,6 +113,7 @@ std::string writeReplayJson(const std::string& path, const ReplaySummary& s,
   j["channel_issues_listed"] = listed;
   j["channel_issues_omitted"] = omitted;
   j["friction_estimates"] = estimates;
+  j["friction_log_points"] = logged;
   j["rows_with_alerts"] = alerts;
   j["truncated"] = s.truncated;
   j["elapsed_s"] = s.elapsed_s;
@@ -161,6 +165,35 @@ void writeReplayPlots(const std::string& dir, const std::vector<ReplayRecord>& r
   }
   band.setYRange(-0.5, 8.5).setSize(1000, 360);
   band.save((std::filesystem::path(dir) / "rig_state.svg").string());
+}
+
+}  // namespace annulus::cli
+
+namespace annulus::cli {
+
+void writeFrictionLog(const std::string& dir, const std::vector<ReplayRecord>& records) {
+  const std::filesystem::path d(dir);
+  std::ofstream out(d / "friction_log.csv");
+  if (!out) throw InputError((d / "friction_log.csv").string(), "cannot write");
+  out << "row,time_utc,bit_depth_m,operation,hole,friction,friction_sigma,at_bound\n";
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> byOperation;
+  for (const ReplayRecord& r : records) {
+    if (!r.frictionEstimate || !r.frictionBitDepth_m) continue;
+    out << r.row << ',' << isoTime(r.time_unix_ms) << ',' << formatNumber(*r.frictionBitDepth_m)
+        << ',' << r.frictionOperation << ',' << r.frictionHole << ','
+        << formatNumber(*r.frictionEstimate) << ',' << num(r.frictionSigma) << ','
+        << (r.frictionAtBound ? "true" : "false") << '\n';
+    auto& [xs, ys] = byOperation[r.frictionOperation + " (" + r.frictionHole + " hole)" +
+                                 (r.frictionAtBound ? ", at the bound" : "")];
+    xs.push_back(*r.frictionBitDepth_m);
+    ys.push_back(*r.frictionEstimate);
+  }
+  if (!out) throw InputError((d / "friction_log.csv").string(), "write failed");
+  io::SvgPlot plot("Friction versus bit depth (the well's calibration, one point per window)",
+                   "bit depth (m MD)", "friction coefficient (-)");
+  for (auto& [name, xy] : byOperation) plot.addScatter(name, xy.first, xy.second);
+  if (byOperation.empty()) plot.addScatter("no estimate", {}, {});
+  plot.setSize(1000, 480).save((d / "friction_log.svg").string());
 }
 
 }  // namespace annulus::cli

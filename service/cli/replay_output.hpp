@@ -26,10 +26,18 @@ struct ReplayRecord {
   std::vector<std::string> issueReasons;  // reason of each listed issue
   std::size_t issuesOmitted = 0;
   std::string rowError;  // non-empty: the row was malformed and skipped
+  // With a well: the friction estimate's place (friction-versus-depth log) and the well's
+  // expected surface figure at this row.
+  std::optional<double> frictionBitDepth_m, frictionSigma;
+  bool frictionAtBound = false;  // the figure lies outside what the friction range spans
+  std::string frictionOperation, frictionHole;       // pick_up ...; open | cased
+  std::string wellOperation;                         // the expected figure's operation
+  std::optional<double> wellExpected, wellMeasured;  // N (hookload) or N m (torque)
 };
 
 struct ReplaySummary {
   std::string log, source, model;
+  std::string well;  // empty: no well
   std::size_t rows = 0;
   double elapsed_s = 0.0;
   std::string truncated;
@@ -41,5 +49,7 @@ std::string writeReplayJson(const std::string& path, const ReplaySummary& s,
                             const std::vector<ReplayRecord>& records);
 // torque.svg (measured vs predicted with the 95 % band), friction.svg, rig_state.svg.
 void writeReplayPlots(const std::string& dir, const std::vector<ReplayRecord>& records);
+// With a well: friction_log.csv and friction_log.svg, the estimates against bit depth.
+void writeFrictionLog(const std::string& dir, const std::vector<ReplayRecord>& records);
 
 }  // namespace annulus::cli

@@ -39,6 +39,18 @@ void fillRecord(const telemetry::Advisory& a, ReplayRecord& r) {
     r.issueReasons.push_back(telemetry::toString(i.reason));
   }
   r.issuesOmitted = a.issuesOmitted;
+  if (const auto& p = a.friction.wellPoint) {
+    r.frictionBitDepth_m = p->bitDepth_m;
+    r.frictionSigma = p->sigma;
+    r.frictionOperation = p->operation;
+    r.frictionHole = p->openHole ? "open" : "cased";
+    r.frictionAtBound = a.friction.latest && a.friction.latest->atBound;
+  }
+  if (a.well) {
+    r.wellOperation = a.well->operation;
+    r.wellExpected = a.well->expected;
+    r.wellMeasured = a.well->measured;
+  }
 }
 
 }  // namespace annulus::cli

@@ -52,17 +52,34 @@ void fillFromProto(const v1::Advisory& a, ReplayRecord& r) {
     r.issueReasons.push_back(i.reason());
   }
   r.issuesOmitted = a.channel_issues_omitted();
+  if (r.frictionEstimate && !a.friction_trend().latest_operation().empty()) {
+    r.frictionBitDepth_m = a.friction_trend().latest_bit_depth_m();
+    r.frictionSigma = a.friction_trend().latest().std();
+    r.frictionOperation = a.friction_trend().latest_operation();
+    r.frictionHole = a.friction_trend().latest_hole();
+    r.frictionAtBound = a.friction_trend().latest_at_bound();
+  }
+  if (a.has_well()) {
+    const v1::WellSurfaceFigure& w = a.well();
+    const bool torque = w.operation() == "rotating_off_bottom" || w.operation() == "drilling";
+    r.wellOperation = w.operation();
+    r.wellExpected = torque ? w.expected_surface_torque_nm() : w.expected_hookload_n();
+    if (w.has_measured()) r.wellMeasured = w.measured();
+  }
 }
 
 class GrpcStream final : public RemoteStream {
  public:
-  GrpcStream(const std::string& address, const OperatingPoint& base, const std::string& mapYaml)
+  GrpcStream(const std::string& address, const OperatingPoint& base, const std::string& mapYaml,
+             const std::string& wellYaml, double blockWeight_N)
       : stub_(v1::AdvisoryService::NewStub(
             grpc::CreateChannel(address, grpc::InsecureChannelCredentials()))),
         stream_(stub_->StreamAdvisories(&ctx_)) {
     v1::StreamAdvisoriesRequest cfg;
     server::toProto(base, cfg.mutable_config()->mutable_base_point());
     cfg.mutable_config()->set_telemetry_yaml(mapYaml);
+    cfg.mutable_config()->set_well_yaml(wellYaml);
+    cfg.mutable_config()->set_block_weight_n(blockWeight_N);
     if (!stream_->Write(cfg)) fail();
   }
   void answer(const telemetry::Frame& f, ReplayRecord& r) override {
@@ -107,12 +124,13 @@ class GrpcStream final : public RemoteStream {
 
 std::unique_ptr<RemoteStream> openRemoteStream(const std::string& address,
                                                const OperatingPoint& base,
-                                               const std::string& mapYaml) {
-  return std::make_unique<GrpcStream>(address, base, mapYaml);
+                                               const std::string& mapYaml,
+                                               const std::string& wellYaml, double blockWeight_N) {
+  return std::make_unique<GrpcStream>(address, base, mapYaml, wellYaml, blockWeight_N);
 }
 #else
 std::unique_ptr<RemoteStream> openRemoteStream(const std::string&, const OperatingPoint&,
-                                               const std::string&) {
+                                               const std::string&, const std::string&, double) {
   throw InputError("--server", "this build of annulus has no gRPC client (ANNULUS_BUILD_SERVICE)");
 }
 #endif

@@ -17,10 +17,13 @@ class RemoteStream {
   virtual void finish() = 0;  // throws std::runtime_error when the stream ended with an error
 };
 
-// Opens the stream and sends the StreamConfig (base point, telemetry map text, one advisory per
-// frame). InputError("--server") when this build has no gRPC client.
+// Opens the stream and sends the StreamConfig (base point, telemetry map text, well file text
+// (empty: none), block weight, one advisory per frame). InputError("--server") when this build
+// has no gRPC client.
 std::unique_ptr<RemoteStream> openRemoteStream(const std::string& address,
                                                const OperatingPoint& base,
-                                               const std::string& mapYaml);
+                                               const std::string& mapYaml,
+                                               const std::string& wellYaml = "",
+                                               double blockWeight_N = 0.0);
 
 }  // namespace annulus::cli

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "annulus/well/torque_drag.hpp"
+#include "annulus/well/well.hpp"
 #include "support/test_helpers.hpp"
 #include "support/witsml_generator.hpp"
 
@@ -185,7 +187,131 @@ TEST(ReplayCli, AMapFileAddsAliasesAndRanges) {
   EXPECT_NE(bad.output.find("aliases.XTEMP"), std::string::npos) << bad.output;
 }
 
+const std::string kJWell = std::string(ANNULUS_SOURCE_DIR) + "/models/wells/j-well.yaml";
+
+// The j-well's soft-string figure (kN or kN m) at a bit depth, open-hole friction mu.
+double jWellFigure(well::OperationKind k, double bit_m, double mu) {
+  static const well::Well w = well::loadWellFile(kJWell);
+  well::Operation op;
+  op.kind = k;
+  op.casedFriction = 0.20;
+  op.openFriction = mu;
+  const auto r = well::solve(well::buildGrid(w, well::Trajectory(w.survey), bit_m), op, false);
+  return 1e-3 * (k == well::OperationKind::RotatingOffBottom ? r.surfaceTorque_Nm : r.hookload_N);
+}
+
+// The generated drilling sequence at 2,500 m in the j-well, with TQA off bottom and HKLA while
+// tripping from the well's soft-string at open-hole friction 0.28 (plus a 300 kN block).
+test::LogSpec jWellLog() {
+  test::LogSpec spec;
+  spec.rows = 1400;  // 200 rows a phase
+  spec.emptyFraction = spec.nullFraction = spec.negativeRpmFraction = 0;
+  spec.densityOutOfRange = false;
+  spec.startDepth_m = 2500.0;
+  spec.torque_kNm = [](int phase, double bit) -> std::optional<double> {
+    if (phase != 1) return std::nullopt;
+    return jWellFigure(well::OperationKind::RotatingOffBottom, bit, 0.28);
+  };
+  spec.hookload_kN = [](int phase, double bit) -> std::optional<double> {
+    if (phase == 3) return jWellFigure(well::OperationKind::PickUp, bit, 0.28) + 300.0;
+    if (phase == 5) return jWellFigure(well::OperationKind::SlackOff, bit, 0.28) + 300.0;
+    return std::nullopt;
+  };
+  return spec;
+}
+
+TEST(ReplayCli, WithAWellTheFrictionVersusDepthLogRecoversTheGeneratingFriction) {
+  const auto dir = test::freshDir("replay", "well");
+  const Replay r = replay(dir, test::generateWitsmlLog(jWellLog()).xml,
+                          "--model " + kModel + " --well " + kJWell + " --block-weight 300000");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_EQ(r.summary["well"], "j-well");
+  EXPECT_GT(r.summary["friction_log_points"].get<int>(), 30) << r.summary.dump();
+  std::istringstream log(test::readFile(dir / "out" / "friction_log.csv"));
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "row,time_utc,bit_depth_m,operation,hole,friction,friction_sigma,at_bound");
+  std::map<std::string, int> seen;
+  while (std::getline(log, line)) {
+    std::vector<std::string> c;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) c.push_back(cell);
+    ASSERT_EQ(c.size(), 8u) << line;
+    const double depth = std::stod(c[2]), mu = std::stod(c[5]), sigma = std::stod(c[6]);
+    EXPECT_GT(depth, 2400.0) << line;
+    EXPECT_LT(depth, 2510.0) << line;
+    EXPECT_EQ(c[4], "open") << line;
+    EXPECT_GT(sigma, 0.0) << line;
+    ++seen[c[3]];
+    // Off bottom and tripping the figures are the well's own at 0.28; windows of 10 frames at
+    // their mean depth and figure give it back within 0.003. The drilling rows carry the
+    // generator's 12 N m, below the well's bit torque alone: 0, at the bound.
+    if (c[3] != "drilling") {
+      EXPECT_NEAR(mu, 0.28, 3e-3) << line;
+      EXPECT_EQ(c[7], "false") << line;
+    } else {
+      EXPECT_EQ(mu, 0.0) << line;
+      EXPECT_EQ(c[7], "true") << line;
+    }
+  }
+  for (const char* op : {"rotating_off_bottom", "pick_up", "slack_off"})
+    EXPECT_GE(seen[op], 10) << op;
+  EXPECT_GT(std::filesystem::file_size(dir / "out" / "friction_log.svg"), 1000u);
+  // The advisories carry the well's expected figure: tripping out, the pick-up hookload.
+  const std::string all = test::readFile(dir / "out" / "advisories.csv");
+  EXPECT_GT(count(all, ",TRIPPING_OUT,"), 150u);
+  EXPECT_GT(count(all, ",pick_up,"), 150u);
+  EXPECT_NE(all.find("well j-well, bit at"), std::string::npos);
+  EXPECT_EQ(all.find("no well configured"), std::string::npos);
+}
+
+TEST(ReplayCli, WithoutAWellThereIsNoFrictionLogAndTheNoteSaysSo) {
+  const auto dir = test::freshDir("replay", "nowell");
+  test::LogSpec spec = jWellLog();
+  spec.torque_kNm = nullptr;
+  spec.hookload_kN = nullptr;
+  const Replay r = replay(dir, test::generateWitsmlLog(spec).xml);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_TRUE(r.summary["well"].is_null());
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "friction_log.csv"));
+  EXPECT_NE(test::readFile(dir / "out" / "advisories.csv").find("no well configured"),
+            std::string::npos);
+}
+
+TEST(ReplayCli, ABadWellFileExitsTwoNamingTheEntry) {
+  const auto dir = test::freshDir("replay", "badwell");
+  std::string well = test::readFile(kJWell);
+  well.replace(well.find("[1600, 60, 45]"), 14, "[900, 60, 45]");
+  std::ofstream(dir / "bad.yaml") << well;
+  test::LogSpec spec;
+  spec.rows = 20;
+  const Replay r = replay(dir, test::generateWitsmlLog(spec).xml,
+                          "--model " + kModel + " --well " + (dir / "bad.yaml").string());
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("well.survey_md_inc_azi[2].md_m"), std::string::npos) << r.output;
+}
+
 #ifdef ANNULUS_HAVE_SERVER
+TEST(ReplayCli, TheSameLogWithAWellThroughAServerGivesTheSameFrictionLog) {
+  const auto dir = test::freshDir("replay", "well-server");
+  server::ServerConfig c;
+  c.listenAddress = "127.0.0.1:0";
+  c.metricsAddress = "127.0.0.1:0";
+  c.modelPath = kModel;
+  c.dataDir = (dir / "data").string();
+  server::Server s(c);
+  const std::string xml = test::generateWitsmlLog(jWellLog()).xml;
+  const std::string flags = "--model " + kModel + " --well " + kJWell + " --block-weight 300000";
+  const auto inDir = test::freshDir("replay", "well-local");
+  const Replay a = replay(inDir, xml, flags);
+  const Replay b = replay(dir, xml, flags + " --server " + s.grpcTarget());
+  ASSERT_EQ(a.rc, 0) << a.output;
+  ASSERT_EQ(b.rc, 0) << b.output;
+  EXPECT_EQ(a.summary["friction_log_points"], b.summary["friction_log_points"]);
+  EXPECT_EQ(test::readFile(inDir / "out" / "friction_log.csv"),
+            test::readFile(dir / "out" / "friction_log.csv"));
+}
+
 TEST(ReplayCli, TheSameLogThroughAServersStreamAdvisoriesGivesTheSameAnswers) {
   const auto dir = test::freshDir("replay", "server");
   server::ServerConfig c;

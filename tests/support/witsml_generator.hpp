@@ -4,7 +4,9 @@
 // the defects real feeds carry, seeded, and the number of each defect it injected.
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -22,6 +24,10 @@ struct LogSpec {
   bool vendorPrefix = false;      // GS_TQA, GS_RPM, GS_SWOB, GS_HKLD, GS_TFLO, GS_SPPA, GS_CDIA
   bool decreasing = false;        // rows from the latest to the earliest
   unsigned seed = 42;
+  double startDepth_m = 1500.0;  // hole (and bit) depth at the first row
+  // When set: TQA in kN.m and HKLA in kN for a phase (0 drill .. 6 slide) at a bit depth,
+  // e.g. a well's soft-string figures; nothing returned keeps the generator's own.
+  std::function<std::optional<double>(int phase, double bit_m)> torque_kNm, hookload_kN;
 };
 
 struct GeneratedLog {
@@ -52,7 +58,7 @@ inline GeneratedLog generateWitsmlLog(const LogSpec& spec) {
                                        "rpm",      "kN.m", "L/min", "kPa", "g/cm3"};
   GeneratedLog g;
   std::vector<std::string> rows;
-  double hole = 1500.0, bit = 1500.0, block = 25.0;
+  double hole = spec.startDepth_m, bit = spec.startDepth_m, block = 25.0;
   const long long t0 = 1709251200;  // 2024-03-01T00:00:00Z
   for (int i = 0; i < spec.rows; ++i) {
     const int phase =
@@ -84,6 +90,10 @@ inline GeneratedLog generateWitsmlLog(const LogSpec& spec) {
       block -= 0.3;
       if (block < 5) block = 40;
     }
+    if (spec.torque_kNm)
+      if (const auto t = spec.torque_kNm(phase, bit)) torque = *t;
+    if (spec.hookload_kN)
+      if (const auto h = spec.hookload_kN(phase, bit)) hook_kN = *h;
     const double tonne_kN = 9.80665;
     const double wob = spec.wobInTonnes ? wob_kN / tonne_kN : wob_kN;
     const double hook = spec.wobInTonnes ? hook_kN / tonne_kN : hook_kN;
