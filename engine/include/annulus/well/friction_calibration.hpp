@@ -20,7 +20,7 @@ struct SurfaceMeasurement {
   double bitTorque_Nm = 0.0;
   // An interval whose friction torque is given (the surrogate's section, section.hpp): held in
   // the torque figure, no soft-string friction inside it.
-  std::optional<Operation::TorqueInterval> section;
+  std::optional<Operation::TorqueInterval> section{};
 };
 
 struct FrictionCalibrationOptions {
