@@ -18,6 +18,8 @@ max_message_bytes: 1048576
 # recomputation_queue_capacity: 16  # queued runs; more -> RESOURCE_EXHAUSTED
 # recomputation_threads: 0          # solver threads per run; 0 = all cores but one
 # recomputation_niceness: 10        # recomputations yield the CPU to prediction traffic
+# recomputation_checkpoint_wall_s: 60  # a checkpoint every 60 s of wall time; a restarted, killed
+#                                      # or requeued job resumes from it (docs/checkpoints.md)
 # recomputation_executor: local     # local | slurm: sbatch of `annulus simulate` per recomputation
 # slurm_shared_dir: /shared/annulus # seen by the compute nodes (default data_dir/slurm)
 # slurm_conf: /etc/slurm/slurm.conf # SLURM_CONF for sbatch/scontrol/scancel

@@ -2,7 +2,8 @@
 // DIR]
 // [--add-runs PATH]...`: design of experiments, runs (cached by scenario hash: a killed calibration
 // resumes), adaptive points, GP fit, cross-validated accuracy; writes the model artifact. With
-// --executor slurm the runs are a Slurm job array (`annulus run-backend` per task) in --slurm-dir;
+// --executor slurm the runs are a Slurm job array (`annulus run-backend` per task) in --slurm-dir,
+// each on --slurm-tasks K MPI tasks (srun) when the backend is the coupled solver;
 // --add-runs feeds back summary.json files (recomputation results, `annulus simulate` runs) as
 // samples.
 #include <algorithm>
@@ -27,6 +28,34 @@
 
 namespace annulus::cli {
 namespace {
+
+// --slurm-tasks K: the MPI tasks of each Slurm run, an integer in [1, kMaxCalibrationTasks], only
+// with --executor slurm; above 1 only for a coupled backend (its ranks share the fluid strips).
+int slurmTasksFlag(const Args& args, const std::string& executor,
+                   const std::vector<std::string>& backends) {
+  const auto v = args.number("slurm-tasks", 1, jobs::kMaxCalibrationTasks);
+  if (!v) return 1;
+  const int k = static_cast<int>(*v);
+  if (static_cast<double>(k) != *v)
+    throw InputError("--slurm-tasks", "value " + args.value("slurm-tasks").value_or("") +
+                                          " must be a whole number of tasks in [1, " +
+                                          std::to_string(jobs::kMaxCalibrationTasks) + "]");
+  if (executor != "slurm")
+    throw InputError("--slurm-tasks",
+                     "gives each Slurm run K MPI tasks: only with --executor "
+                     "slurm (a local run is one process)");
+  if (k > 1 && std::none_of(backends.begin(), backends.end(),
+                            [](const std::string& b) { return b.rfind("coupled", 0) == 0; }))
+    throw InputError("--slurm-tasks", "value " + std::to_string(k) +
+                                          ": MPI tasks share the fluid strips of a "
+                                          "coupled run, and backend '" +
+                                          backends.front() +
+                                          "' has none; use 1 or a coupled[:preset] backend");
+  return k;
+}
+
+// The tasks one run of `backend` gets: K for the coupled backend, 1 for the others.
+int tasksFor(const std::string& backend, int k) { return backend.rfind("coupled", 0) == 0 ? k : 1; }
 
 const char* runStatus(const rom::PlannedRun& r) {
   return !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed";
@@ -213,6 +242,9 @@ int run(const Args& args) {
   if (executor != "local" && executor != "slurm")
     throw InputError("--executor", "'" + executor + "'; allowed: local, slurm");
   rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
+  std::vector<std::string> backendNames = {config.backend};
+  for (const auto& level : config.levels) backendNames.push_back(level.backend);
+  const int slurmTasks = slurmTasksFlag(args, executor, backendNames);
   opt.cacheDir =
       args.value("cache-dir").value_or(config.cacheDir.empty() ? out + ".cache" : config.cacheDir);
   opt.progress = &std::cerr;
@@ -252,8 +284,23 @@ int run(const Args& args) {
     slurm = std::make_unique<jobs::SlurmClient>(sc);
     slurmExec = std::make_unique<jobs::SlurmExecutor>(
         *slurm, config.backend, opt.jobs,
-        [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
+        [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; },
+        tasksFor(config.backend, slurmTasks));
     opt.executor = slurmExec.get();
+    if (slurmTasks > 1 && config.baseScenario.fluid) {
+      // More ranks than strips leave ranks idle: said once, here, not in every run's stderr.
+      for (const std::string& b : backendNames) {
+        const auto colon = b.find(':');
+        const auto preset =
+            fidelityFromString(colon == std::string::npos ? "calibration" : b.substr(colon + 1));
+        if (b.rfind("coupled", 0) != 0 || !preset) continue;
+        const int strips = applyFidelity(config.baseScenario, *preset).fluid->strips;
+        if (strips < slurmTasks)
+          std::cerr << "[slurm] --slurm-tasks " << slurmTasks << ": the " << b << " runs have "
+                    << strips << " fluid strip(s); " << slurmTasks - strips
+                    << " rank(s) of each run step none\n";
+      }
+    }
   }
   rom::CalibrationStats stats;
   rom::FineLevelStats fineStats;
@@ -264,7 +311,8 @@ int run(const Args& args) {
     if (slurm)
       fineSlurmExec = std::make_unique<jobs::SlurmExecutor>(
           *slurm, config.levels.front().backend, opt.jobs,
-          [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
+          [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; },
+          tasksFor(config.levels.front().backend, slurmTasks));
   }
   rom::ModelData data = config.levels.empty()
                             ? rom::calibrate(config, *backend, opt, &stats)
@@ -314,12 +362,13 @@ const Registrar reg(
      "annulus calibrate CONFIG.yaml --out MODEL.json | --status [--json] [--executor local|slurm] "
      "[--jobs N] "
      "[--cache-dir DIR] [--add-runs SUMMARY.json|DIR]... [--slurm-dir DIR] [--slurm-partition P] "
-     "[--slurm-time HH:MM:SS] [--slurm-annulus PATH]",
+     "[--slurm-time HH:MM:SS] [--slurm-annulus PATH] [--slurm-tasks K]",
      "Design of experiments, runs through the configured backend (resumable: finished "
      "runs are cached by scenario hash), adaptive points, GP surrogate fit and "
      "cross-validated accuracy; writes the model artifact (JSON). --executor slurm submits "
      "the runs as one sbatch job array per batch (SLURM_CONF from the environment; --jobs = tasks "
-     "at a time); "
+     "at a time; --slurm-tasks K: each coupled run on K MPI tasks, srun --mpi=pmix, its ranks "
+     "sharing the fluid strips, K in [1, 256]); "
      "--add-runs joins summary.json files of recomputations or simulate runs made with the "
      "same backend physics and preset. --status prints where the calibration stands "
      "(each initial run: done, failed or to run, with its inputs and figures; the time left) "
@@ -328,7 +377,7 @@ const Registrar reg(
      "fine level's backend (its own cache) and writes a two-level model that serves "
      "the fine level (co-kriging); --status shows both.",
      {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition",
-      "slurm-time", "slurm-annulus"},
+      "slurm-time", "slurm-annulus", "slurm-tasks"},
      {"status", "json"},
      run});
 

@@ -2,6 +2,8 @@
 #ifdef ANNULUS_HAVE_SERVER
 #include <grpcpp/grpcpp.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -72,6 +74,45 @@ std::string clientToken(const Args& args) {
   const std::string path = server::tokenFilePath(args.value("data-dir").value_or("./var"));
   if (std::filesystem::exists(path)) return server::readTokenFile(path, "--data-dir");
   return {};
+}
+
+// One line a person reads: "recomputations/ID RUNNING 54.0 %, ETA 2 min 10 s (attempt 2, resumed
+// at 52 %)". The ETA is the server's, from the run's measured rate.
+std::string statusLine(const v1::Recomputation& r) {
+  std::string state = v1::RecomputationState_Name(r.state());
+  const std::string prefix = "RECOMPUTATION_STATE_";
+  if (state.rfind(prefix, 0) == 0) state = state.substr(prefix.size());
+  char pct[32];
+  std::snprintf(pct, sizeof pct, "%.1f %%", 100.0 * r.progress());
+  std::string line = r.name() + " " + state + " " + pct;
+  if (r.state() == v1::RECOMPUTATION_STATE_RUNNING) {
+    if (r.eta_s() > 0.0) {  // 0: not measured yet (just started or resumed)
+      const long long s = std::llround(r.eta_s());
+      line +=
+          ", ETA " +
+          (s >= 3600 ? std::to_string(s / 3600) + " h " + std::to_string((s % 3600) / 60) + " min"
+           : s >= 60 ? std::to_string(s / 60) + " min " + std::to_string(s % 60) + " s"
+                     : std::to_string(s) + " s");
+    } else {
+      line += ", ETA not yet measured";
+    }
+  }
+  line += " (attempt " + std::to_string(r.attempts());
+  try {
+    if (!r.summary_json().empty()) {
+      const nlohmann::json j = nlohmann::json::parse(r.summary_json());
+      if (j.contains("resumed_from") && j["resumed_from"].contains("fraction")) {
+        char at[64];
+        std::snprintf(at, sizeof at, ", resumed at %.0f %%",
+                      100.0 * j["resumed_from"]["fraction"].get<double>());
+        line += at;
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  line += ")";
+  if (!r.error().empty()) line += ": " + r.error();
+  return line;
 }
 
 int run(const Args& args) {
@@ -198,13 +239,33 @@ int run(const Args& args) {
   }
   if (action == "recomputation") {
     auto stub = v1::RecomputationService::NewStub(channel);
+    const std::string name = args.positional(1, "NAME (recomputations/{id})");
+    if (args.has("watch")) {
+      // Every update of WatchRecomputation as a status line on stderr; the last state as JSON.
+      v1::WatchRecomputationRequest req;
+      req.set_name(name);
+      grpc::ClientContext ctx;
+      if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+      auto reader = stub->WatchRecomputation(&ctx, req);
+      v1::Recomputation update, last;
+      while (reader->Read(&update)) {
+        std::cerr << statusLine(update) << std::endl;
+        last = update;
+      }
+      const grpc::Status s = reader->Finish();
+      if (s.ok()) std::cout << toJson(last) << "\n";
+      return report(s);
+    }
     v1::GetRecomputationRequest req;
-    req.set_name(args.positional(1, "NAME (recomputations/{id})"));
+    req.set_name(name);
     v1::Recomputation resp;
     grpc::ClientContext ctx;
     prepare(ctx);
     const grpc::Status s = stub->GetRecomputation(&ctx, req, &resp);
-    if (s.ok()) std::cout << toJson(resp) << "\n";
+    if (s.ok()) {
+      std::cerr << statusLine(resp) << "\n";
+      std::cout << toJson(resp) << "\n";
+    }
     return report(s);
   }
   if (action == "export-runs") {
@@ -245,7 +306,7 @@ int run(const Args& args) {
 const Registrar reg{Command{
     "client",
     "annulus client predict|health|models|reload|torque-drag WELL.yaml|loadgen|recompute|"
-    "recomputation NAME|export-runs "
+    "recomputation NAME [--watch]|export-runs "
     "[--target ADDR] [--set KEY=VALUE ...] [--strict] [--path MODEL.json] [--rate N] [--duration "
     "S] "
     "[--channels N] [--json] [--out DIR] [--scenario FILE] [--fidelity F] [--fluid-model M] "
@@ -255,11 +316,12 @@ const Registrar reg{Command{
     "loadgen: open-loop "
     "Predict load at --rate per second, latency p50/p99/p99.9; torque-drag: the server's "
     "TorqueDrag of a well file (--operation pick_up|slack_off|..., --bit-depth, --profiles); "
-    "export-runs: every SUCCEEDED "
+    "recomputation: the job as JSON and a status line with its progress and ETA on stderr "
+    "(--watch: a line per update until it ends); export-runs: every SUCCEEDED "
     "recomputation's summary.json into --out, for `annulus calibrate --add-runs`",
     {"target", "set", "path", "rate", "duration", "channels", "service", "out", "scenario",
      "fidelity", "fluid-model", "request-id", "token-file", "data-dir", "operation", "bit-depth"},
-    {"strict", "json", "profiles"},
+    {"strict", "json", "profiles", "watch"},
     run}};
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -84,6 +85,93 @@ std::vector<std::string> mpiLaunch(int tasks, int cpusPerTask, std::vector<std::
                                      "--cpus-per-task=" + std::to_string(cpusPerTask)};
   launch.insert(launch.end(), argv.begin(), argv.end());
   return launch;
+}
+
+namespace {
+
+// The words of argv, each single-quoted, space-separated.
+std::string quoted(const std::vector<std::string>& argv) {
+  std::string line;
+  for (const auto& a : argv) {
+    if (!line.empty()) line += ' ';
+    line += quote(a);
+  }
+  return line;
+}
+
+// K ranks on a node each start an OpenMP team as wide as the node unless told otherwise: the
+// ranks' threads would then outnumber the CPUs Slurm gave them (cpus-per-task each).
+std::string ompThreadsLine(int tasks, int cpusPerTask) {
+  if (tasks <= 1) return "";
+  return "[ -n \"$OMP_NUM_THREADS\" ] || export OMP_NUM_THREADS=" + std::to_string(cpusPerTask) +
+         "\n";
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", s);
+  return buf;
+}
+
+void writeExecutable(const std::string& path, const std::string& text) {
+  try {
+    io::writeFileAtomically(path, text,
+                            fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                fs::perms::others_read | fs::perms::others_exec);
+  } catch (const std::runtime_error&) {
+    throw SlurmError("cannot write the job script " + path);
+  }
+}
+
+}  // namespace
+
+std::string recomputationScriptText(const RecomputationJobScript& j) {
+  std::vector<std::string> fresh = {j.annulus,  "simulate",      j.scenarioPath,
+                                    "--out",    j.outDir,        "--fidelity",
+                                    j.fidelity, "--fluid-model", j.fluidModel};
+  std::ostringstream s;
+  s << "#!/bin/sh\n# written by annulus for sbatch: one recomputation";
+  if (j.checkpointWall_s <= 0.0) {
+    s << "\n"
+      << ompThreadsLine(j.tasks, j.cpusPerTask) << "exec "
+      << quoted(mpiLaunch(j.tasks, j.cpusPerTask, fresh)) << "\n";
+    return s.str();
+  }
+  fresh.insert(fresh.end(), {"--checkpoint-wall-s", seconds(j.checkpointWall_s)});
+  const std::string out = quote(j.outDir);
+  s << ", checkpointed every " << seconds(j.checkpointWall_s)
+    << " s of wall time;\n# started again by Slurm (a requeue) with a checkpoint on disk, it "
+       "resumes from it (docs/checkpoints.md)\n"
+    << ompThreadsLine(j.tasks, j.cpusPerTask) << "if ls " << out
+    << "/checkpoint/ckpt-*.bin >/dev/null 2>&1; then\n"
+    << "  echo \"annulus job: resuming from the checkpoint in \"" << out
+    << "\"/checkpoint (Slurm restart ${SLURM_RESTART_COUNT:-0})\" >&2\n  "
+    << quoted(mpiLaunch(j.tasks, j.cpusPerTask, {j.annulus, "simulate", "--resume", j.outDir}))
+    << "\n  rc=$?\n  [ \"$rc\" -ne 2 ] && exit \"$rc\"\n"
+    << "  echo \"annulus job: the checkpoint cannot be resumed (exit 2): it is removed and the "
+       "run starts again\" >&2\n"
+    << "  rm -rf " << out << "/checkpoint\nfi\n"
+    << "exec " << quoted(mpiLaunch(j.tasks, j.cpusPerTask, fresh)) << "\n";
+  return s.str();
+}
+
+void writeRecomputationScript(const std::string& path, const RecomputationJobScript& j) {
+  writeExecutable(path, recomputationScriptText(j));
+}
+
+std::string calibrationArrayScriptText(const std::string& runsFile, const std::string& annulus,
+                                       const std::string& backend, int tasks, int cpusPerTask) {
+  std::ostringstream sh;
+  sh << "#!/bin/sh\n# written by annulus: one calibration run per array task"
+     << (tasks > 1 ? ", on " + std::to_string(tasks) + " MPI tasks" : std::string()) << "\n"
+     << ompThreadsLine(tasks, cpusPerTask) << "dir=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" "
+     << quote(runsFile) << ")\n"
+     << quoted(mpiLaunch(tasks, cpusPerTask, {annulus, "run-backend", "--backend", backend}))
+     << " \"$dir/scenario.json\" --out \"$dir/result.json\" > \"$dir/stdout.txt\" 2> "
+        "\"$dir/stderr.txt\"\n"
+     << "rc=$?\necho $rc > \"$dir/exit_code.tmp\" && mv \"$dir/exit_code.tmp\" "
+        "\"$dir/exit_code\"\nexit $rc\n";
+  return sh.str();
 }
 
 int recomputationTasks(int strips, bool twoWay, int maxTasks) {
@@ -181,12 +269,13 @@ std::string SlurmClient::submit(const std::string& scriptPath, const std::string
 }
 
 std::string SlurmClient::submitArray(const std::string& scriptPath, const std::string& jobName,
-                                     int tasks, int maxConcurrent,
-                                     const std::string& outputPattern) const {
-  return sbatch(
-      scriptPath, jobName,
-      {"--array=0-" + std::to_string(tasks - 1) + "%" + std::to_string(std::max(1, maxConcurrent)),
-       "--output=" + outputPattern});
+                                     int tasks, int maxConcurrent, const std::string& outputPattern,
+                                     int ntasksEach) const {
+  std::vector<std::string> extra = {
+      "--array=0-" + std::to_string(tasks - 1) + "%" + std::to_string(std::max(1, maxConcurrent)),
+      "--output=" + outputPattern};
+  if (ntasksEach > 1) extra.push_back("--ntasks=" + std::to_string(ntasksEach));
+  return sbatch(scriptPath, jobName, extra);
 }
 
 SlurmJobStatus SlurmClient::status(const std::string& jobId) const {
@@ -225,6 +314,8 @@ SlurmJobStatus SlurmClient::status(const std::string& jobId) const {
         one.exitCode = w.substr(9);
       else if (w.rfind("Reason=", 0) == 0)
         one.reason = w.substr(7);
+      else if (w.rfind("Restarts=", 0) == 0)
+        one.restarts = std::atoi(w.c_str() + 9);
     }
     if (one.rawState.empty()) continue;
     one.state = classify(one.rawState);
@@ -244,11 +335,16 @@ void SlurmClient::cancel(const std::string& jobId) const {
 // ---------------------------------------------------------------- calibration executor
 
 SlurmExecutor::SlurmExecutor(const SlurmClient& client, std::string backendName, int maxInFlight,
-                             std::function<void(const std::string&)> log)
+                             std::function<void(const std::string&)> log, int tasks)
     : client_(client),
       backend_(std::move(backendName)),
       maxInFlight_(std::max(1, maxInFlight)),
-      log_(std::move(log)) {}
+      log_(std::move(log)),
+      tasks_(tasks) {
+  if (tasks_ < 1 || tasks_ > kMaxCalibrationTasks)
+    throw InputError("--slurm-tasks", "value " + std::to_string(tasks_) + " must be in [1, " +
+                                          std::to_string(kMaxCalibrationTasks) + "]");
+}
 
 void SlurmExecutor::execute(const std::vector<Scenario>& runs,
                             const std::function<void(std::size_t, const rom::RunResult&)>& onDone) {
@@ -277,27 +373,18 @@ void SlurmExecutor::execute(const std::vector<Scenario>& runs,
     std::ofstream out(arrayDir / "runs.txt");
     out << list.str();
   }
-  {
-    std::ofstream sh(arrayDir / "job.sh");
-    sh << "#!/bin/sh\n# written by annulus: one calibration run per array task\n"
-       << "dir=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" "
-       << quote((arrayDir / "runs.txt").string()) << ")\n"
-       << quote(client_.annulusBinary()) << " run-backend --backend " << quote(backend_)
-       << " \"$dir/scenario.json\" --out \"$dir/result.json\" > \"$dir/stdout.txt\" 2> "
-          "\"$dir/stderr.txt\"\n"
-       << "rc=$?\necho $rc > \"$dir/exit_code.tmp\" && mv \"$dir/exit_code.tmp\" "
-          "\"$dir/exit_code\"\nexit $rc\n";
-    if (!sh) throw SlurmError("cannot write the job script in " + arrayDir.string());
-  }
-  fs::permissions(arrayDir / "job.sh", fs::perms::owner_all | fs::perms::group_read |
-                                           fs::perms::group_exec | fs::perms::others_read |
-                                           fs::perms::others_exec);
+  writeExecutable(
+      (arrayDir / "job.sh").string(),
+      calibrationArrayScriptText((arrayDir / "runs.txt").string(), client_.annulusBinary(),
+                                 backend_, tasks_, client_.config().cpusPerTask));
   const std::string id = client_.submitArray((arrayDir / "job.sh").string(), "annulus-calibration",
                                              static_cast<int>(runs.size()), maxInFlight_,
-                                             (arrayDir / "slurm-%a.out").string());
+                                             (arrayDir / "slurm-%a.out").string(), tasks_);
   if (log_)
     log_("slurm array job " + id + ": " + std::to_string(runs.size()) + " runs, at most " +
-         std::to_string(maxInFlight_) + " at a time, in " + arrayDir.string());
+         std::to_string(maxInFlight_) + " at a time" +
+         (tasks_ > 1 ? ", " + std::to_string(tasks_) + " MPI tasks each" : std::string()) +
+         ", in " + arrayDir.string());
   std::vector<bool> done(runs.size(), false);
   std::size_t remaining = runs.size();
   try {

@@ -44,6 +44,7 @@ struct SlurmJobStatus {
       rawState;  // JobState as scontrol prints it (PENDING, RUNNING, COMPLETED, TIMEOUT, ...)
   std::string exitCode;  // "0:0"
   std::string reason;
+  int restarts = 0;  // times Slurm started the job again (a requeue, a node failure)
 };
 
 // The client tools run as child processes without a shell (annulus/core/process.hpp).
@@ -63,8 +64,10 @@ class SlurmClient {
                      const std::string& stdoutPath, const std::string& stderrPath,
                      int tasks = 1) const;
   // sbatch --array=0-(tasks-1)%maxConcurrent; returns the array's job id.
+  // With ntasksEach > 1 every array task is an allocation of that many tasks (--ntasks).
   std::string submitArray(const std::string& scriptPath, const std::string& jobName, int tasks,
-                          int maxConcurrent, const std::string& outputPattern) const;
+                          int maxConcurrent, const std::string& outputPattern,
+                          int ntasksEach = 1) const;
   // scontrol show job; Unknown when Slurm no longer knows the job (purged after MinJobAge). For an
   // array: Pending/Running while any task is, else the state of its tasks.
   SlurmJobStatus status(const std::string& jobId) const;
@@ -87,6 +90,21 @@ void writeJobScript(const std::string& path, const std::vector<std::string>& arg
 // `srun --mpi=pmix` (OpenMPI's PMIx support), which starts one MPI rank per task of the allocation.
 std::vector<std::string> mpiLaunch(int tasks, int cpusPerTask, std::vector<std::string> argv);
 
+// One recomputation as a Slurm job: `annulus simulate` of the scenario into outDir, on `tasks`
+// tasks (mpiLaunch). With checkpointWall_s > 0 the run checkpoints every that many seconds of
+// wall time, and when Slurm starts the script again (a requeue, a node failure) with a
+// checkpoint in outDir/checkpoint/, it continues with `annulus simulate --resume outDir`; a
+// checkpoint that cannot be resumed (exit 2: another engine version, a changed scenario, none
+// readable) is removed and the run starts again (docs/checkpoints.md).
+struct RecomputationJobScript {
+  std::string annulus;  // the binary as the nodes see it
+  std::string scenarioPath, outDir, fidelity, fluidModel;
+  int tasks = 1, cpusPerTask = 1;
+  double checkpointWall_s = 0.0;  // 0: no checkpoints
+};
+std::string recomputationScriptText(const RecomputationJobScript& j);
+void writeRecomputationScript(const std::string& path, const RecomputationJobScript& j);
+
 // The tasks of a recomputation: one MPI rank per fluid strip of the preset-applied scenario, at
 // most `maxTasks`; 1 for a dry run or one-way coupling (the strips then run in one process).
 int recomputationTasks(int strips, bool twoWay, int maxTasks);
@@ -94,15 +112,27 @@ int recomputationTasks(int strips, bool twoWay, int maxTasks);
 // The last `maxBytes` of a file ("" when it does not exist), for error messages.
 std::string fileTail(const std::string& path, std::size_t maxBytes = 2000);
 
+// The most MPI tasks `annulus calibrate --executor slurm --slurm-tasks K` gives one run.
+inline constexpr int kMaxCalibrationTasks = 256;
+
+// The job script of a calibration array: task i runs the (i+1)-th directory of `runsFile` with
+// `annulus run-backend`, under `srun --mpi=pmix --ntasks=K` when tasks K > 1 (the ranks share
+// the run's fluid strips), and records its exit code in the run's directory.
+std::string calibrationArrayScriptText(const std::string& runsFile, const std::string& annulus,
+                                       const std::string& backend, int tasks, int cpusPerTask);
+
 // Calibration runs as a Slurm job array: task i is `annulus run-backend --backend NAME
 // scenario.json --out result.json` in sharedDir/calibration/<scenario hash>/, at most `maxInFlight`
 // at a time (--array=0-(n-1)%maxInFlight); completion is read from each task's exit_code file.
+// With tasks K > 1 every array task is an allocation of K tasks (sbatch --ntasks=K) and the run
+// is started on all of them (srun --mpi=pmix): one MPI rank per task, the strips shared as in
+// `mpirun -np K annulus simulate`, the same figures as one process.
 // The backend is the same code as local execution, so results are the same numbers. A failed job
 // cancels the others and throws with the job's own error output.
 class SlurmExecutor final : public rom::Executor {
  public:
   SlurmExecutor(const SlurmClient& client, std::string backendName, int maxInFlight,
-                std::function<void(const std::string&)> log = {});
+                std::function<void(const std::string&)> log = {}, int tasks = 1);
   void execute(const std::vector<Scenario>& runs,
                const std::function<void(std::size_t, const rom::RunResult&)>& onDone) override;
 
@@ -111,6 +141,7 @@ class SlurmExecutor final : public rom::Executor {
   std::string backend_;
   int maxInFlight_;
   std::function<void(const std::string&)> log_;
+  int tasks_ = 1;
 };
 
 }  // namespace annulus::jobs

@@ -1,4 +1,5 @@
-// The built-in dashboard: one self-contained page drawing canvas charts from /api/dashboard.
+// The built-in dashboard: one self-contained page drawing canvas charts from /api/dashboard and
+// the running recomputations (progress bars, ETA) from /api/recomputations, every 2 s.
 #include "server/http_server.hpp"
 
 namespace annulus::server {
@@ -16,6 +17,12 @@ const std::string& dashboardHtml() {
  .chart{border:1px solid #ccc;border-radius:6px;padding:6px}
  .chart h2{font-size:14px;margin:0 0 4px 0}
  .legend span{font-size:12px;margin-right:10px;color:#444}
+ .recomp{margin:0 0 12px 0;border:1px solid #ccc;border-radius:6px;padding:6px 10px;width:1122px}
+ .recomp h2{font-size:14px;margin:0 0 4px 0}
+ .recomp table{border-collapse:collapse;width:100%;font-size:12px}
+ .recomp td,.recomp th{text-align:left;padding:2px 6px}
+ .bar{width:260px;height:12px;background:#eee;border-radius:3px;overflow:hidden}
+ .bar div{height:12px;background:#2ca02c}
 </style></head>
 <body data-rendered="0">
 <h1>annulus advisory service</h1>
@@ -27,6 +34,11 @@ const std::string& dashboardHtml() {
  <div class="tile">recomputation queue<b id="recomp">0 queued / 0 running</b></div>
  <div class="tile">rig state (open streams)<b id="rigstate">no stream</b></div>
 </div>
+<div class="recomp"><h2>running recomputations</h2>
+ <table><thead><tr><th>name</th><th>progress</th><th></th><th>ETA</th><th>finishes (UTC)</th>
+  <th>attempt</th><th>resumed at</th><th>executor</th></tr></thead>
+ <tbody id="recomp_rows"><tr><td colspan="8">none running</td></tr></tbody></table>
+ <div id="recomp_queued" style="font-size:12px;color:#444"></div></div>
 <div class="grid">
  <div class="chart"><h2>request rate (1/s)</h2><canvas id="c_rate" width="548" height="200"></canvas>
   <div class="legend"><span>blue: all RPCs</span><span>red: errors</span></div></div>
@@ -59,7 +71,36 @@ function draw(id, t, lines){
       if(i) g.lineTo(x,y); else g.moveTo(x,y);} g.stroke(); }
   return t.length;
 }
+function duration(s){
+  if(s===null||s===undefined) return 'measuring';
+  s=Math.round(s); if(s<60) return s+' s';
+  if(s<3600) return Math.floor(s/60)+' min '+(s%60)+' s';
+  return Math.floor(s/3600)+' h '+Math.round((s%3600)/60)+' min';
+}
+function cell(tr,text){const td=document.createElement('td'); td.textContent=text; tr.appendChild(td); return td;}
+async function refreshRecomputations(){
+  try{
+    const r=await fetch('/api/recomputations',{cache:'no-store'}); const d=await r.json();
+    const body=document.getElementById('recomp_rows'); body.textContent='';
+    for(const j of d.running){
+      const tr=document.createElement('tr'); cell(tr,j.name);
+      const bar=document.createElement('div'); bar.className='bar'; const fill=document.createElement('div');
+      fill.style.width=(100*Math.min(1,Math.max(0,j.progress))).toFixed(1)+'%'; bar.appendChild(fill);
+      const td=document.createElement('td'); td.appendChild(bar); tr.appendChild(td);
+      cell(tr,(100*j.progress).toFixed(1)+' %'); cell(tr,duration(j.eta_s));
+      cell(tr,j.finish_time ? j.finish_time.replace('T',' ').replace('Z','') : '');
+      cell(tr,String(j.attempts));
+      cell(tr,j.resumed_from ? (100*j.resumed_from.fraction).toFixed(0)+' % (t = '+j.resumed_from.time_s+' s)' : '');
+      cell(tr,j.executor+(j.slurm_job_id ? ' '+j.slurm_job_id : ''));
+      body.appendChild(tr);
+    }
+    if(!d.running.length){const tr=document.createElement('tr'); const td=cell(tr,'none running'); td.colSpan=8; body.appendChild(tr);}
+    document.getElementById('recomp_queued').textContent = d.queued_total ? d.queued_total+' queued' : '';
+    document.body.setAttribute('data-recomputations', String(d.running.length));
+  }catch(e){ document.getElementById('recomp_queued').textContent='recomputations unavailable'; }
+}
 async function refresh(){
+  refreshRecomputations();
   try{
     const r=await fetch('/api/dashboard',{cache:'no-store'}); const d=await r.json(); const s=d.series;
     document.getElementById('model').textContent = d.model ? d.model+' '+d.version : 'none loaded';

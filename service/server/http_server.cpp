@@ -43,6 +43,11 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   pageHandler_ =
       std::make_unique<Handler>("text/html; charset=utf-8", [] { return dashboardHtml(); });
   apiHandler_ = std::make_unique<Handler>("application/json", [this] { return history_.json(); });
+  recomputationsHandler_ = std::make_unique<Handler>("application/json", [this] {
+    std::lock_guard lock(sourceMutex_);
+    return recomputationSource_ ? recomputationSource_()
+                                : std::string(R"({"running":[],"queued":[],"queued_total":0})");
+  });
   // Each worker serves one connection at a time, and a client that sends half a request holds
   // its worker until the read times out: enough workers that a few such clients leave the port
   // answering, and a short timeout so that they let go (CivetWeb's default is 30 s).
@@ -58,6 +63,7 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   }
   civet_->addHandler("/metrics", metricsHandler_.get());
   civet_->addHandler("/api/dashboard", apiHandler_.get());
+  civet_->addHandler("/api/recomputations", recomputationsHandler_.get());
   civet_->addHandler("/", pageHandler_.get());
   const std::vector<int> ports = civet_->getListeningPorts();
   port_ = ports.empty() ? 0 : ports.front();
@@ -71,6 +77,11 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
       lock.lock();
     }
   });
+}
+
+void MetricsHttpServer::setRecomputationSource(std::function<std::string()> source) {
+  std::lock_guard lock(sourceMutex_);
+  recomputationSource_ = std::move(source);
 }
 
 namespace {

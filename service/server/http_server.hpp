@@ -1,11 +1,12 @@
 #pragma once
 // The metrics port: Prometheus text at /metrics (prometheus-cpp registry and serializer, served
 // by CivetWeb as prometheus-cpp's own exposer does), the built-in dashboard at / and its data at
-// /api/dashboard. Loopback unless told otherwise.
+// /api/dashboard and /api/recomputations. Loopback unless told otherwise.
 #include <prometheus/registry.h>
 
 #include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -31,6 +32,9 @@ class MetricsHttpServer {
 
   int port() const { return port_; }
   DashboardHistory& history() { return history_; }
+  // The body of GET /api/recomputations (the running recomputations, for the dashboard); until
+  // it is set the answer is an empty list. Call before serving traffic, or with none in flight.
+  void setRecomputationSource(std::function<std::string()> source);
 
   static constexpr int kWorkers = 16;              // connections served at once
   static constexpr int kRequestTimeout_ms = 2000;  // a request must arrive within this
@@ -40,7 +44,9 @@ class MetricsHttpServer {
   std::string address_;
   std::shared_ptr<prometheus::Registry> registry_;
   DashboardHistory history_;
-  std::unique_ptr<Handler> metricsHandler_, pageHandler_, apiHandler_;
+  std::unique_ptr<Handler> metricsHandler_, pageHandler_, apiHandler_, recomputationsHandler_;
+  std::mutex sourceMutex_;
+  std::function<std::string()> recomputationSource_;
   std::unique_ptr<CivetServer> civet_;
   int port_ = 0;
   std::mutex stopMutex_;

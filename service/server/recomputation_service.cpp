@@ -186,6 +186,52 @@ void RecomputationServiceImpl::shutdown() {
   queue_->shutdown();
 }
 
+std::string RecomputationServiceImpl::dashboardJson() const {
+  const std::int64_t now_ms = jobs::nowMillis();
+  nlohmann::json running = nlohmann::json::array(), queued = nlohmann::json::array();
+  auto figures = [](const jobs::JobRecord& r) {
+    try {
+      return r.partialJson.empty() ? nlohmann::json::object()
+                                   : nlohmann::json::parse(r.partialJson);
+    } catch (const std::exception&) {
+      return nlohmann::json::object();
+    }
+  };
+  std::string next;
+  for (const auto& r : store_->list(jobs::JobState::Running, 100, "", &next)) {
+    const nlohmann::json partial = figures(r);
+    nlohmann::json j = {
+        {"name", kPrefix + r.id},
+        {"attempts", r.attempts},
+        {"progress", r.progress},
+        {"start_time", iso(r.startedAt_ms)},
+        {"elapsed_s", r.startedAt_ms > 0 ? (now_ms - r.startedAt_ms) / 1000.0 : 0.0},
+        {"executor", "local"}};
+    // The engine's ETA: the rate of the last quarter of the output intervals done, not the mean
+    // since the start (annulus/run/simulation.hpp progressEta_s). null until it is known.
+    const bool etaKnown = r.eta_s > 0 || (r.eta_s == 0 && r.progress > 0);
+    j["eta_s"] = etaKnown ? nlohmann::json(r.eta_s) : nlohmann::json(nullptr);
+    j["finish_time"] = j["eta_s"].is_number()
+                           ? nlohmann::json(iso(now_ms + static_cast<std::int64_t>(1000 * r.eta_s)))
+                           : nlohmann::json(nullptr);
+    if (partial.contains("time_s")) j["simulated_time_s"] = partial["time_s"];
+    if (partial.contains("resumed_from")) j["resumed_from"] = partial["resumed_from"];
+    if (partial.contains("executor") && partial["executor"].is_object()) {
+      j["executor"] = partial["executor"].value("kind", "local");
+      if (partial["executor"].contains("slurm_job_id"))
+        j["slurm_job_id"] = partial["executor"]["slurm_job_id"];
+    }
+    running.push_back(std::move(j));
+  }
+  for (const auto& r : store_->list(jobs::JobState::Queued, 100, "", &next))
+    queued.push_back(nlohmann::json{
+        {"name", kPrefix + r.id}, {"attempts", r.attempts}, {"create_time", iso(r.createdAt_ms)}});
+  return nlohmann::json({{"running", running},
+                         {"queued", queued},
+                         {"queued_total", store_->count(jobs::JobState::Queued)}})
+      .dump();
+}
+
 void RecomputationServiceImpl::refreshGauges() {
   for (jobs::JobState s :
        {jobs::JobState::Queued, jobs::JobState::Running, jobs::JobState::Succeeded,
@@ -250,7 +296,7 @@ std::string RecomputationServiceImpl::runLocally(const jobs::JobRecord& job, job
   nlohmann::json resumed;  // where this attempt resumed, in every partial figure set after it
   o.resumed = [&](double frac, double t_s) {
     resumed = {{"attempt", job.attempts}, {"fraction", frac}, {"time_s", t_s}};
-    ctx.progress(frac, 0.0, nlohmann::json{{"resumed_from", resumed}}.dump());
+    ctx.progress(frac, -1.0, nlohmann::json{{"resumed_from", resumed}}.dump());  // ETA unknown yet
   };
   o.progress = [&](double frac, double, double eta, const std::string& partial) {
     if (resumed.is_null()) return ctx.progress(frac, eta, partial);
@@ -308,6 +354,33 @@ bool parseProgressLine(const std::string& text, double& t, double& fraction, dou
   return std::isfinite(t) && std::isfinite(fraction) && std::isfinite(eta);
 }
 
+// "annulus: resuming from FILE at t = 0.5 s (10 of 20 outputs)", the line `annulus simulate
+// --resume` prints once it has read its checkpoint.
+bool parseResumeLine(const std::string& text, double& t, double& fraction) {
+  const auto at = text.rfind("annulus: resuming from ");
+  if (at == std::string::npos) return false;
+  const std::string line = text.substr(at, text.find('\n', at) - at);
+  const auto tAt = line.rfind(" at t = "), open = line.rfind('('), of = line.rfind(" of ");
+  if (tAt == std::string::npos || open == std::string::npos || of == std::string::npos || of < open)
+    return false;
+  try {
+    t = std::stod(line.substr(tAt + 8));
+    const double done = std::stod(line.substr(open + 1)), all = std::stod(line.substr(of + 4));
+    fraction = all > 0 ? done / all : 0.0;
+  } catch (const std::exception&) {
+    return false;
+  }
+  return std::isfinite(t) && std::isfinite(fraction);
+}
+
+std::string fileHead(const std::filesystem::path& p, std::size_t maxBytes) {
+  std::ifstream in(p, std::ios::binary);
+  std::string text(maxBytes, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(maxBytes));
+  text.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+  return text;
+}
+
 }  // namespace
 
 std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
@@ -335,12 +408,17 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
     io::writeFileAtomically(
         dir / "scenario.yaml",
         nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
-    jobs::writeJobScript(
-        (dir / "job.sh").string(),
-        jobs::mpiLaunch(
-            tasks, slurm_->config().cpusPerTask,
-            {slurm_->annulusBinary(), "simulate", (dir / "scenario.yaml").string(), "--out",
-             (dir / "out").string(), "--fidelity", fidelity, "--fluid-model", fluidModel}));
+    // Checkpointed by wall time like a local run; a requeued job resumes from its checkpoint.
+    jobs::RecomputationJobScript script;
+    script.annulus = slurm_->annulusBinary();
+    script.scenarioPath = (dir / "scenario.yaml").string();
+    script.outDir = (dir / "out").string();
+    script.fidelity = fidelity;
+    script.fluidModel = fluidModel;
+    script.tasks = tasks;
+    script.cpusPerTask = slurm_->config().cpusPerTask;
+    script.checkpointWall_s = config_.recomputationCheckpointWall_s;
+    jobs::writeRecomputationScript((dir / "job.sh").string(), script);
     slurmId = slurm_->submit((dir / "job.sh").string(), "annulus-recomputation-" + job.id,
                              (dir / "stdout.txt").string(), errFile.string(), tasks);
     io::writeFileAtomically(idFile, slurmId);
@@ -349,11 +427,19 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
       {"kind", "slurm"}, {"slurm_job_id", slurmId}, {"slurm_tasks", tasks}};
   ctx.progress(0.0, -1.0, nlohmann::json({{"executor", executor}}).dump());
   double lastProgress = -1.0;
+  // Where the Slurm job resumed from its checkpoint (a requeue, or a job submitted again after
+  // a server restart): the resume line at the head of its stderr, looked for once per start.
+  nlohmann::json resumed;
+  int resumeLookedAt = -1;
+  constexpr std::chrono::seconds kRequeueGrace{3};
+  bool endSeen = false;
+  std::chrono::steady_clock::time_point endSeenAt;
   for (;;) {
     if (ctx.cancelled()) {
       const auto now = store_->get(job.id);
       if (now && now->cancelRequested) {
         slurm_->cancel(slurmId);
+        run::removeCheckpoints(dir / "out");
         throw std::runtime_error("cancelled; scancel " + slurmId);
       }
       throw std::runtime_error("the server is stopping; Slurm job " + slurmId +
@@ -367,9 +453,30 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
                                  summaryFile.string() + ": " + jobs::fileTail(errFile.string()));
       nlohmann::json summary = nlohmann::json::parse(readText(summaryFile));
       summary["executor"] = executor;
+      if (resumed.is_null()) {
+        double t = 0, frac = 0;
+        if (parseResumeLine(fileHead(errFile, 16384), t, frac))
+          resumed = {{"attempt", job.attempts}, {"fraction", frac}, {"time_s", t}};
+      }
+      if (!resumed.is_null()) summary["resumed_from"] = resumed;
+      run::removeCheckpoints(dir / "out");
       return summary.dump();
     }
-    if (st.state != jobs::SlurmState::Pending && st.state != jobs::SlurmState::Running) {
+    const bool live =
+        st.state == jobs::SlurmState::Pending || st.state == jobs::SlurmState::Running;
+    if (live) {
+      endSeen = false;
+    } else if (!endSeen) {
+      // A requeue (scontrol requeue, a preemption, a node failure) can show the job FAILED for
+      // a moment before it is PENDING again: it is the end only if it still is a little later.
+      endSeen = true;
+      endSeenAt = std::chrono::steady_clock::now();
+    }
+    if (!live && std::chrono::steady_clock::now() - endSeenAt < kRequeueGrace) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    if (!live) {
       const std::string why = jobs::fileTail(errFile.string());
       throw std::runtime_error("Slurm job " + slurmId + " " +
                                (st.state == jobs::SlurmState::Unknown
@@ -379,10 +486,25 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
     }
     if (st.state == jobs::SlurmState::Running) {
       double t = 0, frac = 0, eta = 0;
+      if (resumeLookedAt != st.restarts || resumed.is_null()) {
+        if (resumeLookedAt != st.restarts) resumed = nullptr;
+        resumeLookedAt = st.restarts;
+        if (parseResumeLine(fileHead(errFile, 16384), t, frac)) {
+          resumed = {{"attempt", job.attempts},
+                     {"slurm_restarts", st.restarts},
+                     {"fraction", frac},
+                     {"time_s", t}};
+          lastProgress = frac;
+          ctx.progress(frac, -1.0,
+                       nlohmann::json({{"executor", executor}, {"resumed_from", resumed}}).dump());
+        }
+      }
       if (parseProgressLine(jobs::fileTail(errFile.string(), 400), t, frac, eta) &&
           frac != lastProgress) {
         lastProgress = frac;
-        ctx.progress(frac, eta, nlohmann::json({{"executor", executor}, {"time_s", t}}).dump());
+        nlohmann::json partial = {{"executor", executor}, {"time_s", t}};
+        if (!resumed.is_null()) partial["resumed_from"] = resumed;
+        ctx.progress(frac, eta, partial.dump());
       }
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(slurm_->config().pollInterval_s));

@@ -27,6 +27,9 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
   ~RecomputationServiceImpl() override;
   // Ends the watches (UNAVAILABLE) and stops the workers. Idempotent.
   void shutdown();
+  // The dashboard's list (GET /api/recomputations on the metrics port, docs/service.md): the
+  // running jobs with their progress, ETA and where they resumed, and the queued ones.
+  std::string dashboardJson() const;
 
   grpc::ServerUnaryReactor* SubmitRecomputation(grpc::CallbackServerContext* ctx,
                                                 const v1::SubmitRecomputationRequest* req,

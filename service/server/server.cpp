@@ -203,7 +203,7 @@ ServerConfig loadServerConfig(const std::string& path) {
                    "max_watches_per_client, max_watches, "
                    "tls_cert, tls_key, max_message_bytes, recomputation_workers, "
                    "recomputation_queue_capacity, recomputation_threads, recomputation_niceness, "
-                   "recomputation_executor, slurm_shared_dir, "
+                   "recomputation_checkpoint_wall_s, recomputation_executor, slurm_shared_dir, "
                    "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
                    "slurm_cpus_per_task, slurm_max_tasks, slurm_poll_interval_s, wits0");
     }
@@ -238,6 +238,7 @@ Server::Server(ServerConfig config) : config_(std::move(config)) {
       std::make_unique<AdvisoryServiceImpl>(*store_, *metrics_, config_, *limiter_, *reloads_);
   recomputation_ =
       std::make_unique<RecomputationServiceImpl>(config_, *store_, *metrics_, *limiter_);
+  if (http_) http_->setRecomputationSource([this] { return recomputation_->dashboardJson(); });
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

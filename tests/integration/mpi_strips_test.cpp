@@ -148,3 +148,43 @@ TEST(MpiStrips, SerialAndTwoRanksGiveIdenticalSummaryAndTimeseries) {
       << readFile(dir / "mpi.stderr");
 #endif
 }
+
+// `mpirun -np 2 annulus run-backend --backend coupled:fine` (what a calibration run on 2 Slurm
+// tasks runs under srun): the ranks share the 2 strips and give the serial run's figures exactly.
+TEST(MpiStrips, RunBackendOnTwoRanksGivesTheSerialFigures) {
+#ifndef ANNULUS_WITH_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  const std::string mpiexec = ANNULUS_MPIEXEC;
+  if (mpiexec.empty() || access(mpiexec.c_str(), X_OK) != 0)
+    GTEST_SKIP() << "no MPI launcher at '" << mpiexec << "' (install openmpi-bin)";
+  const fs::path dir = fs::path(testing::TempDir()) / "annulus-mpi-run-backend";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "wet.yaml") << annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR);
+  const std::string args =
+      std::string(" run-backend --backend coupled:fine ") + (dir / "wet.yaml").string() + " --out ";
+  int rc = 0;
+  const std::string serial = annulus::test::runShell(
+      "OMP_NUM_THREADS=1 " + std::string(ANNULUS_CLI) + args + (dir / "serial.json").string(), &rc);
+  ASSERT_EQ(rc, 0) << serial;
+  const std::string mpi =
+      annulus::test::runShell("OMP_NUM_THREADS=1 " + mpiexec +
+                                  " --allow-run-as-root --oversubscribe --bind-to none -np 2 " +
+                                  ANNULUS_CLI + args + (dir / "mpi.json").string(),
+                              &rc);
+  ASSERT_EQ(rc, 0) << mpi;
+  EXPECT_NE(mpi.find("2 MPI ranks share 2 fluid strips"), std::string::npos) << mpi;
+  nlohmann::json a = nlohmann::json::parse(readFile(dir / "serial.json"));
+  nlohmann::json b = nlohmann::json::parse(readFile(dir / "mpi.json"));
+  EXPECT_EQ(a["mpi_ranks"], 1);
+  EXPECT_EQ(b["mpi_ranks"], 2);
+  for (auto* j : {&a, &b}) {
+    j->erase("mpi_ranks");
+    j->erase("wall_time_s");
+  }
+  EXPECT_EQ(a.size(), 7u) << a.dump();
+  EXPECT_NE(a["drive_torque_Nm"].get<double>(), 0.0);
+  EXPECT_EQ(a.dump(), b.dump());
+#endif
+}

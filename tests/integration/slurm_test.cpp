@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +20,9 @@
 #include <sstream>
 #include <thread>
 
+#include "annulus/rom/backend.hpp"
+#include "annulus/run/checkpoint.hpp"
+#include "annulus/scenario/scenario.hpp"
 #include "annulus/v1/recomputation.grpc.pb.h"
 #include "server/server.hpp"
 #include "support/test_helpers.hpp"
@@ -435,4 +439,226 @@ TEST(SlurmBackend, ClearErrorsForAMissingSharedDirectoryOrClientTools) {
   const annulus::jobs::CommandResult t = annulus::jobs::runCommand({"sleep", "5"}, {}, 0.2);
   EXPECT_EQ(t.exitCode, -1);
   EXPECT_NE(t.err.find("killed"), std::string::npos) << t.err;
+}
+
+// The recomputation job script without Slurm: run by /bin/sh with a stand-in `annulus` that logs
+// its arguments, it starts the run with a checkpoint interval, resumes when a checkpoint is on
+// disk (what a requeued job finds), and starts again when the checkpoint cannot be resumed.
+TEST(SlurmBackend, RecomputationScriptCheckpointsAndResumesWhenStartedAgain) {
+  const fs::path dir = freshDir("script");
+  const fs::path fake = dir / "fake-annulus.sh";
+  std::ofstream(fake) << "#!/bin/sh\necho \"$*\" >> " << (dir / "calls.txt").string()
+                      << "\ncase \"$*\" in *--resume*) exit ${RESUME_EXIT:-0};; esac\nexit 0\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  annulus::jobs::RecomputationJobScript j;
+  j.annulus = fake.string();
+  j.scenarioPath = (dir / "scenario.yaml").string();
+  j.outDir = (dir / "out dir").string();  // a space: the script quotes it
+  j.fidelity = "as_given";
+  j.fluidModel = "two-way";
+  j.checkpointWall_s = 30;
+  annulus::jobs::writeRecomputationScript((dir / "job.sh").string(), j);
+  auto calls = [&] { return readFile(dir / "calls.txt"); };
+  int rc = 0;
+  runShell((dir / "job.sh").string(), &rc);
+  EXPECT_EQ(rc, 0);
+  const std::string fresh = "simulate " + j.scenarioPath + " --out " + j.outDir +
+                            " --fidelity as_given --fluid-model two-way --checkpoint-wall-s 30\n";
+  EXPECT_EQ(calls(), fresh);
+  // A checkpoint on disk, as after a requeue: --resume.
+  fs::create_directories(dir / "out dir" / "checkpoint");
+  std::ofstream(dir / "out dir" / "checkpoint" / "ckpt-000003.r0.bin") << "x";
+  fs::remove(dir / "calls.txt");
+  const std::string resumed = runShell((dir / "job.sh").string(), &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(calls(), "simulate --resume " + j.outDir + "\n");
+  EXPECT_NE(resumed.find("resuming from the checkpoint"), std::string::npos) << resumed;
+  // Resume refused (exit 2: another engine version, a changed scenario): removed, started again.
+  fs::remove(dir / "calls.txt");
+  const std::string again = runShell("RESUME_EXIT=2 " + (dir / "job.sh").string(), &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(calls(), "simulate --resume " + j.outDir + "\n" + fresh);
+  EXPECT_FALSE(fs::exists(dir / "out dir" / "checkpoint"));
+  EXPECT_NE(again.find("starts again"), std::string::npos) << again;
+  // A failed resume (exit 1) is the job's failure, not a fresh start.
+  fs::create_directories(dir / "out dir" / "checkpoint");
+  std::ofstream(dir / "out dir" / "checkpoint" / "ckpt-000004.r0.bin") << "x";
+  fs::remove(dir / "calls.txt");
+  runShell("RESUME_EXIT=1 " + (dir / "job.sh").string(), &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_EQ(calls(), "simulate --resume " + j.outDir + "\n");
+  // On K tasks both commands run under srun; without an interval there is no resume branch.
+  j.tasks = 2;
+  const std::string two = annulus::jobs::recomputationScriptText(j);
+  EXPECT_NE(two.find("'srun' '--mpi=pmix' '--kill-on-bad-exit=1' '--ntasks=2' "
+                     "'--cpus-per-task=1' '" +
+                     fake.string() + "' 'simulate' '--resume'"),
+            std::string::npos)
+      << two;
+  j.checkpointWall_s = 0;
+  const std::string plain = annulus::jobs::recomputationScriptText(j);
+  EXPECT_EQ(plain.find("--resume"), std::string::npos) << plain;
+  EXPECT_EQ(plain.find("--checkpoint-wall-s"), std::string::npos) << plain;
+  // The calibration array's script: run-backend, under srun on K > 1 tasks.
+  const std::string k2 = annulus::jobs::calibrationArrayScriptText("/shared/runs.txt", "annulus",
+                                                                   "coupled:fine", 2, 1);
+  EXPECT_NE(k2.find("'srun' '--mpi=pmix' '--kill-on-bad-exit=1' '--ntasks=2' '--cpus-per-task=1' "
+                    "'annulus' 'run-backend' '--backend' 'coupled:fine'"),
+            std::string::npos)
+      << k2;
+  const std::string k1 =
+      annulus::jobs::calibrationArrayScriptText("/shared/runs.txt", "annulus", "analytic", 1, 1);
+  EXPECT_EQ(k1.find("srun"), std::string::npos) << k1;
+  EXPECT_NE(k1.find("'annulus' 'run-backend' '--backend' 'analytic'"), std::string::npos) << k1;
+}
+
+// `annulus calibrate --slurm-tasks K`: K a whole number in [1, 256], only with --executor slurm,
+// above 1 only for a coupled backend; each refusal names the flag (exit 2) before any Slurm call.
+TEST(SlurmBackend, CalibrateSlurmTasksIsValidated) {
+  const fs::path dir = freshDir("tasks-flag");
+  const std::string base = std::string(ANNULUS_CLI) + " calibrate " + ANNULUS_SOURCE_DIR +
+                           "/tests/fixtures/analytic-calibration.yaml --out " +
+                           (dir / "m.json").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {" --executor slurm --slurm-tasks 0", "[1, 256]"},
+      {" --executor slurm --slurm-tasks 257", "[1, 256]"},
+      {" --executor slurm --slurm-tasks 1.5", "whole number"},
+      {" --slurm-tasks 2", "only with --executor slurm"},
+      {" --executor slurm --slurm-tasks 2", "coupled"}};
+  for (const auto& [flags, expected] : cases) {
+    int rc = 0;
+    const std::string out = runShell(base + flags, &rc);
+    EXPECT_EQ(rc, 2) << flags << ": " << out;
+    EXPECT_NE(out.find("--slurm-tasks"), std::string::npos) << flags << ": " << out;
+    EXPECT_NE(out.find(expected), std::string::npos) << flags << ": " << out;
+  }
+  EXPECT_FALSE(fs::exists(dir / "m.json"));
+}
+
+// A Slurm requeue of a running recomputation (scontrol requeue, as a preempting scheduler or a
+// failed node does): the job script finds the run's checkpoint and resumes it, the recomputation
+// shows where it resumed, and its figures are those of the same scenario run locally.
+TEST(SlurmBackend, RequeuedRecomputationResumesFromItsCheckpoint) {
+  SlurmCluster cluster("requeue");
+  ASSERT_TRUE(cluster.up()) << cluster.output();
+  // About 4 s of one core, 100 output intervals: time to requeue it past half before it ends.
+  std::string yaml = dryScenario(4.0, 100);
+  {
+    const std::string from = "output_interval_s: " + std::to_string(4.0 / 20);
+    yaml.replace(yaml.find(from), from.size(), "output_interval_s: 0.04");
+  }
+  const fs::path dir = freshDir("requeue-server");
+  ServerConfig c = slurmServer(dir, cluster);
+  c.recomputationCheckpointWall_s = 0.001;  // a checkpoint at every output interval
+  Server server(c);
+  auto st = stub(server);
+  const v1::Recomputation job = submit(*st, yaml);
+  const fs::path out = dir / "shared" / "recomputations" / job.name().substr(15) / "out";
+  v1::Recomputation r = waitFor(*st, job.name(), 120, [](const v1::Recomputation& j) {
+    return j.state() == v1::RECOMPUTATION_STATE_RUNNING && !j.slurm_job_id().empty();
+  });
+  ASSERT_EQ(r.state(), v1::RECOMPUTATION_STATE_RUNNING) << r.error();
+  EXPECT_NE(readFile(out.parent_path() / "job.sh").find("--checkpoint-wall-s"), std::string::npos);
+  // Requeued once a checkpoint past half the run is on disk.
+  bool pastHalf = false;
+  for (int i = 0; i < 60000 && !pastHalf; ++i) {
+    if (auto h = annulus::run::newestCheckpointHeader(out))
+      pastHalf = 2 * h->outputsDone >= h->outputs && h->outputsDone < h->outputs;
+    if (!pastHalf) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(pastHalf) << "no checkpoint past half the run";
+  const std::string env = "SLURM_CONF=" + cluster.conf() + " ";
+  int rc = 0;
+  const std::string requeue = runShell(env + "scontrol requeue " + r.slurm_job_id(), &rc);
+  ASSERT_EQ(rc, 0) << requeue;
+  // Slurm holds a requeued job back (BeginTime: the credential lifetime, 2 min by default) so
+  // that the node has let go of the first start; the test lets it start after 3 s (started in
+  // the same second as the revocation, the node would refuse the job's new credential).
+  bool pending = false;
+  for (int i = 0; i < 100 && !pending; ++i) {
+    const std::string show = runShell(env + "scontrol show job -o " + r.slurm_job_id(), &rc);
+    pending = show.find("JobState=PENDING") != std::string::npos;
+    if (!pending) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(pending) << "the requeued job is not pending";
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const std::string release =
+      runShell(env + "scontrol update JobId=" + r.slurm_job_id() + " StartTime=now", &rc);
+  ASSERT_EQ(rc, 0) << release;
+  const v1::Recomputation done = waitFor(*st, job.name(), 300, terminal);
+  ASSERT_EQ(done.state(), v1::RECOMPUTATION_STATE_SUCCEEDED)
+      << done.error() << readFile(out.parent_path() / "stderr.txt");
+  EXPECT_EQ(done.slurm_job_id(), r.slurm_job_id()) << "the same Slurm job, started again";
+  const nlohmann::json summary = nlohmann::json::parse(done.summary_json());
+  ASSERT_TRUE(summary.contains("resumed_from")) << readFile(out.parent_path() / "stderr.txt");
+  EXPECT_GE(summary["resumed_from"]["fraction"].get<double>(), 0.5);
+  EXPECT_LT(summary["resumed_from"]["fraction"].get<double>(), 1.0);
+  EXPECT_FALSE(fs::exists(out / "checkpoint")) << "a finished job's checkpoints are removed";
+  std::printf("requeued; resumed at %.0f %% (t = %g s)\n",
+              100 * summary["resumed_from"]["fraction"].get<double>(),
+              summary["resumed_from"]["time_s"].get<double>());
+  // The same scenario run locally without interruption: the same figures.
+  ServerConfig lc = slurmServer(freshDir("requeue-local"), cluster);
+  lc.recomputationExecutor = "local";
+  Server localServer(lc);
+  auto lst = stub(localServer);
+  const v1::Recomputation ljob = submit(*lst, yaml);
+  const v1::Recomputation ldone = waitFor(*lst, ljob.name(), 300, terminal);
+  ASSERT_EQ(ldone.state(), v1::RECOMPUTATION_STATE_SUCCEEDED) << ldone.error();
+  nlohmann::json a = withoutClockAndExecutor(nlohmann::json::parse(ldone.summary_json()));
+  nlohmann::json b = withoutClockAndExecutor(summary);
+  b.erase("resumed_from");
+  EXPECT_GT(a.dump().size(), 1000u);
+  EXPECT_EQ(a.dump(), b.dump()) << "a requeued job must give the uninterrupted figures";
+}
+
+// `annulus calibrate --executor slurm --slurm-tasks 2`: each run is an array task of 2 Slurm
+// tasks running `annulus run-backend` under srun --mpi=pmix, the ranks sharing the run's 2 fluid
+// strips; the figures equal those of the same run on one task.
+TEST(SlurmBackend, CalibrationRunOnTwoTasksGivesTheOneTaskFigures) {
+#ifndef ANNULUS_WITH_MPI
+  GTEST_SKIP() << "built without MPI: `annulus run-backend` runs one rank only";
+#else
+  SlurmCluster cluster("calibrate-mpi");
+  ASSERT_TRUE(cluster.up()) << cluster.output();
+  const annulus::Scenario s =
+      annulus::loadScenarioText(annulus::test::shortVerticalWetScenario(ANNULUS_SOURCE_DIR));
+  auto runWith = [&](const std::string& name, int tasks, fs::path* runDir) {
+    annulus::jobs::SlurmConfig sc;
+    sc.sharedDir = (freshDir(name) / "shared").string();
+    sc.slurmConf = cluster.conf();
+    sc.annulusBinary = ANNULUS_CLI;
+    sc.pollInterval_s = 0.1;
+    const annulus::jobs::SlurmClient client(sc);
+    std::vector<std::string> log;
+    annulus::jobs::SlurmExecutor exec(
+        client, "coupled:fine", 1, [&](const std::string& l) { log.push_back(l); }, tasks);
+    annulus::rom::RunResult result;
+    exec.execute({s}, [&](std::size_t, const annulus::rom::RunResult& r) { result = r; });
+    *runDir = fs::path(sc.sharedDir) / "calibration" / annulus::scenarioHash(s);
+    EXPECT_FALSE(log.empty());
+    if (tasks > 1 && !log.empty()) {
+      EXPECT_NE(log.front().find("2 MPI tasks each"), std::string::npos) << log.front();
+    }
+    return result;
+  };
+  fs::path oneDir, twoDir;
+  const annulus::rom::RunResult one = runWith("calibrate-mpi-1", 1, &oneDir);
+  const annulus::rom::RunResult two = runWith("calibrate-mpi-2", 2, &twoDir);
+  const nlohmann::json a = nlohmann::json::parse(readFile(oneDir / "result.json"));
+  const nlohmann::json b = nlohmann::json::parse(readFile(twoDir / "result.json"));
+  EXPECT_EQ(a["mpi_ranks"], 1);
+  EXPECT_EQ(b["mpi_ranks"], 2) << readFile(twoDir / "stderr.txt");
+  EXPECT_NE(readFile(twoDir / "stderr.txt").find("2 MPI ranks share 2 fluid strips"),
+            std::string::npos)
+      << readFile(twoDir / "stderr.txt");
+  EXPECT_NE(one.driveTorque_Nm, 0.0);
+  EXPECT_EQ(one.frictionTorque_Nm, two.frictionTorque_Nm);
+  EXPECT_EQ(one.driveTorque_Nm, two.driveTorque_Nm);
+  EXPECT_EQ(one.deviationAngle_deg, two.deviationAngle_deg);
+  EXPECT_EQ(one.contactForce_N, two.contactForce_N);
+  EXPECT_EQ(one.sfed_J_per_m, two.sfed_J_per_m);
+  EXPECT_EQ(one.tree_J, two.tree_J);
+  EXPECT_EQ(one.tree_J_per_m, two.tree_J_per_m);
+#endif
 }

@@ -189,8 +189,9 @@ namespace {
 // buoyancy and potential-flow added mass only (no film forces, no viscous torque).
 class SimulationBackend final : public RunBackend {
  public:
-  SimulationBackend(FluidCoupling coupling, Fidelity fidelity)
-      : coupling_(coupling), fidelity_(fidelity) {}
+  SimulationBackend(FluidCoupling coupling, Fidelity fidelity,
+                    std::shared_ptr<coupling::StripComm> comm)
+      : coupling_(coupling), fidelity_(fidelity), comm_(std::move(comm)) {}
   std::string name() const override {
     return std::string(coupling_ == FluidCoupling::TwoWay ? "coupled" : "structure") + ":" +
            toString(fidelity_);
@@ -200,6 +201,7 @@ class SimulationBackend final : public RunBackend {
     const auto t0 = std::chrono::steady_clock::now();
     SimulationOptions o;
     o.coupling = coupling_;
+    o.couplingOptions.comm = comm_;
     RunResult r =
         runResultFromSummary(runSimulation(applyFidelity(scenario, fidelity_), o), "run summary");
     r.wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -231,11 +233,13 @@ class SimulationBackend final : public RunBackend {
  private:
   FluidCoupling coupling_;
   Fidelity fidelity_;
+  std::shared_ptr<coupling::StripComm> comm_;
 };
 
 }  // namespace
 
-std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
+std::unique_ptr<RunBackend> makeRunBackend(const std::string& name,
+                                           std::shared_ptr<coupling::StripComm> comm) {
   if (name == "analytic") return std::make_unique<AnalyticBackend>();
   if (name == "analytic:fine") return std::make_unique<AnalyticBackend>(true);
   // "coupled" / "structure", optionally ":calibration" | ":standard" | ":fine" (default
@@ -248,9 +252,10 @@ std::unique_ptr<RunBackend> makeRunBackend(const std::string& name) {
     throw InputError("backend", "unknown fidelity '" + preset +
                                     "'; known: calibration, calibration_fine, standard, fine");
   const Fidelity f = *parsed;
-  if (kind == "coupled") return std::make_unique<SimulationBackend>(FluidCoupling::TwoWay, f);
+  if (kind == "coupled")
+    return std::make_unique<SimulationBackend>(FluidCoupling::TwoWay, f, std::move(comm));
   if (kind == "structure")
-    return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f);
+    return std::make_unique<SimulationBackend>(FluidCoupling::AddedMassOnly, f, nullptr);
   throw InputError("backend", "unknown run backend '" + name +
                                   "'; known: coupled[:preset], structure[:preset], analytic, "
                                   "analytic:fine (test backends)");

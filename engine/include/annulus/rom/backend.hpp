@@ -8,6 +8,10 @@
 
 #include "annulus/scenario/scenario.hpp"
 
+namespace annulus::coupling {
+class StripComm;
+}
+
 namespace annulus::rom {
 
 struct RunResult {
@@ -95,6 +99,11 @@ class AnalyticBackend final : public RunBackend {
 };
 
 // "analytic" -> AnalyticBackend, "analytic:fine" -> AnalyticBackend(true); else InputError.
-std::unique_ptr<RunBackend> makeRunBackend(const std::string& name);
+// With `comm` (the MPI ranks of `annulus run-backend` under srun or mpirun, all calling run()
+// with the same scenario), the coupled backend's runs share their fluid strips over the ranks
+// (annulus/coupling/strip_comm.hpp), with the figures of one process; the other backends
+// compute the whole run on every rank. Such a backend is not for concurrent calls.
+std::unique_ptr<RunBackend> makeRunBackend(const std::string& name,
+                                           std::shared_ptr<coupling::StripComm> comm = nullptr);
 
 }  // namespace annulus::rom
