@@ -1,5 +1,6 @@
-// The built-in dashboard: one self-contained page drawing canvas charts from /api/dashboard and
-// the running recomputations (progress bars, ETA) from /api/recomputations, every 2 s.
+// The built-in dashboard: one self-contained page drawing canvas charts from /api/dashboard and,
+// under them (the charts keep their place), the running recomputations (progress bars, ETA) from
+// /api/recomputations, every 2 s.
 #include "server/http_server.hpp"
 
 namespace annulus::server {
@@ -17,7 +18,7 @@ const std::string& dashboardHtml() {
  .chart{border:1px solid #ccc;border-radius:6px;padding:6px}
  .chart h2{font-size:14px;margin:0 0 4px 0}
  .legend span{font-size:12px;margin-right:10px;color:#444}
- .recomp{margin:0 0 12px 0;border:1px solid #ccc;border-radius:6px;padding:6px 10px;width:1122px}
+ .recomp{margin:12px 0 0 0;border:1px solid #ccc;border-radius:6px;padding:6px 10px;width:1122px}
  .recomp h2{font-size:14px;margin:0 0 4px 0}
  .recomp table{border-collapse:collapse;width:100%;font-size:12px}
  .recomp td,.recomp th{text-align:left;padding:2px 6px}
@@ -34,11 +35,6 @@ const std::string& dashboardHtml() {
  <div class="tile">recomputation queue<b id="recomp">0 queued / 0 running</b></div>
  <div class="tile">rig state (open streams)<b id="rigstate">no stream</b></div>
 </div>
-<div class="recomp"><h2>running recomputations</h2>
- <table><thead><tr><th>name</th><th>progress</th><th></th><th>ETA</th><th>finishes (UTC)</th>
-  <th>attempt</th><th>resumed at</th><th>executor</th></tr></thead>
- <tbody id="recomp_rows"><tr><td colspan="8">none running</td></tr></tbody></table>
- <div id="recomp_queued" style="font-size:12px;color:#444"></div></div>
 <div class="grid">
  <div class="chart"><h2>request rate (1/s)</h2><canvas id="c_rate" width="548" height="200"></canvas>
   <div class="legend"><span>blue: all RPCs</span><span>red: errors</span></div></div>
@@ -53,6 +49,11 @@ const std::string& dashboardHtml() {
  <div class="chart"><h2>live stream: friction coefficient and channel issues (1/s, scaled 1/100)</h2><canvas id="c_fr" width="548" height="200"></canvas>
   <div class="legend"><span>red: estimate</span><span>green: trend</span><span>grey: channel issues / 100</span></div></div>
 </div>
+<div class="recomp"><h2>running recomputations</h2>
+ <table><thead><tr><th>name</th><th>progress</th><th></th><th>ETA</th><th>finishes (UTC)</th>
+  <th>attempt</th><th>resumed at</th><th>executor</th></tr></thead>
+ <tbody id="recomp_rows"><tr><td colspan="8">none running</td></tr></tbody></table>
+ <div id="recomp_queued" style="font-size:12px;color:#444"></div></div>
 <script>
 const COLORS={req:'#1f77b4',err:'#d62728',p50:'#2ca02c',p99:'#ff7f0e',low:'#17becf',mod:'#bcbd22',high:'#e377c2',ooe:'#9467bd',queue:'#8c564b',meas:'#000000',pred:'#1f77b4',band:'#9ecae1',est:'#d62728',trend:'#2ca02c',iss:'#7f7f7f'};
 function draw(id, t, lines){
