@@ -46,6 +46,11 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   wellHandler_ = std::make_unique<Handler>("application/json", [wells] {
     return wells ? wells->json() : std::string("{\"well\":null}");
   });
+  recomputationsHandler_ = std::make_unique<Handler>("application/json", [this] {
+    std::lock_guard lock(sourceMutex_);
+    return recomputationSource_ ? recomputationSource_()
+                                : std::string(R"({"running":[],"queued":[],"queued_total":0})");
+  });
   // Each worker serves one connection at a time, and a client that sends half a request holds
   // its worker until the read times out: enough workers that a few such clients leave the port
   // answering, and a short timeout so that they let go (CivetWeb's default is 30 s).
@@ -62,6 +67,7 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
   civet_->addHandler("/metrics", metricsHandler_.get());
   civet_->addHandler("/api/dashboard", apiHandler_.get());
   civet_->addHandler("/api/well", wellHandler_.get());
+  civet_->addHandler("/api/recomputations", recomputationsHandler_.get());
   civet_->addHandler("/", pageHandler_.get());
   const std::vector<int> ports = civet_->getListeningPorts();
   port_ = ports.empty() ? 0 : ports.front();
@@ -75,6 +81,11 @@ MetricsHttpServer::MetricsHttpServer(const std::string& address,
       lock.lock();
     }
   });
+}
+
+void MetricsHttpServer::setRecomputationSource(std::function<std::string()> source) {
+  std::lock_guard lock(sourceMutex_);
+  recomputationSource_ = std::move(source);
 }
 
 namespace {
