@@ -11,6 +11,7 @@
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/solver.hpp"
 
 namespace {
@@ -57,7 +58,7 @@ enum PathId { kRecursive = 0, kSparse = 1, kExplicit = 2 };
 const char* kPathNames[] = {"recursive_implicit", "sparse_implicit", "explicit"};
 
 SolverOptions optionsFor(const Scenario& s, int path) {
-  SolverOptions o = SolverOptions::fromScenario(s);
+  SolverOptions o = solverOptionsFromScenario(s);
   o.integrator =
       path == kExplicit ? Integrator::ExplicitCentralDifference : Integrator::GeneralizedAlpha;
   o.linearSolver = path == kSparse ? LinearSolverPath::Sparse : LinearSolverPath::Recursive;
@@ -68,7 +69,7 @@ void BM_StepCost(benchmark::State& state) {
   const int path = static_cast<int>(state.range(0));
   const int elements = static_cast<int>(state.range(1));
   const Scenario s = dryString(elements);
-  StructureSolver solver(StructureModel::fromScenario(s, derive(s)), optionsFor(s, path));
+  StructureSolver solver(structureModelFromScenario(s, derive(s)), optionsFor(s, path));
   solver.settleStatic();
   // Implicit: a fixed 1e-4 s step; explicit: its own stable step, 20 substeps per call.
   const double h = path == kExplicit ? 20 * solver.stableExplicitTimeStep_s() : 1e-4;
@@ -95,7 +96,7 @@ void BM_DryString(benchmark::State& state) {
   const double endTime = env ? std::atof(env) : 3.0;
   const Scenario s = dryString(200);
   for (auto _ : state) {
-    StructureSolver solver(StructureModel::fromScenario(s, derive(s)), optionsFor(s, path));
+    StructureSolver solver(structureModelFromScenario(s, derive(s)), optionsFor(s, path));
     solver.settleStatic();
     const double out = 1e-3;  // sampling interval of the averaged outputs
     const double h = path == kExplicit ? out : (dt > 0 ? dt : solver.defaultTimeStep_s());

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/solver.hpp"
 
 namespace annulus::structure {
@@ -20,9 +21,9 @@ Means run(Integrator integrator, double dt_s, double endTime_s) {
   Scenario s =
       loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   s.fluid.reset();
-  SolverOptions o = SolverOptions::fromScenario(s);
+  SolverOptions o = solverOptionsFromScenario(s);
   o.integrator = integrator;
-  StructureSolver solver(StructureModel::fromScenario(s, derive(s)), o);
+  StructureSolver solver(structureModelFromScenario(s, derive(s)), o);
   EXPECT_TRUE(solver.settleStatic());
   const double out = 1e-3;
   const int sub = integrator == Integrator::ExplicitCentralDifference
@@ -68,7 +69,7 @@ TEST(StructureSlow, DryHorizontalFreeEndsSlidingTorque200Elements) {
   s.boundary.topLateral = LateralSupport::Free;
   s.boundary.bitLateral = LateralSupport::Free;
   const DerivedQuantities d = derive(s);
-  StructureSolver solver(StructureModel::fromScenario(s, d), SolverOptions::fromScenario(s));
+  StructureSolver solver(structureModelFromScenario(s, d), solverOptionsFromScenario(s));
   ASSERT_TRUE(solver.settleStatic());
   double torque = 0;
   int n = 0;

@@ -22,6 +22,7 @@
 
 #include "annulus/coupling/coupled_solver.hpp"
 #include "annulus/coupling/strip_comm.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 
 using namespace annulus;
 using namespace annulus::coupling;
@@ -117,7 +118,7 @@ Outcome run(std::shared_ptr<StripComm> comm, int couplingSteps,
     co.couplingStep_s = 5e-4;
     co.comm = comm;
     co.cancelled = std::move(cancelled);
-    CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
+    CoupledSolver c(coupledModelFromScenario(s, d), solverOptionsFromScenario(s), co);
     StructureSolver& st = c.structure();
     const StructureModel& m = st.model();
     Eigen::VectorXd q = st.positions(), v = Eigen::VectorXd::Zero(q.size());

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/scenario/scenario.hpp"
 #include "annulus/structure/solver.hpp"
 
@@ -26,8 +27,7 @@ StructureSolver benchmarkString() {
       loadScenarioFile(std::string(ANNULUS_SOURCE_DIR) + "/models/scenarios/paper-benchmark.yaml");
   s.fluid.reset();
   s.string.elements = 20;
-  StructureSolver solver(StructureModel::fromScenario(s, derive(s)),
-                         SolverOptions::fromScenario(s));
+  StructureSolver solver(structureModelFromScenario(s, derive(s)), solverOptionsFromScenario(s));
   Eigen::VectorXd q = solver.positions(), v = Eigen::VectorXd::Zero(q.size());
   for (int i = 0; i < solver.model().nodes; ++i) {
     q(6 * i + kX) = q(6 * i + kY) = 0.0;

@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "annulus/coupling/coupled_solver.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/modal.hpp"
 
 using namespace annulus;
@@ -79,17 +80,17 @@ double periodOf(const std::vector<std::pair<double, double>>& h) {
 TEST(CoupledFsi, PluckedWetStringRingDownAgainstModalWithConfinedAddedMass) {
   const Scenario s = ringDownScenario(1000.0);
   const DerivedQuantities d = derive(s);
-  SolverOptions so = SolverOptions::fromScenario(s);
+  SolverOptions so = solverOptionsFromScenario(s);
   CouplingOptions co;
   co.couplingStep_s = 2e-3;  // ~30 steps per wet period: trapezoidal phase error ~0.3%
   co.tolerance = 1e-2;
   co.maxIterations = 25;
-  CoupledSolver c(s, d, so, co);
+  CoupledSolver c(coupledModelFromScenario(s, d), so, co);
   const auto hist = ringDown(c, 0.4e-3, 0.086);  // 1.3 wet periods: three zero crossings
   const double fCoupled = 1.0 / periodOf(hist);
   ModalOptions mo;
   mo.modes = 4;
-  const auto modes = computeModes(StructureModel::fromScenario(s, d), mo);
+  const auto modes = computeModes(structureModelFromScenario(s, d), mo);
   double fModal = 0;
   for (const auto& m : modes)
     if (m.kind == ModeKind::Lateral) {
@@ -98,7 +99,7 @@ TEST(CoupledFsi, PluckedWetStringRingDownAgainstModalWithConfinedAddedMass) {
     }
   Scenario dry = s;
   dry.fluid.reset();
-  const auto dryModes = computeModes(StructureModel::fromScenario(dry, derive(dry)), mo);
+  const auto dryModes = computeModes(structureModelFromScenario(dry, derive(dry)), mo);
   std::printf(
       "ring-down: coupled %.3f Hz, modal with C_m %.3f Hz, dry %.3f Hz; coupling %lld steps, "
       "%lld iterations, %lld unconverged, max residual %.2e, %d particles\n",
@@ -132,7 +133,8 @@ TEST(CoupledFsi, ACutCouplingStepIsExactlyItsTwoHalves) {
     co.maxIterations = 1;
     co.tolerance = 1e-14;
     co.maxStepCuts = cuts;
-    auto c = std::make_unique<CoupledSolver>(s, d, SolverOptions::fromScenario(s), co);
+    auto c = std::make_unique<CoupledSolver>(coupledModelFromScenario(s, d),
+                                             solverOptionsFromScenario(s), co);
     StructureSolver& st = c->structure();
     Eigen::VectorXd q = st.positions();
     const StructureModel& m = st.model();
@@ -166,7 +168,7 @@ TEST(CoupledFsi, ACutCouplingStepIsExactlyItsTwoHalves) {
 TEST(CoupledFsi, StripOffsetMapIsSmoothBelowTheFluidLimitAndItsJacobianIsItsDerivative) {
   const Scenario s = ringDownScenario(1000.0);
   const DerivedQuantities d = derive(s);
-  CoupledSolver c(s, d, SolverOptions::fromScenario(s), CouplingOptions{});
+  CoupledSolver c(coupledModelFromScenario(s, d), solverOptionsFromScenario(s), CouplingOptions{});
   const double rMax = c.maxFluidOffset_m(), clearance = d.section.radialClearance_m;
   double worstJ = 0, last = 0;
   for (double r = 0.0; r <= 1.2 * clearance; r += 0.01 * clearance) {
@@ -201,12 +203,11 @@ TEST(CoupledFsi, VanishingDensityGivesTheDryResult) {
   CouplingOptions co;
   co.couplingStep_s = 1e-3;
   co.tolerance = 1e-2;
-  CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
+  CoupledSolver c(coupledModelFromScenario(s, d), solverOptionsFromScenario(s), co);
   const auto wet = ringDown(c, 0.4e-3, 0.012);
   Scenario dry = s;
   dry.fluid.reset();
-  StructureSolver ds(StructureModel::fromScenario(dry, derive(dry)),
-                     SolverOptions::fromScenario(dry));
+  StructureSolver ds(structureModelFromScenario(dry, derive(dry)), solverOptionsFromScenario(dry));
   Eigen::VectorXd q = ds.positions(), v = Eigen::VectorXd::Zero(q.size());
   const StructureModel& m = ds.model();
   for (int i = 0; i < m.nodes; ++i) {
@@ -239,7 +240,7 @@ TEST(CoupledFsi, SpinningWetPipeDriveWorkBalancesFluidWorkAndKineticEnergyWithin
   CouplingOptions co;
   co.couplingStep_s = 5e-4;
   co.tolerance = 1e-2;
-  CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
+  CoupledSolver c(coupledModelFromScenario(s, d), solverOptionsFromScenario(s), co);
   c.structure().resetEnergyAudit();
   c.advance(0.015);
   const EnergyAudit a = c.structure().energyAudit();
@@ -286,7 +287,7 @@ TEST(CoupledFsi, AnnularReturnFlowDragsTheStringUpHoleAsAnnularPoiseuilleWithin3
   CouplingOptions co;
   co.couplingStep_s = 5e-4;
   co.tolerance = 1e-2;
-  CoupledSolver c(s, d, SolverOptions::fromScenario(s), co);
+  CoupledSolver c(coupledModelFromScenario(s, d), solverOptionsFromScenario(s), co);
   const double a = 0.0355, b = 0.038, gap = b - a, nu = 9.0e-5, mu = nu * 1200.0;
   const double eFold_s = gap * gap / (kPi * kPi * nu);  // slowest viscous mode of the gap
   while (c.structure().time_s() < 6.0 * eFold_s) c.advance(c.couplingStep_s());
@@ -311,7 +312,7 @@ TEST(CoupledFsi, AnnularReturnFlowDragsTheStringUpHoleAsAnnularPoiseuilleWithin3
   EXPECT_LT(std::abs(F - steady), kTolerance * std::abs(steady));
   // Off, the strips still measure it but the string gets none.
   co.exchangeAxialDrag = false;
-  CoupledSolver off(s, d, SolverOptions::fromScenario(s), co);
+  CoupledSolver off(coupledModelFromScenario(s, d), solverOptionsFromScenario(s), co);
   for (int k = 0; k < 10; ++k) off.advance(off.couplingStep_s());
   EXPECT_EQ(off.fluidAxialForce_N(), 0.0);
   EXPECT_LT(off.strips()[0].axialDrag_N_m, 0.0);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/solver.hpp"
 
 namespace annulus::structure {
@@ -29,7 +30,7 @@ void fix(StructureModel& m, int node, std::initializer_list<int> dofs) {
 TEST(StructureVerification, UndampedFreeVibrationRhoInfOneEnergyDriftOver10Periods) {
   const Scenario s = referenceScenario();
   const DerivedQuantities d = derive(s);
-  BeamSection sec = pipeSection(s, d);
+  BeamSection sec = pipeSectionFromScenario(s, d);
   const double L = 2.0;
   StructureModel m = makeUniformChain(10, L, sec);
   m.gyroscopic = false;
@@ -166,8 +167,8 @@ RotatingResult runRotating(LateralSupport ends, int elements, double endTime_s) 
   s.boundary.topLateral = ends;
   s.boundary.bitLateral = ends;
   const DerivedQuantities d = derive(s);
-  StructureModel m = StructureModel::fromScenario(s, d);
-  StructureSolver solver(m, SolverOptions::fromScenario(s));
+  StructureModel m = structureModelFromScenario(s, d);
+  StructureSolver solver(m, solverOptionsFromScenario(s));
   EXPECT_TRUE(solver.settleStatic());
   const double dt = 1e-3;
   RotatingResult r;
@@ -251,8 +252,8 @@ TEST(StructureVerification, RecursiveAndSparsePathsGiveTheSameStep) {
   s.boundary.topLateral = LateralSupport::Centred;
   s.boundary.bitLateral = LateralSupport::Free;
   const DerivedQuantities d = derive(s);
-  const StructureModel m = StructureModel::fromScenario(s, d);
-  SolverOptions rec = SolverOptions::fromScenario(s), sp = rec;
+  const StructureModel m = structureModelFromScenario(s, d);
+  SolverOptions rec = solverOptionsFromScenario(s), sp = rec;
   rec.linearSolver = LinearSolverPath::Recursive;
   sp.linearSolver = LinearSolverPath::Sparse;
   StructureSolver a(m, rec);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/solver.hpp"
 
 namespace annulus::structure {
@@ -39,8 +40,7 @@ void print(const char* name, const EnergyAudit& a) {
 TEST(StructureEnergyVerification,
      SteadyRotationOnTheWallDriveWorkBalancesFrictionBitAndKineticEnergyWithin2Percent) {
   const Scenario s = benchmark(40);
-  StructureSolver solver(StructureModel::fromScenario(s, derive(s)),
-                         SolverOptions::fromScenario(s));
+  StructureSolver solver(structureModelFromScenario(s, derive(s)), solverOptionsFromScenario(s));
   ASSERT_TRUE(solver.settleStatic());
   while (solver.time_s() < 0.3 - 1e-9) solver.advance(1e-3);
   solver.resetEnergyAudit();
@@ -87,9 +87,9 @@ TEST(StructureEnergyVerification,
     bool balanced;
   };
   for (const Case c : {Case{1.0, 1e-3, true}, Case{0.8, 1e-4, true}, Case{0.8, 1e-3, false}}) {
-    SolverOptions o = SolverOptions::fromScenario(s);
+    SolverOptions o = solverOptionsFromScenario(s);
     o.rhoInfinity = c.rhoInf;
-    StructureSolver solver(StructureModel::fromScenario(s, derive(s)), o);
+    StructureSolver solver(structureModelFromScenario(s, derive(s)), o);
     solver.resetEnergyAudit();
     int maxContacts = 0;
     while (solver.time_s() < 0.15 - 1e-9) {
@@ -125,10 +125,10 @@ TEST(StructureEnergyVerification, NodalLateralDampingActsOnlyInItsDirectionAndIt
   s.operation.feedForce_N = 0.0;
   s.contact.frictionCoefficient = 0.0;
   s.contact.bitFrictionCoefficient = 0.0;
-  SolverOptions o = SolverOptions::fromScenario(s);
+  SolverOptions o = solverOptionsFromScenario(s);
   o.rhoInfinity = 1.0;
   auto run = [&](bool damped, EnergyAudit* audit) {
-    StructureSolver solver(StructureModel::fromScenario(s, derive(s)), o);
+    StructureSolver solver(structureModelFromScenario(s, derive(s)), o);
     const StructureModel& m = solver.model();
     Eigen::VectorXd q = solver.positions(), v = Eigen::VectorXd::Zero(q.size());
     for (int i = 0; i < m.nodes;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "annulus/geometry/derived.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/modal.hpp"
 #include "annulus/structure/solver.hpp"
 
@@ -24,7 +25,7 @@ struct ReferencePipe {
     scenario.fluid.reset();
     scenario.operation.feedForce_N = 0;
     derived = derive(scenario);
-    section = pipeSection(scenario, derived);
+    section = pipeSectionFromScenario(scenario, derived);
     section.axialForce_N = 0;
   }
 };

@@ -8,7 +8,6 @@
 #include <string>
 
 #include "annulus/core/error.hpp"
-#include "annulus/fluid/rheology.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -46,17 +45,36 @@ void forEachStrip(int owned, Body&& body) {
   for (int i = 0; i < owned; ++i) body(i);
 }
 
+// Per-strip values (and a few scalars before them) summed over the ranks: each rank fills the
+// strips it owns and leaves -0.0 elsewhere (x + -0.0 == x exactly), so the sum is the serial
+// result bit for bit, on every rank (strip_comm.hpp). Laid out as the scalars, then one field's
+// strips after another.
+class RankSum {
+ public:
+  RankSum(int scalars, int fields, int strips)
+      : scalars_(static_cast<std::size_t>(scalars)),
+        strips_(static_cast<std::size_t>(strips)),
+        buf_(scalars_ + static_cast<std::size_t>(fields) * strips_, -0.0) {}
+  double& scalar(int i) { return buf_[static_cast<std::size_t>(i)]; }
+  double& at(int field, int strip) {
+    return buf_[scalars_ + static_cast<std::size_t>(field) * strips_ +
+                static_cast<std::size_t>(strip)];
+  }
+  void reduce(StripComm& comm) { comm.allreduceSum(buf_.data(), static_cast<int>(buf_.size())); }
+
+ private:
+  std::size_t scalars_, strips_;
+  std::vector<double> buf_;
+};
+
 }  // namespace
 
-CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
-                             const structure::SolverOptions& so, CouplingOptions co)
+CoupledSolver::CoupledSolver(const CoupledModel& m, const structure::SolverOptions& so,
+                             CouplingOptions co)
     : options_(std::move(co)),
       aitken_(0.5, 1.0),
       iqn_(options_.quasiNewtonInitialOmega, options_.quasiNewtonReuseSteps) {
   comm_ = options_.comm ? options_.comm : std::make_shared<StripComm>();
-  if (!s.fluid || !d.fluid)
-    throw InputError("fluid", "the coupled solver needs a fluid block in the scenario");
-  const FluidSpec& f = *s.fluid;
   ProblemList pl;
   pl.requireRange("coupling.tolerance", options_.tolerance, 0.0, 1.0, "", true);
   pl.requireRange("coupling.quasi_newton_initial_omega", options_.quasiNewtonInitialOmega, 0.0, 1.0,
@@ -70,31 +88,21 @@ CoupledSolver::CoupledSolver(const Scenario& s, const DerivedQuantities& d,
            "value " + std::to_string(options_.maxIterations) + " out of range; allowed [1, 1000]");
   pl.throwIfAny();
 
-  structure::StructureModel model = structure::StructureModel::fromScenario(s, d);
-  // The structure carries only the fluid that moves with it (the bore's): the annulus's added
-  // mass is the strips' own.
-  const double internal = d.fluid->internalMassPerLength_kg_m;
-  for (auto& e : model.elements) e.lateralAddedMassPerLength_kg_m = internal;
-  structure_ = std::make_unique<structure::StructureSolver>(model, so);
-  const int nodes = model.nodes;
+  structure_ = std::make_unique<structure::StructureSolver>(m.structureModel, so);
+  const int nodes = m.structureModel.nodes;
 
   std::vector<double> nodeZ;
-  for (int i = 0; i < nodes; ++i) nodeZ.push_back(i * model.length_m() / (nodes - 1));
-  map_ = std::make_unique<StripMap>(model.length_m(), f.strips, nodeZ);
+  for (int i = 0; i < nodes; ++i) nodeZ.push_back(i * m.structureModel.length_m() / (nodes - 1));
+  map_ = std::make_unique<StripMap>(m.structureModel.length_m(), m.strips, nodeZ);
   for (int k = 0; k < map_->strips(); ++k)
     if (comm_->owns(k)) owned_.push_back(k);
 
-  clearance_m_ = d.section.radialClearance_m;
-  maxFluidOffset_m_ = clearance_m_ - 2.0 * f.particleSpacing_m;
-  fluidProps_.density_kg_m3 = f.density_kg_m3;
-  fluidProps_.rheology = fluid::Rheology::fromSpec(f.rheology, f.density_kg_m3);
-  // The strips' +z is the string's (downhole): the mud comes back up the annulus, along -z.
-  fluidProps_.axialFlowRate_m3_s = -d.fluid->flowRate_m3_s;
+  clearance_m_ = m.radialClearance_m;
+  maxFluidOffset_m_ = clearance_m_ - 2.0 * m.stripSection.spacing_m;
+  fluidProps_ = m.fluidProperties;
   mpsOptions_.axialField = true;  // 2.5-D: the axial flow is carried as a field
-  annulusSpec_.innerRadius_m = d.section.outerRadius_m;
-  annulusSpec_.outerRadius_m = d.section.holeRadius_m;
-  annulusSpec_.spacing_m = f.particleSpacing_m;
-  reports_.resize(static_cast<std::size_t>(f.strips));
+  annulusSpec_ = m.stripSection;
+  reports_.resize(static_cast<std::size_t>(m.strips));
   buildStrips();
 
   h_ = options_.couplingStep_s > 0 ? options_.couplingStep_s
@@ -238,173 +246,199 @@ double CoupledSolver::fluidTorque_Nm() const { return lastFluidTorque_Nm_; }
 Eigen::Vector2d CoupledSolver::fluidForce_N() const { return lastFluidForce_N_; }
 double CoupledSolver::fluidPower_W() const { return lastFluidPower_W_; }
 
-Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
-                                          const Eigen::VectorXd& q1, const Eigen::VectorXd& v1,
-                                          double h) {
+// The strips' kinematics at both ends of a coupling step: the tributary averages of the nodes'
+// lateral positions and velocities, and the spin rate at the end.
+struct CoupledSolver::StripKinematics {
+  Eigen::VectorXd x0_m, y0_m, x1_m, y1_m, spin_rad_s, u0_m_s, v0_m_s, u1_m_s, v1_m_s;
+};
+
+// Per-strip loads of the fluid on the pipe, per unit length.
+struct CoupledSolver::StripLoads {
+  Eigen::VectorXd x_N_m, y_N_m, torque_Nm_m, axial_N_m;
+  explicit StripLoads(int strips)
+      : x_N_m(strips), y_N_m(strips), torque_Nm_m(strips), axial_N_m(strips) {}
+};
+
+// Fluid steps and how their pressure solves went, per strip and then summed (in strip order).
+struct CoupledSolver::FluidStepCounts {
+  long long steps = 0, reuses = 0, reuseIterations = 0, others = 0;
+  double reuseTime_s = 0.0, otherTime_s = 0.0;
+
+  void addSolve(const fluid::StepReport& rep) {
+    if (rep.ppeFactorReused) {
+      ++reuses;
+      reuseIterations += rep.ppeIterations;
+      reuseTime_s += rep.ppeTime_s;
+    } else if (rep.ppeUnknowns > 0) {
+      ++others;
+      otherTime_s += rep.ppeTime_s;
+    }
+  }
+  void add(const FluidStepCounts& c) {
+    steps += c.steps;
+    reuses += c.reuses;
+    reuseIterations += c.reuseIterations;
+    others += c.others;
+    reuseTime_s += c.reuseTime_s;
+    otherTime_s += c.otherTime_s;
+  }
+};
+
+CoupledSolver::StripKinematics CoupledSolver::stripKinematics(const Eigen::VectorXd& q0,
+                                                              const Eigen::VectorXd& v0,
+                                                              const Eigen::VectorXd& q1,
+                                                              const Eigen::VectorXd& v1) const {
   const int nodes = structure_->model().nodes;
-  const int K = map_->strips();
   auto field = [&](const Eigen::VectorXd& src, int dof) {
     Eigen::VectorXd out(nodes);
     for (int i = 0; i < nodes; ++i) out(i) = src(kDofPerNode * i + dof);
     return map_->toStrips(out);
   };
-  const Eigen::VectorXd sx0 = field(q0, kX), sy0 = field(q0, kY), sx1 = field(q1, kX),
-                        sy1 = field(q1, kY), sw = field(v1, kPhi), su0 = field(v0, kX),
-                        sv0 = field(v0, kY), su1 = field(v1, kX), sv1 = field(v1, kY);
-  Eigen::VectorXd qx(K), qy(K), qt(K), qz(K);
-  const auto t0 = std::chrono::steady_clock::now();
-  long long fluidSteps = 0;
+  return {field(q0, kX), field(q0, kY), field(q1, kX), field(q1, kY), field(v1, kPhi),
+          field(v0, kX), field(v0, kY), field(v1, kX), field(v1, kY)};
+}
+
+CoupledSolver::FluidStepCounts CoupledSolver::advanceStrip(int k, const StripKinematics& kin,
+                                                           double h, StripLoads& loads) {
+  fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
+  FluidStepCounts counts;
+  // Held off the wall by two spacings (contact is the structure's): both ends of the step go
+  // through the strip-offset map (stripOffset), whose Jacobian maps the load back.
+  bool limited0 = false, limited1 = false;
+  Eigen::Matrix2d j0, j1;
+  Eigen::Vector2d c = stripOffset(Eigen::Vector2d(kin.x0_m(k), kin.y0_m(k)), &j0, &limited0);
+  const Eigen::Vector2d cEnd =
+      stripOffset(Eigen::Vector2d(kin.x1_m(k), kin.y1_m(k)), &j1, &limited1);
+  const bool clamped = limited0 || limited1;
+  const Eigen::Vector2d c0 = c;
+  // The wall moves linearly from its start to its end position while its velocity goes
+  // linearly from the structure's start to end velocity (the fluid feels the change of
+  // velocity, i.e. the structure's acceleration); when clamped, the clamped path's velocity.
+  const Eigen::Vector2d u0(kin.u0_m_s(k), kin.v0_m_s(k)), u1(kin.u1_m_s(k), kin.v1_m_s(k));
+  const double spin = kin.spin_rad_s(k);
+  const int wall = strip.wallIndex("inner");
+  double done = 0.0;
+  fluid::Vec3 force = fluid::Vec3::Zero();
+  double torque = 0.0;
+  while (done < h * (1 - 1e-12)) {
+    // Equal substeps (no short remainder): MPS pressure carries the ratio of the last step to
+    // this one (the divergence the last motion left, over dt), so a sliver of a step would
+    // hand the pipe a pressure spike.
+    const double left = h - done;
+    const double dt = left / std::max(1.0, std::ceil(left / strip.stableTimeStep_s() - 1e-9));
+    const double s1 = (done + dt) / h;
+    Eigen::Vector2d u = (1 - s1) * u0 + s1 * u1;
+    // Held at the clamp, the strip's wall follows the clamped path, not the structure: its
+    // velocity must be that path's, or the fluid (which sees the wall's normal velocity in the
+    // PPE source) is squeezed by a wall that moves in its velocity but not in its position.
+    if (clamped) u = (cEnd - c0) / h;
+    strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0), spin);
+    counts.addSolve(strip.step(dt));
+    c = c0 + s1 * (cEnd - c0);
+    const fluid::WallLoad& ld = strip.wallLoad(wall);
+    force += ld.force_N() * dt;
+    torque += ld.torque_Nm.z() * dt;
+    done += dt;
+    ++counts.steps;
+  }
+  strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u1.x(), u1.y(), 0.0), spin);
+  loads.x_N_m(k) = force.x() / h;
+  loads.y_N_m(k) = force.y() / h;
+  loads.torque_Nm_m(k) = torque / h;
+  loads.axial_N_m(k) = force.z() / h;
+  StripReport& r = reports_[static_cast<std::size_t>(k)];
+  r.force_N_m = Eigen::Vector2d(loads.x_N_m(k), loads.y_N_m(k));
+  r.torque_Nm_m = loads.torque_Nm_m(k);
+  r.axialDrag_N_m = loads.axial_N_m(k);
+  r.eccentricity = c.norm() / clearance_m_;
+  r.offsetClamped = clamped;
+  // The strip's wall moved by J (e1 - e0), so its load reaches the pipe as J^T F (J symmetric,
+  // taken at mid-step): the work the fluid receives is the work its load does on the pipe.
+  if (clamped) {
+    const Eigen::Vector2d f = 0.5 * (j0 + j1) * Eigen::Vector2d(loads.x_N_m(k), loads.y_N_m(k));
+    loads.x_N_m(k) = f.x();
+    loads.y_N_m(k) = f.y();
+    r.force_N_m = f;
+  }
+  return counts;
+}
+
+CoupledSolver::FluidStepCounts CoupledSolver::advanceOwnedStrips(const StripKinematics& kin,
+                                                                 double h, StripLoads& loads) {
   const int owned = static_cast<int>(owned_.size());
   std::exception_ptr failure;
-  // Per strip (summed after the loop, in strip order): fluid steps and how their PPEs were solved.
-  struct Counts {
-    long long steps = 0, reuses = 0, reuseIterations = 0, others = 0;
-    double reuseTime_s = 0.0, otherTime_s = 0.0;
-  };
-  std::vector<Counts> countsOf(static_cast<std::size_t>(owned));
+  std::vector<FluidStepCounts> countsOf(static_cast<std::size_t>(owned));
   forEachStrip(owned, [&](int i) {
     try {
-      const int k = owned_[static_cast<std::size_t>(i)];
-      fluid::MpsSolver& strip = *fluid_[static_cast<std::size_t>(k)];
-      // Held off the wall by two spacings (contact is the structure's): both ends of the step go
-      // through the strip-offset map (stripOffset), whose Jacobian maps the load back.
-      bool limited0 = false, limited1 = false;
-      Eigen::Matrix2d j0, j1;
-      Eigen::Vector2d c = stripOffset(Eigen::Vector2d(sx0(k), sy0(k)), &j0, &limited0);
-      const Eigen::Vector2d cEnd = stripOffset(Eigen::Vector2d(sx1(k), sy1(k)), &j1, &limited1);
-      const bool clamped = limited0 || limited1;
-      const Eigen::Vector2d c0 = c;
-      // The wall moves linearly from its start to its end position while its velocity goes
-      // linearly from the structure's start to end velocity (the fluid feels the change of
-      // velocity, i.e. the structure's acceleration); when clamped, the clamped path's velocity.
-      const Eigen::Vector2d u0(su0(k), sv0(k)), u1(su1(k), sv1(k));
-      const int wall = strip.wallIndex("inner");
-      double done = 0.0;
-      fluid::Vec3 force = fluid::Vec3::Zero();
-      double torque = 0.0;
-      int sub = 0;
-      while (done < h * (1 - 1e-12)) {
-        // Equal substeps (no short remainder): MPS pressure carries the ratio of the last step to
-        // this one (the divergence the last motion left, over dt), so a sliver of a step would
-        // hand the pipe a pressure spike.
-        const double left = h - done;
-        const double dt = left / std::max(1.0, std::ceil(left / strip.stableTimeStep_s() - 1e-9));
-        const double s1 = (done + dt) / h;
-        Eigen::Vector2d u = (1 - s1) * u0 + s1 * u1;
-        // Held at the clamp, the strip's wall follows the clamped path, not the structure: its
-        // velocity must be that path's, or the fluid (which sees the wall's normal velocity in the
-        // PPE source) is squeezed by a wall that moves in its velocity but not in its position.
-        if (clamped) u = (cEnd - c0) / h;
-        strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u.x(), u.y(), 0.0),
-                            sw(k));
-        const fluid::StepReport rep = strip.step(dt);
-        Counts& pc = countsOf[static_cast<std::size_t>(i)];
-        if (rep.ppeFactorReused) {
-          ++pc.reuses;
-          pc.reuseIterations += rep.ppeIterations;
-          pc.reuseTime_s += rep.ppeTime_s;
-        } else if (rep.ppeUnknowns > 0) {
-          ++pc.others;
-          pc.otherTime_s += rep.ppeTime_s;
-        }
-        c = c0 + s1 * (cEnd - c0);
-        const fluid::WallLoad& ld = strip.wallLoad(wall);
-        force += ld.force_N() * dt;
-        torque += ld.torque_Nm.z() * dt;
-        done += dt;
-        ++sub;
-      }
-      strip.setWallMotion(wall, fluid::Vec3(c.x(), c.y(), 0.0), fluid::Vec3(u1.x(), u1.y(), 0.0),
-                          sw(k));
-      countsOf[static_cast<std::size_t>(i)].steps = sub;
-      qx(k) = force.x() / h;
-      qy(k) = force.y() / h;
-      qt(k) = torque / h;
-      qz(k) = force.z() / h;
-      StripReport& r = reports_[static_cast<std::size_t>(k)];
-      r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
-      r.torque_Nm_m = qt(k);
-      r.axialDrag_N_m = qz(k);
-      r.eccentricity = c.norm() / clearance_m_;
-      r.offsetClamped = clamped;
-      // The strip's wall moved by J (e1 - e0), so its load reaches the pipe as J^T F (J symmetric,
-      // taken at mid-step): the work the fluid receives is the work its load does on the pipe.
-      if (clamped) {
-        const Eigen::Vector2d f = 0.5 * (j0 + j1) * Eigen::Vector2d(qx(k), qy(k));
-        qx(k) = f.x();
-        qy(k) = f.y();
-        r.force_N_m = f;
-      }
+      countsOf[static_cast<std::size_t>(i)] =
+          advanceStrip(owned_[static_cast<std::size_t>(i)], kin, h, loads);
     } catch (...) {
       // No exception may leave an OpenMP region: keep the first and rethrow after the loop.
 #pragma omp critical(annulus_coupling_failure)
       if (!failure) failure = std::current_exception();
     }
   });
-  Counts ppe;
-  for (const Counts& pc : countsOf) {
-    fluidSteps += pc.steps;
-    ppe.reuses += pc.reuses;
-    ppe.reuseIterations += pc.reuseIterations;
-    ppe.others += pc.others;
-    ppe.reuseTime_s += pc.reuseTime_s;
-    ppe.otherTime_s += pc.otherTime_s;
-  }
+  FluidStepCounts total;
+  for (const FluidStepCounts& c : countsOf) total.add(c);
   agreeOnFailure(failure, "advancing the fluid strips");
-  if (comm_->size() > 1) {
-    // Each rank fills its own strips and -0.0 elsewhere (x + -0.0 == x exactly): the sum over the
-    // ranks is the serial result bit for bit, on every rank.
-    const std::size_t n = static_cast<std::size_t>(K);
-    // The counts first (a count is exact in a double far beyond any run's), then per strip.
-    constexpr std::size_t kCounts = 6;
-    std::vector<double> buf(kCounts + 6 * n, -0.0);
-    buf[0] = static_cast<double>(fluidSteps);
-    buf[1] = static_cast<double>(ppe.reuses);
-    buf[2] = static_cast<double>(ppe.reuseIterations);
-    buf[3] = static_cast<double>(ppe.others);
-    buf[4] = ppe.reuseTime_s;  // times: summed over the ranks (CPU seconds of the solves)
-    buf[5] = ppe.otherTime_s;
-    for (const int k : owned_) {
-      const std::size_t j = static_cast<std::size_t>(k);
-      buf[kCounts + j] = qx(k);
-      buf[kCounts + n + j] = qy(k);
-      buf[kCounts + 2 * n + j] = qt(k);
-      buf[kCounts + 3 * n + j] = reports_[j].eccentricity;
-      buf[kCounts + 4 * n + j] = reports_[j].offsetClamped ? 1.0 : 0.0;
-      buf[kCounts + 5 * n + j] = qz(k);
-    }
-    comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
-    fluidSteps = std::llround(buf[0]);
-    ppe.reuses = std::llround(buf[1]);
-    ppe.reuseIterations = std::llround(buf[2]);
-    ppe.others = std::llround(buf[3]);
-    ppe.reuseTime_s = buf[4];
-    ppe.otherTime_s = buf[5];
-    for (int k = 0; k < K; ++k) {
-      const std::size_t j = static_cast<std::size_t>(k);
-      qx(k) = buf[kCounts + j];
-      qy(k) = buf[kCounts + n + j];
-      qt(k) = buf[kCounts + 2 * n + j];
-      StripReport& r = reports_[j];
-      r.force_N_m = Eigen::Vector2d(qx(k), qy(k));
-      r.torque_Nm_m = qt(k);
-      r.eccentricity = buf[kCounts + 3 * n + j];
-      r.offsetClamped = buf[kCounts + 4 * n + j] > 0.5;
-      qz(k) = buf[kCounts + 5 * n + j];
-      r.axialDrag_N_m = qz(k);
-    }
-  }
-  // Under several ranks this includes the wait for the slowest one: the run's fluid time.
-  stats_.fluidTime_s += seconds(t0, std::chrono::steady_clock::now());
-  stats_.fluidSteps += fluidSteps;
-  stats_.ppeFactorReuses += ppe.reuses;
-  stats_.ppeFactorReuseIterations += ppe.reuseIterations;
-  stats_.ppeOtherSolves += ppe.others;
-  stats_.ppeFactorReuseTime_s += ppe.reuseTime_s;
-  stats_.ppeOtherTime_s += ppe.otherTime_s;
+  return total;
+}
 
-  const Eigen::VectorXd fx = map_->toNodes(qx), fy = map_->toNodes(qy), ft = map_->toNodes(qt),
-                        fz = map_->toNodes(qz);
+void CoupledSolver::shareStripLoads(StripLoads& loads, FluidStepCounts& counts) {
+  // The counts first (a count is exact in a double far beyond any run's; the times are summed
+  // over the ranks: CPU seconds of the solves), then six fields per strip.
+  enum Field { kLoadX, kLoadY, kTorque, kEccentricity, kClamped, kAxial, kFields };
+  RankSum sum(6, kFields, map_->strips());
+  sum.scalar(0) = static_cast<double>(counts.steps);
+  sum.scalar(1) = static_cast<double>(counts.reuses);
+  sum.scalar(2) = static_cast<double>(counts.reuseIterations);
+  sum.scalar(3) = static_cast<double>(counts.others);
+  sum.scalar(4) = counts.reuseTime_s;
+  sum.scalar(5) = counts.otherTime_s;
+  for (const int k : owned_) {
+    const StripReport& r = reports_[static_cast<std::size_t>(k)];
+    sum.at(kLoadX, k) = loads.x_N_m(k);
+    sum.at(kLoadY, k) = loads.y_N_m(k);
+    sum.at(kTorque, k) = loads.torque_Nm_m(k);
+    sum.at(kEccentricity, k) = r.eccentricity;
+    sum.at(kClamped, k) = r.offsetClamped ? 1.0 : 0.0;
+    sum.at(kAxial, k) = loads.axial_N_m(k);
+  }
+  sum.reduce(*comm_);
+  counts.steps = std::llround(sum.scalar(0));
+  counts.reuses = std::llround(sum.scalar(1));
+  counts.reuseIterations = std::llround(sum.scalar(2));
+  counts.others = std::llround(sum.scalar(3));
+  counts.reuseTime_s = sum.scalar(4);
+  counts.otherTime_s = sum.scalar(5);
+  for (int k = 0; k < map_->strips(); ++k) {
+    loads.x_N_m(k) = sum.at(kLoadX, k);
+    loads.y_N_m(k) = sum.at(kLoadY, k);
+    loads.torque_Nm_m(k) = sum.at(kTorque, k);
+    loads.axial_N_m(k) = sum.at(kAxial, k);
+    StripReport& r = reports_[static_cast<std::size_t>(k)];
+    r.force_N_m = Eigen::Vector2d(loads.x_N_m(k), loads.y_N_m(k));
+    r.torque_Nm_m = loads.torque_Nm_m(k);
+    r.eccentricity = sum.at(kEccentricity, k);
+    r.offsetClamped = sum.at(kClamped, k) > 0.5;
+    r.axialDrag_N_m = loads.axial_N_m(k);
+  }
+}
+
+void CoupledSolver::addFluidStatistics(const FluidStepCounts& counts, double fluidTime_s) {
+  stats_.fluidTime_s += fluidTime_s;
+  stats_.fluidSteps += counts.steps;
+  stats_.ppeFactorReuses += counts.reuses;
+  stats_.ppeFactorReuseIterations += counts.reuseIterations;
+  stats_.ppeOtherSolves += counts.others;
+  stats_.ppeFactorReuseTime_s += counts.reuseTime_s;
+  stats_.ppeOtherTime_s += counts.otherTime_s;
+}
+
+Eigen::VectorXd CoupledSolver::nodalLoad(const StripLoads& loads, const Eigen::VectorXd& v1) {
+  const int nodes = structure_->model().nodes;
+  const Eigen::VectorXd fx = map_->toNodes(loads.x_N_m), fy = map_->toNodes(loads.y_N_m),
+                        ft = map_->toNodes(loads.torque_Nm_m), fz = map_->toNodes(loads.axial_N_m);
   Eigen::VectorXd L = Eigen::VectorXd::Zero(kDofPerNode * nodes);
   for (int i = 0; i < nodes; ++i) {
     L(kDofPerNode * i + kX) = fx(i);
@@ -417,6 +451,19 @@ Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen
   lastFluidTorque_Nm_ = options_.exchangeTorque ? -ft.sum() : 0.0;
   lastFluidPower_W_ = L.dot(v1);
   return L;
+}
+
+Eigen::VectorXd CoupledSolver::fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
+                                          const Eigen::VectorXd& q1, const Eigen::VectorXd& v1,
+                                          double h) {
+  const StripKinematics kin = stripKinematics(q0, v0, q1, v1);
+  StripLoads loads(map_->strips());
+  const auto t0 = std::chrono::steady_clock::now();
+  FluidStepCounts counts = advanceOwnedStrips(kin, h, loads);
+  if (comm_->size() > 1) shareStripLoads(loads, counts);
+  // Under several ranks this includes the wait for the slowest one: the run's fluid time.
+  addFluidStatistics(counts, seconds(t0, std::chrono::steady_clock::now()));
+  return nodalLoad(loads, v1);
 }
 
 void CoupledSolver::cutStep(double h, int cuts) {
@@ -444,34 +491,25 @@ void CoupledSolver::auditStrips() {
     }
   });
   agreeOnFailure(failure, "auditing the fluid strips' energy");
-  if (comm_->size() > 1) {
-    // As in fluidLoads: -0.0 where another rank owns the strip, so the sum is exact.
-    const std::size_t n = reports_.size();
-    std::vector<double> buf(3 * n, -0.0);
-    for (const int k : owned_) {
-      const std::size_t j = static_cast<std::size_t>(k);
-      buf[j] = reports_[j].kineticEnergy_J_m;
-      buf[n + j] = reports_[j].dissipationRate_W_m;
-      buf[2 * n + j] = reports_[j].pumpWork_J_m;
-    }
-    comm_->allreduceSum(buf.data(), static_cast<int>(buf.size()));
-    for (std::size_t j = 0; j < n; ++j) {
-      reports_[j].kineticEnergy_J_m = buf[j];
-      reports_[j].dissipationRate_W_m = buf[n + j];
-      reports_[j].pumpWork_J_m = buf[2 * n + j];
-    }
+  if (comm_->size() == 1) return;
+  enum Field { kKinetic, kDissipation, kPump, kFields };
+  RankSum sum(0, kFields, static_cast<int>(reports_.size()));
+  for (const int k : owned_) {
+    const StripReport& r = reports_[static_cast<std::size_t>(k)];
+    sum.at(kKinetic, k) = r.kineticEnergy_J_m;
+    sum.at(kDissipation, k) = r.dissipationRate_W_m;
+    sum.at(kPump, k) = r.pumpWork_J_m;
+  }
+  sum.reduce(*comm_);
+  for (std::size_t j = 0; j < reports_.size(); ++j) {
+    const int k = static_cast<int>(j);
+    reports_[j].kineticEnergy_J_m = sum.at(kKinetic, k);
+    reports_[j].dissipationRate_W_m = sum.at(kDissipation, k);
+    reports_[j].pumpWork_J_m = sum.at(kPump, k);
   }
 }
 
-void CoupledSolver::couplingStep(double h, int cuts) {
-  const structure::StructureSolver::Snapshot start = structure_->snapshot();
-  const bool mayCut = cuts < options_.maxStepCuts;
-  aitken_.reset();
-  iqn_.reset();
-  stats_.lastStepResiduals.clear();
-  Eigen::VectorXd L = load_;
-  double residual = 0.0;
-  int it = 0;
+void CoupledSolver::refreshStripNeighbours() {
   // Every iteration starts its strips from the saved states at the same positions, so each would
   // rebuild the same neighbour list: build it once, in the saved state, for all of them. A build
   // that fails (particles gone non-finite) is left to the strips' own step, whose failures the
@@ -485,33 +523,88 @@ void CoupledSolver::couplingStep(double h, int cuts) {
     }
   }
   stripsAtAccepted_ = true;
-  try {
-    for (; it < options_.maxIterations; ++it) {
-      structure_->restore(start);
-      structure_->setExternalNodalLoads(L);
-      const auto ts = std::chrono::steady_clock::now();
-      structure_->advance(h);
-      stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
-      // Every iteration starts the fluid from the state at the beginning of the step.
-      // (only this rank's strips: the others' come back through the sum in fluidLoads)
-      if (!stripsAtAccepted_)
-        for (const int k : owned_)
-          fluid_[static_cast<std::size_t>(k)]->setState(accepted_[static_cast<std::size_t>(k)]);
-      stripsAtAccepted_ = false;
-      const Eigen::VectorXd H =
-          fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), h);
-      // Relative to the size of the fluid load itself.
-      residual = (H - L).norm() / std::max(H.norm(), 1e-12);
-      stats_.lastStepResiduals.push_back(residual);
-      ++stats_.iterations;
-      if (residual <= options_.tolerance || it + 1 == options_.maxIterations) {
-        L = H;
-        ++it;
-        break;
-      }
-      L = options_.accelerator == CouplingOptions::Accelerator::Aitken ? aitken_.update(L, H)
-                                                                       : iqn_.update(L, H);
+}
+
+Eigen::VectorXd CoupledSolver::interfaceLoad(const structure::StructureSolver::Snapshot& start,
+                                             const Eigen::VectorXd& L, double h) {
+  structure_->restore(start);
+  structure_->setExternalNodalLoads(L);
+  const auto ts = std::chrono::steady_clock::now();
+  structure_->advance(h);
+  stats_.structureTime_s += seconds(ts, std::chrono::steady_clock::now());
+  // Every iteration starts the fluid from the state at the beginning of the step.
+  // (only this rank's strips: the others' come back through the sum in fluidLoads)
+  if (!stripsAtAccepted_)
+    for (const int k : owned_)
+      fluid_[static_cast<std::size_t>(k)]->setState(accepted_[static_cast<std::size_t>(k)]);
+  stripsAtAccepted_ = false;
+  return fluidLoads(start.q, start.v, structure_->positions(), structure_->velocities(), h);
+}
+
+CoupledSolver::InterfaceResult CoupledSolver::iterateInterface(
+    const structure::StructureSolver::Snapshot& start, double h) {
+  aitken_.reset();
+  iqn_.reset();
+  stats_.lastStepResiduals.clear();
+  InterfaceResult res{load_, 0.0, 0};
+  Eigen::VectorXd& L = res.load;
+  for (; res.iterations < options_.maxIterations; ++res.iterations) {
+    const Eigen::VectorXd H = interfaceLoad(start, L, h);
+    // Relative to the size of the fluid load itself.
+    res.residual = (H - L).norm() / std::max(H.norm(), 1e-12);
+    stats_.lastStepResiduals.push_back(res.residual);
+    ++stats_.iterations;
+    if (res.residual <= options_.tolerance || res.iterations + 1 == options_.maxIterations) {
+      L = H;
+      ++res.iterations;
+      break;
     }
+    L = options_.accelerator == CouplingOptions::Accelerator::Aitken ? aitken_.update(L, H)
+                                                                     : iqn_.update(L, H);
+  }
+  return res;
+}
+
+void CoupledSolver::addFluidEnergy(double h) {
+  auditStrips();
+  if (acceptedDissipationRate_W_m_.size() != reports_.size())
+    acceptedDissipationRate_W_m_.assign(reports_.size(), 0.0);
+  double kinetic = 0.0, pump = 0.0;
+  for (std::size_t k = 0; k < reports_.size(); ++k) {
+    const double length = map_->stations()[k].length_m();
+    kinetic += reports_[k].kineticEnergy_J_m * length;
+    pump += reports_[k].pumpWork_J_m * length;
+    stats_.fluidDissipated_J +=
+        0.5 * (acceptedDissipationRate_W_m_[k] + reports_[k].dissipationRate_W_m) * h * length;
+    acceptedDissipationRate_W_m_[k] = reports_[k].dissipationRate_W_m;
+  }
+  stats_.fluidKinetic_J = kinetic;
+  stats_.fluidPumpWork_J = pump;
+}
+
+void CoupledSolver::acceptStep(const InterfaceResult& res, double h) {
+  if (res.residual > options_.tolerance) ++stats_.unconvergedSteps;
+  // Accept: the fluid states of the last trial become the saved states.
+  for (const int k : owned_)
+    accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
+  stripsAtAccepted_ = true;
+  load_ = res.load;
+  if (options_.fluidEnergyAudit) addFluidEnergy(h);
+  ++stats_.steps;
+  stats_.minCouplingStep_s =
+      stats_.minCouplingStep_s > 0 ? std::min(stats_.minCouplingStep_s, h) : h;
+  stats_.maxIterationsInStep = std::max(stats_.maxIterationsInStep, res.iterations);
+  stats_.maxFinalResidual = std::max(stats_.maxFinalResidual, res.residual);
+  if (stats_.residualHistory.size() < 100000) stats_.residualHistory.push_back(res.residual);
+}
+
+void CoupledSolver::couplingStep(double h, int cuts) {
+  const structure::StructureSolver::Snapshot start = structure_->snapshot();
+  const bool mayCut = cuts < options_.maxStepCuts;
+  refreshStripNeighbours();
+  InterfaceResult res;
+  try {
+    res = iterateInterface(start, h);
   } catch (const std::runtime_error&) {
     // The structure's Newton or a strip failed (identically on every rank: the structure is
     // solved on all, strip failures are agreed): undo the step and take it in two halves.
@@ -520,39 +613,12 @@ void CoupledSolver::couplingStep(double h, int cuts) {
     cutStep(h, cuts);
     return;
   }
-  if (!(residual <= options_.cutResidualFactor * options_.tolerance) && mayCut) {
+  if (!(res.residual <= options_.cutResidualFactor * options_.tolerance) && mayCut) {
     structure_->restore(start);
     cutStep(h, cuts);
     return;
   }
-  if (residual > options_.tolerance) ++stats_.unconvergedSteps;
-  // Accept: the fluid states of the last trial become the saved states.
-  for (const int k : owned_)
-    accepted_[static_cast<std::size_t>(k)] = fluid_[static_cast<std::size_t>(k)]->state();
-  stripsAtAccepted_ = true;
-  load_ = L;
-  if (options_.fluidEnergyAudit) {
-    auditStrips();
-    if (acceptedDissipationRate_W_m_.size() != reports_.size())
-      acceptedDissipationRate_W_m_.assign(reports_.size(), 0.0);
-    double kinetic = 0.0, pump = 0.0;
-    for (std::size_t k = 0; k < reports_.size(); ++k) {
-      const double length = map_->stations()[k].length_m();
-      kinetic += reports_[k].kineticEnergy_J_m * length;
-      pump += reports_[k].pumpWork_J_m * length;
-      stats_.fluidDissipated_J +=
-          0.5 * (acceptedDissipationRate_W_m_[k] + reports_[k].dissipationRate_W_m) * h * length;
-      acceptedDissipationRate_W_m_[k] = reports_[k].dissipationRate_W_m;
-    }
-    stats_.fluidKinetic_J = kinetic;
-    stats_.fluidPumpWork_J = pump;
-  }
-  ++stats_.steps;
-  stats_.minCouplingStep_s =
-      stats_.minCouplingStep_s > 0 ? std::min(stats_.minCouplingStep_s, h) : h;
-  stats_.maxIterationsInStep = std::max(stats_.maxIterationsInStep, it);
-  stats_.maxFinalResidual = std::max(stats_.maxFinalResidual, residual);
-  if (stats_.residualHistory.size() < 100000) stats_.residualHistory.push_back(residual);
+  acceptStep(res, h);
 }
 
 void CoupledSolver::advance(double dt_s) {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/assembly.hpp"
 
 namespace annulus::rom {
@@ -109,7 +110,7 @@ std::vector<ModalRom::Group::Block> ModalRom::coupledBlocks(const Group& grp, do
 structure::StructureModel ModalRom::modalModel(const Scenario& s, int elements) {
   Scenario m = s;
   m.string.elements = elements;
-  return structure::StructureModel::fromScenario(m, derive(m));
+  return structureModelFromScenario(m, derive(m));
 }
 
 double ModalRom::effectiveTension_N(const Scenario& s, const DerivedQuantities& d) {

@@ -20,6 +20,7 @@
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/run/checkpoint.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "run/output_writers.hpp"
 #include "run/run_state.hpp"
 #include "run/summary.hpp"
@@ -94,11 +95,12 @@ Run::Run(const Scenario& s, const SimulationOptions& o) : s_(s), o_(o), d_(deriv
     coupling::CouplingOptions co = o.couplingOptions;
     if (!co.cancelled) co.cancelled = o.cancelled;
     co.comm = comm_;
-    coupled_ = std::make_unique<coupling::CoupledSolver>(s, d_, SolverOptions::fromScenario(s), co);
+    coupled_ = std::make_unique<coupling::CoupledSolver>(coupledModelFromScenario(s, d_),
+                                                         solverOptionsFromScenario(s), co);
     solver_ = &coupled_->structure();
   } else {
-    dryOrAddedMass_ = std::make_unique<StructureSolver>(StructureModel::fromScenario(s, d_),
-                                                        SolverOptions::fromScenario(s));
+    dryOrAddedMass_ = std::make_unique<StructureSolver>(structureModelFromScenario(s, d_),
+                                                        solverOptionsFromScenario(s));
     solver_ = dryOrAddedMass_.get();
   }
   // Two-way: the strips' walls follow the settled pipe (CoupledSolver::settleStatic).

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "annulus/geometry/derived.hpp"
+#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/scenario/scenario_json.hpp"
 #include "annulus/structure/modal.hpp"
 #include "annulus/version.hpp"
@@ -58,9 +59,9 @@ nlohmann::json frequenciesJson(const Scenario& s, const DerivedQuantities& d) {
   dry.fluid.reset();
   const DerivedQuantities dDry = derive(dry);
   nlohmann::json freq;
-  freq["dry"] = lowestFrequencies(StructureModel::fromScenario(dry, dDry), dry, false);
+  freq["dry"] = lowestFrequencies(structureModelFromScenario(dry, dDry), dry, false);
   freq["wet"] = s.fluid
-                    ? nlohmann::json(lowestFrequencies(StructureModel::fromScenario(s, d), s, true))
+                    ? nlohmann::json(lowestFrequencies(structureModelFromScenario(s, d), s, true))
                     : nlohmann::json::array();
   return freq;
 }

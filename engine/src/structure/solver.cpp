@@ -6,14 +6,6 @@
 
 namespace annulus::structure {
 
-SolverOptions SolverOptions::fromScenario(const Scenario& s) {
-  SolverOptions o;
-  o.integrator = s.simulation.integrator;
-  o.linearSolver = s.simulation.linearSolver;
-  o.rhoInfinity = s.simulation.rhoInfinity;
-  return o;
-}
-
 StructureSolver::StructureSolver(StructureModel model, SolverOptions options)
     : model_(std::move(model)),
       options_(options),

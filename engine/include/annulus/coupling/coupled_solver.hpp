@@ -24,8 +24,6 @@
 #include "annulus/coupling/strip_comm.hpp"
 #include "annulus/coupling/strip_map.hpp"
 #include "annulus/fluid/mps_solver.hpp"
-#include "annulus/geometry/derived.hpp"
-#include "annulus/scenario/scenario.hpp"
 #include "annulus/structure/solver.hpp"
 
 namespace annulus::coupling {
@@ -63,6 +61,19 @@ struct CouplingOptions {
   // Every rank must construct and drive its CoupledSolver identically (same scenario, options and
   // calls): each steps the strips it owns, the results are summed, the structure is solved on all.
   std::shared_ptr<StripComm> comm;
+};
+
+// What a coupled run is made of, as plain parameters (built from a scenario in one place:
+// coupledModelFromScenario, annulus/run/physics_from_scenario.hpp).
+struct CoupledModel {
+  // The string, carrying only the fluid that moves with it (the bore's) as lateral added mass:
+  // the annulus's added mass is the strips' own.
+  structure::StructureModel structureModel;
+  int strips = 0;  // 2.5-D MPS strips along the string
+  fluid::FluidProperties
+      fluidProperties;  // density, rheology, the imposed axial flow (along the strips' +z)
+  fluid::AnnulusSpec stripSection;  // the strip's cross-section (built concentric)
+  double radialClearance_m = 0.0;   // hole radius - pipe outer radius
 };
 
 struct StripReport {
@@ -108,8 +119,7 @@ struct CouplingStatistics {
 
 class CoupledSolver {
  public:
-  CoupledSolver(const Scenario& s, const DerivedQuantities& d, const structure::SolverOptions& so,
-                CouplingOptions co);
+  CoupledSolver(const CoupledModel& model, const structure::SolverOptions& so, CouplingOptions co);
 
   // Advances by dt in coupling steps of at most the coupling step. Throws
   // std::runtime_error("cancelled") when the cancellation callback says so.
@@ -163,13 +173,41 @@ class CoupledSolver {
   void agreeOnFailure(std::exception_ptr failure, const char* what);
   bool cancelledEverywhere() const;
   void auditStrips();  // fluidEnergyAudit: the accepted strips' energy into reports_
+  void buildStrips();  // from the structure's current positions (offsets clamped)
+
+  // One coupling step (the steps listed at the top of this file), in its stages:
+  struct InterfaceResult {
+    Eigen::VectorXd load;  // the last iterate H(L)
+    double residual = 0.0;
+    int iterations = 0;
+  };
   void couplingStep(double h, int cuts = 0);
   void cutStep(double h, int cuts);
-  void buildStrips();  // from the structure's current positions (offsets clamped)
+  void refreshStripNeighbours();  // once per step, on the accepted states
+  InterfaceResult iterateInterface(const structure::StructureSolver::Snapshot& start, double h);
+  // Structure from `start` under the load L over h, then the strips: H(L).
+  Eigen::VectorXd interfaceLoad(const structure::StructureSolver::Snapshot& start,
+                                const Eigen::VectorXd& L, double h);
+  void acceptStep(const InterfaceResult& result, double h);
+  void addFluidEnergy(double h);  // fluidEnergyAudit: the accepted strips' energy into stats_
+
+  // The fluid side of one interface iteration (coupled_solver.cpp), in its stages:
+  struct StripKinematics;
+  struct StripLoads;
+  struct FluidStepCounts;
   // Moves every trial strip's pipe from the step-start positions q0 to q1 (at the constant
   // velocity that gets it there), advances it over h, and returns the nodal load.
   Eigen::VectorXd fluidLoads(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
                              const Eigen::VectorXd& q1, const Eigen::VectorXd& v1, double h);
+  StripKinematics stripKinematics(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
+                                  const Eigen::VectorXd& q1, const Eigen::VectorXd& v1) const;
+  FluidStepCounts advanceOwnedStrips(const StripKinematics& kin, double h, StripLoads& loads);
+  // One strip over h, sub-cycled at its own stable step; its load into loads and reports_.
+  FluidStepCounts advanceStrip(int k, const StripKinematics& kin, double h, StripLoads& loads);
+  void shareStripLoads(StripLoads& loads, FluidStepCounts& counts);  // sum over the ranks
+  void addFluidStatistics(const FluidStepCounts& counts, double fluidTime_s);
+  // The strips' loads mapped to the nodes (the exchanged DOFs only), with the whole-string sums.
+  Eigen::VectorXd nodalLoad(const StripLoads& loads, const Eigen::VectorXd& v1);
 
   std::unique_ptr<structure::StructureSolver> structure_;
   // One solver (and workspace) per strip; each interface iteration of a step starts it from the

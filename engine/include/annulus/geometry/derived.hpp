@@ -2,12 +2,10 @@
 // Quantities derived from a scenario, computed once, here (docs/physics.md sec. 1, 3, 7, 9).
 #include <optional>
 
+#include "annulus/core/constants.hpp"
 #include "annulus/scenario/scenario.hpp"
 
 namespace annulus {
-
-inline constexpr double kGravity_m_s2 = 9.80665;
-inline constexpr double kPi = 3.14159265358979323846;
 
 struct SectionProperties {
   double holeRadius_m = 0;            // R1

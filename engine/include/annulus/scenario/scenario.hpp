@@ -7,13 +7,9 @@
 #include <vector>
 
 #include "annulus/core/error.hpp"
+#include "annulus/scenario/choices.hpp"
 
 namespace annulus {
-
-enum class LateralSupport { Centred, Free };
-enum class RheologyModel { Newtonian, PowerLaw, Bingham, HerschelBulkley };
-enum class Integrator { GeneralizedAlpha, ExplicitCentralDifference };
-enum class LinearSolverPath { Recursive, Sparse };
 
 const char* toString(LateralSupport v);
 const char* toString(RheologyModel v);

@@ -14,8 +14,7 @@
 #include <array>
 #include <vector>
 
-#include "annulus/geometry/derived.hpp"
-#include "annulus/scenario/scenario.hpp"
+#include "annulus/core/constants.hpp"
 
 namespace annulus::structure {
 
@@ -107,19 +106,15 @@ struct StructureModel {
   int bitNode() const { return nodes - 1; }
   double length_m() const;
   double nodeTributaryLength_m(int node) const;
-  // Builds the chain from a scenario: uniform pipe, top-drive speed ramp, feed force at the top,
-  // bit on rock, ends laterally centred or free (boundary block), buoyancy and added mass when
-  // the scenario has fluid ("added-mass+buoyancy only" fluid model).
-  static StructureModel fromScenario(const Scenario& s, const DerivedQuantities& d);
 };
+
+// A model built from a scenario: structureModelFromScenario
+// (annulus/run/physics_from_scenario.hpp).
 
 // A uniform chain of `elements` equal elements with the given section (its length_m is ignored),
 // total length length_m; no constraints, no loads, contact disabled. For tests and for callers
 // that build their own boundary conditions.
 StructureModel makeUniformChain(int elements, double length_m, const BeamSection& section);
-
-// The section of the scenario's pipe (derived quantities; added mass when the scenario has fluid).
-BeamSection pipeSection(const Scenario& s, const DerivedQuantities& d);
 
 // Mass-proportional lateral damping rate giving damping ratio zeta at the first pinned-pinned
 // bending frequency of a uniform beam (docs/physics.md sec. 7).

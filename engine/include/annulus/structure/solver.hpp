@@ -1,7 +1,7 @@
 #pragma once
 // Time integration of the drill-string chain: the public API the coupled solver drives.
 //
-//   StructureSolver s(StructureModel::fromScenario(scn, derive(scn)), options);
+//   StructureSolver s(structureModelFromScenario(scn, derive(scn)), options);
 //   s.settleStatic();                      // optional: start from static equilibrium on the wall
 //   loop: s.setExternalNodalLoads(f);      // fluid forces/torques, NODAL (N, N m), 6 per node
 //         s.advance(dt);                   // one coupling step (internal substeps if needed)
@@ -18,6 +18,7 @@
 #include <memory>
 #include <vector>
 
+#include "annulus/scenario/choices.hpp"
 #include "annulus/structure/assembly.hpp"
 #include "annulus/structure/contact.hpp"
 #include "annulus/structure/model.hpp"
@@ -40,7 +41,6 @@ struct SolverOptions {
   // A step in which a node hits the wall is redone with at most (Hertz contact duration / this)
   // as step; 0 disables the impact control.
   int impactStepsPerContact = 8;
-  static SolverOptions fromScenario(const Scenario& s);
 };
 
 // Generalised-alpha parameters from the spectral radius at infinity (Chung & Hulbert 1993):
