@@ -108,7 +108,16 @@ SvgPlot& SvgPlot::setSize(int w, int h) {
   return *this;
 }
 
-std::string SvgPlot::render() const {
+// The plot area in pixels and the data range it shows.
+struct SvgPlot::Frame {
+  double x0, x1, y0, y1;
+  double left = 80, right = 170, top = 40, bottom = 60;
+  double pw = 0, ph = 0;
+  double px(double x) const { return left + (x - x0) / (x1 - x0) * pw; }
+  double py(double y) const { return top + ph - (y - y0) / (y1 - y0) * ph; }
+};
+
+SvgPlot::Frame SvgPlot::frame() const {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const Series& s : series_)
     for (std::size_t i = 0; i < std::min(s.xs.size(), s.ys.size()); ++i) {
@@ -136,39 +145,37 @@ std::string SvgPlot::render() const {
   }
   padRange(x0, x1);
   padRange(y0, y1);
-  const double left = 80, right = 170, top = 40, bottom = 60;
-  double pw = width_ - left - right, ph = height_ - top - bottom;
+  Frame f{x0, x1, y0, y1};
+  f.pw = width_ - f.left - f.right;
+  f.ph = height_ - f.top - f.bottom;
   if (equalAspect_) {
     // Same metres per pixel on both axes: widen the tighter range about its centre.
-    const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph, s = std::max(sx, sy);
+    const double sx = (x1 - x0) / f.pw, sy = (y1 - y0) / f.ph, s = std::max(sx, sy);
     const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-    x0 = cx - 0.5 * s * pw;
-    x1 = cx + 0.5 * s * pw;
-    y0 = cy - 0.5 * s * ph;
-    y1 = cy + 0.5 * s * ph;
+    f.x0 = cx - 0.5 * s * f.pw;
+    f.x1 = cx + 0.5 * s * f.pw;
+    f.y0 = cy - 0.5 * s * f.ph;
+    f.y1 = cy + 0.5 * s * f.ph;
   }
-  auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
-  auto py = [&](double y) { return top + ph - (y - y0) / (y1 - y0) * ph; };
+  return f;
+}
 
-  std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_ << "\" height=\"" << height_
-    << "\" viewBox=\"0 0 " << width_ << " " << height_
-    << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
-  o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+void SvgPlot::writeAxes(std::ostream& o, const Frame& f) const {
+  const double left = f.left, top = f.top, pw = f.pw, ph = f.ph;
   o << "<text x=\"" << num(left + pw / 2) << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">"
     << escape(title_) << "</text>\n";
   // Grid and ticks.
-  const double xs = niceStep(x1 - x0, 8), ys = niceStep(y1 - y0, 6);
-  for (double t = std::ceil(x0 / xs) * xs; t <= x1 + 1e-9 * xs; t += xs) {
-    o << "<line x1=\"" << num(px(t)) << "\" y1=\"" << num(top) << "\" x2=\"" << num(px(t))
+  const double xs = niceStep(f.x1 - f.x0, 8), ys = niceStep(f.y1 - f.y0, 6);
+  for (double t = std::ceil(f.x0 / xs) * xs; t <= f.x1 + 1e-9 * xs; t += xs) {
+    o << "<line x1=\"" << num(f.px(t)) << "\" y1=\"" << num(top) << "\" x2=\"" << num(f.px(t))
       << "\" y2=\"" << num(top + ph) << "\" stroke=\"#e0e0e0\"/>\n";
-    o << "<text x=\"" << num(px(t)) << "\" y=\"" << num(top + ph + 16)
+    o << "<text x=\"" << num(f.px(t)) << "\" y=\"" << num(top + ph + 16)
       << "\" text-anchor=\"middle\">" << tickLabel(t, xs) << "</text>\n";
   }
-  for (double t = std::ceil(y0 / ys) * ys; t <= y1 + 1e-9 * ys; t += ys) {
-    o << "<line x1=\"" << num(left) << "\" y1=\"" << num(py(t)) << "\" x2=\"" << num(left + pw)
-      << "\" y2=\"" << num(py(t)) << "\" stroke=\"#e0e0e0\"/>\n";
-    o << "<text x=\"" << num(left - 6) << "\" y=\"" << num(py(t) + 4) << "\" text-anchor=\"end\">"
+  for (double t = std::ceil(f.y0 / ys) * ys; t <= f.y1 + 1e-9 * ys; t += ys) {
+    o << "<line x1=\"" << num(left) << "\" y1=\"" << num(f.py(t)) << "\" x2=\"" << num(left + pw)
+      << "\" y2=\"" << num(f.py(t)) << "\" stroke=\"#e0e0e0\"/>\n";
+    o << "<text x=\"" << num(left - 6) << "\" y=\"" << num(f.py(t) + 4) << "\" text-anchor=\"end\">"
       << tickLabel(t, ys) << "</text>\n";
   }
   o << "<rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\"" << num(pw)
@@ -179,42 +186,55 @@ std::string SvgPlot::render() const {
     << ") rotate(-90)\" text-anchor=\"middle\">" << escape(yLabel_) << "</text>\n";
   o << "<clipPath id=\"plotArea\"><rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\""
     << num(pw) << "\" height=\"" << num(ph) << "\"/></clipPath>\n";
-  for (std::size_t k = 0; k < series_.size(); ++k) {
-    const Series& s = series_[k];
-    const char* colour = kColours[k % 10];
-    const std::size_t n = std::min(s.xs.size(), s.ys.size());
-    if (s.bars) {
-      o << "<g stroke=\"" << colour << "\" stroke-width=\"1\" clip-path=\"url(#plotArea)\">\n";
-      for (std::size_t i = 0; i < std::min(n, s.hi.size()); ++i)
-        if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]) && std::isfinite(s.hi[i]))
-          o << "<line x1=\"" << num(px(s.xs[i])) << "\" y1=\"" << num(py(s.ys[i])) << "\" x2=\""
-            << num(px(s.xs[i])) << "\" y2=\"" << num(py(s.hi[i])) << "\"/>\n";
-      o << "</g>\n";
-    } else if (s.scatter) {
-      o << "<g fill=\"" << colour << "\" clip-path=\"url(#plotArea)\">\n";
-      for (std::size_t i = 0; i < n; ++i)
-        if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))
-          o << "<circle cx=\"" << num(px(s.xs[i])) << "\" cy=\"" << num(py(s.ys[i]))
-            << "\" r=\"2.5\"/>\n";
-      o << "</g>\n";
-    } else {
-      o << "<polyline fill=\"none\" stroke=\"" << colour
-        << "\" stroke-width=\"1.5\" clip-path=\"url(#plotArea)\" points=\"";
-      for (std::size_t i = 0; i < n; ++i)
-        if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))
-          o << num(px(s.xs[i])) << "," << num(py(s.ys[i])) << " ";
-      o << "\"/>\n";
-    }
-    const double ly = top + 14 + 18.0 * static_cast<double>(k), lx = left + pw + 12;
-    if (s.scatter)
-      o << "<circle cx=\"" << num(lx + 10) << "\" cy=\"" << num(ly - 4) << "\" r=\"3\" fill=\""
-        << colour << "\"/>\n";
-    else
-      o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly - 4) << "\" x2=\"" << num(lx + 20)
-        << "\" y2=\"" << num(ly - 4) << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
-    o << "<text x=\"" << num(lx + 26) << "\" y=\"" << num(ly) << "\">" << escape(s.name)
-      << "</text>\n";
+}
+
+void SvgPlot::writeSeries(std::ostream& o, const Frame& f, std::size_t k) const {
+  const Series& s = series_[k];
+  const char* colour = kColours[k % 10];
+  const std::size_t n = std::min(s.xs.size(), s.ys.size());
+  if (s.bars) {
+    o << "<g stroke=\"" << colour << "\" stroke-width=\"1\" clip-path=\"url(#plotArea)\">\n";
+    for (std::size_t i = 0; i < std::min(n, s.hi.size()); ++i)
+      if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]) && std::isfinite(s.hi[i]))
+        o << "<line x1=\"" << num(f.px(s.xs[i])) << "\" y1=\"" << num(f.py(s.ys[i])) << "\" x2=\""
+          << num(f.px(s.xs[i])) << "\" y2=\"" << num(f.py(s.hi[i])) << "\"/>\n";
+    o << "</g>\n";
+  } else if (s.scatter) {
+    o << "<g fill=\"" << colour << "\" clip-path=\"url(#plotArea)\">\n";
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))
+        o << "<circle cx=\"" << num(f.px(s.xs[i])) << "\" cy=\"" << num(f.py(s.ys[i]))
+          << "\" r=\"2.5\"/>\n";
+    o << "</g>\n";
+  } else {
+    o << "<polyline fill=\"none\" stroke=\"" << colour
+      << "\" stroke-width=\"1.5\" clip-path=\"url(#plotArea)\" points=\"";
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(s.xs[i]) && std::isfinite(s.ys[i]))
+        o << num(f.px(s.xs[i])) << "," << num(f.py(s.ys[i])) << " ";
+    o << "\"/>\n";
   }
+  // The legend entry.
+  const double ly = f.top + 14 + 18.0 * static_cast<double>(k), lx = f.left + f.pw + 12;
+  if (s.scatter)
+    o << "<circle cx=\"" << num(lx + 10) << "\" cy=\"" << num(ly - 4) << "\" r=\"3\" fill=\""
+      << colour << "\"/>\n";
+  else
+    o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly - 4) << "\" x2=\"" << num(lx + 20)
+      << "\" y2=\"" << num(ly - 4) << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
+  o << "<text x=\"" << num(lx + 26) << "\" y=\"" << num(ly) << "\">" << escape(s.name)
+    << "</text>\n";
+}
+
+std::string SvgPlot::render() const {
+  const Frame f = frame();
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_ << "\" height=\"" << height_
+    << "\" viewBox=\"0 0 " << width_ << " " << height_
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  writeAxes(o, f);
+  for (std::size_t k = 0; k < series_.size(); ++k) writeSeries(o, f, k);
   o << "</svg>\n";
   return o.str();
 }

@@ -72,6 +72,130 @@ std::string readString(const YAML::Node& parent, const char* key, const std::str
   return parent[key].as<std::string>();
 }
 
+// One input's range: a number (fixed), [lo, hi], or {range: [lo, hi], spacing: linear|log}.
+void readInputRange(const YAML::Node& n, const OperatingPointField& field, InputRange& out,
+                    ProblemList& p) {
+  const std::string ip = std::string("inputs.") + field.key;
+  InputRange r;
+  YAML::Node range = n;
+  if (n.IsMap()) {
+    checkKeys(n, ip, {"range", "spacing"}, p);
+    range = n["range"];
+    const std::string spacing = readString(n, "spacing", "linear");
+    if (spacing != "linear" && spacing != "log") p.add(ip + ".spacing", "allowed: linear, log");
+    r.logSpacing = spacing == "log";
+  }
+  if (range.IsSequence() && range.size() == 2) {
+    r.lo = readNumber(range[0], ip, p);
+    r.hi = readNumber(range[1], ip, p);
+  } else if (range.IsScalar()) {
+    r.lo = r.hi = readNumber(range, ip, p);
+  } else {
+    p.add(ip, "must be a number (fixed) or [lo, hi]");
+    return;
+  }
+  if (r.lo > r.hi) p.add(ip, "lo > hi");
+  p.requireRange(ip, r.lo, field.lo, field.hi, field.unit, field.loExclusive);
+  p.requireRange(ip, r.hi, field.lo, field.hi, field.unit, field.loExclusive);
+  if (r.logSpacing && !(r.lo > 0)) p.add(ip + ".spacing", "log spacing needs lo > 0");
+  out = r;
+}
+
+void readModalRom(const YAML::Node& root, CalibrationConfig& c, ProblemList& p) {
+  if (const YAML::Node mr = root["modal_rom"]) {
+    checkKeys(mr, "modal_rom", {"elements", "basis_modes_per_group"}, p);
+    c.modal.elements = readInt(mr, "modal_rom", "elements", 4, 2000, c.modal.elements, p);
+    c.modal.basisModesPerGroup = readInt(mr, "modal_rom", "basis_modes_per_group", 1,
+                                         kMaxBasisPerGroup, c.modal.basisModesPerGroup, p);
+  }
+}
+
+void readBaseScenario(const YAML::Node& root, const std::string& path, CalibrationConfig& c,
+                      ProblemList& p) {
+  const std::string scen = readString(root, "scenario", "");
+  if (scen.empty()) {
+    p.add("scenario", "missing (path of the base scenario YAML, relative to this file)");
+  } else {
+    c.scenarioPath =
+        fs::path(scen).is_absolute() ? scen : (fs::path(path).parent_path() / scen).string();
+    try {
+      c.baseScenario = loadScenarioFile(c.scenarioPath);
+      if (!c.baseScenario.fluid) p.add("scenario", "the base scenario needs a fluid block");
+    } catch (const InputError& e) {
+      for (const auto& q : e.problems()) p.add("scenario: " + q.path, q.message);
+    }
+  }
+}
+
+void readDesign(const YAML::Node& root, CalibrationConfig& c, ProblemList& p) {
+  if (const YAML::Node d = root["design"]) {
+    checkKeys(d, "design",
+              {"method", "initial_runs", "adaptive_runs", "adaptive_batch", "seed", "candidates"},
+              p);
+    c.designMethod = readString(d, "method", c.designMethod);
+    if (c.designMethod != "maximin_lhs" && c.designMethod != "sobol")
+      p.add("design.method", "'" + c.designMethod + "'; allowed: maximin_lhs, sobol");
+    c.initialRuns = readInt(d, "design", "initial_runs", 2, 100000, c.initialRuns, p);
+    c.adaptiveRuns = readInt(d, "design", "adaptive_runs", 0, 100000, c.adaptiveRuns, p);
+    c.adaptiveBatch = readInt(d, "design", "adaptive_batch", 1, 1000, c.adaptiveBatch, p);
+    c.seed = static_cast<std::uint64_t>(readInt(d, "design", "seed", 0, 2000000000, 1, p));
+    c.candidates = readInt(d, "design", "candidates", 16, 1 << 20, c.candidates, p);
+  }
+}
+
+// The ranges of the operating-point inputs; an input not listed stays at the base scenario's value.
+void readInputs(const YAML::Node& root, CalibrationConfig& c, ProblemList& p) {
+  const auto& fields = operatingPointFields();
+  c.ranges.assign(fields.size(), InputRange{});
+  const OperatingPoint basePoint = operatingPointOf(c.baseScenario);
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    c.ranges[i].lo = c.ranges[i].hi = basePoint.*(fields[i].member);
+  if (const YAML::Node in = root["inputs"]) {
+    std::vector<std::string> keys;
+    for (const auto& f : fields) keys.push_back(f.key);
+    checkKeys(in, "inputs", keys, p);
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (const YAML::Node n = in[fields[i].key]) readInputRange(n, fields[i], c.ranges[i], p);
+    }
+  } else {
+    p.add("inputs", "missing (the ranges of the operating-point inputs)");
+  }
+}
+
+void readSurrogate(const YAML::Node& root, CalibrationConfig& c, ProblemList& p) {
+  if (const YAML::Node s = root["surrogate"]) {
+    checkKeys(s, "surrogate", {"kernel", "restarts", "max_iterations", "cv_folds"}, p);
+    const std::string kernel = readString(s, "kernel", "matern52");
+    if (kernel != "matern52") p.add("surrogate.kernel", "'" + kernel + "'; allowed: matern52");
+    c.gp.starts = readInt(s, "surrogate", "restarts", 1, 100, c.gp.starts, p);
+    c.gp.maxIterations = readInt(s, "surrogate", "max_iterations", 1, 10000, c.gp.maxIterations, p);
+    c.cvFolds = readInt(s, "surrogate", "cv_folds", 2, 100, c.cvFolds, p);
+  }
+}
+
+void readResonance(const YAML::Node& root, CalibrationConfig& c, ProblemList& p) {
+  if (const YAML::Node r = root["resonance"]) {
+    checkKeys(r, "resonance", {"bit_blade_count", "separation", "rpm_range", "modes"}, p);
+    c.resonance.bitBladeCount =
+        readInt(r, "resonance", "bit_blade_count", 1, 20, c.resonance.bitBladeCount, p);
+    if (r["separation"]) {
+      c.resonance.separation = readNumber(r["separation"], "resonance.separation", p);
+      p.requireRange("resonance.separation", c.resonance.separation, 0.0, 1.0, "", true, true);
+    }
+    if (r["rpm_range"]) {
+      if (!r["rpm_range"].IsSequence() || r["rpm_range"].size() != 2)
+        p.add("resonance.rpm_range", "must be [lo, hi]");
+      else {
+        c.resonance.rpmRangeLo = readNumber(r["rpm_range"][0], "resonance.rpm_range", p);
+        c.resonance.rpmRangeHi = readNumber(r["rpm_range"][1], "resonance.rpm_range", p);
+        if (!(c.resonance.rpmRangeLo < c.resonance.rpmRangeHi))
+          p.add("resonance.rpm_range", "must be increasing");
+      }
+    }
+    c.modes = readInt(r, "resonance", "modes", 1, 64, c.modes, p);
+  }
+}
+
 }  // namespace
 
 CalibrationConfig loadCalibrationConfig(const std::string& path) {
@@ -95,111 +219,17 @@ CalibrationConfig loadCalibrationConfig(const std::string& path) {
   c.version = readString(root, "version", c.version);
   c.description = readString(root, "description", "");
   c.backend = readString(root, "backend", c.backend);
-  if (const YAML::Node mr = root["modal_rom"]) {
-    checkKeys(mr, "modal_rom", {"elements", "basis_modes_per_group"}, p);
-    c.modal.elements = readInt(mr, "modal_rom", "elements", 4, 2000, c.modal.elements, p);
-    c.modal.basisModesPerGroup = readInt(mr, "modal_rom", "basis_modes_per_group", 1,
-                                         kMaxBasisPerGroup, c.modal.basisModesPerGroup, p);
-  }
+  readModalRom(root, c, p);
   c.solverLabel = readString(root, "solver_label", "");
   c.resolutionPreset = readString(root, "resolution_preset", c.resolutionPreset);
   c.cacheDir = readString(root, "cache_dir", "");
   if (!c.cacheDir.empty() && fs::path(c.cacheDir).is_relative())
     c.cacheDir = (fs::path(path).parent_path() / c.cacheDir).string();
-  const std::string scen = readString(root, "scenario", "");
-  if (scen.empty()) {
-    p.add("scenario", "missing (path of the base scenario YAML, relative to this file)");
-  } else {
-    c.scenarioPath =
-        fs::path(scen).is_absolute() ? scen : (fs::path(path).parent_path() / scen).string();
-    try {
-      c.baseScenario = loadScenarioFile(c.scenarioPath);
-      if (!c.baseScenario.fluid) p.add("scenario", "the base scenario needs a fluid block");
-    } catch (const InputError& e) {
-      for (const auto& q : e.problems()) p.add("scenario: " + q.path, q.message);
-    }
-  }
-  if (const YAML::Node d = root["design"]) {
-    checkKeys(d, "design",
-              {"method", "initial_runs", "adaptive_runs", "adaptive_batch", "seed", "candidates"},
-              p);
-    c.designMethod = readString(d, "method", c.designMethod);
-    if (c.designMethod != "maximin_lhs" && c.designMethod != "sobol")
-      p.add("design.method", "'" + c.designMethod + "'; allowed: maximin_lhs, sobol");
-    c.initialRuns = readInt(d, "design", "initial_runs", 2, 100000, c.initialRuns, p);
-    c.adaptiveRuns = readInt(d, "design", "adaptive_runs", 0, 100000, c.adaptiveRuns, p);
-    c.adaptiveBatch = readInt(d, "design", "adaptive_batch", 1, 1000, c.adaptiveBatch, p);
-    c.seed = static_cast<std::uint64_t>(readInt(d, "design", "seed", 0, 2000000000, 1, p));
-    c.candidates = readInt(d, "design", "candidates", 16, 1 << 20, c.candidates, p);
-  }
-  const auto& fields = operatingPointFields();
-  c.ranges.assign(fields.size(), InputRange{});
-  const OperatingPoint basePoint = operatingPointOf(c.baseScenario);
-  for (std::size_t i = 0; i < fields.size(); ++i)
-    c.ranges[i].lo = c.ranges[i].hi = basePoint.*(fields[i].member);
-  if (const YAML::Node in = root["inputs"]) {
-    std::vector<std::string> keys;
-    for (const auto& f : fields) keys.push_back(f.key);
-    checkKeys(in, "inputs", keys, p);
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      const YAML::Node n = in[fields[i].key];
-      if (!n) continue;
-      const std::string ip = std::string("inputs.") + fields[i].key;
-      InputRange r;
-      YAML::Node range = n;
-      if (n.IsMap()) {
-        checkKeys(n, ip, {"range", "spacing"}, p);
-        range = n["range"];
-        const std::string spacing = readString(n, "spacing", "linear");
-        if (spacing != "linear" && spacing != "log") p.add(ip + ".spacing", "allowed: linear, log");
-        r.logSpacing = spacing == "log";
-      }
-      if (range.IsSequence() && range.size() == 2) {
-        r.lo = readNumber(range[0], ip, p);
-        r.hi = readNumber(range[1], ip, p);
-      } else if (range.IsScalar()) {
-        r.lo = r.hi = readNumber(range, ip, p);
-      } else {
-        p.add(ip, "must be a number (fixed) or [lo, hi]");
-        continue;
-      }
-      if (r.lo > r.hi) p.add(ip, "lo > hi");
-      p.requireRange(ip, r.lo, fields[i].lo, fields[i].hi, fields[i].unit, fields[i].loExclusive);
-      p.requireRange(ip, r.hi, fields[i].lo, fields[i].hi, fields[i].unit, fields[i].loExclusive);
-      if (r.logSpacing && !(r.lo > 0)) p.add(ip + ".spacing", "log spacing needs lo > 0");
-      c.ranges[i] = r;
-    }
-  } else {
-    p.add("inputs", "missing (the ranges of the operating-point inputs)");
-  }
-  if (const YAML::Node s = root["surrogate"]) {
-    checkKeys(s, "surrogate", {"kernel", "restarts", "max_iterations", "cv_folds"}, p);
-    const std::string kernel = readString(s, "kernel", "matern52");
-    if (kernel != "matern52") p.add("surrogate.kernel", "'" + kernel + "'; allowed: matern52");
-    c.gp.starts = readInt(s, "surrogate", "restarts", 1, 100, c.gp.starts, p);
-    c.gp.maxIterations = readInt(s, "surrogate", "max_iterations", 1, 10000, c.gp.maxIterations, p);
-    c.cvFolds = readInt(s, "surrogate", "cv_folds", 2, 100, c.cvFolds, p);
-  }
-  if (const YAML::Node r = root["resonance"]) {
-    checkKeys(r, "resonance", {"bit_blade_count", "separation", "rpm_range", "modes"}, p);
-    c.resonance.bitBladeCount =
-        readInt(r, "resonance", "bit_blade_count", 1, 20, c.resonance.bitBladeCount, p);
-    if (r["separation"]) {
-      c.resonance.separation = readNumber(r["separation"], "resonance.separation", p);
-      p.requireRange("resonance.separation", c.resonance.separation, 0.0, 1.0, "", true, true);
-    }
-    if (r["rpm_range"]) {
-      if (!r["rpm_range"].IsSequence() || r["rpm_range"].size() != 2)
-        p.add("resonance.rpm_range", "must be [lo, hi]");
-      else {
-        c.resonance.rpmRangeLo = readNumber(r["rpm_range"][0], "resonance.rpm_range", p);
-        c.resonance.rpmRangeHi = readNumber(r["rpm_range"][1], "resonance.rpm_range", p);
-        if (!(c.resonance.rpmRangeLo < c.resonance.rpmRangeHi))
-          p.add("resonance.rpm_range", "must be increasing");
-      }
-    }
-    c.modes = readInt(r, "resonance", "modes", 1, 64, c.modes, p);
-  }
+  readBaseScenario(root, path, c, p);
+  readDesign(root, c, p);
+  readInputs(root, c, p);
+  readSurrogate(root, c, p);
+  readResonance(root, c, p);
   if (const YAML::Node lv = root["levels"])
     detail::readLevelsConfig(lv, path, root["backend"].IsDefined(), c, p);
   p.throwIfAny();
@@ -764,6 +794,96 @@ CalibrationPlan calibrationPlan(const CalibrationConfig& c, const std::string& c
   return plan;
 }
 
+namespace {
+
+// The runs of a calibration so far, in design order.
+struct DesignRuns {
+  std::vector<OperatingPoint> points;
+  std::vector<RunResult> results;
+  std::vector<std::string> hashes;
+};
+
+// Runs made elsewhere join the design (and the cache, so a rerun finds them again); returns how
+// many joined.
+int joinAddedRuns(const CalibrationConfig& c, const std::vector<AddedRun>& addedRuns,
+                  const RunCache& cache, Progress& progress, DesignRuns& runs) {
+  int addedCount = 0;
+  for (const AddedRun& a : addedRuns) {
+    const std::string h = scenarioHash(applyOperatingPoint(c.baseScenario, a.point));
+    if (std::find(runs.hashes.begin(), runs.hashes.end(), h) != runs.hashes.end()) {
+      progress.note("added run " + a.source + " is already in the design (scenario " +
+                    h.substr(0, 12) + "); not counted twice");
+      continue;
+    }
+    cache.put(h, a.result);
+    runs.points.push_back(a.point);
+    runs.results.push_back(a.result);
+    runs.hashes.push_back(h);
+    ++addedCount;
+  }
+  if (!addedRuns.empty())
+    progress.note(std::to_string(addedCount) + " added runs joined the design");
+  return addedCount;
+}
+
+// One adaptive round's points: the ones recorded for these finished runs, or a new choice where
+// the surrogate is least sure (recorded for the next resume).
+std::vector<OperatingPoint> adaptiveRoundPoints(const CalibrationConfig& c, const RunCache& cache,
+                                                const Finished& now, int dims, int round, int batch,
+                                                Progress& progress) {
+  const fs::path recordPath = adaptiveRoundPath(cache.dir(), round);
+  if (std::optional<std::vector<OperatingPoint>> kept =
+          readAdaptiveRound(recordPath, now.hashes, batch)) {
+    progress.note("adaptive round " + std::to_string(round + 1) + ": " +
+                  std::to_string(kept->size()) + " points chosen before (" +
+                  recordPath.filename().string() + ")");
+    return std::move(*kept);
+  }
+  std::vector<OperatingPoint> chosen = chooseAdaptivePoints(c, now, dims, round, batch);
+  progress.note("adaptive round " + std::to_string(round + 1) + ": " +
+                std::to_string(chosen.size()) + " points where the surrogate is least sure");
+  writeAdaptiveRound(recordPath, now.hashes, chosen);
+  return chosen;
+}
+
+// Adaptive rounds: fit, then add the candidates where the surrogate is least sure
+// (chooseAdaptivePoints). Each round's choice is kept in the cache (adaptive-rounds/round-N.json,
+// with the runs it was fitted to): a resumed calibration takes the points already chosen instead
+// of choosing again, so a change in the surrogate's code between runs of the calibration never
+// turns runs already made into new ones. A record fitted to other runs (another design) is ignored
+// and overwritten.
+void runAdaptiveRounds(const CalibrationConfig& c, int dims, const RunCache& cache, Executor& exec,
+                       Progress& progress, DesignRuns& runs) {
+  for (int added = 0, round = 0; added < c.adaptiveRuns; ++round) {
+    const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
+    const Finished now = finishedRuns(runs.points, runs.results, runs.hashes);
+    const std::vector<OperatingPoint> chosen =
+        adaptiveRoundPoints(c, cache, now, dims, round, batch, progress);
+    const std::vector<RunResult> more = runPoints(c, chosen, cache, exec, progress, runs.hashes);
+    runs.points.insert(runs.points.end(), chosen.begin(), chosen.end());
+    runs.results.insert(runs.results.end(), more.begin(), more.end());
+    added += batch;
+  }
+}
+
+void setProvenance(const CalibrationConfig& c, const RunBackend& backend, const Finished& done,
+                   int addedCount, Provenance& p) {
+  p.solver = c.solverLabel.empty() ? backend.name() : c.solverLabel;
+  p.solverVersion = backend.version();
+  p.engineVersion = kVersion;
+  p.gitCommit = gitCommit();
+  p.resolutionPreset = c.resolutionPreset;
+  p.baseScenarioHash = scenarioHash(c.baseScenario);
+  p.scenarioHashes = done.hashes;
+  p.failedRuns = done.failed;
+  p.design = c.designMethod + " " + std::to_string(c.initialRuns) + " + adaptive " +
+             std::to_string(c.adaptiveRuns) + " (batch " + std::to_string(c.adaptiveBatch) +
+             "), seed " + std::to_string(c.seed) +
+             (addedCount ? " + " + std::to_string(addedCount) + " added runs" : "");
+}
+
+}  // namespace
+
 ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend,
                     const CalibrationOptions& opt, CalibrationStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -779,83 +899,23 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend,
   Executor& exec = opt.executor ? *opt.executor : local;
   Progress progress(opt.progress, c.initialRuns + c.adaptiveRuns);
 
-  const Eigen::MatrixXd unit = initialDesign(c, dims);
-  std::vector<OperatingPoint> points = mapDesign(unit, c);
-  std::vector<std::string> hashes;
-  progress.note(std::to_string(points.size()) + " initial runs (" + c.designMethod + ", " +
+  DesignRuns runs;
+  runs.points = mapDesign(initialDesign(c, dims), c);
+  progress.note(std::to_string(runs.points.size()) + " initial runs (" + c.designMethod + ", " +
                 std::to_string(dims) + " varying inputs), backend " + backend.name() + ", cache " +
                 cacheDir);
-  std::vector<RunResult> results = runPoints(c, points, cache, exec, progress, hashes);
+  runs.results = runPoints(c, runs.points, cache, exec, progress, runs.hashes);
+  const int addedCount = joinAddedRuns(c, opt.addedRuns, cache, progress, runs);
+  runAdaptiveRounds(c, dims, cache, exec, progress, runs);
 
-  // Runs made elsewhere join the design here (and the cache, so a rerun finds them again).
-  int addedCount = 0;
-  for (const AddedRun& a : opt.addedRuns) {
-    const std::string h = scenarioHash(applyOperatingPoint(c.baseScenario, a.point));
-    if (std::find(hashes.begin(), hashes.end(), h) != hashes.end()) {
-      progress.note("added run " + a.source + " is already in the design (scenario " +
-                    h.substr(0, 12) + "); not counted twice");
-      continue;
-    }
-    cache.put(h, a.result);
-    points.push_back(a.point);
-    results.push_back(a.result);
-    hashes.push_back(h);
-    ++addedCount;
-  }
-  if (!opt.addedRuns.empty())
-    progress.note(std::to_string(addedCount) + " added runs joined the design");
-
-  // Adaptive rounds: fit, then add the candidates where the surrogate is least sure
-  // (chooseAdaptivePoints). Each round's choice is kept in the cache (adaptive-rounds/round-N.json,
-  // with the runs it was fitted to): a resumed calibration takes the points already chosen instead
-  // of choosing again, so a change in the surrogate's code between sessions never turns runs
-  // already made into new ones. A record fitted to other runs (another design) is ignored and
-  // overwritten.
-  int added = 0;
-  int round = 0;
-  while (added < c.adaptiveRuns) {
-    const int batch = std::min(c.adaptiveBatch, c.adaptiveRuns - added);
-    const Finished now = finishedRuns(points, results, hashes);
-    const fs::path recordPath = adaptiveRoundPath(cache.dir(), round);
-    std::vector<OperatingPoint> chosen;
-    if (std::optional<std::vector<OperatingPoint>> kept =
-            readAdaptiveRound(recordPath, now.hashes, batch)) {
-      chosen = std::move(*kept);
-      progress.note("adaptive round " + std::to_string(round + 1) + ": " +
-                    std::to_string(chosen.size()) + " points chosen before (" +
-                    recordPath.filename().string() + ")");
-    } else {
-      chosen = chooseAdaptivePoints(c, now, dims, round, batch);
-      progress.note("adaptive round " + std::to_string(round + 1) + ": " +
-                    std::to_string(chosen.size()) + " points where the surrogate is least sure");
-      writeAdaptiveRound(recordPath, now.hashes, chosen);
-    }
-    const std::vector<RunResult> more = runPoints(c, chosen, cache, exec, progress, hashes);
-    points.insert(points.end(), chosen.begin(), chosen.end());
-    results.insert(results.end(), more.begin(), more.end());
-    added += batch;
-    ++round;
-  }
-
-  const Finished done = finishedRuns(points, results, hashes);
+  const Finished done = finishedRuns(runs.points, runs.results, runs.hashes);
   if (!done.failed.empty())
-    progress.note(std::to_string(done.failed.size()) + " of " + std::to_string(points.size()) +
+    progress.note(std::to_string(done.failed.size()) + " of " + std::to_string(runs.points.size()) +
                   " runs failed and are left out of the fit (provenance.failed_runs)");
   ModelData m = fitSurrogate(c, done.points, done.results);
-  m.provenance.solver = c.solverLabel.empty() ? backend.name() : c.solverLabel;
-  m.provenance.solverVersion = backend.version();
-  m.provenance.engineVersion = kVersion;
-  m.provenance.gitCommit = gitCommit();
-  m.provenance.resolutionPreset = c.resolutionPreset;
-  m.provenance.baseScenarioHash = scenarioHash(c.baseScenario);
-  m.provenance.scenarioHashes = done.hashes;
-  m.provenance.failedRuns = done.failed;
-  m.provenance.design = c.designMethod + " " + std::to_string(c.initialRuns) + " + adaptive " +
-                        std::to_string(c.adaptiveRuns) + " (batch " +
-                        std::to_string(c.adaptiveBatch) + "), seed " + std::to_string(c.seed) +
-                        (addedCount ? " + " + std::to_string(addedCount) + " added runs" : "");
+  setProvenance(c, backend, done, addedCount, m.provenance);
   if (stats) {
-    stats->runs = static_cast<int>(points.size());
+    stats->runs = static_cast<int>(runs.points.size());
     stats->failedRuns = static_cast<int>(done.failed.size());
     stats->addedRuns = addedCount;
     stats->cachedRuns = progress.cachedCount();

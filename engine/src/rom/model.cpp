@@ -107,22 +107,54 @@ CvMetrics readMetrics(Reader& r, const json& j, const std::string& path) {
   return m;
 }
 
-ModelData fromJson(const json& j, ProblemList& problems) {
-  Reader r(problems);
-  ModelData m;
-  m.schemaVersion = r.string(j, "", "schema_version");
-  const bool multiFidelity = m.schemaVersion == kSchemaVersionMultiFidelity;
-  if (!m.schemaVersion.empty() && m.schemaVersion != kSchemaVersion && !multiFidelity)
-    problems.add("schema_version", "'" + m.schemaVersion + "' is not supported; expected '" +
-                                       kSchemaVersion + "' or '" + kSchemaVersionMultiFidelity +
-                                       "'");
-  if (!multiFidelity && j.contains("levels"))
-    problems.add("levels", "a two-level artifact needs schema_version '" +
-                               std::string(kSchemaVersionMultiFidelity) + "'");
-  m.name = r.string(j, "", "name");
-  m.version = r.string(j, "", "version");
-  m.description = r.string(j, "", "description");
-  m.createdAt = r.string(j, "", "created_at");
+GpHyperparameters readHyperparameters(Reader& r, const json& h, const std::string& hp,
+                                      ProblemList& problems) {
+  GpHyperparameters hyper;
+  const auto ls = r.numbers(h, hp, "length_scales", kFeatureCount);
+  hyper.lengthScales = Eigen::VectorXd::Ones(kFeatureCount);
+  for (std::size_t k = 0; k < ls.size() && k < kFeatureCount; ++k) {
+    hyper.lengthScales(static_cast<Eigen::Index>(k)) = ls[k];
+    if (!(ls[k] > 0)) problems.add(hp + ".length_scales[" + std::to_string(k) + "]", "must be > 0");
+  }
+  hyper.signalVariance = r.number(h, hp, "signal_variance");
+  hyper.noiseVariance = r.number(h, hp, "noise_variance");
+  if (!(hyper.signalVariance > 0)) problems.add(hp + ".signal_variance", "must be > 0");
+  if (!(hyper.noiseVariance > 0)) problems.add(hp + ".noise_variance", "must be > 0");
+  return hyper;
+}
+
+OutputModel readOutput(Reader& r, const json& o, std::size_t i, std::size_t runs,
+                       ProblemList& problems) {
+  const std::string path = "outputs[" + std::to_string(i) + "]";
+  OutputModel om;
+  om.name = r.string(o, path, "name");
+  if (om.name != outputNames()[i])
+    problems.add(path + ".name", "'" + om.name + "', expected '" + outputNames()[i] + "'");
+  om.target = r.string(o, path, "target");
+  if (om.target.empty()) om.target = kTargetResidual;
+  if (om.target != kTargetResidual && om.target != kTargetResidualPerWork)
+    problems.add(path + ".target", "'" + om.target + "' is not supported (" + kTargetResidual +
+                                       " or " + kTargetResidualPerWork + ")");
+  om.targetMean = r.number(o, path, "target_mean");
+  om.targetScale = r.number(o, path, "target_scale");
+  if (!(om.targetScale > 0)) problems.add(path + ".target_scale", "must be > 0");
+  const std::string kernel = r.string(o, path, "kernel");
+  if (!kernel.empty() && kernel != "matern52-ard")
+    problems.add(path + ".kernel", "'" + kernel + "' is not supported");
+  if (const json* h = r.member(o, path, "hyperparameters"))
+    om.hyper = readHyperparameters(r, *h, path + ".hyperparameters", problems);
+  if (const json* a = r.member(o, path, "accuracy")) {
+    om.leaveOneOut = readMetrics(r, a->contains("leave_one_out") ? a->at("leave_one_out") : json(),
+                                 path + ".accuracy.leave_one_out");
+    om.kFold =
+        readMetrics(r, a->contains("k_fold") ? a->at("k_fold") : json(), path + ".accuracy.k_fold");
+    om.folds = static_cast<int>(r.number(*a, path + ".accuracy", "folds"));
+  }
+  om.observed = r.numbers(o, path, "observed", runs);
+  return om;
+}
+
+void readProvenance(Reader& r, const json& j, ModelData& m, ProblemList& problems) {
   if (const json* p = r.member(j, "", "provenance")) {
     m.provenance.solver = r.string(*p, "provenance", "solver");
     m.provenance.solverVersion = r.string(*p, "provenance", "solver_version");
@@ -159,6 +191,9 @@ ModelData fromJson(const json& j, ProblemList& problems) {
                      "must be an array of {scenario_hash, reason} strings");
     }
   }
+}
+
+void readBaseScenario(Reader& r, const json& j, ModelData& m, ProblemList& problems) {
   if (const json* s = r.member(j, "", "base_scenario")) {
     try {
       m.baseScenario = loadScenarioText(s->dump(), "base_scenario");
@@ -168,6 +203,9 @@ ModelData fromJson(const json& j, ProblemList& problems) {
     if (!m.baseScenario.fluid)
       problems.add("base_scenario.fluid", "missing (the ROM varies the fluid)");
   }
+}
+
+void readEnvelope(Reader& r, const json& j, ModelData& m, ProblemList& problems) {
   const auto& fields = operatingPointFields();
   if (const json* env = r.member(j, "", "envelope")) {
     if (!env->is_array() || env->size() != fields.size()) {
@@ -186,6 +224,9 @@ ModelData fromJson(const json& j, ProblemList& problems) {
       }
     }
   }
+}
+
+void readFeatures(Reader& r, const json& j, ModelData& m, ProblemList& problems) {
   if (const json* f = r.member(j, "", "features")) {
     const auto mean = r.numbers(*f, "features", "mean", kFeatureCount);
     const auto scale = r.numbers(*f, "features", "scale", kFeatureCount);
@@ -201,6 +242,11 @@ ModelData fromJson(const json& j, ProblemList& problems) {
       if (!(scale[i] > 0)) problems.add("features.scale[" + std::to_string(i) + "]", "must be > 0");
     }
   }
+}
+
+// The training rows; returns how many runs there are (0 when absent or invalid).
+std::size_t readTraining(Reader& r, const json& j, ModelData& m, ProblemList& problems) {
+  const auto& fields = operatingPointFields();
   std::size_t runs = 0;
   if (const json* t = r.member(j, "", "training")) {
     if (const json* in = r.member(*t, "training", "inputs")) {
@@ -219,56 +265,22 @@ ModelData fromJson(const json& j, ProblemList& problems) {
       }
     }
   }
+  return runs;
+}
+
+void readOutputs(Reader& r, const json& j, ModelData& m, std::size_t runs, ProblemList& problems) {
   if (const json* outs = r.member(j, "", "outputs")) {
     if (!outs->is_array() || outs->size() != kOutputCount) {
       problems.add("outputs", "must be an array of " + std::to_string(kOutputCount) + " outputs");
     } else {
       for (std::size_t i = 0; i < kOutputCount; ++i) {
-        const json& o = (*outs)[i];
-        const std::string path = "outputs[" + std::to_string(i) + "]";
-        OutputModel om;
-        om.name = r.string(o, path, "name");
-        if (om.name != outputNames()[i])
-          problems.add(path + ".name", "'" + om.name + "', expected '" + outputNames()[i] + "'");
-        om.target = r.string(o, path, "target");
-        if (om.target.empty()) om.target = kTargetResidual;
-        if (om.target != kTargetResidual && om.target != kTargetResidualPerWork)
-          problems.add(path + ".target", "'" + om.target + "' is not supported (" +
-                                             kTargetResidual + " or " + kTargetResidualPerWork +
-                                             ")");
-        om.targetMean = r.number(o, path, "target_mean");
-        om.targetScale = r.number(o, path, "target_scale");
-        if (!(om.targetScale > 0)) problems.add(path + ".target_scale", "must be > 0");
-        const std::string kernel = r.string(o, path, "kernel");
-        if (!kernel.empty() && kernel != "matern52-ard")
-          problems.add(path + ".kernel", "'" + kernel + "' is not supported");
-        if (const json* h = r.member(o, path, "hyperparameters")) {
-          const std::string hp = path + ".hyperparameters";
-          const auto ls = r.numbers(*h, hp, "length_scales", kFeatureCount);
-          om.hyper.lengthScales = Eigen::VectorXd::Ones(kFeatureCount);
-          for (std::size_t k = 0; k < ls.size() && k < kFeatureCount; ++k) {
-            om.hyper.lengthScales(static_cast<Eigen::Index>(k)) = ls[k];
-            if (!(ls[k] > 0))
-              problems.add(hp + ".length_scales[" + std::to_string(k) + "]", "must be > 0");
-          }
-          om.hyper.signalVariance = r.number(*h, hp, "signal_variance");
-          om.hyper.noiseVariance = r.number(*h, hp, "noise_variance");
-          if (!(om.hyper.signalVariance > 0)) problems.add(hp + ".signal_variance", "must be > 0");
-          if (!(om.hyper.noiseVariance > 0)) problems.add(hp + ".noise_variance", "must be > 0");
-        }
-        if (const json* a = r.member(o, path, "accuracy")) {
-          om.leaveOneOut =
-              readMetrics(r, a->contains("leave_one_out") ? a->at("leave_one_out") : json(),
-                          path + ".accuracy.leave_one_out");
-          om.kFold = readMetrics(r, a->contains("k_fold") ? a->at("k_fold") : json(),
-                                 path + ".accuracy.k_fold");
-          om.folds = static_cast<int>(r.number(*a, path + ".accuracy", "folds"));
-        }
-        om.observed = r.numbers(o, path, "observed", runs);
-        m.outputs.push_back(std::move(om));
+        m.outputs.push_back(readOutput(r, (*outs)[i], i, runs, problems));
       }
     }
   }
+}
+
+void readResonance(Reader& r, const json& j, ModelData& m, ProblemList& problems) {
   if (const json* res = r.member(j, "", "resonance")) {
     const double blades = r.number(*res, "resonance", "bit_blade_count");
     if (!(blades >= 1 && blades <= 20))
@@ -290,6 +302,9 @@ ModelData fromJson(const json& j, ProblemList& problems) {
     else
       m.modeCount = static_cast<int>(modes);
   }
+}
+
+void readModalRom(Reader& r, const json& j, ModelData& m, ProblemList& problems) {
   if (const json* mr = r.member(j, "", "modal_rom")) {
     const double el = r.number(*mr, "modal_rom", "elements");
     if (!(el >= 4 && el <= 2000))
@@ -303,6 +318,32 @@ ModelData fromJson(const json& j, ProblemList& problems) {
     else
       m.modal.basisModesPerGroup = static_cast<int>(b);
   }
+}
+
+ModelData fromJson(const json& j, ProblemList& problems) {
+  ModelData m;
+  Reader r(problems);
+  m.schemaVersion = r.string(j, "", "schema_version");
+  const bool multiFidelity = m.schemaVersion == kSchemaVersionMultiFidelity;
+  if (!m.schemaVersion.empty() && m.schemaVersion != kSchemaVersion && !multiFidelity)
+    problems.add("schema_version", "'" + m.schemaVersion + "' is not supported; expected '" +
+                                       kSchemaVersion + "' or '" + kSchemaVersionMultiFidelity +
+                                       "'");
+  if (!multiFidelity && j.contains("levels"))
+    problems.add("levels", "a two-level artifact needs schema_version '" +
+                               std::string(kSchemaVersionMultiFidelity) + "'");
+  m.name = r.string(j, "", "name");
+  m.version = r.string(j, "", "version");
+  m.description = r.string(j, "", "description");
+  m.createdAt = r.string(j, "", "created_at");
+  readProvenance(r, j, m, problems);
+  readBaseScenario(r, j, m, problems);
+  readEnvelope(r, j, m, problems);
+  readFeatures(r, j, m, problems);
+  const std::size_t runs = readTraining(r, j, m, problems);
+  readOutputs(r, j, m, runs, problems);
+  readResonance(r, j, m, problems);
+  readModalRom(r, j, m, problems);
   m.wideningPerRange = r.number(j, "", "envelope_widening_per_range");
   if (!(m.wideningPerRange >= 0)) problems.add("envelope_widening_per_range", "must be >= 0");
   m.resonance.holeDiameter_m = m.baseScenario.well.holeDiameter_m;

@@ -3,6 +3,8 @@
 // scatter series. Generic, for any module's plots:
 //   SvgPlot plot("Torque", "time (s)", "torque (N m)");
 //   plot.addLine("friction", t, T); plot.addScatter("samples", x, y); plot.save("torque.svg");
+#include <cstddef>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +34,10 @@ class SvgPlot {
     std::vector<double> hi;  // error bars: ys is the lower end
     bool bars = false;
   };
+  struct Frame;
+  Frame frame() const;
+  void writeAxes(std::ostream& o, const Frame& f) const;
+  void writeSeries(std::ostream& o, const Frame& f, std::size_t k) const;
   std::string title_, xLabel_, yLabel_;
   std::vector<Series> series_;
   std::optional<std::pair<double, double>> xRange_, yRange_;
