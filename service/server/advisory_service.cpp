@@ -77,6 +77,13 @@ grpc::Status AdvisoryServiceImpl::authorize(const grpc::CallbackServerContext& c
   return authorizeCall(ctx, config_.auth, config_.bearerToken, mutating);
 }
 
+grpc::Status AdvisoryServiceImpl::admit(const grpc::CallbackServerContext& ctx) const {
+  if (grpc::Status auth = authorize(ctx, false); !auth.ok()) return auth;
+  if (pastDeadline(ctx))
+    return {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"};
+  return grpc::Status::OK;
+}
+
 grpc::Status AdvisoryServiceImpl::predictOn(const LoadedModel& model, const OperatingPoint& point,
                                             bool strict, v1::Prediction* out) {
   const auto start = std::chrono::steady_clock::now();
@@ -90,7 +97,7 @@ grpc::Status AdvisoryServiceImpl::predictOn(const LoadedModel& model, const Oper
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (const std::string bad = firstNonFinite(p); !bad.empty())
+  if (const std::string bad = firstNonFiniteField(p); !bad.empty())
     return {grpc::StatusCode::INTERNAL,
             "the model produced a non-finite " + bad + " at this point; no answer is sent"};
   metrics_.recordPrediction(p, seconds);
@@ -110,11 +117,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Predict(grpc::CallbackServerConte
                                                        const v1::PredictRequest* req,
                                                        v1::PredictResponse* resp) {
   RpcTimer timer(metrics_.predict);
-  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
-  if (pastDeadline(*ctx))
-    return finish(
-        ctx, timer,
-        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  if (grpc::Status refused = admit(*ctx); !refused.ok()) return finish(ctx, timer, refused);
   ProblemList problems;
   if (!req->has_point()) problems.add("point", "is required");
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
@@ -213,11 +216,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
                                                          const v1::RecommendRequest* req,
                                                          v1::RecommendResponse* resp) {
   RpcTimer timer(metrics_.recommend);
-  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
-  if (pastDeadline(*ctx))
-    return finish(
-        ctx, timer,
-        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  if (grpc::Status refused = admit(*ctx); !refused.ok()) return finish(ctx, timer, refused);
   ProblemList problems;
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
   advisory::RecommendRequest r;
@@ -240,7 +239,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::Recommend(grpc::CallbackServerCon
                   {grpc::StatusCode::INTERNAL, std::string("recommendation failed: ") + e.what()});
   }
   for (const Prediction* p : {&rec.currentPrediction, &rec.bestPrediction})
-    if (const std::string bad = firstNonFinite(*p); !bad.empty())
+    if (const std::string bad = firstNonFiniteField(*p); !bad.empty())
       return finish(ctx, timer,
                     {grpc::StatusCode::INTERNAL, "the model produced a non-finite " + bad});
   toProto(rec.currentPrediction, resp->mutable_current());
@@ -278,11 +277,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::EstimateFriction(
     grpc::CallbackServerContext* ctx, const v1::EstimateFrictionRequest* req,
     v1::EstimateFrictionResponse* resp) {
   RpcTimer timer(metrics_.estimateFriction);
-  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
-  if (pastDeadline(*ctx))
-    return finish(
-        ctx, timer,
-        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  if (grpc::Status refused = admit(*ctx); !refused.ok()) return finish(ctx, timer, refused);
   ProblemList problems;
   const OperatingPoint point = toOperatingPoint(req->point(), "point.", problems);
   problems.requireRange("measured_torque_Nm", req->measured_torque_nm(), 0.0, 1e6, "N m");
@@ -321,11 +316,7 @@ grpc::ServerUnaryReactor* AdvisoryServiceImpl::TorqueDrag(grpc::CallbackServerCo
                                                           const v1::TorqueDragRequest* req,
                                                           v1::TorqueDragResponse* resp) {
   RpcTimer timer(metrics_.torqueDrag);
-  if (grpc::Status auth = authorize(*ctx, false); !auth.ok()) return finish(ctx, timer, auth);
-  if (pastDeadline(*ctx))
-    return finish(
-        ctx, timer,
-        {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed before the call was handled"});
+  if (grpc::Status refused = admit(*ctx); !refused.ok()) return finish(ctx, timer, refused);
   // Without a model the whole string is soft-string; with one, the call keeps the model it
   // started with even if a reload swaps it meanwhile.
   const std::shared_ptr<const LoadedModel> model = store_.current();

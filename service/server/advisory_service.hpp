@@ -59,6 +59,8 @@ class AdvisoryServiceImpl final : public v1::AdvisoryService::CallbackService {
 
  private:
   grpc::Status authorize(const grpc::CallbackServerContext& ctx, bool mutating) const;
+  // A read call's admission: authorized and not past its deadline (OK), or the refusal.
+  grpc::Status admit(const grpc::CallbackServerContext& ctx) const;
   std::shared_ptr<const LoadedModel> activateText(const std::string& path, const std::string& text);
   // One ReloadModel, on the reload thread: confined to the models directory, bounded in size.
   grpc::Status reloadNow(const std::string& requested,

@@ -3,6 +3,7 @@
 
 namespace annulus::server {
 
+// Long by design: the page is one HTML/JS text constant, not code.
 const std::string& dashboardHtml() {
   static const std::string page = R"HTML(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>annulus service</title>

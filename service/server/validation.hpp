@@ -24,10 +24,6 @@ void toProto(const OperatingPoint& point, v1::OperatingPoint* out);
 void toProto(const Prediction& prediction, v1::Prediction* out);
 void toProto(const ModelInfo& info, v1::ModelInfo* out);
 
-// The first non-finite number in a prediction, by field name; empty when all are finite.
-// A model must never send NaN out: such an answer becomes INTERNAL instead.
-std::string firstNonFinite(const Prediction& prediction);
-
 // INVALID_ARGUMENT whose message lists the problems and whose details carry a
 // google.rpc.BadRequest, both bounded (server/bad_request.hpp).
 grpc::Status invalidArgument(const InputError& error);

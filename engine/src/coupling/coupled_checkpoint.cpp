@@ -7,30 +7,20 @@
 namespace annulus::coupling {
 namespace {
 
-void saveReport(core::BinaryWriter& out, const StripReport& r) {
-  out.pod(r.z_m);
-  out.pod(r.particles);
-  out.bytes(r.force_N_m.data(), 2 * sizeof(double));
-  out.pod(r.torque_Nm_m);
-  out.pod(r.axialDrag_N_m);
-  out.pod(r.eccentricity);
-  out.pod(r.offsetClamped);
-  out.pod(r.kineticEnergy_J_m);
-  out.pod(r.dissipationRate_W_m);
-  out.pod(r.pumpWork_J_m);
-}
-
-void loadReport(core::BinaryReader& in, StripReport& r) {
-  in.pod(r.z_m);
-  in.pod(r.particles);
-  in.bytes(r.force_N_m.data(), 2 * sizeof(double));
-  in.pod(r.torque_Nm_m);
-  in.pod(r.axialDrag_N_m);
-  in.pod(r.eccentricity);
-  in.pod(r.offsetClamped);
-  in.pod(r.kineticEnergy_J_m);
-  in.pod(r.dissipationRate_W_m);
-  in.pod(r.pumpWork_J_m);
+// One list of fields for both directions: Archive is core::BinaryWriter (with const data) or
+// core::BinaryReader, whose pod/vec/eigen/bytes have the same names.
+template <class Archive, class Report>
+void transferReport(Archive& a, Report& r) {
+  a.pod(r.z_m);
+  a.pod(r.particles);
+  a.bytes(r.force_N_m.data(), 2 * sizeof(double));
+  a.pod(r.torque_Nm_m);
+  a.pod(r.axialDrag_N_m);
+  a.pod(r.eccentricity);
+  a.pod(r.offsetClamped);
+  a.pod(r.kineticEnergy_J_m);
+  a.pod(r.dissipationRate_W_m);
+  a.pod(r.pumpWork_J_m);
 }
 
 // The statistics: their plain part in one piece, then the two histories.
@@ -45,38 +35,53 @@ struct PlainStatistics {
   double ppeFactorReuseTime_s, ppeOtherTime_s;
 };
 
+// PlainStatistics and CouplingStatistics name their fields alike: one copy, either way.
+template <class To, class From>
+void copyPlainStatistics(To& to, const From& from) {
+  to.steps = from.steps;
+  to.iterations = from.iterations;
+  to.maxIterationsInStep = from.maxIterationsInStep;
+  to.maxFinalResidual = from.maxFinalResidual;
+  to.unconvergedSteps = from.unconvergedSteps;
+  to.stepCuts = from.stepCuts;
+  to.minCouplingStep_s = from.minCouplingStep_s;
+  to.fluidKinetic_J = from.fluidKinetic_J;
+  to.fluidDissipated_J = from.fluidDissipated_J;
+  to.fluidPumpWork_J = from.fluidPumpWork_J;
+  to.fluidTime_s = from.fluidTime_s;
+  to.structureTime_s = from.structureTime_s;
+  to.fluidSteps = from.fluidSteps;
+  to.ppeFactorReuses = from.ppeFactorReuses;
+  to.ppeFactorReuseIterations = from.ppeFactorReuseIterations;
+  to.ppeOtherSolves = from.ppeOtherSolves;
+  to.ppeFactorReuseTime_s = from.ppeFactorReuseTime_s;
+  to.ppeOtherTime_s = from.ppeOtherTime_s;
+}
+
 void saveStatistics(core::BinaryWriter& out, const CouplingStatistics& s) {
-  out.pod(PlainStatistics{s.steps, s.iterations, s.maxIterationsInStep, s.maxFinalResidual,
-                          s.unconvergedSteps, s.stepCuts, s.minCouplingStep_s, s.fluidKinetic_J,
-                          s.fluidDissipated_J, s.fluidPumpWork_J, s.fluidTime_s, s.structureTime_s,
-                          s.fluidSteps, s.ppeFactorReuses, s.ppeFactorReuseIterations,
-                          s.ppeOtherSolves, s.ppeFactorReuseTime_s, s.ppeOtherTime_s});
+  PlainStatistics p{};
+  copyPlainStatistics(p, s);
+  out.pod(p);
   out.vec(s.residualHistory);
   out.vec(s.lastStepResiduals);
 }
 
 void loadStatistics(core::BinaryReader& in, CouplingStatistics& s) {
-  const auto p = in.get<PlainStatistics>();
-  s.steps = p.steps;
-  s.iterations = p.iterations;
-  s.maxIterationsInStep = p.maxIterationsInStep;
-  s.maxFinalResidual = p.maxFinalResidual;
-  s.unconvergedSteps = p.unconvergedSteps;
-  s.stepCuts = p.stepCuts;
-  s.minCouplingStep_s = p.minCouplingStep_s;
-  s.fluidKinetic_J = p.fluidKinetic_J;
-  s.fluidDissipated_J = p.fluidDissipated_J;
-  s.fluidPumpWork_J = p.fluidPumpWork_J;
-  s.fluidTime_s = p.fluidTime_s;
-  s.structureTime_s = p.structureTime_s;
-  s.fluidSteps = p.fluidSteps;
-  s.ppeFactorReuses = p.ppeFactorReuses;
-  s.ppeFactorReuseIterations = p.ppeFactorReuseIterations;
-  s.ppeOtherSolves = p.ppeOtherSolves;
-  s.ppeFactorReuseTime_s = p.ppeFactorReuseTime_s;
-  s.ppeOtherTime_s = p.ppeOtherTime_s;
+  copyPlainStatistics(s, in.get<PlainStatistics>());
   in.vec(s.residualHistory);
   in.vec(s.lastStepResiduals);
+}
+
+// The last step's loads and the whole-string figures reported from them.
+template <class Archive, class Load, class Rates, class Number, class Force>
+void transferLastLoads(Archive& a, Load& load, Rates& dissipationRates, Number& torque,
+                       Number& power, Number& axialForce, Force& force) {
+  a.eigen(load);
+  a.vec(dissipationRates);
+  a.pod(torque);
+  a.pod(power);
+  a.pod(axialForce);
+  a.bytes(force.data(), 2 * sizeof(double));
 }
 
 }  // namespace
@@ -93,14 +98,10 @@ void CoupledSolver::save(core::BinaryWriter& out) const {
   aitken_.save(out);
   iqn_.save(out);
   out.pod<std::uint64_t>(reports_.size());
-  for (const StripReport& r : reports_) saveReport(out, r);
+  for (const StripReport& r : reports_) transferReport(out, r);
   saveStatistics(out, stats_);
-  out.eigen(load_);
-  out.vec(acceptedDissipationRate_W_m_);
-  out.pod(lastFluidTorque_Nm_);
-  out.pod(lastFluidPower_W_);
-  out.pod(lastFluidAxialForce_N_);
-  out.bytes(lastFluidForce_N_.data(), 2 * sizeof(double));
+  transferLastLoads(out, load_, acceptedDissipationRate_W_m_, lastFluidTorque_Nm_,
+                    lastFluidPower_W_, lastFluidAxialForce_N_, lastFluidForce_N_);
 }
 
 void CoupledSolver::load(core::BinaryReader& in) {
@@ -119,14 +120,10 @@ void CoupledSolver::load(core::BinaryReader& in) {
   iqn_.load(in);
   if (in.get<std::uint64_t>() != reports_.size())
     throw std::runtime_error("checkpoint data: another strip count");
-  for (StripReport& r : reports_) loadReport(in, r);
+  for (StripReport& r : reports_) transferReport(in, r);
   loadStatistics(in, stats_);
-  in.eigen(load_);
-  in.vec(acceptedDissipationRate_W_m_);
-  in.pod(lastFluidTorque_Nm_);
-  in.pod(lastFluidPower_W_);
-  in.pod(lastFluidAxialForce_N_);
-  in.bytes(lastFluidForce_N_.data(), 2 * sizeof(double));
+  transferLastLoads(in, load_, acceptedDissipationRate_W_m_, lastFluidTorque_Nm_, lastFluidPower_W_,
+                    lastFluidAxialForce_N_, lastFluidForce_N_);
 }
 
 }  // namespace annulus::coupling

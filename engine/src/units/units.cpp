@@ -7,13 +7,13 @@
 
 #include <cmath>
 
+#include "annulus/core/constants.hpp"
 #include "annulus/core/error.hpp"
 
 namespace annulus::units {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInch_m = 0.0254;
 constexpr double kFoot_m = 0.3048;
 constexpr double kLbf_N = 4.4482216152605;
@@ -30,6 +30,7 @@ struct UnitDef {
   bool canonical;  // listed in unitsOf(); aliases are accepted but not listed
 };
 
+// Long by design: a table of data, one row per unit symbol, read top to bottom.
 const std::vector<UnitDef>& table() {
   using Q = Quantity;
   static const std::vector<UnitDef> t = {

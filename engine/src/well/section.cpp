@@ -4,12 +4,11 @@
 #include <cmath>
 
 #include "annulus/advisory/advisor.hpp"
+#include "annulus/core/constants.hpp"
 #include "annulus/rom/model.hpp"
 
 namespace annulus::well {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The component holding md (from the bit up, the top one reaching the surface).
 const StringComponent& componentAt(const Well& w, double md_m) {

@@ -8,10 +8,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "annulus/core/constants.hpp"
+
 namespace annulus::well {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Motion {
   double axialSign;  // c

@@ -4,13 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "annulus/core/constants.hpp"
 #include "annulus/geometry/derived.hpp"
 
 namespace annulus::well {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 double Well::stringLength_m() const {
   double l = 0.0;

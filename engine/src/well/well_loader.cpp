@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "annulus/core/constants.hpp"
 #include "annulus/well/well.hpp"
 #include "core/yaml_reader.hpp"
 
@@ -12,13 +13,28 @@ namespace annulus::well {
 namespace {
 
 using yamlio::MapReader;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 // Two MDs closer than this are the same point (hole-section joints, string length vs bit depth).
 constexpr double kMdTolerance_m = 1e-3;
 
 std::string indexed(const std::string& path, std::size_t i) {
   return path + "[" + std::to_string(i) + "]";
+}
+
+// Each entry of a list of mappings, read by read(MapReader&, index); an entry that is not a
+// mapping is a problem named by its index.
+template <class Read>
+void forEachMapping(const YAML::Node& list, const std::string& path, Well& w, ProblemList& pr,
+                    Read&& read) {
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = indexed(path, i);
+    if (!list[i].IsMap()) {
+      pr.add(p, "expected a mapping of keys, got " + yamlio::describeNode(list[i]));
+      continue;
+    }
+    MapReader r(list[i], p, pr, w.appliedDefaults);
+    read(r, i);
+  }
 }
 
 void readSurvey(const YAML::Node& list, const std::string& path, Well& w, ProblemList& pr) {
@@ -56,13 +72,7 @@ void readSurvey(const YAML::Node& list, const std::string& path, Well& w, Proble
 
 void readHoleSections(const YAML::Node& list, const std::string& path, Well& w, ProblemList& pr) {
   double previousBottom_m = 0.0;
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string p = indexed(path, i);
-    if (!list[i].IsMap()) {
-      pr.add(p, "expected a mapping of keys, got " + yamlio::describeNode(list[i]));
-      continue;
-    }
-    MapReader r(list[i], p, pr, w.appliedDefaults);
+  forEachMapping(list, path, w, pr, [&](MapReader& r, std::size_t) {
     HoleSection h;
     h.topMd_m = r.number("top_md_m", 0.0, 20000.0, "m", previousBottom_m);
     h.bottomMd_m = r.number("bottom_md_m", 0.0, 20000.0, "m", std::nullopt, true);
@@ -82,17 +92,11 @@ void readHoleSections(const YAML::Node& list, const std::string& path, Well& w, 
     h.topMd_m = previousBottom_m;
     if (std::isfinite(h.bottomMd_m)) previousBottom_m = std::max(previousBottom_m, h.bottomMd_m);
     w.holeSections.push_back(h);
-  }
+  });
 }
 
 void readComponents(const YAML::Node& list, const std::string& path, Well& w, ProblemList& pr) {
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string p = indexed(path, i);
-    if (!list[i].IsMap()) {
-      pr.add(p, "expected a mapping of keys, got " + yamlio::describeNode(list[i]));
-      continue;
-    }
-    MapReader r(list[i], p, pr, w.appliedDefaults);
+  forEachMapping(list, path, w, pr, [&](MapReader& r, std::size_t i) {
     StringComponent c;
     c.name = r.text("name", "component " + std::to_string(i));
     c.length_m = r.number("length_m", 0.0, 20000.0, "m", std::nullopt, true);
@@ -111,7 +115,7 @@ void readComponents(const YAML::Node& list, const std::string& path, Well& w, Pr
                                                 " must be smaller than outer_diameter_m = " +
                                                 formatNumber(c.outerDiameter_m) + " m");
     w.stringComponents.push_back(c);
-  }
+  });
 }
 
 void crossChecks(Well& w, bool bitDepthGiven, ProblemList& pr) {

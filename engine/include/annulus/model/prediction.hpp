@@ -52,4 +52,9 @@ struct Prediction {
   std::string modelVersion;
 };
 
+// The first non-finite number of a prediction, by field name ("modes[2]", "resonance", ...);
+// empty when all are finite. A model must never send NaN out: the service answers INTERNAL and
+// the telemetry pipeline reports the frame instead.
+std::string firstNonFiniteField(const Prediction& p);
+
 }  // namespace annulus

@@ -84,7 +84,4 @@ class Pipeline {
   std::size_t pendingOmitted_ = 0;
 };
 
-// The first non-finite number of a prediction, by field name; empty when all are finite.
-std::string firstNonFiniteField(const Prediction& p);
-
 }  // namespace annulus::telemetry
