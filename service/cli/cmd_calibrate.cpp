@@ -89,108 +89,122 @@ void printFineStatus(const rom::FineLevelPlan& f) {
   }
 }
 
-// --status: where a calibration stands, from its cache; runs nothing.
-int status(const Args& args, const std::string& configPath) {
-  const rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
-  const std::string cacheDir =
-      args.value("cache-dir")
-          .value_or(config.cacheDir.empty() ? args.value("out").value_or("") + ".cache"
-                                            : config.cacheDir);
-  const rom::CalibrationPlan plan = rom::calibrationPlan(config, cacheDir);
-  const int jobs = parseJobs(args);
-  int done = 0, failed = 0;
+// What a calibration's cache holds of its plan, counted.
+struct PlanCounts {
+  int done = 0, failed = 0, missing = 0;
+  int adaptiveDone = 0, adaptiveFailed = 0, adaptiveToRun = 0, toChoose = 0;
+  int finished = 0, left = 0;
+  double mean_s = 0.0, etaCore_s = 0.0;  // mean wall time of a finished run; of the runs left
+};
+
+PlanCounts countPlan(const rom::CalibrationConfig& config, const rom::CalibrationPlan& plan) {
+  PlanCounts n;
   double wall = 0.0;
   for (const auto& r : plan.initial)
     if (r.result) {
-      (r.result->failure.empty() ? done : failed) += 1;
+      (r.result->failure.empty() ? n.done : n.failed) += 1;
       wall += r.result->wallTime_s;
     }
-  const int missing = static_cast<int>(plan.initial.size()) - done - failed;
-  int adaptiveDone = 0, adaptiveFailed = 0;
+  n.missing = static_cast<int>(plan.initial.size()) - n.done - n.failed;
   for (const auto& r : plan.adaptive)
     if (r.result) {
-      (r.result->failure.empty() ? adaptiveDone : adaptiveFailed) += 1;
+      (r.result->failure.empty() ? n.adaptiveDone : n.adaptiveFailed) += 1;
       wall += r.result->wallTime_s;
     }
-  const int adaptiveToRun = static_cast<int>(plan.adaptive.size()) - adaptiveDone - adaptiveFailed;
-  const int toChoose = config.adaptiveRuns - static_cast<int>(plan.adaptive.size());
-  const int finishedCount = done + failed + adaptiveDone + adaptiveFailed;
-  const double mean = finishedCount > 0 ? wall / finishedCount : 0.0;
-  const int left = missing + adaptiveToRun + toChoose;
-  const double etaCore_s = mean * left;
-  const auto& fields = rom::operatingPointFields();
-  // Initial design first, then the adaptive points chosen so far, numbered on.
+  n.adaptiveToRun = static_cast<int>(plan.adaptive.size()) - n.adaptiveDone - n.adaptiveFailed;
+  n.toChoose = config.adaptiveRuns - static_cast<int>(plan.adaptive.size());
+  n.finished = n.done + n.failed + n.adaptiveDone + n.adaptiveFailed;
+  n.mean_s = n.finished > 0 ? wall / n.finished : 0.0;
+  n.left = n.missing + n.adaptiveToRun + n.toChoose;
+  n.etaCore_s = n.mean_s * n.left;
+  return n;
+}
+
+const char* runState(const rom::PlannedRun& r) {
+  return !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed";
+}
+
+// Initial design first, then the adaptive points chosen so far, numbered on.
+std::vector<const rom::PlannedRun*> planRuns(const rom::CalibrationPlan& plan) {
   std::vector<const rom::PlannedRun*> all;
   for (const auto& r : plan.initial) all.push_back(&r);
   for (const auto& r : plan.adaptive) all.push_back(&r);
-  std::optional<rom::FineLevelPlan> fine;
-  if (!config.levels.empty()) fine = rom::fineLevelPlan(config, plan);
-  if (args.has("json")) {
-    nlohmann::json runs = nlohmann::json::array();
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      const auto& r = *all[i];
-      nlohmann::json inputs;
-      for (const auto& f : fields) inputs[f.key] = r.point.*(f.member);
-      nlohmann::json j = {{"index", i + 1},
-                          {"scenario_hash", r.scenarioHash},
-                          {"status", !r.result                   ? "to_run"
-                                     : r.result->failure.empty() ? "done"
-                                                                 : "failed"},
-                          {"design", i < plan.initial.size() ? "initial" : "adaptive"},
-                          {"inputs", inputs}};
-      if (r.result && r.result->failure.empty())
-        j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
-      else if (r.result)
-        j["failure"] = r.result->failure;
-      runs.push_back(j);
-    }
-    nlohmann::json out = nlohmann::json{{"name", config.name},
-                                        {"backend", config.backend},
-                                        {"cache_dir", plan.cacheDir},
-                                        {"initial_runs", plan.initial.size()},
-                                        {"done", done},
-                                        {"failed", failed},
-                                        {"to_run", missing},
-                                        {"adaptive_runs", config.adaptiveRuns},
-                                        {"adaptive_chosen", plan.adaptive.size()},
-                                        {"adaptive_done", adaptiveDone},
-                                        {"adaptive_failed", adaptiveFailed},
-                                        {"adaptive_to_run", adaptiveToRun},
-                                        {"adaptive_to_choose", toChoose},
-                                        {"other_cached_runs", plan.otherCachedRuns},
-                                        {"mean_run_wall_time_s", mean},
-                                        {"remaining_wall_time_estimate_s", etaCore_s / jobs},
-                                        {"jobs", jobs},
-                                        {"runs", runs}};
-    if (fine)
-      out["levels"] = nlohmann::json::array(
-          {{{"name", config.coarseLevelName}, {"backend", config.backend}}, fineStatusJson(*fine)});
-    std::cout << out.dump(2) << "\n";
-    return kExitOk;
+  return all;
+}
+
+nlohmann::json planRunsJson(const rom::CalibrationPlan& plan) {
+  const std::vector<const rom::PlannedRun*> all = planRuns(plan);
+  nlohmann::json runs = nlohmann::json::array();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const auto& r = *all[i];
+    nlohmann::json inputs;
+    for (const auto& f : rom::operatingPointFields()) inputs[f.key] = r.point.*(f.member);
+    nlohmann::json j = {{"index", i + 1},
+                        {"scenario_hash", r.scenarioHash},
+                        {"status", runState(r)},
+                        {"design", i < plan.initial.size() ? "initial" : "adaptive"},
+                        {"inputs", inputs}};
+    if (r.result && r.result->failure.empty())
+      j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
+    else if (r.result)
+      j["failure"] = r.result->failure;
+    runs.push_back(j);
   }
+  return runs;
+}
+
+void printStatusJson(const rom::CalibrationConfig& config, const rom::CalibrationPlan& plan,
+                     const std::optional<rom::FineLevelPlan>& fine, int jobs) {
+  const PlanCounts n = countPlan(config, plan);
+  nlohmann::json out = nlohmann::json{{"name", config.name},
+                                      {"backend", config.backend},
+                                      {"cache_dir", plan.cacheDir},
+                                      {"initial_runs", plan.initial.size()},
+                                      {"done", n.done},
+                                      {"failed", n.failed},
+                                      {"to_run", n.missing},
+                                      {"adaptive_runs", config.adaptiveRuns},
+                                      {"adaptive_chosen", plan.adaptive.size()},
+                                      {"adaptive_done", n.adaptiveDone},
+                                      {"adaptive_failed", n.adaptiveFailed},
+                                      {"adaptive_to_run", n.adaptiveToRun},
+                                      {"adaptive_to_choose", n.toChoose},
+                                      {"other_cached_runs", plan.otherCachedRuns},
+                                      {"mean_run_wall_time_s", n.mean_s},
+                                      {"remaining_wall_time_estimate_s", n.etaCore_s / jobs},
+                                      {"jobs", jobs},
+                                      {"runs", planRunsJson(plan)}};
+  if (fine)
+    out["levels"] = nlohmann::json::array(
+        {{{"name", config.coarseLevelName}, {"backend", config.backend}}, fineStatusJson(*fine)});
+  std::cout << out.dump(2) << "\n";
+}
+
+void printStatusTable(const rom::CalibrationConfig& config, const rom::CalibrationPlan& plan,
+                      const std::optional<rom::FineLevelPlan>& fine, int jobs) {
+  const PlanCounts n = countPlan(config, plan);
+  const auto& fields = rom::operatingPointFields();
   std::printf("calibration '%s': backend %s, cache %s\n", config.name.c_str(),
               config.backend.c_str(), plan.cacheDir.c_str());
   std::printf(
       "initial design: %zu runs (%s), %d done, %d failed, %d to run; then %d adaptive: %zu chosen "
       "(%d done, "
       "%d failed, %d to run), %d still to choose; %d other cached runs\n",
-      plan.initial.size(), config.designMethod.c_str(), done, failed, missing, config.adaptiveRuns,
-      plan.adaptive.size(), adaptiveDone, adaptiveFailed, adaptiveToRun, toChoose,
-      plan.otherCachedRuns);
-  if (finishedCount > 0)
+      plan.initial.size(), config.designMethod.c_str(), n.done, n.failed, n.missing,
+      config.adaptiveRuns, plan.adaptive.size(), n.adaptiveDone, n.adaptiveFailed, n.adaptiveToRun,
+      n.toChoose, plan.otherCachedRuns);
+  if (n.finished > 0)
     std::printf(
         "mean wall time of a finished run %.0f s: the %d runs left take about %.1f h with --jobs "
         "%d\n",
-        mean, left, etaCore_s / jobs / 3600.0, jobs);
+        n.mean_s, n.left, n.etaCore_s / jobs / 3600.0, jobs);
   std::printf("index,scenario_hash,status");
   for (const auto& f : fields) std::printf(",%s", f.key);
   std::printf(",friction_torque_Nm,deviation_angle_deg,contact_force_N,wall_time_s,design\n");
+  const std::vector<const rom::PlannedRun*> all = planRuns(plan);
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& r = *all[i];
-    std::printf("%zu,%s,%s", i + 1, r.scenarioHash.substr(0, 12).c_str(),
-                !r.result                   ? "to_run"
-                : r.result->failure.empty() ? "done"
-                                            : "failed");
+    std::printf("%zu,%s,%s", i + 1, r.scenarioHash.substr(0, 12).c_str(), runState(r));
     for (const auto& f : fields) std::printf(",%.6g", r.point.*(f.member));
     if (r.result && r.result->failure.empty())
       std::printf(",%.4f,%.3f,%.2f,%.1f", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
@@ -200,27 +214,32 @@ int status(const Args& args, const std::string& configPath) {
     std::printf(",%s\n", i < plan.initial.size() ? "initial" : "adaptive");
   }
   if (fine) printFineStatus(*fine);
+}
+
+// --status: where a calibration stands, from its cache; runs nothing.
+int status(const Args& args, const std::string& configPath) {
+  const rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
+  const std::string cacheDir =
+      args.value("cache-dir")
+          .value_or(config.cacheDir.empty() ? args.value("out").value_or("") + ".cache"
+                                            : config.cacheDir);
+  const rom::CalibrationPlan plan = rom::calibrationPlan(config, cacheDir);
+  const int jobs = parseJobs(args);
+  std::optional<rom::FineLevelPlan> fine;
+  if (!config.levels.empty()) fine = rom::fineLevelPlan(config, plan);
+  if (args.has("json"))
+    printStatusJson(config, plan, fine, jobs);
+  else
+    printStatusTable(config, plan, fine, jobs);
   return kExitOk;
 }
 
-int run(const Args& args) {
-  const std::string configPath = args.positional(0, "CONFIG.yaml");
-  if (args.has("status")) return status(args, configPath);
-  const std::string out = args.require("out");
-  rom::CalibrationOptions opt;
-  opt.jobs = parseJobs(args);
-  const std::string executor = args.value("executor").value_or("local");
-  if (executor != "local" && executor != "slurm")
-    throw InputError("--executor", "'" + executor + "'; allowed: local, slurm");
-  rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
-  opt.cacheDir =
-      args.value("cache-dir").value_or(config.cacheDir.empty() ? out + ".cache" : config.cacheDir);
-  opt.progress = &std::cerr;
-  const auto backend = rom::makeRunBackend(config.backend);
-
-  // Feedback: summary.json files, or directories searched for them.
+// Feedback: summary.json files, or directories searched for them (--add-runs).
+std::vector<rom::AddedRun> addedRuns(const Args& args, const rom::CalibrationConfig& config,
+                                     const rom::RunBackend& backend) {
+  namespace fs = std::filesystem;
+  std::vector<rom::AddedRun> added;
   for (const std::string& path : args.values("add-runs")) {
-    namespace fs = std::filesystem;
     std::vector<fs::path> files;
     if (fs::is_directory(path)) {
       for (const auto& e : fs::recursive_directory_iterator(path))
@@ -236,51 +255,30 @@ int run(const Args& args) {
       std::ifstream in(f);
       std::ostringstream text;
       text << in.rdbuf();
-      opt.addedRuns.push_back(rom::addedRunFromSummary(text.str(), f.string(), config, *backend));
+      added.push_back(rom::addedRunFromSummary(text.str(), f.string(), config, backend));
     }
   }
+  return added;
+}
 
-  std::unique_ptr<jobs::SlurmClient> slurm;
-  std::unique_ptr<jobs::SlurmExecutor> slurmExec;
-  if (executor == "slurm") {
-    jobs::SlurmConfig sc;
-    sc.sharedDir = args.value("slurm-dir").value_or(out + ".slurm");
-    sc.partition = args.value("slurm-partition").value_or("");
-    sc.timeLimit = args.value("slurm-time").value_or("");
-    sc.annulusBinary = args.value("slurm-annulus").value_or("");
-    if (const char* conf = std::getenv("SLURM_CONF")) sc.slurmConf = conf;
-    slurm = std::make_unique<jobs::SlurmClient>(sc);
-    slurmExec = std::make_unique<jobs::SlurmExecutor>(
-        *slurm, config.backend, opt.jobs,
-        [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
-    opt.executor = slurmExec.get();
-  }
-  rom::CalibrationStats stats;
-  rom::FineLevelStats fineStats;
-  std::unique_ptr<rom::RunBackend> fineBackend;
-  std::unique_ptr<jobs::SlurmExecutor> fineSlurmExec;
-  if (!config.levels.empty()) {
-    fineBackend = rom::makeRunBackend(config.levels.front().backend);
-    if (slurm)
-      fineSlurmExec = std::make_unique<jobs::SlurmExecutor>(
-          *slurm, config.levels.front().backend, opt.jobs,
-          [](const std::string& line) { std::cerr << "[slurm] " << line << "\n"; });
-  }
-  rom::ModelData data = config.levels.empty()
-                            ? rom::calibrate(config, *backend, opt, &stats)
-                            : rom::calibrateLevels(config, *backend, *fineBackend, opt,
-                                                   fineSlurmExec.get(), &stats, &fineStats);
-  const rom::Model model(std::move(data));
-  model.saveFile(out);
-  std::cerr << "[calibrate] " << stats.runs << " runs (" << stats.cachedRuns << " from cache, "
-            << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns
-            << " added, " << stats.failedRuns << " failed and left out) in " << stats.wallTime_s
-            << " s\n";
-  if (fineBackend)
-    std::cerr << "[calibrate] level '" << config.levels.front().name << "': " << fineStats.runs
-              << " runs (" << fineStats.cachedRuns << " from cache, " << fineStats.executedRuns
-              << " executed, " << fineStats.failedRuns << " failed and left out)\n";
-  std::cout << "model '" << model.data().name << "' written to " << out << "\n";
+jobs::SlurmConfig slurmConfig(const Args& args, const std::string& out) {
+  jobs::SlurmConfig sc;
+  sc.sharedDir = args.value("slurm-dir").value_or(out + ".slurm");
+  sc.partition = args.value("slurm-partition").value_or("");
+  sc.timeLimit = args.value("slurm-time").value_or("");
+  sc.annulusBinary = args.value("slurm-annulus").value_or("");
+  if (const char* conf = std::getenv("SLURM_CONF")) sc.slurmConf = conf;
+  return sc;
+}
+
+std::unique_ptr<jobs::SlurmExecutor> slurmExecutor(jobs::SlurmClient& slurm,
+                                                   const std::string& backend, int jobs) {
+  return std::make_unique<jobs::SlurmExecutor>(slurm, backend, jobs, [](const std::string& line) {
+    std::cerr << "[slurm] " << line << "\n";
+  });
+}
+
+void printAccuracy(const rom::Model& model) {
   std::cout << "cross-validated accuracy (LOO | " << model.data().outputs.front().folds
             << "-fold):\n";
   for (const auto& o : model.data().outputs) {
@@ -306,6 +304,55 @@ int run(const Args& args) {
       std::cout << buf;
     }
   }
+}
+
+int run(const Args& args) {
+  const std::string configPath = args.positional(0, "CONFIG.yaml");
+  if (args.has("status")) return status(args, configPath);
+  const std::string out = args.require("out");
+  rom::CalibrationOptions opt;
+  opt.jobs = parseJobs(args);
+  const std::string executor = args.value("executor").value_or("local");
+  if (executor != "local" && executor != "slurm")
+    throw InputError("--executor", "'" + executor + "'; allowed: local, slurm");
+  rom::CalibrationConfig config = rom::loadCalibrationConfig(configPath);
+  opt.cacheDir =
+      args.value("cache-dir").value_or(config.cacheDir.empty() ? out + ".cache" : config.cacheDir);
+  opt.progress = &std::cerr;
+  const auto backend = rom::makeRunBackend(config.backend);
+  opt.addedRuns = addedRuns(args, config, *backend);
+
+  std::unique_ptr<jobs::SlurmClient> slurm;
+  std::unique_ptr<jobs::SlurmExecutor> slurmExec;
+  if (executor == "slurm") {
+    slurm = std::make_unique<jobs::SlurmClient>(slurmConfig(args, out));
+    slurmExec = slurmExecutor(*slurm, config.backend, opt.jobs);
+    opt.executor = slurmExec.get();
+  }
+  rom::CalibrationStats stats;
+  rom::FineLevelStats fineStats;
+  std::unique_ptr<rom::RunBackend> fineBackend;
+  std::unique_ptr<jobs::SlurmExecutor> fineSlurmExec;
+  if (!config.levels.empty()) {
+    fineBackend = rom::makeRunBackend(config.levels.front().backend);
+    if (slurm) fineSlurmExec = slurmExecutor(*slurm, config.levels.front().backend, opt.jobs);
+  }
+  rom::ModelData data = config.levels.empty()
+                            ? rom::calibrate(config, *backend, opt, &stats)
+                            : rom::calibrateLevels(config, *backend, *fineBackend, opt,
+                                                   fineSlurmExec.get(), &stats, &fineStats);
+  const rom::Model model(std::move(data));
+  model.saveFile(out);
+  std::cerr << "[calibrate] " << stats.runs << " runs (" << stats.cachedRuns << " from cache, "
+            << stats.executedRuns << " executed on " << executor << ", " << stats.addedRuns
+            << " added, " << stats.failedRuns << " failed and left out) in " << stats.wallTime_s
+            << " s\n";
+  if (fineBackend)
+    std::cerr << "[calibrate] level '" << config.levels.front().name << "': " << fineStats.runs
+              << " runs (" << fineStats.cachedRuns << " from cache, " << fineStats.executedRuns
+              << " executed, " << fineStats.failedRuns << " failed and left out)\n";
+  std::cout << "model '" << model.data().name << "' written to " << out << "\n";
+  printAccuracy(model);
   return kExitOk;
 }
 

@@ -74,168 +74,177 @@ std::string clientToken(const Args& args) {
   return {};
 }
 
+// One client invocation: its flags, the channel and the token every call carries.
+struct Call {
+  const Args& args;
+  std::string target;
+  std::shared_ptr<grpc::Channel> channel;
+  std::string token;
+  // Every call carries the token when there is one: a server with --auth all needs it for reads.
+  void prepare(grpc::ClientContext& ctx) const {
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+    if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+  }
+};
+
+// A unary call whose response is printed as JSON: send(ctx, resp) makes the call.
+template <class Response, class Send>
+int printCall(const Call& c, Send&& send) {
+  Response resp;
+  grpc::ClientContext ctx;
+  c.prepare(ctx);
+  const grpc::Status s = send(ctx, resp);
+  if (s.ok()) std::cout << toJson(resp) << "\n";
+  return report(s);
+}
+
+std::string readText(const std::string& file, const std::string& what) {
+  std::ifstream in(file);
+  if (!in) throw InputError(what, "cannot read '" + file + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int predict(const Call& c) {
+  auto stub = v1::AdvisoryService::NewStub(c.channel);
+  v1::PredictRequest req;
+  *req.mutable_point() = pointFromSets(c.args);
+  req.set_strict_envelope(c.args.has("strict"));
+  return printCall<v1::PredictResponse>(
+      c, [&](auto& ctx, auto& resp) { return stub->Predict(&ctx, req, &resp); });
+}
+
+int health(const Call& c) {
+  auto stub = grpc::health::v1::Health::NewStub(c.channel);
+  grpc::health::v1::HealthCheckRequest req;
+  req.set_service(c.args.value("service").value_or(""));
+  grpc::health::v1::HealthCheckResponse resp;
+  grpc::ClientContext ctx;
+  c.prepare(ctx);
+  const grpc::Status s = stub->Check(&ctx, req, &resp);
+  if (s.ok())
+    std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()) << "\n";
+  return report(s);
+}
+
+int models(const Call& c) {
+  auto stub = v1::AdvisoryService::NewStub(c.channel);
+  return printCall<v1::ListModelsResponse>(c, [&](auto& ctx, auto& resp) {
+    return stub->ListModels(&ctx, v1::ListModelsRequest{}, &resp);
+  });
+}
+
+int reload(const Call& c) {
+  auto stub = v1::AdvisoryService::NewStub(c.channel);
+  v1::ReloadModelRequest req;
+  req.set_path(c.args.value("path").value_or(""));
+  return printCall<v1::ReloadModelResponse>(
+      c, [&](auto& ctx, auto& resp) { return stub->ReloadModel(&ctx, req, &resp); });
+}
+
+int torqueDrag(const Call& c) {
+  auto stub = v1::AdvisoryService::NewStub(c.channel);
+  v1::TorqueDragRequest req;
+  req.set_well_yaml(readText(c.args.positional(1, "WELL.yaml"), "WELL.yaml"));
+  req.set_operation(c.args.value("operation").value_or(""));
+  if (auto v = c.args.value("bit-depth")) req.set_bit_depth_m(parseNumber("--bit-depth", *v));
+  req.set_include_profiles(c.args.has("profiles"));
+  return printCall<v1::TorqueDragResponse>(
+      c, [&](auto& ctx, auto& resp) { return stub->TorqueDrag(&ctx, req, &resp); });
+}
+
+int loadgen(const Call& c) {
+  server::LoadSpec spec;
+  spec.target = c.target;
+  spec.token = c.token;
+  if (auto v = c.args.value("rate")) spec.rate_per_s = parseNumber("--rate", *v);
+  if (auto v = c.args.value("duration")) spec.duration_s = parseNumber("--duration", *v);
+  if (auto v = c.args.value("channels"))
+    spec.channels = static_cast<int>(parseNumber("--channels", *v));
+  ProblemList problems;
+  problems.requireRange("--rate", spec.rate_per_s, 1.0, 1e6, "1/s");
+  problems.requireRange("--duration", spec.duration_s, 0.1, 3600.0, "s");
+  problems.requireRange("--channels", spec.channels, 1, 64, "");
+  const v1::OperatingPoint p = pointFromSets(c.args);
+  spec.point = server::toOperatingPoint(p, "--set ", problems);
+  problems.throwIfAny();
+  const server::LoadResult r = server::runPredictLoad(spec);
+  std::cout << (c.args.has("json") ? r.json() : r.summary()) << "\n";
+  if (!r.firstError.empty()) std::cerr << "first error: " << r.firstError << "\n";
+  return r.failed == 0 ? kExitOk : kExitFailure;
+}
+
+// Submits a recomputation: --scenario FILE, or the operating point (--set) on the model's
+// geometry.
+int recompute(const Call& c) {
+  auto stub = v1::RecomputationService::NewStub(c.channel);
+  v1::SubmitRecomputationRequest req;
+  v1::Recomputation* r = req.mutable_recomputation();
+  if (auto f = c.args.value("scenario"))
+    r->set_scenario_yaml(readText(*f, "--scenario"));
+  else
+    *r->mutable_point() = pointFromSets(c.args);
+  r->set_fidelity(c.args.value("fidelity").value_or("calibration"));
+  r->set_fluid_model(c.args.value("fluid-model").value_or("two-way"));
+  req.set_request_id(c.args.value("request-id").value_or(""));
+  return printCall<v1::Recomputation>(
+      c, [&](auto& ctx, auto& resp) { return stub->SubmitRecomputation(&ctx, req, &resp); });
+}
+
+int recomputation(const Call& c) {
+  auto stub = v1::RecomputationService::NewStub(c.channel);
+  v1::GetRecomputationRequest req;
+  req.set_name(c.args.positional(1, "NAME (recomputations/{id})"));
+  return printCall<v1::Recomputation>(
+      c, [&](auto& ctx, auto& resp) { return stub->GetRecomputation(&ctx, req, &resp); });
+}
+
+// Finished recomputations as calibration samples: one summary.json per job, for
+// `annulus calibrate --add-runs DIR`.
+int exportRuns(const Call& c) {
+  const std::filesystem::path dir = c.args.require("out");
+  std::filesystem::create_directories(dir);
+  auto stub = v1::RecomputationService::NewStub(c.channel);
+  std::string page;
+  int written = 0;
+  do {
+    v1::ListRecomputationsRequest req;
+    req.set_state(v1::RECOMPUTATION_STATE_SUCCEEDED);
+    req.set_page_size(200);
+    req.set_page_token(page);
+    v1::ListRecomputationsResponse resp;
+    grpc::ClientContext ctx;
+    c.prepare(ctx);
+    const grpc::Status s = stub->ListRecomputations(&ctx, req, &resp);
+    if (!s.ok()) return report(s);
+    for (const auto& r : resp.recomputations()) {
+      std::string id = r.name().substr(r.name().find('/') + 1);
+      std::ofstream(dir / (id + ".json")) << r.summary_json() << "\n";
+      ++written;
+    }
+    page = resp.next_page_token();
+  } while (!page.empty());
+  std::cout << "wrote " << written << " finished recomputations to " << dir.string()
+            << " (use: annulus calibrate CONFIG --add-runs " << dir.string() << ")\n";
+  return kExitOk;
+}
+
 int run(const Args& args) {
   const std::string action = args.positional(
       0,
       "ACTION (predict|health|models|reload|torque-drag|loadgen|recompute|recomputation|"
       "export-runs)");
   const std::string target = args.value("target").value_or("127.0.0.1:50051");
-  auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
-  const std::string token = clientToken(args);
-  // Every call carries the token when there is one: a server with --auth all needs it for reads.
-  auto prepare = [&token](grpc::ClientContext& ctx) {
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
-    if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
-  };
-
-  if (action == "predict") {
-    auto stub = v1::AdvisoryService::NewStub(channel);
-    v1::PredictRequest req;
-    *req.mutable_point() = pointFromSets(args);
-    req.set_strict_envelope(args.has("strict"));
-    v1::PredictResponse resp;
-    grpc::ClientContext ctx;
-    prepare(ctx);
-    const grpc::Status s = stub->Predict(&ctx, req, &resp);
-    if (s.ok()) std::cout << toJson(resp) << "\n";
-    return report(s);
-  }
-  if (action == "health") {
-    auto stub = grpc::health::v1::Health::NewStub(channel);
-    grpc::health::v1::HealthCheckRequest req;
-    req.set_service(args.value("service").value_or(""));
-    grpc::health::v1::HealthCheckResponse resp;
-    grpc::ClientContext ctx;
-    prepare(ctx);
-    const grpc::Status s = stub->Check(&ctx, req, &resp);
-    if (s.ok())
-      std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()) << "\n";
-    return report(s);
-  }
-  if (action == "models") {
-    auto stub = v1::AdvisoryService::NewStub(channel);
-    v1::ListModelsResponse resp;
-    grpc::ClientContext ctx;
-    prepare(ctx);
-    const grpc::Status s = stub->ListModels(&ctx, v1::ListModelsRequest{}, &resp);
-    if (s.ok()) std::cout << toJson(resp) << "\n";
-    return report(s);
-  }
-  if (action == "reload") {
-    auto stub = v1::AdvisoryService::NewStub(channel);
-    v1::ReloadModelRequest req;
-    req.set_path(args.value("path").value_or(""));
-    v1::ReloadModelResponse resp;
-    grpc::ClientContext ctx;
-    prepare(ctx);
-    const grpc::Status s = stub->ReloadModel(&ctx, req, &resp);
-    if (s.ok()) std::cout << toJson(resp) << "\n";
-    return report(s);
-  }
-  if (action == "torque-drag") {
-    auto stub = v1::AdvisoryService::NewStub(channel);
-    v1::TorqueDragRequest req;
-    const std::string file = args.positional(1, "WELL.yaml");
-    std::ifstream in(file);
-    if (!in) throw InputError("WELL.yaml", "cannot read '" + file + "'");
-    std::ostringstream text;
-    text << in.rdbuf();
-    req.set_well_yaml(text.str());
-    req.set_operation(args.value("operation").value_or(""));
-    if (auto v = args.value("bit-depth")) req.set_bit_depth_m(parseNumber("--bit-depth", *v));
-    req.set_include_profiles(args.has("profiles"));
-    v1::TorqueDragResponse resp;
-    grpc::ClientContext ctx;
-    prepare(ctx);
-    const grpc::Status s = stub->TorqueDrag(&ctx, req, &resp);
-    if (s.ok()) std::cout << toJson(resp) << "\n";
-    return report(s);
-  }
-  if (action == "loadgen") {
-    server::LoadSpec spec;
-    spec.target = target;
-    spec.token = token;
-    if (auto v = args.value("rate")) spec.rate_per_s = parseNumber("--rate", *v);
-    if (auto v = args.value("duration")) spec.duration_s = parseNumber("--duration", *v);
-    if (auto v = args.value("channels"))
-      spec.channels = static_cast<int>(parseNumber("--channels", *v));
-    ProblemList problems;
-    problems.requireRange("--rate", spec.rate_per_s, 1.0, 1e6, "1/s");
-    problems.requireRange("--duration", spec.duration_s, 0.1, 3600.0, "s");
-    problems.requireRange("--channels", spec.channels, 1, 64, "");
-    const v1::OperatingPoint p = pointFromSets(args);
-    spec.point = server::toOperatingPoint(p, "--set ", problems);
-    problems.throwIfAny();
-    const server::LoadResult r = server::runPredictLoad(spec);
-    std::cout << (args.has("json") ? r.json() : r.summary()) << "\n";
-    if (!r.firstError.empty()) std::cerr << "first error: " << r.firstError << "\n";
-    return r.failed == 0 ? kExitOk : kExitFailure;
-  }
-  if (action == "recompute") {
-    // Submits a recomputation: --scenario FILE, or the operating point (--set) on the model's
-    // geometry.
-    auto stub = v1::RecomputationService::NewStub(channel);
-    v1::SubmitRecomputationRequest req;
-    v1::Recomputation* r = req.mutable_recomputation();
-    if (auto f = args.value("scenario")) {
-      std::ifstream in(*f);
-      if (!in) throw InputError("--scenario", "cannot read '" + *f + "'");
-      std::ostringstream text;
-      text << in.rdbuf();
-      r->set_scenario_yaml(text.str());
-    } else {
-      *r->mutable_point() = pointFromSets(args);
-    }
-    r->set_fidelity(args.value("fidelity").value_or("calibration"));
-    r->set_fluid_model(args.value("fluid-model").value_or("two-way"));
-    req.set_request_id(args.value("request-id").value_or(""));
-    v1::Recomputation resp;
-    grpc::ClientContext ctx;
-    prepare(ctx);
-    const grpc::Status s = stub->SubmitRecomputation(&ctx, req, &resp);
-    if (s.ok()) std::cout << toJson(resp) << "\n";
-    return report(s);
-  }
-  if (action == "recomputation") {
-    auto stub = v1::RecomputationService::NewStub(channel);
-    v1::GetRecomputationRequest req;
-    req.set_name(args.positional(1, "NAME (recomputations/{id})"));
-    v1::Recomputation resp;
-    grpc::ClientContext ctx;
-    prepare(ctx);
-    const grpc::Status s = stub->GetRecomputation(&ctx, req, &resp);
-    if (s.ok()) std::cout << toJson(resp) << "\n";
-    return report(s);
-  }
-  if (action == "export-runs") {
-    // Finished recomputations as calibration samples: one summary.json per job, for
-    // `annulus calibrate --add-runs DIR`.
-    const std::filesystem::path dir = args.require("out");
-    std::filesystem::create_directories(dir);
-    auto stub = v1::RecomputationService::NewStub(channel);
-    std::string page;
-    int written = 0;
-    do {
-      v1::ListRecomputationsRequest req;
-      req.set_state(v1::RECOMPUTATION_STATE_SUCCEEDED);
-      req.set_page_size(200);
-      req.set_page_token(page);
-      v1::ListRecomputationsResponse resp;
-      grpc::ClientContext ctx;
-      prepare(ctx);
-      const grpc::Status s = stub->ListRecomputations(&ctx, req, &resp);
-      if (!s.ok()) return report(s);
-      for (const auto& r : resp.recomputations()) {
-        std::string id = r.name().substr(r.name().find('/') + 1);
-        std::ofstream(dir / (id + ".json")) << r.summary_json() << "\n";
-        ++written;
-      }
-      page = resp.next_page_token();
-    } while (!page.empty());
-    std::cout << "wrote " << written << " finished recomputations to " << dir.string()
-              << " (use: annulus calibrate CONFIG --add-runs " << dir.string() << ")\n";
-    return kExitOk;
-  }
+  const Call c{args, target, grpc::CreateChannel(target, grpc::InsecureChannelCredentials()),
+               clientToken(args)};
+  static const std::map<std::string, int (*)(const Call&)> actions = {
+      {"predict", predict},        {"health", health},
+      {"models", models},          {"reload", reload},
+      {"torque-drag", torqueDrag}, {"loadgen", loadgen},
+      {"recompute", recompute},    {"recomputation", recomputation},
+      {"export-runs", exportRuns}};
+  if (const auto it = actions.find(action); it != actions.end()) return it->second(c);
   throw InputError("ACTION",
                    "'" + action +
                        "' is not one of predict, health, models, reload, torque-drag, loadgen, "

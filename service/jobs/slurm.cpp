@@ -250,15 +250,12 @@ SlurmExecutor::SlurmExecutor(const SlurmClient& client, std::string backendName,
       maxInFlight_(std::max(1, maxInFlight)),
       log_(std::move(log)) {}
 
-void SlurmExecutor::execute(const std::vector<Scenario>& runs,
-                            const std::function<void(std::size_t, const rom::RunResult&)>& onDone) {
-  if (runs.empty()) return;
-  // One job array per batch of runs: task i runs the i-th line of runs.txt, at most maxInFlight
-  // at a time (--array=0-(n-1)%max); each task writes its exit code next to its result, so that
-  // completion is read from the shared directory and Slurm is asked only whether the array lives.
-  const fs::path base = fs::path(client_.config().sharedDir) / "calibration";
+namespace {
+
+// Each run's directory under base (by scenario hash), cleared of an earlier attempt and holding
+// its scenario.json.
+std::vector<fs::path> writeRunDirs(const fs::path& base, const std::vector<Scenario>& runs) {
   std::vector<fs::path> dirs;
-  std::ostringstream list;
   for (const Scenario& s : runs) {
     const fs::path dir = base / scenarioHash(s);
     fs::create_directories(dir);
@@ -268,21 +265,25 @@ void SlurmExecutor::execute(const std::vector<Scenario>& runs,
     out << scenarioToJsonText(s, false) << "\n";
     if (!out) throw SlurmError("cannot write " + (dir / "scenario.json").string());
     dirs.push_back(dir);
-    list << dir.string() << "\n";
   }
-  const fs::path arrayDir = base / ("array-" + scenarioHash(runs.front()).substr(0, 12) + "-" +
-                                    std::to_string(runs.size()));
+  return dirs;
+}
+
+// runs.txt (one run directory a line) and job.sh (task i runs line i + 1 and records its exit
+// code) in arrayDir.
+void writeArrayJob(const fs::path& arrayDir, const std::vector<fs::path>& dirs,
+                   const std::string& annulusBinary, const std::string& backend) {
   fs::create_directories(arrayDir);
   {
     std::ofstream out(arrayDir / "runs.txt");
-    out << list.str();
+    for (const fs::path& dir : dirs) out << dir.string() << "\n";
   }
   {
     std::ofstream sh(arrayDir / "job.sh");
     sh << "#!/bin/sh\n# written by annulus: one calibration run per array task\n"
        << "dir=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" "
        << quote((arrayDir / "runs.txt").string()) << ")\n"
-       << quote(client_.annulusBinary()) << " run-backend --backend " << quote(backend_)
+       << quote(annulusBinary) << " run-backend --backend " << quote(backend)
        << " \"$dir/scenario.json\" --out \"$dir/result.json\" > \"$dir/stdout.txt\" 2> "
           "\"$dir/stderr.txt\"\n"
        << "rc=$?\necho $rc > \"$dir/exit_code.tmp\" && mv \"$dir/exit_code.tmp\" "
@@ -292,53 +293,78 @@ void SlurmExecutor::execute(const std::vector<Scenario>& runs,
   fs::permissions(arrayDir / "job.sh", fs::perms::owner_all | fs::perms::group_read |
                                            fs::perms::group_exec | fs::perms::others_read |
                                            fs::perms::others_exec);
+}
+
+// The result of a task that recorded exit code 0; throws for any other exit code.
+rom::RunResult taskResult(const std::string& id, std::size_t i, const fs::path& dir) {
+  int rc = -1;
+  std::ifstream(dir / "exit_code") >> rc;
+  if (rc != 0)
+    throw SlurmError("slurm array job " + id + " task " + std::to_string(i) + " (" + dir.string() +
+                     ") failed with exit " + std::to_string(rc) + ": " +
+                     fileTail((dir / "stderr.txt").string()));
+  std::ifstream in(dir / "result.json");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return rom::runResultFromJson(text.str(), (dir / "result.json").string());
+}
+
+}  // namespace
+
+void SlurmExecutor::execute(const std::vector<Scenario>& runs,
+                            const std::function<void(std::size_t, const rom::RunResult&)>& onDone) {
+  if (runs.empty()) return;
+  // One job array per batch of runs: task i runs the i-th line of runs.txt, at most maxInFlight
+  // at a time (--array=0-(n-1)%max); each task writes its exit code next to its result, so that
+  // completion is read from the shared directory and Slurm is asked only whether the array lives.
+  const fs::path base = fs::path(client_.config().sharedDir) / "calibration";
+  const std::vector<fs::path> dirs = writeRunDirs(base, runs);
+  const fs::path arrayDir = base / ("array-" + scenarioHash(runs.front()).substr(0, 12) + "-" +
+                                    std::to_string(runs.size()));
+  writeArrayJob(arrayDir, dirs, client_.annulusBinary(), backend_);
   const std::string id = client_.submitArray((arrayDir / "job.sh").string(), "annulus-calibration",
                                              static_cast<int>(runs.size()), maxInFlight_,
                                              (arrayDir / "slurm-%a.out").string());
   if (log_)
     log_("slurm array job " + id + ": " + std::to_string(runs.size()) + " runs, at most " +
          std::to_string(maxInFlight_) + " at a time, in " + arrayDir.string());
-  std::vector<bool> done(runs.size(), false);
-  std::size_t remaining = runs.size();
   try {
-    while (remaining > 0) {
-      std::this_thread::sleep_for(std::chrono::duration<double>(client_.config().pollInterval_s));
-      for (std::size_t i = 0; i < runs.size(); ++i) {
-        if (done[i] || !fs::exists(dirs[i] / "exit_code")) continue;
-        int rc = -1;
-        std::ifstream(dirs[i] / "exit_code") >> rc;
-        if (rc != 0)
-          throw SlurmError("slurm array job " + id + " task " + std::to_string(i) + " (" +
-                           dirs[i].string() + ") failed with exit " + std::to_string(rc) + ": " +
-                           fileTail((dirs[i] / "stderr.txt").string()));
-        std::ifstream in(dirs[i] / "result.json");
-        std::ostringstream text;
-        text << in.rdbuf();
-        const rom::RunResult r =
-            rom::runResultFromJson(text.str(), (dirs[i] / "result.json").string());
-        done[i] = true;
-        --remaining;
-        onDone(i, r);
-      }
-      if (remaining == 0) break;
-      // Tasks without an exit code while the array has ended: killed by Slurm (time limit, node
-      // failure, scancel) before the script could record anything.
-      const SlurmJobStatus st = client_.status(id);
-      if (st.state != SlurmState::Pending && st.state != SlurmState::Running) {
-        std::this_thread::sleep_for(
-            std::chrono::milliseconds(200));  // the last exit codes may be in flight
-        bool missing = false;
-        for (std::size_t i = 0; i < runs.size(); ++i)
-          missing |= !done[i] && !fs::exists(dirs[i] / "exit_code");
-        if (missing)
-          throw SlurmError("slurm array job " + id + " ended (" +
-                           (st.rawState.empty() ? st.reason : st.rawState) +
-                           ") with runs that never finished; see " + arrayDir.string());
-      }
-    }
+    waitForArray(id, dirs, arrayDir, onDone);
   } catch (...) {
     client_.cancel(id);
     throw;
+  }
+}
+
+void SlurmExecutor::waitForArray(
+    const std::string& id, const std::vector<fs::path>& dirs, const fs::path& arrayDir,
+    const std::function<void(std::size_t, const rom::RunResult&)>& onDone) const {
+  std::vector<bool> done(dirs.size(), false);
+  std::size_t remaining = dirs.size();
+  while (remaining > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(client_.config().pollInterval_s));
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      if (done[i] || !fs::exists(dirs[i] / "exit_code")) continue;
+      const rom::RunResult r = taskResult(id, i, dirs[i]);
+      done[i] = true;
+      --remaining;
+      onDone(i, r);
+    }
+    if (remaining == 0) break;
+    // Tasks without an exit code while the array has ended: killed by Slurm (time limit, node
+    // failure, scancel) before the script could record anything.
+    const SlurmJobStatus st = client_.status(id);
+    if (st.state != SlurmState::Pending && st.state != SlurmState::Running) {
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(200));  // the last exit codes may be in flight
+      bool missing = false;
+      for (std::size_t i = 0; i < dirs.size(); ++i)
+        missing |= !done[i] && !fs::exists(dirs[i] / "exit_code");
+      if (missing)
+        throw SlurmError("slurm array job " + id + " ended (" +
+                         (st.rawState.empty() ? st.reason : st.rawState) +
+                         ") with runs that never finished; see " + arrayDir.string());
+    }
   }
 }
 

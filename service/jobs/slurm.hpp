@@ -6,6 +6,7 @@
 // (recomputation_backend: slurm). No gRPC here; the client tools are run as child processes without
 // a shell.
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -107,6 +108,12 @@ class SlurmExecutor final : public rom::Executor {
                const std::function<void(std::size_t, const rom::RunResult&)>& onDone) override;
 
  private:
+  // Polls the run directories until every task recorded its exit code; throws for a failed task
+  // or an array that ended with tasks unrecorded.
+  void waitForArray(const std::string& id, const std::vector<std::filesystem::path>& dirs,
+                    const std::filesystem::path& arrayDir,
+                    const std::function<void(std::size_t, const rom::RunResult&)>& onDone) const;
+
   const SlurmClient& client_;
   std::string backend_;
   int maxInFlight_;

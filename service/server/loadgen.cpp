@@ -60,7 +60,10 @@ std::string LoadResult::json() const {
       .dump();
 }
 
-LoadResult runPredictLoad(const LoadSpec& spec) {
+namespace {
+
+// One stub a channel; distinct channel args give each channel its own connection.
+std::vector<std::unique_ptr<v1::AdvisoryService::Stub>> loadStubs(const LoadSpec& spec) {
   std::vector<std::unique_ptr<v1::AdvisoryService::Stub>> stubs;
   for (int i = 0; i < std::max(1, spec.channels); ++i) {
     grpc::ChannelArguments args;
@@ -68,6 +71,49 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
     stubs.push_back(v1::AdvisoryService::NewStub(
         grpc::CreateCustomChannel(spec.target, grpc::InsecureChannelCredentials(), args)));
   }
+  return stubs;
+}
+
+// The answered calls, one at a time off the completion queue until it is shut down.
+void collectAnswers(grpc::CompletionQueue& cq, LoadResult& result,
+                    std::vector<double>& latencies_ms, std::atomic<std::uint64_t>& outstanding) {
+  void* tag = nullptr;
+  bool ok = false;
+  while (cq.Next(&tag, &ok)) {
+    auto* call = static_cast<Call*>(tag);
+    const double ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - call->scheduled).count();
+    if (call->counted) {
+      if (call->status.ok()) {
+        ++result.ok;
+        latencies_ms.push_back(ms);
+      } else {
+        ++result.failed;
+        if (result.firstError.empty())
+          result.firstError =
+              std::to_string(call->status.error_code()) + " " + call->status.error_message();
+      }
+    }
+    delete call;
+    --outstanding;
+  }
+}
+
+void summariseLatencies(std::vector<double>& latencies_ms, LoadResult& result) {
+  if (latencies_ms.empty()) return;
+  double sum = 0;
+  for (double v : latencies_ms) sum += v;
+  result.mean_ms = sum / static_cast<double>(latencies_ms.size());
+  result.max_ms = *std::max_element(latencies_ms.begin(), latencies_ms.end());
+  result.p50_ms = percentile(latencies_ms, 0.50);
+  result.p99_ms = percentile(latencies_ms, 0.99);
+  result.p999_ms = percentile(latencies_ms, 0.999);
+}
+
+}  // namespace
+
+LoadResult runPredictLoad(const LoadSpec& spec) {
+  const auto stubs = loadStubs(spec);
   grpc::CompletionQueue cq;
   std::vector<double> latencies_ms;
   const auto total =
@@ -75,29 +121,7 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
   latencies_ms.reserve(total);
   LoadResult result;
   std::atomic<std::uint64_t> outstanding{0};
-
-  std::thread poller([&] {
-    void* tag = nullptr;
-    bool ok = false;
-    while (cq.Next(&tag, &ok)) {
-      auto* call = static_cast<Call*>(tag);
-      const double ms =
-          std::chrono::duration<double, std::milli>(Clock::now() - call->scheduled).count();
-      if (call->counted) {
-        if (call->status.ok()) {
-          ++result.ok;
-          latencies_ms.push_back(ms);
-        } else {
-          ++result.failed;
-          if (result.firstError.empty())
-            result.firstError =
-                std::to_string(call->status.error_code()) + " " + call->status.error_message();
-        }
-      }
-      delete call;
-      --outstanding;
-    }
-  });
+  std::thread poller([&] { collectAnswers(cq, result, latencies_ms, outstanding); });
 
   // 1 us timer slack (default 50 us): the sleeps between sends land on schedule.
   prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
@@ -136,15 +160,7 @@ LoadResult runPredictLoad(const LoadSpec& spec) {
 
   const double sendSpan_s = std::chrono::duration<double>(sendEnd - warmupEnd).count();
   result.achievedRate_per_s = sendSpan_s > 0 ? static_cast<double>(result.sent) / sendSpan_s : 0.0;
-  if (!latencies_ms.empty()) {
-    double sum = 0;
-    for (double v : latencies_ms) sum += v;
-    result.mean_ms = sum / static_cast<double>(latencies_ms.size());
-    result.max_ms = *std::max_element(latencies_ms.begin(), latencies_ms.end());
-    result.p50_ms = percentile(latencies_ms, 0.50);
-    result.p99_ms = percentile(latencies_ms, 0.99);
-    result.p999_ms = percentile(latencies_ms, 0.999);
-  }
+  summariseLatencies(latencies_ms, result);
   return result;
 }
 

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -74,6 +75,113 @@ bool readAccessKey(const std::string& key, const YAML::Node& value, ServerConfig
   return true;
 }
 
+void readString(const std::string& key, const YAML::Node& value, std::string& out,
+                ProblemList& problems) {
+  try {
+    out = value.as<std::string>();
+  } catch (const YAML::Exception&) {
+    problems.add(key, "must be a string");
+  }
+}
+
+// The plain string settings: the field `key` names, or null.
+std::string* stringSetting(const std::string& key, ServerConfig& c) {
+  static const std::map<std::string, std::string ServerConfig::*> top = {
+      {"listen", &ServerConfig::listenAddress}, {"metrics", &ServerConfig::metricsAddress},
+      {"model", &ServerConfig::modelPath},      {"data_dir", &ServerConfig::dataDir},
+      {"tls_cert", &ServerConfig::tlsCertPath}, {"tls_key", &ServerConfig::tlsKeyPath}};
+  static const std::map<std::string, std::string jobs::SlurmConfig::*> slurm = {
+      {"slurm_shared_dir", &jobs::SlurmConfig::sharedDir},
+      {"slurm_partition", &jobs::SlurmConfig::partition},
+      {"slurm_conf", &jobs::SlurmConfig::slurmConf},
+      {"slurm_time_limit", &jobs::SlurmConfig::timeLimit},
+      {"slurm_annulus_binary", &jobs::SlurmConfig::annulusBinary}};
+  if (const auto it = top.find(key); it != top.end()) return &(c.*(it->second));
+  if (const auto it = slurm.find(key); it != slurm.end()) return &(c.slurm.*(it->second));
+  return nullptr;
+}
+
+// The integer settings of the recomputation queue and Slurm: the field `key` names and its range.
+struct IntSetting {
+  int* field = nullptr;
+  long long lo = 0, hi = 0;
+};
+
+IntSetting intSetting(const std::string& key, ServerConfig& c) {
+  if (key == "recomputation_threads") return {&c.recomputationThreads, 0, 1024};
+  if (key == "recomputation_niceness") return {&c.recomputationNiceness, 0, 19};
+  if (key == "recomputation_workers") return {&c.recomputationWorkers, 1, 64};
+  if (key == "recomputation_queue_capacity") return {&c.recomputationQueueCapacity, 1, 10000};
+  if (key == "slurm_max_tasks") return {&c.slurm.maxTasks, 1, 4096};
+  if (key == "slurm_cpus_per_task") return {&c.slurm.cpusPerTask, 1, 64};
+  return {};
+}
+
+void readInt(const std::string& key, const YAML::Node& value, const IntSetting& s,
+             ProblemList& problems) {
+  try {
+    const long long v = value.as<long long>();
+    if (v < s.lo || v > s.hi)
+      problems.add(key, "value " + std::to_string(v) + " must be in [" + std::to_string(s.lo) +
+                            ", " + std::to_string(s.hi) + "]");
+    else
+      *s.field = static_cast<int>(v);
+  } catch (const YAML::Exception&) {
+    problems.add(key, "must be an integer");
+  }
+}
+
+// The settings that are neither plain strings nor plain integers: true when `key` is one of them.
+bool readSpecialKey(const std::string& key, const YAML::Node& value, ServerConfig& c,
+                    ProblemList& problems) {
+  if (key == "token_file") {
+    std::string tokenFile;
+    readString(key, value, tokenFile, problems);
+    if (!tokenFile.empty()) {
+      try {
+        c.bearerToken = readTokenFile(tokenFile, key);
+      } catch (const InputError& e) {
+        problems.add(key, e.problems().front().message);
+      }
+    }
+  } else if (key == "max_message_bytes") {
+    try {
+      const long long v = value.as<long long>();
+      if (v < 1024 || v > (64ll << 20))
+        problems.add(key, "must be in [1024, 67108864] bytes");
+      else
+        c.maxMessageBytes = static_cast<int>(v);
+    } catch (const YAML::Exception&) {
+      problems.add(key, "must be an integer number of bytes");
+    }
+  } else if (key == "recomputation_checkpoint_wall_s") {
+    try {
+      const double v = value.as<double>();
+      if (!(v >= 0.001 && v <= 1e6))
+        problems.add(key, "value " + std::to_string(v) + " must be in [0.001, 1e6] s");
+      else
+        c.recomputationCheckpointWall_s = v;
+    } catch (const YAML::Exception&) {
+      problems.add(key, "must be a number of seconds");
+    }
+  } else if (key == "recomputation_executor") {
+    readString(key, value, c.recomputationExecutor, problems);
+    if (c.recomputationExecutor != "local" && c.recomputationExecutor != "slurm")
+      problems.add(key, "'" + c.recomputationExecutor + "' is not one of local | slurm");
+  } else if (key == "slurm_poll_interval_s") {
+    try {
+      c.slurm.pollInterval_s = value.as<double>();
+    } catch (const YAML::Exception&) {
+      problems.add(key, "must be a number of seconds");
+    }
+  } else if (key == "wits0") {
+    c.wits0 = parseWits0Config(value, problems);
+  } else {
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 ServerConfig loadServerConfig(const std::string& path) {
@@ -86,117 +194,14 @@ ServerConfig loadServerConfig(const std::string& path) {
   ServerConfig c;
   ProblemList problems;
   if (!root.IsMap()) throw InputError(path, "must be a mapping of server settings");
-  auto str = [&](const std::string& key, std::string& out) {
-    try {
-      out = root[key].as<std::string>();
-    } catch (const YAML::Exception&) {
-      problems.add(key, "must be a string");
-    }
-  };
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    if (key == "listen")
-      str(key, c.listenAddress);
-    else if (key == "metrics")
-      str(key, c.metricsAddress);
-    else if (key == "model")
-      str(key, c.modelPath);
-    else if (key == "data_dir")
-      str(key, c.dataDir);
-    else if (key == "tls_cert")
-      str(key, c.tlsCertPath);
-    else if (key == "tls_key")
-      str(key, c.tlsKeyPath);
-    else if (key == "token_file") {
-      std::string tokenFile;
-      str(key, tokenFile);
-      if (!tokenFile.empty()) {
-        try {
-          c.bearerToken = readTokenFile(tokenFile, key);
-        } catch (const InputError& e) {
-          problems.add(key, e.problems().front().message);
-        }
-      }
-    } else if (readAccessKey(key, kv.second, c, problems)) {
-      // auth, models_dir, max_model_bytes, max_streams_per_client, max_watches*
-    } else if (key == "max_message_bytes") {
-      try {
-        const long long v = kv.second.as<long long>();
-        if (v < 1024 || v > (64ll << 20))
-          problems.add(key, "must be in [1024, 67108864] bytes");
-        else
-          c.maxMessageBytes = static_cast<int>(v);
-      } catch (const YAML::Exception&) {
-        problems.add(key, "must be an integer number of bytes");
-      }
-    } else if (key == "recomputation_checkpoint_wall_s") {
-      try {
-        const double v = kv.second.as<double>();
-        if (!(v >= 0.001 && v <= 1e6))
-          problems.add(key, "value " + std::to_string(v) + " must be in [0.001, 1e6] s");
-        else
-          c.recomputationCheckpointWall_s = v;
-      } catch (const YAML::Exception&) {
-        problems.add(key, "must be a number of seconds");
-      }
-    } else if (key == "recomputation_threads" || key == "recomputation_niceness") {
-      try {
-        const long long v = kv.second.as<long long>();
-        const long long hi = key == "recomputation_niceness" ? 19 : 1024;
-        if (v < 0 || v > hi)
-          problems.add(
-              key, "value " + std::to_string(v) + " must be in [0, " + std::to_string(hi) + "]");
-        else if (key == "recomputation_threads")
-          c.recomputationThreads = static_cast<int>(v);
-        else
-          c.recomputationNiceness = static_cast<int>(v);
-      } catch (const YAML::Exception&) {
-        problems.add(key, "must be an integer");
-      }
-    } else if (key == "recomputation_workers" || key == "recomputation_queue_capacity" ||
-               key == "slurm_cpus_per_task" || key == "slurm_max_tasks") {
-      try {
-        const long long v = kv.second.as<long long>();
-        const long long hi = key == "recomputation_queue_capacity" ? 10000
-                             : key == "slurm_max_tasks"            ? 4096
-                                                                   : 64;
-        if (v < 1 || v > hi)
-          problems.add(
-              key, "value " + std::to_string(v) + " must be in [1, " + std::to_string(hi) + "]");
-        else if (key == "recomputation_workers")
-          c.recomputationWorkers = static_cast<int>(v);
-        else if (key == "recomputation_queue_capacity")
-          c.recomputationQueueCapacity = static_cast<int>(v);
-        else if (key == "slurm_max_tasks")
-          c.slurm.maxTasks = static_cast<int>(v);
-        else
-          c.slurm.cpusPerTask = static_cast<int>(v);
-      } catch (const YAML::Exception&) {
-        problems.add(key, "must be an integer");
-      }
-    } else if (key == "recomputation_executor") {
-      str(key, c.recomputationExecutor);
-      if (c.recomputationExecutor != "local" && c.recomputationExecutor != "slurm")
-        problems.add(key, "'" + c.recomputationExecutor + "' is not one of local | slurm");
-    } else if (key == "slurm_shared_dir")
-      str(key, c.slurm.sharedDir);
-    else if (key == "slurm_partition")
-      str(key, c.slurm.partition);
-    else if (key == "slurm_conf")
-      str(key, c.slurm.slurmConf);
-    else if (key == "slurm_time_limit")
-      str(key, c.slurm.timeLimit);
-    else if (key == "slurm_annulus_binary")
-      str(key, c.slurm.annulusBinary);
-    else if (key == "slurm_poll_interval_s") {
-      try {
-        c.slurm.pollInterval_s = kv.second.as<double>();
-      } catch (const YAML::Exception&) {
-        problems.add(key, "must be a number of seconds");
-      }
-    } else if (key == "wits0") {
-      c.wits0 = parseWits0Config(kv.second, problems);
-    } else {
+    if (std::string* field = stringSetting(key, c))
+      readString(key, kv.second, *field, problems);
+    else if (const IntSetting s = intSetting(key, c); s.field)
+      readInt(key, kv.second, s, problems);
+    else if (!readAccessKey(key, kv.second, c, problems) &&
+             !readSpecialKey(key, kv.second, c, problems))
       problems.add(key,
                    "unknown key; known: listen, metrics, model, data_dir, token_file, auth, "
                    "models_dir, max_model_bytes, max_streams_per_client, "
@@ -206,7 +211,6 @@ ServerConfig loadServerConfig(const std::string& path) {
                    "recomputation_executor, slurm_shared_dir, "
                    "slurm_partition, slurm_conf, slurm_time_limit, slurm_annulus_binary, "
                    "slurm_cpus_per_task, slurm_max_tasks, slurm_poll_interval_s, wits0");
-    }
   }
   problems.throwIfAny();
   return c;
