@@ -17,6 +17,7 @@
 #include "annulus/v1/recomputation.grpc.pb.h"
 #include "server/server.hpp"
 #include "support/test_helpers.hpp"
+#include "support/test_server.hpp"
 
 namespace fs = std::filesystem;
 namespace v1 = annulus::v1;
@@ -29,27 +30,19 @@ std::string dryScenario(double endTime_s, int elements) {
 }
 
 ServerConfig config(const std::string& dir) {
-  ServerConfig c;
-  c.listenAddress = "127.0.0.1:0";
+  ServerConfig c = annulus::test::testServerConfig(dir);
   c.metricsAddress = "";
-  c.modelPath = std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
-  c.dataDir = dir;
+  c.rulesPath.clear();
   c.recomputationQueueCapacity = 2;
-  c.auth = annulus::server::AuthMode::None;  // the token is ServiceTest's and ServiceHardening's
   return c;
 }
 
 fs::path freshDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("annulus-recomp-" + name + "-" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return annulus::test::freshDir("annulus-recomp", name);
 }
 
 std::unique_ptr<v1::RecomputationService::Stub> stub(const Server& s) {
-  return v1::RecomputationService::NewStub(
-      grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
+  return v1::RecomputationService::NewStub(annulus::test::channelTo(s));
 }
 
 grpc::Status submit(v1::RecomputationService::Stub& st, const std::string& yaml,

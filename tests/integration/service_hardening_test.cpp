@@ -32,6 +32,7 @@
 #include "server/bad_request.hpp"
 #include "server/server.hpp"
 #include "support/test_helpers.hpp"
+#include "support/test_server.hpp"
 
 namespace fs = std::filesystem;
 namespace v1 = annulus::v1;
@@ -42,43 +43,29 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-const std::string kFixtureModel =
-    std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
+using annulus::test::connectLoopback;
+using annulus::test::httpGet;
+
+const std::string kFixtureModel = annulus::test::fixtureModelPath();
 
 fs::path freshDir(const std::string& name) {
   return annulus::test::freshDir("annulus-hardening", name);
 }
 
 ServerConfig config(const std::string& name) {
-  ServerConfig c;
-  c.listenAddress = "127.0.0.1:0";
+  ServerConfig c = annulus::test::testServerConfig(freshDir(name).string());
   c.metricsAddress = "";
-  c.modelPath = kFixtureModel;
-  c.dataDir = freshDir(name).string();
-  c.auth = AuthMode::None;
-  c.rulesPath = std::string(ANNULUS_SOURCE_DIR) + "/models/advisory/field-strategies.yaml";
   return c;
 }
 
-std::shared_ptr<grpc::Channel> channel(const Server& s) {
-  return grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials());
-}
+std::shared_ptr<grpc::Channel> channel(const Server& s) { return annulus::test::channelTo(s); }
 
 void withDeadline(grpc::ClientContext& ctx, double seconds = 10.0) {
-  ctx.set_deadline(std::chrono::system_clock::now() +
-                   std::chrono::milliseconds(static_cast<int>(seconds * 1000)));
+  annulus::test::withDeadline(ctx, seconds);
 }
 
 std::vector<google::rpc::BadRequest::FieldViolation> violations(const grpc::Status& s) {
-  std::vector<google::rpc::BadRequest::FieldViolation> out;
-  google::rpc::Status details;
-  if (!details.ParseFromString(s.error_details())) return out;
-  for (const auto& any : details.details()) {
-    google::rpc::BadRequest br;
-    if (any.UnpackTo(&br))
-      for (const auto& v : br.field_violations()) out.push_back(v);
-  }
-  return out;
+  return annulus::test::fieldViolations(s);
 }
 
 grpc::Status reload(const Server& s, const std::string& path, const std::string& token = "") {
@@ -129,36 +116,6 @@ grpc::Status rawCall(const Server& s, const std::string& method, const std::stri
   std::unique_lock lock(mu);
   cv.wait(lock, [&] { return done; });
   return st;
-}
-
-int connectLoopback(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  timeval tv{5, 0};  // no read in this file waits longer
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-std::string httpGet(int port, const std::string& path) {
-  const int fd = connectLoopback(port);
-  if (fd < 0) return {};
-  const std::string req =
-      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-  (void)!write(fd, req.data(), req.size());
-  std::string resp;
-  char buf[65536];
-  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;)
-    resp.append(buf, static_cast<std::size_t>(n));
-  close(fd);
-  const auto split = resp.find("\r\n\r\n");
-  return split == std::string::npos ? std::string{} : resp.substr(split + 4);
 }
 
 int threadCount() {

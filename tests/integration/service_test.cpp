@@ -28,6 +28,7 @@
 #include "google/rpc/status.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server/server.hpp"
+#include "support/test_server.hpp"
 
 namespace fs = std::filesystem;
 using annulus::server::Server;
@@ -36,38 +37,28 @@ namespace v1 = annulus::v1;
 
 namespace {
 
-const std::string kFixtureModel =
-    std::string(ANNULUS_SOURCE_DIR) + "/tests/fixtures/analytic-model.json";
+using annulus::test::contains;
+using annulus::test::httpGet;
+using annulus::test::violatedFields;
+
+const std::string kFixtureModel = annulus::test::fixtureModelPath();
 
 fs::path freshDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("annulus-service-" + name + "-" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return annulus::test::freshDir("annulus-service", name);
 }
 
 ServerConfig testConfig(const std::string& name, const std::string& model = kFixtureModel) {
-  ServerConfig c;
-  c.listenAddress = "127.0.0.1:0";
-  c.metricsAddress = "127.0.0.1:0";
-  c.modelPath = model;
-  c.dataDir = freshDir(name).string();
+  ServerConfig c = annulus::test::testServerConfig(freshDir(name).string(), model);
   c.dashboardSamplePeriod_s = 0.2;
-  c.rulesPath = std::string(ANNULUS_SOURCE_DIR) + "/models/advisory/field-strategies.yaml";
-  // Open calls: the token checks have tests of their own (and the default is secure).
-  c.auth = annulus::server::AuthMode::None;
   return c;
 }
 
 std::unique_ptr<v1::AdvisoryService::Stub> advisoryStub(const Server& s) {
-  return v1::AdvisoryService::NewStub(
-      grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
+  return v1::AdvisoryService::NewStub(annulus::test::channelTo(s));
 }
 
 void withDeadline(grpc::ClientContext& ctx, double seconds = 5.0) {
-  ctx.set_deadline(std::chrono::system_clock::now() +
-                   std::chrono::milliseconds(static_cast<int>(seconds * 1000)));
+  annulus::test::withDeadline(ctx, seconds);
 }
 
 v1::OperatingPoint benchmarkPoint() {
@@ -83,27 +74,9 @@ v1::OperatingPoint benchmarkPoint() {
   return p;
 }
 
-// Field violations of a failed status (google.rpc.BadRequest in grpc-status-details-bin).
-std::vector<std::string> violatedFields(const grpc::Status& s) {
-  std::vector<std::string> fields;
-  google::rpc::Status details;
-  if (!details.ParseFromString(s.error_details())) return fields;
-  for (const auto& any : details.details()) {
-    google::rpc::BadRequest br;
-    if (any.UnpackTo(&br))
-      for (const auto& v : br.field_violations()) fields.push_back(v.field());
-  }
-  return fields;
-}
-
-bool contains(const std::vector<std::string>& v, const std::string& s) {
-  return std::find(v.begin(), v.end(), s) != v.end();
-}
-
 grpc::health::v1::HealthCheckResponse::ServingStatus health(const Server& s,
                                                             const std::string& service = "") {
-  auto stub = grpc::health::v1::Health::NewStub(
-      grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
+  auto stub = grpc::health::v1::Health::NewStub(annulus::test::channelTo(s));
   grpc::ClientContext ctx;
   withDeadline(ctx);
   grpc::health::v1::HealthCheckRequest req;
@@ -112,29 +85,6 @@ grpc::health::v1::HealthCheckResponse::ServingStatus health(const Server& s,
   const grpc::Status st = stub->Check(&ctx, req, &resp);
   EXPECT_TRUE(st.ok()) << st.error_message();
   return resp.status();
-}
-
-// Minimal HTTP/1.1 GET on loopback; returns the body ("" on failure).
-std::string httpGet(int port, const std::string& path) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return {};
-  }
-  const std::string req =
-      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-  (void)!write(fd, req.data(), req.size());
-  std::string resp;
-  char buf[65536];
-  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;)
-    resp.append(buf, static_cast<std::size_t>(n));
-  close(fd);
-  const auto split = resp.find("\r\n\r\n");
-  return split == std::string::npos ? std::string{} : resp.substr(split + 4);
 }
 
 std::string runCapture(const std::string& cmd, int* exitCode) {

@@ -17,6 +17,7 @@
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "server/server.hpp"
+#include "support/test_server.hpp"
 
 namespace fs = std::filesystem;
 namespace v1 = annulus::v1;
@@ -28,49 +29,22 @@ namespace {
 const std::string kSource = ANNULUS_SOURCE_DIR;
 const std::string kJWell = kSource + "/models/wells/j-well.yaml";
 
+using annulus::test::contains;
+using annulus::test::readFile;
+using annulus::test::violatedFields;
+
 ServerConfig config(const std::string& name, const std::string& model) {
-  const fs::path d =
-      fs::temp_directory_path() / ("annulus-tdrpc-" + name + "-" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  ServerConfig c;
-  c.listenAddress = "127.0.0.1:0";
-  c.metricsAddress = "127.0.0.1:0";
-  c.modelPath = model;
-  c.dataDir = d.string();
-  c.auth = annulus::server::AuthMode::None;
+  ServerConfig c = annulus::test::testServerConfig(
+      annulus::test::freshDir("annulus-tdrpc", name).string(), model);
+  c.rulesPath.clear();  // the torque-drag call reads no rules
   return c;
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 grpc::Status call(const Server& s, const v1::TorqueDragRequest& req, v1::TorqueDragResponse* resp) {
-  auto stub = v1::AdvisoryService::NewStub(
-      grpc::CreateChannel(s.grpcTarget(), grpc::InsecureChannelCredentials()));
+  auto stub = v1::AdvisoryService::NewStub(annulus::test::channelTo(s));
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
   return stub->TorqueDrag(&ctx, req, resp);
-}
-
-std::vector<std::string> violatedFields(const grpc::Status& s) {
-  std::vector<std::string> fields;
-  google::rpc::Status details;
-  if (!details.ParseFromString(s.error_details())) return fields;
-  for (const auto& any : details.details()) {
-    google::rpc::BadRequest br;
-    if (any.UnpackTo(&br))
-      for (const auto& v : br.field_violations()) fields.push_back(v.field());
-  }
-  return fields;
-}
-
-bool contains(const std::vector<std::string>& v, const std::string& s) {
-  return std::find(v.begin(), v.end(), s) != v.end();
 }
 
 }  // namespace
