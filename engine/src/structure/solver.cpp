@@ -428,18 +428,22 @@ void StructureSolver::advance(double dt_s) {
     const double h = remaining / std::max(pieces, 1.0);
     const Eigen::VectorXd q0 = s_.q, v0 = s_.v, a0 = s_.a;
     const double t0 = s_.t_s;
+    // Back to the substep's start, to take it again shorter.
+    const auto rewind = [&] {
+      s_.q = q0;
+      s_.v = v0;
+      s_.a = a0;
+      s_.t_s = t0;
+      s_.successfulSinceHalving = 0;
+    };
     if (tryGeneralizedAlpha(h)) {
       // Step control around contact events: a node that hits the wall during this step must see
       // its Hertz impact resolved by impactStepsPerContact steps (contact duration
       // 2.94 delta_max / v, delta_max = (5 m v^2 / (4 K))^(2/5), docs/physics.md sec. 3).
       const double hImpact = impactStepLimit_s(q0, v0);
       if (hImpact < h && h > hMin) {
-        s_.q = q0;
-        s_.v = v0;
-        s_.a = a0;
-        s_.t_s = t0;
+        rewind();
         ++stats_.impactRejections;
-        s_.successfulSinceHalving = 0;
         s_.substep_s = std::max(hImpact, hMin);
         // Hold the short step over the whole contact (with margin): growing it back mid-contact
         // would integrate the stiff end of the Hertz law coarsely again.
@@ -456,12 +460,8 @@ void StructureSolver::advance(double dt_s) {
         s_.successfulSinceHalving = 0;
       }
     } else {
-      s_.q = q0;
-      s_.v = v0;
-      s_.a = a0;
-      s_.t_s = t0;
+      rewind();
       ++stats_.rejectedSteps;
-      s_.successfulSinceHalving = 0;
       s_.substep_s = 0.5 * h;
       if (s_.substep_s < hMin)
         throw std::runtime_error(
