@@ -6,6 +6,7 @@
 // (recomputation_backend: slurm). No gRPC here; the client tools are run as child processes without
 // a shell.
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -83,9 +84,6 @@ class SlurmClient {
   SlurmConfig config_;
 };
 
-// Writes an executable /bin/sh script that runs `argv` with exec (each argument single-quoted).
-void writeJobScript(const std::string& path, const std::vector<std::string>& argv);
-
 // `argv` as the job script runs it on `tasks` tasks: itself for one, else under
 // `srun --mpi=pmix` (OpenMPI's PMIx support), which starts one MPI rank per task of the allocation.
 std::vector<std::string> mpiLaunch(int tasks, int cpusPerTask, std::vector<std::string> argv);
@@ -137,6 +135,12 @@ class SlurmExecutor final : public rom::Executor {
                const std::function<void(std::size_t, const rom::RunResult&)>& onDone) override;
 
  private:
+  // Polls the run directories until every task recorded its exit code; throws for a failed task
+  // or an array that ended with tasks unrecorded.
+  void waitForArray(const std::string& id, const std::vector<std::filesystem::path>& dirs,
+                    const std::filesystem::path& arrayDir,
+                    const std::function<void(std::size_t, const rom::RunResult&)>& onDone) const;
+
   const SlurmClient& client_;
   std::string backend_;
   int maxInFlight_;
