@@ -233,28 +233,7 @@ nlohmann::json comparableResult(const std::string& text) {
 }  // namespace
 
 namespace {
-// A minimal HTTP/1.1 GET on loopback: the body ("" when the port does not answer).
-std::string httpGet(int port, const std::string& path) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return {};
-  }
-  const std::string req =
-      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-  (void)!write(fd, req.data(), req.size());
-  std::string resp;
-  char buf[65536];
-  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;)
-    resp.append(buf, static_cast<std::size_t>(n));
-  close(fd);
-  const auto split = resp.find("\r\n\r\n");
-  return split == std::string::npos ? std::string{} : resp.substr(split + 4);
-}
+using annulus::test::httpGet;
 
 // The dry scenario with `outputs` output intervals (a checkpoint can fall at the end of each).
 std::string dryScenarioWithOutputs(double endTime_s, int elements, int outputs) {

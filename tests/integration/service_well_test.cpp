@@ -24,6 +24,7 @@
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "server/server.hpp"
+#include "support/test_server.hpp"
 
 namespace fs = std::filesystem;
 namespace v1 = annulus::v1;
@@ -59,27 +60,7 @@ std::string readFile(const std::string& path) {
   return ss.str();
 }
 
-std::string httpGet(int port, const std::string& path) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    close(fd);
-    return {};
-  }
-  const std::string req =
-      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-  (void)!write(fd, req.data(), req.size());
-  std::string resp;
-  char buf[65536];
-  for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;)
-    resp.append(buf, static_cast<std::size_t>(n));
-  close(fd);
-  const auto split = resp.find("\r\n\r\n");
-  return split == std::string::npos ? std::string{} : resp.substr(split + 4);
-}
+using annulus::test::httpGet;
 
 // The j-well's rotating off-bottom surface torque at bit depth d, open-hole friction mu.
 double jWellTorque(double d, double mu) {

@@ -5,9 +5,11 @@
 #include "jobs/slurm.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -55,10 +57,15 @@ int freePort(int& holder) {
   return ntohs(a.sin_port);
 }
 
-// A throw-away cluster for one test process.
+// A throw-away cluster for one test process. One at a time on a machine: two single-node clusters
+// side by side (ctest -j2) failed to launch their 2-task MPI steps ("task 0 launch failed"), so
+// a cluster holds an exclusive lock on a fixed file from start to stop.
 class SlurmCluster {
  public:
-  explicit SlurmCluster(const std::string& name) : dir_(freshDir(name) / "cluster") {
+  explicit SlurmCluster(const std::string& name)
+      : lock_(open("/tmp/annulus-slurm-test-cluster.lock", O_CREAT | O_RDWR, 0666)),
+        dir_(freshDir(name) / "cluster") {
+    if (lock_ >= 0) flock(lock_, LOCK_EX);
     int h1 = -1, h2 = -1;
     const int p1 = freePort(h1), p2 = freePort(h2);
     close(h1);
@@ -73,12 +80,16 @@ class SlurmCluster {
   ~SlurmCluster() {
     runShell(std::string(ANNULUS_SOURCE_DIR) + "/tests/slurm/single-node.sh stop " + dir_.string(),
              nullptr);
+    if (lock_ >= 0) close(lock_);  // releases the lock
   }
+  SlurmCluster(const SlurmCluster&) = delete;
+  SlurmCluster& operator=(const SlurmCluster&) = delete;
   bool up() const { return up_; }
   const std::string& output() const { return output_; }
   std::string conf() const { return (dir_ / "slurm.conf").string(); }
 
  private:
+  int lock_ = -1;
   fs::path dir_;
   bool up_ = false;
   std::string output_;
