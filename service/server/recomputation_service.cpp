@@ -383,54 +383,124 @@ std::string fileHead(const std::filesystem::path& p, std::size_t maxBytes) {
 
 }  // namespace
 
+// Where a recomputation's Slurm job keeps its files, under the shared directory.
+struct SlurmJobFiles {
+  std::filesystem::path dir, idFile, summaryFile, errFile;
+  explicit SlurmJobFiles(std::filesystem::path d)
+      : dir(std::move(d)),
+        idFile(dir / "slurm_job_id"),
+        summaryFile(dir / "out" / "summary.json"),
+        errFile(dir / "stderr.txt") {}
+};
+
+std::string RecomputationServiceImpl::attachOrSubmitSlurmJob(const jobs::JobRecord& job,
+                                                             const SlurmJobFiles& f,
+                                                             const std::string& fidelity,
+                                                             const std::string& fluidModel,
+                                                             int tasks) {
+  namespace fs = std::filesystem;
+  // After a server restart: re-attach to the Slurm job when it is still queued or running, or take
+  // its result when it finished meanwhile.
+  if (fs::exists(f.idFile)) {
+    const std::string previous = readText(f.idFile);
+    const jobs::SlurmJobStatus st = slurm_->status(previous);
+    if (st.state == jobs::SlurmState::Pending || st.state == jobs::SlurmState::Running)
+      return previous;
+    if ((st.state == jobs::SlurmState::Completed || st.state == jobs::SlurmState::Unknown) &&
+        fs::exists(f.summaryFile))
+      return previous;
+  }
+  fs::remove(f.summaryFile);
+  io::writeFileAtomically(
+      f.dir / "scenario.yaml",
+      nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
+  // Checkpointed by wall time like a local run; a requeued job resumes from its checkpoint.
+  jobs::RecomputationJobScript script;
+  script.annulus = slurm_->annulusBinary();
+  script.scenarioPath = (f.dir / "scenario.yaml").string();
+  script.outDir = (f.dir / "out").string();
+  script.fidelity = fidelity;
+  script.fluidModel = fluidModel;
+  script.tasks = tasks;
+  script.cpusPerTask = slurm_->config().cpusPerTask;
+  script.checkpointWall_s = config_.recomputationCheckpointWall_s;
+  jobs::writeRecomputationScript((f.dir / "job.sh").string(), script);
+  const std::string slurmId =
+      slurm_->submit((f.dir / "job.sh").string(), "annulus-recomputation-" + job.id,
+                     (f.dir / "stdout.txt").string(), f.errFile.string(), tasks);
+  io::writeFileAtomically(f.idFile, slurmId);
+  return slurmId;
+}
+
+namespace {
+
+// The finished Slurm job's summary.json with the executor and, when it resumed from a
+// checkpoint, where (the resume line at the head of its stderr); its checkpoints removed.
+std::string finishedSlurmSummary(const SlurmJobFiles& f, const std::string& slurmId,
+                                 const nlohmann::json& executor, nlohmann::json resumed,
+                                 int attempts) {
+  namespace fs = std::filesystem;
+  if (!fs::exists(f.summaryFile))
+    throw std::runtime_error("Slurm job " + slurmId + " completed without writing " +
+                             f.summaryFile.string() + ": " + jobs::fileTail(f.errFile.string()));
+  nlohmann::json summary = nlohmann::json::parse(readText(f.summaryFile));
+  summary["executor"] = executor;
+  if (resumed.is_null()) {
+    double t = 0, frac = 0;
+    if (parseResumeLine(fileHead(f.errFile, 16384), t, frac))
+      resumed = {{"attempt", attempts}, {"fraction", frac}, {"time_s", t}};
+  }
+  if (!resumed.is_null()) summary["resumed_from"] = resumed;
+  run::removeCheckpoints(f.dir / "out");
+  return summary.dump();
+}
+
+// The progress of a running Slurm job from its stderr: where it resumed (looked for once per
+// start of the job: a requeue starts it again) and its latest progress line.
+struct SlurmProgress {
+  nlohmann::json resumed;
+  int resumeLookedAt = -1;
+  double lastProgress = -1.0;
+
+  void update(const SlurmJobFiles& f, const jobs::SlurmJobStatus& st, int attempts,
+              const nlohmann::json& executor, jobs::JobContext& ctx) {
+    double t = 0, frac = 0, eta = 0;
+    if (resumeLookedAt != st.restarts || resumed.is_null()) {
+      if (resumeLookedAt != st.restarts) resumed = nullptr;
+      resumeLookedAt = st.restarts;
+      if (parseResumeLine(fileHead(f.errFile, 16384), t, frac)) {
+        resumed = {{"attempt", attempts},
+                   {"slurm_restarts", st.restarts},
+                   {"fraction", frac},
+                   {"time_s", t}};
+        lastProgress = frac;
+        ctx.progress(frac, -1.0,
+                     nlohmann::json({{"executor", executor}, {"resumed_from", resumed}}).dump());
+      }
+    }
+    if (parseProgressLine(jobs::fileTail(f.errFile.string(), 400), t, frac, eta) &&
+        frac != lastProgress) {
+      lastProgress = frac;
+      nlohmann::json partial = {{"executor", executor}, {"time_s", t}};
+      if (!resumed.is_null()) partial["resumed_from"] = resumed;
+      ctx.progress(frac, eta, partial.dump());
+    }
+  }
+};
+
+}  // namespace
+
 std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
                                                  const std::string& fidelity,
                                                  const std::string& fluidModel, int tasks) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(slurm_->config().sharedDir) / "recomputations" / job.id;
-  fs::create_directories(dir);
-  const fs::path idFile = dir / "slurm_job_id", summaryFile = dir / "out" / "summary.json";
-  const fs::path errFile = dir / "stderr.txt";
-  std::string slurmId;
-  // After a server restart: re-attach to the Slurm job when it is still queued or running, or take
-  // its result when it finished meanwhile.
-  if (fs::exists(idFile)) {
-    const std::string previous = readText(idFile);
-    const jobs::SlurmJobStatus st = slurm_->status(previous);
-    if (st.state == jobs::SlurmState::Pending || st.state == jobs::SlurmState::Running)
-      slurmId = previous;
-    else if ((st.state == jobs::SlurmState::Completed || st.state == jobs::SlurmState::Unknown) &&
-             fs::exists(summaryFile))
-      slurmId = previous;
-  }
-  if (slurmId.empty()) {
-    fs::remove(summaryFile);
-    io::writeFileAtomically(
-        dir / "scenario.yaml",
-        nlohmann::json::parse(job.specJson).at("scenario_yaml").get<std::string>());
-    // Checkpointed by wall time like a local run; a requeued job resumes from its checkpoint.
-    jobs::RecomputationJobScript script;
-    script.annulus = slurm_->annulusBinary();
-    script.scenarioPath = (dir / "scenario.yaml").string();
-    script.outDir = (dir / "out").string();
-    script.fidelity = fidelity;
-    script.fluidModel = fluidModel;
-    script.tasks = tasks;
-    script.cpusPerTask = slurm_->config().cpusPerTask;
-    script.checkpointWall_s = config_.recomputationCheckpointWall_s;
-    jobs::writeRecomputationScript((dir / "job.sh").string(), script);
-    slurmId = slurm_->submit((dir / "job.sh").string(), "annulus-recomputation-" + job.id,
-                             (dir / "stdout.txt").string(), errFile.string(), tasks);
-    io::writeFileAtomically(idFile, slurmId);
-  }
+  const SlurmJobFiles f(fs::path(slurm_->config().sharedDir) / "recomputations" / job.id);
+  fs::create_directories(f.dir);
+  const std::string slurmId = attachOrSubmitSlurmJob(job, f, fidelity, fluidModel, tasks);
   const nlohmann::json executor = {
       {"kind", "slurm"}, {"slurm_job_id", slurmId}, {"slurm_tasks", tasks}};
   ctx.progress(0.0, -1.0, nlohmann::json({{"executor", executor}}).dump());
-  double lastProgress = -1.0;
-  // Where the Slurm job resumed from its checkpoint (a requeue, or a job submitted again after
-  // a server restart): the resume line at the head of its stderr, looked for once per start.
-  nlohmann::json resumed;
-  int resumeLookedAt = -1;
+  SlurmProgress progress;
   constexpr std::chrono::seconds kRequeueGrace{3};
   bool endSeen = false;
   std::chrono::steady_clock::time_point endSeenAt;
@@ -439,7 +509,7 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
       const auto now = store_->get(job.id);
       if (now && now->cancelRequested) {
         slurm_->cancel(slurmId);
-        run::removeCheckpoints(dir / "out");
+        run::removeCheckpoints(f.dir / "out");
         throw std::runtime_error("cancelled; scancel " + slurmId);
       }
       throw std::runtime_error("the server is stopping; Slurm job " + slurmId +
@@ -447,21 +517,8 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
     }
     const jobs::SlurmJobStatus st = slurm_->status(slurmId);
     if (st.state == jobs::SlurmState::Completed ||
-        (st.state == jobs::SlurmState::Unknown && fs::exists(summaryFile))) {
-      if (!fs::exists(summaryFile))
-        throw std::runtime_error("Slurm job " + slurmId + " completed without writing " +
-                                 summaryFile.string() + ": " + jobs::fileTail(errFile.string()));
-      nlohmann::json summary = nlohmann::json::parse(readText(summaryFile));
-      summary["executor"] = executor;
-      if (resumed.is_null()) {
-        double t = 0, frac = 0;
-        if (parseResumeLine(fileHead(errFile, 16384), t, frac))
-          resumed = {{"attempt", job.attempts}, {"fraction", frac}, {"time_s", t}};
-      }
-      if (!resumed.is_null()) summary["resumed_from"] = resumed;
-      run::removeCheckpoints(dir / "out");
-      return summary.dump();
-    }
+        (st.state == jobs::SlurmState::Unknown && fs::exists(f.summaryFile)))
+      return finishedSlurmSummary(f, slurmId, executor, progress.resumed, job.attempts);
     const bool live =
         st.state == jobs::SlurmState::Pending || st.state == jobs::SlurmState::Running;
     if (live) {
@@ -477,36 +534,14 @@ std::string RecomputationServiceImpl::runOnSlurm(const jobs::JobRecord& job, job
       continue;
     }
     if (!live) {
-      const std::string why = jobs::fileTail(errFile.string());
+      const std::string why = jobs::fileTail(f.errFile.string());
       throw std::runtime_error("Slurm job " + slurmId + " " +
                                (st.state == jobs::SlurmState::Unknown
                                     ? "vanished (" + st.reason + ")"
                                     : "ended " + st.rawState + " (exit " + st.exitCode + ")") +
                                (why.empty() ? "" : ": " + why));
     }
-    if (st.state == jobs::SlurmState::Running) {
-      double t = 0, frac = 0, eta = 0;
-      if (resumeLookedAt != st.restarts || resumed.is_null()) {
-        if (resumeLookedAt != st.restarts) resumed = nullptr;
-        resumeLookedAt = st.restarts;
-        if (parseResumeLine(fileHead(errFile, 16384), t, frac)) {
-          resumed = {{"attempt", job.attempts},
-                     {"slurm_restarts", st.restarts},
-                     {"fraction", frac},
-                     {"time_s", t}};
-          lastProgress = frac;
-          ctx.progress(frac, -1.0,
-                       nlohmann::json({{"executor", executor}, {"resumed_from", resumed}}).dump());
-        }
-      }
-      if (parseProgressLine(jobs::fileTail(errFile.string(), 400), t, frac, eta) &&
-          frac != lastProgress) {
-        lastProgress = frac;
-        nlohmann::json partial = {{"executor", executor}, {"time_s", t}};
-        if (!resumed.is_null()) partial["resumed_from"] = resumed;
-        ctx.progress(frac, eta, partial.dump());
-      }
-    }
+    if (st.state == jobs::SlurmState::Running) progress.update(f, st, job.attempts, executor, ctx);
     std::this_thread::sleep_for(std::chrono::duration<double>(slurm_->config().pollInterval_s));
   }
 }

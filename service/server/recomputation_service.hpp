@@ -18,6 +18,8 @@ namespace annulus::server {
 class ClientLimiter;
 class WatchHub;
 
+struct SlurmJobFiles;  // where a recomputation's Slurm job keeps its files
+
 class RecomputationServiceImpl final : public v1::RecomputationService::CallbackService {
  public:
   // Opens (or creates) the job store under the data directory and starts the workers; queued
@@ -55,6 +57,11 @@ class RecomputationServiceImpl final : public v1::RecomputationService::Callback
   std::string runLocally(const jobs::JobRecord& job, jobs::JobContext& ctx, const Scenario& s,
                          const std::string& fluidModel);
   std::filesystem::path localRunDir(const std::string& id) const;
+  // The Slurm job of `job`: the one recorded in its directory when it is still queued or running
+  // (or finished with a summary), else a new submission.
+  std::string attachOrSubmitSlurmJob(const jobs::JobRecord& job, const SlurmJobFiles& f,
+                                     const std::string& fidelity, const std::string& fluidModel,
+                                     int tasks);
   std::string runOnSlurm(const jobs::JobRecord& job, jobs::JobContext& ctx,
                          const std::string& fidelity, const std::string& fluidModel, int tasks);
   std::optional<jobs::JobRecord> find(const std::string& name, grpc::Status& status) const;
