@@ -7,6 +7,7 @@
 #include "annulus/geometry/derived.hpp"
 #include "annulus/rom/modal_rom.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 #include "annulus/structure/modal.hpp"
 
 namespace {
@@ -20,7 +21,7 @@ TEST(RomModalSlow, FineMeshProjectionMatchesFullModalFirstTenModesWithinOnePerce
   ModalRomOptions opt;
   opt.elements = base.string.elements;
   opt.basisModesPerGroup = 16;
-  const ModalRom rom(base, opt);
+  const ModalRom rom = modalRomFromScenario(base, opt);
   for (double rho : {1000.0, 1400.0})
     for (double p : {0.5e6, 8e6})
       for (double feed : {0.0, 15000.0}) {
@@ -34,9 +35,9 @@ TEST(RomModalSlow, FineMeshProjectionMatchesFullModalFirstTenModesWithinOnePerce
         mo.supportStiffness_N_m2 = s.modal.supportStiffness_N_m2;
         mo.supportAngle_deg = s.modal.supportAngle_deg;
         std::vector<double> full;
-        for (const auto& md : structure::computeModes(ModalRom::modalModel(s, opt.elements), mo))
+        for (const auto& md : structure::computeModes(modalModelFromScenario(s, opt.elements), mo))
           if (md.eigenvalue_rad2_s2 > 0 && full.size() < 10) full.push_back(md.frequency_Hz);
-        const auto red = rom.naturalModes(rho, ModalRom::effectiveTension_N(s, derive(s)), 10);
+        const auto red = rom.naturalModes(rho, effectiveTensionFromScenario_N(s, derive(s)), 10);
         ASSERT_EQ(full.size(), 10u);
         ASSERT_EQ(red.size(), 10u);
         for (int i = 0; i < 10; ++i)

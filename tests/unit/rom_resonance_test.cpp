@@ -13,6 +13,7 @@
 #include "annulus/rom/calibrate.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 #include "annulus/rom/report.hpp"
 #include "annulus/rom/resonance.hpp"
 
@@ -377,9 +378,9 @@ TEST(RomCalibrate, EnergyOutputsAreLearntAsTheTorqueThatDoesThem) {
   p.kinematicViscosity_m2_s = 7.3e-6;
   const Prediction pr = m.predict(p);
   const Scenario s = applyOperatingPoint(m.data().baseScenario, p);
-  const DerivedQuantities d = derive(s);
-  const double w = outputWorkScale(s, d)[2];
-  EXPECT_NEAR(w, 517 * 2 * kPi / 60 * averagingWindow_s(s) / s.string.length_m, 1e-12 * w);
+  const FeatureParameters fp = featureParametersFromScenario(s, derive(s));
+  const double w = outputWorkScale(fp)[2];
+  EXPECT_NEAR(w, 517 * 2 * kPi / 60 * averagingWindow_s(fp) / s.string.length_m, 1e-12 * w);
   EXPECT_NEAR(pr.sfed_J_per_m.mean / w, pr.frictionTorque_Nm.mean,
               0.01 * pr.frictionTorque_Nm.mean);
   const RunResult truth = AnalyticBackend().run(s);

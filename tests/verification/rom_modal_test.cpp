@@ -8,6 +8,7 @@
 #include "annulus/rom/modal.hpp"
 #include "annulus/rom/modal_rom.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 #include "annulus/structure/modal.hpp"
 
 namespace {
@@ -21,7 +22,7 @@ Scenario benchmark() {
 }
 
 std::vector<double> fullPositiveFrequencies(const Scenario& s, int elements, int count) {
-  const structure::StructureModel m = ModalRom::modalModel(s, elements);
+  const structure::StructureModel m = modalModelFromScenario(s, elements);
   structure::ModalOptions o;
   o.modes = count + 16;  // buckled (negative) eigenvalues may come first
   o.supportStiffness_N_m2 = s.modal.supportStiffness_N_m2;
@@ -40,7 +41,7 @@ TEST(RomModalVerification, ProjectionMatchesFullModalAnalysisWithinOnePercentFir
   const int elements = 40;
   ModalRomOptions opt;
   opt.elements = elements;
-  const ModalRom rom(base, opt);
+  const ModalRom rom = modalRomFromScenario(base, opt);
   double worst = 0.0;
   for (double rho : {1000.0, 1200.0, 1400.0})
     for (double p : {0.5e6, 8e6})
@@ -52,7 +53,7 @@ TEST(RomModalVerification, ProjectionMatchesFullModalAnalysisWithinOnePercentFir
         const Scenario s = applyOperatingPoint(base, op);
         const std::vector<double> full = fullPositiveFrequencies(s, elements, 6);
         const std::vector<NaturalMode> red =
-            rom.naturalModes(rho, ModalRom::effectiveTension_N(s, derive(s)), 6);
+            rom.naturalModes(rho, effectiveTensionFromScenario_N(s, derive(s)), 6);
         ASSERT_EQ(full.size(), 6u);
         ASSERT_EQ(red.size(), 6u);
         for (int i = 0; i < 6; ++i) {
@@ -76,7 +77,7 @@ TEST(RomModalVerification, PinnedPinnedWetBeamUnderTensionMatchesClosedForm) {
   Scenario base = benchmark();
   ModalRomOptions opt;
   opt.elements = 40;
-  const ModalRom rom(base, opt);
+  const ModalRom rom = modalRomFromScenario(base, opt);
   const double rho = 1200.0, tension_N = 2000.0;
   Scenario s = base;
   s.fluid->density_kg_m3 = rho;
@@ -98,7 +99,8 @@ TEST(RomModalVerification, PinnedPinnedWetBeamUnderTensionMatchesClosedForm) {
   // pull) gives the same first lateral frequency within 0.5%.
   s.operation.feedForce_N = -tension_N;
   s.operation.pumpPressure_Pa = 0.0;
-  const std::vector<NaturalMode> analytic = analyticNaturalModes(s, derive(s), 3);
+  const std::vector<NaturalMode> analytic =
+      analyticNaturalModes(modalParametersFromScenario(s, derive(s)), 3);
   ASSERT_FALSE(analytic.empty());
   EXPECT_EQ(analytic[0].kind, "lateral");
   EXPECT_NEAR(analytic[0].frequency_Hz, modes[0].frequency_Hz, 0.005 * modes[0].frequency_Hz);
@@ -120,7 +122,7 @@ TEST(RomModalVerification, DecoupledBlocksGiveTheEigenvaluesOfTheWholeGroupProbl
     ModalRomOptions blocked, whole;
     blocked.elements = whole.elements = 30;
     whole.decoupleThreshold = -1.0;
-    const ModalRom a(base, blocked), b(base, whole);
+    const ModalRom a = modalRomFromScenario(base, blocked), b = modalRomFromScenario(base, whole);
     ASSERT_EQ(a.basisSize(), b.basisSize());
     std::vector<double> la(static_cast<std::size_t>(a.basisSize())), lb(la.size());
     std::vector<int> ka(la.size()), kb(la.size());

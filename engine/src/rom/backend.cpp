@@ -9,6 +9,7 @@
 #include "annulus/coupling/simulation.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/rom/features.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 #include "annulus/version.hpp"
 
 namespace annulus::rom {
@@ -153,7 +154,8 @@ SummaryFigures summaryFigures(const std::string& summaryJson, const std::string&
 RunResult AnalyticBackend::run(const Scenario& s) const {
   const auto t0 = std::chrono::steady_clock::now();
   const DerivedQuantities d = derive(s);
-  const OutputVector base = softStringBaseline(s, d);
+  const FeatureParameters fp = featureParametersFromScenario(s, d);
+  const OutputVector base = softStringBaseline(fp);
   const double S = sommerfeldNumber(s, d);
   const double liftFraction = S / (S + 0.05);
   const double V = d.fluid ? d.fluid->annularMeanVelocity_m_s : 0.0;
@@ -161,7 +163,7 @@ RunResult AnalyticBackend::run(const Scenario& s) const {
   const double normalScale =
       (1.0 - liftFraction) * flowFactor * (fine_ ? 1.0 - 0.03 * liftFraction : 1.0);
   const double omega = std::abs(d.omega_rad_s);
-  const double window_s = averagingWindow_s(s);
+  const double window_s = averagingWindow_s(fp);
   double viscousTorque_Nm = 0.0;
   if (s.fluid && d.fluid) {
     const double R1 = d.section.holeRadius_m, R2 = d.section.outerRadius_m;

@@ -26,6 +26,7 @@
 #include "annulus/io/atomic_file.hpp"
 #include "annulus/rom/doe.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 #include "annulus/version.hpp"
 #include "calibrate_levels_config.hpp"
 #include "yaml_keys.hpp"
@@ -404,10 +405,11 @@ FeatureTable featureTable(const Scenario& base, const std::vector<OperatingPoint
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const Scenario s = applyOperatingPoint(base, inputs[i]);
     const DerivedQuantities d = derive(s);
-    const FeatureVector f = dimensionlessGroups(s, d);
+    const FeatureParameters fp = featureParametersFromScenario(s, d);
+    const FeatureVector f = dimensionlessGroups(fp);
     for (int k = 0; k < kFeatureCount; ++k) t.raw(static_cast<Eigen::Index>(i), k) = f[k];
-    t.baselines.push_back(softStringBaseline(s, d));
-    t.workScales.push_back(outputWorkScale(s, d));
+    t.baselines.push_back(softStringBaseline(fp));
+    t.workScales.push_back(outputWorkScale(fp));
   }
   return t;
 }

@@ -16,6 +16,7 @@
 #include "annulus/core/error.hpp"
 #include "annulus/geometry/derived.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 
 namespace annulus::rom {
 namespace fs = std::filesystem;
@@ -251,9 +252,9 @@ FineLevel fitFineLevel(const CalibrationConfig& c, const ModelData& coarse,
     const FeatureVector z = coarseModel.normalisedFeatures(inputs[i]);
     for (int k = 0; k < kFeatureCount; ++k) X(static_cast<Eigen::Index>(i), k) = z[k];
     const Scenario s = applyOperatingPoint(coarse.baseScenario, inputs[i]);
-    const DerivedQuantities d = derive(s);
-    base[i] = softStringBaseline(s, d);
-    work[i] = outputWorkScale(s, d);
+    const FeatureParameters fp = featureParametersFromScenario(s, derive(s));
+    base[i] = softStringBaseline(fp);
+    work[i] = outputWorkScale(fp);
   }
   FineLevel f;
   f.inputs = inputs;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "annulus/core/constants.hpp"
+
 namespace annulus::rom {
 
 const std::array<const char*, kFeatureCount>& featureNames() {
@@ -20,46 +22,46 @@ const std::array<const char*, kOutputCount>& outputNames() {
   return names;
 }
 
-double averagingWindow_s(const Scenario& s) {
-  return std::max(0.0, s.simulation.endTime_s - s.simulation.averagingStart_s);
+double averagingWindow_s(const FeatureParameters& p) {
+  return std::max(0.0, p.endTime_s - p.averagingStart_s);
 }
 
-FeatureVector dimensionlessGroups(const Scenario& s, const DerivedQuantities& d) {
+FeatureVector dimensionlessGroups(const FeatureParameters& p) {
   FeatureVector f{};
-  f[0] = std::log10(sommerfeldNumber(s, d) + 1e-6);
-  f[1] = d.fluid ? std::log10(1.0 + d.fluid->taylorNumber) : 0.0;
-  f[2] = d.fluid ? std::log10(1.0 + d.fluid->axialReynolds) : 0.0;
-  f[3] = s.fluid ? s.fluid->density_kg_m3 / s.string.material.density_kg_m3 : 0.0;
-  f[4] = s.contact.frictionCoefficient;
-  f[5] = s.well.formation.youngsModulus_Pa / s.string.material.youngsModulus_Pa;
-  f[6] = s.operation.feedForce_N / d.eulerBucklingLoad_N;
-  f[7] = s.operation.pumpPressure_Pa * d.section.boreArea_m2 / d.eulerBucklingLoad_N;
+  f[0] = std::log10(p.sommerfeldNumber + 1e-6);
+  f[1] = p.hasFluidLoading ? std::log10(1.0 + p.taylorNumber) : 0.0;
+  f[2] = p.hasFluidLoading ? std::log10(1.0 + p.axialReynolds) : 0.0;
+  f[3] = p.hasFluid ? p.fluidDensity_kg_m3 / p.steelDensity_kg_m3 : 0.0;
+  f[4] = p.frictionCoefficient;
+  f[5] = p.formationYoungsModulus_Pa / p.steelYoungsModulus_Pa;
+  f[6] = p.feedForce_N / p.eulerBucklingLoad_N;
+  f[7] = p.pumpPressure_Pa * p.boreArea_m2 / p.eulerBucklingLoad_N;
   return f;
 }
 
-OutputVector softStringBaseline(const Scenario& s, const DerivedQuantities& d) {
-  const double mu = s.contact.frictionCoefficient;
+OutputVector softStringBaseline(const FeatureParameters& p) {
+  const double mu = p.frictionCoefficient;
   const double lateralWeight_N_m =
-      d.buoyedWeightPerLength_N_m * std::sin(s.well.inclination_deg * kPi / 180.0);
-  const double window_s = averagingWindow_s(s);
-  const double omega = std::abs(d.omega_rad_s);
+      p.buoyedWeightPerLength_N_m * std::sin(p.inclination_deg * kPi / 180.0);
+  const double window_s = averagingWindow_s(p);
+  const double omega = std::abs(p.omega_rad_s);
   OutputVector y{};
-  y[0] = d.slidingSoftStringTorque_Nm;
+  y[0] = p.slidingSoftStringTorque_Nm;
   y[1] = std::atan(mu) * 180.0 / kPi;
-  y[2] = y[0] * omega * window_s / s.string.length_m;
-  y[3] = (y[0] + s.operation.sealTorque_Nm) * omega * window_s;
-  y[4] = lateralWeight_N_m * s.string.length_m / std::sqrt(1.0 + mu * mu);
+  y[2] = y[0] * omega * window_s / p.length_m;
+  y[3] = (y[0] + p.sealTorque_Nm) * omega * window_s;
+  y[4] = lateralWeight_N_m * p.length_m / std::sqrt(1.0 + mu * mu);
   return y;
 }
 
-OutputVector outputWorkScale(const Scenario& s, const DerivedQuantities& d) {
-  const double omega = std::max(std::abs(d.omega_rad_s), 2.0 * kPi / 60.0);
-  const double window_s = averagingWindow_s(s);
+OutputVector outputWorkScale(const FeatureParameters& p) {
+  const double omega = std::max(std::abs(p.omega_rad_s), 2.0 * kPi / 60.0);
+  const double window_s = averagingWindow_s(p);
   OutputVector w{};
   w.fill(1.0);
   // A zero window (no averaging) leaves the energies at zero whatever the torque: no scaling.
   if (window_s > 0.0) {
-    w[2] = omega * window_s / s.string.length_m;
+    w[2] = omega * window_s / p.length_m;
     w[3] = omega * window_s;
   }
   return w;

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "annulus/core/constants.hpp"
+
 namespace annulus::rom {
 namespace {
 
@@ -18,34 +20,30 @@ constexpr int kMaxModes = 64;
 
 }  // namespace
 
-int analyticNaturalModes(const Scenario& s, const DerivedQuantities& d, int count, NaturalMode* out,
-                         int capacity) {
+int analyticNaturalModes(const ModalParameters& p, int count, NaturalMode* out, int capacity) {
   count = std::clamp(count, 0, std::min(capacity, kMaxModes));
-  const SectionProperties& sec = d.section;
-  const double L = s.string.length_m;
-  double mass_kg_m = sec.steelMassPerLength_kg_m;
+  const double L = p.length_m;
+  double mass_kg_m = p.steelMassPerLength_kg_m;
   double internal_kg_m = 0.0;
-  if (d.fluid) {
-    internal_kg_m = d.fluid->internalMassPerLength_kg_m;
-    mass_kg_m += internal_kg_m + d.fluid->annularAddedMassPerLength_kg_m;
+  if (p.hasFluidLoading) {
+    internal_kg_m = p.internalMassPerLength_kg_m;
+    mass_kg_m += internal_kg_m + p.annularAddedMassPerLength_kg_m;
   }
-  const double tension_N = -s.operation.feedForce_N - s.operation.pumpPressure_Pa * sec.boreArea_m2;
-  const double ks = s.modal.supportStiffness_N_m2;
+  const double tension_N = -p.feedForce_N - p.pumpPressure_Pa * p.boreArea_m2;
+  const double ks = p.supportStiffness_N_m2;
   std::array<RawMode, 3 * kMaxModes> raw{};
   int nRaw = 0;
   // Lateral: search n upward until `count` unbuckled modes are found (bounded).
   int lateral = 0;
   for (int n = 1; n <= 4 * kMaxModes && lateral < count; ++n) {
     const double k = n * kPi / L;
-    const double w2 =
-        (sec.bendingStiffness_Nm2 * k * k * k * k + tension_N * k * k + ks) / mass_kg_m;
+    const double w2 = (p.bendingStiffness_Nm2 * k * k * k * k + tension_N * k * k + ks) / mass_kg_m;
     if (w2 <= 0.0) continue;
     raw[nRaw++] = {std::sqrt(w2) / (2.0 * kPi), 0};
     ++lateral;
   }
-  const double cTorsion = std::sqrt(sec.torsionalStiffness_Nm2 / sec.polarInertiaPerLength_kg_m);
-  const double cAxial =
-      std::sqrt(sec.axialStiffness_N / (sec.steelMassPerLength_kg_m + internal_kg_m));
+  const double cTorsion = std::sqrt(p.torsionalStiffness_Nm2 / p.polarInertiaPerLength_kg_m);
+  const double cAxial = std::sqrt(p.axialStiffness_N / (p.steelMassPerLength_kg_m + internal_kg_m));
   for (int n = 1; n <= count; ++n) {
     raw[nRaw++] = {(2.0 * n - 1.0) / (4.0 * L) * cTorsion, 1};
     raw[nRaw++] = {(2.0 * n - 1.0) / (4.0 * L) * cAxial, 2};
@@ -60,11 +58,10 @@ int analyticNaturalModes(const Scenario& s, const DerivedQuantities& d, int coun
   return m;
 }
 
-std::vector<NaturalMode> analyticNaturalModes(const Scenario& s, const DerivedQuantities& d,
-                                              int count) {
+std::vector<NaturalMode> analyticNaturalModes(const ModalParameters& p, int count) {
   std::vector<NaturalMode> modes(static_cast<std::size_t>(std::clamp(count, 0, kMaxModes)));
   modes.resize(static_cast<std::size_t>(
-      analyticNaturalModes(s, d, count, modes.data(), static_cast<int>(modes.size()))));
+      analyticNaturalModes(p, count, modes.data(), static_cast<int>(modes.size()))));
   return modes;
 }
 

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <utility>
 
-#include "annulus/run/physics_from_scenario.hpp"
 #include "annulus/structure/assembly.hpp"
 
 namespace annulus::rom {
@@ -107,19 +106,6 @@ std::vector<ModalRom::Group::Block> ModalRom::coupledBlocks(const Group& grp, do
   return blocks;
 }
 
-structure::StructureModel ModalRom::modalModel(const Scenario& s, int elements) {
-  Scenario m = s;
-  m.string.elements = elements;
-  return structureModelFromScenario(m, derive(m));
-}
-
-double ModalRom::effectiveTension_N(const Scenario& s, const DerivedQuantities& d) {
-  // Same definition as structure::pipeSection (docs/physics.md sec. 7, Lubinski effective tension).
-  double t = -s.operation.feedForce_N;
-  if (d.fluid) t -= s.operation.pumpPressure_Pa * d.section.boreArea_m2;
-  return t;
-}
-
 namespace {
 
 // The free DOFs of each DOF group, with groups merged where any of the matrices couples them
@@ -161,14 +147,12 @@ int groupKind(int g) { return g <= 1 ? 0 : (g == 2 ? 2 : 1); }
 
 }  // namespace
 
-ModalRom::ModalRom(const Scenario& base, const ModalRomOptions& options) : options_(options) {
+ModalRom::ModalRom(const ModalRomParameters& p, const ModalRomOptions& options)
+    : options_(options) {
   // Unit loads: fluid density 1 kg/m3 (added mass per kg/m3) and 1 N of effective tension.
-  Scenario unit = base;
-  if (!unit.fluid) throw std::runtime_error("modal ROM: the base scenario needs a fluid block");
-  unit.fluid->density_kg_m3 = 1.0;
-  const structure::StructureModel model = modalModel(unit, options.elements);
-  const structure::StructuralMatrices mats = structure::assembleStructuralMatrices(
-      model, base.modal.supportStiffness_N_m2, base.modal.supportAngle_deg);
+  const structure::StructureModel& model = p.unitModel;
+  const structure::StructuralMatrices mats =
+      structure::assembleStructuralMatrices(model, p.supportStiffness_N_m2, p.supportAngle_deg);
   const SparseMatrix K = mats.stiffness_N_m + mats.supportStiffness_N_m;
   const SparseMatrix& M = mats.dryMass_kg;
   const SparseMatrix& A = mats.addedMass_kg;

@@ -10,6 +10,7 @@
 #include "annulus/geometry/derived.hpp"
 #include "annulus/io/atomic_file.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 #include "annulus/rom/sha256.hpp"
 #include "annulus/scenario/scenario_json.hpp"
 #include "json_reader.hpp"
@@ -381,11 +382,12 @@ TrainingSet trainingSet(const Scenario& base, const std::vector<OperatingPoint>&
   for (std::size_t i = 0; i < n; ++i) {
     const Scenario s = applyOperatingPoint(base, inputs[i]);
     const DerivedQuantities d = derive(s);
-    const FeatureVector f = dimensionlessGroups(s, d);
+    const FeatureParameters fp = featureParametersFromScenario(s, d);
+    const FeatureVector f = dimensionlessGroups(fp);
     for (int k = 0; k < kFeatureCount; ++k)
       ts.X(static_cast<Eigen::Index>(i), k) = (f[k] - data.featureMean[k]) / data.featureScale[k];
-    ts.baselines[i] = softStringBaseline(s, d);
-    ts.workScales[i] = outputWorkScale(s, d);
+    ts.baselines[i] = softStringBaseline(fp);
+    ts.workScales[i] = outputWorkScale(fp);
   }
   return ts;
 }
@@ -426,7 +428,7 @@ Model::Model(ModelData data, std::string sourcePath)
   data_.resonance.holeDiameter_m = data_.baseScenario.well.holeDiameter_m;
   data_.resonance.pipeDiameter_m = data_.baseScenario.string.outerDiameter_m;
   try {
-    modalRom_ = ModalRom(baseForPredict_, data_.modal);
+    modalRom_ = modalRomFromScenario(baseForPredict_, data_.modal);
   } catch (const std::runtime_error& e) {
     throw InputError("modal_rom", e.what());
   }
@@ -529,7 +531,7 @@ void Model::saveFile(const std::string& path) const {
 FeatureVector Model::normalisedFeatures(const OperatingPoint& p) const {
   const Scenario s = applyOperatingPoint(baseForPredict_, p);
   const DerivedQuantities d = derive(s);
-  FeatureVector f = dimensionlessGroups(s, d);
+  FeatureVector f = dimensionlessGroups(featureParametersFromScenario(s, d));
   for (int k = 0; k < kFeatureCount; ++k)
     f[k] = (f[k] - data_.featureMean[k]) / data_.featureScale[k];
   return f;
@@ -542,10 +544,11 @@ Prediction Model::predictCoarse(const OperatingPoint& p) const { return predictW
 Prediction Model::predictWith(const OperatingPoint& p, bool fine) const {
   const Scenario s = applyOperatingPoint(baseForPredict_, p);
   const DerivedQuantities d = derive(s);
-  FeatureVector z = dimensionlessGroups(s, d);
+  const FeatureParameters fp = featureParametersFromScenario(s, d);
+  FeatureVector z = dimensionlessGroups(fp);
   for (int k = 0; k < kFeatureCount; ++k)
     z[k] = (z[k] - data_.featureMean[k]) / data_.featureScale[k];
-  const OutputVector base = softStringBaseline(s, d), work = outputWorkScale(s, d);
+  const OutputVector base = softStringBaseline(fp), work = outputWorkScale(fp);
 
   Prediction out;
   out.modelName = data_.name;
@@ -587,7 +590,7 @@ Prediction Model::predictWith(const OperatingPoint& p, bool fine) const {
   out.recomputationSuggested = !out.inEnvelope;
 
   NaturalMode modes[64];
-  const int nModes = modalRom_.naturalModes(p.density_kg_m3, ModalRom::effectiveTension_N(s, d),
+  const int nModes = modalRom_.naturalModes(p.density_kg_m3, effectiveTensionFromScenario_N(s, d),
                                             data_.modeCount, modes, 64);
   out.modes.assign(modes, modes + nModes);
   out.risk = resonanceRisk(p.rotarySpeed_rpm, modes, nModes, data_.resonance);

@@ -9,6 +9,7 @@
 #include "annulus/rom/features.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/rom/parameters_from_scenario.hpp"
 
 namespace annulus::rom::detail {
 
@@ -26,9 +27,9 @@ struct OutputScale {
 inline OutputScale outputScale(const ModelData& d, const OperatingPoint& p, int output) {
   const OutputModel& o = d.outputs.at(static_cast<std::size_t>(output));
   const Scenario s = applyOperatingPoint(d.baseScenario, p);
-  const DerivedQuantities dq = derive(s);
-  return {softStringBaseline(s, dq)[static_cast<std::size_t>(output)],
-          o.workScale(outputWorkScale(s, dq), output), o.targetMean, o.targetScale};
+  const FeatureParameters fp = featureParametersFromScenario(s, derive(s));
+  return {softStringBaseline(fp)[static_cast<std::size_t>(output)],
+          o.workScale(outputWorkScale(fp), output), o.targetMean, o.targetScale};
 }
 
 inline std::string fmt(double v, const char* f = "%.4g") {

@@ -9,20 +9,36 @@
 //    effective tension, Lubinski). Modes with omega_n^2 <= 0 are buckled and skipped;
 //  - torsional: fixed (top drive) - free (bit), f_n = (2n - 1) / (4 L) sqrt(GJ / (rho_s J));
 //  - axial: fixed - free, f_n = (2n - 1) / (4 L) sqrt(EA / (m_steel + m_internal)).
-// All are merged, sorted by frequency and truncated to `count`.
+// All are merged, sorted by frequency and truncated to `count`. The model reads only
+// ModalParameters, built from a scenario in annulus/rom/parameters_from_scenario.hpp
+// (modalParametersFromScenario).
 #include <vector>
 
-#include "annulus/geometry/derived.hpp"
 #include "annulus/model/prediction.hpp"
-#include "annulus/scenario/scenario.hpp"
 
 namespace annulus::rom {
 
-std::vector<NaturalMode> analyticNaturalModes(const Scenario& s, const DerivedQuantities& d,
-                                              int count);
+// What the closed-form modes read (SI units): the section of annulus/geometry/derived.hpp, the
+// fluid's mass per length when the scenario has fluid, the loads and the lateral support.
+struct ModalParameters {
+  double length_m = 0;  // string length L
+  double steelMassPerLength_kg_m = 0;
+  double bendingStiffness_Nm2 = 0;            // EI
+  double torsionalStiffness_Nm2 = 0;          // GJ
+  double polarInertiaPerLength_kg_m = 0;      // rho_s J
+  double axialStiffness_N = 0;                // EA
+  double boreArea_m2 = 0;                     // A_i
+  bool hasFluidLoading = false;               // DerivedQuantities::fluid present
+  double internalMassPerLength_kg_m = 0;      // when hasFluidLoading
+  double annularAddedMassPerLength_kg_m = 0;  // when hasFluidLoading
+  double feedForce_N = 0;
+  double pumpPressure_Pa = 0;
+  double supportStiffness_N_m2 = 0;  // k_s
+};
+
+std::vector<NaturalMode> analyticNaturalModes(const ModalParameters& p, int count);
 
 // Allocation-free form for the hot path: writes up to `capacity` modes, returns how many.
-int analyticNaturalModes(const Scenario& s, const DerivedQuantities& d, int count, NaturalMode* out,
-                         int capacity);
+int analyticNaturalModes(const ModalParameters& p, int count, NaturalMode* out, int capacity);
 
 }  // namespace annulus::rom

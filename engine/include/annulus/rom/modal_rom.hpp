@@ -9,14 +9,15 @@
 // The FE problem separates by DOF group (bending x-z, bending y-z, axial, torsion) when the
 // matrices do not couple them; the ROM detects that and keeps one small problem per group, and
 // solves identical groups (the two bending planes without an anisotropic support) once.
+// The ROM reads only ModalRomParameters, built from a scenario in
+// annulus/rom/parameters_from_scenario.hpp (modalRomParametersFromScenario, modalRomFromScenario,
+// and the FE model and effective tension of a scenario).
 #include <Eigen/Dense>
 #include <array>
 #include <string>
 #include <vector>
 
-#include "annulus/geometry/derived.hpp"
 #include "annulus/model/prediction.hpp"
-#include "annulus/scenario/scenario.hpp"
 #include "annulus/structure/model.hpp"
 
 namespace annulus::rom {
@@ -34,15 +35,19 @@ struct ModalRomOptions {
   double decoupleThreshold = 1e-9;
 };
 
+// What the ROM is built from: the FE model at unit loads (fluid density 1 kg/m3: its added mass
+// is the added mass per kg/m3) and the distributed lateral support.
+struct ModalRomParameters {
+  structure::StructureModel unitModel;
+  double supportStiffness_N_m2 = 0;
+  double supportAngle_deg = 0;
+};
+
 class ModalRom {
  public:
   ModalRom() = default;
-  ModalRom(const Scenario& base, const ModalRomOptions& options);
-
-  // The FE model the ROM is built on (base scenario, options.elements elements, loads of s).
-  static structure::StructureModel modalModel(const Scenario& s, int elements);
-  // Effective tension (tension positive) as the structure module defines it: -F_feed - p A_i.
-  static double effectiveTension_N(const Scenario& s, const DerivedQuantities& d);
+  // `p.unitModel` has the mesh of options.elements elements.
+  ModalRom(const ModalRomParameters& p, const ModalRomOptions& options);
 
   // Wet eigenvalues omega^2 (rad^2/s^2, ascending, buckled ones negative) of all groups,
   // with the kind of each; `out` must hold basisSize() entries. Returns the count.

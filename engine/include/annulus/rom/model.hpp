@@ -45,7 +45,7 @@ struct OutputModel {
   // baseline = softStringBaseline; "residual_to_soft_string_per_work": t = ((y - baseline) / w -
   // targetMean) / targetScale, w = outputWorkScale (the energies as the torque that does them).
   std::string target = "residual_to_soft_string";
-  // The w that this output's target is divided by, from outputWorkScale(s, d).
+  // The w that this output's target is divided by, from outputWorkScale (rom/features.hpp).
   double workScale(const OutputVector& w, int k) const {
     return target == kTargetResidualPerWork ? w[static_cast<std::size_t>(k)] : 1.0;
   }
