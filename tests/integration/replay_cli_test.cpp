@@ -292,14 +292,19 @@ TEST(ReplayCli, ABadWellFileExitsTwoNamingTheEntry) {
 }
 
 #ifdef ANNULUS_HAVE_SERVER
-TEST(ReplayCli, TheSameLogWithAWellThroughAServerGivesTheSameFrictionLog) {
-  const auto dir = test::freshDir("replay", "well-server");
+// A loopback server on the shipped model, its data under dir.
+server::ServerConfig replayServerConfig(const std::filesystem::path& dir) {
   server::ServerConfig c;
   c.listenAddress = "127.0.0.1:0";
   c.metricsAddress = "127.0.0.1:0";
   c.modelPath = kModel;
   c.dataDir = (dir / "data").string();
-  server::Server s(c);
+  return c;
+}
+
+TEST(ReplayCli, TheSameLogWithAWellThroughAServerGivesTheSameFrictionLog) {
+  const auto dir = test::freshDir("replay", "well-server");
+  server::Server s(replayServerConfig(dir));
   const std::string xml = test::generateWitsmlLog(jWellLog()).xml;
   const std::string flags = "--model " + kModel + " --well " + kJWell + " --block-weight 300000";
   const auto inDir = test::freshDir("replay", "well-local");
@@ -314,12 +319,7 @@ TEST(ReplayCli, TheSameLogWithAWellThroughAServerGivesTheSameFrictionLog) {
 
 TEST(ReplayCli, TheSameLogThroughAServersStreamAdvisoriesGivesTheSameAnswers) {
   const auto dir = test::freshDir("replay", "server");
-  server::ServerConfig c;
-  c.listenAddress = "127.0.0.1:0";
-  c.metricsAddress = "127.0.0.1:0";
-  c.modelPath = kModel;
-  c.dataDir = (dir / "data").string();
-  server::Server s(c);
+  server::Server s(replayServerConfig(dir));
   test::LogSpec spec;
   spec.rows = 1000;
   const test::GeneratedLog log = test::generateWitsmlLog(spec);
