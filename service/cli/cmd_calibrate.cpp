@@ -1,7 +1,7 @@
 // `annulus calibrate CONFIG.yaml --out MODEL.json [--executor local|slurm] [--jobs N] [--cache-dir
-// DIR]
-// [--add-runs PATH]...`: design of experiments, runs (cached by scenario hash: a killed calibration
-// resumes), adaptive points, GP fit, cross-validated accuracy; writes the model artifact. With
+// DIR] [--add-runs PATH]...`: design of experiments, runs (cached by scenario hash: a killed
+// calibration resumes; a local run cut short continues from its checkpoint), adaptive points, GP
+// fit, cross-validated accuracy; writes the model artifact. With
 // --executor slurm the runs are a Slurm job array (`annulus run-backend` per task) in --slurm-dir,
 // each on --slurm-tasks K MPI tasks (srun) when the backend is the coupled solver;
 // --add-runs feeds back summary.json files (recomputation results, `annulus simulate` runs) as
@@ -23,6 +23,7 @@
 #include "annulus/rom/calibrate_levels.hpp"
 #include "annulus/rom/model.hpp"
 #include "annulus/rom/operating_point.hpp"
+#include "annulus/run/checkpoint.hpp"
 #include "cli/command.hpp"
 #include "jobs/slurm.hpp"
 
@@ -31,6 +32,37 @@ namespace {
 
 const char* runStatus(const rom::PlannedRun& r) {
   return !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed";
+}
+
+// A run still to make that was cut short with a checkpoint in the cache's partial/ (a calibration
+// started again continues it from there): how far it got.
+std::optional<run::CheckpointHeader> partialRun(const std::string& cacheDir,
+                                                const rom::PlannedRun& r) {
+  if (r.result) return std::nullopt;
+  return run::newestCheckpointHeader(std::filesystem::path(rom::partialRunsDir(cacheDir)) /
+                                     r.scenarioHash);
+}
+
+double fractionDone(const run::CheckpointHeader& h) {
+  return h.outputs > 0 ? static_cast<double>(h.outputsDone) / static_cast<double>(h.outputs) : 0.0;
+}
+
+// The JSON status's record of a checkpointed run still to finish.
+void addCheckpoint(nlohmann::json& j, const std::string& cacheDir, const rom::PlannedRun& r) {
+  if (const auto h = partialRun(cacheDir, r))
+    j["checkpoint"] = {{"fraction_done", fractionDone(*h)}, {"time_s", h->time_s}};
+}
+
+// The table's lines for the runs of `runs` cut short with a checkpoint.
+void printCheckpoints(const std::string& level, const std::string& cacheDir,
+                      const std::vector<const rom::PlannedRun*>& runs) {
+  for (const rom::PlannedRun* r : runs)
+    if (const auto h = partialRun(cacheDir, *r))
+      std::printf(
+          "%s run %s: cut short, checkpoint at %.0f %% (t = %.4g s); continued when the "
+          "calibration is started again\n",
+          level.c_str(), r->scenarioHash.substr(0, 12).c_str(), 100.0 * fractionDone(*h),
+          h->time_s);
 }
 
 // The fine level's part of --status: its design (recorded, or what the finished coarse runs give
@@ -48,6 +80,7 @@ nlohmann::json fineStatusJson(const rom::FineLevelPlan& f) {
       j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
     else if (r.result)
       j["failure"] = r.result->failure;
+    addCheckpoint(j, f.cacheDir, r);
     if (r.result) ++(r.result->failure.empty() ? done : failed);
     runs.push_back(j);
   }
@@ -88,6 +121,9 @@ void printFineStatus(const rom::FineLevelPlan& f) {
       std::printf(",,,,");
     std::printf("\n");
   }
+  std::vector<const rom::PlannedRun*> all;
+  for (const auto& r : f.planned) all.push_back(&r);
+  printCheckpoints(f.name, f.cacheDir, all);
 }
 
 // What a calibration's cache holds of its plan, counted.
@@ -121,10 +157,6 @@ PlanCounts countPlan(const rom::CalibrationConfig& config, const rom::Calibratio
   return n;
 }
 
-const char* runState(const rom::PlannedRun& r) {
-  return !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed";
-}
-
 // Initial design first, then the adaptive points chosen so far, numbered on.
 std::vector<const rom::PlannedRun*> planRuns(const rom::CalibrationPlan& plan) {
   std::vector<const rom::PlannedRun*> all;
@@ -142,13 +174,14 @@ nlohmann::json planRunsJson(const rom::CalibrationPlan& plan) {
     for (const auto& f : rom::operatingPointFields()) inputs[f.key] = r.point.*(f.member);
     nlohmann::json j = {{"index", i + 1},
                         {"scenario_hash", r.scenarioHash},
-                        {"status", runState(r)},
+                        {"status", runStatus(r)},
                         {"design", i < plan.initial.size() ? "initial" : "adaptive"},
                         {"inputs", inputs}};
     if (r.result && r.result->failure.empty())
       j["result"] = nlohmann::json::parse(rom::runResultToJson(*r.result));
     else if (r.result)
       j["failure"] = r.result->failure;
+    addCheckpoint(j, plan.cacheDir, r);
     runs.push_back(j);
   }
   return runs;
@@ -205,7 +238,7 @@ void printStatusTable(const rom::CalibrationConfig& config, const rom::Calibrati
   const std::vector<const rom::PlannedRun*> all = planRuns(plan);
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& r = *all[i];
-    std::printf("%zu,%s,%s", i + 1, r.scenarioHash.substr(0, 12).c_str(), runState(r));
+    std::printf("%zu,%s,%s", i + 1, r.scenarioHash.substr(0, 12).c_str(), runStatus(r));
     for (const auto& f : fields) std::printf(",%.6g", r.point.*(f.member));
     if (r.result && r.result->failure.empty())
       std::printf(",%.4f,%.3f,%.2f,%.1f", r.result->frictionTorque_Nm, r.result->deviationAngle_deg,
@@ -214,6 +247,8 @@ void printStatusTable(const rom::CalibrationConfig& config, const rom::Calibrati
       std::printf(",,,,");
     std::printf(",%s\n", i < plan.initial.size() ? "initial" : "adaptive");
   }
+  printCheckpoints(config.coarseLevelName.empty() ? "coarse" : config.coarseLevelName,
+                   plan.cacheDir, all);
   if (fine) printFineStatus(*fine);
 }
 
@@ -370,6 +405,12 @@ int run(const Args& args) {
   opt.cacheDir =
       args.value("cache-dir").value_or(config.cacheDir.empty() ? out + ".cache" : config.cacheDir);
   opt.progress = &std::cerr;
+  // Local runs checkpoint every 5 min of wall time by default: a coupled fine run takes hours.
+  opt.checkpointWall_s = args.number("checkpoint-wall-s", 0.0, 1e9).value_or(300.0);
+  if (executor != "local" && args.has("checkpoint-wall-s"))
+    throw InputError("--checkpoint-wall-s",
+                     "applies to the local executor's runs only (a Slurm array task is rerun "
+                     "whole); drop it or use --executor local");
   const auto backend = rom::makeRunBackend(config.backend);
   opt.addedRuns = addedRuns(args, config, *backend);
 
@@ -412,7 +453,7 @@ int run(const Args& args) {
 const Registrar reg(
     {"calibrate",
      "annulus calibrate CONFIG.yaml --out MODEL.json | --status [--json] [--executor local|slurm] "
-     "[--jobs N] "
+     "[--jobs N] [--checkpoint-wall-s S] "
      "[--cache-dir DIR] [--add-runs SUMMARY.json|DIR]... [--slurm-dir DIR] [--slurm-partition P] "
      "[--slurm-time HH:MM:SS] [--slurm-annulus PATH] [--slurm-tasks K]",
      "Design of experiments, runs through the configured backend (resumable: finished "
@@ -424,12 +465,15 @@ const Registrar reg(
      "--add-runs joins summary.json files of recomputations or simulate runs made with the "
      "same backend physics and preset. --status prints where the calibration stands "
      "(each initial run: done, failed or to run, with its inputs and figures; the time left) "
-     "from the cache, running nothing. A config with `levels:` (coarse, then fine: "
+     "from the cache, running nothing. Local runs checkpoint into the cache's partial/ at most "
+     "every --checkpoint-wall-s S of wall time (default 300, 0: never) and a calibration started "
+     "again continues each cut-short run from its checkpoint, bit for bit (same build). A config "
+     "with `levels:` (coarse, then fine: "
      "design nested, runs N) also runs a maximin subset of the coarse runs through the "
      "fine level's backend (its own cache) and writes a two-level model that serves "
      "the fine level (co-kriging); --status shows both.",
-     {"out", "jobs", "executor", "cache-dir", "add-runs", "slurm-dir", "slurm-partition",
-      "slurm-time", "slurm-annulus", "slurm-tasks"},
+     {"out", "jobs", "executor", "cache-dir", "add-runs", "checkpoint-wall-s", "slurm-dir",
+      "slurm-partition", "slurm-time", "slurm-annulus", "slurm-tasks"},
      {"status", "json"},
      run});
 

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -10,6 +11,7 @@
 #include "annulus/geometry/derived.hpp"
 #include "annulus/rom/features.hpp"
 #include "annulus/rom/parameters_from_scenario.hpp"
+#include "annulus/run/checkpoint.hpp"
 #include "annulus/version.hpp"
 
 namespace annulus::rom {
@@ -199,13 +201,18 @@ class SimulationBackend final : public RunBackend {
            toString(fidelity_);
   }
   std::string version() const override { return std::string(kVersion) + "+" + gitCommit(); }
-  RunResult run(const Scenario& scenario) const override {
+  RunResult run(const Scenario& scenario) const override { return run(scenario, RunControl{}); }
+  RunResult run(const Scenario& scenario, const RunControl& control) const override {
     const auto t0 = std::chrono::steady_clock::now();
     SimulationOptions o;
     o.coupling = coupling_;
     o.couplingOptions.comm = comm_;
-    RunResult r =
-        runResultFromSummary(runSimulation(applyFidelity(scenario, fidelity_), o), "run summary");
+    const Scenario s = applyFidelity(scenario, fidelity_);
+    // Ranks sharing strips checkpoint through `annulus simulate` itself; here one process.
+    const std::string summary = control.workDir.empty() || comm_
+                                    ? runSimulation(s, o)
+                                    : runCheckpointed(s, std::move(o), control);
+    RunResult r = runResultFromSummary(summary, "run summary");
     r.wallTime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
@@ -233,6 +240,44 @@ class SimulationBackend final : public RunBackend {
   }
 
  private:
+  // The run in control.workDir with checkpoints, continued from the newest valid one there; a
+  // checkpoint that cannot be continued (InputError: another build or scenario) is removed and
+  // the run made afresh. The directory goes once the run has finished.
+  static std::string runCheckpointed(const Scenario& s, SimulationOptions o,
+                                     const RunControl& control) {
+    namespace fs = std::filesystem;
+    const fs::path dir = control.workDir;
+    fs::create_directories(dir);
+    o.outDir = dir.string();
+    o.checkpointWall_s = control.checkpointWall_s;
+    // Removed once the run ends, finished or failed (a failed run is cached as failed and not
+    // repeated); left behind, it would cost disk only, never the result.
+    const auto removeDir = [&dir] {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    };
+    std::string summary;
+    try {
+      if (run::newestCheckpointHeader(dir)) {
+        SimulationOptions resumed = o;
+        resumed.resume = true;
+        resumed.resumed = control.resumed;
+        try {
+          summary = runSimulation(s, resumed);
+        } catch (const InputError& e) {
+          if (control.refused) control.refused(e.what());
+          run::removeCheckpoints(dir);
+        }
+      }
+      if (summary.empty()) summary = runSimulation(s, o);
+    } catch (...) {
+      removeDir();
+      throw;
+    }
+    removeDir();
+    return summary;
+  }
+
   FluidCoupling coupling_;
   Fidelity fidelity_;
   std::shared_ptr<coupling::StripComm> comm_;

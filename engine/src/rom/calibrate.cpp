@@ -261,12 +261,40 @@ void RunCache::put(const std::string& hash, const RunResult& r) const {
   io::writeFileAtomically(fs::path(dir_) / (hash + ".json"), runResultToJson(r) + "\n");
 }
 
+std::string partialRunsDir(const std::string& cacheDir) {
+  return (fs::path(cacheDir) / "partial").string();
+}
+
+RunControl LocalExecutor::control(const Scenario& run, std::mutex& logMutex) const {
+  RunControl rc;
+  if (checkpoints_.dir.empty() || checkpoints_.wall_s <= 0.0) return rc;
+  const std::string hash = scenarioHash(run);
+  rc.workDir = (fs::path(checkpoints_.dir) / hash).string();
+  rc.checkpointWall_s = checkpoints_.wall_s;
+  std::ostream* log = checkpoints_.log;
+  if (!log) return rc;
+  const std::string name = "[calibrate] run " + hash.substr(0, 12);
+  rc.resumed = [log, name, &logMutex](double fraction, double time_s) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, " continues from its checkpoint at %.0f %% (t = %.4g s)\n",
+                  100.0 * fraction, time_s);
+    const std::lock_guard<std::mutex> lock(logMutex);
+    *log << name << buf << std::flush;
+  };
+  rc.refused = [log, name, &logMutex](const std::string& why) {
+    const std::lock_guard<std::mutex> lock(logMutex);
+    *log << name << ": its checkpoint cannot be continued (" << why << "); run afresh\n"
+         << std::flush;
+  };
+  return rc;
+}
+
 void LocalExecutor::execute(const std::vector<Scenario>& runs,
                             const std::function<void(std::size_t, const RunResult&)>& onDone) {
   // A run that throws is handed on as a failed result (RunResult::failure, the reason), so one
   // bad point neither stops the other runs nor loses their results.
   std::atomic<std::size_t> next{0};
-  std::mutex doneMutex;
+  std::mutex doneMutex;  // also serialises the runs' notes with the progress lines
   auto worker = [&]() {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
@@ -274,7 +302,7 @@ void LocalExecutor::execute(const std::vector<Scenario>& runs,
       const auto t0 = std::chrono::steady_clock::now();
       RunResult r;
       try {
-        r = backend_.run(runs[i]);
+        r = backend_.run(runs[i], control(runs[i], doneMutex));
       } catch (const std::exception& e) {
         r = RunResult{};
         r.failure = e.what();
@@ -897,7 +925,8 @@ ModelData calibrate(const CalibrationConfig& c, const RunBackend& backend,
   const std::string cacheDir = !opt.cacheDir.empty() ? opt.cacheDir : c.cacheDir;
   if (cacheDir.empty()) throw InputError("cache_dir", "no cache directory given");
   const RunCache cache(cacheDir);
-  LocalExecutor local(backend, opt.jobs);
+  LocalExecutor local(backend, opt.jobs,
+                      {partialRunsDir(cache.dir()), opt.checkpointWall_s, opt.progress});
   Executor& exec = opt.executor ? *opt.executor : local;
   Progress progress(opt.progress, c.initialRuns + c.adaptiveRuns);
 

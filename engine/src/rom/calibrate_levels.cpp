@@ -348,7 +348,8 @@ ModelData calibrateLevels(const CalibrationConfig& c, const RunBackend& coarseBa
     design = chooseDesign(c, m.trainingInputs, coarseHashes, design);
     writeDesignRecord(cacheDir, coarseHashes, design->hashes, design->points);
   }
-  LocalExecutor local(fineBackend, opt.jobs);
+  LocalExecutor local(fineBackend, opt.jobs,
+                      {partialRunsDir(cacheDir), opt.checkpointWall_s, opt.progress});
   FineLevelStats st;
   const std::vector<RunResult> results =
       runFine(c, *design, cache, fineExecutor ? *fineExecutor : local, opt, st);

@@ -3,6 +3,7 @@
 // the summary quantities of docs/interfaces.md `summary.json`: the two-way coupled solver
 // ("coupled"), the drill-string dynamics with the fluid as added mass ("structure"), or closed-form
 // functions for tests ("analytic"); makeRunBackend makes each by name.
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,20 @@ struct RunResult {
 std::string runResultToJson(const RunResult& r);
 RunResult runResultFromJson(const std::string& text, const std::string& where);
 
+// How one run may keep its work on disk, so that a run cut short (the process killed, the machine
+// restarted) continues where it was: the checkpointing of `annulus simulate` (docs/checkpoints.md)
+// in workDir, at most every checkpointWall_s of wall time. Empty workDir: nothing on disk.
+struct RunControl {
+  std::string workDir;
+  double checkpointWall_s = 0.0;
+  // A run that found a checkpoint of its own in workDir and continues from it: the fraction of
+  // the run done and the simulated time there.
+  std::function<void(double fraction, double time_s)> resumed;
+  // A checkpoint in workDir that cannot be continued (another engine build, another scenario):
+  // why; the run then starts afresh.
+  std::function<void(const std::string& why)> refused;
+};
+
 class RunBackend {
  public:
   virtual ~RunBackend() = default;
@@ -42,6 +57,13 @@ class RunBackend {
   virtual std::string version() const = 0;
   // Must be safe to call concurrently from several threads.
   virtual RunResult run(const Scenario& s) const = 0;
+  // The same run, checkpointed into control.workDir and continued from a checkpoint found there
+  // (the figures are those of the uninterrupted run, bit for bit); workDir is removed once the
+  // run has finished. Backends with nothing worth checkpointing ignore control.
+  virtual RunResult run(const Scenario& s, const RunControl& control) const {
+    (void)control;
+    return run(s);
+  }
   // For runs made elsewhere (a recomputation job's or `annulus simulate`'s summary.json): "" when
   // the summary is what run(requested) would have computed (same scenario after the backend's
   // resolution preset, same fluid model), else the reason it is not.

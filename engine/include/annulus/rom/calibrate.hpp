@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -90,17 +91,31 @@ class Executor {
                        const std::function<void(std::size_t, const RunResult&)>& onDone) = 0;
 };
 
+// Where the local runs keep their checkpoints: run i in dir/<scenario hash of run i>/ (the run
+// cache's key), written at most every wall_s of wall time (0: no checkpoints); a run that finds
+// its checkpoint there continues from it. Notes (a run resumed, a checkpoint refused) go to log.
+struct LocalCheckpoints {
+  std::string dir;
+  double wall_s = 0.0;
+  std::ostream* log = nullptr;
+};
+
+// The directory of `cacheDir`'s runs in progress (LocalCheckpoints::dir): cacheDir/partial.
+std::string partialRunsDir(const std::string& cacheDir);
+
 // A pool of `jobs` threads in this process, each calling the backend.
 class LocalExecutor final : public Executor {
  public:
-  LocalExecutor(const RunBackend& backend, int jobs)
-      : backend_(backend), jobs_(jobs < 1 ? 1 : jobs) {}
+  LocalExecutor(const RunBackend& backend, int jobs, LocalCheckpoints checkpoints = {})
+      : backend_(backend), jobs_(jobs < 1 ? 1 : jobs), checkpoints_(std::move(checkpoints)) {}
   void execute(const std::vector<Scenario>& runs,
                const std::function<void(std::size_t, const RunResult&)>& onDone) override;
 
  private:
+  RunControl control(const Scenario& run, std::mutex& logMutex) const;
   const RunBackend& backend_;
   int jobs_;
+  LocalCheckpoints checkpoints_;
 };
 
 // A run made outside this calibration (a recomputation job, `annulus simulate`), fed back as a
@@ -144,6 +159,9 @@ struct CalibrationOptions {
   std::ostream* progress = nullptr;  // progress lines with ETA (stderr in the CLI)
   Executor* executor = nullptr;      // null: a LocalExecutor with `jobs` threads
   std::vector<AddedRun> addedRuns;   // joined to the design before the adaptive rounds
+  // The local executor's runs checkpoint at most this often (wall s) under the cache's partial/
+  // and continue from there when the calibration is started again; 0: no checkpoints.
+  double checkpointWall_s = 0.0;
 };
 
 struct CalibrationStats {
