@@ -53,9 +53,9 @@ modal_rom: {elements: 16, basis_modes_per_group: 4}
 )";
   }
   std::string calibrate(const std::string& cache, const std::string& extra) const {
-    return "export OMP_NUM_THREADS=1; exec " + kCli + " calibrate " + (dir_ / "calibration.yaml").string() +
-           " --out " + (dir_ / (cache + ".json")).string() + " --cache-dir " +
-           (dir_ / cache).string() + " --jobs 1 " + extra;
+    return "export OMP_NUM_THREADS=1; exec " + kCli + " calibrate " +
+           (dir_ / "calibration.yaml").string() + " --out " + (dir_ / (cache + ".json")).string() +
+           " --cache-dir " + (dir_ / cache).string() + " --jobs 1 " + extra;
   }
   // The cached runs (scenario hash -> figures), their wall times left out.
   std::map<std::string, std::string> cachedFigures(const std::string& cache) const {
@@ -81,9 +81,8 @@ TEST_F(CalibrateCheckpoint, KilledCalibrationContinuesItsRunFromTheCheckpointBit
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string cmd = calibrate("killed", "--checkpoint-wall-s 0.001 > " +
-                                                              (dir_ / "killed.log").string() +
-                                                              " 2>&1");
+    const std::string cmd = calibrate(
+        "killed", "--checkpoint-wall-s 0.001 > " + (dir_ / "killed.log").string() + " 2>&1");
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -112,8 +111,7 @@ TEST_F(CalibrateCheckpoint, KilledCalibrationContinuesItsRunFromTheCheckpointBit
 
   out = runShell(calibrate("killed", "--status"), &rc);
   ASSERT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("run " + hash.substr(0, 12) + ": cut short, checkpoint at"),
-            std::string::npos)
+  EXPECT_NE(out.find("run " + hash.substr(0, 12) + ": cut short, checkpoint at"), std::string::npos)
       << out;
   out = runShell(calibrate("killed", "--status --json"), &rc);
   ASSERT_EQ(rc, 0) << out;

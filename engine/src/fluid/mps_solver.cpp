@@ -48,7 +48,7 @@ void MpsSolver::LoadTerms::gather(int particles, Body&& body) {
   if (static_cast<int>(chunks_.size()) < count_) chunks_.resize(static_cast<std::size_t>(count_));
 #pragma omp parallel for schedule(static, 1)
   for (int c = 0; c < count_; ++c) {
-    std::vector<LoadTerm>& terms = chunks_[static_cast<std::size_t>(c)];
+    std::vector<LoadTerm>& terms = chunks_[static_cast<std::size_t>(c)].value;
     terms.clear();
     for (int i = c * detail::kParticleChunk, end = std::min(particles, i + detail::kParticleChunk);
          i < end; ++i)
@@ -58,7 +58,7 @@ void MpsSolver::LoadTerms::gather(int particles, Body&& body) {
 
 void MpsSolver::LoadTerms::sumInto(std::vector<WallLoad>& loads) const {
   for (int c = 0; c < count_; ++c)
-    for (const LoadTerm& t : chunks_[static_cast<std::size_t>(c)]) {
+    for (const LoadTerm& t : chunks_[static_cast<std::size_t>(c)].value) {
       WallLoad& l = loads[static_cast<std::size_t>(t.wall)];
       (t.kind == LoadTerm::Viscous ? l.viscousForce_N
        : t.kind == LoadTerm::Guard ? l.guardForce_N

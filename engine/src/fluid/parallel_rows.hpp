@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "annulus/core/cache_line.hpp"
+
 namespace annulus::fluid::detail {
 
 // Particle loops are scheduled in chunks of this many: in a strip the fluid particles come first
@@ -16,14 +18,14 @@ constexpr int kParticleChunk = 64;
 // blocks of kParticleChunk items handed to the threads in turn (rows cost unevenly: fluid rows
 // are full, wall rows half, dummy rows often empty) and joined in order.
 template <class T, class Row>
-void buildRows(int n, std::vector<std::vector<T>>& blocks, std::vector<int>& offsets,
-               std::vector<T>& entries, Row&& row) {
+void buildRows(int n, std::vector<CacheLinePadded<std::vector<T>>>& blocks,
+               std::vector<int>& offsets, std::vector<T>& entries, Row&& row) {
   offsets.assign(static_cast<std::size_t>(n) + 1, 0);
   const int count = (n + kParticleChunk - 1) / kParticleChunk;
   if (static_cast<int>(blocks.size()) < count) blocks.resize(static_cast<std::size_t>(count));
 #pragma omp parallel for schedule(static, 1)
   for (int b = 0; b < count; ++b) {
-    std::vector<T>& local = blocks[static_cast<std::size_t>(b)];
+    std::vector<T>& local = blocks[static_cast<std::size_t>(b)].value;
     local.clear();
     for (int i = b * kParticleChunk, end = std::min(n, i + kParticleChunk); i < end; ++i) {
       const std::size_t before = local.size();
@@ -36,7 +38,7 @@ void buildRows(int n, std::vector<std::vector<T>>& blocks, std::vector<int>& off
   entries.resize(static_cast<std::size_t>(offsets[static_cast<std::size_t>(n)]));
 #pragma omp parallel for schedule(static, 1)
   for (int b = 0; b < count; ++b) {
-    const std::vector<T>& local = blocks[static_cast<std::size_t>(b)];
+    const std::vector<T>& local = blocks[static_cast<std::size_t>(b)].value;
     std::copy(local.begin(), local.end(),
               entries.begin() + offsets[static_cast<std::size_t>(b) * kParticleChunk]);
   }

@@ -259,8 +259,8 @@ class MpsSolver {
   };
   std::vector<int> pairOffsets_;
   std::vector<Pair> pairs_;
-  std::vector<std::vector<Pair>> pairBlocks_;  // per-thread rows while building
-  NeighbourWorkspace neighbourWork_;           // the Verlet list's build arrays
+  std::vector<CacheLinePadded<std::vector<Pair>>> pairBlocks_;  // per-thread rows while building
+  NeighbourWorkspace neighbourWork_;                            // the Verlet list's build arrays
   // A term of a wall's load from one fluid particle: gather records them per chunk of particles
   // (detail::kParticleChunk), and sumInto adds them up in particle order, so the loads are the
   // same sums bit for bit on any number of threads.
@@ -279,7 +279,7 @@ class MpsSolver {
     void sumInto(std::vector<WallLoad>& loads) const;  // in particle order
 
    private:
-    std::vector<std::vector<LoadTerm>> chunks_;
+    std::vector<CacheLinePadded<std::vector<LoadTerm>>> chunks_;
     int count_ = 0;
   };
   LoadTerms loadTerms_;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "annulus/core/cache_line.hpp"
 #include "annulus/fluid/particles.hpp"
 
 namespace annulus::core {
@@ -48,7 +49,7 @@ struct PeriodicBox {
 struct NeighbourWorkspace {
   std::vector<int> cellOf, cellStart, cellParticles;
   std::vector<Vec3> sortedPositions;
-  std::vector<std::vector<int>> blocks;
+  std::vector<CacheLinePadded<std::vector<int>>> blocks;
 };
 
 // Compressed rows: the neighbours of particle i are indices[offsets[i] .. offsets[i+1]), i
