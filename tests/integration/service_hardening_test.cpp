@@ -307,17 +307,32 @@ TEST(ServiceHardening, WatchesShareOneThreadAreLimitedPerClientAndEndOnShutdown)
     EXPECT_FALSE(extra->Read(&m));
     EXPECT_EQ(extra->Finish().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   }
-  // Telemetry streams: two are admitted, the third is refused.
+  // Telemetry streams: two are admitted, the third is refused. The server admits a stream when it
+  // handles the call, and three calls opened at once may be handled in any order (under load the
+  // third came first and the test waited on a refused first stream), so each of the first two
+  // answers a frame before the next is opened.
   auto adv = v1::AdvisoryService::NewStub(channel(*server));
   std::vector<std::unique_ptr<grpc::ClientContext>> sctx;
   std::vector<std::unique_ptr<grpc::ClientReaderWriter<v1::StreamAdvisoriesRequest, v1::Advisory>>>
       streams;
+  v1::Advisory a;
   for (int i = 0; i < 3; ++i) {
     sctx.push_back(std::make_unique<grpc::ClientContext>());
     withDeadline(*sctx.back(), 60);
     streams.push_back(adv->StreamAdvisories(sctx.back().get()));
+    if (i == 2) break;
+    v1::StreamAdvisoriesRequest cfg;
+    cfg.mutable_config()->set_interval_s(0.25);
+    ASSERT_TRUE(streams.back()->Write(cfg)) << i;
+    v1::StreamAdvisoriesRequest frame;
+    frame.mutable_frame()->set_time_unix_ms(1'700'000'000'000);
+    auto* rpm = frame.mutable_frame()->add_channels();
+    rpm->set_mnemonic("RPMA");
+    rpm->set_value(500);
+    rpm->set_unit("rpm");
+    ASSERT_TRUE(streams.back()->Write(frame)) << i;
+    ASSERT_TRUE(streams.back()->Read(&a)) << "stream " << i << " was not answered";
   }
-  v1::Advisory a;
   EXPECT_FALSE(streams[2]->Read(&a));
   EXPECT_EQ(streams[2]->Finish().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   // Shutdown with 12 watches and 2 streams open, and a run going: quick, and every call ends.
