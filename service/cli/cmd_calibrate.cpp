@@ -34,8 +34,8 @@ const char* runStatus(const rom::PlannedRun& r) {
   return !r.result ? "to_run" : r.result->failure.empty() ? "done" : "failed";
 }
 
-// A run still to make that was cut short with a checkpoint in the cache's partial/ (a calibration
-// started again continues it from there): how far it got.
+// A run still to make with a checkpoint in the cache's partial/ (running now, or cut short: a
+// calibration started again continues it from there): how far it got.
 std::optional<run::CheckpointHeader> partialRun(const std::string& cacheDir,
                                                 const rom::PlannedRun& r) {
   if (r.result) return std::nullopt;
@@ -53,14 +53,14 @@ void addCheckpoint(nlohmann::json& j, const std::string& cacheDir, const rom::Pl
     j["checkpoint"] = {{"fraction_done", fractionDone(*h)}, {"time_s", h->time_s}};
 }
 
-// The table's lines for the runs of `runs` cut short with a checkpoint.
+// The table's lines for the runs of `runs` with a checkpoint (running, or cut short).
 void printCheckpoints(const std::string& level, const std::string& cacheDir,
                       const std::vector<const rom::PlannedRun*>& runs) {
   for (const rom::PlannedRun* r : runs)
     if (const auto h = partialRun(cacheDir, *r))
       std::printf(
-          "%s run %s: cut short, checkpoint at %.0f %% (t = %.4g s); continued when the "
-          "calibration is started again\n",
+          "%s run %s: checkpoint at %.0f %% (t = %.4g s); if the calibration is not running, it "
+          "continues from there when started again\n",
           level.c_str(), r->scenarioHash.substr(0, 12).c_str(), 100.0 * fractionDone(*h),
           h->time_s);
 }

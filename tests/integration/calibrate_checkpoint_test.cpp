@@ -111,8 +111,7 @@ TEST_F(CalibrateCheckpoint, KilledCalibrationContinuesItsRunFromTheCheckpointBit
 
   out = runShell(calibrate("killed", "--status"), &rc);
   ASSERT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("run " + hash.substr(0, 12) + ": cut short, checkpoint at"), std::string::npos)
-      << out;
+  EXPECT_NE(out.find("run " + hash.substr(0, 12) + ": checkpoint at"), std::string::npos) << out;
   out = runShell(calibrate("killed", "--status --json"), &rc);
   ASSERT_EQ(rc, 0) << out;
   bool listed = false;
