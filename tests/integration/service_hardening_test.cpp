@@ -19,9 +19,10 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <regex>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "annulus/v1/advisory.grpc.pb.h"
 #include "annulus/v1/recomputation.grpc.pb.h"
@@ -59,6 +60,23 @@ ServerConfig config(const std::string& name) {
 }
 
 std::shared_ptr<grpc::Channel> channel(const Server& s) { return annulus::test::channelTo(s); }
+
+// Whether the Prometheus text has a sample `name{...} value` whose labels include every one of
+// `labels` (std::regex is avoided: GCC 12 warns inside it under the sanitizers, and -Werror).
+bool hasSample(const std::string& text, const std::string& name,
+               const std::vector<std::string>& labels, const std::string& value) {
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(name + "{", 0) != 0) continue;
+    const auto close = line.find('}');
+    if (close == std::string::npos || line.substr(close + 1) != " " + value) continue;
+    const std::string set = line.substr(0, close);
+    bool all = true;
+    for (const std::string& l : labels) all = all && set.find(l) != std::string::npos;
+    if (all) return true;
+  }
+  return false;
+}
 
 void withDeadline(grpc::ClientContext& ctx, double seconds = 10.0) {
   annulus::test::withDeadline(ctx, seconds);
@@ -443,10 +461,9 @@ TEST(ServiceHardening, MalformedBodiesAreInvalidArgumentCountedAndNotLogged) {
       << annulus::test::readFile(log);
   const std::string metrics = httpGet(server.metricsPort(), "/metrics");
   for (const std::string method : {"Predict", "GetModel", "GetRecomputation"}) {
-    const std::regex line(
-        "grpc_server_handled_total\\{[^}]*grpc_code=\"InvalidArgument\"[^}]*grpc_method=\"" +
-        method + "\"[^}]*\\} 3");
-    EXPECT_TRUE(std::regex_search(metrics, line)) << method;
+    EXPECT_TRUE(hasSample(metrics, "grpc_server_handled_total",
+                          {"grpc_code=\"InvalidArgument\"", "grpc_method=\"" + method + "\""}, "3"))
+        << method;
   }
 }
 
@@ -593,8 +610,12 @@ TEST(ServiceHardening, RecomputationMetricsHaveOneSpellingAndTheDashboardReadsTh
   for (const std::string m : {"SubmitRecomputation", "GetRecomputation"})
     EXPECT_NE(metrics.find("grpc_method=\"" + m + "\""), std::string::npos) << m;
   const std::string dash = httpGet(server.metricsPort(), "/api/dashboard");
-  const std::regex running("\"recomputations_running\":\\[[^\\]]*1(\\.0)?\\]");
-  EXPECT_TRUE(std::regex_search(dash, running)) << dash.substr(0, 400);
+  // The running count's series ends at 1 (the blocker).
+  const std::string key = "\"recomputations_running\":[";
+  const auto at = dash.find(key);
+  ASSERT_NE(at, std::string::npos) << dash.substr(0, 400);
+  const std::string series = dash.substr(at + key.size(), dash.find(']', at) - (at + key.size()));
+  EXPECT_TRUE(series.ends_with("1") || series.ends_with("1.0")) << dash.substr(0, 400);
   for (const auto& name : {blocker.name(), queued.name()}) {
     grpc::ClientContext ctx;
     withDeadline(ctx);
