@@ -42,7 +42,9 @@ class BinaryWriter {
     pod<std::uint64_t>(s.size());
     bytes(s.data(), s.size());
   }
-  void bytes(const void* p, std::size_t n) { buf_.append(static_cast<const char*>(p), n); }
+  void bytes(const void* p, std::size_t n) {
+    if (n > 0) buf_.append(static_cast<const char*>(p), n);
+  }
   const std::string& data() const { return buf_; }
 
  private:
@@ -92,6 +94,7 @@ class BinaryReader {
   }
   void bytes(void* out, std::size_t n) {
     if (n > left()) throw std::runtime_error("checkpoint data ends early");
+    if (n == 0) return;  // an empty vector's data() may be null, which memcpy must not get
     std::memcpy(out, p_, n);
     p_ += n;
   }
