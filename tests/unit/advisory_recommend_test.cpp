@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "annulus/advisory/advisor.hpp"
@@ -130,11 +131,15 @@ TEST(Recommend, HoldsItsTimeBudgetWithASlowModel) {
   // Each prediction costs ~50 us: the full search would need far more than 5 ms. What is checked
   // is the behaviour, not the machine's speed: once the budget is spent, the search starts no new
   // evaluation except the single-change ranking (at most 4) and the one already in flight.
-  const auto start = std::chrono::steady_clock::now();
+  // The budget runs from the search's start, just before its first evaluation (the current
+  // point), not from before recommend() validates the request: that time (longer under the
+  // sanitizers) would count evaluations made within the budget as made after it.
+  std::optional<std::chrono::steady_clock::time_point> start;
   int afterBudget = 0;
   auto slow = [&](const OperatingPoint& p) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (t0 - start > req.budget) ++afterBudget;
+    if (!start) start = t0;
+    if (t0 - *start > req.budget) ++afterBudget;
     while (std::chrono::steady_clock::now() - t0 < std::chrono::microseconds(50)) {
     }
     return analyticPredict(p);
