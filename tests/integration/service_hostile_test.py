@@ -151,6 +151,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cli", required=True)
     ap.add_argument("--source", required=True)
+    # An AddressSanitizer build: its allocator keeps freed blocks in quarantine (256 MB by
+    # default), so RSS grows with the allocation rate and says nothing of a leak there.
+    ap.add_argument("--sanitized", action="store_true")
     args = ap.parse_args()
     work = tempfile.mkdtemp(prefix="annulus-hostile-")
     models = os.path.join(work, "models")
@@ -268,7 +271,10 @@ def main():
         print("soak: %d calls OK, %d failed in %.0f s; RSS %d -> %d KiB (%+.2f %%)"
               % (done[0], done[1], SOAK_S, rss_start, rss_end, 100 * growth), flush=True)
         check(done[1] == 0 and done[0] > 1000, "soak calls all OK")
-        check(growth < 0.05, "soak RSS growth under 5 %")
+        if args.sanitized:
+            print("soak RSS growth not checked: sanitized build (ASan quarantine)", flush=True)
+        else:
+            check(growth < 0.05, "soak RSS growth under 5 %")
 
         # SIGTERM with open streams, watches and reloads in flight.
         sub = field_bytes(1, field_bytes(3, point(450)) + field_bytes(12, b"calibration") +

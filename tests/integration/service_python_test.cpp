@@ -9,10 +9,10 @@
 
 namespace {
 
-int runScript(const std::string& script, std::string& output) {
+int runScript(const std::string& script, std::string& output, const std::string& extra = "") {
   const std::string cmd = "/usr/bin/python3 " + std::string(ANNULUS_SOURCE_DIR) +
                           "/tests/integration/" + script + " --cli " + ANNULUS_CLI + " --source " +
-                          ANNULUS_SOURCE_DIR + " 2>&1";
+                          ANNULUS_SOURCE_DIR + extra + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return -1;
   char buf[4096];
@@ -42,6 +42,11 @@ TEST(ServicePythonTest, PrometheusGrafanaQueriesAndDashboardScreenshotShowData) 
 // RSS growth, and SIGTERM with streams, watches and reloads open (exit within 5 s).
 TEST(ServicePythonTest, HostileClientsGetProperStatusesAndTheServerStopsInTime) {
   std::string out;
-  EXPECT_EQ(runScript("service_hostile_test.py", out), 0) << out;
+#ifdef ANNULUS_SANITIZED
+  const std::string sanitized = " --sanitized";  // RSS growth is not checked under ASan
+#else
+  const std::string sanitized;
+#endif
+  EXPECT_EQ(runScript("service_hostile_test.py", out, sanitized), 0) << out;
   std::cout << out;
 }
