@@ -101,6 +101,11 @@ TEST(RomCalibrateLevels, BadLevelsAreNamedWithTheirPath) {
   EXPECT_NE(problemsOf(swap("design: nested", "design: random")).find("levels[1].design"),
             std::string::npos);
   EXPECT_NE(problemsOf(swap("runs: 10", "runs: 1.5")).find("levels[1].runs"), std::string::npos);
+  // Fewer than 3 fine runs can never be fitted: refused before any run is made.
+  const std::string two = problemsOf(swap("runs: 10", "runs: 2"));
+  EXPECT_NE(two.find("levels[1].runs"), std::string::npos) << two;
+  EXPECT_NE(two.find("[3, 100000]"), std::string::npos) << two;
+  EXPECT_EQ(problemsOf(swap("runs: 10", "runs: 3")), "");
   EXPECT_NE(problemsOf(swap("levels:", "backend: structure\nlevels:"))
                 .find("differs from levels[0].backend"),
             std::string::npos);

@@ -368,10 +368,12 @@ ModelData calibrateLevels(const CalibrationConfig& c, const RunBackend& coarseBa
   }
   st.runs = static_cast<int>(results.size());
   st.failedRuns = static_cast<int>(failedInfo.failedRuns.size());
-  if (points.size() < std::max<std::size_t>(3, (results.size() + 1) / 2))
+  const std::size_t needed = std::max<std::size_t>(3, (results.size() + 1) / 2);
+  if (points.size() < needed)
     throw std::runtime_error(std::to_string(st.failedRuns) + " of " + std::to_string(st.runs) +
                              " " + L.name + " runs failed, too few left to fit the " + L.name +
-                             " level");
+                             " level (" + std::to_string(points.size()) + " finished, " +
+                             std::to_string(needed) + " needed)");
   FineLevel f = fitFineLevel(c, m, points, finished);
   f.coarseName = c.coarseLevelName;
   f.name = L.name;

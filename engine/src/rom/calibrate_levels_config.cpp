@@ -46,7 +46,8 @@ FidelityLevelConfig fineLevel(const YAML::Node& n, const std::string& path,
   f.solverLabel = text(n, "solver_label", "");
   f.design = text(n, "design", f.design);
   if (f.design != "nested") p.add(path + ".design", "'" + f.design + "'; allowed: nested");
-  f.runs = integer(n["runs"], path + ".runs", 2, 100000, 0, p);
+  // At least 3: the fine level's fit needs 3 finished runs (fitLevels).
+  f.runs = integer(n["runs"], path + ".runs", 3, 100000, 0, p);
   if (!n["runs"])
     p.add(path + ".runs", "missing (how many of the coarse runs to repeat at this level)");
   f.seed = static_cast<std::uint64_t>(
