@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -310,6 +311,54 @@ TEST(RomAdvisor, NonNegativeOutputsAreNeverServedBelowZeroOnTheShippedModel) {
           ++n;
         }
   EXPECT_EQ(n, 72);
+}
+
+// The shipped model is two-level and serves its fine level (the calibration preset at 0.3 mm):
+// - the accuracy it records meets the two-level targets (docs/multi-fidelity.md): deviation LOO
+//   RMSE over the fine runs at most half of the coarse level's on the same runs, friction-torque
+//   LOO Q2 at least 0.95;
+// - the coarse level's error on the fine runs, recomputed here from the artifact's fine runs, is
+//   the recorded one;
+// - at the study's benchmark point (600 rpm, 10 kN, water; not a fine run), the served deviation
+//   is nearer a computed fine-preset run than the coarse level's and within its 95 % interval:
+//   `annulus simulate models/scenarios/paper-benchmark.yaml --fidelity calibration_fine` (commit
+//   32187d5, one thread) gave 13.437 deg, friction torque 14.94 N m and contact force 1162 N.
+TEST(ShippedModel, ServesTheFineLevelWithinTheTwoLevelTargets) {
+  const auto adv =
+      Advisor::fromFile(std::string(ANNULUS_SOURCE_DIR) + "/models/slimhole-76mm/model.json");
+  const rom::Model& m = adv->model();
+  ASSERT_TRUE(m.multiFidelity());
+  const rom::FineLevel& fine = *m.data().fine;
+  ASSERT_GE(fine.inputs.size(), 12u);
+  constexpr int kFriction = 0, kDeviation = 1;
+  ASSERT_EQ(std::string(rom::outputNames()[kFriction]), "friction_torque_Nm");
+  ASSERT_EQ(std::string(rom::outputNames()[kDeviation]), "deviation_angle_deg");
+  const rom::FineOutputModel& dev = fine.outputs[kDeviation];
+  EXPECT_LE(dev.leaveOneOut.rmse, 0.5 * dev.coarseOnFine.rmse);
+  EXPECT_GE(fine.outputs[kFriction].leaveOneOut.q2, 0.95);
+
+  double sq = 0;
+  for (std::size_t i = 0; i < fine.inputs.size(); ++i) {
+    const double e = m.predictCoarse(fine.inputs[i]).deviationAngle_deg.mean - dev.observed[i];
+    sq += e * e;
+  }
+  EXPECT_NEAR(std::sqrt(sq / static_cast<double>(fine.inputs.size())), dev.coarseOnFine.rmse,
+              1e-6 * dev.coarseOnFine.rmse);
+
+  OperatingPoint p = rom::operatingPointOf(m.data().baseScenario);
+  p.rotarySpeed_rpm = 600;
+  p.feedForce_N = 10000;
+  const double computedFine_deg = 13.437;
+  const Prediction served = adv->predict(p), coarse = m.predictCoarse(p);
+  EXPECT_EQ(served.modelVersion, "3.0.0");
+  EXPECT_LT(std::abs(served.deviationAngle_deg.mean - computedFine_deg),
+            std::abs(coarse.deviationAngle_deg.mean - computedFine_deg));
+  EXPECT_LT(std::abs(served.deviationAngle_deg.mean - computedFine_deg),
+            1.96 * served.deviationAngle_deg.std);
+  std::printf("[measured] benchmark point: served deviation %.2f +- %.2f deg, coarse level %.2f, "
+              "computed at the fine preset %.2f\n",
+              served.deviationAngle_deg.mean, served.deviationAngle_deg.std,
+              coarse.deviationAngle_deg.mean, computedFine_deg);
 }
 
 }  // namespace
