@@ -355,10 +355,11 @@ TEST(ShippedModel, ServesTheFineLevelWithinTheTwoLevelTargets) {
             std::abs(coarse.deviationAngle_deg.mean - computedFine_deg));
   EXPECT_LT(std::abs(served.deviationAngle_deg.mean - computedFine_deg),
             1.96 * served.deviationAngle_deg.std);
-  std::printf("[measured] benchmark point: served deviation %.2f +- %.2f deg, coarse level %.2f, "
-              "computed at the fine preset %.2f\n",
-              served.deviationAngle_deg.mean, served.deviationAngle_deg.std,
-              coarse.deviationAngle_deg.mean, computedFine_deg);
+  std::printf(
+      "[measured] benchmark point: served deviation %.2f +- %.2f deg, coarse level %.2f, "
+      "computed at the fine preset %.2f\n",
+      served.deviationAngle_deg.mean, served.deviationAngle_deg.std, coarse.deviationAngle_deg.mean,
+      computedFine_deg);
 }
 
 }  // namespace
