@@ -260,6 +260,19 @@ std::size_t MpsSolver::gatherWithin(int i, double cut2, Pair* out) const {
   const auto& nb = s_.neighbours.indices();
   const Vec3 xi = ps.position_m[i];
   std::size_t kept = 0;
+  if (!box_.periodic[0] && !box_.periodic[1] && !box_.periodic[2]) {
+    // No periodic axis (every annulus strip): the displacement is xj - xi, as
+    // PeriodicBox::displacement returns it then, without its per-axis loop, which kept the
+    // vector on the stack (docs/performance-history.md). The same numbers bit for bit.
+    for (int s = off[i]; s < off[i + 1]; ++s) {
+      const int j = nb[s];
+      const Vec3 r = ps.position_m[j] - xi;
+      const double d2 = r.squaredNorm();
+      out[kept] = Pair{r, d2, j};
+      kept += d2 <= cut2 ? 1 : 0;
+    }
+    return kept;
+  }
   for (int s = off[i]; s < off[i + 1]; ++s) {
     const int j = nb[s];
     const Vec3 r = box_.displacement(xi, ps.position_m[j]);

@@ -22,6 +22,9 @@ struct PeriodicBox {
   // x_j - x_i with the minimum-image convention on periodic axes. Positions are kept wrapped into
   // the box (wrap), so one shift is nearly always enough.
   Vec3 displacement(const Vec3& xi, const Vec3& xj) const {
+    // No periodic axis (every annulus strip): returned before the per-axis loop, whose indexing
+    // kept the vector on the stack in the pair loops. The same numbers.
+    if (!(periodic[0] || periodic[1] || periodic[2])) return xj - xi;
     Vec3 d = xj - xi;
     for (int a = 0; a < 3; ++a)
       if (periodic[a]) {
