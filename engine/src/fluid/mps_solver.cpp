@@ -266,9 +266,11 @@ std::size_t MpsSolver::gatherWithin(int i, double cut2, Pair* out) const {
     // vector on the stack (docs/performance-history.md). The same numbers bit for bit.
     for (int s = off[i]; s < off[i + 1]; ++s) {
       const int j = nb[s];
-      const Vec3 r = ps.position_m[j] - xi;
-      const double d2 = r.squaredNorm();
-      out[kept] = Pair{r, d2, j};
+      Pair& o = out[kept];  // fields written in place, not through a temporary on the stack
+      o.r_m = ps.position_m[j] - xi;
+      const double d2 = o.r_m.squaredNorm();
+      o.w = d2;
+      o.j = j;
       kept += d2 <= cut2 ? 1 : 0;
     }
     return kept;
