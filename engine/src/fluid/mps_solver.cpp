@@ -260,7 +260,7 @@ std::size_t MpsSolver::gatherWithin(int i, double cut2, Pair* out) const {
   const auto& nb = s_.neighbours.indices();
   const Vec3 xi = ps.position_m[i];
   std::size_t kept = 0;
-  if (!box_.periodic[0] && !box_.periodic[1] && !box_.periodic[2]) {
+  if (!box_.anyPeriodic()) {
     // No periodic axis (every annulus strip): the displacement is xj - xi, as
     // PeriodicBox::displacement returns it then, without its per-axis loop, which kept the
     // vector on the stack (docs/performance-history.md). The same numbers bit for bit.

@@ -193,7 +193,7 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
                      work.cellParticles,
                      work.sortedPositions,
                      radius_m * radius_m};
-  if (box.periodic[0] || box.periodic[1] || box.periodic[2])
+  if (box.anyPeriodic())
     detail::buildRows(n, work.blocks, offsets_, indices_,
                       [&](int i, std::vector<int>& row) { scan.operator()<true>(i, row); });
   else

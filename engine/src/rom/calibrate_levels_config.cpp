@@ -46,7 +46,7 @@ FidelityLevelConfig fineLevel(const YAML::Node& n, const std::string& path,
   f.solverLabel = text(n, "solver_label", "");
   f.design = text(n, "design", f.design);
   if (f.design != "nested") p.add(path + ".design", "'" + f.design + "'; allowed: nested");
-  // At least 3: the fine level's fit needs 3 finished runs (fitLevels).
+  // At least 3: the fine level's fit needs 3 finished runs (calibrateLevels).
   f.runs = integer(n["runs"], path + ".runs", 3, 100000, 0, p);
   if (!n["runs"])
     p.add(path + ".runs", "missing (how many of the coarse runs to repeat at this level)");

@@ -19,12 +19,13 @@ struct PeriodicBox {
   Vec3 origin_m = Vec3::Zero();
   Vec3 length_m = Vec3::Zero();
 
+  bool anyPeriodic() const { return periodic[0] || periodic[1] || periodic[2]; }
   // x_j - x_i with the minimum-image convention on periodic axes. Positions are kept wrapped into
   // the box (wrap), so one shift is nearly always enough.
   Vec3 displacement(const Vec3& xi, const Vec3& xj) const {
     // No periodic axis (every annulus strip): returned before the per-axis loop, whose indexing
     // kept the vector on the stack in the pair loops. The same numbers.
-    if (!(periodic[0] || periodic[1] || periodic[2])) return xj - xi;
+    if (!anyPeriodic()) return xj - xi;
     Vec3 d = xj - xi;
     for (int a = 0; a < 3; ++a)
       if (periodic[a]) {
