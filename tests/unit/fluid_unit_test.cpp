@@ -235,6 +235,60 @@ TEST(FluidSolver, KeptVerletListGivesTheEveryStepRebuildToRoundOff) {
   EXPECT_LT(load, 1e-6 * std::max(1.0, b.wallLoad(pipe).force_N().norm()));
 }
 
+// The coupled solver starts every interface iteration of a step from the same state with another
+// wall velocity; the solver then reads back the viscous pairs and the wall geometry it found for
+// that state instead of scanning again. That must give what a solver that never saw the state
+// gives, bit for bit, also when the state moves on between repeats. (PCG for the pressure: it
+// keeps nothing between steps, so the two solvers differ only in what the step reuses.)
+TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  MpsOptions o;
+  o.ppeSolver = PpeSolverKind::ConjugateGradient;
+  // Slow enough that the Verlet list outlives the steps: the fourth trial's state differs from
+  // the one the third started from only in its particles' positions (the pipe at rest in the
+  // third kept its centre).
+  const double omega = 5.0;
+  const Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
+  MpsSolver a(domain, f, o);
+  const int pipe = a.wallIndex("inner");
+  a.setWallMotion(pipe, a.wall(pipe).centre_m, Vec3(0.01, 0.0, 0.0), omega);
+  a.step(a.stableTimeStep_s());
+  const MpsSolver::State start = a.state();
+  const double dt = a.stableTimeStep_s();
+  const Vec3 centre = a.wall(pipe).centre_m;
+  // (velocity, whether the step starts again from `start`)
+  const std::vector<std::pair<Vec3, bool>> trials{{Vec3(0.02, 0.0, 0.0), true},
+                                                  {Vec3(-0.01, 0.03, 0.0), true},
+                                                  {Vec3(0.0, 0.0, 0.0), true},
+                                                  {Vec3(0.0, 0.0, 0.0), false},
+                                                  {Vec3(0.015, 0.01, 0.0), true}};
+  MpsSolver::State previous = start;
+  int builds = 0;
+  for (const auto& [velocity, again] : trials) {
+    const MpsSolver::State& from = again ? start : previous;
+    if (again) a.setState(start);
+    MpsSolver b(domain, f, o);
+    b.setState(from);
+    a.setWallMotion(pipe, again ? centre : a.wall(pipe).centre_m, velocity, omega);
+    b.setWallMotion(pipe, again ? centre : b.wall(pipe).centre_m, velocity, omega);
+    builds += a.step(dt).neighbourBuilds;
+    b.step(dt);
+    const Vec3 fa = a.wallLoad(pipe).force_N(), fb = b.wallLoad(pipe).force_N();
+    EXPECT_EQ(fa.x(), fb.x());
+    EXPECT_EQ(fa.y(), fb.y());
+    EXPECT_EQ(a.wallLoad(pipe).torque_Nm.z(), b.wallLoad(pipe).torque_Nm.z());
+    EXPECT_NE(fa.x(), 0.0);
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < a.particles().size(); ++i)
+      differing += a.particles().position_m[i] != b.particles().position_m[i] ||
+                   a.particles().velocity_m_s[i] != b.particles().velocity_m_s[i];
+    EXPECT_EQ(differing, 0u);
+    previous = a.state();
+  }
+  EXPECT_EQ(builds, 0);  // else the fourth trial would not test the positions' part of the key
+}
+
 // A pipe driven fast into its film: the collision and wall-clearance guards push the fluid it
 // runs into, and the pipe must feel that push (the wall's share of the momentum), against its
 // motion on the whole (fluid that overtakes the trailing side pushes it forward, but the net

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -395,6 +396,29 @@ void MpsSolver::cacheWallGeometry() {
   }
 }
 
+bool MpsSolver::startGeometryCurrent() const {
+  const ParticleSet& ps = s_.domain.particles;
+  if (geometryList_ == 0 || geometryList_ != s_.neighbours.serial() ||
+      geometryPositions_m_.size() != ps.position_m.size() ||
+      geometryCentres_m_.size() != s_.domain.walls.size() ||
+      viscousKept_.size() != ps.position_m.size())
+    return false;
+  for (std::size_t m = 0; m < s_.domain.walls.size(); ++m)
+    if (std::memcmp(geometryCentres_m_[m].data(), s_.domain.walls[m].centre_m.data(),
+                    sizeof(Vec3)) != 0)
+      return false;
+  return std::memcmp(geometryPositions_m_.data(), ps.position_m.data(),
+                     ps.position_m.size() * sizeof(Vec3)) == 0;
+}
+
+void MpsSolver::keepStartGeometryKey() {
+  geometryList_ = s_.neighbours.serial();
+  geometryPositions_m_ = s_.domain.particles.position_m;
+  geometryCentres_m_.resize(s_.domain.walls.size());
+  for (std::size_t m = 0; m < s_.domain.walls.size(); ++m)
+    geometryCentres_m_[m] = s_.domain.walls[m].centre_m;
+}
+
 void MpsSolver::predictVelocity(double dt) {
   ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
@@ -412,7 +436,14 @@ void MpsSolver::predictVelocity(double dt) {
   // velocities at the start of the step (updated in place, a neighbour's read the new or the old
   // value depending on which thread got there first).
   if (axial) axialIncrement_m_s_.assign(static_cast<std::size_t>(n), 0.0);
-  cacheWallGeometry();
+  // The pairs and the wall geometry of this state, unless an earlier call found them already.
+  const bool scan = !startGeometryCurrent();
+  if (scan) {
+    cacheWallGeometry();
+    viscousJ_.resize(s_.neighbours.indices().size());
+    viscousW_.resize(s_.neighbours.indices().size());
+    viscousKept_.assign(static_cast<std::size_t>(n), 0);
+  }
   loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
     if (ps.kind[i] != ParticleKind::Fluid) return;
     Vec3 lap = Vec3::Zero();
@@ -421,12 +452,22 @@ void MpsSolver::predictVelocity(double dt) {
     // The harmonic mean below for a neighbour of the same viscosity (every pair of a Newtonian
     // fluid): the same expression, evaluated once.
     const double nuSame = 2.0 * mui * mui / (mui + mui) / rho;
-    Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
-    const std::size_t kept = gatherWithin(i, cut2, near);
-    for (std::size_t q = 0; q < kept; ++q) near[q].w = mpsWeight(std::sqrt(near[q].w), reLarge_m_);
+    const std::size_t row = static_cast<std::size_t>(off[i]);
+    int* const rowJ = viscousJ_.data() + row;
+    double* const rowW = viscousW_.data() + row;
+    if (scan) {
+      Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
+      const std::size_t found = gatherWithin(i, cut2, near);
+      for (std::size_t q = 0; q < found; ++q) {
+        rowJ[q] = near[q].j;
+        rowW[q] = mpsWeight(std::sqrt(near[q].w), reLarge_m_);
+      }
+      viscousKept_[static_cast<std::size_t>(i)] = static_cast<int>(found);
+    }
+    const std::size_t kept = static_cast<std::size_t>(viscousKept_[static_cast<std::size_t>(i)]);
     for (std::size_t q = 0; q < kept; ++q) {
-      const int j = near[q].j;
-      const double w = near[q].w;
+      const int j = rowJ[q];
+      const double w = rowW[q];
       if (w <= 0.0) continue;
       if (ps.kind[j] == ParticleKind::Fluid) {
         const double muj = ps.viscosity_Pa_s[j];
@@ -463,6 +504,7 @@ void MpsSolver::predictVelocity(double dt) {
     s_.predicted_m_s[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
     if (axial) axialIncrement_m_s_[static_cast<std::size_t>(i)] = dt * kLap * lapW;
   });
+  if (scan) keepStartGeometryKey();
   if (axial)
     for (int i = 0; i < n; ++i)
       ps.axialVelocity_m_s[i] += axialIncrement_m_s_[static_cast<std::size_t>(i)];
@@ -610,21 +652,23 @@ void MpsSolver::buildSmallPairs() {
   const double re = reSmall_m_;
   // The candidates within the cut go straight to the row's end (gatherWithin), then the ones
   // within re_small get their weights in place.
-  detail::buildRows(static_cast<int>(ps.size()), pairBlocks_, pairOffsets_, pairs_,
-                    [&](int i, std::vector<Pair>& row) {
-                      if (ps.kind[i] == ParticleKind::Dummy) return;
-                      const std::size_t first = row.size();
-                      row.resize(first + static_cast<std::size_t>(off[i + 1] - off[i]));
-                      Pair* out = row.data() + first;
-                      const std::size_t kept = gatherWithin(i, cut2, out);
-                      std::size_t within = 0;
-                      for (std::size_t k = 0; k < kept; ++k) {
-                        const double dist = std::sqrt(out[k].w);
-                        out[within] = Pair{out[k].r_m, mpsWeight(dist, re), out[k].j};
-                        within += dist < re ? 1 : 0;
-                      }
-                      row.resize(first + within);
-                    });
+  detail::buildRows(
+      static_cast<int>(ps.size()), pairBlocks_, pairOffsets_, pairs_,
+      [&](int i, std::vector<Pair>& row) {
+        if (ps.kind[i] == ParticleKind::Dummy) return;
+        const std::size_t first = row.size();
+        row.resize(first + static_cast<std::size_t>(off[i + 1] - off[i]));
+        Pair* out = row.data() + first;
+        const std::size_t kept = gatherWithin(i, cut2, out);
+        std::size_t within = 0;
+        for (std::size_t k = 0; k < kept; ++k) {
+          const double dist = std::sqrt(out[k].w);
+          const double w = mpsWeight(dist, re);
+          out[within] = Pair{out[k].r_m, w, out[k].j, w > 0.0 ? w / (dist * dist) : 0.0};
+          within += dist < re ? 1 : 0;
+        }
+        row.resize(first + within);
+      });
 }
 
 void MpsSolver::computeNumberDensity() {
@@ -691,7 +735,6 @@ double MpsSolver::velocityDivergence(int i, bool normalWallFlux, bool corrected)
     const double w = pair.w;
     if (w <= 0.0) continue;
     const VecD r = pair.r_m.head<D>();
-    const double dist = r.norm();
     VecD du = (s_.predicted_m_s[j] - s_.predicted_m_s[i]).head<D>();
     // A wall moves the fluid only through its normal velocity: the tangential (spin) part of a
     // wall particle's velocity slides along the surface and carries no flux, but a discrete
@@ -703,7 +746,7 @@ double MpsSolver::velocityDivergence(int i, bool normalWallFlux, bool corrected)
       const VecD nk = wallNormal_[k].head<D>();
       du = du.dot(nk) * nk;
     }
-    const double f = w / (dist * dist);
+    const double f = pair.f;  // w / |r|^2, as buildSmallPairs found |r|
     g += f * du * r.transpose();
     if (corrected) moment += f * r * r.transpose();
   }
@@ -791,11 +834,14 @@ void MpsSolver::assemblePressureMatrix(PressureSystem& sys) const {
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int k = 0; k < count; ++k) {
     const int i = sys.particleOf[k];
-    // Written in place in pair order, then insertion-sorted by row: the ~14 rows of a column are
-    // distinct, so this is the order a sort of (row, value) pairs gives, without a heap vector
-    // and std::sort per column.
+    // Gathered in pair order, then each entry placed at its rank among the column's rows (the
+    // number of rows below its own: the ~14 rows of a column are distinct), which is the order
+    // any sort by row gives, without a comparison branch per entry.
     int* rows = a.innerIndexPtr() + colCount[k];
     double* values = a.valuePtr() + colCount[k];
+    const std::size_t length = static_cast<std::size_t>(colCount[k + 1] - colCount[k]);
+    int* gatheredRows = rowScratch<int>(length);
+    double* gatheredValues = rowScratch<double>(length);
     int m = 0;
     double diag = 0.0;
     for (int s = pairOffsets_[i]; s < pairOffsets_[i + 1]; ++s) {
@@ -806,24 +852,20 @@ void MpsSolver::assemblePressureMatrix(PressureSystem& sys) const {
       if (w <= 0.0) continue;
       diag += kLap * w;
       if (sys.unknownOf[j] >= 0) {
-        rows[m] = sys.unknownOf[j];
-        values[m] = -kLap * w;
+        gatheredRows[m] = sys.unknownOf[j];
+        gatheredValues[m] = -kLap * w;
         ++m;
       }
     }
-    rows[m] = k;
-    values[m] = diag;
+    gatheredRows[m] = k;
+    gatheredValues[m] = diag;
     ++m;
-    for (int p = 1; p < m; ++p) {
-      const int row = rows[p];
-      const double value = values[p];
-      int q = p;
-      for (; q > 0 && rows[q - 1] > row; --q) {
-        rows[q] = rows[q - 1];
-        values[q] = values[q - 1];
-      }
-      rows[q] = row;
-      values[q] = value;
+    for (int p = 0; p < m; ++p) {
+      const int row = gatheredRows[p];
+      int rank = 0;
+      for (int q = 0; q < m; ++q) rank += gatheredRows[q] < row ? 1 : 0;
+      rows[rank] = row;
+      values[rank] = gatheredValues[p];
     }
   }
 }
@@ -904,10 +946,8 @@ void MpsSolver::correctVelocity(double dt) {
       const int j = pair.j;
       if (ps.kind[j] == ParticleKind::Dummy) continue;
       const Vec3& r = pair.r_m;
-      const double dist = r.norm();
-      const double w = pair.w;
-      if (w <= 0.0) continue;
-      const double f = w / (dist * dist);
+      if (pair.w <= 0.0) continue;
+      const double f = pair.f;  // w / |r|^2
       g += f * (ps.pressure_Pa[j] - pRef) * r;
       if (corrected) moment += f * r * r.transpose();
     }

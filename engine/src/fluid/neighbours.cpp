@@ -1,6 +1,7 @@
 #include "annulus/fluid/neighbours.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -14,6 +15,12 @@
 namespace annulus::fluid {
 
 namespace {
+
+// NeighbourList::serial(): one counter for the process, so that no two lists' contents share one.
+std::uint64_t nextListSerial() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
+}
 
 // The cell grid of a build: cells of at least the kernel radius over the particles' bounding box,
 // or over the period along a periodic axis.
@@ -124,22 +131,40 @@ struct RowScan {
     const Vec3* xs = sorted.data();
     const int* ids = cellParticles.data();
     const int* start = cellStart.data();
+    std::array<int, 27> visit{};
+    int visits = 0;
+    std::size_t candidates = 0;
     for (int kz = 0; kz < count[2]; ++kz)
       for (int ky = 0; ky < count[1]; ++ky)
         for (int kx = 0; kx < count[0]; ++kx) {
           const int cell = index[0][static_cast<std::size_t>(kx)] +
                            cells[0] * (index[1][static_cast<std::size_t>(ky)] +
                                        cells[1] * index[2][static_cast<std::size_t>(kz)]);
-          const int end = start[cell + 1];
-          for (int s = start[cell]; s < end; ++s) {
-            Vec3 d;
-            if constexpr (periodic)
-              d = box.displacement(xi, xs[s]);
-            else
-              d = xs[s] - xi;
-            if (d.squaredNorm() < r2 && ids[s] != i) row.push_back(ids[s]);
-          }
+          visit[static_cast<std::size_t>(visits++)] = cell;
+          candidates += static_cast<std::size_t>(start[cell + 1] - start[cell]);
         }
+    // Every candidate is written to the next slot and kept only when within the radius, without
+    // a branch (a third of them are, in no order a branch predicts): the same row, in the same
+    // order, as appending the ones within (docs/performance-history.md, "Neighbour scans").
+    const std::size_t before = row.size();
+    row.resize(before + candidates);
+    int* out = row.data() + before;
+    std::size_t kept = 0;
+    for (int v = 0; v < visits; ++v) {
+      const int cell = visit[static_cast<std::size_t>(v)];
+      const int end = start[cell + 1];
+      for (int s = start[cell]; s < end; ++s) {
+        Vec3 d;
+        if constexpr (periodic)
+          d = box.displacement(xi, xs[s]);
+        else
+          d = xs[s] - xi;
+        const int id = ids[s];
+        out[kept] = id;
+        kept += static_cast<std::size_t>((d.squaredNorm() < r2) & (id != i));
+      }
+    }
+    row.resize(before + kept);
   }
 };
 
@@ -176,6 +201,7 @@ void NeighbourList::build(const std::vector<Vec3>& x, double radius_m, int dimen
   if (kinds && kinds->size() != x.size())
     throw std::invalid_argument("NeighbourList::build: kinds and positions differ in size");
   radius_m_ = radius_m;
+  serial_ = nextListSerial();
   const int n = static_cast<int>(x.size());
   CellGrid g;
   boundParticles(x, radius_m, dimension, box, g);
@@ -211,6 +237,7 @@ void NeighbourList::load(core::BinaryReader& in) {
   in.pod(radius_m_);
   in.vec(offsets_);
   in.vec(indices_);
+  serial_ = nextListSerial();
 }
 
 }  // namespace annulus::fluid

@@ -256,6 +256,9 @@ class MpsSolver {
     Vec3 r_m;      // x_j - x_i (minimum image)
     double w = 0;  // mpsWeight(|r|, re_small)
     int j = 0;
+    // w / |r|^2 where w > 0, else 0: the gradient and divergence weight, once per pair
+    // (buildSmallPairs) for the loops that read it (velocityDivergence, correctVelocity).
+    double f = 0;
   };
   std::vector<int> pairOffsets_;
   std::vector<Pair> pairs_;
@@ -291,6 +294,17 @@ class MpsSolver {
   std::vector<double> wallDepth_m_, fluidWallDistance_m_;
   std::vector<Vec3> wallNormal_, fluidWallNormal_;
   void cacheWallGeometry();
+  // The viscous step's pairs within re_large and their weights, per fluid particle in its Verlet
+  // row's slots (viscousKept_[i] of them from offsets()[i]), with the wall geometry above: both
+  // read only the positions, the wall centres and the list. Every interface iteration of a
+  // coupling step starts from the same state, so the iterations after the first read them back
+  // instead of scanning again (startGeometryCurrent); the same numbers, bit for bit.
+  std::vector<int> viscousJ_, viscousKept_;
+  std::vector<double> viscousW_;
+  std::vector<Vec3> geometryPositions_m_, geometryCentres_m_;
+  std::uint64_t geometryList_ = 0;  // NeighbourList::serial() of the list they came from
+  bool startGeometryCurrent() const;
+  void keepStartGeometryKey();
   std::unique_ptr<PressureSolver> ppe_;
 };
 

@@ -2,6 +2,7 @@
 // Cell-linked-list neighbour search (cell size = search radius), periodic axes by minimum image.
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "annulus/core/cache_line.hpp"
@@ -74,6 +75,10 @@ class NeighbourList {
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& indices() const { return indices_; }
   double radius_m() const { return radius_m_; }
+  // Names this list's content: unique to each build and each load within the process (a copy
+  // keeps it), never 0. Work derived from the rows in their order (MpsSolver's viscous pairs) is
+  // the same for lists of the same serial.
+  std::uint64_t serial() const { return serial_; }
   // The list itself (radius and rows; the cell arrays are rebuilt by the next build), for a
   // checkpoint: a list is the neighbour order the sums run in, so a resumed run needs it whole.
   void save(core::BinaryWriter& out) const;
@@ -82,6 +87,7 @@ class NeighbourList {
  private:
   double radius_m_ = 0.0;
   std::vector<int> offsets_, indices_;
+  std::uint64_t serial_ = 0;
 };
 
 }  // namespace annulus::fluid
