@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the shipped model models/slimhole-76mm/model.json and its accuracy report
 # models/slimhole-76mm/report/report.md.
-#   deploy/calibrate-shipped-model.sh two-level  the shipped model (3.0.0, the default): the 80
+#   deploy/calibrate-shipped-model.sh two-level  the shipped model (3.1.0, the default): the 80
 #                                                two-way coupled runs below as the coarse level and
 #                                                a nested subset of them rerun at 0.3 mm as the fine
 #                                                level (calibration-two-level.yaml), from the

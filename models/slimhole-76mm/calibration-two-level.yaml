@@ -1,17 +1,17 @@
 # Two-level (multi-fidelity) calibration of the shipped model (docs/multi-fidelity.md): the coarse
 # level is calibration-two-way.yaml's design and runs unchanged (same scenario hashes, so its 80
 # committed runs in two-way-runs/ and the adaptive-round records are reused as they are); the fine
-# level repeats a maximin subset of 16 of those 80 points at the calibration_fine preset (the
+# level repeats a maximin subset of 20 of those 80 points at the calibration_fine preset (the
 # calibration preset at 0.3 mm spacing, 8 particles across the 2.5 mm gap), cached in
-# two-way-runs-fine/ with the design record design.json. All 16 are committed, so
-# `annulus calibrate THIS --out model.json` fits version 3.0.0 in seconds; `--status` lists them.
+# two-way-runs-fine/ with the design record design.json. All 20 are committed, so
+# `annulus calibrate THIS --out model.json` fits version 3.1.0 in seconds; `--status` lists them.
 name: slimhole-76mm
-version: 3.0.0
-description: "Slim-hole 76 mm: 71/61 mm steel string, 20 m horizontal. Two levels: 80 two-way coupled runs at the calibration preset (40 elements, 1 strip at 0.6 mm, 0.4 s simulated) and 16 of them again at 0.3 mm (calibration_fine); serves the fine level (co-kriging)"
+version: 3.1.0
+description: "Slim-hole 76 mm: 71/61 mm steel string, 20 m horizontal. Two levels: 80 two-way coupled runs at the calibration preset (40 elements, 1 strip at 0.6 mm, 0.4 s simulated) and 20 of them again at 0.3 mm (calibration_fine); serves the fine level (co-kriging)"
 scenario: ../scenarios/paper-benchmark.yaml
 levels:
   - {name: coarse, backend: coupled:calibration, preset: calibration}
-  - {name: fine, backend: coupled:calibration_fine, preset: calibration_fine, design: nested, runs: 16,
+  - {name: fine, backend: coupled:calibration_fine, preset: calibration_fine, design: nested, runs: 20,
      cache_dir: two-way-runs-fine}
 cache_dir: two-way-runs
 design:

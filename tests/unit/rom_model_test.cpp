@@ -350,7 +350,7 @@ TEST(ShippedModel, ServesTheFineLevelWithinTheTwoLevelTargets) {
   p.feedForce_N = 10000;
   const double computedFine_deg = 13.437;
   const Prediction served = adv->predict(p), coarse = m.predictCoarse(p);
-  EXPECT_EQ(served.modelVersion, "3.0.0");
+  EXPECT_EQ(served.modelVersion, "3.1.0");
   EXPECT_LT(std::abs(served.deviationAngle_deg.mean - computedFine_deg),
             std::abs(coarse.deviationAngle_deg.mean - computedFine_deg));
   EXPECT_LT(std::abs(served.deviationAngle_deg.mean - computedFine_deg),
