@@ -64,7 +64,8 @@ Lower stripMatrix() {
     for (int s = list.offsets()[k]; s < list.offsets()[k + 1]; ++s) {
       const int j = list.indices()[static_cast<std::size_t>(s)];
       if (ps.kind[static_cast<std::size_t>(j)] == ParticleKind::Dummy) continue;
-      const double w = mpsWeight((ps.position_m[static_cast<std::size_t>(j)] - ps.position_m[k]).norm(), re);
+      const double w =
+          mpsWeight((ps.position_m[static_cast<std::size_t>(j)] - ps.position_m[k]).norm(), re);
       if (w <= 0.0) continue;
       diag += w;
       const int row = unknown[static_cast<std::size_t>(j)];
@@ -103,15 +104,21 @@ double secondsOf(const std::chrono::steady_clock::time_point t0) {
 // L^-T L^-1 (permuted) with the two parts' columns on two threads and the separator after; the
 // parts' updates of the separator are summed apart and added in a fixed order.
 struct TwoPartSolve {
+  TwoPartSolve(const cholmod_factor& f, int end0, int end1)
+      : factor(f),
+        partEnd0(end0),
+        partEnd1(end1),
+        lp(static_cast<const int*>(f.p)),
+        li(static_cast<const int*>(f.i)),
+        lnz(static_cast<const int*>(f.nz)),
+        lx(static_cast<const double*>(f.x)) {}
   const cholmod_factor& factor;
   int partEnd0, partEnd1;  // columns [0, partEnd0) part 0, [partEnd0, partEnd1) part 1, then S
+  const int *lp, *li, *lnz;
+  const double* lx;
   std::vector<double> y, acc0, acc1;
 
   void forward(int lo, int hi, std::vector<double>& acc) {
-    const int* lp = static_cast<const int*>(factor.p);
-    const int* li = static_cast<const int*>(factor.i);
-    const int* lnz = static_cast<const int*>(factor.nz);
-    const double* lx = static_cast<const double*>(factor.x);
     for (int j = lo; j < hi; ++j) {
       const double yj = y[static_cast<std::size_t>(j)] / lx[lp[j]];
       y[static_cast<std::size_t>(j)] = yj;
@@ -125,24 +132,18 @@ struct TwoPartSolve {
     }
   }
   void forwardSeparator(int n) {  // its columns' rows are all in the separator
-    const int* lp = static_cast<const int*>(factor.p);
-    const int* li = static_cast<const int*>(factor.i);
-    const int* lnz = static_cast<const int*>(factor.nz);
-    const double* lx = static_cast<const double*>(factor.x);
     for (int j = partEnd1; j < n; ++j) {
       const double yj = y[static_cast<std::size_t>(j)] / lx[lp[j]];
       y[static_cast<std::size_t>(j)] = yj;
-      for (int q = lp[j] + 1; q < lp[j] + lnz[j]; ++q) y[static_cast<std::size_t>(li[q])] -= lx[q] * yj;
+      for (int q = lp[j] + 1; q < lp[j] + lnz[j]; ++q)
+        y[static_cast<std::size_t>(li[q])] -= lx[q] * yj;
     }
   }
   void backward(int lo, int hi) {
-    const int* lp = static_cast<const int*>(factor.p);
-    const int* li = static_cast<const int*>(factor.i);
-    const int* lnz = static_cast<const int*>(factor.nz);
-    const double* lx = static_cast<const double*>(factor.x);
     for (int j = hi - 1; j >= lo; --j) {
       double v = y[static_cast<std::size_t>(j)];
-      for (int q = lp[j] + 1; q < lp[j] + lnz[j]; ++q) v -= lx[q] * y[static_cast<std::size_t>(li[q])];
+      for (int q = lp[j] + 1; q < lp[j] + lnz[j]; ++q)
+        v -= lx[q] * y[static_cast<std::size_t>(li[q])];
       y[static_cast<std::size_t>(j)] = v / lx[lp[j]];
     }
   }
@@ -204,7 +205,9 @@ void orderings(benchmark::State& state) {
     cm.c.postorder = 0;  // keeps part 0, part 1, separator in that order
     factor = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &cm.c);
   } else {
-    cm.c.method[0].ordering = which == kAmd ? CHOLMOD_AMD : which == kMetis ? CHOLMOD_METIS : CHOLMOD_NESDIS;
+    cm.c.method[0].ordering = which == kAmd     ? CHOLMOD_AMD
+                              : which == kMetis ? CHOLMOD_METIS
+                                                : CHOLMOD_NESDIS;
     factor = cholmod_analyze(&a, &cm.c);
   }
   const double analyse = secondsOf(t0);
@@ -226,7 +229,8 @@ void orderings(benchmark::State& state) {
     for (int r = 0; r < reps; ++r) one();
     return secondsOf(s0) / reps;
   };
-  const double serial = timeSolves([&] { cholmod_solve2(CHOLMOD_A, factor, &b, nullptr, &x, nullptr, &ys, &e, &cm.c); });
+  const double serial = timeSolves(
+      [&] { cholmod_solve2(CHOLMOD_A, factor, &b, nullptr, &x, nullptr, &ys, &e, &cm.c); });
   for (auto _ : state) {
     cholmod_factorize(&a, factor, &cm.c);
     benchmark::ClobberMemory();
@@ -238,16 +242,18 @@ void orderings(benchmark::State& state) {
     state.counters["part0"] = counts[0];
     state.counters["part1"] = counts[1];
     state.counters["separator"] = counts[2];
-    TwoPartSolve two{*factor, counts[0], counts[0] + counts[1], {}, {}, {}};
+    TwoPartSolve two(*factor, counts[0], counts[0] + counts[1]);
     std::vector<double> out(static_cast<std::size_t>(m.n));
     cholmod_solve2(CHOLMOD_A, factor, &b, nullptr, &x, nullptr, &ys, &e, &cm.c);
     two.solve(ones.data(), out.data());
     double diff = 0.0, size = 0.0;
     for (int k = 0; k < m.n; ++k) {
-      diff = std::max(diff, std::abs(out[static_cast<std::size_t>(k)] - static_cast<double*>(x->x)[k]));
+      diff = std::max(diff,
+                      std::abs(out[static_cast<std::size_t>(k)] - static_cast<double*>(x->x)[k]));
       size = std::max(size, std::abs(static_cast<double*>(x->x)[k]));
     }
-    state.counters["two_part_solve_us"] = 1e6 * timeSolves([&] { two.solve(ones.data(), out.data()); });
+    state.counters["two_part_solve_us"] =
+        1e6 * timeSolves([&] { two.solve(ones.data(), out.data()); });
     state.counters["two_part_difference"] = diff / size;
   }
   cholmod_free_dense(&x, &cm.c);
@@ -258,6 +264,9 @@ void orderings(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(orderings)->ArgName("AMD0_METIS1_NESDIS2_BisectCAMD3")->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(orderings)
+    ->ArgName("AMD0_METIS1_NESDIS2_BisectCAMD3")
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
