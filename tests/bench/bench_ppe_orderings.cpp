@@ -104,21 +104,22 @@ double secondsOf(const std::chrono::steady_clock::time_point t0) {
 // L^-T L^-1 (permuted) with the two parts' columns on two threads and the separator after; the
 // parts' updates of the separator are summed apart and added in a fixed order.
 struct TwoPartSolve {
-  TwoPartSolve(const cholmod_factor& f, int end0, int end1)
-      : factor(f),
-        partEnd0(end0),
-        partEnd1(end1),
-        lp(static_cast<const int*>(f.p)),
-        li(static_cast<const int*>(f.i)),
-        lnz(static_cast<const int*>(f.nz)),
-        lx(static_cast<const double*>(f.x)) {}
   const cholmod_factor& factor;
   int partEnd0, partEnd1;  // columns [0, partEnd0) part 0, [partEnd0, partEnd1) part 1, then S
-  const int *lp, *li, *lnz;
-  const double* lx;
   std::vector<double> y, acc0, acc1;
 
+  // The factor's arrays as locals of each loop (members read through `this` would be reloaded
+  // after every store to y: that made the loops a third slower).
+  struct Columns {
+    const int *lp, *li, *lnz;
+    const double* lx;
+  };
+  Columns columns() const {
+    return {static_cast<const int*>(factor.p), static_cast<const int*>(factor.i),
+            static_cast<const int*>(factor.nz), static_cast<const double*>(factor.x)};
+  }
   void forward(int lo, int hi, std::vector<double>& acc) {
+    const auto [lp, li, lnz, lx] = columns();
     for (int j = lo; j < hi; ++j) {
       const double yj = y[static_cast<std::size_t>(j)] / lx[lp[j]];
       y[static_cast<std::size_t>(j)] = yj;
@@ -132,6 +133,7 @@ struct TwoPartSolve {
     }
   }
   void forwardSeparator(int n) {  // its columns' rows are all in the separator
+    const auto [lp, li, lnz, lx] = columns();
     for (int j = partEnd1; j < n; ++j) {
       const double yj = y[static_cast<std::size_t>(j)] / lx[lp[j]];
       y[static_cast<std::size_t>(j)] = yj;
@@ -140,6 +142,7 @@ struct TwoPartSolve {
     }
   }
   void backward(int lo, int hi) {
+    const auto [lp, li, lnz, lx] = columns();
     for (int j = hi - 1; j >= lo; --j) {
       double v = y[static_cast<std::size_t>(j)];
       for (int q = lp[j] + 1; q < lp[j] + lnz[j]; ++q)
@@ -242,7 +245,7 @@ void orderings(benchmark::State& state) {
     state.counters["part0"] = counts[0];
     state.counters["part1"] = counts[1];
     state.counters["separator"] = counts[2];
-    TwoPartSolve two(*factor, counts[0], counts[0] + counts[1]);
+    TwoPartSolve two{*factor, counts[0], counts[0] + counts[1], {}, {}, {}};
     std::vector<double> out(static_cast<std::size_t>(m.n));
     cholmod_solve2(CHOLMOD_A, factor, &b, nullptr, &x, nullptr, &ys, &e, &cm.c);
     two.solve(ones.data(), out.data());
