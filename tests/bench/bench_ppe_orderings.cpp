@@ -108,8 +108,8 @@ struct TwoPartSolve {
   int partEnd0, partEnd1;  // columns [0, partEnd0) part 0, [partEnd0, partEnd1) part 1, then S
   std::vector<double> y, acc0, acc1;
 
-  // The factor's arrays as locals of each loop (members read through `this` would be reloaded
-  // after every store to y: that made the loops a third slower).
+  // The factor's arrays as locals of each loop: members read through `this` may alias y, so the
+  // compiler would have to reload them after every store to it.
   struct Columns {
     const int *lp, *li, *lnz;
     const double* lx;
