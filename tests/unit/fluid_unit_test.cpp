@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "annulus/core/binary_io.hpp"
 #include "annulus/core/error.hpp"
 #include "annulus/fluid/annular_strip.hpp"
 #include "annulus/fluid/mps_solver.hpp"
@@ -130,6 +131,36 @@ TEST(FluidNeighbours, DummyRowsAreEmptyAndTheOthersAreWholeWhenKindsAreGiven) {
   EXPECT_GT(dummyNeighbours, 0);
   const std::vector<ParticleKind> wrongSize(3, ParticleKind::Fluid);
   EXPECT_THROW(some.build(x, radius, 2, box, &wrongSize), std::invalid_argument);
+}
+
+// NeighbourList::serial() names a list's content for the work derived from it (MpsSolver keeps the
+// viscous pairs of a list by its serial): a copy keeps it, every build and every load gets a new
+// one, even of the same rows, and none is 0.
+TEST(FluidNeighbours, SerialIsKeptByACopyAndNewForEachBuildAndLoad) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> x(200);
+  for (Vec3& p : x) p = Vec3(0.2 * u(rng), 0.2 * u(rng), 0.0);
+  const PeriodicBox box;
+  NeighbourList a;
+  EXPECT_EQ(a.serial(), 0u);  // never built: names nothing
+  a.build(x, 0.05, 2, box);
+  const std::uint64_t first = a.serial();
+  EXPECT_NE(first, 0u);
+  const NeighbourList copy = a;
+  EXPECT_EQ(copy.serial(), first);
+  a.build(x, 0.05, 2, box);  // the same rows again
+  EXPECT_NE(a.serial(), first);
+  EXPECT_EQ(a.indices(), copy.indices());
+  annulus::core::BinaryWriter out;
+  copy.save(out);
+  NeighbourList loaded;
+  annulus::core::BinaryReader in(out.data().data(), out.data().size());
+  loaded.load(in);
+  EXPECT_EQ(loaded.indices(), copy.indices());
+  EXPECT_NE(loaded.serial(), 0u);
+  EXPECT_NE(loaded.serial(), first);
+  EXPECT_NE(loaded.serial(), a.serial());
 }
 
 TEST(FluidDomains, AnnulusHoldsItsAreaAndRejectsCoarseSpacing) {
