@@ -320,6 +320,57 @@ TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
   EXPECT_EQ(builds, 0);  // else the fourth trial would not test the positions' part of the key
 }
 
+// The coupled solver's interface iterations: each restarts from one saved state and takes several
+// sub-steps. The sub-steps in between must not displace the start state's scan (GeometryScan),
+// or every iteration after the first would scan it again: here each later iteration scans two of
+// its three sub-steps, and still gives a fresh solver's numbers bit for bit.
+TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  MpsOptions o;
+  o.ppeSolver = PpeSolverKind::ConjugateGradient;
+  const double omega = 5.0;
+  const Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
+  MpsSolver a(domain, f, o);
+  const int pipe = a.wallIndex("inner");
+  a.setWallMotion(pipe, a.wall(pipe).centre_m, Vec3(0.01, 0.0, 0.0), omega);
+  a.step(a.stableTimeStep_s());
+  const MpsSolver::State start = a.state();
+  const double dt = a.stableTimeStep_s();
+  const Vec3 centre = a.wall(pipe).centre_m;
+  const std::vector<Vec3> iterations{Vec3(0.02, 0.0, 0.0), Vec3(-0.01, 0.03, 0.0),
+                                     Vec3(0.015, 0.01, 0.0)};
+  const int subSteps = 3;
+  long long expectedScans = a.geometryScans();
+  for (std::size_t it = 0; it < iterations.size(); ++it) {
+    const Vec3 velocity = iterations[it];
+    a.setState(start);
+    MpsSolver b(domain, f, o);
+    b.setState(start);
+    for (int k = 0; k < subSteps; ++k) {
+      // The wall's centre moves along the iteration's own path, as the coupler moves it.
+      const Vec3 c = centre + static_cast<double>(k) * dt * velocity;
+      a.setWallMotion(pipe, c, velocity, omega);
+      b.setWallMotion(pipe, c, velocity, omega);
+      a.step(dt);
+      b.step(dt);
+    }
+    expectedScans += it == 0 ? subSteps : subSteps - 1;
+    EXPECT_EQ(a.geometryScans(), expectedScans) << "iteration " << it;
+    EXPECT_EQ(b.geometryScans(), subSteps);
+    const Vec3 fa = a.wallLoad(pipe).force_N(), fb = b.wallLoad(pipe).force_N();
+    EXPECT_EQ(fa.x(), fb.x());
+    EXPECT_EQ(fa.y(), fb.y());
+    EXPECT_EQ(a.wallLoad(pipe).torque_Nm.z(), b.wallLoad(pipe).torque_Nm.z());
+    EXPECT_NE(fa.x(), 0.0);
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < a.particles().size(); ++i)
+      differing += a.particles().position_m[i] != b.particles().position_m[i] ||
+                   a.particles().velocity_m_s[i] != b.particles().velocity_m_s[i];
+    EXPECT_EQ(differing, 0u) << "iteration " << it;
+  }
+}
+
 // A pipe driven fast into its film: the collision and wall-clearance guards push the fluid it
 // runs into, and the pipe must feel that push (the wall's share of the momentum), against its
 // motion on the whole (fluid that overtakes the trailing side pushes it forward, but the net

@@ -117,6 +117,7 @@ void MpsSolver::load(core::BinaryReader& in) {
   loadLoads(in, s.loads);
   s.neighbours.load(in);
   s_ = std::move(s);
+  atSetState_ = true;
   ppe_->load(in);
 }
 

@@ -160,6 +160,7 @@ void MpsSolver::setState(const State& state) {
       state.domain.walls.size() != s_.domain.walls.size())
     throw std::invalid_argument("MpsSolver::setState: a state of another domain");
   s_ = state;
+  atSetState_ = true;
 }
 
 void MpsSolver::setWallMotion(int wall, const Vec3& centre_m, const Vec3& velocity_m_s,
@@ -231,9 +232,10 @@ Vec3 MpsSolver::ghostVelocity(std::size_t i, std::size_t j, double& ratio,
   Vec3 normalI;
   if (cachedGeometry) {
     const std::size_t at = i * s_.domain.walls.size() + static_cast<std::size_t>(ps.wall[j]);
-    distanceI = fluidWallDistance_m_[at];
-    depthJ = wallDepth_m_[j];
-    normalI = fluidWallNormal_[at];
+    const GeometryScan& g = scan();
+    distanceI = g.fluidWallDistance_m[at];
+    depthJ = g.wallDepth_m[j];
+    normalI = g.fluidWallNormal[at];
   } else {
     distanceI = w.surface.signedDistance_m(ps.position_m[i], w.centre_m);
     depthJ = -w.surface.signedDistance_m(ps.position_m[j], w.centre_m);
@@ -369,54 +371,54 @@ double MpsSolver::viscousDissipationRate_W() const {
   return sum;
 }
 
-void MpsSolver::cacheWallGeometry() {
+void MpsSolver::cacheWallGeometry(GeometryScan& g) {
   const ParticleSet& ps = s_.domain.particles;
   const int n = static_cast<int>(ps.size());
   const std::size_t walls = s_.domain.walls.size();
-  wallDepth_m_.assign(static_cast<std::size_t>(n), 0.0);
-  wallNormal_.assign(static_cast<std::size_t>(n), Vec3::Zero());
-  fluidWallDistance_m_.assign(static_cast<std::size_t>(n) * walls, 0.0);
-  fluidWallNormal_.assign(static_cast<std::size_t>(n) * walls, Vec3::Zero());
+  g.wallDepth_m.assign(static_cast<std::size_t>(n), 0.0);
+  g.wallNormal.assign(static_cast<std::size_t>(n), Vec3::Zero());
+  g.fluidWallDistance_m.assign(static_cast<std::size_t>(n) * walls, 0.0);
+  g.fluidWallNormal.assign(static_cast<std::size_t>(n) * walls, Vec3::Zero());
 #pragma omp parallel for schedule(static, detail::kParticleChunk)
   for (int i = 0; i < n; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     if (ps.kind[i] != ParticleKind::Fluid) {
       if (ps.wall[k] < 0) continue;
       const Wall& w = s_.domain.walls[ps.wall[k]];
-      wallDepth_m_[k] = -w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
-      wallNormal_[k] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
+      g.wallDepth_m[k] = -w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
+      g.wallNormal[k] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
       continue;
     }
     for (std::size_t m = 0; m < walls; ++m) {
       const Wall& w = s_.domain.walls[m];
-      fluidWallDistance_m_[k * walls + m] =
+      g.fluidWallDistance_m[k * walls + m] =
           w.surface.signedDistance_m(ps.position_m[k], w.centre_m);
-      fluidWallNormal_[k * walls + m] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
+      g.fluidWallNormal[k * walls + m] = w.surface.fluidNormal(ps.position_m[k], w.centre_m);
     }
   }
 }
 
-bool MpsSolver::startGeometryCurrent() const {
+bool MpsSolver::scanCurrent(const GeometryScan& g) const {
   const ParticleSet& ps = s_.domain.particles;
-  if (geometryList_ == 0 || geometryList_ != s_.neighbours.serial() ||
-      geometryPositions_m_.size() != ps.position_m.size() ||
-      geometryCentres_m_.size() != s_.domain.walls.size() ||
-      viscousKept_.size() != ps.position_m.size())
+  if (g.keyList == 0 || g.keyList != s_.neighbours.serial() ||
+      g.keyPositions_m.size() != ps.position_m.size() ||
+      g.keyCentres_m.size() != s_.domain.walls.size() ||
+      g.viscousKept.size() != ps.position_m.size())
     return false;
   for (std::size_t m = 0; m < s_.domain.walls.size(); ++m)
-    if (std::memcmp(geometryCentres_m_[m].data(), s_.domain.walls[m].centre_m.data(),
-                    sizeof(Vec3)) != 0)
+    if (std::memcmp(g.keyCentres_m[m].data(), s_.domain.walls[m].centre_m.data(), sizeof(Vec3)) !=
+        0)
       return false;
-  return std::memcmp(geometryPositions_m_.data(), ps.position_m.data(),
+  return std::memcmp(g.keyPositions_m.data(), ps.position_m.data(),
                      ps.position_m.size() * sizeof(Vec3)) == 0;
 }
 
-void MpsSolver::keepStartGeometryKey() {
-  geometryList_ = s_.neighbours.serial();
-  geometryPositions_m_ = s_.domain.particles.position_m;
-  geometryCentres_m_.resize(s_.domain.walls.size());
+void MpsSolver::keepScanKey(GeometryScan& g) {
+  g.keyList = s_.neighbours.serial();
+  g.keyPositions_m = s_.domain.particles.position_m;
+  g.keyCentres_m.resize(s_.domain.walls.size());
   for (std::size_t m = 0; m < s_.domain.walls.size(); ++m)
-    geometryCentres_m_[m] = s_.domain.walls[m].centre_m;
+    g.keyCentres_m[m] = s_.domain.walls[m].centre_m;
 }
 
 void MpsSolver::predictVelocity(double dt) {
@@ -436,13 +438,25 @@ void MpsSolver::predictVelocity(double dt) {
   // velocities at the start of the step (updated in place, a neighbour's read the new or the old
   // value depending on which thread got there first).
   if (axial) axialIncrement_m_s_.assign(static_cast<std::size_t>(n), 0.0);
-  // The pairs and the wall geometry of this state, unless an earlier call found them already.
-  const bool scan = !startGeometryCurrent();
+  // The pairs and the wall geometry of this state, unless an earlier step scanned the same state
+  // (GeometryScan): the first step after setState() keeps its scan in the start slot.
+  bool scan = false;
+  if (scanCurrent(scans_[kStartScan]))
+    activeScan_ = kStartScan;
+  else if (scanCurrent(scans_[kStepScan]))
+    activeScan_ = kStepScan;
+  else {
+    scan = true;
+    activeScan_ = atSetState_ ? kStartScan : kStepScan;
+  }
+  GeometryScan& g = scans_[activeScan_];
   if (scan) {
-    cacheWallGeometry();
-    viscousJ_.resize(s_.neighbours.indices().size());
-    viscousW_.resize(s_.neighbours.indices().size());
-    viscousKept_.assign(static_cast<std::size_t>(n), 0);
+    ++geometryScans_;
+    g.keyList = 0;  // until the scan below is complete
+    cacheWallGeometry(g);
+    g.viscousJ.resize(s_.neighbours.indices().size());
+    g.viscousW.resize(s_.neighbours.indices().size());
+    g.viscousKept.assign(static_cast<std::size_t>(n), 0);
   }
   loadTerms_.gather(n, [&](int i, std::vector<LoadTerm>& terms) {
     if (ps.kind[i] != ParticleKind::Fluid) return;
@@ -453,8 +467,8 @@ void MpsSolver::predictVelocity(double dt) {
     // fluid): the same expression, evaluated once.
     const double nuSame = 2.0 * mui * mui / (mui + mui) / rho;
     const std::size_t row = static_cast<std::size_t>(off[i]);
-    int* const rowJ = viscousJ_.data() + row;
-    double* const rowW = viscousW_.data() + row;
+    int* const rowJ = g.viscousJ.data() + row;
+    double* const rowW = g.viscousW.data() + row;
     if (scan) {
       Pair* near = rowScratch<Pair>(static_cast<std::size_t>(off[i + 1] - off[i]));
       const std::size_t found = gatherWithin(i, cut2, near);
@@ -462,9 +476,9 @@ void MpsSolver::predictVelocity(double dt) {
         rowJ[q] = near[q].j;
         rowW[q] = mpsWeight(std::sqrt(near[q].w), reLarge_m_);
       }
-      viscousKept_[static_cast<std::size_t>(i)] = static_cast<int>(found);
+      g.viscousKept[static_cast<std::size_t>(i)] = static_cast<int>(found);
     }
-    const std::size_t kept = static_cast<std::size_t>(viscousKept_[static_cast<std::size_t>(i)]);
+    const std::size_t kept = static_cast<std::size_t>(g.viscousKept[static_cast<std::size_t>(i)]);
     for (std::size_t q = 0; q < kept; ++q) {
       const int j = rowJ[q];
       const double w = rowW[q];
@@ -496,15 +510,15 @@ void MpsSolver::predictVelocity(double dt) {
       // The wall takes the opposite of the momentum it gives fluid particle i.
       const Wall& wall = s_.domain.walls[ps.wall[j]];
       const Vec3 force = -mass * kLap * term;
-      const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] *
-                                             wallNormal_[static_cast<std::size_t>(j)];
+      const Vec3 xs = ps.position_m[j] + g.wallDepth_m[static_cast<std::size_t>(j)] *
+                                             g.wallNormal[static_cast<std::size_t>(j)];
       terms.push_back(
           LoadTerm{ps.wall[j], LoadTerm::Viscous, force, (xs - wall.centre_m).cross(force)});
     }
     s_.predicted_m_s[i] = ps.velocity_m_s[i] + dt * (kLap * lap + accel);
     if (axial) axialIncrement_m_s_[static_cast<std::size_t>(i)] = dt * kLap * lapW;
   });
-  if (scan) keepStartGeometryKey();
+  if (scan) keepScanKey(g);
   if (axial)
     for (int i = 0; i < n; ++i)
       ps.axialVelocity_m_s[i] += axialIncrement_m_s_[static_cast<std::size_t>(i)];
@@ -743,7 +757,7 @@ double MpsSolver::velocityDivergence(int i, bool normalWallFlux, bool corrected)
     if (normalWallFlux && wallI != wallJ) {
       // (the wall particles have not moved since cacheWallGeometry: walls move at the step's end)
       const std::size_t k = static_cast<std::size_t>(wallI ? i : j);
-      const VecD nk = wallNormal_[k].head<D>();
+      const VecD nk = scan().wallNormal[k].head<D>();
       du = du.dot(nk) * nk;
     }
     const double f = pair.f;  // w / |r|^2, as buildSmallPairs found |r|
@@ -1037,10 +1051,10 @@ void MpsSolver::accumulatePressureLoads() {
     const Wall& w = s_.domain.walls[ps.wall[j]];
     // Surface integral of the first wall layer's pressure: F = -sum P n_fluid dA. (The wall
     // particles have not moved since cacheWallGeometry: walls move at the step's end.)
-    const Vec3& normal = wallNormal_[static_cast<std::size_t>(j)];
+    const Vec3& normal = scan().wallNormal[static_cast<std::size_t>(j)];
     const double area = ps.surfaceElement_m[j];
     Vec3 force = -ps.pressure_Pa[j] * area * normal;
-    const Vec3 xs = ps.position_m[j] + wallDepth_m_[static_cast<std::size_t>(j)] * normal;
+    const Vec3 xs = ps.position_m[j] + scan().wallDepth_m[static_cast<std::size_t>(j)] * normal;
     terms.push_back(
         LoadTerm{ps.wall[j], LoadTerm::Pressure, force, (xs - w.centre_m).cross(force)});
     if (w.omega_rad_s == 0.0) return;
@@ -1231,6 +1245,7 @@ StepReport MpsSolver::step(double dt) {
   report.maxSpeed_m_s = maxSpeed;
   if (!std::isfinite(report.maxSpeed_m_s))
     throw std::runtime_error("MPS step diverged at t = " + formatNumber(s_.time_s) + " s");
+  atSetState_ = false;
   report.stepTime_s = secondsSince(t0);
   return report;
 }

@@ -169,6 +169,9 @@ class MpsSolver {
   void load(core::BinaryReader& in);
 
   StepReport step(double dt_s);
+  // How many steps scanned their start state's geometry (GeometryScan below) rather than reading
+  // back an earlier scan of the same state: for tests and profiles.
+  long long geometryScans() const { return geometryScans_; }
   // Rebuilds the Verlet neighbour list if some particle has moved too far since it was built
   // (step does this itself first): the coupled solver calls it on the state that every interface
   // iteration of a step starts from, so the iterations' copies inherit the list instead of each
@@ -287,24 +290,35 @@ class MpsSolver {
   };
   LoadTerms loadTerms_;
   std::vector<double> axialIncrement_m_s_;  // the viscous step of the axial field
-  // The wall geometry the viscous step reads for every fluid-wall pair, once per particle at the
-  // start of the step (cacheWallGeometry): each wall particle's depth behind its wall and that
-  // wall's fluid normal there; each fluid particle's signed distance to, and fluid normal of,
-  // every wall (walls.size() entries per particle).
-  std::vector<double> wallDepth_m_, fluidWallDistance_m_;
-  std::vector<Vec3> wallNormal_, fluidWallNormal_;
-  void cacheWallGeometry();
-  // The viscous step's pairs within re_large and their weights, per fluid particle in its Verlet
-  // row's slots (viscousKept_[i] of them from offsets()[i]), with the wall geometry above: both
-  // read only the positions, the wall centres and the list. Every interface iteration of a
-  // coupling step starts from the same state, so the iterations after the first read them back
-  // instead of scanning again (startGeometryCurrent); the same numbers, bit for bit.
-  std::vector<int> viscousJ_, viscousKept_;
-  std::vector<double> viscousW_;
-  std::vector<Vec3> geometryPositions_m_, geometryCentres_m_;
-  std::uint64_t geometryList_ = 0;  // NeighbourList::serial() of the list they came from
-  bool startGeometryCurrent() const;
-  void keepStartGeometryKey();
+  // What the viscous step scans from a state (positions, wall centres and Verlet list): the wall
+  // geometry it and the later phases read for every fluid-wall pair, once per particle
+  // (cacheWallGeometry): each wall particle's depth behind its wall and that wall's fluid normal
+  // there; each fluid particle's signed distance to, and fluid normal of, every wall
+  // (walls.size() entries per particle); and the pairs within re_large with their weights, per
+  // fluid particle in its Verlet row's slots (viscousKept[i] of them from offsets()[i]). Keyed by
+  // everything it reads (keyList, keyPositions_m, keyCentres_m).
+  struct GeometryScan {
+    std::vector<double> wallDepth_m, fluidWallDistance_m;
+    std::vector<Vec3> wallNormal, fluidWallNormal;
+    std::vector<int> viscousJ, viscousKept;
+    std::vector<double> viscousW;
+    std::vector<Vec3> keyPositions_m, keyCentres_m;
+    std::uint64_t keyList = 0;  // NeighbourList::serial() of the list it came from; 0: none
+  };
+  // Two slots: [kStartScan] holds the scan of the state the last setState() put in (the first
+  // step after it), [kStepScan] the scan of any later step. Every interface iteration of a
+  // coupling step restarts from the same saved state with setState(), so the iterations after the
+  // first read the start state's scan back instead of scanning again, while the scans of the
+  // sub-steps in between use the other slot; the same numbers, bit for bit.
+  static constexpr int kStartScan = 0, kStepScan = 1;
+  GeometryScan scans_[2];
+  int activeScan_ = kStepScan;  // the slot this step reads
+  bool atSetState_ = true;      // no step since construction, setState() or load()
+  long long geometryScans_ = 0;
+  const GeometryScan& scan() const { return scans_[activeScan_]; }
+  bool scanCurrent(const GeometryScan& g) const;
+  void keepScanKey(GeometryScan& g);
+  void cacheWallGeometry(GeometryScan& g);
   std::unique_ptr<PressureSolver> ppe_;
 };
 
