@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "annulus/coupling/relaxation.hpp"
 
@@ -109,4 +110,95 @@ TEST(AddedMassInstability, IqnIlsConvergesInFewIterations) {
   ASSERT_TRUE(converged);
   // A linear 1-D interface is solved exactly by the secant step after one difference.
   EXPECT_LE(double(iters) / steps, 4.0);
+}
+
+namespace {
+// A pipe's lateral motion in its annulus (x, y) with an added mass that is larger across the gap
+// than along it and turns with the pipe's orbit, plus its spin and axial motion with a small
+// fluid gain: four interface loads, spread over 12 entries as the strip map spreads them over
+// the nodes. The interface Jacobian changes from step to step, as the benchmark's does.
+struct OrbitingPipe {
+  static constexpr int kLoads = 4, kEntries = 12;
+  Eigen::Vector4d x = Eigen::Vector4d(1e-3, 0.0, 0.0, 0.0), v = Eigen::Vector4d::Zero(),
+                  a = Eigen::Vector4d::Zero();
+  Eigen::Matrix<double, kEntries, kLoads> spread;
+  double t = 0.0;
+  OrbitingPipe() {
+    for (int i = 0; i < kEntries; ++i)
+      for (int j = 0; j < kLoads; ++j) spread(i, j) = (i % kLoads == j) ? 1.0 + 0.1 * (i / 4) : 0.0;
+  }
+  Eigen::Matrix4d addedMass(double time) const {
+    const double angle = 40.0 * time;  // rad: the orbit turns the gap's direction
+    Eigen::Matrix2d r;
+    r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+    Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+    m.topLeftCorner<2, 2>() = r * Eigen::Vector2d(kMa, 0.3 * kMa).asDiagonal() * r.transpose();
+    m(2, 2) = 0.2 * kMs;
+    m(3, 3) = 0.05 * kMs;
+    return m;
+  }
+  Eigen::Vector4d accelFor(const Eigen::Vector4d& f) const {
+    return (f - kK * (x + kDt * v + 0.25 * kDt * kDt * a)) / (kMs + 0.25 * kDt * kDt * kK);
+  }
+  // The interface map on the spread loads: the fluid's load for the trial the load L gives.
+  Eigen::VectorXd map(const Eigen::VectorXd& L) const {
+    const Eigen::Vector4d f = spread.colPivHouseholderQr().solve(L);
+    return spread * (-addedMass(t + kDt) * accelFor(f));
+  }
+  void commit(const Eigen::VectorXd& L) {
+    const Eigen::Vector4d aNew = accelFor(spread.colPivHouseholderQr().solve(L));
+    const Eigen::Vector4d vNew = v + 0.5 * kDt * (a + aNew);
+    x += kDt * v + 0.25 * kDt * kDt * (a + aNew);
+    v = vNew;
+    a = aNew;
+    t += kDt;
+  }
+};
+
+// Iterations per step at the coupler's relative tolerance, and the largest final residual.
+double iterationsPerStep(InterfaceQuasiNewton iqn, double tolerance, int steps, bool& converged) {
+  OrbitingPipe p;
+  Eigen::VectorXd L = Eigen::VectorXd::Zero(OrbitingPipe::kEntries);
+  int total = 0;
+  converged = true;
+  for (int s = 0; s < steps; ++s) {
+    iqn.reset();
+    int it = 0;
+    for (; it < 50; ++it) {
+      const Eigen::VectorXd H = p.map(L);
+      const double residual = (H - L).norm() / std::max(H.norm(), 1e-12);
+      if (residual <= tolerance) {
+        L = H;
+        break;
+      }
+      L = iqn.update(L, H);
+      if (!L.allFinite()) {
+        converged = false;
+        return 0.0;
+      }
+    }
+    if (it == 50) converged = false;
+    total += it + 1;
+    p.commit(L);
+  }
+  return double(total) / steps;
+}
+}  // namespace
+
+// The filter lets a step start from many earlier steps' secant pairs: on a Jacobian that turns
+// from step to step, unfiltered old pairs conflict with new ones, filtered they give a better
+// first update. Measured: see the EXPECTs' messages.
+TEST(AddedMassInstability, IqnIlsFilteredReuseConvergesInFewerIterationsOnAnOrbitingPipe) {
+  bool ok1 = false, ok8 = false, ok8f = false;
+  const double lastStepOnly = iterationsPerStep(InterfaceQuasiNewton(0.5, 1), 1e-3, 400, ok1);
+  const double eightSteps = iterationsPerStep(InterfaceQuasiNewton(0.5, 8), 1e-3, 400, ok8);
+  const double filtered = iterationsPerStep(InterfaceQuasiNewton(0.5, 8, 0.1), 1e-3, 400, ok8f);
+  ASSERT_TRUE(ok1);
+  ASSERT_TRUE(ok8f);
+  std::printf(
+      "iterations per step: last step's pairs %.3f, eight steps' %.3f (converged %d), "
+      "eight steps' filtered %.3f\n",
+      lastStepOnly, eightSteps, ok8 ? 1 : 0, filtered);
+  EXPECT_LT(filtered, lastStepOnly);
+  EXPECT_LT(filtered, eightSteps);
 }

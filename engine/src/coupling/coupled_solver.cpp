@@ -73,7 +73,8 @@ CoupledSolver::CoupledSolver(const CoupledModel& m, const structure::SolverOptio
                              CouplingOptions co)
     : options_(std::move(co)),
       aitken_(0.5, 1.0),
-      iqn_(options_.quasiNewtonInitialOmega, options_.quasiNewtonReuseSteps) {
+      iqn_(options_.quasiNewtonInitialOmega, options_.quasiNewtonReuseSteps,
+           options_.quasiNewtonFilter) {
   comm_ = options_.comm ? options_.comm : std::make_shared<StripComm>();
   ProblemList pl;
   pl.requireRange("coupling.tolerance", options_.tolerance, 0.0, 1.0, "", true);
@@ -83,6 +84,8 @@ CoupledSolver::CoupledSolver(const CoupledModel& m, const structure::SolverOptio
     pl.add("coupling.quasi_newton_reuse_steps", "value " +
                                                     std::to_string(options_.quasiNewtonReuseSteps) +
                                                     " out of range; allowed [0, 100]");
+  pl.requireRange("coupling.quasi_newton_filter", options_.quasiNewtonFilter, 0.0, 1.0, "", false,
+                  true);
   if (options_.maxIterations < 1 || options_.maxIterations > 1000)
     pl.add("coupling.max_iterations",
            "value " + std::to_string(options_.maxIterations) + " out of range; allowed [1, 1000]");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace annulus::coupling {
 
@@ -63,11 +64,26 @@ Eigen::VectorXd InterfaceQuasiNewton::update(const Eigen::VectorXd& x, const Eig
   lastH_ = hx;
   hasLast_ = true;
   if (dR_.empty()) return x + initialOmega_ * r;
-  const Eigen::Index n = r.size(), m = static_cast<Eigen::Index>(dR_.size());
+  // The columns of the fit: all, oldest first; with the filter, newest first and only those with
+  // enough of their own direction (modified Gram-Schmidt against the newer ones kept).
+  std::vector<std::size_t> kept;
+  std::vector<Eigen::VectorXd> basis;
+  for (std::size_t j = 0; filter_ <= 0.0 && j < dR_.size(); ++j) kept.push_back(j);
+  for (std::size_t j = dR_.size(); filter_ > 0.0 && j-- > 0;) {
+    Eigen::VectorXd v = dR_[j];
+    const double length = v.norm();
+    for (const Eigen::VectorXd& q : basis) v -= q.dot(v) * q;
+    const double fresh = v.norm();
+    if (!(length > 0.0) || fresh < filter_ * length) continue;
+    basis.push_back(v / fresh);
+    kept.push_back(j);
+  }
+  if (kept.empty()) return x + initialOmega_ * r;
+  const Eigen::Index n = r.size(), m = static_cast<Eigen::Index>(kept.size());
   Eigen::MatrixXd V(n, m), W(n, m);
-  for (Eigen::Index j = 0; j < m; ++j) {
-    V.col(j) = dR_[j];
-    W.col(j) = dH_[j];
+  for (Eigen::Index c = 0; c < m; ++c) {
+    V.col(c) = dR_[kept[static_cast<std::size_t>(c)]];
+    W.col(c) = dH_[kept[static_cast<std::size_t>(c)]];
   }
   // alpha = argmin |V alpha + r|; x_{k+1} = H(x_k) + W alpha (QR for stability).
   const Eigen::VectorXd alpha = V.colPivHouseholderQr().solve(-r);

@@ -33,12 +33,15 @@ struct CouplingOptions {
   int maxIterations = 10;
   double tolerance = 1e-3;  // relative interface-load residual
   enum class Accelerator { Aitken, QuasiNewton } accelerator = Accelerator::QuasiNewton;
-  // IQN-ILS keeps the secant pairs of this many earlier accepted steps (0: only this step's).
-  // The interface is low-dimensional (K strips x 4 loads), so pairs from the last step start a
-  // step with a usable Jacobian; older pairs no longer describe the strips and send the first
-  // iterate astray. The first iterate is the last load: an extrapolated one did not converge
-  // faster (docs/performance-history.md sec. 4).
-  int quasiNewtonReuseSteps = 1;
+  // IQN-ILS keeps the secant pairs of this many earlier accepted steps (0: only this step's), and
+  // fits only those that the QR filter keeps (quasiNewtonFilter, relaxation.hpp). The interface is
+  // low-dimensional (K strips x 4 loads), so pairs from earlier steps start a step with a usable
+  // Jacobian; unfiltered, pairs older than the last step's sent the first iterate astray (2.98
+  // iterations per step on the benchmark with none, 2.80 with one step's, 3.0 and step cuts with
+  // four), filtered eight steps' take 2.53 (docs/performance-history.md sec. 4). The first iterate
+  // is the last load: an extrapolated one did not converge faster.
+  int quasiNewtonReuseSteps = 8;
+  double quasiNewtonFilter = 0.1;  // [0, 1); 0: no filter
   // The first update of a step without earlier pairs: L + omega (H(L) - L); 0.5 was the fastest
   // measured (docs/performance-history.md sec. 4).
   double quasiNewtonInitialOmega = 0.5;

@@ -36,10 +36,14 @@ class AitkenRelaxation {
 
 // Interface quasi-Newton with inverse Jacobian from a least-squares fit of past iterations
 // (IQN-ILS, Degroote et al. 2009). Columns are kept across time steps up to `reuseSteps`.
+// filter > 0: before each fit the columns are taken newest first and one is left out when less
+// than `filter` of its length is new against the newer ones kept (a QR filter, as Haelterman et
+// al. 2016 describe): old columns that nearly repeat newer ones make the fit ill-conditioned and
+// send the update astray, so more steps' columns can be kept. 0: every column.
 class InterfaceQuasiNewton {
  public:
-  explicit InterfaceQuasiNewton(double initialOmega = 0.1, int reuseSteps = 0)
-      : initialOmega_(initialOmega), reuseSteps_(reuseSteps) {}
+  explicit InterfaceQuasiNewton(double initialOmega = 0.1, int reuseSteps = 0, double filter = 0.0)
+      : initialOmega_(initialOmega), reuseSteps_(reuseSteps), filter_(filter) {}
   void reset();  // start of a time step
   Eigen::VectorXd update(const Eigen::VectorXd& x, const Eigen::VectorXd& hx);
   void save(core::BinaryWriter& out) const;  // a checkpoint of the kept pairs
@@ -49,6 +53,7 @@ class InterfaceQuasiNewton {
   static constexpr std::size_t kMaxColumns = 60;
   double initialOmega_;
   int reuseSteps_;
+  double filter_;
   std::vector<Eigen::VectorXd> dR_, dH_;  // differences of residuals and of outputs
   std::vector<int> columnStep_;
   int step_ = 0;
