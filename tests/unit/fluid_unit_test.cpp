@@ -276,6 +276,7 @@ TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
   f.rheology = Rheology::newtonian(1e-3);
   MpsOptions o;
   o.ppeSolver = PpeSolverKind::ConjugateGradient;
+  o.pressureGuessFromLastIteration = false;  // (a fresh solver starts from the last pressure)
   // Slow enough that the Verlet list outlives the steps: the fourth trial's state differs from
   // the one the third started from only in its particles' positions (the pipe at rest in the
   // third kept its centre).
@@ -329,6 +330,7 @@ TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
   f.rheology = Rheology::newtonian(1e-3);
   MpsOptions o;
   o.ppeSolver = PpeSolverKind::ConjugateGradient;
+  o.pressureGuessFromLastIteration = false;  // (a fresh solver starts from the last pressure)
   const double omega = 5.0;
   const Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
   MpsSolver a(domain, f, o);
@@ -368,6 +370,44 @@ TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
       differing += a.particles().position_m[i] != b.particles().position_m[i] ||
                    a.particles().velocity_m_s[i] != b.particles().velocity_m_s[i];
     EXPECT_EQ(differing, 0u) << "iteration " << it;
+  }
+}
+
+// A later interface iteration repeats each sub-step from the same start state: its pressure solve
+// starts from that sub-step's last solution. Repeated with the wall's motion unchanged, the guess
+// is already the answer (plain CG, the diagonal preconditioner: no factor carries over); a fresh
+// solver, starting from the last step's pressure, needs tens of iterations for the same field.
+TEST(FluidSolver, RepeatedSubStepsStartTheirPressureSolveFromTheLastIterationsSolution) {
+  FluidProperties f;
+  f.rheology = Rheology::newtonian(1e-3);
+  MpsOptions o;
+  o.ppeSolver = PpeSolverKind::ConjugateGradient;
+  const double omega = 5.0;
+  const Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
+  MpsSolver a(domain, f, o);
+  const int pipe = a.wallIndex("inner");
+  a.setWallMotion(pipe, a.wall(pipe).centre_m, Vec3(0.01, 0.0, 0.0), omega);
+  a.step(a.stableTimeStep_s());
+  const MpsSolver::State start = a.state();
+  const double dt = a.stableTimeStep_s();
+  const Vec3 centre = a.wall(pipe).centre_m, velocity(0.02, 0.01, 0.0);
+  MpsSolver b(domain, f, o);
+  for (int trial = 0; trial < 2; ++trial) {
+    a.setState(start);
+    b.setState(start);
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 c = centre + static_cast<double>(k) * dt * velocity;
+      a.setWallMotion(pipe, c, velocity, omega);
+      const StepReport ra = a.step(dt);
+      if (trial == 0) continue;
+      b.setWallMotion(pipe, c, velocity, omega);
+      const StepReport rb = b.step(dt);
+      EXPECT_LE(ra.ppeIterations, 1) << "sub-step " << k;
+      EXPECT_GT(rb.ppeIterations, 10) << "sub-step " << k;
+      const Vec3 fa = a.wallLoad(pipe).force_N(), fb = b.wallLoad(pipe).force_N();
+      EXPECT_NEAR(fa.x(), fb.x(), 1e-5 * fb.norm()) << "sub-step " << k;
+      EXPECT_NEAR(fa.y(), fb.y(), 1e-5 * fb.norm()) << "sub-step " << k;
+    }
   }
 }
 

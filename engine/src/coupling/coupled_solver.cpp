@@ -524,6 +524,7 @@ void CoupledSolver::refreshStripNeighbours() {
       if (fluid_[j]->refreshNeighbours()) accepted_[j] = fluid_[j]->state();
     } catch (const std::exception&) {
     }
+    fluid_[j]->markIterationStart();
   }
   stripsAtAccepted_ = true;
 }

@@ -449,6 +449,13 @@ void MpsSolver::predictVelocity(double dt) {
     scan = true;
     activeScan_ = atSetState_ ? kStartScan : kStepScan;
   }
+  if (atSetState_) {
+    // A repeat of the step the last setState() started from, or a new start state.
+    // (the clock too: a state at rest repeats its positions from one coupling step to the next)
+    startRepeated_ = !scan && activeScan_ == kStartScan && s_.time_s == iterationStart_s_;
+    if (!startRepeated_) iterationPressure_Pa_.clear();
+    iterationStart_s_ = s_.time_s;
+  }
   GeometryScan& g = scans_[activeScan_];
   if (scan) {
     ++geometryScans_;
@@ -914,10 +921,21 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   const int count = static_cast<int>(sys.particleOf.size());
   assemblePressureSource(dt, sys, pinned);
   assemblePressureMatrix(sys);
-  // Warm start for the iterative path: the last pressure relative to the reference particle.
+  // Warm start for the iterative path: the last pressure relative to the reference particle, or,
+  // when this step repeats a sub-step from the same start state (a later interface iteration),
+  // that sub-step's last solution.
   sys.guess.resize(count);
-  const double reference = pinned >= 0 ? ps.pressure_Pa[pinned] : 0.0;
-  for (int k = 0; k < count; ++k) sys.guess[k] = ps.pressure_Pa[sys.particleOf[k]] - reference;
+  const std::size_t sub = static_cast<std::size_t>(subStep_);
+  const std::size_t n = ps.size();
+  if (options_.pressureGuessFromLastIteration && startRepeated_ &&
+      sub < iterationPressure_Pa_.size() && iterationPressure_Pa_[sub].size() == n) {
+    const std::vector<double>& last = iterationPressure_Pa_[sub];
+    const double reference = pinned >= 0 ? last[static_cast<std::size_t>(pinned)] : 0.0;
+    for (int k = 0; k < count; ++k) sys.guess[k] = last[sys.particleOf[k]] - reference;
+  } else {
+    const double reference = pinned >= 0 ? ps.pressure_Pa[pinned] : 0.0;
+    for (int k = 0; k < count; ++k) sys.guess[k] = ps.pressure_Pa[sys.particleOf[k]] - reference;
+  }
 
   PressureSolver::Kind kind = PressureSolver::Kind::Cholmod;
   if (options_.ppeSolver == PpeSolverKind::ConjugateGradient ||
@@ -933,6 +951,12 @@ void MpsSolver::solvePressure(double dt, StepReport& report) {
   report.ppeSymbolicReused = info.symbolicReused;
   report.ppeOrderingReused = info.orderingReused;
   report.ppeFactorReused = info.factorReused;
+  if (sub < kRememberedSubSteps && options_.pressureGuessFromLastIteration) {
+    if (iterationPressure_Pa_.size() <= sub) iterationPressure_Pa_.resize(sub + 1);
+    std::vector<double>& kept = iterationPressure_Pa_[sub];
+    kept.assign(n, 0.0);
+    for (int k = 0; k < count; ++k) kept[sys.particleOf[k]] = sys.solution[k];
+  }
   scatterPressure(sys);
 }
 
@@ -1205,6 +1229,7 @@ StepReport MpsSolver::step(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt))
     throw InputError("fluid.timeStep_s", "must be positive and finite");
   s_.densityReferenceStep_s = std::max(dt, stableTimeStep_s());
+  if (atSetState_) subStep_ = 0;
   const auto t0 = Clock::now();
   StepReport report;
   report.timeStep_s = dt;
@@ -1246,6 +1271,7 @@ StepReport MpsSolver::step(double dt) {
   if (!std::isfinite(report.maxSpeed_m_s))
     throw std::runtime_error("MPS step diverged at t = " + formatNumber(s_.time_s) + " s");
   atSetState_ = false;
+  ++subStep_;
   report.stepTime_s = secondsSince(t0);
   return report;
 }

@@ -84,6 +84,12 @@ struct MpsOptions {
   double ppeFactorReuseTolerance = 1.0e-10;
   double cgTolerance = 1.0e-8;
   int cgMaxIterations = 2000;
+  // A step that repeats a sub-step from the same start state (a later interface iteration of a
+  // coupling step, after setState()) starts its iterative pressure solve from that sub-step's last
+  // solution instead of the last step's pressure: 7 % fewer reused-factor iterations on the
+  // benchmark (docs/performance-history.md sec. 3). The answer is the same to the solve's
+  // tolerance, not bit for bit; false: every solve starts from the last pressure.
+  bool pressureGuessFromLastIteration = true;
   double courantNumber = 0.2;
   double viscousSafety = 0.25;  // dt <= viscousSafety * lambda / (2 d nu_max)
   double maxTimeStep_s = 1.0e-3;
@@ -177,6 +183,12 @@ class MpsSolver {
   // iteration of a step starts from, so the iterations' copies inherit the list instead of each
   // building it again. Returns whether it rebuilt.
   bool refreshNeighbours();
+  // The state now is one that later interface iterations restart from with setState() (as after
+  // setState() or load() itself): the next step keeps its geometry scan for them, and a repeat of
+  // its sub-steps may start their pressure solves from this run's solutions. The coupled solver
+  // calls it at the start of every coupling step, whose first iteration runs on without a
+  // setState(); so a run resumed from a checkpoint (load()) goes on as the uninterrupted one.
+  void markIterationStart() { atSetState_ = true; }
   // Packs the fluid particles before a run (shifting only, no physics): removes the voids left
   // where a lattice was cut by a curved or offset wall.
   void relaxParticles(int iterations);
@@ -315,6 +327,14 @@ class MpsSolver {
   int activeScan_ = kStepScan;  // the slot this step reads
   bool atSetState_ = true;      // no step since construction, setState() or load()
   long long geometryScans_ = 0;
+  // The pressure solution of each sub-step since the last setState() (per particle, relative to
+  // the reference particle): the guess for the same sub-step when a later interface iteration
+  // repeats it from the same start state (startRepeated_).
+  std::vector<std::vector<double>> iterationPressure_Pa_;  // at most kRememberedSubSteps
+  static constexpr std::size_t kRememberedSubSteps = 64;
+  int subStep_ = 0;
+  bool startRepeated_ = false;
+  double iterationStart_s_ = -1.0;  // the start state's time
   const GeometryScan& scan() const { return scans_[activeScan_]; }
   bool scanCurrent(const GeometryScan& g) const;
   void keepScanKey(GeometryScan& g);
