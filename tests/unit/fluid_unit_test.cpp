@@ -7,8 +7,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
+#include <string>
 
 #include "annulus/core/binary_io.hpp"
 #include "annulus/core/error.hpp"
@@ -266,29 +268,67 @@ TEST(FluidSolver, KeptVerletListGivesTheEveryStepRebuildToRoundOff) {
   EXPECT_LT(load, 1e-6 * std::max(1.0, b.wallLoad(pipe).force_N().norm()));
 }
 
+namespace {
+// A strip a step into its pipe's motion (5 rad/s spin, 0.01 m/s sideways), with plain CG for the
+// pressure (it keeps no factor between steps, so two solvers differ only in what a step reuses):
+// the state the repeat tests restart from.
+struct StripAtStart {
+  FluidProperties fluid;
+  MpsOptions options;
+  Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
+  double omega = 5.0;
+  std::unique_ptr<MpsSolver> solver;
+  int pipe = 0;
+  MpsSolver::State start;
+  double dt = 0.0;
+  Vec3 centre;
+  explicit StripAtStart(bool guessFromLastIteration) {
+    fluid.rheology = Rheology::newtonian(1e-3);
+    options.ppeSolver = PpeSolverKind::ConjugateGradient;
+    options.pressureGuessFromLastIteration = guessFromLastIteration;
+    solver = std::make_unique<MpsSolver>(domain, fluid, options);
+    MpsSolver& a = *solver;
+    pipe = a.wallIndex("inner");
+    a.setWallMotion(pipe, a.wall(pipe).centre_m, Vec3(0.01, 0.0, 0.0), omega);
+    a.step(a.stableTimeStep_s());
+    start = a.state();
+    dt = a.stableTimeStep_s();
+    centre = a.wall(pipe).centre_m;
+  }
+  MpsSolver fresh() const { return MpsSolver(domain, fluid, options); }
+};
+
+// The pipe's load and every particle's position and velocity, bit for bit.
+void expectSameBits(const MpsSolver& a, const MpsSolver& b, int pipe) {
+  const Vec3 fa = a.wallLoad(pipe).force_N(), fb = b.wallLoad(pipe).force_N();
+  EXPECT_EQ(fa.x(), fb.x());
+  EXPECT_EQ(fa.y(), fb.y());
+  EXPECT_EQ(a.wallLoad(pipe).torque_Nm.z(), b.wallLoad(pipe).torque_Nm.z());
+  EXPECT_NE(fa.x(), 0.0);
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i)
+    differing += a.particles().position_m[i] != b.particles().position_m[i] ||
+                 a.particles().velocity_m_s[i] != b.particles().velocity_m_s[i];
+  EXPECT_EQ(differing, 0u);
+}
+}  // namespace
+
 // The coupled solver starts every interface iteration of a step from the same state with another
 // wall velocity; the solver then reads back the viscous pairs and the wall geometry it found for
 // that state instead of scanning again. That must give what a solver that never saw the state
 // gives, bit for bit, also when the state moves on between repeats. (PCG for the pressure: it
 // keeps nothing between steps, so the two solvers differ only in what the step reuses.)
 TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
-  FluidProperties f;
-  f.rheology = Rheology::newtonian(1e-3);
-  MpsOptions o;
-  o.ppeSolver = PpeSolverKind::ConjugateGradient;
-  o.pressureGuessFromLastIteration = false;  // (a fresh solver starts from the last pressure)
+  // (a fresh solver starts its pressure solve from the last pressure)
+  StripAtStart setup(false);
   // Slow enough that the Verlet list outlives the steps: the fourth trial's state differs from
   // the one the third started from only in its particles' positions (the pipe at rest in the
   // third kept its centre).
-  const double omega = 5.0;
-  const Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
-  MpsSolver a(domain, f, o);
-  const int pipe = a.wallIndex("inner");
-  a.setWallMotion(pipe, a.wall(pipe).centre_m, Vec3(0.01, 0.0, 0.0), omega);
-  a.step(a.stableTimeStep_s());
-  const MpsSolver::State start = a.state();
-  const double dt = a.stableTimeStep_s();
-  const Vec3 centre = a.wall(pipe).centre_m;
+  MpsSolver& a = *setup.solver;
+  const int pipe = setup.pipe;
+  const double omega = setup.omega, dt = setup.dt;
+  const MpsSolver::State& start = setup.start;
+  const Vec3 centre = setup.centre;
   // (velocity, whether the step starts again from `start`)
   const std::vector<std::pair<Vec3, bool>> trials{{Vec3(0.02, 0.0, 0.0), true},
                                                   {Vec3(-0.01, 0.03, 0.0), true},
@@ -300,22 +340,13 @@ TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
   for (const auto& [velocity, again] : trials) {
     const MpsSolver::State& from = again ? start : previous;
     if (again) a.setState(start);
-    MpsSolver b(domain, f, o);
+    MpsSolver b = setup.fresh();
     b.setState(from);
     a.setWallMotion(pipe, again ? centre : a.wall(pipe).centre_m, velocity, omega);
     b.setWallMotion(pipe, again ? centre : b.wall(pipe).centre_m, velocity, omega);
     builds += a.step(dt).neighbourBuilds;
     b.step(dt);
-    const Vec3 fa = a.wallLoad(pipe).force_N(), fb = b.wallLoad(pipe).force_N();
-    EXPECT_EQ(fa.x(), fb.x());
-    EXPECT_EQ(fa.y(), fb.y());
-    EXPECT_EQ(a.wallLoad(pipe).torque_Nm.z(), b.wallLoad(pipe).torque_Nm.z());
-    EXPECT_NE(fa.x(), 0.0);
-    std::size_t differing = 0;
-    for (std::size_t i = 0; i < a.particles().size(); ++i)
-      differing += a.particles().position_m[i] != b.particles().position_m[i] ||
-                   a.particles().velocity_m_s[i] != b.particles().velocity_m_s[i];
-    EXPECT_EQ(differing, 0u);
+    expectSameBits(a, b, pipe);
     previous = a.state();
   }
   EXPECT_EQ(builds, 0);  // else the fourth trial would not test the positions' part of the key
@@ -326,20 +357,12 @@ TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
 // or every iteration after the first would scan it again: here each later iteration scans two of
 // its three sub-steps, and still gives a fresh solver's numbers bit for bit.
 TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
-  FluidProperties f;
-  f.rheology = Rheology::newtonian(1e-3);
-  MpsOptions o;
-  o.ppeSolver = PpeSolverKind::ConjugateGradient;
-  o.pressureGuessFromLastIteration = false;  // (a fresh solver starts from the last pressure)
-  const double omega = 5.0;
-  const Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
-  MpsSolver a(domain, f, o);
-  const int pipe = a.wallIndex("inner");
-  a.setWallMotion(pipe, a.wall(pipe).centre_m, Vec3(0.01, 0.0, 0.0), omega);
-  a.step(a.stableTimeStep_s());
-  const MpsSolver::State start = a.state();
-  const double dt = a.stableTimeStep_s();
-  const Vec3 centre = a.wall(pipe).centre_m;
+  StripAtStart setup(false);  // (a fresh solver starts from the last pressure)
+  MpsSolver& a = *setup.solver;
+  const int pipe = setup.pipe;
+  const double omega = setup.omega, dt = setup.dt;
+  const MpsSolver::State& start = setup.start;
+  const Vec3 centre = setup.centre;
   const std::vector<Vec3> iterations{Vec3(0.02, 0.0, 0.0), Vec3(-0.01, 0.03, 0.0),
                                      Vec3(0.015, 0.01, 0.0)};
   const int subSteps = 3;
@@ -347,7 +370,7 @@ TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
   for (std::size_t it = 0; it < iterations.size(); ++it) {
     const Vec3 velocity = iterations[it];
     a.setState(start);
-    MpsSolver b(domain, f, o);
+    MpsSolver b = setup.fresh();
     b.setState(start);
     for (int k = 0; k < subSteps; ++k) {
       // The wall's centre moves along the iteration's own path, as the coupler moves it.
@@ -360,16 +383,8 @@ TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
     expectedScans += it == 0 ? subSteps : subSteps - 1;
     EXPECT_EQ(a.geometryScans(), expectedScans) << "iteration " << it;
     EXPECT_EQ(b.geometryScans(), subSteps);
-    const Vec3 fa = a.wallLoad(pipe).force_N(), fb = b.wallLoad(pipe).force_N();
-    EXPECT_EQ(fa.x(), fb.x());
-    EXPECT_EQ(fa.y(), fb.y());
-    EXPECT_EQ(a.wallLoad(pipe).torque_Nm.z(), b.wallLoad(pipe).torque_Nm.z());
-    EXPECT_NE(fa.x(), 0.0);
-    std::size_t differing = 0;
-    for (std::size_t i = 0; i < a.particles().size(); ++i)
-      differing += a.particles().position_m[i] != b.particles().position_m[i] ||
-                   a.particles().velocity_m_s[i] != b.particles().velocity_m_s[i];
-    EXPECT_EQ(differing, 0u) << "iteration " << it;
+    SCOPED_TRACE("iteration " + std::to_string(it));
+    expectSameBits(a, b, pipe);
   }
 }
 
@@ -378,20 +393,13 @@ TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
 // is already the answer (plain CG, the diagonal preconditioner: no factor carries over); a fresh
 // solver, starting from the last step's pressure, needs tens of iterations for the same field.
 TEST(FluidSolver, RepeatedSubStepsStartTheirPressureSolveFromTheLastIterationsSolution) {
-  FluidProperties f;
-  f.rheology = Rheology::newtonian(1e-3);
-  MpsOptions o;
-  o.ppeSolver = PpeSolverKind::ConjugateGradient;
-  const double omega = 5.0;
-  const Domain domain = makeAnnulus2d({0.0355, 0.038, 0.0006});
-  MpsSolver a(domain, f, o);
-  const int pipe = a.wallIndex("inner");
-  a.setWallMotion(pipe, a.wall(pipe).centre_m, Vec3(0.01, 0.0, 0.0), omega);
-  a.step(a.stableTimeStep_s());
-  const MpsSolver::State start = a.state();
-  const double dt = a.stableTimeStep_s();
-  const Vec3 centre = a.wall(pipe).centre_m, velocity(0.02, 0.01, 0.0);
-  MpsSolver b(domain, f, o);
+  StripAtStart setup(true);
+  MpsSolver& a = *setup.solver;
+  const int pipe = setup.pipe;
+  const double omega = setup.omega, dt = setup.dt;
+  const MpsSolver::State& start = setup.start;
+  const Vec3 centre = setup.centre, velocity(0.02, 0.01, 0.0);
+  MpsSolver b = setup.fresh();
   for (int trial = 0; trial < 2; ++trial) {
     a.setState(start);
     b.setState(start);
