@@ -86,9 +86,9 @@ struct MpsOptions {
   int cgMaxIterations = 2000;
   // A step that repeats a sub-step from the same start state (a later interface iteration of a
   // coupling step, after setState()) starts its iterative pressure solve from that sub-step's last
-  // solution instead of the last step's pressure: 7 % fewer reused-factor iterations on the
-  // benchmark (docs/performance-history.md sec. 3). The answer is the same to the solve's
-  // tolerance, not bit for bit; false: every solve starts from the last pressure.
+  // solution instead of the last step's pressure: 5.90 against 6.56 iterations per reused-factor
+  // solve on the benchmark (docs/performance-history.md sec. 3). The answer is the same to the
+  // solve's tolerance, not bit for bit; false: every solve starts from the last pressure.
   bool pressureGuessFromLastIteration = true;
   double courantNumber = 0.2;
   double viscousSafety = 0.25;  // dt <= viscousSafety * lambda / (2 d nu_max)
@@ -317,19 +317,20 @@ class MpsSolver {
     std::vector<Vec3> keyPositions_m, keyCentres_m;
     std::uint64_t keyList = 0;  // NeighbourList::serial() of the list it came from; 0: none
   };
-  // Two slots: [kStartScan] holds the scan of the state the last setState() put in (the first
-  // step after it), [kStepScan] the scan of any later step. Every interface iteration of a
-  // coupling step restarts from the same saved state with setState(), so the iterations after the
-  // first read the start state's scan back instead of scanning again, while the scans of the
-  // sub-steps in between use the other slot; the same numbers, bit for bit.
+  // Two slots: [kStartScan] holds the scan of the first step after setState(), load() or
+  // markIterationStart(), [kStepScan] the scan of any later step. Every interface iteration of a
+  // coupling step restarts from the same saved state, so the iterations after the first read the
+  // start state's scan back instead of scanning again, while the scans of the sub-steps in
+  // between use the other slot; the same numbers, bit for bit.
   static constexpr int kStartScan = 0, kStepScan = 1;
   GeometryScan scans_[2];
   int activeScan_ = kStepScan;  // the slot this step reads
-  bool atSetState_ = true;      // no step since construction, setState() or load()
+  bool atSetState_ =
+      true;  // no step since construction, setState(), load() or markIterationStart()
   long long geometryScans_ = 0;
-  // The pressure solution of each sub-step since the last setState() (per particle, relative to
-  // the reference particle): the guess for the same sub-step when a later interface iteration
-  // repeats it from the same start state (startRepeated_).
+  // The pressure solution of each sub-step since the last start (atSetState_; per particle,
+  // relative to the reference particle): the guess for the same sub-step when a later interface
+  // iteration repeats it from the same start state (startRepeated_).
   std::vector<std::vector<double>> iterationPressure_Pa_;  // at most kRememberedSubSteps
   static constexpr std::size_t kRememberedSubSteps = 64;
   int subStep_ = 0;
