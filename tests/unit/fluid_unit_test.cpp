@@ -320,33 +320,29 @@ void expectSameBits(const MpsSolver& a, const MpsSolver& b, int pipe) {
 // keeps nothing between steps, so the two solvers differ only in what the step reuses.)
 TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
   // (a fresh solver starts its pressure solve from the last pressure)
-  StripAtStart setup(false);
+  StripAtStart s(false);
   // Slow enough that the Verlet list outlives the steps: the fourth trial's state differs from
   // the one the third started from only in its particles' positions (the pipe at rest in the
   // third kept its centre).
-  MpsSolver& a = *setup.solver;
-  const int pipe = setup.pipe;
-  const double omega = setup.omega, dt = setup.dt;
-  const MpsSolver::State& start = setup.start;
-  const Vec3 centre = setup.centre;
+  MpsSolver& a = *s.solver;
   // (velocity, whether the step starts again from `start`)
   const std::vector<std::pair<Vec3, bool>> trials{{Vec3(0.02, 0.0, 0.0), true},
                                                   {Vec3(-0.01, 0.03, 0.0), true},
                                                   {Vec3(0.0, 0.0, 0.0), true},
                                                   {Vec3(0.0, 0.0, 0.0), false},
                                                   {Vec3(0.015, 0.01, 0.0), true}};
-  MpsSolver::State previous = start;
+  MpsSolver::State previous = s.start;
   int builds = 0;
   for (const auto& [velocity, again] : trials) {
-    const MpsSolver::State& from = again ? start : previous;
-    if (again) a.setState(start);
-    MpsSolver b = setup.fresh();
+    const MpsSolver::State& from = again ? s.start : previous;
+    if (again) a.setState(s.start);
+    MpsSolver b = s.fresh();
     b.setState(from);
-    a.setWallMotion(pipe, again ? centre : a.wall(pipe).centre_m, velocity, omega);
-    b.setWallMotion(pipe, again ? centre : b.wall(pipe).centre_m, velocity, omega);
-    builds += a.step(dt).neighbourBuilds;
-    b.step(dt);
-    expectSameBits(a, b, pipe);
+    a.setWallMotion(s.pipe, again ? s.centre : a.wall(s.pipe).centre_m, velocity, s.omega);
+    b.setWallMotion(s.pipe, again ? s.centre : b.wall(s.pipe).centre_m, velocity, s.omega);
+    builds += a.step(s.dt).neighbourBuilds;
+    b.step(s.dt);
+    expectSameBits(a, b, s.pipe);
     previous = a.state();
   }
   EXPECT_EQ(builds, 0);  // else the fourth trial would not test the positions' part of the key
@@ -357,34 +353,30 @@ TEST(FluidSolver, RepeatedStepsFromOneStateGiveAFreshSolversResultsBitForBit) {
 // or every iteration after the first would scan it again: here each later iteration scans two of
 // its three sub-steps, and still gives a fresh solver's numbers bit for bit.
 TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
-  StripAtStart setup(false);  // (a fresh solver starts from the last pressure)
-  MpsSolver& a = *setup.solver;
-  const int pipe = setup.pipe;
-  const double omega = setup.omega, dt = setup.dt;
-  const MpsSolver::State& start = setup.start;
-  const Vec3 centre = setup.centre;
+  StripAtStart s(false);  // (a fresh solver starts from the last pressure)
+  MpsSolver& a = *s.solver;
   const std::vector<Vec3> iterations{Vec3(0.02, 0.0, 0.0), Vec3(-0.01, 0.03, 0.0),
                                      Vec3(0.015, 0.01, 0.0)};
   const int subSteps = 3;
   long long expectedScans = a.geometryScans();
   for (std::size_t it = 0; it < iterations.size(); ++it) {
     const Vec3 velocity = iterations[it];
-    a.setState(start);
-    MpsSolver b = setup.fresh();
-    b.setState(start);
+    a.setState(s.start);
+    MpsSolver b = s.fresh();
+    b.setState(s.start);
     for (int k = 0; k < subSteps; ++k) {
       // The wall's centre moves along the iteration's own path, as the coupler moves it.
-      const Vec3 c = centre + static_cast<double>(k) * dt * velocity;
-      a.setWallMotion(pipe, c, velocity, omega);
-      b.setWallMotion(pipe, c, velocity, omega);
-      a.step(dt);
-      b.step(dt);
+      const Vec3 c = s.centre + static_cast<double>(k) * s.dt * velocity;
+      a.setWallMotion(s.pipe, c, velocity, s.omega);
+      b.setWallMotion(s.pipe, c, velocity, s.omega);
+      a.step(s.dt);
+      b.step(s.dt);
     }
     expectedScans += it == 0 ? subSteps : subSteps - 1;
     EXPECT_EQ(a.geometryScans(), expectedScans) << "iteration " << it;
     EXPECT_EQ(b.geometryScans(), subSteps);
     SCOPED_TRACE("iteration " + std::to_string(it));
-    expectSameBits(a, b, pipe);
+    expectSameBits(a, b, s.pipe);
   }
 }
 
@@ -393,26 +385,23 @@ TEST(FluidSolver, InterfaceIterationsOfSeveralSubStepsScanTheirStartStateOnce) {
 // is already the answer (plain CG, the diagonal preconditioner: no factor carries over); a fresh
 // solver, starting from the last step's pressure, needs tens of iterations for the same field.
 TEST(FluidSolver, RepeatedSubStepsStartTheirPressureSolveFromTheLastIterationsSolution) {
-  StripAtStart setup(true);
-  MpsSolver& a = *setup.solver;
-  const int pipe = setup.pipe;
-  const double omega = setup.omega, dt = setup.dt;
-  const MpsSolver::State& start = setup.start;
-  const Vec3 centre = setup.centre, velocity(0.02, 0.01, 0.0);
-  MpsSolver b = setup.fresh();
+  StripAtStart s(true);
+  MpsSolver& a = *s.solver;
+  const Vec3 velocity(0.02, 0.01, 0.0);
+  MpsSolver b = s.fresh();
   for (int trial = 0; trial < 2; ++trial) {
-    a.setState(start);
-    b.setState(start);
+    a.setState(s.start);
+    b.setState(s.start);
     for (int k = 0; k < 3; ++k) {
-      const Vec3 c = centre + static_cast<double>(k) * dt * velocity;
-      a.setWallMotion(pipe, c, velocity, omega);
-      const StepReport ra = a.step(dt);
+      const Vec3 c = s.centre + static_cast<double>(k) * s.dt * velocity;
+      a.setWallMotion(s.pipe, c, velocity, s.omega);
+      const StepReport ra = a.step(s.dt);
       if (trial == 0) continue;
-      b.setWallMotion(pipe, c, velocity, omega);
-      const StepReport rb = b.step(dt);
+      b.setWallMotion(s.pipe, c, velocity, s.omega);
+      const StepReport rb = b.step(s.dt);
       EXPECT_LE(ra.ppeIterations, 1) << "sub-step " << k;
       EXPECT_GT(rb.ppeIterations, 10) << "sub-step " << k;
-      const Vec3 fa = a.wallLoad(pipe).force_N(), fb = b.wallLoad(pipe).force_N();
+      const Vec3 fa = a.wallLoad(s.pipe).force_N(), fb = b.wallLoad(s.pipe).force_N();
       EXPECT_NEAR(fa.x(), fb.x(), 1e-5 * fb.norm()) << "sub-step " << k;
       EXPECT_NEAR(fa.y(), fb.y(), 1e-5 * fb.norm()) << "sub-step " << k;
     }
